@@ -1,0 +1,414 @@
+//! One simulation case: the parameters a user sets ([`CaseParams`], defaults = MODEL.md) and
+//! the validated, derived numbers the step function needs ([`Case`]).
+//!
+//! Parameter names are the sweep-file keys and the `cases.csv` columns. Validation names the
+//! parameter, its command-line flag and the allowed range.
+
+use crate::error::Error;
+use crate::physics::controller::PdController;
+use crate::physics::electromagnet::Electromagnet;
+use crate::physics::flywheel::{self, FlywheelDesign};
+use crate::physics::material::{JilesAtherton, Material};
+use crate::physics::rotation::{self, PhaseIncrements};
+use crate::physics::rotor::{DEFAULT_BALANCE_GRADE_MM_S, Rotor};
+
+/// Largest ring size per bearing (elements); n_cells must be a multiple of 4 up to this.
+pub const MAX_N_CELLS: u32 = 64;
+/// Force-step time default (s), MODEL.md §7.
+pub const DEFAULT_T_STEP_S: f64 = 0.010;
+/// Paper speed of the unbalance scenario (rpm), when beta is neither set nor swept.
+pub const PAPER_RPM: f64 = 18_000.0;
+/// Fraction of the run after which steps count as "final" (MODEL.md §8).
+pub const FINAL_FRACTION: f64 = 0.8;
+
+/// What happens to the rotor (paper Sec. 5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scenario {
+    /// Force step along x at the centre of mass (Sec. 5.1).
+    Step,
+    /// Unbalance response of the spinning rotor (Sec. 5.2).
+    Unbalance,
+}
+
+impl Scenario {
+    /// Parses `step` or `unbalance`.
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        match s {
+            "step" => Ok(Scenario::Step),
+            "unbalance" => Ok(Scenario::Unbalance),
+            _ => Err(Error::param(
+                "scenario",
+                "--scenario",
+                s,
+                "step or unbalance",
+            )),
+        }
+    }
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Scenario::Step => "step",
+            Scenario::Unbalance => "unbalance",
+        }
+    }
+}
+
+/// Rotor material choice.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MaterialKind {
+    /// Jiles–Atherton hysteresis (Table 6).
+    Ja,
+    /// Linear `B = mu0 mu_r H`.
+    Linear,
+}
+
+impl MaterialKind {
+    /// Parses `ja` or `linear`.
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        match s {
+            "ja" => Ok(MaterialKind::Ja),
+            "linear" => Ok(MaterialKind::Linear),
+            _ => Err(Error::param("material", "--material", s, "ja or linear")),
+        }
+    }
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            MaterialKind::Ja => "ja",
+            MaterialKind::Linear => "linear",
+        }
+    }
+}
+
+/// Everything a user may set for one case. `None` means "the MODEL.md default for this
+/// scenario and rotor" (resolved by [`CaseParams::resolve`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CaseParams {
+    /// Scenario (step | unbalance).
+    pub scenario: Scenario,
+    /// Proportional gain `P` (A/m); default 12039.
+    pub p_a_per_m: f64,
+    /// Derivative gain `D` (A s/m); default 111.
+    pub d_as_per_m: f64,
+    /// Derivative filter time constant (s); default 3.3e-3.
+    pub tau_d_s: f64,
+    /// Bias current (A); default 2.5.
+    pub i0_a: f64,
+    /// Amplifier limit (A); default 10.
+    pub i_sat_a: f64,
+    /// Step force along x at the centre of mass (N); default 100 (step scenario only).
+    pub force_n: f64,
+    /// Time of the force step (s); default 0.010.
+    pub t_step_s: f64,
+    /// Spin speed (rpm); default 0 for step, 18,000 (paper rotor) or the rotor's maximum
+    /// speed (set or swept beta) for unbalance.
+    pub rpm: Option<f64>,
+    /// Multiplier of the unbalance forces (-); default 1.
+    pub unbalance_scale: f64,
+    /// ISO 1940 balance grade (mm/s); default 6.3.
+    pub balance_grade_mm_s: f64,
+    /// Radius ratio `r_i/r_o` (-); default 0.9 (paper rotor, h = 0.6 m).
+    pub beta: Option<f64>,
+    /// Height (m); default 0.600 m for the paper rotor, eq. (8) when beta is set.
+    pub height_m: Option<f64>,
+    /// Rotor material; default Jiles–Atherton.
+    pub material: MaterialKind,
+    /// Relative permeability of linear material (-); default 13.
+    pub mu_r: f64,
+    /// Ring elements per bearing (multiple of 4, <= 64); default 4.
+    pub n_cells: u32,
+    /// Touchdown clearance (m); default g0 - 10e-6.
+    pub clearance_m: Option<f64>,
+    /// Simulated time (s); default 0.4 (step) or 0.5 (unbalance).
+    pub t_end_s: Option<f64>,
+    /// Time step (s); default 1e-5.
+    pub dt_s: f64,
+    /// Nominal air gap `g0` (m); default 0.8e-3.
+    pub g0_m: f64,
+    /// Turns per electromagnet (-); default 174.
+    pub turns: f64,
+}
+
+impl CaseParams {
+    /// MODEL.md defaults for `scenario`.
+    pub fn new(scenario: Scenario) -> Self {
+        let ctrl = PdController::default();
+        let em = Electromagnet::default();
+        CaseParams {
+            scenario,
+            p_a_per_m: ctrl.p_a_per_m,
+            d_as_per_m: ctrl.d_as_per_m,
+            tau_d_s: ctrl.tau_d_s,
+            i0_a: ctrl.i0_a,
+            i_sat_a: ctrl.i_sat_a,
+            force_n: 100.0,
+            t_step_s: DEFAULT_T_STEP_S,
+            rpm: None,
+            unbalance_scale: 1.0,
+            balance_grade_mm_s: DEFAULT_BALANCE_GRADE_MM_S,
+            beta: None,
+            height_m: None,
+            material: MaterialKind::Ja,
+            mu_r: 13.0,
+            n_cells: 4,
+            clearance_m: None,
+            t_end_s: None,
+            dt_s: 1e-5,
+            g0_m: em.g0_m,
+            turns: em.turns,
+        }
+    }
+
+    /// Validates and derives everything the step needs.
+    pub fn resolve(&self) -> Result<Case, Error> {
+        let finite = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(Error::param(name, flag, v, "a finite number"))
+            }
+        };
+        let positive = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(Error::param(name, flag, v, "> 0"))
+            }
+        };
+        let non_negative = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(Error::param(name, flag, v, ">= 0"))
+            }
+        };
+        let p = finite("p_a_per_m", "--p", self.p_a_per_m)?;
+        let d = finite("d_as_per_m", "--d", self.d_as_per_m)?;
+        let tau_d = positive("tau_d_s", "--tau-d", self.tau_d_s)?;
+        let i0 = non_negative("i0_a", "--i0", self.i0_a)?;
+        let i_sat = positive("i_sat_a", "--i-sat", self.i_sat_a)?;
+        if i_sat < i0 {
+            return Err(Error::param(
+                "i_sat_a",
+                "--i-sat",
+                i_sat,
+                format!(">= the bias current i0_a = {i0} A"),
+            ));
+        }
+        let force = finite("force_n", "--force", self.force_n)?;
+        let scale = non_negative("unbalance_scale", "--unbalance-scale", self.unbalance_scale)?;
+        let grade = non_negative(
+            "balance_grade_mm_s",
+            "--balance-grade",
+            self.balance_grade_mm_s,
+        )?;
+        let dt = positive("dt_s", "--dt", self.dt_s)?;
+        let g0 = positive("g0_m", "--g0", self.g0_m)?;
+        let turns = positive("turns", "--turns", self.turns)?;
+        if let Some(b) = self.beta
+            && !(b.is_finite() && b > 0.0 && b < 1.0)
+        {
+            return Err(Error::param(
+                "beta",
+                "--beta",
+                b,
+                "in the open interval (0, 1)",
+            ));
+        }
+        if let Some(h) = self.height_m {
+            positive("height_m", "--height", h)?;
+        }
+        let mu_r = self.mu_r;
+        if !(mu_r.is_finite() && mu_r >= 1.0) {
+            return Err(Error::param("mu_r", "--mu-r", mu_r, ">= 1"));
+        }
+        if self.n_cells == 0 || !self.n_cells.is_multiple_of(4) || self.n_cells > MAX_N_CELLS {
+            return Err(Error::param(
+                "n_cells",
+                "--n-cells",
+                self.n_cells,
+                format!("a positive multiple of 4 up to {MAX_N_CELLS}"),
+            ));
+        }
+        let clearance = match self.clearance_m {
+            Some(c) => c,
+            None => g0 - 10e-6,
+        };
+        if !(clearance.is_finite() && clearance > 0.0 && clearance <= g0) {
+            return Err(Error::param(
+                "clearance_m",
+                "--clearance",
+                clearance,
+                format!("in (0, g0 = {g0} m]"),
+            ));
+        }
+        let t_end = self.t_end_s.unwrap_or(match self.scenario {
+            Scenario::Step => 0.4,
+            Scenario::Unbalance => 0.5,
+        });
+        positive("t_end_s", "--t-end", t_end)?;
+        let n_steps = steps_in("t_end_s", "--t-end", t_end, dt)?;
+        if n_steps == 0 || n_steps > u32::MAX as u64 / 2 {
+            return Err(Error::param(
+                "t_end_s",
+                "--t-end",
+                t_end,
+                "between one step and 2^31 steps of dt",
+            ));
+        }
+        let t_step = non_negative("t_step_s", "--t-step", self.t_step_s)?;
+        let n_step = if self.scenario == Scenario::Step {
+            if t_step >= t_end {
+                return Err(Error::param(
+                    "t_step_s",
+                    "--t-step",
+                    t_step,
+                    format!("< t_end_s = {t_end} s"),
+                ));
+            }
+            steps_in("t_step_s", "--t-step", t_step, dt)? as u32
+        } else {
+            u32::MAX
+        };
+
+        let (beta, h) = match self.beta {
+            Some(b) => (b, self.height_m),
+            None => (
+                flywheel::PAPER_BETA,
+                Some(self.height_m.unwrap_or(flywheel::PAPER_HEIGHT_M)),
+            ),
+        };
+        let design = FlywheelDesign::new(beta, h);
+        let rotor = Rotor::from_design(&design, grade);
+        let rpm = match self.rpm {
+            Some(r) => {
+                if !(r.is_finite() && r >= 0.0) {
+                    return Err(Error::param("rpm", "--rpm", r, ">= 0"));
+                }
+                r
+            }
+            None => match (self.scenario, self.beta) {
+                (Scenario::Step, _) => 0.0,
+                (Scenario::Unbalance, None) => PAPER_RPM,
+                (Scenario::Unbalance, Some(_)) => flywheel::rad_s_to_rpm(design.omega_max),
+            },
+        };
+        let omega = flywheel::rpm_to_rad_s(rpm);
+        let phase = rotation::phase_increments(self.n_cells, omega, dt).map_err(|hops| {
+            Error::param(
+                "rpm",
+                "--rpm",
+                rpm,
+                format!("at most one ring hop per step (this is {hops:.3} hops/step: lower rpm, n_cells or dt)"),
+            )
+        })?;
+        let material = match self.material {
+            MaterialKind::Ja => Material::JilesAtherton(JilesAtherton::default()),
+            MaterialKind::Linear => Material::Linear { mu_r },
+        };
+        let n_final = ((FINAL_FRACTION * n_steps as f64).ceil() as u32).min(n_steps as u32 - 1);
+        Ok(Case {
+            scenario: self.scenario,
+            material_kind: self.material,
+            design,
+            rotor,
+            ctrl: PdController {
+                p_a_per_m: p,
+                d_as_per_m: d,
+                tau_d_s: tau_d,
+                i0_a: i0,
+                i_sat_a: i_sat,
+            },
+            magnet: Electromagnet {
+                g0_m: g0,
+                turns,
+                ..Electromagnet::default()
+            },
+            material,
+            rpm,
+            omega,
+            unbalance_scale: scale,
+            force_n: force,
+            t_step_s: t_step,
+            n_step,
+            t_end_s: t_end,
+            dt_s: dt,
+            n_steps: n_steps as u32,
+            n_final,
+            clearance_m: clearance,
+            n_cells: self.n_cells,
+            phase,
+        })
+    }
+}
+
+/// `t/dt` as an integer step count; refuses when it is not within 1e-6 of an integer.
+fn steps_in(name: &'static str, flag: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
+    let ratio = t / dt;
+    let n = ratio.round();
+    if (ratio - n).abs() > 1e-6 {
+        return Err(Error::param(
+            name,
+            flag,
+            t,
+            format!(
+                "a whole number of time steps dt = {dt} s (t/dt = {ratio}, not within 1e-6 of an integer)"
+            ),
+        ));
+    }
+    Ok(n as u64)
+}
+
+/// A validated case: every derived number the step function needs (f64, SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// Scenario.
+    pub scenario: Scenario,
+    /// Material choice.
+    pub material_kind: MaterialKind,
+    /// Flywheel sizing (Sec. 3.1).
+    pub design: FlywheelDesign,
+    /// Rigid rotor (Table 4).
+    pub rotor: Rotor,
+    /// PD loops and amplifiers (Tables 3, 5).
+    pub ctrl: PdController,
+    /// Electromagnet geometry (Table 3).
+    pub magnet: Electromagnet,
+    /// Rotor material law.
+    pub material: Material,
+    /// Spin speed (rpm).
+    pub rpm: f64,
+    /// Spin speed (rad/s).
+    pub omega: f64,
+    /// Unbalance multiplier (-).
+    pub unbalance_scale: f64,
+    /// Step force (N), applied from step `n_step` on.
+    pub force_n: f64,
+    /// Step time (s).
+    pub t_step_s: f64,
+    /// First step with the step force (u32::MAX: never).
+    pub n_step: u32,
+    /// Simulated time (s).
+    pub t_end_s: f64,
+    /// Time step (s).
+    pub dt_s: f64,
+    /// Number of steps N.
+    pub n_steps: u32,
+    /// First "final" step, ceil(0.8 N).
+    pub n_final: u32,
+    /// Touchdown clearance (m).
+    pub clearance_m: f64,
+    /// Ring elements per bearing.
+    pub n_cells: u32,
+    /// Integer phase increments (MODEL.md §6).
+    pub phase: PhaseIncrements,
+}
+
+impl Case {
+    /// The settling-time threshold beyond which a step case is `unsettled` (s).
+    pub fn unsettled_threshold_s(&self) -> f64 {
+        FINAL_FRACTION * self.t_end_s - self.t_step_s
+    }
+}

@@ -1,0 +1,190 @@
+//! `rotorsweep design`: flywheel sizing for one beta or a range (paper Sec. 3.1, Tables 2, 4).
+
+use crate::error::Error;
+use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
+use crate::util::fmt_f64;
+
+/// CSV columns of `design --format csv`, in order.
+pub const COLUMNS: [&str; 13] = [
+    "beta",
+    "r_i_m",
+    "h_m",
+    "m_kg",
+    "ip_kgm2",
+    "it_kgm2",
+    "ip_over_it",
+    "k_shape",
+    "burst_rpm",
+    "max_rpm",
+    "min_rpm",
+    "energy_wh",
+    "energy_density_wh_per_kg",
+];
+
+/// Flags of `design`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct DesignArgs {
+    /// Radius ratio r_i/r_o in (0, 1); default 0.9 (the paper's).
+    #[arg(long, allow_hyphen_values = true, value_name = "B")]
+    pub beta: Option<f64>,
+    /// Height (m); without it, h comes from eq. (8) for 600 Wh.
+    #[arg(long, allow_hyphen_values = true, value_name = "M")]
+    pub height: Option<f64>,
+    /// A range of beta, START:STOP:STEP, both ends included.
+    #[arg(long, allow_hyphen_values = true, value_name = "START:STOP:STEP")]
+    pub beta_range: Option<String>,
+    /// Output format: table or csv.
+    #[arg(long, default_value = "table")]
+    pub format: String,
+}
+
+fn parse_range(s: &str) -> Result<Vec<f64>, Error> {
+    let bad = || {
+        Error::Input(format!(
+            "--beta-range {s}: must be START:STOP:STEP with 0 < START <= STOP < 1 and STEP > 0"
+        ))
+    };
+    let parts: Vec<f64> = s
+        .split(':')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| bad())?;
+    let [start, stop, step] = parts[..] else {
+        return Err(bad());
+    };
+    if !(start > 0.0 && stop < 1.0 && start <= stop && step > 0.0 && step.is_finite()) {
+        return Err(bad());
+    }
+    let n = ((stop - start) / step + 1e-9).floor() as usize;
+    if n > 100_000 {
+        return Err(Error::Input(format!(
+            "--beta-range {s}: more than 100000 points"
+        )));
+    }
+    Ok((0..=n).map(|j| start + j as f64 * step).collect())
+}
+
+fn row(d: &FlywheelDesign) -> [f64; 13] {
+    [
+        d.beta,
+        d.r_i_m,
+        d.h_m,
+        d.m_kg,
+        d.ip_kgm2,
+        d.it_kgm2,
+        d.ip_over_it(),
+        d.k_shape,
+        rad_s_to_rpm(d.omega_burst),
+        rad_s_to_rpm(d.omega_max),
+        rad_s_to_rpm(d.omega_min),
+        d.energy_wh,
+        d.energy_density_wh_per_kg,
+    ]
+}
+
+/// Runs `design`, writing to stdout.
+pub fn run(args: &DesignArgs) -> Result<(), Error> {
+    if args.format != "table" && args.format != "csv" {
+        return Err(Error::Input(format!(
+            "--format {}: must be table or csv",
+            args.format
+        )));
+    }
+    if let Some(h) = args.height
+        && !(h.is_finite() && h > 0.0)
+    {
+        return Err(Error::param("height_m", "--height", h, "> 0"));
+    }
+    let betas = match (&args.beta_range, args.beta) {
+        (Some(_), Some(_)) => {
+            return Err(Error::Input(
+                "--beta and --beta-range: give one, not both".into(),
+            ));
+        }
+        (Some(r), None) => parse_range(r)?,
+        (None, b) => vec![b.unwrap_or(flywheel::PAPER_BETA)],
+    };
+    for &b in &betas {
+        if !(b.is_finite() && b > 0.0 && b < 1.0) {
+            return Err(Error::param(
+                "beta",
+                "--beta",
+                b,
+                "in the open interval (0, 1)",
+            ));
+        }
+    }
+    let designs: Vec<FlywheelDesign> = betas
+        .iter()
+        .map(|&b| FlywheelDesign::new(b, args.height))
+        .collect();
+    let mut out = String::new();
+    if args.format == "csv" {
+        out.push_str(&COLUMNS.join(","));
+        out.push('\n');
+        for d in &designs {
+            out.push_str(
+                &row(d)
+                    .iter()
+                    .map(|v| fmt_f64(*v))
+                    .collect::<Vec<_>>()
+                    .join(","),
+            );
+            out.push('\n');
+        }
+    } else {
+        let units = [
+            "-", "m", "m", "kg", "kg m^2", "kg m^2", "-", "-", "rpm", "rpm", "rpm", "Wh", "Wh/kg",
+        ];
+        let heads: Vec<String> = COLUMNS
+            .iter()
+            .zip(units)
+            .map(|(c, u)| format!("{c} [{u}]"))
+            .collect();
+        let cells: Vec<Vec<String>> = designs
+            .iter()
+            .map(|d| row(d).iter().map(|v| format!("{v:.4}")).collect())
+            .collect();
+        let widths: Vec<usize> = (0..13)
+            .map(|j| {
+                cells
+                    .iter()
+                    .map(|r| r[j].len())
+                    .chain([heads[j].len()])
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let line = |v: &[String]| {
+            v.iter()
+                .zip(&widths)
+                .map(|(s, w)| format!("{s:>w$}"))
+                .collect::<Vec<_>>()
+                .join("  ")
+        };
+        out.push_str(&line(&heads));
+        out.push('\n');
+        for r in &cells {
+            out.push_str(&line(r));
+            out.push('\n');
+        }
+        let h_note = if args.height.is_some() {
+            "as given"
+        } else {
+            "from eq. (8) for 600 Wh"
+        };
+        out.push_str(&format!(
+            "h: {h_note}. energy_wh: kinetic energy at max speed; energy density: eq. (10) = K sigma_lim/rho.\n"
+        ));
+        for d in &designs {
+            out.push_str(&format!(
+                "beta {:.4}: 600 Wh / m = {:.2} Wh/kg (the paper's 9.8 Wh/kg is this ratio at m = 61.2 kg); E_max/m by eq. (10) = {:.2} Wh/kg\n",
+                d.beta,
+                flywheel::E_MAX_WH / d.m_kg,
+                d.energy_density_wh_per_kg
+            ));
+        }
+    }
+    print!("{out}");
+    Ok(())
+}

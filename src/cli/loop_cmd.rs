@@ -1,0 +1,63 @@
+//! `rotorsweep loop`: the Jiles–Atherton major loop (paper Fig. 9, MODEL.md §5).
+
+use crate::error::Error;
+use crate::output::AtomicFile;
+use crate::physics::material::JilesAtherton;
+use crate::physics::material::major_loop::major_loop;
+use crate::util::fmt_f64;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Flags of `loop`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct LoopArgs {
+    /// Turning-point field (A/m).
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        value_name = "A_PER_M",
+        default_value_t = 3e5
+    )]
+    pub h_max: f64,
+    /// Write the loop as CSV (h_a_per_m,b_t,m_a_per_m).
+    #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// Grid steps per h_max of travel.
+pub const POINTS_PER_H_MAX: usize = 1500;
+
+/// Runs `loop`.
+pub fn run(args: &LoopArgs) -> Result<(), Error> {
+    if !(args.h_max.is_finite() && args.h_max > 0.0 && args.h_max <= 1e8) {
+        return Err(Error::Input(format!(
+            "--h-max {}: must be in (0, 1e8] A/m",
+            args.h_max
+        )));
+    }
+    let l = major_loop(&JilesAtherton::default(), args.h_max, POINTS_PER_H_MAX);
+    if let Some(path) = &args.out {
+        let mut f = AtomicFile::create(path)?;
+        let w = f.writer();
+        let io = |e| Error::io(path, e);
+        writeln!(w, "h_a_per_m,b_t,m_a_per_m").map_err(io)?;
+        writeln!(w, "0.0,0.0,0.0").map_err(io)?;
+        for p in &l.points {
+            writeln!(w, "{},{},{}", fmt_f64(p.h), fmt_f64(p.b), fmt_f64(p.m)).map_err(io)?;
+        }
+        f.commit()?;
+    }
+    println!(
+        "b_max_t={} b_r_t={} h_c_a_per_m={}",
+        fmt_f64(l.b_max_t),
+        fmt_f64(l.b_r_t),
+        fmt_f64(l.h_c_a_per_m)
+    );
+    if l.solve_failures > 0 {
+        eprintln!(
+            "warning: {} loop solves missed the stopping rule",
+            l.solve_failures
+        );
+    }
+    Ok(())
+}

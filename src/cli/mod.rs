@@ -1,0 +1,38 @@
+//! The command line: raw flags (clap) per command, each validated into a plan by its module.
+
+pub mod case_args;
+pub mod design;
+pub mod loop_cmd;
+pub mod simulate;
+
+use clap::{Parser, Subcommand};
+
+/// rotorsweep: design-space sweeps of a magnetically levitated FeCrCo 48/5 flywheel.
+#[derive(Debug, Parser)]
+#[command(version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+#[allow(clippy::large_enum_variant)]
+pub enum Command {
+    /// Flywheel sizing (paper Sec. 3.1): mass, inertias, speeds, energy for one beta or a range.
+    Design(design::DesignArgs),
+    /// The Jiles-Atherton major loop of FeCrCo 48/5 (paper Fig. 9).
+    Loop(loop_cmd::LoopArgs),
+    /// Simulate one case (step or unbalance) and print its outcome and metrics.
+    Simulate(simulate::SimulateArgs),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        Command::Design(a) => design::run(&a)?,
+        Command::Loop(a) => loop_cmd::run(&a)?,
+        Command::Simulate(a) => simulate::run(&a)?,
+    }
+    Ok(())
+}

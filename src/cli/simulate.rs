@@ -1,0 +1,86 @@
+//! `rotorsweep simulate`: one case, its metrics as `key=value` lines and an optional trace.
+
+use super::case_args::CaseArgs;
+use crate::cpu::{self, StepTrace};
+use crate::error::Error;
+use crate::output::AtomicFile;
+use crate::util::fmt_f64;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Trace CSV columns, in order.
+pub const TRACE_COLUMNS: &str = "t_s,x_a_m,x_b_m,y_a_m,y_b_m,f_ax_n,f_bx_n,f_ay_n,f_by_n,i_ax_pos_a,i_ax_neg_a,i_bx_pos_a,i_bx_neg_a,i_ay_pos_a,i_ay_neg_a,i_by_pos_a,i_by_neg_a";
+
+/// Flags of `simulate`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SimulateArgs {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Write a trace CSV of every K-th step.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+    /// Trace decimation: every K-th step.
+    #[arg(long, value_name = "K", default_value_t = 10)]
+    pub every: u32,
+}
+
+/// One trace row.
+pub fn trace_row(t: f64, tr: &StepTrace) -> String {
+    let mut v: Vec<String> = Vec::with_capacity(17);
+    v.push(fmt_f64(t));
+    v.extend(tr.s.iter().map(|x| fmt_f64(*x)));
+    v.extend(tr.f_amb.iter().map(|x| fmt_f64(*x)));
+    for c in &tr.coil {
+        v.push(fmt_f64(c[0]));
+        v.push(fmt_f64(c[1]));
+    }
+    v.join(",")
+}
+
+/// Runs `simulate`.
+pub fn run(args: &SimulateArgs) -> Result<(), Error> {
+    let case = args.case.params()?.resolve()?;
+    if args.every == 0 {
+        return Err(Error::Input(
+            "--every 0: must be a positive step count".into(),
+        ));
+    }
+    let start = std::time::Instant::now();
+    let mut file = match &args.out {
+        Some(p) => {
+            let mut f = AtomicFile::create(p)?;
+            writeln!(f.writer(), "{TRACE_COLUMNS}").map_err(|e| Error::io(p, e))?;
+            Some(f)
+        }
+        None => None,
+    };
+    let mut io_err: Option<std::io::Error> = None;
+    let (metrics, _raw) = if let Some(f) = file.as_mut() {
+        let every = args.every;
+        let dt = case.dt_s;
+        let mut cb = |n: u32, tr: &StepTrace| {
+            if n.is_multiple_of(every) && io_err.is_none() {
+                if let Err(e) = writeln!(f.writer(), "{}", trace_row(n as f64 * dt, tr)) {
+                    io_err = Some(e);
+                }
+            }
+        };
+        cpu::run_case_traced(&case, Some(&mut cb))
+    } else {
+        cpu::run_case(&case)
+    };
+    if let (Some(e), Some(p)) = (io_err, &args.out) {
+        return Err(Error::io(p, e));
+    }
+    if let Some(f) = file {
+        f.commit()?;
+    }
+    let wall = start.elapsed().as_secs_f64();
+    let mut out = format!("outcome={}\n", metrics.outcome.name());
+    for (k, v) in crate::metrics::METRIC_NAMES.iter().zip(metrics.values()) {
+        out.push_str(&format!("{k}={v}\n"));
+    }
+    out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
+    print!("{out}");
+    Ok(())
+}

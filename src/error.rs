@@ -1,0 +1,82 @@
+//! The library's one error type. Every variant is a user-facing problem (exit code 2) unless
+//! noted.
+
+use std::path::PathBuf;
+
+/// Errors of rotorsweep.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A case parameter (or its command-line flag) has a value outside what is allowed.
+    #[error("{name} ({flag}) = {value}: must be {allowed}")]
+    Param {
+        /// Parameter name, as in sweep files and CSV columns.
+        name: &'static str,
+        /// The command-line flag that sets it.
+        flag: &'static str,
+        /// The offending value.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+    /// A sweep file is malformed or names something unknown.
+    #[error("{path}: {msg}")]
+    SweepFile {
+        /// The sweep file.
+        path: PathBuf,
+        /// What is wrong, naming the key (and line when known) and what is allowed.
+        msg: String,
+    },
+    /// Any other bad input (command-line value, output directory state).
+    #[error("{0}")]
+    Input(String),
+    /// No GPU adapter matched, or the adapter lacks a needed feature.
+    #[error("{0}")]
+    NoAdapter(String),
+    /// A GPU operation failed after the device was set up (a bug or driver problem; exit 1).
+    #[error("GPU: {0}")]
+    Gpu(String),
+    /// Reading or writing a file failed (exit 1).
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// A [`Error::Param`] from any displayable value.
+    pub fn param(
+        name: &'static str,
+        flag: &'static str,
+        value: impl std::fmt::Display,
+        allowed: impl Into<String>,
+    ) -> Self {
+        Error::Param {
+            name,
+            flag,
+            value: value.to_string(),
+            allowed: allowed.into(),
+        }
+    }
+
+    /// An [`Error::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// The process exit code: 2 for bad input, 1 for failures of the run itself.
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            Error::Param { .. }
+            | Error::SweepFile { .. }
+            | Error::Input(_)
+            | Error::NoAdapter(_) => 2,
+            Error::Gpu(_) | Error::Io { .. } => 1,
+        }
+    }
+}

@@ -1,0 +1,20 @@
+//! rotorsweep: design-space sweeps of a magnetically levitated FeCrCo 48/5 flywheel.
+//!
+//! The physics ([`physics`]) follows `MODEL.md`; [`case`] turns user parameters into a
+//! validated [`case::Case`]; [`cpu`] is the f64 reference step; [`metrics`] turns accumulators
+//! into outcomes.
+
+// Index loops over fixed-size arrays are deliberate: the CPU step reads line by line against
+// its WGSL twin.
+#![allow(clippy::needless_range_loop)]
+
+pub mod case;
+pub mod cli;
+pub mod cpu;
+pub mod error;
+pub mod metrics;
+pub mod output;
+pub mod physics;
+pub mod util;
+
+pub use error::Error;

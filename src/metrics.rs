@@ -1,0 +1,332 @@
+//! Case outcomes and metrics (MODEL.md §8), the same on every path.
+//!
+//! The step function (CPU or GPU) only accumulates [`RawMetrics`]; [`finish`] turns them into
+//! [`Metrics`] and the outcome, once, in f64, whatever path produced them. Displacement and
+//! current metrics use steps n = 0..N-1 as seen at step stages (2) and (3); "final" means
+//! n >= ceil(0.8 N).
+//!
+//! `settling_time_s` needs `final_x_a_m` before it can be measured, so a step-scenario case runs
+//! twice: the second, bitwise-identical pass knows the band and records the last step outside
+//! it (see `cpu::run_case` and the GPU driver).
+
+use crate::case::{Case, Scenario};
+
+/// How a case ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Outcome {
+    /// Settled, no touchdown, no divergence.
+    Stable,
+    /// Step scenario: still moving after 0.8 t_end (settling time above 0.8 t_end - t_step).
+    Unsettled,
+    /// A non-finite value, or more than 1% of the load-line solves unconverged.
+    Diverged,
+    /// A sensor displacement reached the clearance.
+    Touchdown,
+}
+
+impl Outcome {
+    /// Every outcome, in report order.
+    pub const ALL: [Outcome; 4] = [
+        Outcome::Stable,
+        Outcome::Unsettled,
+        Outcome::Diverged,
+        Outcome::Touchdown,
+    ];
+
+    /// Lower-case name used in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Stable => "stable",
+            Outcome::Unsettled => "unsettled",
+            Outcome::Diverged => "diverged",
+            Outcome::Touchdown => "touchdown",
+        }
+    }
+
+    /// Parses a name written by [`Outcome::name`].
+    pub fn parse(s: &str) -> Option<Self> {
+        Outcome::ALL.into_iter().find(|o| o.name() == s)
+    }
+}
+
+/// Where a case's run stopped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Status {
+    /// Still running / ran to the end.
+    #[default]
+    Running,
+    /// Stopped at stage (2) by a touchdown.
+    Touchdown,
+    /// Stopped at stage (2) by a non-finite state.
+    NonFinite,
+}
+
+impl Status {
+    /// Integer code shared with the WGSL kernel.
+    pub fn code(self) -> u32 {
+        match self {
+            Status::Running => 0,
+            Status::Touchdown => 1,
+            Status::NonFinite => 2,
+        }
+    }
+    /// Inverse of [`Status::code`].
+    pub fn from_code(c: u32) -> Self {
+        match c {
+            1 => Status::Touchdown,
+            2 => Status::NonFinite,
+            _ => Status::Running,
+        }
+    }
+}
+
+/// Accumulators updated by the step function (the WGSL twin is `Accumulators` in
+/// `shaders/common.wgsl`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RawMetrics {
+    /// Where the run stopped.
+    pub status: Status,
+    /// Steps seen at stage (2) (the touchdown step included).
+    pub steps: u32,
+    /// Steps that reached stage (3).
+    pub current_steps: u32,
+    /// max |x_A| (m).
+    pub peak_x_a: f64,
+    /// max orbit radius at A (m).
+    pub peak_orbit_a: f64,
+    /// max orbit radius at B (m).
+    pub peak_orbit_b: f64,
+    /// Sum of x_A over the final steps (m).
+    pub final_sum_x_a: f64,
+    /// Number of final steps seen.
+    pub final_count: u32,
+    /// max orbit radius at A over the final steps (m).
+    pub final_orbit_a: f64,
+    /// max orbit radius at B over the final steps (m).
+    pub final_orbit_b: f64,
+    /// Largest coil current (A).
+    pub max_current: f64,
+    /// Steps with any coil at i_sat.
+    pub saturated_steps: u32,
+    /// Sum over steps and loops of ((i_plus - i_minus)/2)^2 (A^2).
+    pub sum_ctrl_sq: f64,
+    /// Unconverged load-line solves.
+    pub solve_failures: u32,
+    /// Load-line solves done.
+    pub solves: u32,
+    /// Centre of the settling band (m), second pass only.
+    pub settle_center: f64,
+    /// Half-width of the settling band (m); negative: no band (first pass).
+    pub settle_band: f64,
+    /// Last step with |x_A - centre| > band; -1 if none.
+    pub last_exceed_step: i32,
+}
+
+impl Default for RawMetrics {
+    fn default() -> Self {
+        RawMetrics {
+            status: Status::Running,
+            steps: 0,
+            current_steps: 0,
+            peak_x_a: 0.0,
+            peak_orbit_a: 0.0,
+            peak_orbit_b: 0.0,
+            final_sum_x_a: 0.0,
+            final_count: 0,
+            final_orbit_a: 0.0,
+            final_orbit_b: 0.0,
+            max_current: 0.0,
+            saturated_steps: 0,
+            sum_ctrl_sq: 0.0,
+            solve_failures: 0,
+            solves: 0,
+            settle_center: 0.0,
+            settle_band: -1.0,
+            last_exceed_step: -1,
+        }
+    }
+}
+
+impl RawMetrics {
+    /// Mean of x_A over the final steps (m); NaN when the run stopped before them.
+    pub fn final_x_a(&self) -> f64 {
+        if self.final_count == 0 {
+            f64::NAN
+        } else {
+            self.final_sum_x_a / self.final_count as f64
+        }
+    }
+
+    /// The settling band half-width for final value `f` (m): max(5e-6 m, 0.02 |f|).
+    pub fn band_for(f: f64) -> f64 {
+        (0.02 * f.abs()).max(5e-6)
+    }
+
+    /// Whether the settling pass is needed: step scenario, the run reached its end.
+    pub fn needs_settling_pass(&self, case: &Case) -> bool {
+        case.scenario == Scenario::Step && self.status == Status::Running && self.final_count > 0
+    }
+}
+
+/// The metrics of MODEL.md §8 for one case.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Metrics {
+    /// How the case ended.
+    pub outcome: Outcome,
+    /// max |x_A| (m).
+    pub peak_x_a_m: f64,
+    /// Mean x_A over the final steps (m).
+    pub final_x_a_m: f64,
+    /// max orbit radius at A (m).
+    pub peak_orbit_a_m: f64,
+    /// max orbit radius at B (m).
+    pub peak_orbit_b_m: f64,
+    /// max orbit radius at A over the final steps (m).
+    pub final_orbit_a_m: f64,
+    /// max orbit radius at B over the final steps (m).
+    pub final_orbit_b_m: f64,
+    /// Largest coil current (A).
+    pub max_current_a: f64,
+    /// Any coil reached i_sat.
+    pub saturated: bool,
+    /// Fraction of steps with any coil at i_sat (-).
+    pub saturated_fraction: f64,
+    /// RMS over steps and loops of the control current (i_plus - i_minus)/2 (A).
+    pub rms_control_current_a: f64,
+    /// Settling time after the step (s); step scenario only (NaN otherwise).
+    pub settling_time_s: f64,
+    /// (peak_x_a - |final_x_a|) / |final_x_a| (-); step scenario only (NaN otherwise).
+    pub overshoot_ratio: f64,
+    /// Unconverged load-line solves.
+    pub solve_failures: u32,
+    /// Steps simulated.
+    pub steps: u32,
+}
+
+/// Names of the metric columns, in output order (after `outcome`).
+pub const METRIC_NAMES: [&str; 14] = [
+    "peak_x_a_m",
+    "final_x_a_m",
+    "peak_orbit_a_m",
+    "peak_orbit_b_m",
+    "final_orbit_a_m",
+    "final_orbit_b_m",
+    "max_current_a",
+    "saturated",
+    "saturated_fraction",
+    "rms_control_current_a",
+    "settling_time_s",
+    "overshoot_ratio",
+    "solve_failures",
+    "steps",
+];
+
+impl Metrics {
+    /// Metric values as strings, in [`METRIC_NAMES`] order.
+    pub fn values(&self) -> [String; 14] {
+        use crate::util::fmt_f64 as f;
+        [
+            f(self.peak_x_a_m),
+            f(self.final_x_a_m),
+            f(self.peak_orbit_a_m),
+            f(self.peak_orbit_b_m),
+            f(self.final_orbit_a_m),
+            f(self.final_orbit_b_m),
+            f(self.max_current_a),
+            self.saturated.to_string(),
+            f(self.saturated_fraction),
+            f(self.rms_control_current_a),
+            f(self.settling_time_s),
+            f(self.overshoot_ratio),
+            self.solve_failures.to_string(),
+            self.steps.to_string(),
+        ]
+    }
+
+    /// A numeric metric by name (for maps and checks); `None` for unknown names.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        Some(match name {
+            "peak_x_a_m" => self.peak_x_a_m,
+            "final_x_a_m" => self.final_x_a_m,
+            "peak_orbit_a_m" => self.peak_orbit_a_m,
+            "peak_orbit_b_m" => self.peak_orbit_b_m,
+            "final_orbit_a_m" => self.final_orbit_a_m,
+            "final_orbit_b_m" => self.final_orbit_b_m,
+            "max_current_a" => self.max_current_a,
+            "saturated" => self.saturated as u8 as f64,
+            "saturated_fraction" => self.saturated_fraction,
+            "rms_control_current_a" => self.rms_control_current_a,
+            "settling_time_s" => self.settling_time_s,
+            "overshoot_ratio" => self.overshoot_ratio,
+            "solve_failures" => self.solve_failures as f64,
+            "steps" => self.steps as f64,
+            _ => return None,
+        })
+    }
+}
+
+/// Turns the accumulators of a finished case into metrics and its outcome (MODEL.md §8).
+pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
+    let final_x_a = raw.final_x_a();
+    let is_step = case.scenario == Scenario::Step;
+    let settling_time_s = if !is_step || raw.status != Status::Running || raw.final_count == 0 {
+        f64::NAN
+    } else if raw.last_exceed_step < 0 {
+        0.0
+    } else {
+        (raw.last_exceed_step as f64 * case.dt_s - case.t_step_s).max(0.0)
+    };
+    let overshoot_ratio = if is_step {
+        (raw.peak_x_a - final_x_a.abs()) / final_x_a.abs()
+    } else {
+        f64::NAN
+    };
+    let cs = raw.current_steps.max(1) as f64;
+    let finite = [
+        raw.peak_x_a,
+        raw.peak_orbit_a,
+        raw.peak_orbit_b,
+        raw.max_current,
+        raw.sum_ctrl_sq,
+    ]
+    .iter()
+    .all(|v| v.is_finite());
+    let outcome = if raw.status == Status::Touchdown {
+        Outcome::Touchdown
+    } else if raw.status == Status::NonFinite
+        || !finite
+        || raw.solve_failures as f64 > 0.01 * raw.solves as f64
+    {
+        Outcome::Diverged
+    } else if is_step && settling_time_s > case.unsettled_threshold_s() {
+        Outcome::Unsettled
+    } else {
+        Outcome::Stable
+    };
+    Metrics {
+        outcome,
+        peak_x_a_m: raw.peak_x_a,
+        final_x_a_m: final_x_a,
+        peak_orbit_a_m: raw.peak_orbit_a,
+        peak_orbit_b_m: raw.peak_orbit_b,
+        final_orbit_a_m: if raw.final_count == 0 {
+            f64::NAN
+        } else {
+            raw.final_orbit_a
+        },
+        final_orbit_b_m: if raw.final_count == 0 {
+            f64::NAN
+        } else {
+            raw.final_orbit_b
+        },
+        max_current_a: raw.max_current,
+        saturated: raw.saturated_steps > 0,
+        saturated_fraction: raw.saturated_steps as f64 / cs,
+        rms_control_current_a: (raw.sum_ctrl_sq / (4.0 * cs)).sqrt(),
+        settling_time_s,
+        overshoot_ratio,
+        solve_failures: raw.solve_failures,
+        steps: raw.steps,
+    }
+}

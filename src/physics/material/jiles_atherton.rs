@@ -1,0 +1,98 @@
+//! Jiles–Atherton hysteresis of the FeCrCo 48/5 rotor (paper eq. 18-21, Table 6, MODEL.md §5).
+//!
+//! ```text
+//! B = mu0 (H + M)                                                   (eq. 18)
+//! H_eff = H + alpha M                                               (eq. 20)
+//! M_an = M_s L(H_eff / a)                                           (eq. 21)
+//! M = c M_an + (1 - c) M_irr        =>  M_irr = (M - c M_an) / (1 - c)
+//! X = dM/dH_eff = c dM_an/dH_eff + (1 - c) delta* (M_an - M_irr) / (k delta)   (eq. 19)
+//! delta = sign(dH_eff),  delta* = 1 if (M_an - M_irr) delta > 0 else 0
+//! dM/dH = X / (1 - alpha X)
+//! ```
+//!
+//! A material element's whole state is `(H, M)`. `M` is integrated in `H_eff` (where `X` stays
+//! below ~6.5 on the major loop, while `dM/dH` reaches ~260 near the coercive field) with
+//! classical RK4 sub-steps, always from a committed state in one direction:
+//! `n_sub = clamp(ceil(|H_eff - H_eff0| / 200 A/m), 1, 256)`. The WGSL twin is
+//! `ja_dm_dheff` / `ja_integrate` in `shaders/material.wgsl`.
+
+use super::langevin::langevin;
+
+/// Jiles–Atherton parameters (Table 6). Defaults are the paper's FeCrCo 48/5 fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JilesAtherton {
+    /// Interdomain coupling `alpha` (-); default 0.15.
+    pub alpha: f64,
+    /// Reversibility `c` (-); default 0.20.
+    pub c: f64,
+    /// Langevin shape parameter `a` (A/m); default 9.94e4.
+    pub a: f64,
+    /// Pinning coefficient `k` (A/m); default 5.16e4.
+    pub k: f64,
+    /// Saturation magnetisation `M_s` (A/m); default 2.02e6.
+    pub ms: f64,
+    /// Largest RK4 sub-step in `H_eff` (A/m); default 200 (MODEL.md §4).
+    pub sub_step: f64,
+}
+
+/// Most RK4 sub-steps one integration takes (MODEL.md §4).
+pub const MAX_SUB_STEPS: u32 = 256;
+
+impl Default for JilesAtherton {
+    fn default() -> Self {
+        JilesAtherton {
+            alpha: 0.15,
+            c: 0.20,
+            a: 9.94e4,
+            k: 5.16e4,
+            ms: 2.02e6,
+            sub_step: 200.0,
+        }
+    }
+}
+
+impl JilesAtherton {
+    /// `X = dM/dH_eff` at `(H_eff, M)` moving in direction `delta` (+1 or -1), eq. (19).
+    #[inline]
+    pub fn dm_dheff(&self, h_eff: f64, m: f64, delta: f64) -> f64 {
+        let (l, dl) = langevin(h_eff / self.a);
+        let m_an = self.ms * l;
+        let dm_an = self.ms / self.a * dl;
+        let m_irr = (m - self.c * m_an) / (1.0 - self.c);
+        let diff = m_an - m_irr;
+        let delta_star = if diff * delta > 0.0 { 1.0 } else { 0.0 };
+        self.c * dm_an + (1.0 - self.c) * delta_star * diff / (self.k * delta)
+    }
+
+    /// Number of RK4 sub-steps from `H_eff0` to `H_eff1`.
+    #[inline]
+    pub fn sub_steps(&self, h_eff0: f64, h_eff1: f64) -> u32 {
+        let n = ((h_eff1 - h_eff0).abs() / self.sub_step).ceil();
+        n.clamp(1.0, MAX_SUB_STEPS as f64) as u32
+    }
+
+    /// Integrates `M` from `(H_eff0, M0)` to `H_eff1` in one direction.
+    ///
+    /// Returns `(M1, X)` with `X` the last stage slope (the Newton derivative of the solve).
+    /// For `H_eff1 == H_eff0` it returns `M0` and the slope in direction `delta_if_equal`.
+    #[inline]
+    pub fn integrate(&self, h_eff0: f64, m0: f64, h_eff1: f64, delta_if_equal: f64) -> (f64, f64) {
+        if h_eff1 == h_eff0 {
+            return (m0, self.dm_dheff(h_eff0, m0, delta_if_equal));
+        }
+        let delta = if h_eff1 > h_eff0 { 1.0 } else { -1.0 };
+        let n_sub = self.sub_steps(h_eff0, h_eff1);
+        let step = (h_eff1 - h_eff0) / n_sub as f64;
+        let mut m = m0;
+        let mut k4 = 0.0;
+        for j in 0..n_sub {
+            let he = h_eff0 + j as f64 * step;
+            let k1 = self.dm_dheff(he, m, delta);
+            let k2 = self.dm_dheff(he + 0.5 * step, m + 0.5 * step * k1, delta);
+            let k3 = self.dm_dheff(he + 0.5 * step, m + 0.5 * step * k2, delta);
+            k4 = self.dm_dheff(he + step, m + step * k3, delta);
+            m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        }
+        (m, k4)
+    }
+}

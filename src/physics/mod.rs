@@ -1,0 +1,17 @@
+//! The physics of the flywheel, one module per subsystem (MODEL.md §1-6). Pure functions and
+//! plain structs; every field carries its unit and default.
+//!
+//! - [`flywheel`]: sizing, stresses, energy (Sec. 3.1, eq. 1-11);
+//! - [`rotor`]: rigid-rotor dynamics, unbalance (Sec. 4, eq. 12-13);
+//! - [`controller`]: PD loops and amplifiers (Tables 3, 5);
+//! - [`electromagnet`]: load line and forces (eq. 14-17, 23);
+//! - [`material`]: linear and Jiles–Atherton rotor material, the operating-point solve
+//!   (eq. 18-22);
+//! - [`rotation`]: rotation angle and material transport (Sec. 4, Fig. 10).
+
+pub mod controller;
+pub mod electromagnet;
+pub mod flywheel;
+pub mod material;
+pub mod rotation;
+pub mod rotor;
