@@ -1,0 +1,75 @@
+//! The one narrow interface between the sweep engine and the paths that integrate cases:
+//! validated cases in, metrics out (in the same order).
+
+use crate::case::Case;
+use crate::cpu;
+use crate::error::Error;
+use crate::metrics::Metrics;
+use rayon::prelude::*;
+
+/// What a backend reports about itself (recorded in `summary.json`).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
+pub struct BackendInfo {
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// `f64` or `f32`.
+    pub precision: String,
+    /// Adapter name (GPU) or a CPU description.
+    pub adapter: String,
+    /// Adapter device type (`Cpu`, `DiscreteGpu`, ...), or `host` for the CPU path.
+    pub device_type: String,
+    /// Worker threads (CPU path), 0 for the GPU.
+    pub threads: usize,
+}
+
+/// A path that runs cases to metrics.
+pub trait Backend: Send + Sync {
+    /// Describes the backend.
+    fn info(&self) -> BackendInfo;
+    /// Runs `cases`, calling `progress(k)` as k more cases complete; results in input order.
+    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error>;
+}
+
+/// The f64 CPU reference path on a rayon pool of `threads` workers.
+pub struct CpuBackend {
+    pool: rayon::ThreadPool,
+    threads: usize,
+}
+
+impl CpuBackend {
+    /// A CPU backend with `threads` workers (0: one per core).
+    pub fn new(threads: usize) -> Result<Self, Error> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::Input(format!("--threads {threads}: {e}")))?;
+        let threads = pool.current_num_threads();
+        Ok(CpuBackend { pool, threads })
+    }
+}
+
+impl Backend for CpuBackend {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            backend: "cpu".into(),
+            precision: "f64".into(),
+            adapter: format!("rayon ({} threads)", self.threads),
+            device_type: "host".into(),
+            threads: self.threads,
+        }
+    }
+
+    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
+        Ok(self.pool.install(|| {
+            cases
+                .par_iter()
+                .with_max_len(1)
+                .map(|c| {
+                    let m = cpu::run_case(c).0;
+                    progress(1);
+                    m
+                })
+                .collect()
+        }))
+    }
+}
