@@ -27,7 +27,8 @@ pub trait Backend: Send + Sync {
     /// Describes the backend.
     fn info(&self) -> BackendInfo;
     /// Runs `cases`, calling `progress(k)` as k more cases complete; results in input order.
-    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error>;
+    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync))
+    -> Result<Vec<Metrics>, Error>;
 }
 
 /// The f64 CPU reference path on a rayon pool of `threads` workers.
@@ -59,7 +60,11 @@ impl Backend for CpuBackend {
         }
     }
 
-    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
+    fn run(
+        &self,
+        cases: &[Case],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<Metrics>, Error> {
         Ok(self.pool.install(|| {
             cases
                 .par_iter()

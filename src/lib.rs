@@ -13,6 +13,7 @@ pub mod case;
 pub mod cli;
 pub mod cpu;
 pub mod error;
+pub mod gpu;
 pub mod metrics;
 pub mod output;
 pub mod physics;

@@ -60,6 +60,9 @@ pub enum Status {
     Touchdown,
     /// Stopped at stage (2) by a non-finite state.
     NonFinite,
+    /// GPU only: the adapter cut the kernel's loops short (a software adapter's loop limit);
+    /// the case's numbers are not valid and the driver refuses them.
+    LoopLimit,
 }
 
 impl Status {
@@ -69,6 +72,7 @@ impl Status {
             Status::Running => 0,
             Status::Touchdown => 1,
             Status::NonFinite => 2,
+            Status::LoopLimit => 3,
         }
     }
     /// Inverse of [`Status::code`].
@@ -76,6 +80,7 @@ impl Status {
         match c {
             1 => Status::Touchdown,
             2 => Status::NonFinite,
+            3 => Status::LoopLimit,
             _ => Status::Running,
         }
     }
@@ -295,6 +300,7 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
     let outcome = if raw.status == Status::Touchdown {
         Outcome::Touchdown
     } else if raw.status == Status::NonFinite
+        || raw.status == Status::LoopLimit
         || !finite
         || raw.solve_failures as f64 > 0.01 * raw.solves as f64
     {

@@ -1,0 +1,109 @@
+// Shared structs of the ensemble kernel. Rust twins: `src/gpu/layout.rs` (`GpuCase`,
+// `GpuState`, `GpuDispatch`); a test checks every member's offset against them with naga.
+//
+// `real` is f32 or f64: the host prepends `alias real = ...;` and the precision constants
+// (SOLVE_TOL, SERIES_BELOW, LONG_SERIES_BELOW, EPS, MU0, PI, LN2_HI, LN2_LO, PIO2_HI, PIO2_LO)
+// before this file (`src/gpu/shader.rs`). Every literal here is an abstract float, so the same
+// text serves both precisions.
+
+// One case's parameters, derived on the host in f64 (MODEL.md §1-7).
+struct GpuCase {
+    m_kg: real,
+    it_kgm2: real,
+    ip_kgm2: real,
+    a_m: real,
+    b_m: real,
+    m_eps_kgm: real,
+    u_c_kgm2: real,
+    omega: real,
+    unbalance_scale: real,
+    p_a_per_m: real,
+    d_as_per_m: real,
+    tau_d_s: real,
+    i0_a: real,
+    i_sat_a: real,
+    force_n: real,
+    dt_s: real,
+    clearance_m: real,
+    a_p_m2: real,
+    g0_m: real,
+    l_r_m: real,
+    turns: real,
+    mu_r: real,
+    ja_alpha: real,
+    ja_c: real,
+    ja_a: real,
+    ja_k: real,
+    ja_ms: real,
+    ja_sub_step: real,
+    n_steps: u32,
+    n_step: u32,
+    n_final: u32,
+    hop_r: u32,
+    angle_w: u32,
+    n_cells: u32,
+    material: u32,      // 0 linear, 1 Jiles-Atherton
+    ring_offset: u32,   // first ring element of this case in `ring` (2 n_cells elements)
+    trace_every: u32,   // 0: no trace
+    trace_offset: u32,  // first trace row of this case in `trace`
+}
+
+// One case's state between dispatches; the accumulators are `RawMetrics` (src/metrics.rs).
+struct GpuState {
+    q: array<real, 4>,
+    qd: array<real, 4>,
+    z: array<real, 4>,
+    peak_x_a: real,
+    peak_orbit_a: real,
+    peak_orbit_b: real,
+    final_sum_x_a: real,
+    final_orbit_a: real,
+    final_orbit_b: real,
+    max_current: real,
+    sum_ctrl_sq: real,
+    settle_center: real,
+    settle_band: real,
+    status: u32,          // 0 running, 1 touchdown, 2 non-finite
+    steps: u32,
+    current_steps: u32,
+    final_count: u32,
+    saturated_steps: u32,
+    solve_failures: u32,
+    solves: u32,
+    hops: u32,
+    last_exceed_step: i32,
+    n_next: u32,          // next step to run
+}
+
+struct GpuDispatch {
+    n_cases: u32,
+    k_steps: u32,         // steps per dispatch (a slice)
+    _pad0: u32,
+    _pad1: u32,
+}
+
+// Values of one trace row (src/cli/simulate.rs TRACE_COLUMNS after t_s).
+const TRACE_WIDTH: u32 = 16u;
+
+// The straight line `w_h H + w_m M = t` in the material's (H, M) plane (src/physics/material).
+struct Line {
+    w_h: real,
+    w_m: real,
+    t: real,
+}
+
+// Jiles-Atherton parameters (Table 6) and the RK4 sub-step width.
+struct Ja {
+    alpha: real,
+    c: real,
+    a: real,
+    k: real,
+    ms: real,
+    sub_step: real,
+}
+
+struct Solve {
+    h: real,
+    m: real,
+    converged: bool,
+}

@@ -1,0 +1,142 @@
+// Rotor material and the operating-point solve. CPU twins: `src/physics/material/langevin.rs`
+// (`langevin`), `jiles_atherton.rs` (`dm_dheff`, `sub_steps`, `integrate`) and `mod.rs`
+// (`bracket`, `solve_ja`, `solve_operating_point`). Equations: MODEL.md §4-5, paper eq. 17-21.
+
+// (L(x), L'(x)): short series below SERIES_BELOW, long series below LONG_SERIES_BELOW (f64
+// only; empty in f32), 1/x^2 above 20, closed forms in between.
+fn langevin(x: real) -> vec2<real> {
+    let ax = abs(x);
+    if ax < SERIES_BELOW {
+        let y = x * x;
+        let l = x * (1.0 / 3.0 + y * (-1.0 / 45.0 + y * (2.0 / 945.0 + y * (-1.0 / 4725.0 + y * 2.0 / 93555.0))));
+        let dl = 1.0 / 3.0 + y * (-1.0 / 15.0 + y * (2.0 / 189.0 + y * (-1.0 / 675.0 + y * 2.0 / 10395.0)));
+        return vec2<real>(l, dl);
+    } else if ax < LONG_SERIES_BELOW {
+        let y = x * x;
+        var l: real = 2.3106432599002624e-11;
+        l = 0.3333333333333333 + y * (-0.022222222222222223 + y * (0.0021164021164021165 + y * (-0.00021164021164021165
+            + y * (2.1377799155576935e-05 + y * (-2.1644042808063972e-06 + y * (2.1925947851873778e-07
+            + y * (-2.2214608789979678e-08 + y * (2.2507846516808994e-09 + y * (-2.2805151204592183e-10 + y * l)))))))));
+        var dl: real = 4.852350845790551e-10;
+        dl = 0.3333333333333333 + y * (-0.06666666666666667 + y * (0.010582010582010581 + y * (-0.0014814814814814814
+            + y * (0.0001924001924001924 + y * (-2.380844708887037e-05 + y * (2.8503732207435913e-06
+            + y * (-3.332191318496952e-07 + y * (3.8263339078575285e-08 + y * (-4.332978728872515e-09 + y * dl)))))))));
+        return vec2<real>(x * l, dl);
+    } else if ax > 20.0 {
+        return vec2<real>(sign(x) - 1.0 / x, 1.0 / (x * x));
+    }
+    let e = exp_real(-2.0 * ax);
+    let coth = sign(x) * (1.0 + e) / (1.0 - e);
+    let one_minus = 1.0 - e;
+    return vec2<real>(coth - 1.0 / x, 1.0 / (x * x) - 4.0 * e / (one_minus * one_minus));
+}
+
+// X = dM/dH_eff at (H_eff, M) moving in direction delta (+1 or -1), eq. (19).
+fn ja_dm_dheff(ja: Ja, h_eff: real, m: real, delta: real) -> real {
+    let ld = langevin(h_eff / ja.a);
+    let m_an = ja.ms * ld.x;
+    let dm_an = ja.ms / ja.a * ld.y;
+    let m_irr = (m - ja.c * m_an) / (1.0 - ja.c);
+    let diff = m_an - m_irr;
+    let delta_star = select(real(0.0), real(1.0), diff * delta > 0.0);
+    return ja.c * dm_an + (1.0 - ja.c) * delta_star * diff / (ja.k * delta);
+}
+
+fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {
+    let n = ceil(abs(h_eff1 - h_eff0) / ja.sub_step);
+    return u32(clamp(n, 1.0, 256.0));
+}
+
+// Integrates M from (H_eff0, M0) to H_eff1 in one direction with RK4 sub-steps; returns
+// (M1, last stage slope), or (M0, slope in direction delta_if_equal) when H_eff1 == H_eff0.
+fn ja_integrate(ja: Ja, h_eff0: real, m0: real, h_eff1: real, delta_if_equal: real) -> vec2<real> {
+    if h_eff1 == h_eff0 {
+        return vec2<real>(m0, ja_dm_dheff(ja, h_eff0, m0, delta_if_equal));
+    }
+    let delta = select(real(-1.0), real(1.0), h_eff1 > h_eff0);
+    let n_sub = ja_sub_steps(ja, h_eff0, h_eff1);
+    let step = (h_eff1 - h_eff0) / real(n_sub);
+    var m = m0;
+    var k4: real = 0.0;
+    for (var j = 0u; j < n_sub; j++) {
+        let he = h_eff0 + real(j) * step;
+        let k1 = ja_dm_dheff(ja, he, m, delta);
+        let k2 = ja_dm_dheff(ja, he + 0.5 * step, m + 0.5 * step * k1, delta);
+        let k3 = ja_dm_dheff(ja, he + 0.5 * step, m + 0.5 * step * k2, delta);
+        k4 = ja_dm_dheff(ja, he + step, m + step * k3, delta);
+        m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    return vec2<real>(m, k4);
+}
+
+fn solve_scale(line: Line, h: real, m: real) -> real {
+    return abs(line.t) + line.w_h * abs(h) + line.w_m * abs(m);
+}
+
+// The safeguarded Newton solve on H_eff (MODEL.md §4), from the committed state (h0, m0).
+fn solve_ja(ja: Ja, h0: real, m0: real, line: Line) -> Solve {
+    let h_eff0 = h0 + ja.alpha * m0;
+    let r0 = line.w_h * h0 + line.w_m * m0 - line.t;
+    var out = Solve(h0, m0, true);
+    if abs(r0) <= SOLVE_TOL * solve_scale(line, h0, m0) {
+        return out;
+    }
+    // bracket: R >= 0 above (t + |w_m - alpha w_h| M_s) / w_h, mirror below
+    let centre = line.t / line.w_h;
+    let half = abs(line.w_m - ja.alpha * line.w_h) * BRACKET_MS_MARGIN * ja.ms / line.w_h;
+    var lo = centre - half;
+    var hi = centre + half;
+    if r0 < 0.0 {
+        lo = max(lo, h_eff0);
+    } else {
+        hi = min(hi, h_eff0);
+    }
+    let delta0 = select(real(-1.0), real(1.0), r0 < 0.0);
+    let x0 = ja_dm_dheff(ja, h_eff0, m0, delta0);
+    var dr = line.w_h * (1.0 - ja.alpha * x0) + line.w_m * x0;
+    var x = h_eff0;
+    var r = r0;
+    var best_abs_r = abs(r0);
+    for (var it = 1u; it <= 40u; it++) {
+        var xn = x - r / dr;
+        if !(xn > lo && xn < hi) {
+            xn = 0.5 * (lo + hi);
+        }
+        x = xn;
+        let ms = ja_integrate(ja, h_eff0, m0, x, delta0);
+        let m = ms.x;
+        let slope = ms.y;
+        let h = x - ja.alpha * m;
+        r = line.w_h * h + line.w_m * m - line.t;
+        dr = line.w_h * (1.0 - ja.alpha * slope) + line.w_m * slope;
+        if abs(r) < best_abs_r {
+            best_abs_r = abs(r);
+            out.h = h;
+            out.m = m;
+        }
+        if abs(r) <= SOLVE_TOL * solve_scale(line, h, m) {
+            out.h = h;
+            out.m = m;
+            return out;
+        }
+        if r < 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        if hi - lo <= 4.0 * EPS * max(abs(lo), abs(hi)) {
+            return out;
+        }
+    }
+    out.converged = false;
+    return out;
+}
+
+// Linear material closed form, or the Jiles-Atherton solve.
+fn solve_operating_point(material: u32, mu_r: real, ja: Ja, h0: real, m0: real, line: Line) -> Solve {
+    if material == 0u {
+        let h = line.t / (line.w_h + line.w_m * (mu_r - 1.0));
+        return Solve(h, (mu_r - 1.0) * h, true);
+    }
+    return solve_ja(ja, h0, m0, line);
+}

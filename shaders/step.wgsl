@@ -1,0 +1,223 @@
+// The ensemble kernel: one invocation = one case, advanced by up to `k_steps` steps per
+// dispatch. CPU twin: `src/cpu/step.rs` (`step`, `stage_rates`), same names, same order:
+// (1) hop, (2) sensors/checks/displacement metrics, (3) currents/current metrics,
+// (4) operating-point solves and forces, (5) generalised forces, (6) RK4 (MODEL.md §7).
+
+@group(0) @binding(0) var<storage, read> cases: array<GpuCase>;
+@group(0) @binding(1) var<storage, read_write> states: array<GpuState>;
+@group(0) @binding(2) var<storage, read_write> ring: array<vec2<real>>;
+@group(0) @binding(3) var<storage, read_write> trace: array<real>;
+@group(0) @binding(4) var<uniform> dispatch: GpuDispatch;
+
+fn hop_due(n: u32, hop_r: u32) -> bool {
+    return n >= 1u && n * hop_r < (n - 1u) * hop_r;
+}
+
+fn element_under(p: u32, hops: u32, n_cells: u32) -> u32 {
+    return (p * (n_cells / 4u) + n_cells - hops % n_cells) % n_cells;
+}
+
+fn sensors(c: GpuCase, q: array<real, 4>) -> array<real, 4> {
+    return array<real, 4>(q[1] + c.a_m * q[0], q[1] + c.b_m * q[0], q[3] + c.a_m * q[2], q[3] + c.b_m * q[2]);
+}
+
+fn is_finite(x: real) -> bool {
+    // NaN fails both comparisons; Inf fails the magnitude test
+    return x == x && abs(x) <= MAX_REAL;
+}
+
+struct Rates {
+    q: array<real, 4>,
+    qd: array<real, 4>,
+    z: array<real, 4>,
+}
+
+// Derivatives of (q, q', z) at one RK4 stage.
+fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, q: array<real, 4>, qd: array<real, 4>, z: array<real, 4>) -> Rates {
+    var f = q_gen;
+    if c.omega > 0.0 {
+        let g = min(t / UNBALANCE_RAMP_S, 1.0) * c.unbalance_scale * c.omega * c.omega;
+        let cs = cos_sin(th);
+        f[0] += g * c.u_c_kgm2 * cs.x;
+        f[1] += g * c.m_eps_kgm * cs.x;
+        f[2] += g * c.u_c_kgm2 * cs.y;
+        f[3] += g * c.m_eps_kgm * cs.y;
+    }
+    var qdd: array<real, 4>;
+    qdd[0] = (f[0] - c.omega * c.ip_kgm2 * qd[2]) / c.it_kgm2;
+    qdd[1] = f[1] / c.m_kg;
+    qdd[2] = (f[2] + c.omega * c.ip_kgm2 * qd[0]) / c.it_kgm2;
+    qdd[3] = f[3] / c.m_kg;
+    let s = sensors(c, q);
+    var zd: array<real, 4>;
+    for (var j = 0u; j < 4u; j++) {
+        zd[j] = (s[j] - z[j]) / c.tau_d_s;
+    }
+    return Rates(qd, qdd, zd);
+}
+
+fn axpy(y: array<real, 4>, a: real, x: array<real, 4>) -> array<real, 4> {
+    return array<real, 4>(y[0] + a * x[0], y[1] + a * x[1], y[2] + a * x[2], y[3] + a * x[3]);
+}
+
+fn rk4_combine(y: array<real, 4>, dt: real, k1: array<real, 4>, k2: array<real, 4>, k3: array<real, 4>, k4: array<real, 4>) -> array<real, 4> {
+    var out: array<real, 4>;
+    for (var j = 0u; j < 4u; j++) {
+        out[j] = y[j] + dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    return out;
+}
+
+// Advances the case by step n. Returns false when it stopped at (2).
+fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
+    // (1) hop the ring if due
+    if hop_due(n, c.hop_r) {
+        (*st).hops = ((*st).hops + 1u) % c.n_cells;
+    }
+
+    // (2) sensors, checks, displacement metrics
+    let s = sensors(c, (*st).q);
+    var finite = true;
+    for (var j = 0u; j < 4u; j++) {
+        finite = finite && is_finite(s[j]) && is_finite((*st).qd[j]) && is_finite((*st).z[j]);
+    }
+    if !finite {
+        (*st).status = 2u;
+        return false;
+    }
+    (*st).steps += 1u;
+    let orbit_a = sqrt(s[0] * s[0] + s[2] * s[2]);
+    let orbit_b = sqrt(s[1] * s[1] + s[3] * s[3]);
+    (*st).peak_x_a = max((*st).peak_x_a, abs(s[0]));
+    (*st).peak_orbit_a = max((*st).peak_orbit_a, orbit_a);
+    (*st).peak_orbit_b = max((*st).peak_orbit_b, orbit_b);
+    if n >= c.n_final {
+        (*st).final_sum_x_a += s[0];
+        (*st).final_count += 1u;
+        (*st).final_orbit_a = max((*st).final_orbit_a, orbit_a);
+        (*st).final_orbit_b = max((*st).final_orbit_b, orbit_b);
+    }
+    if (*st).settle_band >= 0.0 && abs(s[0] - (*st).settle_center) > (*st).settle_band {
+        (*st).last_exceed_step = i32(n);
+    }
+    let max_s = max(max(abs(s[0]), abs(s[1])), max(abs(s[2]), abs(s[3])));
+    if max_s >= c.clearance_m {
+        (*st).status = 1u;
+        return false;
+    }
+
+    // (3) controller currents and clamps; current metrics
+    var coil: array<vec2<real>, 4>;
+    var saturated = false;
+    for (var j = 0u; j < 4u; j++) {
+        let i_c = -(c.p_a_per_m * s[j] + c.d_as_per_m * (s[j] - (*st).z[j]) / c.tau_d_s);
+        let i_plus = clamp(c.i0_a + i_c, 0.0, c.i_sat_a);
+        let i_minus = clamp(c.i0_a - i_c, 0.0, c.i_sat_a);
+        coil[j] = vec2<real>(i_plus, i_minus);
+        (*st).max_current = max(max((*st).max_current, i_plus), i_minus);
+        saturated = saturated || i_plus >= c.i_sat_a || i_minus >= c.i_sat_a;
+        let i_ctrl = 0.5 * (i_plus - i_minus);
+        (*st).sum_ctrl_sq += i_ctrl * i_ctrl;
+    }
+    (*st).current_steps += 1u;
+    if saturated {
+        (*st).saturated_steps += 1u;
+    }
+
+    // (4) operating-point solves and bearing forces; loop j = 2 axis + bearing, the + magnet
+    // of an axis is p = axis, the - magnet p = axis + 2
+    let ja = Ja(c.ja_alpha, c.ja_c, c.ja_a, c.ja_k, c.ja_ms, c.ja_sub_step);
+    var f_amb: array<real, 4>;
+    for (var j = 0u; j < 4u; j++) {
+        let axis = j / 2u;
+        let bearing = j % 2u;
+        var f_axis: real = 0.0;
+        for (var side = 0u; side < 2u; side++) {
+            let p = axis + 2u * side;
+            let sgn = select(real(-1.0), real(1.0), side == 0u);
+            let g = c.g0_m - sgn * s[j];
+            let line = Line(1.0 + c.l_r_m / (2.0 * g), 1.0, c.turns * coil[j][side] / (2.0 * g));
+            let e = c.ring_offset + bearing * c.n_cells + element_under(p, (*st).hops, c.n_cells);
+            let committed = ring[e];
+            let solve = solve_operating_point(c.material, c.mu_r, ja, committed.x, committed.y, line);
+            ring[e] = vec2<real>(solve.h, solve.m);
+            (*st).solves += 1u;
+            if !solve.converged {
+                (*st).solve_failures += 1u;
+            }
+            let b = MU0 * (solve.h + solve.m);
+            f_axis += sgn * (c.a_p_m2 * b * b / MU0);
+        }
+        f_amb[j] = f_axis;
+    }
+
+    // (5) generalised forces B_T f_AMB, held over the step; the step force at the centre of mass
+    var q_gen = array<real, 4>(c.a_m * f_amb[0] + c.b_m * f_amb[1], f_amb[0] + f_amb[1], c.a_m * f_amb[2] + c.b_m * f_amb[3], f_amb[2] + f_amb[3]);
+    if n >= c.n_step {
+        q_gen[1] += c.force_n;
+    }
+
+    // (6) classical RK4 of (q, q', z)
+    let dt = c.dt_s;
+    let t = real(n) * dt;
+    let th = 2.0 * PI * real(n * c.angle_w) / 4294967296.0;
+    let q = (*st).q;
+    let qd = (*st).qd;
+    let z = (*st).z;
+    let k1 = stage_rates(c, q_gen, t, th, q, qd, z);
+    let th_half = th + 0.5 * c.omega * dt;
+    let k2 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, axpy(q, 0.5 * dt, k1.q), axpy(qd, 0.5 * dt, k1.qd), axpy(z, 0.5 * dt, k1.z));
+    let k3 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, axpy(q, 0.5 * dt, k2.q), axpy(qd, 0.5 * dt, k2.qd), axpy(z, 0.5 * dt, k2.z));
+    let th_full = th + c.omega * dt;
+    let k4 = stage_rates(c, q_gen, t + dt, th_full, axpy(q, dt, k3.q), axpy(qd, dt, k3.qd), axpy(z, dt, k3.z));
+    (*st).q = rk4_combine(q, dt, k1.q, k2.q, k3.q, k4.q);
+    (*st).qd = rk4_combine(qd, dt, k1.qd, k2.qd, k3.qd, k4.qd);
+    (*st).z = rk4_combine(z, dt, k1.z, k2.z, k3.z, k4.z);
+
+    if c.trace_every > 0u && n % c.trace_every == 0u {
+        let row = c.trace_offset + (n / c.trace_every) * TRACE_WIDTH;
+        for (var j = 0u; j < 4u; j++) {
+            trace[row + j] = s[j];
+            trace[row + 4u + j] = f_amb[j];
+            trace[row + 8u + 2u * j] = coil[j].x;
+            trace[row + 9u + 2u * j] = coil[j].y;
+        }
+    }
+    return true;
+}
+
+@compute @workgroup_size(64)
+fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= dispatch.n_cases {
+        return;
+    }
+    let c = cases[i];
+    var st = states[i];
+    // A software adapter may cut loops short (lavapipe leaves every loop after 65535
+    // iterations per invocation); `left_normally` tells that apart from the exits below.
+    var left_normally = false;
+    var k = 0u;
+    loop {
+        if k >= dispatch.k_steps {
+            left_normally = true;
+            break;
+        }
+        let n = st.n_next;
+        if n >= c.n_steps || st.status != 0u {
+            left_normally = true;
+            break;
+        }
+        let running = step(c, &st, n);
+        st.n_next = n + 1u;
+        if !running {
+            left_normally = true;
+            break;
+        }
+        k += 1u;
+    }
+    if !left_normally {
+        st.status = 3u;
+    }
+    states[i] = st;
+}

@@ -1,0 +1,173 @@
+//! Adapter and device set-up, and the kernel's compute pipelines (one per precision).
+
+use super::shader::{self, ENTRY_POINT, Precision};
+use crate::error::Error;
+use std::sync::Arc;
+
+/// What was picked.
+#[derive(Debug, Clone)]
+pub struct AdapterSummary {
+    /// Adapter name as the driver reports it.
+    pub name: String,
+    /// Backend (Vulkan, Metal, Dx12).
+    pub backend: String,
+    /// Device type (DiscreteGpu, Cpu, ...).
+    pub device_type: String,
+    /// Whether the adapter offers `SHADER_F64`.
+    pub f64: bool,
+}
+
+/// A device, its queue and the compiled kernels.
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What was picked.
+    pub summary: AdapterSummary,
+    /// The device's limits (the adapter's own).
+    pub limits: wgpu::Limits,
+    pipelines: std::sync::Mutex<Vec<(Precision, Arc<wgpu::ComputePipeline>)>>,
+}
+
+fn describe(a: &wgpu::Adapter) -> AdapterSummary {
+    let info = a.get_info();
+    AdapterSummary {
+        name: info.name.clone(),
+        backend: format!("{:?}", info.backend),
+        device_type: format!("{:?}", info.device_type),
+        f64: a.features().contains(wgpu::Features::SHADER_F64),
+    }
+}
+
+/// Lists the compute-capable adapters (Vulkan, Metal, DX12; GL is left out: no f64 and no
+/// guarantee of compute).
+pub fn list_adapters() -> Vec<AdapterSummary> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY))
+        .iter()
+        .map(describe)
+        .collect()
+}
+
+impl GpuContext {
+    /// Opens the best adapter whose name contains `name_filter` (case-insensitive), one that
+    /// offers `SHADER_F64` when `need_f64`. Prefers discrete, then integrated GPUs, then the
+    /// rest (lavapipe reports `Cpu`).
+    pub fn new(name_filter: Option<&str>, need_f64: bool) -> Result<Self, Error> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
+        let all: Vec<String> = adapters.iter().map(|a| describe(a).name).collect();
+        let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
+            wgpu::DeviceType::DiscreteGpu => 0,
+            wgpu::DeviceType::IntegratedGpu => 1,
+            wgpu::DeviceType::VirtualGpu => 2,
+            _ => 3,
+        };
+        let mut candidates: Vec<wgpu::Adapter> = adapters
+            .into_iter()
+            .filter(|a| {
+                name_filter
+                    .is_none_or(|f| a.get_info().name.to_lowercase().contains(&f.to_lowercase()))
+            })
+            .filter(|a| !need_f64 || a.features().contains(wgpu::Features::SHADER_F64))
+            .collect();
+        candidates.sort_by_key(rank);
+        let Some(adapter) = candidates.into_iter().next() else {
+            let what = match (name_filter, need_f64) {
+                (Some(f), true) => format!("no GPU adapter named like {f:?} with SHADER_F64"),
+                (Some(f), false) => format!("no GPU adapter named like {f:?}"),
+                (None, true) => {
+                    "no GPU adapter with SHADER_F64 (f64 kernels); use --precision f32".to_string()
+                }
+                (None, false) => "no GPU adapter found (Vulkan/Metal/DX12)".to_string(),
+            };
+            let seen = if all.is_empty() {
+                "none".to_string()
+            } else {
+                all.join(", ")
+            };
+            return Err(Error::NoAdapter(format!(
+                "{what}; adapters seen: {seen}. On Linux without a GPU install mesa-vulkan-drivers and libvulkan1 (lavapipe), or use --backend cpu"
+            )));
+        };
+        let summary = describe(&adapter);
+        let mut features = wgpu::Features::empty();
+        if summary.f64 {
+            features |= wgpu::Features::SHADER_F64;
+        }
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("rotorsweep"),
+            required_features: features,
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| Error::Gpu(format!("request_device on {}: {e}", summary.name)))?;
+        // Errors are caught with error scopes; anything uncaptured is reported, not a panic.
+        device.on_uncaptured_error(Arc::new(|e| eprintln!("wgpu error: {e}")));
+        Ok(GpuContext {
+            device,
+            queue,
+            summary,
+            limits,
+            pipelines: std::sync::Mutex::new(Vec::new()),
+        })
+    }
+
+    /// Steps per dispatch for this adapter. Mesa's software rasteriser (lavapipe) caps the loop
+    /// iterations of one shader invocation at 65535 over all its loops together and then
+    /// silently leaves every loop; one step takes ~60 back-edges, so slices there are short.
+    /// The kernel detects a slice cut short and the host refuses its results.
+    pub fn default_k_steps(&self) -> u32 {
+        if self.summary.device_type == "Cpu" {
+            32
+        } else {
+            1000
+        }
+    }
+
+    /// The kernel for precision `p`, compiled once.
+    pub fn pipeline(&self, p: Precision) -> Result<Arc<wgpu::ComputePipeline>, Error> {
+        if p == Precision::F64 && !self.summary.f64 {
+            return Err(Error::NoAdapter(format!(
+                "adapter {} lacks SHADER_F64: use --precision f32",
+                self.summary.name
+            )));
+        }
+        let mut cache = self.pipelines.lock().expect("pipeline cache");
+        if let Some((_, pl)) = cache.iter().find(|(q, _)| *q == p) {
+            return Ok(pl.clone());
+        }
+        let src = shader::source(p);
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(p.name()),
+                source: wgpu::ShaderSource::Wgsl(src.into()),
+            });
+        let pipeline = self
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(ENTRY_POINT),
+                layout: None,
+                module: &module,
+                entry_point: Some(ENTRY_POINT),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!(
+                "{} kernel on {}: {e}",
+                p.name(),
+                self.summary.name
+            )));
+        }
+        let pipeline = Arc::new(pipeline);
+        cache.push((p, pipeline.clone()));
+        Ok(pipeline)
+    }
+}

@@ -1,0 +1,426 @@
+//! Running a batch of cases on the GPU: upload, slices of K steps per dispatch, read back.
+//!
+//! The state lives in storage buffers between dispatches; only the per-case accumulators (and
+//! the trace of a case that asks for one) come back. A step-scenario case that reached its end
+//! runs a second, identical pass with its settling band (see [`crate::metrics`]), like the CPU
+//! path. Batches beyond the adapter's buffer or dispatch limits are split.
+
+use super::context::GpuContext;
+use super::layout::{GpuDispatch, f32_layout, f64_layout};
+use super::shader::Precision;
+use crate::case::Case;
+use crate::error::Error;
+use crate::metrics::RawMetrics;
+use wgpu::util::DeviceExt;
+
+/// Invocations per workgroup (the WGSL `@workgroup_size`).
+pub const WORKGROUP_SIZE: u32 = 64;
+/// Default steps per dispatch: short enough for driver watchdogs on real GPUs.
+pub const DEFAULT_K_STEPS: u32 = 1000;
+
+/// A request for one case's trace.
+#[derive(Debug, Clone, Copy)]
+pub struct TraceRequest {
+    /// Index of the case in the batch.
+    pub case: usize,
+    /// Every K-th step.
+    pub every: u32,
+}
+
+/// The precision-specific side of the host: the Pod structs of one `layout` module.
+trait Layout {
+    type Case: bytemuck::Pod;
+    type State: bytemuck::Pod;
+    const REAL_BYTES: u64;
+    fn case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32) -> Self::Case;
+    fn initial(settle: Option<(f64, f64)>) -> Self::State;
+    fn finished(n_steps: u32) -> Self::State;
+    fn raw(s: &Self::State) -> RawMetrics;
+    fn widen(bytes: &[u8]) -> Vec<f64>;
+}
+
+macro_rules! impl_layout {
+    ($marker:ident, $m:ident, $R:ty) => {
+        struct $marker;
+        impl Layout for $marker {
+            type Case = $m::GpuCase;
+            type State = $m::GpuState;
+            const REAL_BYTES: u64 = std::mem::size_of::<$R>() as u64;
+            fn case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32) -> Self::Case {
+                $m::GpuCase::from_case(c, ring_offset, trace_every, trace_offset)
+            }
+            fn initial(settle: Option<(f64, f64)>) -> Self::State {
+                $m::GpuState::initial(settle)
+            }
+            fn finished(n_steps: u32) -> Self::State {
+                $m::GpuState::finished(n_steps)
+            }
+            fn raw(s: &Self::State) -> RawMetrics {
+                s.raw()
+            }
+            fn widen(bytes: &[u8]) -> Vec<f64> {
+                bytemuck::cast_slice::<u8, $R>(bytes)
+                    .iter()
+                    .map(|v| *v as f64)
+                    .collect()
+            }
+        }
+    };
+}
+
+impl_layout!(F32, f32_layout, f32);
+impl_layout!(F64, f64_layout, f64);
+
+/// Trace rows of one case: `s`, `f_amb` and coil currents (16 values a row).
+pub type Trace = Vec<[f64; 16]>;
+
+/// Result of a batch.
+pub struct BatchResult {
+    /// Accumulators per case, in input order.
+    pub raw: Vec<RawMetrics>,
+    /// The requested trace: rows of 16 values (`s`, `f_amb`, coil currents), one per
+    /// `every` steps from step 0, as far as the case ran.
+    pub trace: Option<Trace>,
+}
+
+/// Runs `cases` in precision `p` with `k_steps` steps per dispatch.
+pub fn run(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k_steps: u32,
+    trace: Option<TraceRequest>,
+) -> Result<BatchResult, Error> {
+    match p {
+        Precision::F32 => run_layout::<F32>(ctx, cases, p, k_steps.max(1), trace),
+        Precision::F64 => run_layout::<F64>(ctx, cases, p, k_steps.max(1), trace),
+    }
+}
+
+/// Largest number of cases in one batch under the device's limits.
+fn batch_capacity<L: Layout>(ctx: &GpuContext, cases: &[Case]) -> usize {
+    let max_binding = ctx
+        .limits
+        .max_storage_buffer_binding_size
+        .min(ctx.limits.max_buffer_size);
+    let max_cells = cases.iter().map(|c| c.n_cells as u64).max().unwrap_or(4);
+    let per_case = [
+        std::mem::size_of::<L::Case>() as u64,
+        std::mem::size_of::<L::State>() as u64,
+        2 * max_cells * 2 * L::REAL_BYTES,
+    ];
+    let by_memory = per_case.iter().map(|b| max_binding / b).min().unwrap_or(1);
+    let by_dispatch =
+        ctx.limits.max_compute_workgroups_per_dimension as u64 * WORKGROUP_SIZE as u64;
+    by_memory.min(by_dispatch).clamp(1, 1 << 20) as usize
+}
+
+fn run_layout<L: Layout>(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k_steps: u32,
+    trace: Option<TraceRequest>,
+) -> Result<BatchResult, Error> {
+    let cap = batch_capacity::<L>(ctx, cases);
+    let mut raw = Vec::with_capacity(cases.len());
+    let mut trace_out = None;
+    for (b, chunk) in cases.chunks(cap).enumerate() {
+        let tr = trace.filter(|t| t.case / cap == b).map(|t| TraceRequest {
+            case: t.case % cap,
+            ..t
+        });
+        let (r, t) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
+        raw.extend(r);
+        if t.is_some() {
+            trace_out = t;
+        }
+    }
+    Ok(BatchResult {
+        raw,
+        trace: trace_out,
+    })
+}
+
+struct Buffers {
+    cases: wgpu::Buffer,
+    states: wgpu::Buffer,
+    ring: wgpu::Buffer,
+    trace: wgpu::Buffer,
+    bind: wgpu::BindGroup,
+}
+
+fn run_batch<L: Layout>(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k_steps: u32,
+    trace: Option<TraceRequest>,
+) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
+    let pipeline = ctx.pipeline(p)?;
+    let dev = &ctx.device;
+    let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut ring_len = 0u64;
+    let mut gpu_cases = Vec::with_capacity(cases.len());
+    let trace_rows = trace
+        .map(|t| cases[t.case].n_steps.div_ceil(t.every))
+        .unwrap_or(0);
+    for (i, c) in cases.iter().enumerate() {
+        let (every, offset) = match trace {
+            Some(t) if t.case == i => (t.every, 0),
+            _ => (0, 0),
+        };
+        gpu_cases.push(L::case(c, ring_len as u32, every, offset));
+        ring_len += 2 * c.n_cells as u64;
+    }
+    let storage =
+        wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+    let case_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("cases"),
+        contents: bytemuck::cast_slice(&gpu_cases),
+        usage: wgpu::BufferUsages::STORAGE,
+    });
+    let initial: Vec<L::State> = cases.iter().map(|_| L::initial(None)).collect();
+    let state_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("states"),
+        contents: bytemuck::cast_slice(&initial),
+        usage: storage,
+    });
+    // wgpu zero-initialises new buffers: the virgin material state (H, M) = (0, 0)
+    let ring_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("ring"),
+        size: ring_len * 2 * L::REAL_BYTES,
+        usage: storage,
+        mapped_at_creation: false,
+    });
+    let trace_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("trace"),
+        size: (trace_rows as u64 * 16).max(1) * L::REAL_BYTES,
+        usage: storage,
+        mapped_at_creation: false,
+    });
+    let dispatch = GpuDispatch {
+        n_cases: cases.len() as u32,
+        k_steps,
+        _pad0: 0,
+        _pad1: 0,
+    };
+    let dispatch_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("dispatch"),
+        contents: bytemuck::bytes_of(&dispatch),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ensemble"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: case_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: state_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: ring_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: trace_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: dispatch_buf.as_entire_binding(),
+            },
+        ],
+    });
+    let bufs = Buffers {
+        cases: case_buf,
+        states: state_buf,
+        ring: ring_buf,
+        trace: trace_buf,
+        bind,
+    };
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(Error::Gpu(format!("buffer set-up: {e}")));
+    }
+    let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
+
+    // pass 1
+    advance(
+        ctx,
+        &pipeline,
+        &bufs,
+        cases.len() as u32,
+        max_steps,
+        k_steps,
+    )?;
+    let states: Vec<L::State> = read_back(ctx, &bufs.states)?;
+    let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect();
+    refuse_cut_short(ctx, &raw, k_steps)?;
+    let trace_out = match trace {
+        Some(t) => {
+            let v = L::widen(&read_bytes(ctx, &bufs.trace)?);
+            // steps that completed all six stages
+            let ran = raw[t.case].current_steps;
+            let rows = (ran.div_ceil(t.every) as usize).min(v.len() / 16);
+            Some(
+                (0..rows)
+                    .map(|r| std::array::from_fn(|j| v[16 * r + j]))
+                    .collect(),
+            )
+        }
+        None => None,
+    };
+
+    // pass 2: settling band, for the cases that need it
+    let settle: Vec<Option<(f64, f64)>> = cases
+        .iter()
+        .zip(&raw)
+        .map(|(c, r)| {
+            r.needs_settling_pass(c)
+                .then(|| (r.final_x_a(), RawMetrics::band_for(r.final_x_a())))
+        })
+        .collect();
+    if settle.iter().any(Option::is_some) {
+        let second: Vec<L::State> = cases
+            .iter()
+            .zip(&settle)
+            .map(|(c, s)| match s {
+                Some(band) => L::initial(Some(*band)),
+                None => L::finished(c.n_steps),
+            })
+            .collect();
+        ctx.queue
+            .write_buffer(&bufs.states, 0, bytemuck::cast_slice(&second));
+        let mut enc = dev.create_command_encoder(&Default::default());
+        enc.clear_buffer(&bufs.ring, 0, None);
+        // a second pass must not overwrite the first pass's trace
+        if trace.is_some() {
+            let stripped: Vec<L::Case> = gpu_cases.iter().map(|c| strip_trace::<L>(c)).collect();
+            ctx.queue
+                .write_buffer(&bufs.cases, 0, bytemuck::cast_slice(&stripped));
+        }
+        ctx.queue.submit([enc.finish()]);
+        advance(
+            ctx,
+            &pipeline,
+            &bufs,
+            cases.len() as u32,
+            max_steps,
+            k_steps,
+        )?;
+        let states2: Vec<L::State> = read_back(ctx, &bufs.states)?;
+        refuse_cut_short(
+            ctx,
+            &states2.iter().map(L::raw).collect::<Vec<_>>(),
+            k_steps,
+        )?;
+        for ((r, s2), s) in raw.iter_mut().zip(&states2).zip(&settle) {
+            if s.is_some() {
+                let r2 = L::raw(s2);
+                r.last_exceed_step = r2.last_exceed_step;
+                r.settle_center = r2.settle_center;
+                r.settle_band = r2.settle_band;
+            }
+        }
+    }
+    Ok((raw, trace_out))
+}
+
+/// Refuses results of a slice that the adapter cut short (see `GpuContext::default_k_steps`).
+fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Result<(), Error> {
+    let cut = raw
+        .iter()
+        .filter(|r| r.status == crate::metrics::Status::LoopLimit)
+        .count();
+    if cut > 0 {
+        return Err(Error::Gpu(format!(
+            "{cut} case(s) were cut short by {}'s loop limit with {k_steps} steps per dispatch; use fewer steps per dispatch (--k-steps)",
+            ctx.summary.name
+        )));
+    }
+    Ok(())
+}
+
+/// The case with its trace request removed (trace_every = 0), byte-level on the Pod struct.
+fn strip_trace<L: Layout>(c: &L::Case) -> L::Case {
+    let mut bytes = bytemuck::bytes_of(c).to_vec();
+    // trace_every is the second-to-last u32 of GpuCase (shaders/common.wgsl)
+    let at = bytes.len() - 8;
+    bytes[at..at + 4].copy_from_slice(&0u32.to_ne_bytes());
+    *bytemuck::from_bytes(&bytes)
+}
+
+/// Dispatches slices of `k_steps` until every case has run `max_steps` steps (or stopped).
+fn advance(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    bufs: &Buffers,
+    n_cases: u32,
+    max_steps: u32,
+    k_steps: u32,
+) -> Result<(), Error> {
+    let groups = n_cases.div_ceil(WORKGROUP_SIZE);
+    let slices = max_steps.div_ceil(k_steps);
+    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    // several slices per submission keep the queue fed; waiting after each group bounds the
+    // work in flight
+    const SLICES_PER_SUBMIT: u32 = 8;
+    let mut done = 0;
+    while done < slices {
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        let n = SLICES_PER_SUBMIT.min(slices - done);
+        for _ in 0..n {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bufs.bind, &[]);
+            pass.dispatch_workgroups(groups, 1, 1);
+        }
+        ctx.queue.submit([enc.finish()]);
+        ctx.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+        done += n;
+    }
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(Error::Gpu(format!("dispatch: {e}")));
+    }
+    Ok(())
+}
+
+fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {
+    let size = src.size();
+    let staging = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("read-back"),
+        size,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_buffer_to_buffer(src, 0, &staging, 0, size);
+    ctx.queue.submit([enc.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    staging.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+    rx.recv()
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?;
+    let view = staging
+        .get_mapped_range(..)
+        .map_err(|e| Error::Gpu(format!("mapped range: {e:?}")))?;
+    let out = view.to_vec();
+    drop(view);
+    staging.unmap();
+    Ok(out)
+}
+
+fn read_back<T: bytemuck::Pod>(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<T>, Error> {
+    Ok(bytemuck::pod_collect_to_vec(&read_bytes(ctx, src)?))
+}

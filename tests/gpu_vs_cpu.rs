@@ -1,0 +1,340 @@
+//! GPU kernel vs the f64 CPU reference on lavapipe (or a real GPU), MODEL.md §7-8: the same
+//! step function on both paths. With `CI` set a missing adapter fails the test; without it the
+//! test says so and skips.
+
+use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
+use rotorsweep::cpu;
+use rotorsweep::gpu::ensemble::{self, TraceRequest};
+use rotorsweep::gpu::{GpuContext, Precision};
+use rotorsweep::metrics::{Metrics, Outcome, RawMetrics, finish};
+use rotorsweep::util::SplitMix64;
+
+fn context(need_f64: bool) -> Option<GpuContext> {
+    match GpuContext::new(None, need_f64) {
+        Ok(c) => {
+            println!(
+                "adapter: {} ({}, {}), f64 {}",
+                c.summary.name, c.summary.backend, c.summary.device_type, c.summary.f64
+            );
+            Some(c)
+        }
+        Err(e) if std::env::var_os("CI").is_some() => panic!("CI is set and no GPU adapter: {e}"),
+        Err(e) => {
+            eprintln!("SKIPPED (no GPU adapter, CI unset): {e}");
+            None
+        }
+    }
+}
+
+fn gpu_metrics(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k: u32,
+) -> (Vec<Metrics>, Vec<RawMetrics>) {
+    let r = ensemble::run(ctx, cases, p, k, None).expect("gpu run");
+    (
+        cases
+            .iter()
+            .zip(&r.raw)
+            .map(|(c, raw)| finish(c, raw))
+            .collect(),
+        r.raw,
+    )
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+const COMPARED: [&str; 6] = [
+    "peak_x_a_m",
+    "peak_orbit_a_m",
+    "peak_orbit_b_m",
+    "final_orbit_a_m",
+    "final_orbit_b_m",
+    "max_current_a",
+];
+
+/// Random cases spanning stable, unsettled, touchdown and diverging outcomes, standstill and
+/// spinning, linear and JA.
+fn random_cases(rng: &mut SplitMix64, n: usize, t_end: f64) -> Vec<Case> {
+    let mut out = Vec::new();
+    while out.len() < n {
+        let spin = rng.below(2) == 1;
+        let mut p = CaseParams::new(if spin {
+            Scenario::Unbalance
+        } else {
+            Scenario::Step
+        });
+        p.material = if rng.below(3) == 0 {
+            MaterialKind::Linear
+        } else {
+            MaterialKind::Ja
+        };
+        p.p_a_per_m = rng.uniform(-2000.0, 30000.0);
+        p.d_as_per_m = rng.uniform(5.0, 250.0);
+        p.tau_d_s = rng.uniform(0.3e-3, 6e-3);
+        p.force_n = rng.uniform(0.0, 350.0);
+        p.i0_a = rng.uniform(1.0, 4.0);
+        p.t_end_s = Some(t_end);
+        p.t_step_s = 0.002;
+        if spin {
+            p.rpm = Some(rng.uniform(3000.0, 20000.0));
+            p.n_cells = 4 * (1 + rng.below(4) as u32);
+            p.unbalance_scale = rng.uniform(0.5, 200.0);
+        }
+        if rng.below(8) == 0 {
+            // RK4 of the derivative filter is unstable for dt/tau_d > 2.8: a diverging case
+            p.tau_d_s = 2e-6;
+        }
+        if let Ok(c) = p.resolve() {
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn compare(
+    cpu: &[Metrics],
+    gpu: &[Metrics],
+    cases: &[Case],
+    rel_tol: f64,
+    abs_m: f64,
+    abs_a: f64,
+) -> (f64, usize) {
+    let mut worst = 0.0f64;
+    let mut mismatched_outcomes = 0;
+    for (i, ((a, b), c)) in cpu.iter().zip(gpu).zip(cases).enumerate() {
+        let near_clearance =
+            a.peak_orbit_a_m.max(a.peak_orbit_b_m).max(a.peak_x_a_m) > 0.98 * c.clearance_m;
+        let near_settle = (a.settling_time_s - c.unsettled_threshold_s()).abs()
+            < 0.02 * c.unsettled_threshold_s();
+        if a.outcome != b.outcome {
+            println!(
+                "case {i}: outcome cpu {:?} gpu {:?} (near clearance {near_clearance}, near settling threshold {near_settle})\n  cpu {a:?}\n  gpu {b:?}",
+                a.outcome, b.outcome
+            );
+            assert!(
+                near_clearance || near_settle,
+                "case {i}: outcomes differ away from thresholds: {c:?}"
+            );
+            mismatched_outcomes += 1;
+            continue;
+        }
+        if !matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
+            continue;
+        }
+        for name in COMPARED {
+            let (x, y) = (a.get(name).unwrap(), b.get(name).unwrap());
+            let abs_tol = if name == "max_current_a" {
+                abs_a
+            } else {
+                abs_m
+            };
+            let r = rel(x, y);
+            if (x - y).abs() > abs_tol {
+                worst = worst.max(r);
+                assert!(
+                    r <= rel_tol,
+                    "case {i} {name}: cpu {x:e} gpu {y:e} rel {r:e} > {rel_tol:e}\n{c:?}"
+                );
+            }
+        }
+    }
+    (worst, mismatched_outcomes)
+}
+
+fn outcome_counts(m: &[Metrics]) -> String {
+    Outcome::ALL
+        .iter()
+        .map(|o| {
+            format!(
+                "{}={}",
+                o.name(),
+                m.iter().filter(|x| x.outcome == *o).count()
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// f64 kernel vs CPU: 1e-9 relative on every compared metric, outcomes identical.
+#[test]
+fn gpu_f64_matches_cpu() {
+    let Some(ctx) = context(true) else { return };
+    let mut rng = SplitMix64::from_time();
+    println!("seed {}", rng.seed());
+    let cases = random_cases(&mut rng, 48, 0.03);
+    let cpu_m: Vec<Metrics> = cases.iter().map(|c| cpu::run_case(c).0).collect();
+    let (gpu_m, _) = gpu_metrics(&ctx, &cases, Precision::F64, ctx.default_k_steps());
+    println!("outcomes: {}", outcome_counts(&cpu_m));
+    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, 1e-9, 0.0, 0.0);
+    println!("f64: worst relative difference {worst:.3e} (bar 1e-9), outcome mismatches {mism}");
+    assert_eq!(mism, 0);
+}
+
+/// f32 kernel vs CPU: the --check bar (2e-3 relative or 2e-8 m / 2e-4 A absolute).
+#[test]
+fn gpu_f32_matches_cpu() {
+    let Some(ctx) = context(false) else { return };
+    let mut rng = SplitMix64::from_time();
+    println!("seed {}", rng.seed());
+    let cases = random_cases(&mut rng, 48, 0.03);
+    let cpu_m: Vec<Metrics> = cases.iter().map(|c| cpu::run_case(c).0).collect();
+    let (gpu_m, _) = gpu_metrics(&ctx, &cases, Precision::F32, ctx.default_k_steps());
+    println!("outcomes: {}", outcome_counts(&cpu_m));
+    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, 2e-3, 2e-8, 2e-4);
+    println!(
+        "f32: worst relative difference beyond the absolute floors {worst:.3e} (bar 2e-3), outcome mismatches near thresholds {mism}"
+    );
+    let all_worst = cpu_m
+        .iter()
+        .zip(&gpu_m)
+        .filter(|(a, b)| {
+            a.outcome == b.outcome && matches!(a.outcome, Outcome::Stable | Outcome::Unsettled)
+        })
+        .flat_map(|(a, b)| COMPARED.map(|n| rel(a.get(n).unwrap(), b.get(n).unwrap())))
+        .fold(0.0f64, f64::max);
+    println!("f32: worst relative difference on any compared metric {all_worst:.3e}");
+}
+
+fn bits(m: &RawMetrics) -> Vec<u64> {
+    let f = [
+        m.peak_x_a,
+        m.peak_orbit_a,
+        m.peak_orbit_b,
+        m.final_sum_x_a,
+        m.final_orbit_a,
+        m.final_orbit_b,
+        m.max_current,
+        m.sum_ctrl_sq,
+    ];
+    let mut v: Vec<u64> = f.iter().map(|x| x.to_bits()).collect();
+    v.extend([
+        m.steps as u64,
+        m.solves as u64,
+        m.solve_failures as u64,
+        m.status.code() as u64,
+        m.last_exceed_step as u64,
+    ]);
+    v
+}
+
+/// A case's result does not depend on its batch, its position in it, or the steps per
+/// dispatch K (bitwise, on one adapter), and a diverging case leaves its neighbours untouched.
+#[test]
+fn gpu_results_independent_of_batch_position_and_k() {
+    let Some(ctx) = context(false) else { return };
+    let mut rng = SplitMix64::from_time();
+    println!("seed {}", rng.seed());
+    let mut cases = random_cases(&mut rng, 12, 0.01);
+    let mut bad = CaseParams::new(Scenario::Step);
+    bad.tau_d_s = 2e-6;
+    bad.t_end_s = Some(0.01);
+    bad.t_step_s = 0.002;
+    cases.insert(5, bad.resolve().unwrap());
+    for p in [Precision::F32, Precision::F64] {
+        if p == Precision::F64 && !ctx.summary.f64 {
+            continue;
+        }
+        let k = ctx.default_k_steps();
+        let base = ensemble::run(&ctx, &cases, p, k, None).unwrap().raw;
+        let m = finish(&cases[5], &base[5]);
+        println!(
+            "{}: the inserted case is {:?} after {} steps",
+            p.name(),
+            m.outcome,
+            m.steps
+        );
+        assert_eq!(m.outcome, Outcome::Diverged);
+        for k2 in [1, 7, k / 2] {
+            let other = ensemble::run(&ctx, &cases, p, k2, None).unwrap().raw;
+            for (i, (a, b)) in base.iter().zip(&other).enumerate() {
+                assert_eq!(
+                    bits(a),
+                    bits(b),
+                    "{}: case {i} differs between K = {k} and K = {k2}",
+                    p.name()
+                );
+            }
+        }
+        let reversed: Vec<Case> = cases.iter().rev().cloned().collect();
+        let rev = ensemble::run(&ctx, &reversed, p, k, None).unwrap().raw;
+        for (i, a) in base.iter().enumerate() {
+            assert_eq!(
+                bits(a),
+                bits(&rev[cases.len() - 1 - i]),
+                "{}: case {i} differs when reversed",
+                p.name()
+            );
+        }
+        for (i, c) in cases.iter().enumerate() {
+            let alone = ensemble::run(&ctx, std::slice::from_ref(c), p, k, None)
+                .unwrap()
+                .raw;
+            assert_eq!(
+                bits(&base[i]),
+                bits(&alone[0]),
+                "{}: case {i} differs alone vs in the batch",
+                p.name()
+            );
+        }
+        println!(
+            "{}: {} cases bitwise equal for K in {{1, 7, {}, {k}}}, reversed, and alone",
+            p.name(),
+            cases.len(),
+            k / 2
+        );
+    }
+}
+
+/// The GPU trace of one case equals the CPU trace (f64: to 1e-9 relative).
+#[test]
+fn gpu_trace_matches_cpu_trace() {
+    let Some(ctx) = context(true) else { return };
+    let mut p = CaseParams::new(Scenario::Unbalance);
+    p.t_end_s = Some(0.01);
+    let c = p.resolve().unwrap();
+    let r = ensemble::run(
+        &ctx,
+        std::slice::from_ref(&c),
+        Precision::F64,
+        ctx.default_k_steps(),
+        Some(TraceRequest { case: 0, every: 10 }),
+    )
+    .unwrap();
+    let gpu = r.trace.unwrap();
+    let mut cpu_rows = Vec::new();
+    let mut cb = |n: u32, tr: &cpu::StepTrace| {
+        if n.is_multiple_of(10) {
+            let mut row = [0.0; 16];
+            row[..4].copy_from_slice(&tr.s);
+            row[4..8].copy_from_slice(&tr.f_amb);
+            for j in 0..4 {
+                row[8 + 2 * j] = tr.coil[j][0];
+                row[9 + 2 * j] = tr.coil[j][1];
+            }
+            cpu_rows.push(row);
+        }
+    };
+    cpu::run_case_traced(&c, Some(&mut cb));
+    assert_eq!(gpu.len(), cpu_rows.len());
+    let mut worst = 0.0f64;
+    for (a, b) in cpu_rows.iter().zip(&gpu) {
+        for j in 0..16 {
+            if (a[j] - b[j]).abs() > 1e-15 {
+                worst = worst.max(rel(a[j], b[j]));
+            }
+        }
+    }
+    println!(
+        "trace rows {}: worst relative difference {worst:.3e} (bar 1e-9)",
+        gpu.len()
+    );
+    assert!(worst <= 1e-9);
+}
