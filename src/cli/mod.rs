@@ -1,5 +1,6 @@
 //! The command line: raw flags (clap) per command, each validated into a plan by its module.
 
+pub mod backend_args;
 pub mod case_args;
 pub mod design;
 pub mod loop_cmd;

@@ -1,5 +1,6 @@
 //! `rotorsweep simulate`: one case, its metrics as `key=value` lines and an optional trace.
 
+use super::backend_args::BackendArgs;
 use super::case_args::CaseArgs;
 use crate::cpu::{self, StepTrace};
 use crate::error::Error;
@@ -16,6 +17,8 @@ pub const TRACE_COLUMNS: &str = "t_s,x_a_m,x_b_m,y_a_m,y_b_m,f_ax_n,f_bx_n,f_ay_
 pub struct SimulateArgs {
     #[command(flatten)]
     pub case: CaseArgs,
+    #[command(flatten)]
+    pub backend: BackendArgs,
     /// Write a trace CSV of every K-th step.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
@@ -44,6 +47,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         return Err(Error::Input(
             "--every 0: must be a positive step count".into(),
         ));
+    }
+    let chosen = args.backend.open("cpu", false)?;
+    if let Some(g) = &chosen.gpu {
+        return run_gpu(args, &case, g);
     }
     let start = std::time::Instant::now();
     let mut file = match &args.out {
@@ -75,12 +82,62 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     if let Some(f) = file {
         f.commit()?;
     }
-    let wall = start.elapsed().as_secs_f64();
+    print_metrics(
+        &metrics,
+        start.elapsed().as_secs_f64(),
+        &chosen.backend.info(),
+    );
+    Ok(())
+}
+
+fn print_metrics(metrics: &crate::metrics::Metrics, wall: f64, info: &crate::backend::BackendInfo) {
     let mut out = format!("outcome={}\n", metrics.outcome.name());
     for (k, v) in crate::metrics::METRIC_NAMES.iter().zip(metrics.values()) {
         out.push_str(&format!("{k}={v}\n"));
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
+    out.push_str(&format!(
+        "backend={} precision={} adapter={}\n",
+        info.backend, info.precision, info.adapter
+    ));
     print!("{out}");
+}
+
+/// `simulate --backend gpu`: the case (and its trace) through the kernel.
+fn run_gpu(
+    args: &SimulateArgs,
+    case: &crate::case::Case,
+    g: &crate::gpu::GpuBackend,
+) -> Result<(), Error> {
+    use crate::backend::Backend;
+    use crate::gpu::ensemble::{self, TraceRequest};
+    let start = std::time::Instant::now();
+    let trace = args.out.as_ref().map(|_| TraceRequest {
+        case: 0,
+        every: args.every,
+    });
+    let r = ensemble::run(
+        &g.ctx,
+        std::slice::from_ref(case),
+        g.precision,
+        g.k_steps,
+        trace,
+    )?;
+    let metrics = crate::metrics::finish(case, &r.raw[0]);
+    if let (Some(path), Some(rows)) = (&args.out, &r.trace) {
+        let mut f = AtomicFile::create(path)?;
+        let io = |e| Error::io(path, e);
+        writeln!(f.writer(), "{TRACE_COLUMNS}").map_err(io)?;
+        for (k, row) in rows.iter().enumerate() {
+            let t = (k as u64 * args.every as u64) as f64 * case.dt_s;
+            let vals: Vec<String> = std::iter::once(t)
+                .chain(row.iter().copied())
+                .map(fmt_f64)
+                .collect();
+            writeln!(f.writer(), "{}", vals.join(",")).map_err(io)?;
+        }
+        f.commit()?;
+    }
+    print_metrics(&metrics, start.elapsed().as_secs_f64(), &g.info());
     Ok(())
 }

@@ -178,7 +178,7 @@ fn run_batch<L: Layout>(
     let case_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("cases"),
         contents: bytemuck::cast_slice(&gpu_cases),
-        usage: wgpu::BufferUsages::STORAGE,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     });
     let initial: Vec<L::State> = cases.iter().map(|_| L::initial(None)).collect();
     let state_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {

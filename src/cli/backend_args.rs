@@ -1,0 +1,110 @@
+//! `--backend`, `--adapter`, `--precision`, `--threads`, `--k-steps`: choosing the path that
+//! integrates cases (shared by `sweep`, `simulate` and `bench`).
+
+use crate::backend::{Backend, CpuBackend};
+use crate::error::Error;
+use crate::gpu::{GpuBackend, Precision};
+
+/// Flags that choose a backend.
+#[derive(Debug, Clone, clap::Args)]
+pub struct BackendArgs {
+    /// gpu, cpu, or auto (GPU when an adapter exists, else CPU with a notice).
+    #[arg(long)]
+    pub backend: Option<String>,
+    /// Pick the GPU adapter whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME-SUBSTRING")]
+    pub adapter: Option<String>,
+    /// f32 (GPU default) or f64 (CPU; GPU adapters with SHADER_F64).
+    #[arg(long)]
+    pub precision: Option<String>,
+    /// CPU worker threads (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// GPU steps per dispatch (default: 1000 on GPUs, 32 on software adapters).
+    #[arg(long, value_name = "K")]
+    pub k_steps: Option<u32>,
+}
+
+/// A backend and a line saying which.
+pub struct Chosen {
+    /// The backend.
+    pub backend: Box<dyn Backend>,
+    /// The GPU backend itself, when the GPU was chosen (for traces).
+    pub gpu: Option<std::sync::Arc<GpuBackend>>,
+}
+
+struct Shared(std::sync::Arc<GpuBackend>);
+
+impl Backend for Shared {
+    fn info(&self) -> crate::backend::BackendInfo {
+        self.0.info()
+    }
+    fn run(
+        &self,
+        cases: &[crate::case::Case],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<crate::metrics::Metrics>, Error> {
+        self.0.run(cases, progress)
+    }
+}
+
+impl BackendArgs {
+    /// Opens the backend these flags ask for; `default` is used without `--backend`.
+    pub fn open(&self, default: &str, quiet: bool) -> Result<Chosen, Error> {
+        let kind = self.backend.as_deref().unwrap_or(default);
+        let precision = match self.precision.as_deref() {
+            Some(p) => Some(Precision::parse(p)?),
+            None => None,
+        };
+        if self.k_steps == Some(0) {
+            return Err(Error::Input(
+                "--k-steps 0: must be a positive number of steps".into(),
+            ));
+        }
+        let cpu = |threads: usize| -> Result<Chosen, Error> {
+            if precision == Some(Precision::F32) {
+                return Err(Error::Input(
+                    "--precision f32 with --backend cpu: the CPU reference path is f64 only".into(),
+                ));
+            }
+            Ok(Chosen {
+                backend: Box::new(CpuBackend::new(threads)?),
+                gpu: None,
+            })
+        };
+        let gpu = || -> Result<Chosen, Error> {
+            let mut g =
+                GpuBackend::new(self.adapter.as_deref(), precision.unwrap_or(Precision::F32))?;
+            if let Some(k) = self.k_steps {
+                g.k_steps = k;
+            }
+            let g = std::sync::Arc::new(g);
+            Ok(Chosen {
+                backend: Box::new(Shared(g.clone())),
+                gpu: Some(g),
+            })
+        };
+        match kind {
+            "cpu" => cpu(self.threads),
+            "gpu" => gpu(),
+            "auto" => match gpu() {
+                Ok(c) => Ok(c),
+                Err(Error::NoAdapter(why)) => {
+                    if !quiet {
+                        eprintln!("notice: --backend auto: {why}; running on the CPU (f64)");
+                    }
+                    if precision == Some(Precision::F32) {
+                        return Err(Error::NoAdapter(format!(
+                            "--precision f32 needs a GPU adapter: {why}"
+                        )));
+                    }
+                    cpu(self.threads)
+                }
+                Err(e) => Err(e),
+            },
+            other => Err(Error::Input(format!(
+                "--backend {other}: must be gpu, cpu or auto"
+            ))),
+        }
+    }
+}
