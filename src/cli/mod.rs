@@ -1,6 +1,7 @@
 //! The command line: raw flags (clap) per command, each validated into a plan by its module.
 
 pub mod backend_args;
+pub mod bench;
 pub mod case_args;
 pub mod design;
 pub mod loop_cmd;
@@ -26,6 +27,8 @@ pub enum Command {
     Loop(loop_cmd::LoopArgs),
     /// Simulate one case (step or unbalance) and print its outcome and metrics.
     Simulate(simulate::SimulateArgs),
+    /// Case-steps per second of the GPU and CPU paths on sweeps/bench.toml's grid.
+    Bench(bench::BenchArgs),
 }
 
 /// Runs a parsed command line.
@@ -34,6 +37,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Design(a) => design::run(&a)?,
         Command::Loop(a) => loop_cmd::run(&a)?,
         Command::Simulate(a) => simulate::run(&a)?,
+        Command::Bench(a) => bench::run(&a)?,
     }
     Ok(())
 }

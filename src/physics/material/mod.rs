@@ -122,6 +122,41 @@ pub fn bracket(ja: &JilesAtherton, line: &Line) -> (f64, f64) {
     (centre - half, centre + half)
 }
 
+/// Work counters of the operating-point solves on this thread (for the FLOP model of
+/// `rotorsweep bench`): solves, Newton iterations, RK4 sub-steps, slope (`dm_dheff`) calls.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SolveWork {
+    /// Jiles–Atherton solves.
+    pub solves: u64,
+    /// Newton iterations (residual evaluations after the first).
+    pub iterations: u64,
+    /// RK4 sub-steps.
+    pub sub_steps: u64,
+    /// Evaluations of `dm_dheff` (one Langevin evaluation each).
+    pub slopes: u64,
+}
+
+thread_local! {
+    static WORK: std::cell::Cell<SolveWork> = const { std::cell::Cell::new(SolveWork { solves: 0, iterations: 0, sub_steps: 0, slopes: 0 }) };
+}
+
+/// Takes (and resets) this thread's [`SolveWork`].
+pub fn take_solve_work() -> SolveWork {
+    WORK.with(|w| w.replace(SolveWork::default()))
+}
+
+fn record(s: &Solve) {
+    WORK.with(|w| {
+        let mut v = w.get();
+        v.solves += 1;
+        v.iterations += s.iterations as u64;
+        v.sub_steps += s.sub_steps as u64;
+        // the initial slope, then 4 per sub-step (or 1 for a zero-length trial)
+        v.slopes += 1 + 4 * s.sub_steps as u64;
+        w.set(v);
+    });
+}
+
 /// Solves the material's operating point on `line`, starting from the committed state `from`.
 pub fn solve_operating_point(
     material: &Material,
@@ -143,7 +178,11 @@ pub fn solve_operating_point(
                 sub_steps: 0,
             }
         }
-        Material::JilesAtherton(ja) => solve_ja(ja, from, line, tol),
+        Material::JilesAtherton(ja) => {
+            let s = solve_ja(ja, from, line, tol);
+            record(&s);
+            s
+        }
     }
 }
 
