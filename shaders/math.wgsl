@@ -1,10 +1,13 @@
-// Elementary functions the kernel brings itself: GLSL.std.450 exp, sin and cos are 32-bit
-// only, so the f64 kernel cannot use them, and both precisions share these (GPU-NOTES.md).
-// The CPU twin uses Rust's f64 exp/cos/sin, which agree with these to ~1 ulp.
+// Elementary functions the f64 kernel brings itself: GLSL.std.450 exp, sin and cos are 32-bit
+// only (GPU-NOTES.md). The CPU twin uses Rust's f64 exp/cos/sin, which agree with these to
+// ~1 ulp.
+
+// The kernel calls exp_real and cos_sin_real; the f32 header maps them to the built-ins
+// (exp, cos, sin: 32-bit GLSL.std.450, fast), the f64 header to exp_poly and cos_sin_poly below.
 
 // exp(x) by x = k ln2 + r, |r| <= ln2/2, a degree-13 Taylor polynomial (error < 4e-18), and
 // ldexp (exact). Used for x in [-40, 0] (the Langevin closed form).
-fn exp_real(x: real) -> real {
+fn exp_poly(x: real) -> real {
     let k = round(x * 1.4426950408889634);
     let r = (x - k * LN2_HI) - k * LN2_LO;
     var p: real = 1.0 / 6227020800.0;
@@ -25,7 +28,7 @@ fn exp_real(x: real) -> real {
 }
 
 // (cos x, sin x) for x >= 0 of a few turns: x = k pi/2 + r, |r| <= pi/4, Taylor to r^18.
-fn cos_sin(x: real) -> vec2<real> {
+fn cos_sin_poly(x: real) -> vec2<real> {
     let k = round(x * 0.6366197723675814);
     let r = (x - k * PIO2_HI) - k * PIO2_LO;
     let y = r * r;

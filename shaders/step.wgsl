@@ -37,7 +37,7 @@ fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, q: array<re
     var f = q_gen;
     if c.omega > 0.0 {
         let g = min(t / UNBALANCE_RAMP_S, 1.0) * c.unbalance_scale * c.omega * c.omega;
-        let cs = cos_sin(th);
+        let cs = cos_sin_real(th);
         f[0] += g * c.u_c_kgm2 * cs.x;
         f[1] += g * c.m_eps_kgm * cs.x;
         f[2] += g * c.u_c_kgm2 * cs.y;

@@ -3,7 +3,9 @@
 //! The f64 kernel is the same text as the f32 one: a header sets `alias real = f64;` and the
 //! precision constants (solve tolerance, Langevin series thresholds, machine epsilon, the
 //! Cody–Waite splits of ln 2 and pi/2), and every literal in the files is an abstract float
-//! that takes the alias's type. Constants shared with the CPU path are printed from the Rust
+//! that takes the alias's type. The header also binds `exp_real`/`cos_sin_real`: the 32-bit
+//! built-ins in f32, the kernel's own polynomials (`shaders/math.wgsl`) in f64, where
+//! GLSL.std.450 has none. Constants shared with the CPU path are printed from the Rust
 //! values (shortest round-trip), so both paths use the same numbers.
 
 use crate::physics::material::langevin::{
@@ -105,6 +107,17 @@ pub fn header(p: Precision) -> String {
     for (name, v) in consts {
         h.push_str(&format!("const {name}: real = {};\n", lit(v)));
     }
+    // exp/cos/sin: the 32-bit built-ins in f32, the kernel's own polynomials in f64
+    h.push_str(match p {
+        Precision::F32 => {
+            "fn exp_real(x: real) -> real { return exp(x); }\n\
+             fn cos_sin_real(x: real) -> vec2<real> { return vec2<real>(cos(x), sin(x)); }\n"
+        }
+        Precision::F64 => {
+            "fn exp_real(x: real) -> real { return exp_poly(x); }\n\
+             fn cos_sin_real(x: real) -> vec2<real> { return cos_sin_poly(x); }\n"
+        }
+    });
     h
 }
 

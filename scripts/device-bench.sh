@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# One self-contained benchmark for a machine with a real GPU and no network.
+#
+# Build here:   cargo build --release
+# Carry over:   target/release/rotorsweep, sweeps/, and (where the machine lacks a Vulkan
+#               loader) the loader .deb files in .gl/ (see the device tool's README).
+# Run there:    bash scripts/device-bench.sh [path/to/rotorsweep]
+#
+# Prints the adapter, runs `bench --cases 262144` for GPU f32, GPU f64 and the CPU, runs
+# `sweep sweeps/gains_map.toml --check` on the GPU, and prints a short table last.
+set -uo pipefail
+cd "$(dirname "$0")/.."
+BIN="${1:-target/release/rotorsweep}"
+CASES="${CASES:-262144}"
+CPU_CASES="${CPU_CASES:-$CASES}"
+OUT="${OUT:-$(mktemp -d)}"
+
+if ls .gl/*.deb >/dev/null 2>&1; then
+  for f in .gl/*.deb; do dpkg -x "$f" /; done
+  ldconfig
+fi
+if [ -f /usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json ] && [ -z "${VK_DRIVER_FILES:-}" ]; then
+  export VK_DRIVER_FILES=/usr/local/nvidia/share/vulkan/icd.d/nvidia_icd.json
+fi
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-$(mktemp -d)}"; chmod 700 "$XDG_RUNTIME_DIR"
+
+echo "== adapter"
+"$BIN" simulate --backend gpu --t-end 0.001 | grep -E '^(backend|outcome)'
+nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>/dev/null || true
+
+rate() { grep -oE '[0-9.]+e[0-9+]+ case-steps/s' "$1" | head -1 | cut -d' ' -f1; }
+echo "== bench gpu f32 ($CASES cases)"; "$BIN" bench --backend gpu --precision f32 --cases "$CASES" --no-cpu | tee "$OUT/f32.txt"
+echo "== bench gpu f64 ($CASES cases)"; "$BIN" bench --backend gpu --precision f64 --cases "$CASES" --no-cpu | tee "$OUT/f64.txt"
+echo "== bench cpu ($CPU_CASES cases)"; "$BIN" bench --backend cpu --cases "$CPU_CASES" | tee "$OUT/cpu.txt"
+echo "== check gains_map on the GPU"; "$BIN" sweep sweeps/gains_map.toml --backend gpu --check --quiet --out "$OUT/gains_map" | tail -5
+check_rc=${PIPESTATUS[0]}
+
+echo
+echo "| path | case-steps/s |"
+echo "| --- | --- |"
+echo "| gpu f32 | $(rate "$OUT/f32.txt") |"
+echo "| gpu f64 | $(rate "$OUT/f64.txt") |"
+echo "| cpu f64 | $(rate "$OUT/cpu.txt") |"
+echo "| gains_map --check exit code | $check_rc |"
