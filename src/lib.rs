@@ -16,6 +16,7 @@ pub mod error;
 pub mod metrics;
 pub mod output;
 pub mod physics;
+pub mod sweep;
 pub mod util;
 
 pub use error::Error;

@@ -4,6 +4,7 @@ pub mod case_args;
 pub mod design;
 pub mod loop_cmd;
 pub mod simulate;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +26,10 @@ pub enum Command {
     Loop(loop_cmd::LoopArgs),
     /// Simulate one case (step or unbalance) and print its outcome and metrics.
     Simulate(simulate::SimulateArgs),
+    /// Run a sweep file's cases: cases.csv, summary.json and stability maps.
+    Sweep(sweep::SweepArgs),
+    /// Join the output folders of a sharded sweep into one.
+    Merge(sweep::MergeArgs),
 }
 
 /// Runs a parsed command line.
@@ -33,6 +38,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Design(a) => design::run(&a)?,
         Command::Loop(a) => loop_cmd::run(&a)?,
         Command::Simulate(a) => simulate::run(&a)?,
+        Command::Sweep(a) => sweep::run(&a)?,
+        Command::Merge(a) => sweep::run_merge(&a)?,
     }
     Ok(())
 }

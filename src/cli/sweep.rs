@@ -1,0 +1,141 @@
+//! `rotorsweep sweep FILE`: runs a sweep file's cases into an output folder (see
+//! [`crate::sweep::engine`] for the folder contract); `rotorsweep merge` joins shards.
+
+use crate::backend::{Backend, CpuBackend};
+use crate::error::Error;
+use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions, Shard};
+use crate::sweep::{file, merge};
+use std::path::PathBuf;
+
+/// Backends `--backend` accepts.
+pub const BACKENDS: &str = "cpu";
+
+/// Flags of `sweep`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SweepArgs {
+    /// The sweep file (TOML; see sweeps/).
+    pub file: PathBuf,
+    /// Output folder; default results/<name>/.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Backend that runs the cases: cpu (f64 reference on rayon).
+    #[arg(long, default_value = "cpu")]
+    pub backend: String,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub threads: usize,
+    /// Run only shard K of N (0-based, contiguous case ranges), e.g. 3/16.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<String>,
+    /// Finish a killed run in --out (refused if the sweep file changed); a missing or empty
+    /// folder starts a fresh run.
+    #[arg(long)]
+    pub resume: bool,
+    /// Print the number of cases and case-steps, write nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// No progress bar and no closing line.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Cases per chunk (rows are written per completed chunk).
+    #[arg(long, default_value_t = DEFAULT_CHUNK, value_name = "N")]
+    pub chunk: usize,
+}
+
+/// Flags of `merge`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct MergeArgs {
+    /// Output folders of the shards of one sweep.
+    #[arg(required = true, value_name = "DIR")]
+    pub dirs: Vec<PathBuf>,
+    /// The merged folder (must not exist or be empty).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// The backend named by `--backend` (the one place that maps names to backends).
+pub fn make_backend(name: &str, threads: usize) -> Result<Box<dyn Backend>, Error> {
+    match name {
+        "cpu" => Ok(Box::new(CpuBackend::new(threads)?)),
+        other => Err(Error::Input(format!(
+            "--backend {other}: unknown backend; allowed: {BACKENDS}"
+        ))),
+    }
+}
+
+/// Runs `sweep`.
+pub fn run(args: &SweepArgs) -> Result<(), Error> {
+    let text = std::fs::read_to_string(&args.file).map_err(|e| Error::SweepFile {
+        path: args.file.clone(),
+        msg: format!("cannot read the sweep file: {e}"),
+    })?;
+    let plan = file::parse(&args.file, &text)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
+    if args.chunk == 0 {
+        return Err(Error::Input("--chunk 0: must be at least 1".into()));
+    }
+    let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
+    let validated = engine::validate(&plan, range.clone())?;
+    if args.dry_run {
+        let mut s = format!(
+            "cases={}\ncase_steps={}\n",
+            range.end - range.start,
+            validated.range_case_steps
+        );
+        if let Some(sh) = shard {
+            s.push_str(&format!(
+                "shard={}\nfirst_case={}\nend_case={}\nsweep_cases={}\nsweep_case_steps={}\n",
+                sh.label(),
+                range.start,
+                range.end,
+                plan.n_cases,
+                validated.case_steps
+            ));
+        }
+        s.push_str(&format!("fingerprint={}\n", validated.fingerprint));
+        print!("{s}");
+        return Ok(());
+    }
+    let backend = make_backend(&args.backend, args.threads)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+    let opts = RunOptions {
+        out: out.clone(),
+        sweep_file: args.file.display().to_string(),
+        sweep_text: text,
+        shard,
+        resume: args.resume,
+        chunk: args.chunk,
+        quiet: args.quiet,
+    };
+    let s = engine::run(&plan, &validated, backend.as_ref(), &opts)?;
+    if !args.quiet {
+        let c = &s.counts;
+        eprintln!(
+            "{}: {} cases (stable {}, unsettled {}, diverged {}, touchdown {}) in {:.2} s, {:.3e} case-steps/s",
+            out.display(),
+            s.end_case - s.first_case,
+            c.stable,
+            c.unsettled,
+            c.diverged,
+            c.touchdown,
+            s.timing.wall_s,
+            s.timing.case_steps_per_s
+        );
+    }
+    Ok(())
+}
+
+/// Runs `merge`.
+pub fn run_merge(args: &MergeArgs) -> Result<(), Error> {
+    let s = merge::merge(&args.dirs, &args.out)?;
+    eprintln!(
+        "{}: merged {} shards, {} cases",
+        args.out.display(),
+        args.dirs.len(),
+        s.n_cases
+    );
+    Ok(())
+}

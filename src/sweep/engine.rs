@@ -1,0 +1,636 @@
+//! Running a plan: validation of every case before anything is written, chunked execution
+//! through a [`Backend`], rows appended per completed chunk, resume and shards.
+//!
+//! Output folder contract (also what `merge` reads):
+//! - `sweep.toml`: the sweep file as given; `state.json`: fingerprint, case count and this
+//!   run's shard and case range, written before the first case runs;
+//! - `cases.csv`: header, then one row per case in case order, appended and flushed per
+//!   completed chunk, so a killed run leaves whole chunks (and at most one partial line,
+//!   which `--resume` truncates);
+//! - `summary.json` and `map_<p1>__<p2>.csv` (full runs only, not shards), written last: their
+//!   presence marks a finished run.
+//!
+//! Results never depend on thread count, chunk size or shards: each case is a pure function of
+//! its index, and rows are written in case order.
+
+use super::columns::{self, case_fields, join, result_fields};
+use super::map::MapAcc;
+use super::plan::Plan;
+use crate::backend::{Backend, BackendInfo};
+use crate::case::Case;
+use crate::error::Error;
+use crate::metrics::Outcome;
+use crate::output::write_atomic;
+use std::io::{BufRead, Seek, Write};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+/// Default cases per chunk.
+pub const DEFAULT_CHUNK: usize = 256;
+
+/// Shard K of N (0-based): the contiguous case range `[K*n/N, (K+1)*n/N)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// This shard (0 <= k < n).
+    pub k: u64,
+    /// Number of shards.
+    pub n: u64,
+}
+
+impl Shard {
+    /// Parses `K/N`.
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        let bad = || {
+            Error::Input(format!(
+                "--shard {s}: must be K/N with whole numbers 0 <= K < N (K is 0-based)"
+            ))
+        };
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let k: u64 = k.trim().parse().map_err(|_| bad())?;
+        let n: u64 = n.trim().parse().map_err(|_| bad())?;
+        if n == 0 || k >= n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+
+    /// This shard's cases among `n_cases`.
+    pub fn range(&self, n_cases: u64) -> Range<u64> {
+        let at = |k: u64| (k as u128 * n_cases as u128 / self.n as u128) as u64;
+        at(self.k)..at(self.k + 1)
+    }
+
+    /// `K/N`.
+    pub fn label(&self) -> String {
+        format!("{}/{}", self.k, self.n)
+    }
+}
+
+/// What validating every case found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Validated {
+    /// FNV-1a 64 of the header and every case's parameter columns (hex).
+    pub fingerprint: String,
+    /// Sum of N (steps) over all cases.
+    pub case_steps: u64,
+    /// Sum of N over the cases in `range`.
+    pub range_case_steps: u64,
+    /// The cases this run covers.
+    pub range: Range<u64>,
+}
+
+/// FNV-1a 64.
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Fnv {
+    /// Hashes `bytes` in.
+    pub fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 ^= b as u64;
+            self.0 = self.0.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    /// The hash as 16 hex digits.
+    pub fn hex(&self) -> String {
+        format!("{:016x}", self.0)
+    }
+}
+
+/// Case `i` of `plan`, resolved; an error is a sweep-file error naming the axis or key.
+pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Case), Error> {
+    let sweep_err = |msg: String| Error::SweepFile {
+        path: plan.path.clone(),
+        msg,
+    };
+    let assignments = || {
+        plan.axes
+            .iter()
+            .enumerate()
+            .map(|(a, ax)| {
+                let v = match plan.axis_value(i, a) {
+                    super::params::Value::Num(x) => crate::util::fmt_f64(x),
+                    super::params::Value::Material(m) => format!("\"{}\"", m.name()),
+                };
+                format!("{} = {v}", ax.param)
+            })
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let p = plan.case_params(i).map_err(|(a, m)| {
+        let ax = &plan.axes[a];
+        sweep_err(format!(
+            "line {}: [[axis]] param = \"{}\": case {i} ({}): {m}",
+            ax.line,
+            ax.param,
+            assignments()
+        ))
+    })?;
+    let c = p.resolve().map_err(|e| {
+        let (name, detail) = match &e {
+            Error::Param {
+                name,
+                value,
+                allowed,
+                ..
+            } => (*name, format!("{name} = {value}: must be {allowed}")),
+            other => ("", other.to_string()),
+        };
+        let place = if let Some(a) = plan.axis_of(name) {
+            format!("line {}: [[axis]] param = \"{name}\"", plan.axes[a].line)
+        } else if let Some((_, l)) = plan.base_keys.iter().find(|(k, _)| *k == name) {
+            format!("line {l}: [base] {name}")
+        } else {
+            format!("{name} (a default, derived from the other parameters)")
+        };
+        let case = if plan.axes.is_empty() {
+            format!("case {i}")
+        } else {
+            format!("case {i} ({})", assignments())
+        };
+        sweep_err(format!("{place}: {case}: {detail}"))
+    })?;
+    Ok((p, c))
+}
+
+/// Resolves every case (streaming, no list kept): the first invalid case is an error.
+pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
+    let mut h = Fnv::default();
+    h.write(columns::header().join(",").as_bytes());
+    h.write(b"\n");
+    let (mut all, mut inside) = (0u64, 0u64);
+    for i in 0..plan.n_cases {
+        let (p, c) = resolve_case(plan, i)?;
+        h.write(join(&case_fields(i, &p, &c)).as_bytes());
+        h.write(b"\n");
+        all += c.n_steps as u64;
+        if range.contains(&i) {
+            inside += c.n_steps as u64;
+        }
+    }
+    Ok(Validated {
+        fingerprint: h.hex(),
+        case_steps: all,
+        range_case_steps: inside,
+        range,
+    })
+}
+
+/// `state.json`: what a resumed run and `merge` must agree on.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct State {
+    /// Fingerprint of the resolved cases of the whole sweep.
+    pub fingerprint: String,
+    /// Cases in the whole sweep.
+    pub n_cases: u64,
+    /// `K/N`, or null for the whole sweep.
+    pub shard: Option<String>,
+    /// First case of this run.
+    pub first_case: u64,
+    /// One past the last case of this run.
+    pub end_case: u64,
+}
+
+/// Counts per outcome.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Counts {
+    /// Stable cases.
+    pub stable: u64,
+    /// Unsettled cases.
+    pub unsettled: u64,
+    /// Diverged cases.
+    pub diverged: u64,
+    /// Touchdown cases.
+    pub touchdown: u64,
+}
+
+impl Counts {
+    fn add(&mut self, o: Outcome) {
+        match o {
+            Outcome::Stable => self.stable += 1,
+            Outcome::Unsettled => self.unsettled += 1,
+            Outcome::Diverged => self.diverged += 1,
+            Outcome::Touchdown => self.touchdown += 1,
+        }
+    }
+}
+
+/// Timing fields of `summary.json` (the only fields that differ between equal runs).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Timing {
+    /// Wall time of this invocation (s); for `merge`, the sum over shards.
+    pub wall_s: f64,
+    /// Cases run by this invocation (fewer than the range after `--resume`).
+    pub cases_run: u64,
+    /// Case-steps (sum of N) run by this invocation.
+    pub case_steps_run: u64,
+    /// case_steps_run / wall_s.
+    pub case_steps_per_s: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Summary {
+    /// Sweep name.
+    pub name: String,
+    /// The sweep file as given on the command line.
+    pub sweep_file: String,
+    /// Scenario.
+    pub scenario: String,
+    /// grid | zip | lhs.
+    pub combine: String,
+    /// Fingerprint of the resolved cases of the whole sweep.
+    pub fingerprint: String,
+    /// Cases in the whole sweep.
+    pub n_cases: u64,
+    /// `K/N` or null.
+    pub shard: Option<String>,
+    /// First case in this output.
+    pub first_case: u64,
+    /// One past the last case in this output.
+    pub end_case: u64,
+    /// Sum of N over the cases in this output.
+    pub case_steps: u64,
+    /// Cases per outcome.
+    pub counts: Counts,
+    /// Map files written.
+    pub maps: Vec<String>,
+    /// Backend that ran the cases.
+    pub backend: String,
+    /// f64 | f32.
+    pub precision: String,
+    /// Adapter (GPU) or CPU description.
+    pub adapter: String,
+    /// Adapter device type, `host` for the CPU.
+    pub device_type: String,
+    /// Worker threads (CPU).
+    pub threads: usize,
+    /// rotorsweep version.
+    pub rotorsweep_version: String,
+    /// Git revision of the build.
+    pub git_revision: String,
+    /// Timing (not reproducible).
+    pub timing: Timing,
+}
+
+/// Options of one run.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out: PathBuf,
+    /// The sweep file as given (recorded in summary.json).
+    pub sweep_file: String,
+    /// The sweep file's bytes (copied to `sweep.toml`).
+    pub sweep_text: String,
+    /// Shard, or the whole sweep.
+    pub shard: Option<Shard>,
+    /// Continue a killed run.
+    pub resume: bool,
+    /// Cases per chunk.
+    pub chunk: usize,
+    /// No progress bar.
+    pub quiet: bool,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |e| Error::io(path, e)
+}
+
+fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
+    match std::fs::read_dir(dir) {
+        Ok(mut it) => Ok(it.next().is_none()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
+        Err(e) => Err(Error::io(dir, e)),
+    }
+}
+
+/// Reads `state.json` of `dir`.
+pub fn read_state(dir: &Path) -> Result<State, Error> {
+    let p = dir.join("state.json");
+    let text = std::fs::read_to_string(&p).map_err(io(&p))?;
+    serde_json::from_str(&text)
+        .map_err(|e| Error::Input(format!("{}: not a rotorsweep state file: {e}", p.display())))
+}
+
+/// Checks `cases.csv` of a killed run: truncates a partial last line (or rewrites a partial
+/// header) and returns the number of complete rows.
+fn recover_rows(path: &Path, header: &str, first_case: u64) -> Result<u64, Error> {
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .write(true)
+        .open(path)
+        .map_err(io(path))?;
+    let mut r = std::io::BufReader::new(&file);
+    let mut line = String::new();
+    let mut good_end: u64 = 0;
+    let mut rows: u64 = 0;
+    let mut last_id: Option<u64> = None;
+    let mut first = true;
+    loop {
+        line.clear();
+        let n = r.read_line(&mut line).map_err(io(path))?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        if first {
+            if line.trim_end_matches('\n') != header {
+                return Err(Error::Input(format!(
+                    "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
+                    path.display()
+                )));
+            }
+            first = false;
+        } else {
+            last_id = line.split(',').next().and_then(|s| s.parse().ok());
+            rows += 1;
+        }
+        good_end += n as u64;
+    }
+    if let Some(id) = last_id
+        && id != first_case + rows - 1
+    {
+        return Err(Error::Input(format!(
+            "{}: row {rows} has case_id {id}, expected {}; cannot resume",
+            path.display(),
+            first_case + rows - 1
+        )));
+    }
+    drop(r);
+    file.set_len(good_end).map_err(io(path))?;
+    if first {
+        // Killed before the header was complete.
+        let mut f = &file;
+        f.seek(std::io::SeekFrom::Start(0)).map_err(io(path))?;
+        writeln!(f, "{header}").map_err(io(path))?;
+    }
+    Ok(rows)
+}
+
+/// Runs the plan's cases in `validated.range` into `opts.out`, then writes the summary and
+/// (full runs) the maps.
+pub fn run(
+    plan: &Plan,
+    validated: &Validated,
+    backend: &dyn Backend,
+    opts: &RunOptions,
+) -> Result<Summary, Error> {
+    let start = std::time::Instant::now();
+    let header = columns::header().join(",");
+    let range = validated.range.clone();
+    let state = State {
+        fingerprint: validated.fingerprint.clone(),
+        n_cases: plan.n_cases,
+        shard: opts.shard.map(|s| s.label()),
+        first_case: range.start,
+        end_case: range.end,
+    };
+    let out = &opts.out;
+    let cases_path = out.join("cases.csv");
+    let state_path = out.join("state.json");
+    let fresh = dir_is_empty(out)?;
+    let done = if fresh {
+        std::fs::create_dir_all(out).map_err(io(out))?;
+        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
+        let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
+        write_atomic(&state_path, json.as_bytes())?;
+        let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
+        writeln!(f, "{header}").map_err(io(&cases_path))?;
+        0
+    } else if !opts.resume {
+        return Err(Error::Input(format!(
+            "{}: output folder exists and is not empty; pass --resume to finish that run, or choose another --out (or delete it)",
+            out.display()
+        )));
+    } else {
+        if !state_path.exists() {
+            return Err(Error::Input(format!(
+                "{}: not a rotorsweep sweep folder (no state.json); cannot resume",
+                out.display()
+            )));
+        }
+        let old = read_state(out)?;
+        if old.fingerprint != state.fingerprint || old.n_cases != state.n_cases {
+            return Err(Error::Input(format!(
+                "{}: fingerprint mismatch: the folder holds sweep {} ({} cases), the sweep file now gives {} ({} cases); the sweep file changed, so the run cannot be resumed: use another --out",
+                out.display(),
+                old.fingerprint,
+                old.n_cases,
+                state.fingerprint,
+                state.n_cases
+            )));
+        }
+        if old != state {
+            return Err(Error::Input(format!(
+                "{}: the folder holds shard {} (cases {}..{}), this run is {} (cases {}..{}); cannot resume",
+                out.display(),
+                old.shard.as_deref().unwrap_or("all"),
+                old.first_case,
+                old.end_case,
+                state.shard.as_deref().unwrap_or("all"),
+                state.first_case,
+                state.end_case
+            )));
+        }
+        if !cases_path.exists() {
+            let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
+            writeln!(f, "{header}").map_err(io(&cases_path))?;
+        }
+        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
+        recover_rows(&cases_path, &header, range.start)?
+    };
+    if done > range.end - range.start {
+        return Err(Error::Input(format!(
+            "{}: holds {done} rows, more than the {} cases of this run",
+            cases_path.display(),
+            range.end - range.start
+        )));
+    }
+    // A rerun summary/maps would be stale until rewritten at the end.
+    let _ = std::fs::remove_file(out.join("summary.json"));
+
+    let todo = range.start + done..range.end;
+    let pb = progress_bar(range.end - range.start, done, opts.quiet);
+    let mut file = std::io::BufWriter::new(
+        std::fs::OpenOptions::new()
+            .append(true)
+            .open(&cases_path)
+            .map_err(io(&cases_path))?,
+    );
+    let chunk = opts.chunk.max(1) as u64;
+    let mut steps_run = 0u64;
+    let mut i = todo.start;
+    while i < todo.end {
+        let j = (i + chunk).min(todo.end);
+        let mut params = Vec::with_capacity((j - i) as usize);
+        let mut cases = Vec::with_capacity((j - i) as usize);
+        for k in i..j {
+            let (p, c) = resolve_case(plan, k)?;
+            steps_run += c.n_steps as u64;
+            params.push(p);
+            cases.push(c);
+        }
+        let metrics = backend.run(&cases, &|n| pb.inc(n as u64))?;
+        if metrics.len() != cases.len() {
+            return Err(Error::Gpu(format!(
+                "backend returned {} results for {} cases",
+                metrics.len(),
+                cases.len()
+            )));
+        }
+        let mut text = String::with_capacity(cases.len() * 400);
+        for (n, m) in metrics.iter().enumerate() {
+            let mut f = case_fields(i + n as u64, &params[n], &cases[n]);
+            f.extend(result_fields(m));
+            text.push_str(&join(&f));
+            text.push('\n');
+        }
+        file.write_all(text.as_bytes()).map_err(io(&cases_path))?;
+        file.flush().map_err(io(&cases_path))?;
+        i = j;
+    }
+    drop(file);
+    pb.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+    let timing = Timing {
+        wall_s: wall,
+        cases_run: todo.end - todo.start,
+        case_steps_run: steps_run,
+        case_steps_per_s: if wall > 0.0 {
+            steps_run as f64 / wall
+        } else {
+            0.0
+        },
+    };
+    finish(
+        plan,
+        &state,
+        validated.range_case_steps,
+        out,
+        &opts.sweep_file,
+        &backend.info(),
+        timing,
+    )
+}
+
+fn progress_bar(len: u64, done: u64, quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{bar:40.cyan/blue} {pos}/{len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
+        )
+        .expect("valid template"),
+    );
+    pb.set_position(done);
+    pb.reset_eta();
+    pb
+}
+
+/// Reads the finished `cases.csv` of `out` once: counts per outcome and the maps (when the
+/// folder holds the whole sweep), then writes the maps and `summary.json`.
+pub fn finish(
+    plan: &Plan,
+    state: &State,
+    case_steps: u64,
+    out: &Path,
+    sweep_file: &str,
+    info: &BackendInfo,
+    timing: Timing,
+) -> Result<Summary, Error> {
+    let cases_path = out.join("cases.csv");
+    let f = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
+    let mut r = std::io::BufReader::new(f);
+    let mut line = String::new();
+    r.read_line(&mut line).map_err(io(&cases_path))?;
+    let header: Vec<String> = line.trim_end().split(',').map(String::from).collect();
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .ok_or_else(|| Error::Input(format!("{}: no column {name}", cases_path.display())))
+    };
+    let outcome_col = col("outcome")?;
+    let whole = state.first_case == 0 && state.end_case == plan.n_cases;
+    let mut maps: Vec<MapAcc> = if whole {
+        plan.maps
+            .iter()
+            .map(|&(a1, a2)| MapAcc::new(plan, a1, a2, &header))
+            .collect::<Result<_, _>>()?
+    } else {
+        Vec::new()
+    };
+    let mut counts = Counts::default();
+    let mut rows = 0u64;
+    loop {
+        line.clear();
+        if r.read_line(&mut line).map_err(io(&cases_path))? == 0 {
+            break;
+        }
+        let fields: Vec<&str> = line.trim_end_matches('\n').split(',').collect();
+        let id = state.first_case + rows;
+        let outcome = fields
+            .get(outcome_col)
+            .and_then(|o| Outcome::parse(o))
+            .filter(|_| fields.len() == header.len() && fields[0] == id.to_string())
+            .ok_or_else(|| {
+                Error::Input(format!(
+                    "{}: row {} is not case {id} with {} columns",
+                    cases_path.display(),
+                    rows + 1,
+                    header.len()
+                ))
+            })?;
+        counts.add(outcome);
+        for m in &mut maps {
+            m.add(plan, id, outcome, &fields);
+        }
+        rows += 1;
+    }
+    if rows != state.end_case - state.first_case {
+        return Err(Error::Input(format!(
+            "{}: {rows} rows, expected {}",
+            cases_path.display(),
+            state.end_case - state.first_case
+        )));
+    }
+    let mut map_files = Vec::new();
+    for m in &maps {
+        let name = m.file_name();
+        write_atomic(out.join(&name), m.csv().as_bytes())?;
+        map_files.push(name);
+    }
+    let summary = Summary {
+        name: plan.name.clone(),
+        sweep_file: sweep_file.to_string(),
+        scenario: plan.scenario.name().to_string(),
+        combine: plan.combine.name().to_string(),
+        fingerprint: state.fingerprint.clone(),
+        n_cases: plan.n_cases,
+        shard: state.shard.clone(),
+        first_case: state.first_case,
+        end_case: state.end_case,
+        case_steps,
+        counts,
+        maps: map_files,
+        backend: info.backend.clone(),
+        precision: info.precision.clone(),
+        adapter: info.adapter.clone(),
+        device_type: info.device_type.clone(),
+        threads: info.threads,
+        rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
+        timing,
+    };
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
+    write_atomic(out.join("summary.json"), json.as_bytes())?;
+    Ok(summary)
+}

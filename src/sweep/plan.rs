@@ -1,0 +1,302 @@
+//! A validated sweep: the base case, the axes and how they combine ([`Plan`]). Cases are
+//! generated on demand from their index ([`Plan::case_params`]), so no list of cases is ever
+//! held in memory.
+//!
+//! - `grid`: the cartesian product of the axes, the LAST axis varying fastest.
+//! - `zip`: case k takes value k of every axis (all axes the same length).
+//! - `lhs`: Latin hypercube of `n` cases: each axis's interval is cut into n equal strata
+//!   (in log space for `log = true`), case k takes stratum `perm_axis(k)` with a uniform
+//!   jitter inside it. The permutation is a keyed Feistel bijection on [0, n) (cycle-walking),
+//!   so it too is computed from k alone. A `values` axis maps the stratum onto its list.
+//!
+//! Random axes (`random = { min, max, n, seed }`) take value k = the k-th draw of
+//! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
+
+use super::params::{Value, set_param};
+use crate::case::{CaseParams, Scenario};
+use crate::util::SplitMix64;
+use std::path::PathBuf;
+
+/// SplitMix64's increment: the k-th draw of `SplitMix64::new(s)` is the first of
+/// `SplitMix64::new(s + k*GAMMA)`.
+const GAMMA: u64 = 0x9E37_79B9_7F4A_7C15;
+
+/// How an axis lists its values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Axis {
+    /// `steps` points from `start` to `stop`, both included; log spacing when `log`.
+    Range {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// Number of points (for lhs: unused, 0).
+        steps: u64,
+        /// Log spacing.
+        log: bool,
+    },
+    /// An explicit list.
+    Values(Vec<Value>),
+    /// `n` uniform draws in [min, max) from SplitMix64(seed).
+    Random {
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+        /// Number of draws.
+        n: u64,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+impl Axis {
+    /// Number of values (grid and zip).
+    pub fn len(&self) -> u64 {
+        match self {
+            Axis::Range { steps, .. } => *steps,
+            Axis::Values(v) => v.len() as u64,
+            Axis::Random { n, .. } => *n,
+        }
+    }
+
+    /// Whether the axis has no values.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Value `k` (0 <= k < len).
+    pub fn value(&self, k: u64) -> Value {
+        match self {
+            Axis::Range {
+                start,
+                stop,
+                steps,
+                log,
+            } => {
+                if k + 1 >= *steps {
+                    return Value::Num(if *steps <= 1 { *start } else { *stop });
+                }
+                let t = k as f64 / (*steps - 1) as f64;
+                Value::Num(lerp(*start, *stop, t, *log))
+            }
+            Axis::Values(v) => v[k as usize],
+            Axis::Random { min, max, seed, .. } => {
+                let mut g = SplitMix64::new(seed.wrapping_add(k.wrapping_mul(GAMMA)));
+                Value::Num(g.uniform(*min, *max))
+            }
+        }
+    }
+
+    /// The value at fraction `t` in [0, 1) of the axis (Latin hypercube).
+    pub fn at_fraction(&self, t: f64) -> Value {
+        match self {
+            Axis::Range {
+                start, stop, log, ..
+            } => Value::Num(lerp(*start, *stop, t, *log)),
+            Axis::Values(v) => {
+                let j = ((t * v.len() as f64) as usize).min(v.len() - 1);
+                v[j]
+            }
+            Axis::Random { .. } => unreachable!("random axes are refused with lhs"),
+        }
+    }
+}
+
+fn lerp(a: f64, b: f64, t: f64, log: bool) -> f64 {
+    if log {
+        (a.ln() + (b.ln() - a.ln()) * t).exp()
+    } else {
+        a + (b - a) * t
+    }
+}
+
+/// How axes combine into cases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Combine {
+    /// Cartesian product, last axis fastest.
+    Grid,
+    /// Value k of every axis.
+    Zip,
+    /// Latin hypercube of `n` cases.
+    Lhs {
+        /// Number of cases.
+        n: u64,
+        /// Seed.
+        seed: u64,
+    },
+}
+
+impl Combine {
+    /// `grid`, `zip` or `lhs`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Combine::Grid => "grid",
+            Combine::Zip => "zip",
+            Combine::Lhs { .. } => "lhs",
+        }
+    }
+}
+
+/// One swept parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlanAxis {
+    /// Parameter name.
+    pub param: &'static str,
+    /// Its values.
+    pub axis: Axis,
+    /// Line of its `[[axis]]` table in the sweep file (1-based; 0 unknown).
+    pub line: usize,
+}
+
+/// A validated sweep file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The sweep file.
+    pub path: PathBuf,
+    /// Sweep name (default output folder `results/<name>/`).
+    pub name: String,
+    /// Scenario of every case.
+    pub scenario: Scenario,
+    /// The base case: MODEL.md defaults with `[base]` applied.
+    pub base: CaseParams,
+    /// `[base]` keys with their lines, for error messages.
+    pub base_keys: Vec<(&'static str, usize)>,
+    /// Axes, in file order.
+    pub axes: Vec<PlanAxis>,
+    /// How the axes combine.
+    pub combine: Combine,
+    /// Stability maps: pairs of axis indices (grid only).
+    pub maps: Vec<(usize, usize)>,
+    /// Number of cases.
+    pub n_cases: u64,
+}
+
+impl Plan {
+    /// The index of axis `a`'s value in case `i` (grid and zip).
+    pub fn axis_index(&self, i: u64, a: usize) -> u64 {
+        match self.combine {
+            Combine::Zip => i,
+            Combine::Grid => {
+                let stride: u64 = self.axes[a + 1..].iter().map(|x| x.axis.len()).product();
+                (i / stride) % self.axes[a].axis.len()
+            }
+            Combine::Lhs { .. } => unreachable!("lhs cases have no axis index"),
+        }
+    }
+
+    /// The value of axis `a` in case `i`.
+    pub fn axis_value(&self, i: u64, a: usize) -> Value {
+        match self.combine {
+            Combine::Grid | Combine::Zip => self.axes[a].axis.value(self.axis_index(i, a)),
+            Combine::Lhs { n, seed } => {
+                let key = mix(seed ^ mix(a as u64 + 1));
+                let stratum = permute(i, n, key);
+                let u = (mix(key ^ mix(i.wrapping_add(GAMMA))) >> 11) as f64 / (1u64 << 53) as f64;
+                self.axes[a]
+                    .axis
+                    .at_fraction((stratum as f64 + u) / n as f64)
+            }
+        }
+    }
+
+    /// The parameters of case `i` (0 <= i < n_cases). An error names the axis (index) that
+    /// could not be set and why.
+    pub fn case_params(&self, i: u64) -> Result<CaseParams, (usize, String)> {
+        let mut p = self.base.clone();
+        for a in 0..self.axes.len() {
+            set_param(&mut p, self.axes[a].param, self.axis_value(i, a)).map_err(|e| (a, e))?;
+        }
+        Ok(p)
+    }
+
+    /// The axis sweeping `name`, if any.
+    pub fn axis_of(&self, name: &str) -> Option<usize> {
+        self.axes.iter().position(|a| a.param == name)
+    }
+}
+
+/// SplitMix64's finaliser: a well-mixed 64-bit hash.
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A keyed bijection of [0, n): a 4-round Feistel network on the smallest even bit width
+/// covering n, cycle-walking until the image falls inside [0, n).
+pub fn permute(i: u64, n: u64, key: u64) -> u64 {
+    debug_assert!(i < n);
+    let bits = (64 - (n.max(2) - 1).leading_zeros()).max(2);
+    let half = bits.div_ceil(2);
+    let mask = (1u64 << half) - 1;
+    let mut x = i;
+    loop {
+        let (mut l, mut r) = (x >> half, x & mask);
+        for round in 0..4u64 {
+            let f = mix(r ^ mix(key.wrapping_add(round))) & mask;
+            (l, r) = (r, l ^ f);
+        }
+        x = (l << half) | r;
+        if x < n {
+            return x;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The on-demand random axis value k is the k-th draw of SplitMix64(seed).
+    #[test]
+    fn random_axis_equals_sequential_draws() {
+        let axis = Axis::Random {
+            min: 1.0,
+            max: 2.0,
+            n: 50,
+            seed: 7,
+        };
+        let mut g = SplitMix64::new(7);
+        for k in 0..50 {
+            let want = g.uniform(1.0, 2.0);
+            assert_eq!(axis.value(k), Value::Num(want), "draw {k}");
+        }
+    }
+
+    /// Range axes include both ends exactly; log spacing is geometric.
+    #[test]
+    fn range_ends_and_log_spacing() {
+        let a = Axis::Range {
+            start: 4000.0,
+            stop: 24000.0,
+            steps: 32,
+            log: false,
+        };
+        assert_eq!(a.value(0), Value::Num(4000.0));
+        assert_eq!(a.value(31), Value::Num(24000.0));
+        let l = Axis::Range {
+            start: 1.0,
+            stop: 100.0,
+            steps: 3,
+            log: true,
+        };
+        let mid = l.value(1).num().unwrap();
+        println!("log midpoint {mid} (expected 10)");
+        assert!((mid - 10.0).abs() < 1e-12);
+        assert_eq!(l.value(2), Value::Num(100.0));
+    }
+
+    /// The Feistel permutation is a bijection of [0, n) for awkward n.
+    #[test]
+    fn permute_is_a_bijection() {
+        for n in [1u64, 2, 3, 5, 17, 100, 1000, 4097] {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let j = permute(i, n, 42) as usize;
+                assert!(!seen[j], "n={n}: {j} hit twice");
+                seen[j] = true;
+            }
+        }
+    }
+}
