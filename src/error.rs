@@ -35,6 +35,9 @@ pub enum Error {
     /// A GPU operation failed after the device was set up (a bug or driver problem; exit 1).
     #[error("GPU: {0}")]
     Gpu(String),
+    /// `sweep --check`: the GPU and CPU results disagree beyond the bar (exit 1).
+    #[error("check failed: {0}")]
+    Check(String),
     /// Reading or writing a file failed (exit 1).
     #[error("{path}: {source}")]
     Io {
@@ -76,7 +79,7 @@ impl Error {
             | Error::SweepFile { .. }
             | Error::Input(_)
             | Error::NoAdapter(_) => 2,
-            Error::Gpu(_) | Error::Io { .. } => 1,
+            Error::Gpu(_) | Error::Check(_) | Error::Io { .. } => 1,
         }
     }
 }
