@@ -90,10 +90,11 @@ pub fn compare(
         let judged = both_ok(gpu.outcome) && both_ok(cpu.outcome);
         let fails = judged
             && match p {
-                Precision::F64 => !(r <= 1e-9),
+                Precision::F64 => r.is_nan() || r > 1e-9,
                 Precision::F32 => {
                     let abs = if name == "max_current_a" { 2e-4 } else { 2e-8 };
-                    !(r <= 2e-3 || (g - c).abs() <= abs)
+                    let within = r <= 2e-3 || (g - c).abs() <= abs;
+                    !within
                 }
             };
         rows.push(Row {
