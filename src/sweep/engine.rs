@@ -114,7 +114,10 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
             .iter()
             .enumerate()
             .map(|(a, ax)| {
+                let whole = super::params::spec(ax.param)
+                    .is_some_and(|s| s.kind == super::params::Kind::Whole);
                 let v = match plan.axis_value(i, a) {
+                    super::params::Value::Num(x) if whole => format!("{x}"),
                     super::params::Value::Num(x) => crate::util::fmt_f64(x),
                     super::params::Value::Material(m) => format!("\"{}\"", m.name()),
                 };
@@ -396,9 +399,10 @@ pub fn run(
     let fresh = dir_is_empty(out)?;
     let done = if fresh {
         std::fs::create_dir_all(out).map_err(io(out))?;
-        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
+        // state.json first: from here on the folder can be resumed.
         let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
         write_atomic(&state_path, json.as_bytes())?;
+        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
         let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
         writeln!(f, "{header}").map_err(io(&cases_path))?;
         0

@@ -29,6 +29,9 @@ use toml::Spanned;
 /// The most cases one sweep may hold.
 pub const MAX_CASES: u64 = 1 << 40;
 
+/// Keys allowed at the top level, before the first table.
+pub const TOP_LEVEL: [&str; 6] = ["name", "description", "scenario", "combine", "lhs", "maps"];
+
 /// The file as written.
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -186,10 +189,15 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     for (key, v) in &raw.base {
         let l = line(v.span());
         let Some(spec) = params::spec(key) else {
+            let hint = if TOP_LEVEL.contains(&key.as_str()) {
+                " (top-level keys must come before the first table: in TOML a key after [base] belongs to [base])"
+            } else {
+                ""
+            };
             return Err(err(
                 l,
                 format!(
-                    "[base] {key}: unknown parameter; known are {}",
+                    "[base] {key}: unknown parameter{hint}; known are {}",
                     params::known_names()
                 ),
             ));
@@ -483,4 +491,58 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         maps,
         n_cases,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sweep::params::Value;
+
+    fn plan(text: &str) -> Plan {
+        parse(Path::new("t.toml"), text).unwrap()
+    }
+
+    /// grid: cartesian product with the last axis fastest; zip: value k of every axis.
+    #[test]
+    fn grid_last_axis_fastest_and_zip() {
+        let axes = "[[axis]]\nparam = \"p_a_per_m\"\nvalues = [1.0, 2.0]\n[[axis]]\nparam = \"d_as_per_m\"\nvalues = [10.0, 20.0]\n";
+        let g = plan(&format!("name = \"g\"\n{axes}"));
+        assert_eq!(g.n_cases, 4);
+        let pd = |p: &Plan, i| {
+            let c = p.case_params(i).unwrap();
+            (c.p_a_per_m, c.d_as_per_m)
+        };
+        assert_eq!(
+            (0..4).map(|i| pd(&g, i)).collect::<Vec<_>>(),
+            [(1.0, 10.0), (1.0, 20.0), (2.0, 10.0), (2.0, 20.0)]
+        );
+        let z = plan(&format!("name = \"z\"\ncombine = \"zip\"\n{axes}"));
+        assert_eq!(z.n_cases, 2);
+        assert_eq!(pd(&z, 1), (2.0, 20.0));
+    }
+
+    /// lhs: every axis's n strata are each hit exactly once (log strata for a log range), and a
+    /// values axis is balanced.
+    #[test]
+    fn lhs_hits_every_stratum_once() {
+        let n = 64u64;
+        let p = plan(&format!(
+            "name = \"l\"\ncombine = \"lhs\"\nlhs = {{ n = {n}, seed = 5 }}\n\
+             [[axis]]\nparam = \"p_a_per_m\"\nrange = {{ start = 1000.0, stop = 3000.0 }}\n\
+             [[axis]]\nparam = \"tau_d_s\"\nrange = {{ start = 1e-4, stop = 1e-2, log = true }}\n\
+             [[axis]]\nparam = \"material\"\nvalues = [\"ja\", \"linear\"]\n"
+        ));
+        assert_eq!(p.n_cases, n);
+        let (mut sp, mut st, mut ja) = (vec![0; n as usize], vec![0; n as usize], 0);
+        for i in 0..n {
+            let c = p.case_params(i).unwrap();
+            sp[((c.p_a_per_m - 1000.0) / 2000.0 * n as f64) as usize] += 1;
+            st[((c.tau_d_s / 1e-4).log10() / 2.0 * n as f64) as usize] += 1;
+            ja += (c.material == crate::case::MaterialKind::Ja) as u32;
+        }
+        assert!(sp.iter().all(|&k| k == 1), "P strata {sp:?}");
+        assert!(st.iter().all(|&k| k == 1), "tau_d strata {st:?}");
+        assert_eq!(ja, 32, "half the cases JA");
+        assert!(matches!(p.axis_value(3, 2), Value::Material(_)));
+    }
 }

@@ -74,11 +74,12 @@ impl MapAcc {
         let cell =
             (plan.axis_index(id, self.a1) * self.len2 + plan.axis_index(id, self.a2)) as usize;
         let num = |c: usize| fields[c].parse::<f64>().unwrap_or(f64::NAN);
-        let peak = num(self.peak_cols.0).max(num(self.peak_cols.1));
-        let peak = if num(self.peak_cols.0).is_nan() || num(self.peak_cols.1).is_nan() {
+        let (pa, pb) = (num(self.peak_cols.0), num(self.peak_cols.1));
+        // NaN (a diverged case) counts as the largest displacement.
+        let peak = if pa.is_nan() || pb.is_nan() {
             f64::INFINITY
         } else {
-            peak
+            pa.max(pb)
         };
         let r = rank(outcome);
         let worse = match &self.cells[cell] {
