@@ -5,9 +5,15 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// Runs the binary; a `sweep` without `--backend` runs on the CPU reference here (these tests
+/// check the engine, not the GPU; `sweep`'s own default is auto).
 fn rotorsweep(args: &[&str], dir: &Path) -> Output {
+    let mut args: Vec<&str> = args.to_vec();
+    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
+        args.extend(["--backend", "cpu"]);
+    }
     Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
+        .args(&args)
         .current_dir(dir)
         .output()
         .expect("run rotorsweep")

@@ -9,9 +9,15 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
 }
 
+/// Runs the binary; a `sweep` without `--backend` runs on the CPU reference here (these tests
+/// check the engine, not the GPU; `sweep`'s own default is auto).
 fn rotorsweep(args: &[&str], dir: &Path) -> Output {
+    let mut args: Vec<&str> = args.to_vec();
+    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
+        args.extend(["--backend", "cpu"]);
+    }
     bin()
-        .args(args)
+        .args(&args)
         .current_dir(dir)
         .output()
         .expect("run rotorsweep")
@@ -282,6 +288,8 @@ fn resume_after_kill_is_byte_identical() {
             "--chunk",
             "4",
             "--quiet",
+            "--backend",
+            "cpu",
         ])
         .current_dir(d)
         .stdout(Stdio::null())
