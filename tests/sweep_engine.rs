@@ -440,7 +440,7 @@ fn gains_map_case_equals_simulate() {
     let mut compared = 0;
     for line in text.lines() {
         let (k, v) = line.split_once('=').unwrap();
-        if k == "wall_s" {
+        if matches!(k, "wall_s" | "backend" | "precision" | "adapter") {
             continue;
         }
         println!("{k}: sweep {} simulate {v}", row[k]);
