@@ -236,4 +236,36 @@ fn bad_flags_exit_2() {
     assert_eq!(o.status.code(), Some(2));
     assert!(msg.contains("missing"));
     assert!(!d.join("m").exists());
+
+    // A folder that is not a sweep output, and shards of two different sweeps.
+    std::fs::create_dir(d.join("junk")).unwrap();
+    std::fs::write(
+        d.join("other.toml"),
+        format!("{HEAD}[base]\nt_end_s = 0.03\n{AXIS}"),
+    )
+    .unwrap();
+    let o = rotorsweep(
+        &[
+            "sweep",
+            "other.toml",
+            "--out",
+            "o1",
+            "--shard",
+            "1/2",
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(o.status.success());
+    for (dirs, want) in [
+        (["s0", "junk"], "not a rotorsweep sweep folder"),
+        (["s0", "o1"], "different sweeps"),
+    ] {
+        let o = rotorsweep(&["merge", dirs[0], dirs[1], "--out", "m"], d);
+        let msg = String::from_utf8_lossy(&o.stderr);
+        println!("merge {dirs:?}: exit {:?}: {}", o.status.code(), msg.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(msg.contains(want), "should contain {want:?}");
+        assert!(!d.join("m").exists());
+    }
 }

@@ -316,7 +316,12 @@ fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
 /// Reads `state.json` of `dir`.
 pub fn read_state(dir: &Path) -> Result<State, Error> {
     let p = dir.join("state.json");
-    let text = std::fs::read_to_string(&p).map_err(io(&p))?;
+    let text = std::fs::read_to_string(&p).map_err(|e| {
+        Error::Input(format!(
+            "{}: not a rotorsweep sweep folder (cannot read state.json: {e})",
+            dir.display()
+        ))
+    })?;
     serde_json::from_str(&text)
         .map_err(|e| Error::Input(format!("{}: not a rotorsweep state file: {e}", p.display())))
 }
