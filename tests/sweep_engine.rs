@@ -258,7 +258,7 @@ param = "p_a_per_m"
 range = { start = 8000.0, stop = 24000.0, steps = 20 }
 [[axis]]
 param = "d_as_per_m"
-range = { start = 40.0, stop = 200.0, steps = 8 }
+range = { start = 40.0, stop = 200.0, steps = 16 }
 "#;
 
 /// A real sweep process killed mid-run leaves whole rows; a partial last line (as a kill
@@ -270,7 +270,7 @@ fn resume_after_kill_is_byte_identical() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(d.join("long.toml"), LONG).unwrap();
-    let total = 160;
+    let total = 320;
     let mut child = bin()
         .args([
             "sweep",
@@ -292,7 +292,7 @@ fn resume_after_kill_is_byte_identical() {
     let t0 = std::time::Instant::now();
     loop {
         let n = data_rows(&csv);
-        if n >= 12 {
+        if n >= 8 {
             break;
         }
         if let Some(st) = child.try_wait().unwrap() {

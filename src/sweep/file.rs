@@ -534,15 +534,26 @@ mod tests {
         ));
         assert_eq!(p.n_cases, n);
         let (mut sp, mut st, mut ja) = (vec![0; n as usize], vec![0; n as usize], 0);
+        let (mut order_p, mut order_t) = (Vec::new(), Vec::new());
         for i in 0..n {
             let c = p.case_params(i).unwrap();
-            sp[((c.p_a_per_m - 1000.0) / 2000.0 * n as f64) as usize] += 1;
-            st[((c.tau_d_s / 1e-4).log10() / 2.0 * n as f64) as usize] += 1;
+            let kp = ((c.p_a_per_m - 1000.0) / 2000.0 * n as f64) as usize;
+            let kt = ((c.tau_d_s / 1e-4).log10() / 2.0 * n as f64) as usize;
+            sp[kp] += 1;
+            st[kt] += 1;
+            order_p.push(kp);
+            order_t.push(kt);
             ja += (c.material == crate::case::MaterialKind::Ja) as u32;
         }
         assert!(sp.iter().all(|&k| k == 1), "P strata {sp:?}");
         assert!(st.iter().all(|&k| k == 1), "tau_d strata {st:?}");
         assert_eq!(ja, 32, "half the cases JA");
+        assert_ne!(order_p, order_t, "axes must be permuted independently");
+        assert_ne!(
+            order_p,
+            (0..n as usize).collect::<Vec<_>>(),
+            "strata in case order"
+        );
         assert!(matches!(p.axis_value(3, 2), Value::Material(_)));
     }
 }
