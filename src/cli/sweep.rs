@@ -7,6 +7,9 @@ use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions, Shard};
 use crate::sweep::{file, merge};
 use std::path::PathBuf;
 
+/// Default cases per chunk on a GPU: one chunk is one batch of the kernel.
+pub const GPU_CHUNK: usize = 16384;
+
 /// Flags of `sweep`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
@@ -35,8 +38,9 @@ pub struct SweepArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Cases per chunk (rows are written per completed chunk).
-    #[arg(long, default_value_t = DEFAULT_CHUNK, value_name = "N")]
-    pub chunk: usize,
+    /// Default: 256 on the CPU, 16384 on a GPU (a chunk is one GPU batch).
+    #[arg(long, value_name = "N")]
+    pub chunk: Option<usize>,
 }
 
 /// Flags of `merge`.
@@ -58,7 +62,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     })?;
     let plan = file::parse(&args.file, &text)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
-    if args.chunk == 0 {
+    if args.chunk == Some(0) {
         return Err(Error::Input("--chunk 0: must be at least 1".into()));
     }
     let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
@@ -100,7 +104,11 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         sweep_text: text,
         shard,
         resume: args.resume,
-        chunk: args.chunk,
+        chunk: args.chunk.unwrap_or(if chosen.gpu.is_some() {
+            GPU_CHUNK
+        } else {
+            DEFAULT_CHUNK
+        }),
         quiet: args.quiet,
     };
     let s = engine::run(&plan, &validated, backend.as_ref(), &opts)?;
