@@ -63,6 +63,12 @@ struct GpuState {
     sum_ctrl_sq: real,
     settle_center: real,
     settle_band: real,
+    fig13_sum_force_pos: real,
+    fig13_sum_force_neg: real,
+    fig13_sum_current_pos: real,
+    fig13_sum_current_neg: real,
+    fig13_peak_current_pos: real,
+    fig13_peak_current_neg: real,
     status: u32,          // 0 running, 1 touchdown, 2 non-finite
     steps: u32,
     current_steps: u32,

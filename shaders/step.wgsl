@@ -123,6 +123,12 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
     if saturated {
         (*st).saturated_steps += 1u;
     }
+    (*st).fig13_peak_current_pos = max((*st).fig13_peak_current_pos, coil[0].x);
+    (*st).fig13_peak_current_neg = max((*st).fig13_peak_current_neg, coil[0].y);
+    if n >= c.n_final {
+        (*st).fig13_sum_current_pos += coil[0].x;
+        (*st).fig13_sum_current_neg += coil[0].y;
+    }
 
     // (4) operating-point solves and bearing forces; loop j = 2 axis + bearing, the + magnet
     // of an axis is p = axis, the - magnet p = axis + 2
@@ -146,7 +152,15 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
                 (*st).solve_failures += 1u;
             }
             let b = MU0 * (solve.h + solve.m);
-            f_axis += sgn * (c.a_p_m2 * b * b / MU0);
+            let f_e = c.a_p_m2 * b * b / MU0;
+            if j == 0u && n >= c.n_final {
+                if side == 0u {
+                    (*st).fig13_sum_force_pos += f_e;
+                } else {
+                    (*st).fig13_sum_force_neg += f_e;
+                }
+            }
+            f_axis += sgn * f_e;
         }
         f_amb[j] = f_axis;
     }

@@ -327,6 +327,7 @@ impl CaseParams {
                 ..Electromagnet::default()
             },
             material,
+            mu_r,
             rpm,
             omega,
             unbalance_scale: scale,
@@ -378,6 +379,9 @@ pub struct Case {
     pub magnet: Electromagnet,
     /// Rotor material law.
     pub material: Material,
+    /// Relative permeability of the linearised material (-): the linear model's mu_r, also
+    /// for a Jiles–Atherton case (paper Sec. 5.1).
+    pub mu_r: f64,
     /// Spin speed (rpm).
     pub rpm: f64,
     /// Spin speed (rad/s).

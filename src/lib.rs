@@ -8,6 +8,7 @@
 // its WGSL twin.
 #![allow(clippy::needless_range_loop)]
 
+pub mod analysis;
 pub mod backend;
 pub mod case;
 pub mod cli;

@@ -10,6 +10,7 @@
 //! it (see `cpu::run_case` and the GPU driver).
 
 use crate::case::{Case, Scenario};
+use crate::physics::material::{MaterialPoint, SOLVE_TOL_F64, solve_operating_point};
 
 /// How a case ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, serde::Serialize)]
@@ -126,6 +127,14 @@ pub struct RawMetrics {
     pub settle_band: f64,
     /// Last step with |x_A - centre| > band; -1 if none.
     pub last_exceed_step: i32,
+    /// Fig. 13: sums over the final steps of the pull of bearing A's +x and -x magnets (N).
+    pub fig13_sum_force: [f64; 2],
+    /// Fig. 13: sums over the final steps of the x_A coil currents (i_plus, i_minus) (A).
+    pub fig13_sum_current: [f64; 2],
+    /// Fig. 13: largest x_A coil currents over the run (A).
+    pub fig13_peak_current: [f64; 2],
+    /// Fig. 13: final material state of bearing A's +x and -x magnets (set by the driver).
+    pub fig13_final: [MaterialPoint; 2],
 }
 
 impl Default for RawMetrics {
@@ -149,6 +158,10 @@ impl Default for RawMetrics {
             settle_center: 0.0,
             settle_band: -1.0,
             last_exceed_step: -1,
+            fig13_sum_force: [0.0; 2],
+            fig13_sum_current: [0.0; 2],
+            fig13_peak_current: [0.0; 2],
+            fig13_final: [MaterialPoint::default(); 2],
         }
     }
 }
@@ -207,10 +220,22 @@ pub struct Metrics {
     pub solve_failures: u32,
     /// Steps simulated.
     pub steps: u32,
+    /// Fig. 13: mean pull over the final steps of bearing A's x-axis magnet with the larger
+    /// mean pull (N).
+    pub fig13_total_force_n: f64,
+    /// Fig. 13: that magnet's pull at its final material state with its coil current set to
+    /// zero (an operating-point solve that is not committed) (N).
+    pub fig13_residual_force_n: f64,
+    /// Fig. 13: total minus residual (N).
+    pub fig13_current_force_n: f64,
+    /// Fig. 13: that coil's mean current over the final steps (A).
+    pub fig13_current_a: f64,
+    /// Fig. 13: that coil's largest current in the run (A).
+    pub fig13_peak_current_a: f64,
 }
 
 /// Names of the metric columns, in output order (after `outcome`).
-pub const METRIC_NAMES: [&str; 14] = [
+pub const METRIC_NAMES: [&str; 19] = [
     "peak_x_a_m",
     "final_x_a_m",
     "peak_orbit_a_m",
@@ -225,11 +250,16 @@ pub const METRIC_NAMES: [&str; 14] = [
     "overshoot_ratio",
     "solve_failures",
     "steps",
+    "fig13_total_force_n",
+    "fig13_residual_force_n",
+    "fig13_current_force_n",
+    "fig13_current_a",
+    "fig13_peak_current_a",
 ];
 
 impl Metrics {
     /// Metric values as strings, in [`METRIC_NAMES`] order.
-    pub fn values(&self) -> [String; 14] {
+    pub fn values(&self) -> [String; 19] {
         use crate::util::fmt_f64 as f;
         [
             f(self.peak_x_a_m),
@@ -246,6 +276,11 @@ impl Metrics {
             f(self.overshoot_ratio),
             self.solve_failures.to_string(),
             self.steps.to_string(),
+            f(self.fig13_total_force_n),
+            f(self.fig13_residual_force_n),
+            f(self.fig13_current_force_n),
+            f(self.fig13_current_a),
+            f(self.fig13_peak_current_a),
         ]
     }
 
@@ -266,6 +301,11 @@ impl Metrics {
             "overshoot_ratio" => self.overshoot_ratio,
             "solve_failures" => self.solve_failures as f64,
             "steps" => self.steps as f64,
+            "fig13_total_force_n" => self.fig13_total_force_n,
+            "fig13_residual_force_n" => self.fig13_residual_force_n,
+            "fig13_current_force_n" => self.fig13_current_force_n,
+            "fig13_current_a" => self.fig13_current_a,
+            "fig13_peak_current_a" => self.fig13_peak_current_a,
             _ => return None,
         })
     }
@@ -310,6 +350,7 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
     } else {
         Outcome::Stable
     };
+    let fig13 = fig13(case, raw, final_x_a);
     Metrics {
         outcome,
         peak_x_a_m: raw.peak_x_a,
@@ -334,5 +375,41 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
         overshoot_ratio,
         solve_failures: raw.solve_failures,
         steps: raw.steps,
+        fig13_total_force_n: fig13[0],
+        fig13_residual_force_n: fig13[1],
+        fig13_current_force_n: fig13[0] - fig13[1],
+        fig13_current_a: fig13[2],
+        fig13_peak_current_a: fig13[3],
     }
+}
+
+/// Fig. 13 quantities `[total, residual, current, peak current]` of the x-axis magnet of
+/// bearing A with the larger mean pull (NaN when the run stopped before its final steps).
+fn fig13(case: &Case, raw: &RawMetrics, final_x_a: f64) -> [f64; 4] {
+    if raw.final_count == 0 {
+        return [f64::NAN; 4];
+    }
+    let n = raw.final_count as f64;
+    let k = if raw.fig13_sum_force[1] > raw.fig13_sum_force[0] {
+        1
+    } else {
+        0
+    };
+    let total = raw.fig13_sum_force[k] / n;
+    // the + magnet (k = 0) has gap g0 - s, the - magnet g0 + s (MODEL.md §4)
+    let sign = if k == 0 { 1.0 } else { -1.0 };
+    let line = case
+        .magnet
+        .load_line(case.magnet.g0_m - sign * final_x_a, 0.0);
+    let residual = case.magnet.force(
+        solve_operating_point(&case.material, raw.fig13_final[k], &line, SOLVE_TOL_F64)
+            .point
+            .b(),
+    );
+    [
+        total,
+        residual,
+        raw.fig13_sum_current[k] / n,
+        raw.fig13_peak_current[k],
+    ]
 }

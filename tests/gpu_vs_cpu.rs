@@ -176,6 +176,26 @@ fn gpu_f64_matches_cpu() {
     let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, 1e-9, 0.0, 0.0);
     println!("f64: worst relative difference {worst:.3e} (bar 1e-9), outcome mismatches {mism}");
     assert_eq!(mism, 0);
+    // Fig. 13 quantities (the residual force needs the final ring state read back)
+    let mut worst13 = 0.0f64;
+    for (a, b) in cpu_m.iter().zip(&gpu_m) {
+        if matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
+            for n in [
+                "fig13_total_force_n",
+                "fig13_residual_force_n",
+                "fig13_current_a",
+                "fig13_peak_current_a",
+            ] {
+                let r = rel(a.get(n).unwrap(), b.get(n).unwrap());
+                assert!(
+                    r <= 1e-9 || (a.get(n).unwrap() - b.get(n).unwrap()).abs() < 1e-12,
+                    "{n}: {r:e}"
+                );
+                worst13 = worst13.max(r);
+            }
+        }
+    }
+    println!("f64 Fig. 13 quantities: worst relative difference {worst13:.3e} (bar 1e-9)");
 }
 
 /// f32 kernel vs CPU: the --check bar (2e-3 relative or 2e-8 m / 2e-4 A absolute).

@@ -447,7 +447,11 @@ fn gains_map_case_equals_simulate() {
         assert_eq!(row[k], v, "{k}");
         compared += 1;
     }
-    assert_eq!(compared, 15, "outcome and 14 metrics");
+    assert_eq!(
+        compared,
+        1 + rotorsweep::metrics::METRIC_NAMES.len(),
+        "outcome and every metric"
+    );
 }
 
 const MIXED: &str = r#"

@@ -4,6 +4,7 @@ pub mod backend_args;
 pub mod bench;
 pub mod case_args;
 pub mod design;
+pub mod linear;
 pub mod loop_cmd;
 pub mod simulate;
 pub mod sweep;
@@ -28,6 +29,8 @@ pub enum Command {
     Loop(loop_cmd::LoopArgs),
     /// Simulate one case (step or unbalance) and print its outcome and metrics.
     Simulate(simulate::SimulateArgs),
+    /// Linearised closed loop of one case: stability, damping, ISO 14839-3 sensitivity.
+    Linear(linear::LinearArgs),
     /// Run a sweep file's cases: cases.csv, summary.json and stability maps.
     Sweep(sweep::SweepArgs),
     /// Join the output folders of a sharded sweep into one.
@@ -42,6 +45,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Design(a) => design::run(&a)?,
         Command::Loop(a) => loop_cmd::run(&a)?,
         Command::Simulate(a) => simulate::run(&a)?,
+        Command::Linear(a) => linear::run(&a)?,
         Command::Sweep(a) => sweep::run(&a)?,
         Command::Merge(a) => sweep::run_merge(&a)?,
         Command::Bench(a) => bench::run(&a)?,

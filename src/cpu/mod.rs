@@ -7,6 +7,7 @@ pub mod step;
 
 use crate::case::Case;
 use crate::metrics::{Metrics, RawMetrics, finish};
+use crate::physics::rotation::element_under;
 use rayon::prelude::*;
 pub use step::{CaseState, StepTrace, step};
 
@@ -25,7 +26,8 @@ pub fn run_pass(
         st.acc.settle_band = band;
     }
     let mut tr = StepTrace::default();
-    for n in 0..case.n_steps {
+    let n_steps = case.n_steps;
+    for n in 0..n_steps {
         let want = on_step.is_some();
         if !step(case, &mut st, n, if want { Some(&mut tr) } else { None }) {
             break;
@@ -33,6 +35,9 @@ pub fn run_pass(
         if let Some(f) = on_step.as_mut() {
             f(n, &tr);
         }
+    }
+    for (k, p) in [0u32, 2].into_iter().enumerate() {
+        st.acc.fig13_final[k] = st.ring[0][element_under(p, st.hops, case.n_cells) as usize];
     }
     st.acc
 }

@@ -141,6 +141,12 @@ pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrac
         let i_ctrl = 0.5 * (i_plus - i_minus);
         acc.sum_ctrl_sq += i_ctrl * i_ctrl;
     }
+    for side in 0..2 {
+        acc.fig13_peak_current[side] = acc.fig13_peak_current[side].max(coil[0][side]);
+        if n >= case.n_final {
+            acc.fig13_sum_current[side] += coil[0][side];
+        }
+    }
     acc.current_steps += 1;
     if saturated {
         acc.saturated_steps += 1;
@@ -167,7 +173,11 @@ pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrac
             if !solve.converged {
                 acc.solve_failures += 1;
             }
-            f_axis += sign * case.magnet.force(solve.point.b());
+            let f_e = case.magnet.force(solve.point.b());
+            if j == 0 && n >= case.n_final {
+                acc.fig13_sum_force[side as usize] += f_e;
+            }
+            f_axis += sign * f_e;
         }
         f_amb[j] = f_axis;
     }

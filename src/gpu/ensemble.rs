@@ -11,6 +11,7 @@ use super::shader::Precision;
 use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::RawMetrics;
+use crate::physics::rotation::element_under;
 use wgpu::util::DeviceExt;
 
 /// Invocations per workgroup (the WGSL `@workgroup_size`).
@@ -36,6 +37,7 @@ trait Layout {
     fn initial(settle: Option<(f64, f64)>) -> Self::State;
     fn finished(n_steps: u32) -> Self::State;
     fn raw(s: &Self::State) -> RawMetrics;
+    fn hops(s: &Self::State) -> u32;
     fn widen(bytes: &[u8]) -> Vec<f64>;
 }
 
@@ -57,6 +59,9 @@ macro_rules! impl_layout {
             }
             fn raw(s: &Self::State) -> RawMetrics {
                 s.raw()
+            }
+            fn hops(s: &Self::State) -> u32 {
+                s.hops
             }
             fn widen(bytes: &[u8]) -> Vec<f64> {
                 bytemuck::cast_slice::<u8, $R>(bytes)
@@ -162,6 +167,7 @@ fn run_batch<L: Layout>(
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
     let mut ring_len = 0u64;
     let mut gpu_cases = Vec::with_capacity(cases.len());
+    let mut ring_offsets = Vec::with_capacity(cases.len());
     let trace_rows = trace
         .map(|t| cases[t.case].n_steps.div_ceil(t.every))
         .unwrap_or(0);
@@ -171,6 +177,7 @@ fn run_batch<L: Layout>(
             _ => (0, 0),
         };
         gpu_cases.push(L::case(c, ring_len as u32, every, offset));
+        ring_offsets.push(ring_len as usize);
         ring_len += 2 * c.n_cells as u64;
     }
     let storage =
@@ -260,6 +267,17 @@ fn run_batch<L: Layout>(
     let states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect();
     refuse_cut_short(ctx, &raw, k_steps)?;
+    // Fig. 13: the final material state of bearing A's +x and -x magnets
+    let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
+    for (i, (r, c)) in raw.iter_mut().zip(cases).enumerate() {
+        for (k, p) in [0u32, 2].into_iter().enumerate() {
+            let e = ring_offsets[i] + element_under(p, L::hops(&states[i]), c.n_cells) as usize;
+            r.fig13_final[k] = crate::physics::material::MaterialPoint {
+                h: ring[2 * e],
+                m: ring[2 * e + 1],
+            };
+        }
+    }
     let trace_out = match trace {
         Some(t) => {
             let v = L::widen(&read_bytes(ctx, &bufs.trace)?);

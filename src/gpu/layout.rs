@@ -63,6 +63,8 @@ macro_rules! precision_layout {
                     q: [$R; 4], qd: [$R; 4], z: [$R; 4],
                     peak_x_a: $R, peak_orbit_a: $R, peak_orbit_b: $R, final_sum_x_a: $R, final_orbit_a: $R,
                     final_orbit_b: $R, max_current: $R, sum_ctrl_sq: $R, settle_center: $R, settle_band: $R,
+                    fig13_sum_force_pos: $R, fig13_sum_force_neg: $R, fig13_sum_current_pos: $R,
+                    fig13_sum_current_neg: $R, fig13_peak_current_pos: $R, fig13_peak_current_neg: $R,
                     status: u32, steps: u32, current_steps: u32, final_count: u32, saturated_steps: u32,
                     solve_failures: u32, solves: u32, hops: u32, last_exceed_step: i32, n_next: u32,
                 }
@@ -157,6 +159,11 @@ macro_rules! precision_layout {
                         settle_center: self.settle_center as f64,
                         settle_band: self.settle_band as f64,
                         last_exceed_step: self.last_exceed_step,
+                        fig13_sum_force: [self.fig13_sum_force_pos as f64, self.fig13_sum_force_neg as f64],
+                        fig13_sum_current: [self.fig13_sum_current_pos as f64, self.fig13_sum_current_neg as f64],
+                        fig13_peak_current: [self.fig13_peak_current_pos as f64, self.fig13_peak_current_neg as f64],
+                        // read from the ring buffer by the driver
+                        fig13_final: Default::default(),
                     }
                 }
             }

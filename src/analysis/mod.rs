@@ -1,0 +1,3 @@
+//! Analyses of a case beside its time simulation.
+
+pub mod linear;
