@@ -6,6 +6,7 @@
 //! metric of [`METRIC_NAMES`]. No wall time: the file is reproducible byte for byte.
 
 use super::params::PARAMS;
+use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
@@ -62,11 +63,20 @@ pub fn case_fields(id: u64, p: &CaseParams, c: &Case) -> Fields {
     f
 }
 
-/// The result columns: outcome and every metric.
-pub fn result_fields(m: &Metrics) -> Fields {
-    let mut f: Fields = Vec::with_capacity(1 + METRIC_NAMES.len());
+/// The result columns: outcome, every metric, and the linear analysis (issue 5; NaN and `-`
+/// when the sweep sets `linear = false`).
+pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
+    let mut f: Fields = Vec::with_capacity(1 + METRIC_NAMES.len() + LINEAR_NAMES.len());
     f.push(("outcome", m.outcome.name().to_string()));
     f.extend(METRIC_NAMES.iter().copied().zip(m.values()));
+    match linear {
+        Some(l) => f.extend(LINEAR_NAMES.iter().copied().zip(l.values())),
+        None => f.extend(
+            LINEAR_NAMES
+                .iter()
+                .map(|n| (*n, if *n == "iso_zone" { "-" } else { "NaN" }.to_string())),
+        ),
+    }
     f
 }
 
@@ -79,6 +89,7 @@ pub fn header() -> Vec<&'static str> {
         .map(|(n, _)| n)
         .chain(["outcome"])
         .chain(METRIC_NAMES)
+        .chain(LINEAR_NAMES)
         .collect()
 }
 

@@ -16,6 +16,7 @@
 use super::columns::{self, case_fields, join, result_fields};
 use super::map::MapAcc;
 use super::plan::Plan;
+use crate::analysis::linear::{IsoZones, LinearResult, analyse};
 use crate::backend::{Backend, BackendInfo};
 use crate::case::Case;
 use crate::error::Error;
@@ -166,7 +167,11 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
 pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     let mut h = Fnv::default();
     h.write(columns::header().join(",").as_bytes());
-    h.write(b"\n");
+    h.write(if plan.linear {
+        b"linear\n"
+    } else {
+        b"no linear\n"
+    });
     let (mut all, mut inside) = (0u64, 0u64);
     for i in 0..plan.n_cases {
         let (p, c) = resolve_case(plan, i)?;
@@ -492,10 +497,19 @@ pub fn run(
                 cases.len()
             )));
         }
+        let linear: Vec<Option<LinearResult>> = if plan.linear {
+            use rayon::prelude::*;
+            cases
+                .par_iter()
+                .map(|c| Some(analyse(c, &IsoZones::default())))
+                .collect()
+        } else {
+            vec![None; cases.len()]
+        };
         let mut text = String::with_capacity(cases.len() * 400);
         for (n, m) in metrics.iter().enumerate() {
             let mut f = case_fields(i + n as u64, &params[n], &cases[n]);
-            f.extend(result_fields(m));
+            f.extend(result_fields(m, linear[n].as_ref()));
             text.push_str(&join(&f));
             text.push('\n');
         }

@@ -7,6 +7,7 @@
 //! scenario = "step"                  # step | unbalance
 //! combine = "grid"                   # grid | zip | lhs (then lhs = { n = 100, seed = 1 })
 //! maps = [["p_a_per_m", "d_as_per_m"]]
+//! linear = true                      # linear-analysis columns (default true)
 //! [base]                             # any case parameter; the rest keep MODEL.md defaults
 //! force_n = 100.0
 //! [[axis]]
@@ -30,7 +31,15 @@ use toml::Spanned;
 pub const MAX_CASES: u64 = 1 << 40;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 6] = ["name", "description", "scenario", "combine", "lhs", "maps"];
+pub const TOP_LEVEL: [&str; 7] = [
+    "name",
+    "description",
+    "scenario",
+    "combine",
+    "lhs",
+    "maps",
+    "linear",
+];
 
 /// The file as written.
 #[derive(Debug, Deserialize)]
@@ -53,6 +62,10 @@ pub struct RawSweep {
     /// Pairs of axis parameters to map.
     #[serde(default)]
     pub maps: Vec<Spanned<Vec<Spanned<String>>>>,
+    /// Whether rows get the linear-analysis columns (default true; ~2 ms a standstill case,
+    /// ~17 ms spinning, on one core).
+    #[serde(default)]
+    pub linear: Option<bool>,
     /// Base case parameters.
     #[serde(default)]
     pub base: BTreeMap<String, Spanned<toml::Value>>,
@@ -490,6 +503,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         combine,
         maps,
         n_cases,
+        linear: raw.linear.unwrap_or(true),
     })
 }
 

@@ -170,6 +170,8 @@ pub struct Plan {
     pub maps: Vec<(usize, usize)>,
     /// Number of cases.
     pub n_cases: u64,
+    /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
+    pub linear: bool,
 }
 
 impl Plan {

@@ -103,6 +103,10 @@ pub struct Solve {
     pub point: MaterialPoint,
     /// Whether the stopping rule was met (or the bracket closed to 4 ulp).
     pub converged: bool,
+    /// The solve stopped because the bracket closed to 4 ulp (the residual rule unmet). This
+    /// happens where `R(H_eff)` jumps: the RK4 sub-step count changes at multiples of the
+    /// sub-step width, so the integrated M, and R, are only piecewise continuous.
+    pub by_bracket: bool,
     /// Residual evaluations after the initial one.
     pub iterations: u32,
     /// RK4 sub-steps taken over all trials (for the FLOP model).
@@ -174,6 +178,7 @@ pub fn solve_operating_point(
                     m: (mu_r - 1.0) * h,
                 },
                 converged: true,
+                by_bracket: false,
                 iterations: 0,
                 sub_steps: 0,
             }
@@ -198,6 +203,7 @@ pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) 
     let mut out = Solve {
         point: from,
         converged: true,
+        by_bracket: false,
         iterations: 0,
         sub_steps: 0,
     };
@@ -242,6 +248,7 @@ pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) 
             hi = x;
         }
         if hi - lo <= 4.0 * f64::EPSILON * lo.abs().max(hi.abs()) {
+            out.by_bracket = true;
             return out;
         }
     }
@@ -268,6 +275,7 @@ mod tests {
         let em = Electromagnet::default();
         let mat = Material::JilesAtherton(JilesAtherton::default());
         let (mut worst, mut solves, mut iters) = (0.0f64, 0, 0u64);
+        let (mut bracket_stops, mut worst_bracket) = (0u32, 0.0f64);
         for _walk in 0..40 {
             let mut state = MaterialPoint::default();
             for k in 0..200 {
@@ -282,23 +290,29 @@ mod tests {
                 let rel = residual(&line, &s.point).abs()
                     / scale(&line, s.point.h, s.point.m).max(1e-300);
                 assert!(s.converged, "unconverged: i={i} g={g} from {state:?}");
-                assert!(
-                    rel <= SOLVE_TOL_F64 || s.iterations > 0,
-                    "rel residual {rel:e}"
-                );
-                worst = worst.max(rel);
+                if s.by_bracket {
+                    bracket_stops += 1;
+                    worst_bracket = worst_bracket.max(rel);
+                } else {
+                    worst = worst.max(rel);
+                }
                 solves += 1;
                 iters += s.iterations as u64;
                 state = s.point;
             }
         }
         println!(
-            "{solves} solves: worst relative residual {worst:.3e} (tol 1e-12), mean iterations {:.2}",
+            "{solves} solves: worst relative residual {worst:.3e} (tol 1e-12), mean iterations {:.2}; {bracket_stops} stopped on a 4-ulp bracket (worst residual there {worst_bracket:.3e}, at a sub-step-count jump)",
             iters as f64 / solves as f64
         );
+        assert!(worst <= SOLVE_TOL_F64, "worst relative residual {worst:e}");
         assert!(
-            worst <= 4.0 * SOLVE_TOL_F64,
-            "worst relative residual {worst:e}"
+            bracket_stops as f64 <= 0.01 * solves as f64,
+            "{bracket_stops} bracket stops"
+        );
+        assert!(
+            worst_bracket <= 1e-6,
+            "bracket stop residual {worst_bracket:e}"
         );
     }
 
