@@ -1,15 +1,17 @@
 //! `rotorsweep bench`: case-steps per second of the GPU and CPU paths on the same cases, their
 //! ratio, and the work of one case-step (for the FLOP model in docs/PERFORMANCE.md).
 //!
-//! The cases are the grid of `sweeps/bench.toml`: P x D x F, Jiles–Atherton, 20,000 steps of
-//! 1e-5 s, 16 x 16 x 16 = 4096 cases by default (`--cases N` takes the first N of a grid just
-//! large enough); `--spinning` runs the same grid spinning at 18,000 rpm (unbalance).
+//! The cases are `sweeps/bench.toml` (compiled in): P x D x F, Jiles–Atherton, 20,000 steps
+//! of 1e-5 s, 16 x 16 x 16 = 4096 cases (`--cases N` takes the first N, repeating the grid
+//! beyond 4096); `--spinning` runs the same grid spinning at 18,000 rpm (unbalance).
 
 use super::backend_args::BackendArgs;
 use crate::backend::{Backend, CpuBackend};
-use crate::case::{Case, CaseParams, Scenario};
+use crate::case::Case;
 use crate::error::Error;
 use crate::physics::material::take_solve_work;
+use crate::sweep::engine::resolve_case;
+use crate::sweep::file;
 
 /// Flags of `bench`.
 #[derive(Debug, Clone, clap::Args)]
@@ -27,37 +29,25 @@ pub struct BenchArgs {
     pub no_cpu: bool,
 }
 
-/// The bench grid (`sweeps/bench.toml`): P, D and F axes, `n` cases.
+/// The bench sweep, compiled in (the file `sweeps/bench.toml`).
+pub const BENCH_TOML: &str = include_str!("../../sweeps/bench.toml");
+
+/// The first `n` cases of `sweeps/bench.toml` (P x D x F, 4096 cases), repeated cyclically
+/// when `n` is larger; `spinning` turns them into the unbalance scenario at 18,000 rpm.
 pub fn bench_cases(n: usize, spinning: bool) -> Result<Vec<Case>, Error> {
-    let side = (1..).find(|s: &usize| s * s * s >= n).unwrap_or(1);
-    let axis = |lo: f64, hi: f64, j: usize| {
-        if side == 1 {
-            lo
-        } else {
-            lo + (hi - lo) * j as f64 / (side - 1) as f64
-        }
+    let text = if spinning {
+        BENCH_TOML.replace("scenario = \"step\"", "scenario = \"unbalance\"")
+    } else {
+        BENCH_TOML.to_string()
     };
-    let mut out = Vec::with_capacity(n);
-    'grid: for ip in 0..side {
-        for id in 0..side {
-            for iforce in 0..side {
-                if out.len() == n {
-                    break 'grid;
-                }
-                let mut p = CaseParams::new(if spinning {
-                    Scenario::Unbalance
-                } else {
-                    Scenario::Step
-                });
-                p.p_a_per_m = axis(8000.0, 16000.0, ip);
-                p.d_as_per_m = axis(60.0, 160.0, id);
-                p.force_n = axis(50.0, 300.0, iforce);
-                p.t_end_s = Some(0.2);
-                out.push(p.resolve()?);
-            }
-        }
+    let mut plan = file::parse(std::path::Path::new("sweeps/bench.toml"), &text)?;
+    if spinning {
+        plan.base.rpm = Some(18_000.0);
     }
-    Ok(out)
+    let grid: Vec<Case> = (0..plan.n_cases.min(n as u64))
+        .map(|i| resolve_case(&plan, i).map(|(_, c)| c))
+        .collect::<Result<_, _>>()?;
+    Ok((0..n).map(|i| grid[i % grid.len()].clone()).collect())
 }
 
 fn timed(b: &dyn Backend, cases: &[Case]) -> Result<(f64, u64), Error> {
