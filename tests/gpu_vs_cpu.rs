@@ -7,6 +7,7 @@ use rotorsweep::cpu;
 use rotorsweep::gpu::ensemble::{self, TraceRequest};
 use rotorsweep::gpu::{GpuContext, Precision};
 use rotorsweep::metrics::{Metrics, Outcome, RawMetrics, finish};
+use rotorsweep::sweep::check::{self, COMPARED};
 use rotorsweep::util::SplitMix64;
 
 fn context(need_f64: bool) -> Option<GpuContext> {
@@ -51,15 +52,6 @@ fn rel(a: f64, b: f64) -> f64 {
     }
 }
 
-const COMPARED: [&str; 6] = [
-    "peak_x_a_m",
-    "peak_orbit_a_m",
-    "peak_orbit_b_m",
-    "final_orbit_a_m",
-    "final_orbit_b_m",
-    "max_current_a",
-];
-
 /// Random cases spanning stable, unsettled, touchdown and diverging outcomes, standstill and
 /// spinning, linear and JA.
 fn random_cases(rng: &mut SplitMix64, n: usize, t_end: f64) -> Vec<Case> {
@@ -99,50 +91,38 @@ fn random_cases(rng: &mut SplitMix64, n: usize, t_end: f64) -> Vec<Case> {
     out
 }
 
-fn compare(
-    cpu: &[Metrics],
-    gpu: &[Metrics],
-    cases: &[Case],
-    rel_tol: f64,
-    abs_m: f64,
-    abs_a: f64,
-) -> (f64, usize) {
+/// The `--check` bar of `sweep` (src/sweep/check.rs) over every case: returns the worst
+/// relative difference of a judged metric and the number of outcome mismatches (each allowed
+/// only near a threshold, f32 only).
+fn compare(cpu: &[Metrics], gpu: &[Metrics], cases: &[Case], p: Precision) -> (f64, usize) {
     let mut worst = 0.0f64;
     let mut mismatched_outcomes = 0;
     for (i, ((a, b), c)) in cpu.iter().zip(gpu).zip(cases).enumerate() {
-        let near_clearance =
-            a.peak_orbit_a_m.max(a.peak_orbit_b_m).max(a.peak_x_a_m) > 0.98 * c.clearance_m;
-        let near_settle = (a.settling_time_s - c.unsettled_threshold_s()).abs()
-            < 0.02 * c.unsettled_threshold_s();
-        if a.outcome != b.outcome {
-            println!(
-                "case {i}: outcome cpu {:?} gpu {:?} (near clearance {near_clearance}, near settling threshold {near_settle})\n  cpu {a:?}\n  gpu {b:?}",
-                a.outcome, b.outcome
-            );
+        for row in check::compare(i as u64, c, b, a, p) {
             assert!(
-                near_clearance || near_settle,
-                "case {i}: outcomes differ away from thresholds: {c:?}"
+                !row.fails,
+                "case {i} {}: gpu {} cpu {} rel {:e}\n{c:?}",
+                row.metric, row.gpu, row.cpu, row.rel
             );
-            mismatched_outcomes += 1;
-            continue;
-        }
-        if !matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
-            continue;
-        }
-        for name in COMPARED {
-            let (x, y) = (a.get(name).unwrap(), b.get(name).unwrap());
-            let abs_tol = if name == "max_current_a" {
-                abs_a
-            } else {
-                abs_m
-            };
-            let r = rel(x, y);
-            if (x - y).abs() > abs_tol {
-                worst = worst.max(r);
-                assert!(
-                    r <= rel_tol,
-                    "case {i} {name}: cpu {x:e} gpu {y:e} rel {r:e} > {rel_tol:e}\n{c:?}"
+            if row.metric == "outcome" && row.gpu != row.cpu {
+                println!(
+                    "case {i}: outcome cpu {} gpu {} (allowed: near a threshold)",
+                    row.cpu, row.gpu
                 );
+                mismatched_outcomes += 1;
+            } else if row.rel.is_finite()
+                && matches!(a.outcome, Outcome::Stable | Outcome::Unsettled)
+                && a.outcome == b.outcome
+            {
+                let (x, y): (f64, f64) = (row.cpu.parse().unwrap(), row.gpu.parse().unwrap());
+                let floor = if row.metric == "max_current_a" {
+                    2e-4
+                } else {
+                    2e-8
+                };
+                if p == Precision::F64 || (x - y).abs() > floor {
+                    worst = worst.max(row.rel);
+                }
             }
         }
     }
@@ -173,7 +153,7 @@ fn gpu_f64_matches_cpu() {
     let cpu_m: Vec<Metrics> = cases.iter().map(|c| cpu::run_case(c).0).collect();
     let (gpu_m, _) = gpu_metrics(&ctx, &cases, Precision::F64, ctx.default_k_steps());
     println!("outcomes: {}", outcome_counts(&cpu_m));
-    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, 1e-9, 0.0, 0.0);
+    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, Precision::F64);
     println!("f64: worst relative difference {worst:.3e} (bar 1e-9), outcome mismatches {mism}");
     assert_eq!(mism, 0);
     // Fig. 13 quantities (the residual force needs the final ring state read back)
@@ -208,7 +188,7 @@ fn gpu_f32_matches_cpu() {
     let cpu_m: Vec<Metrics> = cases.iter().map(|c| cpu::run_case(c).0).collect();
     let (gpu_m, _) = gpu_metrics(&ctx, &cases, Precision::F32, ctx.default_k_steps());
     println!("outcomes: {}", outcome_counts(&cpu_m));
-    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, 2e-3, 2e-8, 2e-4);
+    let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, Precision::F32);
     println!(
         "f32: worst relative difference beyond the absolute floors {worst:.3e} (bar 2e-3), outcome mismatches near thresholds {mism}"
     );

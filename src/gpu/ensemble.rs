@@ -255,18 +255,23 @@ fn run_batch<L: Layout>(
     }
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
 
+    let pass = || -> Result<Vec<L::State>, Error> {
+        advance(
+            ctx,
+            &pipeline,
+            &bufs,
+            cases.len() as u32,
+            max_steps,
+            k_steps,
+        )?;
+        let states: Vec<L::State> = read_back(ctx, &bufs.states)?;
+        refuse_cut_short(ctx, &states.iter().map(L::raw).collect::<Vec<_>>(), k_steps)?;
+        Ok(states)
+    };
+
     // pass 1
-    advance(
-        ctx,
-        &pipeline,
-        &bufs,
-        cases.len() as u32,
-        max_steps,
-        k_steps,
-    )?;
-    let states: Vec<L::State> = read_back(ctx, &bufs.states)?;
+    let states = pass()?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect();
-    refuse_cut_short(ctx, &raw, k_steps)?;
     // Fig. 13: the final material state of bearing A's +x and -x magnets
     let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
     for (i, (r, c)) in raw.iter_mut().zip(cases).enumerate() {
@@ -322,20 +327,7 @@ fn run_batch<L: Layout>(
                 .write_buffer(&bufs.cases, 0, bytemuck::cast_slice(&stripped));
         }
         ctx.queue.submit([enc.finish()]);
-        advance(
-            ctx,
-            &pipeline,
-            &bufs,
-            cases.len() as u32,
-            max_steps,
-            k_steps,
-        )?;
-        let states2: Vec<L::State> = read_back(ctx, &bufs.states)?;
-        refuse_cut_short(
-            ctx,
-            &states2.iter().map(L::raw).collect::<Vec<_>>(),
-            k_steps,
-        )?;
+        let states2 = pass()?;
         for ((r, s2), s) in raw.iter_mut().zip(&states2).zip(&settle) {
             if s.is_some() {
                 let r2 = L::raw(s2);
