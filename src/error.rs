@@ -38,6 +38,9 @@ pub enum Error {
     /// `sweep --check`: the GPU and CPU results disagree beyond the bar (exit 1).
     #[error("check failed: {0}")]
     Check(String),
+    /// Rendering a picture failed (exit 1).
+    #[error("picture: {0}")]
+    Plot(String),
     /// Reading or writing a file failed (exit 1).
     #[error("{path}: {source}")]
     Io {
@@ -79,7 +82,7 @@ impl Error {
             | Error::SweepFile { .. }
             | Error::Input(_)
             | Error::NoAdapter(_) => 2,
-            Error::Gpu(_) | Error::Check(_) | Error::Io { .. } => 1,
+            Error::Gpu(_) | Error::Check(_) | Error::Plot(_) | Error::Io { .. } => 1,
         }
     }
 }

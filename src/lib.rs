@@ -17,6 +17,7 @@ pub mod gpu;
 pub mod metrics;
 pub mod output;
 pub mod physics;
+pub mod plot;
 pub mod sweep;
 pub mod util;
 

@@ -1,0 +1,558 @@
+//! [`stability_map`]: outcome cells, a shaded metric with a colour bar, and level lines.
+
+use super::contour::marching_squares;
+use super::{
+    CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, TickAxis, dashes, linear_ticks,
+    log_ticks, pattern, short_label, tick_format, write_figure,
+};
+use crate::error::Error;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::Path;
+
+const TITLE_H: u32 = 56;
+const BAR_W: u32 = 150;
+const MARGIN: u32 = 16;
+const X_AREA: u32 = 62;
+const Y_AREA: u32 = 84;
+const ROW_H: u32 = 30;
+/// Grids of at most this many values per axis get a tick at every value.
+const SMALL_GRID: usize = 12;
+
+/// Cell colours of the unstable outcomes and of cells without a case.
+const UNSETTLED: RGBColor = RGBColor(240, 168, 48);
+const DIVERGED: RGBColor = RGBColor(118, 42, 131);
+const TOUCHDOWN: RGBColor = RGBColor(202, 32, 38);
+const NO_DATA: RGBColor = RGBColor(225, 225, 225);
+/// The stable colour when no metric shades it.
+const STABLE: RGBColor = RGBColor(107, 174, 214);
+
+/// The sequential scale of stable cells: light (small metric) to dark blue (large).
+fn blues(t: f64) -> RGBColor {
+    let stops = [
+        (0.0, (222.0, 235.0, 247.0)),
+        (0.35, (140.0, 190.0, 222.0)),
+        (0.7, (49.0, 130.0, 189.0)),
+        (1.0, (8.0, 48.0, 107.0)),
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.5
+    };
+    let k = stops
+        .iter()
+        .rposition(|s| s.0 <= t)
+        .unwrap()
+        .min(stops.len() - 2);
+    let (t0, a) = stops[k];
+    let (t1, b) = stops[k + 1];
+    let f = (t - t0) / (t1 - t0);
+    let m = |x: f64, y: f64| (x + (y - x) * f).round() as u8;
+    RGBColor(m(a.0, b.0), m(a.1, b.1), m(a.2, b.2))
+}
+
+/// Whether grid values are log-spaced: at least 3, positive, spanning a decade or more, with
+/// equal ratios.
+fn is_log(v: &[f64]) -> bool {
+    if v.len() < 3 || v.iter().any(|x| x.is_nan() || *x <= 0.0) || v[v.len() - 1] / v[0] < 10.0 {
+        return false;
+    }
+    let r0 = (v[1] / v[0]).ln();
+    v.windows(2)
+        .all(|w| ((w[1] / w[0]).ln() - r0).abs() <= 1e-6 * r0.abs())
+}
+
+/// One axis in drawing units: `log10` of the values on a log axis.
+struct AxisT {
+    log: bool,
+    u: Vec<f64>,
+    edges: Vec<f64>,
+}
+
+impl AxisT {
+    fn new(v: &[f64]) -> Self {
+        let log = is_log(v);
+        let u: Vec<f64> = v.iter().map(|&x| if log { x.log10() } else { x }).collect();
+        let mut edges = Vec::with_capacity(u.len() + 1);
+        match u.len() {
+            0 => edges.extend([0.0, 1.0]),
+            1 => {
+                let w = if u[0] == 0.0 { 0.5 } else { u[0].abs() * 0.1 };
+                edges.extend([u[0] - w, u[0] + w]);
+            }
+            n => {
+                edges.push(u[0] - (u[1] - u[0]) / 2.0);
+                for k in 0..n - 1 {
+                    edges.push((u[k] + u[k + 1]) / 2.0);
+                }
+                edges.push(u[n - 1] + (u[n - 1] - u[n - 2]) / 2.0);
+            }
+        }
+        // A positive quantity's first cell does not reach below zero.
+        if !log && u.first().is_some_and(|&x| x > 0.0) && edges[0] < 0.0 {
+            edges[0] = 0.0;
+        }
+        AxisT { log, u, edges }
+    }
+
+    fn range(&self) -> (f64, f64) {
+        (self.edges[0], self.edges[self.edges.len() - 1])
+    }
+
+    /// Tick positions (drawing units): the grid values themselves on a small grid (so each
+    /// cell is labelled with its value), round numbers otherwise.
+    fn ticks(&self) -> Vec<f64> {
+        let (lo, hi) = self.range();
+        if self.u.len() <= SMALL_GRID {
+            self.u.clone()
+        } else if self.log {
+            log_ticks(lo, hi, 9)
+        } else {
+            linear_ticks(lo, hi, 8)
+        }
+    }
+
+    fn formatter(&self, ticks: &[f64]) -> Box<dyn Fn(&f64) -> String> {
+        if self.log {
+            let tol = if self.u.len() <= SMALL_GRID {
+                1e-4
+            } else {
+                1e-6
+            };
+            Box::new(move |u: &f64| {
+                let v = 10f64.powf(*u);
+                short_label(v, v.abs() * tol)
+            })
+        } else {
+            Box::new(tick_format(ticks))
+        }
+    }
+}
+
+/// Legend entries under the map.
+enum Entry {
+    Swatch(RGBColor, String),
+    Line(Line, String),
+}
+
+struct Map<'a> {
+    title: &'a str,
+    m: &'a MapData,
+}
+
+/// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
+/// (edges halfway between grid values), coloured by outcome; stable cells shaded by
+/// `map.shade` with a colour bar; each contour as marching-squares polylines over the cells
+/// (white halo, black line, one dash pattern per contour); a legend below the axes names the
+/// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
+pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
+    let (nx, ny) = (map.xs.len(), map.ys.len());
+    let grid_ok = |g: usize, row: &dyn Fn(usize) -> usize| g == ny && (0..ny).all(|k| row(k) == nx);
+    if !grid_ok(map.outcome.len(), &|k| map.outcome[k].len()) {
+        return Err(Error::Plot(format!(
+            "{}: outcome grid is not {ny} rows x {nx} columns",
+            stem.display()
+        )));
+    }
+    if let Some((_, s)) = &map.shade
+        && !grid_ok(s.len(), &|k| s[k].len())
+    {
+        return Err(Error::Plot(format!(
+            "{}: shade grid is not {ny} x {nx}",
+            stem.display()
+        )));
+    }
+    for c in &map.contours {
+        if !grid_ok(c.values.len(), &|k| c.values[k].len()) {
+            return Err(Error::Plot(format!(
+                "{}: contour \"{}\" grid is not {ny} x {nx}",
+                stem.display(),
+                c.label
+            )));
+        }
+    }
+    write_figure(stem, &Map { title, m: map })
+}
+
+impl Map<'_> {
+    /// Finite range of the shade over stable cells.
+    fn shade_range(&self) -> Option<(String, f64, f64)> {
+        let (label, v) = self.m.shade.as_ref()?;
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for (iy, row) in self.m.outcome.iter().enumerate() {
+            for (ix, o) in row.iter().enumerate() {
+                let x = v[iy][ix];
+                if *o == Some(CellOutcome::Stable) && x.is_finite() {
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+            }
+        }
+        if !lo.is_finite() {
+            return None;
+        }
+        if hi - lo <= lo.abs() * 1e-9 {
+            let w = if lo == 0.0 { 1.0 } else { lo.abs() * 0.05 };
+            (lo, hi) = (lo - w, hi + w);
+        }
+        Some((label.clone(), lo, hi))
+    }
+
+    fn contour_style(k: usize) -> Line {
+        [Line::Solid, Line::Dashed, Line::DashDotted, Line::Dotted][k % 4]
+    }
+
+    fn entries(&self, crossed: &[bool]) -> Vec<Entry> {
+        let shade = self.m.shade.as_ref().map(|s| s.0.as_str());
+        let mut e = vec![Entry::Swatch(
+            if shade.is_some() { blues(0.55) } else { STABLE },
+            match shade {
+                Some(l) => format!("stable (shade: {l})"),
+                None => "stable".into(),
+            },
+        )];
+        e.push(Entry::Swatch(UNSETTLED, "unsettled".into()));
+        e.push(Entry::Swatch(DIVERGED, "diverged".into()));
+        e.push(Entry::Swatch(TOUCHDOWN, "touchdown".into()));
+        if self.m.outcome.iter().flatten().any(|o| o.is_none()) {
+            e.push(Entry::Swatch(NO_DATA, "no case".into()));
+        }
+        for (k, c) in self.m.contours.iter().enumerate() {
+            let mut l = c.label.clone();
+            if !crossed[k] {
+                l.push_str(" (not crossed)");
+            }
+            e.push(Entry::Line(Self::contour_style(k), l));
+        }
+        e
+    }
+
+    /// Lays the legend out in rows of width `w` (pixels): (row, x offset) per entry.
+    fn layout<DB: DrawingBackend>(
+        area: &DrawingArea<DB, Shift>,
+        entries: &[Entry],
+        w: i32,
+    ) -> Vec<(i32, i32)> {
+        let font: TextStyle = (FAMILY, 16).into();
+        let mut out = Vec::new();
+        let (mut row, mut x) = (0, 0);
+        let mut last_swatch = true;
+        for e in entries {
+            let (glyph, text) = match e {
+                Entry::Swatch(_, t) => (26, t),
+                Entry::Line(_, t) => (44, t),
+            };
+            let is_swatch = matches!(e, Entry::Swatch(..));
+            let tw = area
+                .estimate_text_size(text, &font)
+                .map(|s| s.0 as i32)
+                .unwrap_or(8 * text.len() as i32);
+            let width = glyph + 8 + tw + 26;
+            // Contours start on a new row after the outcome swatches.
+            if (x > 0 && x + width > w) || (last_swatch && !is_swatch && x > 0) {
+                row += 1;
+                x = 0;
+            }
+            out.push((row, x));
+            x += width;
+            last_swatch = is_swatch;
+        }
+        out
+    }
+}
+
+impl Figure for Map<'_> {
+    fn size(&self) -> (u32, u32) {
+        let w = 820 + if self.m.shade.is_some() { BAR_W } else { 0 };
+        (w, 800)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let m = self.m;
+        root.fill(&WHITE)?;
+        let (w, h) = root.dim_in_pixel();
+        let ax = AxisT::new(&m.xs);
+        let ay = AxisT::new(&m.ys);
+        let lines: Vec<Vec<Vec<(f64, f64)>>> = m
+            .contours
+            .iter()
+            .map(|c| marching_squares(&ax.u, &ay.u, &c.values, c.level))
+            .collect();
+        let crossed: Vec<bool> = lines.iter().map(|l| !l.is_empty()).collect();
+        let entries = self.entries(&crossed);
+        let legend_w = w as i32 - Y_AREA as i32 - 2 * MARGIN as i32;
+        let layout = Self::layout(root, &entries, legend_w);
+        let rows = layout.last().map_or(1, |l| l.0 + 1) as u32;
+        let legend_h = rows * ROW_H + 14;
+
+        let (top, rest) = root.split_vertically(TITLE_H);
+        let (body, legend) = rest.split_vertically(h - TITLE_H - legend_h);
+        top.draw(&Text::new(
+            self.title.to_string(),
+            (w as i32 / 2, TITLE_H as i32 / 2 + 4),
+            (FAMILY, 24)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Center)),
+        ))?;
+        let shade = self.shade_range();
+        let (main, bar) = if m.shade.is_some() {
+            let (a, b) = body.split_horizontally(w - BAR_W);
+            (a, Some(b))
+        } else {
+            (body, None)
+        };
+
+        let (x0, x1) = ax.range();
+        let (y0, y1) = ay.range();
+        let (tx, ty) = (ax.ticks(), ay.ticks());
+        let mut chart = ChartBuilder::on(&main)
+            .margin(MARGIN)
+            .x_label_area_size(X_AREA)
+            .y_label_area_size(Y_AREA)
+            .build_cartesian_2d(
+                TickAxis::new(x0, x1, tx.clone()),
+                TickAxis::new(y0, y1, ty.clone()),
+            )?;
+        let (fx, fy) = (ax.formatter(&tx), ay.formatter(&ty));
+        let log_note = |l: &str, log: bool| {
+            if log {
+                format!("{l}, log scale")
+            } else {
+                l.to_string()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(log_note(&m.x_label, ax.log))
+            .y_desc(log_note(&m.y_label, ay.log))
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style((FAMILY, 15))
+            .axis_desc_style((FAMILY, 17))
+            .draw()?;
+
+        // Cells.
+        let shade_of = |ix: usize, iy: usize| -> RGBColor {
+            match (&m.shade, &shade) {
+                (Some((_, v)), Some((_, lo, hi))) => blues((v[iy][ix] - lo) / (hi - lo)),
+                _ => STABLE,
+            }
+        };
+        let mut cells = Vec::with_capacity(m.xs.len() * m.ys.len());
+        for iy in 0..m.ys.len() {
+            for ix in 0..m.xs.len() {
+                let c = match m.outcome[iy][ix] {
+                    Some(CellOutcome::Stable) => shade_of(ix, iy),
+                    Some(CellOutcome::Unsettled) => UNSETTLED,
+                    Some(CellOutcome::Diverged) => DIVERGED,
+                    Some(CellOutcome::Touchdown) => TOUCHDOWN,
+                    None => NO_DATA,
+                };
+                cells.push(Rectangle::new(
+                    [
+                        (ax.edges[ix], ay.edges[iy]),
+                        (ax.edges[ix + 1], ay.edges[iy + 1]),
+                    ],
+                    c.filled(),
+                ));
+            }
+        }
+        chart.draw_series(cells)?;
+        // Thin white grid between cells when cells are large enough to show it.
+        let (px, py) = main.dim_in_pixel();
+        if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
+            let white = WHITE.mix(0.6).stroke_width(1);
+            chart.draw_series(
+                ax.edges[1..ax.edges.len() - 1]
+                    .iter()
+                    .map(|&e| PathElement::new(vec![(e, y0), (e, y1)], white)),
+            )?;
+            chart.draw_series(
+                ay.edges[1..ay.edges.len() - 1]
+                    .iter()
+                    .map(|&e| PathElement::new(vec![(x0, e), (x1, e)], white)),
+            )?;
+        }
+        // Contours: white halo, then the black pattern.
+        for (k, polys) in lines.iter().enumerate() {
+            let style = Self::contour_style(k);
+            chart.draw_series(
+                polys
+                    .iter()
+                    .map(|p| PathElement::new(p.clone(), WHITE.mix(0.8).stroke_width(6))),
+            )?;
+            let pieces: Vec<Vec<(f64, f64)>> = match pattern(style) {
+                Some(pat) => polys
+                    .iter()
+                    .flat_map(|p| dashes(p, pat, |q| chart.backend_coord(q)))
+                    .collect(),
+                None => polys.clone(),
+            };
+            chart.draw_series(
+                pieces
+                    .into_iter()
+                    .map(|p| PathElement::new(p, BLACK.stroke_width(3))),
+            )?;
+        }
+        // Frame.
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            BLACK.stroke_width(1),
+        )))?;
+
+        // Level tags at the upper end of each contour line (drawn after all lines so no line
+        // crosses a tag).
+        let tag_font = (FAMILY, 13).into_font().color(&BLACK);
+        for (k, polys) in lines.iter().enumerate() {
+            let tag = short_label(
+                m.contours[k].level,
+                m.contours[k].level.abs() * 1e-6 + 1e-12,
+            );
+            for p in polys.iter().filter(|p| p.len() >= 3) {
+                let top = p
+                    .iter()
+                    .copied()
+                    .fold(
+                        (f64::NAN, f64::NEG_INFINITY),
+                        |a, q| if q.1 > a.1 { q } else { a },
+                    );
+                let (bx, by) = chart.backend_coord(&top);
+                let (tw, th) = root
+                    .estimate_text_size(&tag, &tag_font)
+                    .unwrap_or((8 * tag.len() as u32, 13));
+                let (tw, th) = (tw as i32, th as i32);
+                let (bx, by) = (bx.clamp(tw / 2 + 4, i32::MAX), by + th / 2 + 6);
+                root.draw(&Rectangle::new(
+                    [
+                        (bx - tw / 2 - 3, by - th / 2 - 2),
+                        (bx + tw / 2 + 3, by + th / 2 + 2),
+                    ],
+                    WHITE.filled(),
+                ))?;
+                root.draw(&Rectangle::new(
+                    [
+                        (bx - tw / 2 - 3, by - th / 2 - 2),
+                        (bx + tw / 2 + 3, by + th / 2 + 2),
+                    ],
+                    BLACK.stroke_width(1),
+                ))?;
+                root.draw(&Text::new(
+                    tag.clone(),
+                    (bx, by),
+                    tag_font.pos(Pos::new(HPos::Center, VPos::Center)),
+                ))?;
+            }
+        }
+        // Colour bar.
+        if let (Some(bar), Some((label, lo, hi))) = (bar, &shade) {
+            let tb = linear_ticks(*lo, *hi, 8);
+            let mut cb = ChartBuilder::on(&bar)
+                .margin_top(MARGIN)
+                .margin_bottom(MARGIN + X_AREA)
+                .margin_left(6)
+                .margin_right(MARGIN)
+                .set_label_area_size(LabelAreaPosition::Right, 78)
+                .build_cartesian_2d(0.0..1.0, TickAxis::new(*lo, *hi, tb.clone()))?;
+            let fb = tick_format(&tb);
+            cb.configure_mesh()
+                .disable_mesh()
+                .disable_x_axis()
+                .x_labels(0)
+                .y_label_formatter(&fb)
+                .y_desc(label.as_str())
+                .label_style((FAMILY, 14))
+                .axis_desc_style((FAMILY, 16))
+                .draw()?;
+            let n = 120;
+            cb.draw_series((0..n).map(|k| {
+                let a = lo + (hi - lo) * k as f64 / n as f64;
+                let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
+                Rectangle::new(
+                    [(0.0, a), (1.0, b)],
+                    blues((k as f64 + 0.5) / n as f64).filled(),
+                )
+            }))?;
+            cb.draw_series(std::iter::once(Rectangle::new(
+                [(0.0, *lo), (1.0, *hi)],
+                BLACK.stroke_width(1),
+            )))?;
+        }
+
+        // Legend.
+        let font = (FAMILY, 16).into_font().color(&BLACK);
+        let x_base = (MARGIN + Y_AREA) as i32;
+        for (e, &(row, dx)) in entries.iter().zip(&layout) {
+            let y = 8 + row * ROW_H as i32 + ROW_H as i32 / 2;
+            let x = x_base + dx;
+            let glyph = match e {
+                Entry::Swatch(c, _) => {
+                    legend.draw(&Rectangle::new([(x, y - 9), (x + 26, y + 9)], c.filled()))?;
+                    legend.draw(&Rectangle::new(
+                        [(x, y - 9), (x + 26, y + 9)],
+                        RGBColor(90, 90, 90).stroke_width(1),
+                    ))?;
+                    26
+                }
+                Entry::Line(style, _) => {
+                    let pts = [(x as f64, y as f64), ((x + 44) as f64, y as f64)];
+                    let pieces = match pattern(*style) {
+                        Some(pat) => dashes(&pts, pat, |q| (q.0 as i32, q.1 as i32)),
+                        None => vec![pts.to_vec()],
+                    };
+                    for p in pieces {
+                        let p: Vec<(i32, i32)> =
+                            p.iter().map(|q| (q.0.round() as i32, q.1 as i32)).collect();
+                        legend.draw(&PathElement::new(p, BLACK.stroke_width(3)))?;
+                    }
+                    44
+                }
+            };
+            let text = match e {
+                Entry::Swatch(_, t) | Entry::Line(_, t) => t,
+            };
+            legend.draw(&Text::new(
+                text.clone(),
+                (x + glyph + 8, y),
+                font.pos(Pos::new(HPos::Left, VPos::Center)),
+            ))?;
+        }
+        root.present()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Geometric grids are detected as log axes; linear and short grids are not.
+    #[test]
+    fn log_axis_detection() {
+        let geo: Vec<f64> = (0..8).map(|k| 10f64.powf(k as f64 * 0.5)).collect();
+        let lin: Vec<f64> = (0..8).map(|k| 1.0 + k as f64 * 10.0).collect();
+        println!("geo {:?} -> {}, lin -> {}", geo, is_log(&geo), is_log(&lin));
+        assert!(is_log(&geo));
+        assert!(!is_log(&lin));
+        assert!(!is_log(&[1.0, 100.0]));
+    }
+
+    /// The colour scale runs from light to dark, monotonically darker.
+    #[test]
+    fn blues_darken() {
+        let lum = |c: RGBColor| c.0 as u32 + c.1 as u32 + c.2 as u32;
+        let mut prev = u32::MAX;
+        for k in 0..=10 {
+            let l = lum(blues(k as f64 / 10.0));
+            assert!(l < prev, "step {k}: {l} !< {prev}");
+            prev = l;
+        }
+    }
+}
