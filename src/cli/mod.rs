@@ -5,6 +5,7 @@ pub mod bench;
 pub mod case_args;
 pub mod design;
 pub mod loop_cmd;
+pub mod plot;
 pub mod simulate;
 pub mod sweep;
 
@@ -32,6 +33,8 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Join the output folders of a sharded sweep into one.
     Merge(sweep::MergeArgs),
+    /// Render the pictures of a finished sweep folder: a stability map per map pair (PNG, SVG).
+    Plot(plot::PlotArgs),
     /// Case-steps per second of the GPU and CPU paths on sweeps/bench.toml's grid.
     Bench(bench::BenchArgs),
 }
@@ -44,6 +47,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Simulate(a) => simulate::run(&a)?,
         Command::Sweep(a) => sweep::run(&a)?,
         Command::Merge(a) => sweep::run_merge(&a)?,
+        Command::Plot(a) => plot::run(&a)?,
         Command::Bench(a) => bench::run(&a)?,
     }
     Ok(())

@@ -1,0 +1,429 @@
+//! Pictures (issue 5 item 4): the rendering functions write a real PNG (signature, size, more
+//! than a handful of colours, so something was drawn) and an SVG holding the title, the axis
+//! labels and the legend text; `rotorsweep plot` renders the maps of a real sweep folder and
+//! refuses bad folders with exit code 2, writing nothing.
+//!
+//! Set `ROTORSWEEP_KEEP_PLOTS=DIR` to keep the sample pictures for looking at.
+
+use rotorsweep::metrics::Outcome;
+use rotorsweep::plot::{Contour, Line, MapData, Panel, Series, Style, line_panels, stability_map};
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Where sample pictures go: ROTORSWEEP_KEEP_PLOTS or a temporary folder.
+fn out_dir() -> (PathBuf, Option<tempfile::TempDir>) {
+    match std::env::var_os("ROTORSWEEP_KEEP_PLOTS") {
+        Some(d) => {
+            let d = PathBuf::from(d);
+            std::fs::create_dir_all(&d).unwrap();
+            (d, None)
+        }
+        None => {
+            let t = tempfile::tempdir().unwrap();
+            (t.path().to_path_buf(), Some(t))
+        }
+    }
+}
+
+/// Decodes `path`; returns (width, height, distinct RGB colours).
+fn png_info(path: &Path) -> (u32, u32, usize) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    assert_eq!(
+        &bytes[..8],
+        b"\x89PNG\r\n\x1a\n",
+        "{}: PNG signature",
+        path.display()
+    );
+    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    let ch = info.color_type.samples();
+    let colours: HashSet<[u8; 3]> = buf[..info.buffer_size()]
+        .chunks(ch)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    (info.width, info.height, colours.len())
+}
+
+/// Checks both files of a picture and that the SVG holds every `texts`.
+fn check_picture(stem: &Path, texts: &[&str], min_colours: usize) {
+    let png = PathBuf::from(format!("{}.png", stem.display()));
+    let svg = PathBuf::from(format!("{}.svg", stem.display()));
+    let (w, h, n) = png_info(&png);
+    println!("{}: {w} x {h} px, {n} distinct colours", png.display());
+    assert!(w >= 600 && h >= 400, "picture too small");
+    assert!(n >= min_colours, "only {n} colours: nothing drawn?");
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg"), "{}: not an SVG", svg.display());
+    for t in texts {
+        let esc = t
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        assert!(
+            text.contains(&esc),
+            "{} lacks the text {t:?}",
+            svg.display()
+        );
+        println!("  svg has {t:?}");
+    }
+    let left: Vec<_> = std::fs::read_dir(stem.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| {
+            n.starts_with(&format!(
+                ".{}.tmp-",
+                stem.file_name().unwrap().to_string_lossy()
+            ))
+        })
+        .collect();
+    assert!(left.is_empty(), "temporary files left: {left:?}");
+}
+
+/// x(t) of a damped oscillator after a step at t0: amplitude a, f Hz, damping ratio z (mm).
+fn step_response(t: &[f64], t0: f64, a: f64, f: f64, z: f64) -> Vec<f64> {
+    let w = 2.0 * std::f64::consts::PI * f;
+    t.iter()
+        .map(|&t| {
+            if t < t0 {
+                0.0
+            } else {
+                let s = t - t0;
+                a * (1.0 - (-z * w * s).exp() * (w * (1.0 - z * z).sqrt() * s).cos())
+            }
+        })
+        .collect()
+}
+
+fn panels(n: usize) -> Vec<Panel> {
+    let t: Vec<f64> = (0..2000).map(|k| k as f64 * 2e-4).collect();
+    let styles = [
+        ("JA (hysteretic)", Style::solid(0)),
+        ("linear material", Style::dash_dotted(1)),
+    ];
+    (0..n)
+        .map(|k| {
+            let amp = 0.02 * (k + 1) as f64;
+            let mut series: Vec<Series> = styles
+                .iter()
+                .enumerate()
+                .map(|(j, (label, style))| Series {
+                    label: label.to_string(),
+                    x: t.clone(),
+                    y: step_response(
+                        &t,
+                        0.05,
+                        amp * (1.0 + 0.3 * j as f64),
+                        40.0 + 15.0 * j as f64,
+                        0.15 + 0.1 * j as f64,
+                    ),
+                    style: *style,
+                })
+                .collect();
+            if k == 1 {
+                // Every line kind, a NaN gap, an empty series.
+                let tt: Vec<f64> = (0..25).map(|j| j as f64 * 0.016).collect();
+                let mut y: Vec<f64> = tt
+                    .iter()
+                    .map(|&t| amp * 0.5 * (1.0 + (t * 20.0).sin()))
+                    .collect();
+                y[12] = f64::NAN;
+                series.push(Series {
+                    label: "markers".into(),
+                    x: tt.clone(),
+                    y: y.clone(),
+                    style: Style::markers(2),
+                });
+                series.push(Series {
+                    label: "line + markers".into(),
+                    x: tt.clone(),
+                    y: y.iter().map(|v| v * 0.6).collect(),
+                    style: Style::line_markers(3),
+                });
+                series.push(Series {
+                    label: "dashed".into(),
+                    x: tt.clone(),
+                    y: y.iter().map(|v| v * 0.3).collect(),
+                    style: Style::new(Line::Dashed, 4),
+                });
+                series.push(Series {
+                    label: "empty".into(),
+                    x: vec![],
+                    y: vec![],
+                    style: Style::dotted(5),
+                });
+            }
+            Panel {
+                title: format!("({}) {} N step", (b'a' + k as u8) as char, 100 * (k + 1)),
+                x_label: "t (s)".into(),
+                y_label: if k % 2 == 0 {
+                    "x_A (mm)".into()
+                } else {
+                    "x_B (mm)".into()
+                },
+                series,
+            }
+        })
+        .collect()
+}
+
+/// 1, 2, 4 and 6 panels of damped step responses: PNG + SVG with title, units and legend.
+#[test]
+fn line_panels_write_png_and_svg() {
+    let (dir, _keep) = out_dir();
+    for n in [1usize, 2, 4, 6] {
+        let stem = dir.join(format!("lines_{n}"));
+        let title = format!("Step response, {n} panel(s)");
+        line_panels(&stem, &title, &panels(n)).unwrap();
+        let mut texts = vec![
+            title.as_str(),
+            "t (s)",
+            "x_A (mm)",
+            "JA (hysteretic)",
+            "linear material",
+        ];
+        if n >= 2 {
+            texts.extend(["x_B (mm)", "line + markers", "(b) 200 N step"]);
+        }
+        check_picture(&stem, &texts, 20);
+    }
+}
+
+/// A panel with no points at all still renders (empty axes), without error.
+#[test]
+fn empty_panel_renders() {
+    let (dir, _keep) = out_dir();
+    let stem = dir.join("lines_empty");
+    let p = Panel {
+        title: "nothing".into(),
+        x_label: "t (s)".into(),
+        y_label: "y (-)".into(),
+        series: vec![],
+    };
+    line_panels(&stem, "Empty", &[p]).unwrap();
+    check_picture(&stem, &["Empty", "t (s)", "y (-)"], 2);
+}
+
+/// A synthetic 16 x 16 map: every outcome, a shaded stable region, and four contours of
+/// analytic fields (one never crossed, labelled so).
+#[test]
+fn stability_map_writes_png_and_svg() {
+    let (dir, _keep) = out_dir();
+    let xs: Vec<f64> = (0..16)
+        .map(|k| 4000.0 + k as f64 * 20000.0 / 15.0)
+        .collect();
+    let ys: Vec<f64> = (0..16)
+        .map(|k| 20.0 * 10f64.powf(k as f64 / 15.0))
+        .collect();
+    let field = |f: &dyn Fn(f64, f64) -> f64| -> Vec<Vec<f64>> {
+        ys.iter()
+            .map(|&y| xs.iter().map(|&x| f(x, y)).collect())
+            .collect()
+    };
+    let eig = field(&|x, y| 1.0 - x / 7000.0 - y / 60.0 + x * y / 2.0e6 * 0.0);
+    let sens = field(&|x, y| 6.0 + x / 2000.0 - y / 40.0);
+    let outcome: Vec<Vec<Option<Outcome>>> = ys
+        .iter()
+        .enumerate()
+        .map(|(iy, &y)| {
+            xs.iter()
+                .enumerate()
+                .map(|(ix, &x)| {
+                    if ix == 15 && iy == 15 {
+                        None
+                    } else if x < 6000.0 {
+                        Some(Outcome::Touchdown)
+                    } else if y < 30.0 {
+                        Some(Outcome::Unsettled)
+                    } else if x > 22000.0 && y > 150.0 {
+                        Some(Outcome::Diverged)
+                    } else {
+                        Some(Outcome::Stable)
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let map = MapData {
+        x_label: "P gain (A/m)".into(),
+        y_label: "D gain (A·s/m)".into(),
+        xs: xs.clone(),
+        ys: ys.clone(),
+        outcome,
+        shade: Some((
+            "peak x_A (mm)".into(),
+            field(&|x, y| 0.2 - x / 2e5 + y / 4000.0),
+        )),
+        contours: vec![
+            Contour {
+                label: "linear boundary max Re(eig) = 0".into(),
+                values: eig,
+                level: 0.0,
+            },
+            Contour {
+                label: "ISO 14839-3 A/B 9.5 dB".into(),
+                values: sens.clone(),
+                level: 9.5,
+            },
+            Contour {
+                label: "ISO 14839-3 B/C 12 dB".into(),
+                values: sens.clone(),
+                level: 12.0,
+            },
+            Contour {
+                label: "ISO 14839-3 C/D 14 dB".into(),
+                values: sens,
+                level: 40.0,
+            },
+        ],
+    };
+    let stem = dir.join("map_synthetic");
+    stability_map(&stem, "Synthetic P x D map", &map).unwrap();
+    check_picture(
+        &stem,
+        &[
+            "Synthetic P x D map",
+            "P gain (A/m)",
+            "D gain (A·s/m), log scale",
+            "peak x_A (mm)",
+            "touchdown",
+            "unsettled",
+            "diverged",
+            "no case",
+            "linear boundary max Re(eig) = 0",
+            "ISO 14839-3 B/C 12 dB",
+            "ISO 14839-3 C/D 14 dB (not crossed)",
+        ],
+        30,
+    );
+    // A grid of the wrong shape is refused and writes nothing.
+    let mut bad = map.clone();
+    bad.outcome.pop();
+    let stem = dir.join("map_bad");
+    let e = stability_map(&stem, "bad", &bad).unwrap_err();
+    println!("wrong grid refused: {e}");
+    assert!(!PathBuf::from(format!("{}.png", stem.display())).exists());
+    assert!(!PathBuf::from(format!("{}.svg", stem.display())).exists());
+}
+
+fn rotorsweep(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run rotorsweep")
+}
+
+/// `rotorsweep plot` on the smoke sweep writes its P x D map, in DIR and in --out.
+#[test]
+fn plot_command_renders_a_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = tmp.path().join("smoke");
+    let o = rotorsweep(&[
+        "sweep",
+        "sweeps/smoke.toml",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--out",
+        sweep.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "sweep failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let o = rotorsweep(&["plot", sweep.to_str().unwrap()]);
+    println!(
+        "plot: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(o.status.success());
+    let stem = sweep.join("map_p_a_per_m__d_as_per_m");
+    check_picture(
+        &stem,
+        &[
+            "smoke",
+            "P gain (A/m)",
+            "D gain (A·s/m)",
+            "peak x_A (mm)",
+            "touchdown",
+        ],
+        10,
+    );
+    let other = tmp.path().join("pictures");
+    let o = rotorsweep(&[
+        "plot",
+        sweep.to_str().unwrap(),
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    check_picture(&other.join("map_p_a_per_m__d_as_per_m"), &["smoke"], 10);
+
+    // With the linear-analysis columns in cases.csv, the map gains the boundary and ISO
+    // contours (synthetic values here: max Re(eig) crosses 0 between P = 4000 and 12039).
+    let cases = sweep.join("cases.csv");
+    let text = std::fs::read_to_string(&cases).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let ip = header.iter().position(|h| *h == "p_a_per_m").unwrap();
+    let mut out = format!(
+        "{},max_re_eig_per_s,sensitivity_peak_db\n",
+        header.join(",")
+    );
+    for l in lines {
+        let p: f64 = l.split(',').nth(ip).unwrap().parse().unwrap();
+        out.push_str(&format!("{l},{},{}\n", 8000.0 - p, 6.0 + p / 2000.0));
+    }
+    std::fs::write(&cases, out).unwrap();
+    let o = rotorsweep(&["plot", sweep.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    check_picture(
+        &stem,
+        &[
+            "linear boundary max Re(eig) = 0",
+            "ISO 14839-3 A/B 9.5 dB",
+            "ISO 14839-3 C/D 14 dB",
+        ],
+        10,
+    );
+}
+
+/// A missing folder, or one without cases.csv, is bad input: exit 2, a message naming it, and
+/// nothing written (not even the --out folder).
+#[test]
+fn plot_refuses_bad_folders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let missing = tmp.path().join("no_such_sweep");
+    let out = tmp.path().join("out");
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir(&empty).unwrap();
+    for (dir, why) in [(&missing, "no such folder"), (&empty, "no cases.csv")] {
+        let o = rotorsweep(&[
+            "plot",
+            dir.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("{}: exit {:?}, {err}", dir.display(), o.status.code());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            err.contains(why) && err.contains(dir.to_str().unwrap()),
+            "message: {err}"
+        );
+        assert!(!out.exists(), "--out created for bad input");
+        let o = rotorsweep(&["plot", dir.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2));
+    }
+    assert_eq!(
+        std::fs::read_dir(&empty).unwrap().count(),
+        0,
+        "wrote into the bad folder"
+    );
+}
