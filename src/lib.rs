@@ -17,6 +17,7 @@ pub mod error;
 pub mod gpu;
 pub mod metrics;
 pub mod output;
+pub mod paper;
 pub mod physics;
 pub mod plot;
 pub mod sweep;

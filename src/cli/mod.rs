@@ -6,6 +6,7 @@ pub mod case_args;
 pub mod design;
 pub mod linear;
 pub mod loop_cmd;
+pub mod paper;
 pub mod plot;
 pub mod simulate;
 pub mod sweep;
@@ -32,6 +33,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Linearised closed loop of one case: stability, damping, ISO 14839-3 sensitivity.
     Linear(linear::LinearArgs),
+    /// Reproduce the seed paper: built-in sweeps, pictures and REPORT.md with a verdict table.
+    Paper(paper::PaperArgs),
     /// Run a sweep file's cases: cases.csv, summary.json and stability maps.
     Sweep(sweep::SweepArgs),
     /// Join the output folders of a sharded sweep into one.
@@ -49,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Loop(a) => loop_cmd::run(&a)?,
         Command::Simulate(a) => simulate::run(&a)?,
         Command::Linear(a) => linear::run(&a)?,
+        Command::Paper(a) => paper::run(&a)?,
         Command::Sweep(a) => sweep::run(&a)?,
         Command::Merge(a) => sweep::run_merge(&a)?,
         Command::Plot(a) => plot::run(&a)?,

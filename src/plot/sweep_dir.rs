@@ -18,8 +18,12 @@ use crate::sweep::params::Value;
 use crate::sweep::plan::Plan;
 use std::path::{Path, PathBuf};
 
-/// ISO 14839-3 (2006) zone limits of the peak sensitivity function, dB: A/B, B/C, C/D.
-pub const ISO_14839_3_LIMITS_DB: [(&str, f64); 3] = [("A/B", 9.5), ("B/C", 12.0), ("C/D", 14.0)];
+/// ISO 14839-3 (2006) zone limits of the peak sensitivity function, dB: A/B, B/C, C/D (the
+/// settings of [`crate::analysis::linear::IsoZones`]).
+pub fn iso_14839_3_limits_db() -> [(&'static str, f64); 3] {
+    let z = crate::analysis::linear::IsoZones::default();
+    [("A/B", z.a_b_db), ("B/C", z.b_c_db), ("C/D", z.c_d_db)]
+}
 
 /// Axis label (with unit) and the factor from the `cases.csv` value to the shown value.
 pub fn param_label(name: &str) -> (String, f64) {
@@ -277,7 +281,7 @@ pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
                 });
             }
             if c_sens.is_some() {
-                for (zone, db) in ISO_14839_3_LIMITS_DB {
+                for (zone, db) in iso_14839_3_limits_db() {
                     contours.push(Contour {
                         label: format!("ISO 14839-3 {zone} {db} dB"),
                         values: grid(&|j| a.sens[j]),

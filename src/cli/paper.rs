@@ -1,0 +1,41 @@
+//! `rotorsweep paper`: the seed paper reproduced in one command (see [`crate::paper`]).
+
+use super::backend_args::BackendArgs;
+use crate::error::Error;
+use std::path::PathBuf;
+
+/// Flags of `paper`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct PaperArgs {
+    /// Output folder (must not exist or be empty).
+    #[arg(long, value_name = "DIR", default_value = "results/paper")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub backend: BackendArgs,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `paper`.
+pub fn run(args: &PaperArgs) -> Result<(), Error> {
+    let t = std::time::Instant::now();
+    let chosen = args.backend.open("auto", args.quiet)?;
+    let out = crate::paper::run(&args.out, chosen.backend.as_ref(), args.quiet)?;
+    let judged: Vec<_> = out.verdicts.iter().filter(|v| v.agrees.is_some()).collect();
+    let agreed = judged.iter().filter(|v| v.agrees == Some(true)).count();
+    println!("report={}", args.out.join("REPORT.md").display());
+    println!("agree={agreed}/{}", judged.len());
+    for v in judged.iter().filter(|v| v.agrees == Some(false)) {
+        println!(
+            "differs: {}: paper {}, measured {}",
+            v.source, v.paper, v.measured
+        );
+    }
+    println!(
+        "pictures={}",
+        out.pictures.iter().filter(|p| p.ends_with(".png")).count()
+    );
+    println!("wall_s={:.1}", t.elapsed().as_secs_f64());
+    Ok(())
+}

@@ -1,0 +1,392 @@
+//! The paper's figures redrawn from rotorsweep's own results (plotters, PNG and SVG).
+
+use super::Trace;
+use super::table::Table;
+use crate::error::Error;
+use crate::physics::flywheel::FlywheelDesign;
+use crate::physics::material::major_loop::MajorLoop;
+use crate::plot::sweep_dir::plot_sweep_dir;
+use crate::plot::{Panel, Series, Style, line_panels};
+use std::path::Path;
+
+fn series(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Series {
+    Series {
+        label: label.into(),
+        x,
+        y,
+        style,
+    }
+}
+
+fn panel(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Panel {
+    Panel {
+        title: title.into(),
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series,
+    }
+}
+
+/// Max and min of `y` over consecutive whole windows of `w` samples.
+fn envelope(y: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
+    y.chunks_exact(w.max(1))
+        .map(|c| {
+            (
+                c.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                c.iter().copied().fold(f64::INFINITY, f64::min),
+            )
+        })
+        .unzip()
+}
+
+/// Draws every figure into `out`; returns the file names written (relative to `out`).
+#[allow(clippy::too_many_arguments)]
+pub fn render(
+    out: &Path,
+    designs: &[FlywheelDesign],
+    lp: &MajorLoop,
+    steps: &[Trace],
+    unb: &Trace,
+    step_table: &Table,
+    _gains: &Table,
+    _beta_gains: &Table,
+) -> Result<Vec<String>, Error> {
+    let mut names = Vec::new();
+    let mut emit = |stem: &str| {
+        names.push(format!("{stem}.png"));
+        names.push(format!("{stem}.svg"));
+        out.join(stem)
+    };
+
+    // Fig. 3: h(beta) and I_p/I_t(beta)
+    let beta: Vec<f64> = designs.iter().map(|d| d.beta).collect();
+    line_panels(
+        &emit("fig03_design"),
+        "Flywheel sizing for 600 Wh (paper Fig. 3, eq. 8)",
+        &[
+            panel(
+                "(a) I_p / I_t",
+                "beta = r_i / r_o (-)",
+                "I_p / I_t (-)",
+                vec![series(
+                    "I_p / I_t",
+                    beta.clone(),
+                    designs.iter().map(|d| d.ip_over_it()).collect(),
+                    Style::solid(0),
+                )],
+            ),
+            panel(
+                "(b) height for 600 Wh",
+                "beta = r_i / r_o (-)",
+                "h (mm)",
+                vec![series(
+                    "h, eq. (8)",
+                    beta,
+                    designs.iter().map(|d| 1e3 * d.h_m).collect(),
+                    Style::solid(1),
+                )],
+            ),
+        ],
+    )?;
+
+    // Fig. 9: the loop
+    let mut h = vec![0.0];
+    let mut b = vec![0.0];
+    h.extend(lp.points.iter().map(|p| p.h / 1e3));
+    b.extend(lp.points.iter().map(|p| p.b));
+    line_panels(
+        &emit("fig09_loop"),
+        "FeCrCo 48/5, Jiles-Atherton model (paper Fig. 9, Table 6)",
+        &[panel(
+            "virgin curve and major loop to 300 kA/m",
+            "H (kA/m)",
+            "B (T)",
+            vec![series("JA model", h, b, Style::solid(0))],
+        )],
+    )?;
+
+    // Figs. 11-12: step responses, JA (solid) vs linear (dash-dotted)
+    let t_of = |tr: &Trace| tr.t.clone();
+    let col = |tr: &Trace, f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
+        tr.rows.iter().map(f).collect::<Vec<f64>>()
+    };
+    let pair = |k: usize, f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
+        vec![
+            series(
+                "hysteretic (JA)",
+                t_of(&steps[k]),
+                col(&steps[k], f),
+                Style::solid(0),
+            ),
+            series(
+                "linearised (mu_r = 13)",
+                t_of(&steps[k + 1]),
+                col(&steps[k + 1], f),
+                Style::dash_dotted(1),
+            ),
+        ]
+    };
+    let x_a = |r: &crate::cpu::StepTrace| 1e3 * r.s[0];
+    let f_ax = |r: &crate::cpu::StepTrace| r.f_amb[0];
+    line_panels(
+        &emit("fig11_step_response"),
+        "Response to a force step at standstill (paper Fig. 11)",
+        &[
+            panel(
+                "(a) displacement at A, 100 N",
+                "t (s)",
+                "x_A (mm)",
+                pair(0, &x_a),
+            ),
+            panel(
+                "(b) displacement at A, 300 N",
+                "t (s)",
+                "x_A (mm)",
+                pair(2, &x_a),
+            ),
+            panel(
+                "(c) bearing A force, 100 N",
+                "t (s)",
+                "f_Ax (N)",
+                pair(0, &f_ax),
+            ),
+            panel(
+                "(d) bearing A force, 300 N",
+                "t (s)",
+                "f_Ax (N)",
+                pair(2, &f_ax),
+            ),
+        ],
+    )?;
+    let i_pos = |r: &crate::cpu::StepTrace| r.coil[0][0];
+    let i_neg = |r: &crate::cpu::StepTrace| r.coil[0][1];
+    line_panels(
+        &emit("fig12_currents"),
+        "Coil currents of bearing A, x axis (paper Fig. 12)",
+        &[
+            panel(
+                "(a) i0 + ic, 100 N",
+                "t (s)",
+                "current (A)",
+                pair(0, &i_pos),
+            ),
+            panel(
+                "(b) i0 + ic, 300 N",
+                "t (s)",
+                "current (A)",
+                pair(2, &i_pos),
+            ),
+            panel(
+                "(c) i0 - ic, 100 N",
+                "t (s)",
+                "current (A)",
+                pair(0, &i_neg),
+            ),
+            panel(
+                "(d) i0 - ic, 300 N",
+                "t (s)",
+                "current (A)",
+                pair(2, &i_neg),
+            ),
+        ],
+    )?;
+
+    // Fig. 13: steady state vs step amplitude
+    let rows = |mat: &str| -> Vec<usize> {
+        (0..step_table.len())
+            .filter(|&r| step_table.get(r, "material") == mat)
+            .collect()
+    };
+    let (ja, lin) = (rows("ja"), rows("linear"));
+    let xs = |rs: &[usize]| {
+        rs.iter()
+            .map(|&r| step_table.num(r, "force_n"))
+            .collect::<Vec<f64>>()
+    };
+    let ys = |rs: &[usize], c: &str| {
+        rs.iter()
+            .map(|&r| step_table.num(r, c))
+            .collect::<Vec<f64>>()
+    };
+    line_panels(
+        &emit("fig13_steady_state"),
+        "Most loaded magnet at steady state vs step amplitude (paper Fig. 13)",
+        &[
+            panel(
+                "(a) force",
+                "step force F (N)",
+                "magnet force (N)",
+                vec![
+                    series(
+                        "total (JA)",
+                        xs(&ja),
+                        ys(&ja, "fig13_total_force_n"),
+                        Style::line_markers(0),
+                    ),
+                    series(
+                        "residual (JA)",
+                        xs(&ja),
+                        ys(&ja, "fig13_residual_force_n"),
+                        Style::dash_dotted(0),
+                    ),
+                    series(
+                        "current-related (JA)",
+                        xs(&ja),
+                        ys(&ja, "fig13_current_force_n"),
+                        Style::dashed(0),
+                    ),
+                    series(
+                        "total (linear)",
+                        xs(&lin),
+                        ys(&lin, "fig13_total_force_n"),
+                        Style::line_markers(1),
+                    ),
+                ],
+            ),
+            panel(
+                "(b) current",
+                "step force F (N)",
+                "coil current (A)",
+                vec![
+                    series(
+                        "steady current (JA)",
+                        xs(&ja),
+                        ys(&ja, "fig13_current_a"),
+                        Style::line_markers(0),
+                    ),
+                    series(
+                        "peak current in the transient (JA)",
+                        xs(&ja),
+                        ys(&ja, "fig13_peak_current_a"),
+                        Style::dash_dotted(0),
+                    ),
+                    series(
+                        "steady current (linear)",
+                        xs(&lin),
+                        ys(&lin, "fig13_current_a"),
+                        Style::line_markers(1),
+                    ),
+                ],
+            ),
+        ],
+    )?;
+
+    // Fig. 14: unbalance at 18,000 rpm; forces and currents as per-revolution envelopes (the
+    // 300 Hz carrier is not legible over 0.5 s)
+    let n = unb.rows.len();
+    let dt_row = unb.t.get(1).copied().unwrap_or(1.0) - unb.t[0];
+    let per_turn = ((60.0 / 18_000.0) / dt_row).round().max(1.0) as usize;
+    let env_t: Vec<f64> = unb
+        .t
+        .chunks_exact(per_turn)
+        .map(|c| c[c.len() / 2])
+        .collect();
+    let last = n - n / 5;
+    let um = |f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
+        unb.rows[last..].iter().map(f).collect::<Vec<f64>>()
+    };
+    line_panels(
+        &emit("fig14_unbalance"),
+        "Unbalance response at 18,000 rpm, hysteretic material (paper Fig. 14)",
+        &[
+            panel(
+                "(a) orbits, last 20% of the run",
+                "x (µm)",
+                "y (µm)",
+                vec![
+                    series(
+                        "bearing A",
+                        um(&|r| 1e6 * r.s[0]),
+                        um(&|r| 1e6 * r.s[2]),
+                        Style::solid(0),
+                    ),
+                    series(
+                        "bearing B",
+                        um(&|r| 1e6 * r.s[1]),
+                        um(&|r| 1e6 * r.s[3]),
+                        Style::solid(1),
+                    ),
+                ],
+            ),
+            panel(
+                "(b) displacement magnitude",
+                "t (s)",
+                "orbit radius (µm)",
+                vec![
+                    series(
+                        "A",
+                        unb.t.clone(),
+                        col(unb, &|r| 1e6 * (r.s[0] * r.s[0] + r.s[2] * r.s[2]).sqrt()),
+                        Style::solid(0),
+                    ),
+                    series(
+                        "B",
+                        unb.t.clone(),
+                        col(unb, &|r| 1e6 * (r.s[1] * r.s[1] + r.s[3] * r.s[3]).sqrt()),
+                        Style::solid(1),
+                    ),
+                ],
+            ),
+            panel(
+                "(c) bearing force amplitude per revolution, x axis",
+                "t (s)",
+                "max |f| over one turn (N)",
+                vec![
+                    series(
+                        "bearing A",
+                        env_t.clone(),
+                        envelope(&col(unb, &|r| r.f_amb[0].abs()), per_turn).0,
+                        Style::solid(0),
+                    ),
+                    series(
+                        "bearing B",
+                        env_t.clone(),
+                        envelope(&col(unb, &|r| r.f_amb[1].abs()), per_turn).0,
+                        Style::solid(1),
+                    ),
+                ],
+            ),
+            panel(
+                "(d) coil current range per revolution, x axis (+ coil)",
+                "t (s)",
+                "current (A)",
+                vec![
+                    series(
+                        "bearing A, max",
+                        env_t.clone(),
+                        envelope(&col(unb, &|r| r.coil[0][0]), per_turn).0,
+                        Style::solid(0),
+                    ),
+                    series(
+                        "bearing A, min",
+                        env_t.clone(),
+                        envelope(&col(unb, &|r| r.coil[0][0]), per_turn).1,
+                        Style::dashed(0),
+                    ),
+                    series(
+                        "bearing B, max",
+                        env_t.clone(),
+                        envelope(&col(unb, &|r| r.coil[1][0]), per_turn).0,
+                        Style::solid(1),
+                    ),
+                    series(
+                        "bearing B, min",
+                        env_t,
+                        envelope(&col(unb, &|r| r.coil[1][0]), per_turn).1,
+                        Style::dashed(1),
+                    ),
+                ],
+            ),
+        ],
+    )?;
+
+    // stability maps of the built-in sweeps, in their folders
+    for dir in ["paper_gains_16", "paper_beta_gains"] {
+        for p in plot_sweep_dir(&out.join(dir), &out.join(dir))? {
+            if let Ok(rel) = p.strip_prefix(out) {
+                names.push(rel.display().to_string());
+            }
+        }
+    }
+    Ok(names)
+}

@@ -1,0 +1,114 @@
+//! A small in-memory view of a `cases.csv`, and the REPORT.md writer.
+
+use super::Verdict;
+use crate::backend::BackendInfo;
+use crate::error::Error;
+use std::path::Path;
+
+/// Rows of a CSV file with a header.
+pub struct Table {
+    header: Vec<String>,
+    rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// Reads `path`.
+    pub fn read(path: &Path) -> Result<Self, Error> {
+        let mut rd = csv::Reader::from_path(path)
+            .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+        let header = rd
+            .headers()
+            .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?
+            .iter()
+            .map(String::from)
+            .collect();
+        let mut rows = Vec::new();
+        for r in rd.records() {
+            let r = r.map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
+            rows.push(r.iter().map(String::from).collect());
+        }
+        Ok(Table { header, rows })
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The text in row `r`, column `col` ("" when the column is missing).
+    pub fn get(&self, r: usize, col: &str) -> &str {
+        self.header
+            .iter()
+            .position(|h| h == col)
+            .map(|c| self.rows[r][c].as_str())
+            .unwrap_or("")
+    }
+
+    /// The number in row `r`, column `col` (NaN when missing or not a number).
+    pub fn num(&self, r: usize, col: &str) -> f64 {
+        self.get(r, col).parse().unwrap_or(f64::NAN)
+    }
+
+    /// A whole numeric column.
+    pub fn column(&self, col: &str) -> Vec<f64> {
+        (0..self.len()).map(|r| self.num(r, col)).collect()
+    }
+}
+
+/// REPORT.md: the verdict table, what ran, and the pictures.
+pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String {
+    let agreed = v.iter().filter(|x| x.agrees == Some(true)).count();
+    let judged = v.iter().filter(|x| x.agrees.is_some()).count();
+    let mut s = String::new();
+    s.push_str("# rotorsweep reproduces the seed paper\n\n");
+    s.push_str(
+        "Paper: *Analysis of a Shaftless Semi-Hard Magnetic Material Flywheel on Radial Hysteresis \
+         Self-Bearing Drives* (the seed). Model: MODEL.md, which fixes the paper's open choices and \
+         corrects its misprints. Written by `rotorsweep paper`.\n\n",
+    );
+    s.push_str(&format!(
+        "Sweeps ran on: {} {} ({}, {}); traces and the linear analysis on the CPU (f64). \
+         rotorsweep {} (git {}).\n\n",
+        info.backend,
+        info.precision,
+        info.adapter,
+        info.device_type,
+        env!("CARGO_PKG_VERSION"),
+        option_env!("ROTORSWEEP_GIT_REV").unwrap_or("unknown")
+    ));
+    s.push_str(&format!("**{agreed} of {judged} paper statements agree.** Rows marked \"new\" are comparisons the paper could not make.\n\n"));
+    s.push_str("| source | the paper says | rotorsweep measured | agrees | picture |\n| --- | --- | --- | --- | --- |\n");
+    for x in v {
+        let a = match x.agrees {
+            Some(true) => "yes",
+            Some(false) => "**no**",
+            None => "new",
+        };
+        let pic = if x.picture.is_empty() {
+            String::new()
+        } else {
+            format!("[{0}]({0})", x.picture)
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            x.source, x.paper, x.measured, a, pic
+        ));
+    }
+    s.push_str("\n## Pictures\n\n");
+    for p in pictures.iter().filter(|p| p.ends_with(".png")) {
+        s.push_str(&format!("![{p}]({p})\n\n"));
+    }
+    s.push_str(
+        "## Notes\n\n- eq. (10) with h = 0.6 m gives 10.04 Wh/kg; the paper's 9.8 Wh/kg is 600 Wh divided \
+         by 61.2 kg (the kinetic energy at 18,000 rpm with h = 0.6 m is 614.7 Wh). Both are reported.\n\
+         - I_t uses the corrected eq. (9) of MODEL.md §1 (the printed one gives 1.08 kg m^2).\n\
+         - Folders: `paper_step/`, `paper_unbalance/`, `paper_gains_16/`, `paper_beta_gains/` hold each \
+         sweep's `cases.csv`, `summary.json` and maps; `trace_*.csv` the traced cases.\n",
+    );
+    s
+}
