@@ -94,9 +94,15 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
         } else {
             format!("[{0}]({0})", x.picture)
         };
+        // a '|' inside a cell would end it
+        let cell = |t: &str| t.replace('|', "\\|");
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} |\n",
-            x.source, x.paper, x.measured, a, pic
+            cell(&x.source),
+            cell(&x.paper),
+            cell(&x.measured),
+            a,
+            pic
         ));
     }
     s.push_str("\n## Pictures\n\n");
