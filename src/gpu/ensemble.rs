@@ -38,6 +38,7 @@ trait Layout {
     fn finished(n_steps: u32) -> Self::State;
     fn raw(s: &Self::State) -> RawMetrics;
     fn hops(s: &Self::State) -> u32;
+    fn without_trace(c: &Self::Case) -> Self::Case;
     fn widen(bytes: &[u8]) -> Vec<f64>;
 }
 
@@ -62,6 +63,9 @@ macro_rules! impl_layout {
             }
             fn hops(s: &Self::State) -> u32 {
                 s.hops
+            }
+            fn without_trace(c: &Self::Case) -> Self::Case {
+                $m::GpuCase { trace_every: 0, ..*c }
             }
             fn widen(bytes: &[u8]) -> Vec<f64> {
                 bytemuck::cast_slice::<u8, $R>(bytes)
@@ -322,7 +326,7 @@ fn run_batch<L: Layout>(
         enc.clear_buffer(&bufs.ring, 0, None);
         // a second pass must not overwrite the first pass's trace
         if trace.is_some() {
-            let stripped: Vec<L::Case> = gpu_cases.iter().map(|c| strip_trace::<L>(c)).collect();
+            let stripped: Vec<L::Case> = gpu_cases.iter().map(L::without_trace).collect();
             ctx.queue
                 .write_buffer(&bufs.cases, 0, bytemuck::cast_slice(&stripped));
         }
@@ -353,15 +357,6 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
         )));
     }
     Ok(())
-}
-
-/// The case with its trace request removed (trace_every = 0), byte-level on the Pod struct.
-fn strip_trace<L: Layout>(c: &L::Case) -> L::Case {
-    let mut bytes = bytemuck::bytes_of(c).to_vec();
-    // trace_every is the second-to-last u32 of GpuCase (shaders/common.wgsl)
-    let at = bytes.len() - 8;
-    bytes[at..at + 4].copy_from_slice(&0u32.to_ne_bytes());
-    *bytemuck::from_bytes(&bytes)
 }
 
 /// Dispatches slices of `k_steps` until every case has run `max_steps` steps (or stopped).
