@@ -123,6 +123,7 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
     if saturated {
         (*st).saturated_steps += 1u;
     }
+    // Fig. 13: the x_A coils (+, -)
     (*st).fig13_peak_current_pos = max((*st).fig13_peak_current_pos, coil[0].x);
     (*st).fig13_peak_current_neg = max((*st).fig13_peak_current_neg, coil[0].y);
     if n >= c.n_final {

@@ -141,15 +141,16 @@ pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrac
         let i_ctrl = 0.5 * (i_plus - i_minus);
         acc.sum_ctrl_sq += i_ctrl * i_ctrl;
     }
+    acc.current_steps += 1;
+    if saturated {
+        acc.saturated_steps += 1;
+    }
+    // Fig. 13: the x_A coils (+, -)
     for side in 0..2 {
         acc.fig13_peak_current[side] = acc.fig13_peak_current[side].max(coil[0][side]);
         if n >= case.n_final {
             acc.fig13_sum_current[side] += coil[0][side];
         }
-    }
-    acc.current_steps += 1;
-    if saturated {
-        acc.saturated_steps += 1;
     }
 
     // (4) operating-point solves and bearing forces. Loop j = 2 axis + bearing; the + magnet of
