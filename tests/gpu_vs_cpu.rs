@@ -338,3 +338,49 @@ fn gpu_trace_matches_cpu_trace() {
     );
     assert!(worst <= 1e-9);
 }
+
+/// Batches beyond the adapter's buffer limits are split: with the binding limit lowered to a
+/// few cases' state, the results are bitwise those of one batch (and a trace still maps to
+/// its case).
+#[test]
+fn gpu_batches_split_at_buffer_limits() {
+    let Some(mut ctx) = context(false) else {
+        return;
+    };
+    let mut rng = SplitMix64::from_time();
+    println!("seed {}", rng.seed());
+    let cases = random_cases(&mut rng, 11, 0.005);
+    let k = ctx.default_k_steps();
+    let whole = ensemble::run(
+        &ctx,
+        &cases,
+        Precision::F32,
+        k,
+        Some(TraceRequest { case: 9, every: 7 }),
+    )
+    .unwrap();
+    let state_bytes = std::mem::size_of::<rotorsweep::gpu::layout::f32_layout::GpuState>() as u64;
+    ctx.limits.max_storage_buffer_binding_size = 3 * state_bytes;
+    let split = ensemble::run(
+        &ctx,
+        &cases,
+        Precision::F32,
+        k,
+        Some(TraceRequest { case: 9, every: 7 }),
+    )
+    .unwrap();
+    for (i, (a, b)) in whole.raw.iter().zip(&split.raw).enumerate() {
+        assert_eq!(
+            bits(a),
+            bits(b),
+            "case {i} differs when split into batches of 3"
+        );
+    }
+    assert_eq!(whole.trace, split.trace, "trace of case 9");
+    println!(
+        "{} cases in batches of 3 (binding limit {} B): bitwise equal, trace of case 9 equal ({} rows)",
+        cases.len(),
+        3 * state_bytes,
+        split.trace.as_ref().map_or(0, |t| t.len())
+    );
+}

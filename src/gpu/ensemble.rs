@@ -65,7 +65,10 @@ macro_rules! impl_layout {
                 s.hops
             }
             fn without_trace(c: &Self::Case) -> Self::Case {
-                $m::GpuCase { trace_every: 0, ..*c }
+                $m::GpuCase {
+                    trace_every: 0,
+                    ..*c
+                }
             }
             fn widen(bytes: &[u8]) -> Vec<f64> {
                 bytemuck::cast_slice::<u8, $R>(bytes)
