@@ -8,7 +8,6 @@ pub mod step;
 use crate::case::Case;
 use crate::metrics::{Metrics, RawMetrics, finish};
 use crate::physics::rotation::element_under;
-use rayon::prelude::*;
 pub use step::{CaseState, StepTrace, step};
 
 /// A per-step observer: step index and what the step computed.
@@ -58,13 +57,4 @@ pub fn run_case_traced(case: &Case, on_step: Option<StepObserver<'_>>) -> (Metri
         raw.settle_band = second.settle_band;
     }
     (finish(case, &raw), raw)
-}
-
-/// Runs many cases on the current rayon pool, results in input order.
-pub fn run_cases(cases: &[Case]) -> Vec<Metrics> {
-    cases
-        .par_iter()
-        .with_min_len(1)
-        .map(|c| run_case(c).0)
-        .collect()
 }

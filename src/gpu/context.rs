@@ -40,16 +40,6 @@ fn describe(a: &wgpu::Adapter) -> AdapterSummary {
     }
 }
 
-/// Lists the compute-capable adapters (Vulkan, Metal, DX12; GL is left out: no f64 and no
-/// guarantee of compute).
-pub fn list_adapters() -> Vec<AdapterSummary> {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
-    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY))
-        .iter()
-        .map(describe)
-        .collect()
-}
-
 impl GpuContext {
     /// Opens the best adapter whose name contains `name_filter` (case-insensitive), one that
     /// offers `SHADER_F64` when `need_f64`. Prefers discrete, then integrated GPUs, then the

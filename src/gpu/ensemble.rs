@@ -16,8 +16,6 @@ use wgpu::util::DeviceExt;
 
 /// Invocations per workgroup (the WGSL `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
-/// Default steps per dispatch: short enough for driver watchdogs on real GPUs.
-pub const DEFAULT_K_STEPS: u32 = 1000;
 
 /// A request for one case's trace.
 #[derive(Debug, Clone, Copy)]
