@@ -1,4 +1,5 @@
-//! The CPU reference path: f64, one case per rayon task.
+//! The CPU reference path: f64 (the sweep engine runs one case per rayon task through
+//! [`crate::backend::CpuBackend`]).
 //!
 //! [`run_case`] runs MODEL.md §7's steps n = 0..N-1 and, for a step-scenario case that reached
 //! its end, the settling pass (see [`crate::metrics`]). The GPU driver does the same passes.
