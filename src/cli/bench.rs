@@ -7,7 +7,7 @@
 
 use super::backend_args::BackendArgs;
 use crate::backend::{Backend, CpuBackend};
-use crate::case::Case;
+use crate::case::{Case, Scenario};
 use crate::error::Error;
 use crate::physics::material::take_solve_work;
 use crate::sweep::engine::resolve_case;
@@ -35,13 +35,10 @@ pub const BENCH_TOML: &str = include_str!("../../sweeps/bench.toml");
 /// The first `n` cases of `sweeps/bench.toml` (P x D x F, 4096 cases), repeated cyclically
 /// when `n` is larger; `spinning` turns them into the unbalance scenario at 18,000 rpm.
 pub fn bench_cases(n: usize, spinning: bool) -> Result<Vec<Case>, Error> {
-    let text = if spinning {
-        BENCH_TOML.replace("scenario = \"step\"", "scenario = \"unbalance\"")
-    } else {
-        BENCH_TOML.to_string()
-    };
-    let mut plan = file::parse(std::path::Path::new("sweeps/bench.toml"), &text)?;
+    let mut plan = file::parse(std::path::Path::new("sweeps/bench.toml"), BENCH_TOML)?;
     if spinning {
+        plan.scenario = Scenario::Unbalance;
+        plan.base.scenario = Scenario::Unbalance;
         plan.base.rpm = Some(18_000.0);
     }
     let grid: Vec<Case> = (0..plan.n_cases.min(n as u64))
