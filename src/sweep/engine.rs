@@ -477,6 +477,11 @@ pub fn run(
             .map_err(io(&cases_path))?,
     );
     let chunk = opts.chunk.max(1) as u64;
+    // the linear columns run on the CPU with the backend's thread count (all cores for a GPU)
+    let linear_pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(backend.info().threads)
+        .build()
+        .map_err(|e| Error::Input(format!("thread pool: {e}")))?;
     let mut steps_run = 0u64;
     let mut i = todo.start;
     while i < todo.end {
@@ -499,10 +504,12 @@ pub fn run(
         }
         let linear: Vec<Option<LinearResult>> = if plan.linear {
             use rayon::prelude::*;
-            cases
-                .par_iter()
-                .map(|c| Some(analyse(c, &IsoZones::default())))
-                .collect()
+            linear_pool.install(|| {
+                cases
+                    .par_iter()
+                    .map(|c| Some(analyse(c, &IsoZones::default())))
+                    .collect()
+            })
         } else {
             vec![None; cases.len()]
         };
