@@ -7,7 +7,7 @@ use rotorsweep::cpu;
 use rotorsweep::gpu::ensemble::{self, TraceRequest};
 use rotorsweep::gpu::{GpuContext, Precision};
 use rotorsweep::metrics::{Metrics, Outcome, RawMetrics, finish};
-use rotorsweep::sweep::check::{self, COMPARED};
+use rotorsweep::sweep::check::{self, COMPARED, rel};
 use rotorsweep::util::SplitMix64;
 
 fn context(need_f64: bool) -> Option<GpuContext> {
@@ -42,14 +42,6 @@ fn gpu_metrics(
             .collect(),
         r.raw,
     )
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    if a == b {
-        0.0
-    } else {
-        (a - b).abs() / a.abs().max(b.abs())
-    }
 }
 
 /// Random cases spanning stable, unsettled, touchdown and diverging outcomes, standstill and

@@ -81,13 +81,14 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
         env!("CARGO_PKG_VERSION"),
         option_env!("ROTORSWEEP_GIT_REV").unwrap_or("unknown")
     ));
-    s.push_str(&format!("**{agreed} of {judged} paper statements agree.** Rows marked \"new\" are comparisons the paper could not make.\n\n"));
+    s.push_str(&format!("**{agreed} of {judged} paper statements agree.** Rows marked \"new\" are comparisons the paper could not make; \"shown\" marks a figure the paper gives without a number to compare.\n\n"));
     s.push_str("| source | the paper says | rotorsweep measured | agrees | picture |\n| --- | --- | --- | --- | --- |\n");
     for x in v {
         let a = match x.agrees {
             Some(true) => "yes",
             Some(false) => "**no**",
-            None => "new",
+            None if x.source.starts_with("Beyond the paper") => "new",
+            None => "shown",
         };
         let pic = if x.picture.is_empty() {
             String::new()

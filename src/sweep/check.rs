@@ -46,7 +46,8 @@ pub struct Row {
     pub fails: bool,
 }
 
-fn rel(a: f64, b: f64) -> f64 {
+/// Relative difference |a - b| / max(|a|, |b|) (0 when equal).
+pub fn rel(a: f64, b: f64) -> f64 {
     if a == b {
         0.0
     } else {
