@@ -21,6 +21,7 @@ pub mod paper;
 pub mod physics;
 pub mod plot;
 pub mod sweep;
+pub mod trace;
 pub mod util;
 
 pub use error::Error;

@@ -176,3 +176,25 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.path().join("l.csv").exists());
 }
+
+/// Issue 8 item 7: a clean run without `XDG_RUNTIME_DIR` prints no `error:` line (the Vulkan
+/// loader's window-system probe complained twice before any output). `--backend auto` probes
+/// the adapters, which is what printed the lines.
+#[test]
+fn no_error_lines_without_xdg_runtime_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(["simulate", "--backend", "auto", "--t-end", "0.02"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .current_dir(dir.path())
+        .output()
+        .expect("run rotorsweep");
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("stderr without XDG_RUNTIME_DIR: {err:?}");
+    assert!(o.status.success(), "simulate failed: {err}");
+    assert!(
+        !err.lines().any(|l| l.contains("error")),
+        "error lines on a clean run: {err}"
+    );
+    assert_eq!(kv(&stdout(&o), "outcome"), "unsettled");
+}

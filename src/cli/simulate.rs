@@ -5,12 +5,10 @@ use super::case_args::CaseArgs;
 use crate::cpu::{self, StepTrace};
 use crate::error::Error;
 use crate::output::AtomicFile;
+use crate::trace;
 use crate::util::fmt_f64;
 use std::io::Write;
 use std::path::PathBuf;
-
-/// Trace CSV columns, in order.
-pub const TRACE_COLUMNS: &str = "t_s,x_a_m,x_b_m,y_a_m,y_b_m,f_ax_n,f_bx_n,f_ay_n,f_by_n,i_ax_pos_a,i_ax_neg_a,i_bx_pos_a,i_bx_neg_a,i_ay_pos_a,i_ay_neg_a,i_by_pos_a,i_by_neg_a";
 
 /// Flags of `simulate`.
 #[derive(Debug, Clone, clap::Args)]
@@ -19,25 +17,13 @@ pub struct SimulateArgs {
     pub case: CaseArgs,
     #[command(flatten)]
     pub backend: BackendArgs,
-    /// Write a trace CSV of every K-th step.
+    /// Write a trace CSV of every K-th step: t_s, the sensor displacements at A and B (m),
+    /// the bearing forces (N) and the eight coil currents (A).
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
     /// Trace decimation: every K-th step.
     #[arg(long, value_name = "K", default_value_t = 10)]
     pub every: u32,
-}
-
-/// One trace row.
-pub fn trace_row(t: f64, tr: &StepTrace) -> String {
-    let mut v: Vec<String> = Vec::with_capacity(17);
-    v.push(fmt_f64(t));
-    v.extend(tr.s.iter().map(|x| fmt_f64(*x)));
-    v.extend(tr.f_amb.iter().map(|x| fmt_f64(*x)));
-    for c in &tr.coil {
-        v.push(fmt_f64(c[0]));
-        v.push(fmt_f64(c[1]));
-    }
-    v.join(",")
 }
 
 /// Runs `simulate`.
@@ -56,7 +42,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     let mut file = match &args.out {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
-            writeln!(f.writer(), "{TRACE_COLUMNS}").map_err(|e| Error::io(p, e))?;
+            writeln!(f.writer(), "{}", trace::COLUMNS).map_err(|e| Error::io(p, e))?;
             Some(f)
         }
         None => None,
@@ -67,7 +53,11 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         let dt = case.dt_s;
         let mut cb = |n: u32, tr: &StepTrace| {
             if n.is_multiple_of(every) && io_err.is_none() {
-                if let Err(e) = writeln!(f.writer(), "{}", trace_row(n as f64 * dt, tr)) {
+                if let Err(e) = writeln!(
+                    f.writer(),
+                    "{}",
+                    trace::row(n as f64 * dt, &trace::step_values(tr))
+                ) {
                     io_err = Some(e);
                 }
             }
@@ -112,7 +102,7 @@ fn run_gpu(
     use crate::backend::Backend;
     use crate::gpu::ensemble::{self, TraceRequest};
     let start = std::time::Instant::now();
-    let trace = args.out.as_ref().map(|_| TraceRequest {
+    let trace_req = args.out.as_ref().map(|_| TraceRequest {
         case: 0,
         every: args.every,
     });
@@ -121,20 +111,16 @@ fn run_gpu(
         std::slice::from_ref(case),
         g.precision,
         g.k_steps,
-        trace,
+        trace_req,
     )?;
     let metrics = crate::metrics::finish(case, &r.raw[0]);
     if let (Some(path), Some(rows)) = (&args.out, &r.trace) {
         let mut f = AtomicFile::create(path)?;
         let io = |e| Error::io(path, e);
-        writeln!(f.writer(), "{TRACE_COLUMNS}").map_err(io)?;
+        writeln!(f.writer(), "{}", trace::COLUMNS).map_err(io)?;
         for (k, row) in rows.iter().enumerate() {
             let t = (k as u64 * args.every as u64) as f64 * case.dt_s;
-            let vals: Vec<String> = std::iter::once(t)
-                .chain(row.iter().copied())
-                .map(fmt_f64)
-                .collect();
-            writeln!(f.writer(), "{}", vals.join(",")).map_err(io)?;
+            writeln!(f.writer(), "{}", trace::row(t, row)).map_err(io)?;
         }
         f.commit()?;
     }

@@ -1,12 +1,12 @@
 //! The paper's figures redrawn from rotorsweep's own results (plotters, PNG and SVG).
 
-use super::Trace;
 use super::table::Table;
 use crate::error::Error;
 use crate::physics::flywheel::FlywheelDesign;
 use crate::physics::material::major_loop::MajorLoop;
 use crate::plot::sweep_dir::plot_sweep_dir;
 use crate::plot::{Panel, Series, Style, line_panels};
+use crate::trace::Trace;
 use std::path::Path;
 
 fn series(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Series {

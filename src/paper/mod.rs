@@ -9,16 +9,12 @@
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
 
 pub mod figures;
+pub mod sections;
 pub mod table;
 
 use crate::backend::Backend;
-use crate::case::{CaseParams, MaterialKind, Scenario};
-use crate::cpu::{self, StepTrace};
 use crate::error::Error;
 use crate::output::write_atomic;
-use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
-use crate::physics::material::JilesAtherton;
-use crate::physics::material::major_loop::{MajorLoop, major_loop};
 use crate::sweep::{engine, file};
 use std::path::{Path, PathBuf};
 use table::Table;
@@ -55,48 +51,6 @@ pub struct Verdict {
     pub picture: String,
 }
 
-/// A traced single case.
-pub struct Trace {
-    /// Step times (s).
-    pub t: Vec<f64>,
-    /// Rows as in [`StepTrace`].
-    pub rows: Vec<StepTrace>,
-    /// Its metrics.
-    pub metrics: crate::metrics::Metrics,
-}
-
-/// Runs one case on the CPU, keeping every `every`-th step.
-pub fn trace(p: &CaseParams, every: u32) -> Result<Trace, Error> {
-    let c = p.resolve()?;
-    let (mut t, mut rows) = (Vec::new(), Vec::new());
-    let dt = c.dt_s;
-    let mut cb = |n: u32, tr: &StepTrace| {
-        if n.is_multiple_of(every) {
-            t.push(n as f64 * dt);
-            rows.push(*tr);
-        }
-    };
-    let (metrics, _) = cpu::run_case_traced(&c, Some(&mut cb));
-    Ok(Trace { t, rows, metrics })
-}
-
-fn write_trace(path: &Path, tr: &Trace) -> Result<(), Error> {
-    let mut s = String::from(crate::cli::simulate::TRACE_COLUMNS);
-    s.push('\n');
-    for (t, r) in tr.t.iter().zip(&tr.rows) {
-        s.push_str(&crate::cli::simulate::trace_row(*t, r));
-        s.push('\n');
-    }
-    write_atomic(path, s.as_bytes())
-}
-
-fn step_case(material: MaterialKind, force: f64) -> CaseParams {
-    let mut p = CaseParams::new(Scenario::Step);
-    p.material = material;
-    p.force_n = force;
-    p
-}
-
 /// Runs a built-in sweep into `out/<name>` and reads its cases.csv back.
 fn run_sweep(
     name: &str,
@@ -124,7 +78,7 @@ fn run_sweep(
 
 /// Time (s) after `t0` at which |y - y(t0)| first reaches `frac` of its final change (mean
 /// of the last 20%).
-fn rise_time(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
+pub(crate) fn rise_time(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
     let n = y.len();
     let y_end: f64 = y[n - n / 5..].iter().sum::<f64>() / (n / 5).max(1) as f64;
     let i0 = t.iter().position(|&x| x >= t0).unwrap_or(0);
@@ -139,7 +93,7 @@ fn rise_time(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
 }
 
 /// Time (s) after `t0` at which |y| first reaches `frac` of its largest value.
-fn time_to_fraction_of_peak(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
+pub(crate) fn time_to_fraction_of_peak(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
     let peak = y.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     t.iter()
         .zip(y)
@@ -148,7 +102,7 @@ fn time_to_fraction_of_peak(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-fn yes(b: bool) -> Option<bool> {
+pub(crate) fn yes(b: bool) -> Option<bool> {
     Some(b)
 }
 
@@ -173,411 +127,24 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
         )));
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    let mut v: Vec<Verdict> = Vec::new();
     let info = backend.info();
-    let say = |s: &str| {
-        if !quiet {
-            eprintln!("paper: {s}");
-        }
+    let run = sections::Run {
+        out,
+        backend,
+        quiet,
     };
-
-    // --- Sec. 3.1: design (Tables 2 and 4, eq. 10) and Fig. 3
-    say("design");
-    let d = FlywheelDesign::new(flywheel::PAPER_BETA, Some(flywheel::PAPER_HEIGHT_M));
-    let betas: Vec<f64> = (0..=45).map(|k| 0.5 + 0.01 * k as f64).collect();
-    let designs: Vec<FlywheelDesign> = betas
-        .iter()
-        .map(|&b| FlywheelDesign::new(b, None))
-        .collect();
-    let mut csv = String::from("beta,h_m,ip_over_it,m_kg,max_rpm,energy_density_wh_per_kg\n");
-    for x in &designs {
-        csv.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            x.beta,
-            x.h_m,
-            x.ip_over_it(),
-            x.m_kg,
-            rad_s_to_rpm(x.omega_max),
-            x.energy_density_wh_per_kg
-        ));
-    }
-    write_atomic(out.join("design_beta.csv"), csv.as_bytes())?;
-    let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
-    let fig3 = "fig03_design.png";
-    for (src, paper, val, tol, unit) in [
-        ("Table 4: mass m", 61.2, d.m_kg, 0.05, "kg"),
-        (
-            "Table 4: polar inertia I_p",
-            1.25,
-            d.ip_kgm2,
-            0.005,
-            "kg m^2",
-        ),
-        (
-            "Table 4: transversal inertia I_t (eq. 9 corrected)",
-            2.46,
-            d.it_kgm2,
-            0.005,
-            "kg m^2",
-        ),
-        ("Sec. 3.1: I_p/I_t", 0.5, d.ip_over_it(), 0.01, "-"),
-        ("Sec. 3.1: shape factor K", 0.468, d.k_shape, 0.0005, "-"),
-        (
-            "Sec. 3.1: maximum speed",
-            18_000.0,
-            rad_s_to_rpm(d.omega_max),
-            15.0,
-            "rpm",
-        ),
-        (
-            "Sec. 3.1: minimum speed (DoD 89%)",
-            6_000.0,
-            rad_s_to_rpm(d.omega_min),
-            50.0,
-            "rpm",
-        ),
-        (
-            "Abstract: 600 Wh / m",
-            9.8,
-            flywheel::E_MAX_WH / d.m_kg,
-            0.05,
-            "Wh/kg",
-        ),
-    ] {
-        v.push(Verdict {
-            source: src.into(),
-            paper: format!("{paper} {unit}"),
-            measured: format!("{val:.4} {unit}"),
-            agrees: yes(close(val, paper, tol)),
-            picture: if src.contains("I_p/I_t") {
-                fig3.into()
-            } else {
-                String::new()
-            },
-        });
-    }
-    v.push(Verdict {
-        source: "eq. (10): energy density K sigma_lim / rho".into(),
-        paper: "9.8 Wh/kg".into(),
-        measured: format!(
-            "{:.2} Wh/kg (= E/m with E = {:.1} Wh at max speed, h = 0.6 m; the paper's 9.8 is 600 Wh / 61.2 kg)",
-            d.energy_density_wh_per_kg, d.energy_wh
-        ),
-        agrees: yes(false),
-        picture: String::new(),
-    });
-    let h09 = FlywheelDesign::new(0.9, None).h_m;
-    v.push(Verdict {
-        source: "Table 2 / eq. (8): height for 600 Wh at beta = 0.9".into(),
-        paper: "600 mm (rounded)".into(),
-        measured: format!(
-            "{:.1} mm from eq. (8); 600 mm used as the paper does",
-            1e3 * h09
-        ),
-        agrees: yes(close(h09, 0.6, 0.02)),
-        picture: fig3.into(),
-    });
-
-    // --- Fig. 9: the major loop
-    say("Jiles-Atherton loop");
-    let lp: MajorLoop = major_loop(&JilesAtherton::default(), 3e5, 1500);
-    let mut csv = String::from("h_a_per_m,b_t,m_a_per_m\n0.0,0.0,0.0\n");
-    for p in &lp.points {
-        csv.push_str(&format!("{},{},{}\n", p.h, p.b, p.m));
-    }
-    write_atomic(out.join("loop.csv"), csv.as_bytes())?;
-    v.push(Verdict {
-        source: "Fig. 9: FeCrCo 48/5 loop (JA, Table 6)".into(),
-        paper: "semi-hard loop (VSM measurement and JA fit)".into(),
-        measured: format!(
-            "B_max {:.3} T at 3e5 A/m, B_r {:.3} T, H_c {:.1} kA/m",
-            lp.b_max_t,
-            lp.b_r_t,
-            lp.h_c_a_per_m / 1e3
-        ),
-        agrees: None,
-        picture: "fig09_loop.png".into(),
-    });
-
-    // --- Sec. 5.1: the step sweep (Fig. 13) and traces (Figs. 11-12)
-    say(&format!(
-        "step sweep (F = 50..300 N, JA and linear) on {} {}",
-        info.backend, info.precision
-    ));
-    let steps = run_sweep(SWEEPS[0].0, SWEEPS[0].1, out, backend, quiet)?;
-    say("traces: 100 N and 300 N, JA and linear");
-    let mut traces = Vec::new();
-    for (mat, f) in [
-        (MaterialKind::Ja, 100.0),
-        (MaterialKind::Linear, 100.0),
-        (MaterialKind::Ja, 300.0),
-        (MaterialKind::Linear, 300.0),
-    ] {
-        let tr = trace(&step_case(mat, f), 10)?;
-        write_trace(
-            &out.join(format!("trace_step_{}_{}n.csv", mat.name(), f as u32)),
-            &tr,
-        )?;
-        traces.push(tr);
-    }
-    let fx = |tr: &Trace| tr.rows.iter().map(|r| r.f_amb[0]).collect::<Vec<f64>>();
-    let ic = |tr: &Trace| {
-        tr.rows
-            .iter()
-            .map(|r| 0.5 * (r.coil[0][0] - r.coil[0][1]))
-            .collect::<Vec<f64>>()
-    };
-    let t_step = crate::case::DEFAULT_T_STEP_S;
-    let (f_ja, f_lin) = (
-        rise_time(&traces[0].t, &fx(&traces[0]), t_step, 0.5),
-        rise_time(&traces[1].t, &fx(&traces[1]), t_step, 0.5),
-    );
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 11c: with hysteresis the bearing force rises more slowly".into(),
-        paper: "JA force lags the linear one".into(),
-        measured: format!("100 N: f_Ax reaches half its final change {:.1} ms after the step (JA) vs {:.1} ms (linear)", 1e3 * f_ja, 1e3 * f_lin),
-        agrees: yes(f_ja > f_lin),
-        picture: "fig11_step_response.png".into(),
-    });
-    // "the current change is quicker": the largest rate of change of the control current in
-    // the transient (the first 0.1 s after the step)
-    let max_rate = |tr: &Trace| {
-        let y = ic(tr);
-        (1..y.len())
-            .filter(|&k| tr.t[k] > t_step && tr.t[k] < t_step + 0.1)
-            .map(|k| ((y[k] - y[k - 1]) / (tr.t[k] - tr.t[k - 1])).abs())
-            .fold(0.0f64, f64::max)
-    };
-    let (r_ja, r_lin) = (max_rate(&traces[0]), max_rate(&traces[1]));
-    let (c_ja, c_lin) = (
-        time_to_fraction_of_peak(&traces[0].t, &ic(&traces[0]), t_step, 0.5),
-        time_to_fraction_of_peak(&traces[1].t, &ic(&traces[1]), t_step, 0.5),
-    );
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 12: with hysteresis the current changes faster".into(),
-        paper: "JA current change quicker".into(),
-        measured: format!(
-            "100 N: largest |d i_c/dt| in the transient {:.0} A/s (JA) vs {:.0} A/s (linear); the larger JA swing reaches half its peak later ({:.1} vs {:.1} ms)",
-            r_ja,
-            r_lin,
-            1e3 * c_ja,
-            1e3 * c_lin
-        ),
-        agrees: yes(r_ja > r_lin),
-        picture: "fig12_currents.png".into(),
-    });
-    for (k, f) in [(0usize, 100.0), (2, 300.0)] {
-        let (a, b) = (
-            traces[k].metrics.peak_x_a_m,
-            traces[k + 1].metrics.peak_x_a_m,
-        );
-        v.push(Verdict {
-            source: format!("Sec. 5.1, Fig. 11: peak displacement larger with hysteresis ({f} N)"),
-            paper: "JA peak > linear peak".into(),
-            measured: format!(
-                "peak x_A {:.3} mm (JA) vs {:.3} mm (linear)",
-                1e3 * a,
-                1e3 * b
-            ),
-            agrees: yes(a > b),
-            picture: "fig11_step_response.png".into(),
-        });
-    }
-    let m300 = &traces[2].metrics;
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 12b: at 300 N the coil current saturates at 10 A".into(),
-        paper: "10 A".into(),
-        measured: format!(
-            "max coil current {:.3} A, saturated {:.1}% of steps",
-            m300.max_current_a,
-            100.0 * m300.saturated_fraction
-        ),
-        agrees: yes(m300.saturated && (m300.max_current_a - 10.0).abs() < 1e-9),
-        picture: "fig12_currents.png".into(),
-    });
-    // Fig. 13 from the step sweep
-    let rows = |mat: &str| -> Vec<usize> {
-        (0..steps.len())
-            .filter(|&r| steps.get(r, "material") == mat)
-            .collect()
-    };
-    let (ja_rows, lin_rows) = (rows("ja"), rows("linear"));
-    let frac_residual: Vec<(f64, f64)> = ja_rows
-        .iter()
-        .map(|&r| {
-            (
-                steps.num(r, "force_n"),
-                steps.num(r, "fig13_residual_force_n") / steps.num(r, "fig13_total_force_n"),
-            )
-        })
-        .collect();
-    let all_mostly = frac_residual.iter().all(|(_, x)| *x > 0.5);
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 13a: the most loaded magnet's steady force is mostly residual (JA)"
-            .into(),
-        paper: "residual force contributes mainly to the total".into(),
-        measured: format!(
-            "residual / total = {}",
-            frac_residual
-                .iter()
-                .map(|(f, x)| format!("{x:.2} at {f:.0} N"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        agrees: yes(all_mostly),
-        picture: "fig13_steady_state.png".into(),
-    });
-    let lower = ja_rows
-        .iter()
-        .zip(&lin_rows)
-        .all(|(&a, &b)| steps.num(a, "fig13_current_a") < steps.num(b, "fig13_current_a"));
-    v.push(Verdict {
-        source:
-            "Sec. 5.1, Fig. 13b: steady current lower with hysteresis than with linear material"
-                .into(),
-        paper: "JA current significantly lower".into(),
-        measured: ja_rows
-            .iter()
-            .zip(&lin_rows)
-            .map(|(&a, &b)| {
-                format!(
-                    "{:.0} N: {:.2} vs {:.2} A",
-                    steps.num(a, "force_n"),
-                    steps.num(a, "fig13_current_a"),
-                    steps.num(b, "fig13_current_a")
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("; "),
-        agrees: yes(lower),
-        picture: "fig13_steady_state.png".into(),
-    });
-    // below ~150 N the control current barely grows; then it rises
-    let cur = |f: f64| {
-        ja_rows
-            .iter()
-            .find(|&&r| steps.num(r, "force_n") == f)
-            .map(|&r| steps.num(r, "fig13_current_a") - 2.5)
-            .unwrap_or(f64::NAN)
-    };
-    let (low_slope, high_slope) = (
-        (cur(150.0) - cur(50.0)) / 100.0,
-        (cur(300.0) - cur(150.0)) / 150.0,
-    );
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 13b: up to ~150 N the control current barely grows; then it rises"
-            .into(),
-        paper: "flat, then rising once the overshoot saturates".into(),
-        measured: format!(
-            "control current slope {:.2} mA/N for 50-150 N, {:.2} mA/N for 150-300 N",
-            1e3 * low_slope,
-            1e3 * high_slope
-        ),
-        agrees: yes(high_slope > low_slope),
-        picture: "fig13_steady_state.png".into(),
-    });
-
-    // --- Sec. 5.2: unbalance at 18,000 rpm (Fig. 14), and n_cells 16 vs 4
-    say("unbalance sweep (18,000 rpm, JA and linear, n_cells 4 and 16)");
-    let unb = run_sweep(SWEEPS[1].0, SWEEPS[1].1, out, backend, quiet)?;
-    let mut p = CaseParams::new(Scenario::Unbalance);
-    p.material = MaterialKind::Ja;
-    let tr_unb = trace(&p, 5)?;
-    write_trace(&out.join("trace_unbalance_ja_18000rpm.csv"), &tr_unb)?;
-    let m = &tr_unb.metrics;
-    v.push(Verdict {
-        source: "Sec. 5.2, Fig. 14a-b: steady orbit an order of magnitude below the 0.8 mm gap"
-            .into(),
-        paper: "< 0.08 mm".into(),
-        measured: format!(
-            "final orbit A {:.1} µm, B {:.1} µm",
-            1e6 * m.final_orbit_a_m,
-            1e6 * m.final_orbit_b_m
-        ),
-        agrees: yes(m.final_orbit_a_m.max(m.final_orbit_b_m) < 8e-5),
-        picture: "fig14_unbalance.png".into(),
-    });
-    v.push(Verdict {
-        source: "Sec. 5.2, Fig. 14a-b: the larger orbit is at bearing B".into(),
-        paper: "B > A".into(),
-        measured: format!("B / A = {:.2}", m.final_orbit_b_m / m.final_orbit_a_m),
-        agrees: yes(m.final_orbit_b_m > m.final_orbit_a_m),
-        picture: "fig14_unbalance.png".into(),
-    });
-    v.push(Verdict {
-        source: "Sec. 5.2, Fig. 14e-f: currents below the 5 A continuous rating".into(),
-        paper: "< 5 A".into(),
-        measured: format!("max coil current {:.2} A", m.max_current_a),
-        agrees: yes(m.max_current_a < 5.0),
-        picture: "fig14_unbalance.png".into(),
-    });
-    let orbit_b = |mat: &str, cells: &str| {
-        (0..unb.len())
-            .find(|&r| unb.get(r, "material") == mat && unb.get(r, "n_cells") == cells)
-            .map(|r| unb.num(r, "final_orbit_b_m"))
-            .unwrap_or(f64::NAN)
-    };
-    v.push(Verdict {
-        source: "Beyond the paper: ring resolution n_cells 16 vs 4 at 18,000 rpm (JA)".into(),
-        paper: "(4 cells: one hop per quarter turn)".into(),
-        measured: format!(
-            "final orbit B {:.2} µm (4 cells) vs {:.2} µm (16 cells); linear material {:.2} µm",
-            1e6 * orbit_b("ja", "4"),
-            1e6 * orbit_b("ja", "16"),
-            1e6 * orbit_b("linear", "4")
-        ),
-        agrees: None,
-        picture: String::new(),
-    });
-
-    // --- Beyond the paper: the gains map and beta x P
-    say(&format!(
-        "gains map 16 x 16 on {} {}",
-        info.backend, info.precision
-    ));
-    let gains = run_sweep(SWEEPS[2].0, SWEEPS[2].1, out, backend, quiet)?;
-    let count = |t: &Table, o: &str| (0..t.len()).filter(|&r| t.get(r, "outcome") == o).count();
-    let paper_zone = crate::analysis::linear::analyse(
-        &CaseParams::new(Scenario::Step).resolve()?,
-        &Default::default(),
-    );
-    v.push(Verdict {
-        source: "Beyond the paper: P x D map of the 100 N step with hysteresis (16 x 16)".into(),
-        paper: "(one gain set: P = 12039 A/m, D = 111 A s/m)".into(),
-        measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged; the paper's gains: max Re {:.1} 1/s, sensitivity peak {:.2} dB (ISO 14839-3 zone {})",
-            count(&gains, "stable"),
-            count(&gains, "unsettled"),
-            count(&gains, "touchdown"),
-            count(&gains, "diverged"),
-            paper_zone.max_re_eig_per_s,
-            paper_zone.sensitivity_peak_db,
-            paper_zone.iso_zone
-        ),
-        agrees: None,
-        picture: "paper_gains_16/map_p_a_per_m__d_as_per_m.png".into(),
-    });
-    say(&format!(
-        "beta x P map 8 x 16 on {} {}",
-        info.backend, info.precision
-    ));
-    let bg = run_sweep(SWEEPS[3].0, SWEEPS[3].1, out, backend, quiet)?;
-    v.push(Verdict {
-        source: "Beyond the paper: beta x P at each rotor's maximum speed (8 x 16, unbalance)"
-            .into(),
-        paper: "(beta = 0.9 only)".into(),
-        measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged",
-            count(&bg, "stable"),
-            count(&bg, "unsettled"),
-            count(&bg, "touchdown"),
-            count(&bg, "diverged")
-        ),
-        agrees: None,
-        picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
-    });
-
-    say("pictures");
+    run.say("design");
+    let (mut v, designs) = sections::design(out)?;
+    run.say("Jiles-Atherton loop");
+    let (rows, lp) = sections::major_loop_fig9(out)?;
+    v.extend(rows);
+    let (rows, traces, steps) = sections::step_response(&run)?;
+    v.extend(rows);
+    let (rows, tr_unb) = sections::unbalance(&run)?;
+    v.extend(rows);
+    let (rows, gains, bg) = sections::maps(&run)?;
+    v.extend(rows);
+    run.say("pictures");
     let pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
     let report = table::report(&v, &info, &pictures);
     write_atomic(out.join("REPORT.md"), report.as_bytes())?;

@@ -1,0 +1,100 @@
+//! The trace of one case: the CSV format that `simulate --out` writes and `paper` uses, in one
+//! place for every writer (CPU and GPU paths) and every reader.
+//!
+//! Columns ([`COLUMNS`]): `t_s`, the sensor displacements `x_a_m, x_b_m, y_a_m, y_b_m` (m), the
+//! bearing forces `f_ax_n, f_bx_n, f_ay_n, f_by_n` (N) and the coil currents `i_<loop>_pos_a`,
+//! `i_<loop>_neg_a` of the loops x_A, x_B, y_A, y_B (A), as seen at steps (2)-(4) of MODEL.md §7.
+//! Values are printed as the shortest decimal that reads back to the same f64.
+
+use crate::case::CaseParams;
+use crate::cpu::{self, StepTrace};
+use crate::error::Error;
+use crate::output::write_atomic;
+use crate::util::fmt_f64;
+use std::path::Path;
+
+/// Trace CSV columns, in order.
+pub const COLUMNS: &str = "t_s,x_a_m,x_b_m,y_a_m,y_b_m,f_ax_n,f_bx_n,f_ay_n,f_by_n,i_ax_pos_a,i_ax_neg_a,i_bx_pos_a,i_bx_neg_a,i_ay_pos_a,i_ay_neg_a,i_by_pos_a,i_by_neg_a";
+
+/// Values per step after `t_s` (4 displacements, 4 forces, 8 coil currents).
+pub const VALUES_PER_STEP: usize = 16;
+
+/// The 16 values of one step in column order.
+pub fn step_values(tr: &StepTrace) -> [f64; VALUES_PER_STEP] {
+    let mut v = [0.0; VALUES_PER_STEP];
+    v[..4].copy_from_slice(&tr.s);
+    v[4..8].copy_from_slice(&tr.f_amb);
+    for (k, c) in tr.coil.iter().enumerate() {
+        v[8 + 2 * k] = c[0];
+        v[9 + 2 * k] = c[1];
+    }
+    v
+}
+
+/// One CSV row (no newline) from the step time and the 16 values in column order.
+pub fn row(t: f64, values: &[f64]) -> String {
+    let mut s = fmt_f64(t);
+    for x in values {
+        s.push(',');
+        s.push_str(&fmt_f64(*x));
+    }
+    s
+}
+
+/// A traced single case (CPU path).
+pub struct Trace {
+    /// Step times (s).
+    pub t: Vec<f64>,
+    /// Rows as in [`StepTrace`].
+    pub rows: Vec<StepTrace>,
+    /// Its metrics.
+    pub metrics: crate::metrics::Metrics,
+}
+
+/// Runs one case on the CPU, keeping every `every`-th step.
+pub fn trace(p: &CaseParams, every: u32) -> Result<Trace, Error> {
+    let c = p.resolve()?;
+    let (mut t, mut rows) = (Vec::new(), Vec::new());
+    let dt = c.dt_s;
+    let mut cb = |n: u32, tr: &StepTrace| {
+        if n.is_multiple_of(every) {
+            t.push(n as f64 * dt);
+            rows.push(*tr);
+        }
+    };
+    let (metrics, _) = cpu::run_case_traced(&c, Some(&mut cb));
+    Ok(Trace { t, rows, metrics })
+}
+
+/// Writes `tr` as a trace CSV (atomically).
+pub fn write(path: &Path, tr: &Trace) -> Result<(), Error> {
+    let mut s = String::from(COLUMNS);
+    s.push('\n');
+    for (t, r) in tr.t.iter().zip(&tr.rows) {
+        s.push_str(&row(*t, &step_values(r)));
+        s.push('\n');
+    }
+    write_atomic(path, s.as_bytes())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The header names `t_s` and one column per value of a step.
+    #[test]
+    fn header_has_one_column_per_value() {
+        assert_eq!(COLUMNS.split(',').count(), 1 + VALUES_PER_STEP);
+        let tr = StepTrace {
+            s: [1.0, 2.0, 3.0, 4.0],
+            f_amb: [5.0, 6.0, 7.0, 8.0],
+            coil: [[9.0, 10.0], [11.0, 12.0], [13.0, 14.0], [15.0, 16.0]],
+            point: Default::default(),
+        };
+        let r = row(0.5, &step_values(&tr));
+        assert_eq!(
+            r,
+            "0.5,1.0,2.0,3.0,4.0,5.0,6.0,7.0,8.0,9.0,10.0,11.0,12.0,13.0,14.0,15.0,16.0"
+        );
+    }
+}
