@@ -264,12 +264,17 @@ impl Map<'_> {
     }
 }
 
+/// The map's chart: both axes in drawing units (log10 on a log axis).
+type MapChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<TickAxis, TickAxis>>;
+
 impl Figure for Map<'_> {
     fn size(&self) -> (u32, u32) {
         let w = 820 + if self.m.shade.is_some() { BAR_W } else { 0 };
         (w, 800)
     }
 
+    /// Title, then the chart (cells, cell grid, contours, frame, level tags), the colour bar
+    /// and the legend below.
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> DrawResult
     where
         DB::ErrorType: 'static,
@@ -308,11 +313,44 @@ impl Figure for Map<'_> {
         } else {
             (body, None)
         };
+        let mut chart = self.axes(&main, &ax, &ay)?;
+        self.draw_cells(&mut chart, &ax, &ay, shade.as_ref())?;
+        let (px, py) = main.dim_in_pixel();
+        if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
+            draw_cell_grid(&mut chart, &ax, &ay)?;
+        }
+        draw_contours(&mut chart, &lines)?;
+        let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            BLACK.stroke_width(1),
+        )))?;
+        // Tags after all lines, so that no line crosses a tag.
+        self.draw_level_tags(root, &chart, &lines)?;
+        if let (Some(bar), Some(shade)) = (bar, &shade) {
+            draw_colour_bar(&bar, shade)?;
+        }
+        draw_legend(&legend, &entries, &layout)?;
+        root.present()?;
+        Ok(())
+    }
+}
 
-        let (x0, x1) = ax.range();
-        let (y0, y1) = ay.range();
+impl Map<'_> {
+    /// The chart over `main` with both axes labelled (a log axis says so).
+    fn axes<'a, DB: DrawingBackend>(
+        &self,
+        main: &'a DrawingArea<DB, Shift>,
+        ax: &AxisT,
+        ay: &AxisT,
+    ) -> Result<MapChart<'a, DB>, Box<dyn std::error::Error>>
+    where
+        DB::ErrorType: 'static,
+    {
+        let m = self.m;
+        let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
         let (tx, ty) = (ax.ticks(), ay.ticks());
-        let mut chart = ChartBuilder::on(&main)
+        let mut chart = ChartBuilder::on(main)
             .margin(MARGIN)
             .x_label_area_size(X_AREA)
             .y_label_area_size(Y_AREA)
@@ -338,10 +376,23 @@ impl Figure for Map<'_> {
             .label_style((FAMILY, 15))
             .axis_desc_style((FAMILY, 17))
             .draw()?;
+        Ok(chart)
+    }
 
-        // Cells.
+    /// One rectangle per grid point, coloured by outcome (stable cells by the shade).
+    fn draw_cells<DB: DrawingBackend>(
+        &self,
+        chart: &mut MapChart<'_, DB>,
+        ax: &AxisT,
+        ay: &AxisT,
+        shade: Option<&(String, f64, f64)>,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let m = self.m;
         let shade_of = |ix: usize, iy: usize| -> RGBColor {
-            match (&m.shade, &shade) {
+            match (&m.shade, shade) {
                 (Some((_, v)), Some((_, lo, hi))) => blues((v[iy][ix] - lo) / (hi - lo)),
                 _ => STABLE,
             }
@@ -366,56 +417,23 @@ impl Figure for Map<'_> {
             }
         }
         chart.draw_series(cells)?;
-        // Thin white grid between cells when cells are large enough to show it.
-        let (px, py) = main.dim_in_pixel();
-        if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
-            let white = WHITE.mix(0.6).stroke_width(1);
-            chart.draw_series(
-                ax.edges[1..ax.edges.len() - 1]
-                    .iter()
-                    .map(|&e| PathElement::new(vec![(e, y0), (e, y1)], white)),
-            )?;
-            chart.draw_series(
-                ay.edges[1..ay.edges.len() - 1]
-                    .iter()
-                    .map(|&e| PathElement::new(vec![(x0, e), (x1, e)], white)),
-            )?;
-        }
-        // Contours: white halo, then the black pattern.
-        for (k, polys) in lines.iter().enumerate() {
-            let style = Self::contour_style(k);
-            chart.draw_series(
-                polys
-                    .iter()
-                    .map(|p| PathElement::new(p.clone(), WHITE.mix(0.8).stroke_width(6))),
-            )?;
-            let pieces: Vec<Vec<(f64, f64)>> = match pattern(style) {
-                Some(pat) => polys
-                    .iter()
-                    .flat_map(|p| dashes(p, pat, |q| chart.backend_coord(q)))
-                    .collect(),
-                None => polys.clone(),
-            };
-            chart.draw_series(
-                pieces
-                    .into_iter()
-                    .map(|p| PathElement::new(p, BLACK.stroke_width(3))),
-            )?;
-        }
-        // Frame.
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(x0, y0), (x1, y1)],
-            BLACK.stroke_width(1),
-        )))?;
+        Ok(())
+    }
 
-        // Level tags at the upper end of each contour line (drawn after all lines so no line
-        // crosses a tag).
+    /// A boxed level tag at the upper end of each contour polyline.
+    fn draw_level_tags<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        chart: &MapChart<'_, DB>,
+        lines: &[Vec<Vec<(f64, f64)>>],
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
         let tag_font = (FAMILY, 13).into_font().color(&BLACK);
         for (k, polys) in lines.iter().enumerate() {
-            let tag = short_label(
-                m.contours[k].level,
-                m.contours[k].level.abs() * 1e-6 + 1e-12,
-            );
+            let level = self.m.contours[k].level;
+            let tag = short_label(level, level.abs() * 1e-6 + 1e-12);
             for p in polys.iter().filter(|p| p.len() >= 3) {
                 let top = p
                     .iter()
@@ -430,20 +448,12 @@ impl Figure for Map<'_> {
                     .unwrap_or((8 * tag.len() as u32, 13));
                 let (tw, th) = (tw as i32, th as i32);
                 let (bx, by) = (bx.clamp(tw / 2 + 4, i32::MAX), by + th / 2 + 6);
-                root.draw(&Rectangle::new(
-                    [
-                        (bx - tw / 2 - 3, by - th / 2 - 2),
-                        (bx + tw / 2 + 3, by + th / 2 + 2),
-                    ],
-                    WHITE.filled(),
-                ))?;
-                root.draw(&Rectangle::new(
-                    [
-                        (bx - tw / 2 - 3, by - th / 2 - 2),
-                        (bx + tw / 2 + 3, by + th / 2 + 2),
-                    ],
-                    BLACK.stroke_width(1),
-                ))?;
+                let bounds = [
+                    (bx - tw / 2 - 3, by - th / 2 - 2),
+                    (bx + tw / 2 + 3, by + th / 2 + 2),
+                ];
+                root.draw(&Rectangle::new(bounds, WHITE.filled()))?;
+                root.draw(&Rectangle::new(bounds, BLACK.stroke_width(1)))?;
                 root.draw(&Text::new(
                     tag.clone(),
                     (bx, by),
@@ -451,82 +461,154 @@ impl Figure for Map<'_> {
                 ))?;
             }
         }
-        // Colour bar.
-        if let (Some(bar), Some((label, lo, hi))) = (bar, &shade) {
-            let tb = linear_ticks(*lo, *hi, 8);
-            let mut cb = ChartBuilder::on(&bar)
-                .margin_top(MARGIN)
-                .margin_bottom(MARGIN + X_AREA)
-                .margin_left(6)
-                .margin_right(MARGIN)
-                .set_label_area_size(LabelAreaPosition::Right, 78)
-                .build_cartesian_2d(0.0..1.0, TickAxis::new(*lo, *hi, tb.clone()))?;
-            let fb = tick_format(&tb);
-            cb.configure_mesh()
-                .disable_mesh()
-                .disable_x_axis()
-                .x_labels(0)
-                .y_label_formatter(&fb)
-                .y_desc(label.as_str())
-                .label_style((FAMILY, 14))
-                .axis_desc_style((FAMILY, 16))
-                .draw()?;
-            let n = 120;
-            cb.draw_series((0..n).map(|k| {
-                let a = lo + (hi - lo) * k as f64 / n as f64;
-                let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
-                Rectangle::new(
-                    [(0.0, a), (1.0, b)],
-                    blues((k as f64 + 0.5) / n as f64).filled(),
-                )
-            }))?;
-            cb.draw_series(std::iter::once(Rectangle::new(
-                [(0.0, *lo), (1.0, *hi)],
-                BLACK.stroke_width(1),
-            )))?;
-        }
-
-        // Legend.
-        let font = (FAMILY, 16).into_font().color(&BLACK);
-        let x_base = (MARGIN + Y_AREA) as i32;
-        for (e, &(row, dx)) in entries.iter().zip(&layout) {
-            let y = 8 + row * ROW_H as i32 + ROW_H as i32 / 2;
-            let x = x_base + dx;
-            let glyph = match e {
-                Entry::Swatch(c, _) => {
-                    legend.draw(&Rectangle::new([(x, y - 9), (x + 26, y + 9)], c.filled()))?;
-                    legend.draw(&Rectangle::new(
-                        [(x, y - 9), (x + 26, y + 9)],
-                        RGBColor(90, 90, 90).stroke_width(1),
-                    ))?;
-                    26
-                }
-                Entry::Line(style, _) => {
-                    let pts = [(x as f64, y as f64), ((x + 44) as f64, y as f64)];
-                    let pieces = match pattern(*style) {
-                        Some(pat) => dashes(&pts, pat, |q| (q.0 as i32, q.1 as i32)),
-                        None => vec![pts.to_vec()],
-                    };
-                    for p in pieces {
-                        let p: Vec<(i32, i32)> =
-                            p.iter().map(|q| (q.0.round() as i32, q.1 as i32)).collect();
-                        legend.draw(&PathElement::new(p, BLACK.stroke_width(3)))?;
-                    }
-                    44
-                }
-            };
-            let text = match e {
-                Entry::Swatch(_, t) | Entry::Line(_, t) => t,
-            };
-            legend.draw(&Text::new(
-                text.clone(),
-                (x + glyph + 8, y),
-                font.pos(Pos::new(HPos::Left, VPos::Center)),
-            ))?;
-        }
-        root.present()?;
         Ok(())
     }
+}
+
+/// Thin white lines between cells.
+fn draw_cell_grid<DB: DrawingBackend>(
+    chart: &mut MapChart<'_, DB>,
+    ax: &AxisT,
+    ay: &AxisT,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
+    let white = WHITE.mix(0.6).stroke_width(1);
+    chart.draw_series(
+        ax.edges[1..ax.edges.len() - 1]
+            .iter()
+            .map(|&e| PathElement::new(vec![(e, y0), (e, y1)], white)),
+    )?;
+    chart.draw_series(
+        ay.edges[1..ay.edges.len() - 1]
+            .iter()
+            .map(|&e| PathElement::new(vec![(x0, e), (x1, e)], white)),
+    )?;
+    Ok(())
+}
+
+/// Each contour: a white halo, then its black dash pattern.
+fn draw_contours<DB: DrawingBackend>(
+    chart: &mut MapChart<'_, DB>,
+    lines: &[Vec<Vec<(f64, f64)>>],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    for (k, polys) in lines.iter().enumerate() {
+        let style = Map::contour_style(k);
+        chart.draw_series(
+            polys
+                .iter()
+                .map(|p| PathElement::new(p.clone(), WHITE.mix(0.8).stroke_width(6))),
+        )?;
+        let pieces: Vec<Vec<(f64, f64)>> = match pattern(style) {
+            Some(pat) => polys
+                .iter()
+                .flat_map(|p| dashes(p, pat, |q| chart.backend_coord(q)))
+                .collect(),
+            None => polys.to_vec(),
+        };
+        chart.draw_series(
+            pieces
+                .into_iter()
+                .map(|p| PathElement::new(p, BLACK.stroke_width(3))),
+        )?;
+    }
+    Ok(())
+}
+
+/// The colour bar of the shade `(label, lo, hi)`.
+fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    (label, lo, hi): &(String, f64, f64),
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let tb = linear_ticks(*lo, *hi, 8);
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(MARGIN)
+        .margin_bottom(MARGIN + X_AREA)
+        .margin_left(6)
+        .margin_right(MARGIN)
+        .set_label_area_size(LabelAreaPosition::Right, 78)
+        .build_cartesian_2d(0.0..1.0, TickAxis::new(*lo, *hi, tb.clone()))?;
+    let fb = tick_format(&tb);
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .x_labels(0)
+        .y_label_formatter(&fb)
+        .y_desc(label.as_str())
+        .label_style((FAMILY, 14))
+        .axis_desc_style((FAMILY, 16))
+        .draw()?;
+    let n = 120;
+    cb.draw_series((0..n).map(|k| {
+        let a = lo + (hi - lo) * k as f64 / n as f64;
+        let b = lo + (hi - lo) * (k + 1) as f64 / n as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            blues((k as f64 + 0.5) / n as f64).filled(),
+        )
+    }))?;
+    cb.draw_series(std::iter::once(Rectangle::new(
+        [(0.0, *lo), (1.0, *hi)],
+        BLACK.stroke_width(1),
+    )))?;
+    Ok(())
+}
+
+/// The legend rows under the chart, as laid out by [`Map::layout`].
+fn draw_legend<DB: DrawingBackend>(
+    legend: &DrawingArea<DB, Shift>,
+    entries: &[Entry],
+    layout: &[(i32, i32)],
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let font = (FAMILY, 16).into_font().color(&BLACK);
+    let x_base = (MARGIN + Y_AREA) as i32;
+    for (e, &(row, dx)) in entries.iter().zip(layout) {
+        let y = 8 + row * ROW_H as i32 + ROW_H as i32 / 2;
+        let x = x_base + dx;
+        let glyph = match e {
+            Entry::Swatch(c, _) => {
+                legend.draw(&Rectangle::new([(x, y - 9), (x + 26, y + 9)], c.filled()))?;
+                legend.draw(&Rectangle::new(
+                    [(x, y - 9), (x + 26, y + 9)],
+                    RGBColor(90, 90, 90).stroke_width(1),
+                ))?;
+                26
+            }
+            Entry::Line(style, _) => {
+                let pts = [(x as f64, y as f64), ((x + 44) as f64, y as f64)];
+                let pieces = match pattern(*style) {
+                    Some(pat) => dashes(&pts, pat, |q| (q.0 as i32, q.1 as i32)),
+                    None => vec![pts.to_vec()],
+                };
+                for p in pieces {
+                    let p: Vec<(i32, i32)> =
+                        p.iter().map(|q| (q.0.round() as i32, q.1 as i32)).collect();
+                    legend.draw(&PathElement::new(p, BLACK.stroke_width(3)))?;
+                }
+                44
+            }
+        };
+        let text = match e {
+            Entry::Swatch(_, t) | Entry::Line(_, t) => t,
+        };
+        legend.draw(&Text::new(
+            text.clone(),
+            (x + glyph + 8, y),
+            font.pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
+    }
+    Ok(())
 }
 
 #[cfg(test)]
