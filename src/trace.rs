@@ -77,6 +77,71 @@ pub fn write(path: &Path, tr: &Trace) -> Result<(), Error> {
     write_atomic(path, s.as_bytes())
 }
 
+/// A trace CSV read back: the step times and the 16 values of each row, in column order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct TraceTable {
+    /// Step times (s).
+    pub t: Vec<f64>,
+    /// Values per row in [`COLUMNS`] order after `t_s`.
+    pub rows: Vec<[f64; VALUES_PER_STEP]>,
+}
+
+impl TraceTable {
+    /// Column `k` (0-based after `t_s`) over all rows.
+    pub fn column(&self, k: usize) -> Vec<f64> {
+        self.rows.iter().map(|r| r[k]).collect()
+    }
+}
+
+/// Reads a trace CSV written by `simulate --out` (or `paper`). A file with other columns, a
+/// short row or a value that is not a number is refused, naming the file and the line.
+pub fn read(path: &Path) -> Result<TraceTable, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or("");
+    if header != COLUMNS {
+        return Err(Error::Input(format!(
+            "{}: not a rotorsweep trace (its first line must be the columns {COLUMNS})",
+            path.display()
+        )));
+    }
+    let mut tr = TraceTable::default();
+    for (k, line) in lines.enumerate() {
+        let bad = |what: &str| {
+            Error::Input(format!(
+                "{}: line {}: {what} (a trace row is {} numbers)",
+                path.display(),
+                k + 2,
+                1 + VALUES_PER_STEP
+            ))
+        };
+        let mut it = line.split(',').map(|v| v.parse::<f64>());
+        let t = it
+            .next()
+            .and_then(|v| v.ok())
+            .ok_or_else(|| bad("t_s is not a number"))?;
+        let mut row = [0.0; VALUES_PER_STEP];
+        for x in row.iter_mut() {
+            *x = it
+                .next()
+                .ok_or_else(|| bad("too few values"))?
+                .map_err(|_| bad("a value is not a number"))?;
+        }
+        if it.next().is_some() {
+            return Err(bad("too many values"));
+        }
+        tr.t.push(t);
+        tr.rows.push(row);
+    }
+    if tr.t.is_empty() {
+        return Err(Error::Input(format!(
+            "{}: the trace has no rows",
+            path.display()
+        )));
+    }
+    Ok(tr)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -30,11 +30,13 @@ fn paper_writes_report_pictures_and_data() {
         "larger orbit is at bearing B",
         "n_cells 16 vs 4",
         "beta x P",
+        "Fig. 4: von Mises stress against radius",
     ] {
         assert!(report.contains(must), "REPORT.md lacks {must:?}");
     }
     for f in [
         "fig03_design.png",
+        "fig04_stress.png",
         "fig09_loop.svg",
         "fig11_step_response.png",
         "fig12_currents.png",
@@ -55,6 +57,7 @@ fn paper_writes_report_pictures_and_data() {
         "Table 4: polar inertia",
         "Table 4: transversal inertia",
         "maximum speed",
+        "Fig. 4: von Mises stress against radius",
     ] {
         let line = report.lines().find(|l| l.contains(row)).unwrap();
         assert!(line.contains("| yes |"), "{line}");

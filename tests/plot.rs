@@ -165,6 +165,7 @@ fn panels(n: usize) -> Vec<Panel> {
                     "x_B (mm)".into()
                 },
                 series,
+                equal_axes: false,
             }
         })
         .collect()
@@ -202,6 +203,7 @@ fn empty_panel_renders() {
         x_label: "t (s)".into(),
         y_label: "y (-)".into(),
         series: vec![],
+        equal_axes: false,
     };
     line_panels(&stem, "Empty", &[p]).unwrap();
     check_picture(&stem, &["Empty", "t (s)", "y (-)"], 2);
@@ -426,4 +428,162 @@ fn plot_refuses_bad_folders() {
         0,
         "wrote into the bad folder"
     );
+}
+
+/// Issue 13 item 4: `rotorsweep plot TRACE.csv` draws a trace written by `simulate --out`:
+/// orbits with the clearance circle, displacements, forces and coil currents against time. A
+/// file that is not a trace is refused with exit 2, writing nothing.
+#[test]
+fn plot_command_renders_a_trace() {
+    let tmp = tempfile::tempdir().unwrap();
+    let trace = tmp.path().join("step300.csv");
+    let o = rotorsweep(&[
+        "simulate",
+        "--force",
+        "300",
+        "--t-end",
+        "0.1",
+        "--every",
+        "20",
+        "--out",
+        trace.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let pics = tmp.path().join("pics");
+    let o = rotorsweep(&[
+        "plot",
+        trace.to_str().unwrap(),
+        "--out",
+        pics.to_str().unwrap(),
+    ]);
+    println!("plot: {}", String::from_utf8_lossy(&o.stdout));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    check_picture(
+        &pics.join("step300"),
+        &[
+            "Trace step300",
+            "orbit at bearing A",
+            "orbit at bearing B",
+            "clearance 790 µm",
+            "sensor displacements",
+            "bearing forces",
+            "f_Ax",
+            "x_A +",
+            "current (A)",
+        ],
+        20,
+    );
+    let bad = tmp.path().join("bad.csv");
+    std::fs::write(&bad, "a,b\n1,2\n").unwrap();
+    let out = tmp.path().join("nothing");
+    let o = rotorsweep(&[
+        "plot",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("bad trace: exit {:?}, {err}", o.status.code());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        err.contains("not a rotorsweep trace") && err.contains("bad.csv"),
+        "{err}"
+    );
+    assert!(!out.exists(), "--out created for bad input");
+}
+
+/// `Panel::equal_axes`: one unit spans as many pixels on x as on y, so a circle drawn in data
+/// units is round on the picture even when the data span 4:1 in x and y. Measured: the
+/// width and height (pixels) of the circle's colour in the PNG.
+#[test]
+fn equal_axes_draw_circles_round() {
+    let (dir, _keep) = out_dir();
+    let (cx, cy): (Vec<f64>, Vec<f64>) = (0..=360)
+        .map(|k| {
+            let a = (k as f64).to_radians();
+            (a.cos(), a.sin())
+        })
+        .unzip();
+    let p = Panel {
+        title: "equal axes".into(),
+        x_label: "x (m)".into(),
+        y_label: "y (m)".into(),
+        series: vec![
+            Series {
+                label: String::new(),
+                x: cx,
+                y: cy,
+                style: Style::solid(1),
+            },
+            Series {
+                label: String::new(),
+                x: vec![-4.0, 4.0],
+                y: vec![0.0, 0.0],
+                style: Style::solid(2),
+            },
+        ],
+        equal_axes: true,
+    };
+    let stem = dir.join("equal_axes");
+    line_panels(&stem, "Equal axes", &[p]).unwrap();
+    let bytes = std::fs::read(format!("{}.png", stem.display())).unwrap();
+    let mut r = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; r.output_buffer_size()];
+    let info = r.next_frame(&mut buf).unwrap();
+    let ch = info.color_type.samples();
+    // Okabe-Ito vermillion (colour 1) is the circle.
+    let (mut x0, mut x1, mut y0, mut y1) = (u32::MAX, 0, u32::MAX, 0);
+    for (k, p) in buf[..info.buffer_size()].chunks(ch).enumerate() {
+        if [p[0], p[1], p[2]] == [213, 94, 0] {
+            let (x, y) = (k as u32 % info.width, k as u32 / info.width);
+            (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+        }
+    }
+    let (w, h) = ((x1 - x0) as f64, (y1 - y0) as f64);
+    println!("circle on the picture: {w} x {h} px (expected equal, within 2%)");
+    assert!(w > 50.0 && h > 50.0, "circle not found");
+    assert!(
+        (w / h - 1.0).abs() < 0.02,
+        "circle drawn as an ellipse: {w} x {h}"
+    );
+}
+
+/// Issue 13 item 6: `design --picture` draws paper Fig. 4, the plane-stress profile at the
+/// rotor's maximum speed, with sigma_lim.
+#[test]
+fn design_picture_is_fig4() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stem = tmp.path().join("fig04");
+    let o = rotorsweep(&[
+        "design",
+        "--beta",
+        "0.9",
+        "--height",
+        "0.6",
+        "--picture",
+        stem.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    check_picture(
+        &stem,
+        &[
+            "paper Fig. 4",
+            "von Mises, eq. (4)",
+            "hoop, eq. (2)",
+            "radial, eq. (2)",
+            "sigma_lim = S_UT / SF^2 = 586.7 MPa",
+            "r (mm)",
+        ],
+        10,
+    );
+    let o = rotorsweep(&[
+        "design",
+        "--beta-range",
+        "0.5:0.9:0.1",
+        "--picture",
+        stem.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
 }

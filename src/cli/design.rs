@@ -36,6 +36,10 @@ pub struct DesignArgs {
     /// Output format: table or csv.
     #[arg(long, default_value = "table")]
     pub format: String,
+    /// Also draw paper Fig. 4 (plane-stress radial, hoop and von Mises stresses against radius
+    /// at the rotor's maximum speed) into STEM.png and STEM.svg; one beta only.
+    #[arg(long, value_name = "STEM")]
+    pub picture: Option<std::path::PathBuf>,
 }
 
 fn parse_range(s: &str) -> Result<Vec<f64>, Error> {
@@ -118,6 +122,15 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
         .iter()
         .map(|&b| FlywheelDesign::new(b, args.height))
         .collect();
+    if let Some(stem) = &args.picture {
+        if designs.len() != 1 {
+            return Err(Error::Input(
+                "--picture draws one rotor: give --beta, not --beta-range".into(),
+            ));
+        }
+        crate::paper::figures::fig04_stress(stem, &designs[0])?;
+        eprintln!("picture: {0}.png, {0}.svg", stem.display());
+    }
     let mut out = String::new();
     if args.format == "csv" {
         out.push_str(&COLUMNS.join(","));

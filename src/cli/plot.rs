@@ -1,25 +1,75 @@
-//! `rotorsweep plot DIR`: the pictures of a finished sweep folder (see
-//! [`crate::plot::sweep_dir`]).
+//! `rotorsweep plot PATH`: the pictures of a finished sweep folder (see
+//! [`crate::plot::sweep_dir`]), or of one trace CSV written by `simulate --out` (see
+//! [`crate::plot::trace_picture`]).
 
 use crate::error::Error;
+use crate::physics::electromagnet::Electromagnet;
 use std::path::PathBuf;
 
 /// Flags of `plot`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlotArgs {
-    /// A finished sweep's output folder (holding sweep.toml, cases.csv and summary.json).
-    pub dir: PathBuf,
-    /// Folder for the pictures; default DIR itself.
+    /// A finished sweep's output folder (holding sweep.toml, cases.csv and summary.json), or a
+    /// trace CSV written by `simulate --out` (orbits with the clearance circle, displacements,
+    /// forces and coil currents against time).
+    pub path: PathBuf,
+    /// Folder for the pictures; default the sweep folder itself, or the trace's folder.
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Touchdown clearance drawn in a trace's orbit panels (m); default g0 - 10e-6 = 790e-6.
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub clearance: Option<f64>,
 }
 
 /// Runs `plot`: prints each picture written.
 pub fn run(args: &PlotArgs) -> Result<(), Error> {
-    let out = args.out.clone().unwrap_or_else(|| args.dir.clone());
-    for stem in crate::plot::sweep_dir::plot_sweep_dir(&args.dir, &out)? {
+    let stems = if args.path.is_file() {
+        vec![plot_trace(args)?]
+    } else {
+        if args.clearance.is_some() {
+            return Err(Error::Input(format!(
+                "--clearance is for trace files; {} is a sweep folder",
+                args.path.display()
+            )));
+        }
+        let out = args.out.clone().unwrap_or_else(|| args.path.clone());
+        crate::plot::sweep_dir::plot_sweep_dir(&args.path, &out)?
+    };
+    for stem in stems {
         println!("{}.png", stem.display());
         println!("{}.svg", stem.display());
     }
     Ok(())
+}
+
+fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
+    let clearance = args
+        .clearance
+        .unwrap_or(Electromagnet::default().g0_m - 10e-6);
+    if !(clearance.is_finite() && clearance > 0.0 && clearance < 0.1) {
+        return Err(Error::Input(format!(
+            "--clearance {clearance}: must be a length in (0, 0.1) m"
+        )));
+    }
+    let tr = crate::trace::read(&args.path)?;
+    let name = args
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "trace".into());
+    let dir = match &args.out {
+        Some(d) => {
+            std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
+            d.clone()
+        }
+        None => args
+            .path
+            .parent()
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(".")),
+    };
+    let stem = dir.join(&name);
+    let title = format!("Trace {name}");
+    crate::plot::trace_picture(&stem, &title, &tr, clearance)?;
+    Ok(stem)
 }

@@ -24,6 +24,7 @@ fn panel(title: &str, x_label: &str, y_label: &str, series: Vec<Series>) -> Pane
         x_label: x_label.into(),
         y_label: y_label.into(),
         series,
+        equal_axes: false,
     }
 }
 
@@ -37,6 +38,62 @@ fn envelope(y: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
             )
         })
         .unzip()
+}
+
+/// Paper Fig. 4: the plane-stress radial, hoop and von Mises stresses against radius at the
+/// rotor's maximum speed, with sigma_lim = S_UT / SF^2 (`design --picture`, `paper`).
+pub fn fig04_stress(stem: &Path, d: &FlywheelDesign) -> Result<(), Error> {
+    use crate::physics::flywheel::{R_O_M, rad_s_to_rpm, sigma_lim_pa, stresses_pa};
+    let n = 200;
+    let r: Vec<f64> = (0..=n)
+        .map(|k| d.r_i_m + (R_O_M - d.r_i_m) * k as f64 / n as f64)
+        .collect();
+    let s: Vec<(f64, f64, f64)> = r
+        .iter()
+        .map(|&x| stresses_pa(x, d.beta, d.omega_max))
+        .collect();
+    let r_mm: Vec<f64> = r.iter().map(|x| 1e3 * x).collect();
+    let mpa = |f: fn(&(f64, f64, f64)) -> f64| s.iter().map(|v| f(v) / 1e6).collect::<Vec<f64>>();
+    let lim = sigma_lim_pa() / 1e6;
+    line_panels(
+        stem,
+        &format!(
+            "Plane stress at {:.0} rpm, beta = {} (paper Fig. 4)",
+            rad_s_to_rpm(d.omega_max),
+            crate::util::fmt_f64(d.beta)
+        ),
+        &[panel(
+            "at the maximum speed; FeCrCo 48/5, nu = 0.3, rho = 7600 kg/m^3",
+            "r (mm)",
+            "stress (MPa)",
+            vec![
+                series(
+                    "von Mises, eq. (4)",
+                    r_mm.clone(),
+                    mpa(|v| v.2),
+                    Style::solid(0),
+                ),
+                series(
+                    "hoop, eq. (2)",
+                    r_mm.clone(),
+                    mpa(|v| v.1),
+                    Style::dashed(1),
+                ),
+                series(
+                    "radial, eq. (2)",
+                    r_mm.clone(),
+                    mpa(|v| v.0),
+                    Style::dash_dotted(2),
+                ),
+                series(
+                    &format!("sigma_lim = S_UT / SF^2 = {lim:.1} MPa"),
+                    vec![r_mm[0], r_mm[n]],
+                    vec![lim, lim],
+                    Style::dotted(6),
+                ),
+            ],
+        )],
+    )
 }
 
 /// Draws every figure into `out`; returns the file names written (relative to `out`).
@@ -87,6 +144,15 @@ pub fn render(
                 )],
             ),
         ],
+    )?;
+
+    // Fig. 4: stresses of the paper's rotor at its maximum speed
+    fig04_stress(
+        &emit("fig04_stress"),
+        &FlywheelDesign::new(
+            crate::physics::flywheel::PAPER_BETA,
+            Some(crate::physics::flywheel::PAPER_HEIGHT_M),
+        ),
     )?;
 
     // Fig. 9: the loop
@@ -289,25 +355,28 @@ pub fn render(
         &emit("fig14_unbalance"),
         "Unbalance response at 18,000 rpm, hysteretic material (paper Fig. 14)",
         &[
-            panel(
-                "(a) orbits, last 20% of the run",
-                "x (µm)",
-                "y (µm)",
-                vec![
-                    series(
-                        "bearing A",
-                        um(&|r| 1e6 * r.s[0]),
-                        um(&|r| 1e6 * r.s[2]),
-                        Style::solid(0),
-                    ),
-                    series(
-                        "bearing B",
-                        um(&|r| 1e6 * r.s[1]),
-                        um(&|r| 1e6 * r.s[3]),
-                        Style::solid(1),
-                    ),
-                ],
-            ),
+            Panel {
+                equal_axes: true,
+                ..panel(
+                    "(a) orbits, last 20% of the run",
+                    "x (µm)",
+                    "y (µm)",
+                    vec![
+                        series(
+                            "bearing A",
+                            um(&|r| 1e6 * r.s[0]),
+                            um(&|r| 1e6 * r.s[2]),
+                            Style::solid(0),
+                        ),
+                        series(
+                            "bearing B",
+                            um(&|r| 1e6 * r.s[1]),
+                            um(&|r| 1e6 * r.s[3]),
+                            Style::solid(1),
+                        ),
+                    ],
+                )
+            },
             panel(
                 "(b) displacement magnitude",
                 "t (s)",

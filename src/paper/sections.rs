@@ -142,7 +142,36 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
         agrees: yes(close(h09, 0.6, 0.02)),
         picture: fig3.into(),
     });
+    v.push(fig4_verdict(&d));
     Ok((v, designs))
+}
+
+/// Sec. 3.1, Fig. 4: the plane-stress von Mises stress over the radius at maximum speed peaks
+/// at the inner radius, where it equals sigma_lim = S_UT/SF^2 (eq. 5 with the safety factor).
+fn fig4_verdict(d: &FlywheelDesign) -> Verdict {
+    let n = 400;
+    let (r_peak, s_peak) = (0..=n)
+        .map(|k| d.r_i_m + (flywheel::R_O_M - d.r_i_m) * k as f64 / n as f64)
+        .map(|r| (r, flywheel::stresses_pa(r, d.beta, d.omega_max).2))
+        .fold(
+            (f64::NAN, f64::NEG_INFINITY),
+            |a, b| if b.1 > a.1 { b } else { a },
+        );
+    let lim = flywheel::sigma_lim_pa();
+    Verdict {
+        source: "Sec. 3.1, Fig. 4: von Mises stress against radius (plane stress)".into(),
+        paper: "largest at the inner radius; plane stress within 0.5% of the FE".into(),
+        measured: format!(
+            "largest {:.1} MPa at r = {:.1} mm (r_i = {:.1} mm) at {:.0} rpm; sigma_lim = {:.1} MPa (the FE comparison is not reproduced)",
+            s_peak / 1e6,
+            1e3 * r_peak,
+            1e3 * d.r_i_m,
+            rad_s_to_rpm(d.omega_max),
+            lim / 1e6
+        ),
+        agrees: yes(r_peak == d.r_i_m && (s_peak / lim - 1.0).abs() < 1e-9),
+        picture: "fig04_stress.png".into(),
+    }
 }
 
 /// Fig. 9: the Jiles–Atherton major loop (Table 6); writes `loop.csv`.

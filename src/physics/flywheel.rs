@@ -74,6 +74,14 @@ pub fn fbar_inner(beta: f64) -> f64 {
     R_O_M * R_O_M * ((3.0 + NU) + (1.0 - NU) * beta * beta) / 4.0
 }
 
+/// Plane-stress radial, hoop and von Mises stresses (Pa) at radius `r` (m) of a rotor of
+/// radius ratio `beta` spinning at `omega` (rad/s): `rho Omega^2 (F_r, F_h, Fbar)`, eq. (1)-(4)
+/// (paper Fig. 4).
+pub fn stresses_pa(r: f64, beta: f64, omega: f64) -> (f64, f64, f64) {
+    let k = RHO_KG_M3 * omega * omega;
+    (k * f_r(r, beta), k * f_h(r, beta), k * fbar(r, beta))
+}
+
 /// Burst speed (rad/s), eq. (5).
 pub fn omega_burst(beta: f64) -> f64 {
     (S_UT_PA / (RHO_KG_M3 * fbar_inner(beta))).sqrt()

@@ -141,6 +141,44 @@ fn legend_corner(
         .unwrap()
 }
 
+/// Caption size, margins and label areas of a panel's chart (pixels), as [`draw_panel`]
+/// builds it.
+const CAPTION_FONT: u32 = 20;
+const CHART_MARGIN: u32 = 14;
+const CHART_MARGIN_RIGHT: u32 = 24;
+const X_LABEL_AREA: u32 = 54;
+const Y_LABEL_AREA: u32 = 84;
+
+/// Widens `xr` or `yr` about its centre so that one unit spans as many pixels on x as on y
+/// in the plotting area that [`draw_panel`] will build on `area` (caption as plotters lays
+/// it out: text height plus twice min(height/2, 5) pixels).
+fn equal_scales<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> ((f64, f64), (f64, f64)) {
+    let (w, h) = area.dim_in_pixel();
+    let th = if title.is_empty() {
+        0
+    } else {
+        let font: TextStyle = (FAMILY, CAPTION_FONT).into();
+        let t = area.estimate_text_size(title, &font).map_or(20, |s| s.1);
+        t + 2 * (t / 2).min(5)
+    };
+    let pw = w.saturating_sub(CHART_MARGIN + CHART_MARGIN_RIGHT + Y_LABEL_AREA);
+    let ph = h.saturating_sub(th + 2 * CHART_MARGIN + X_LABEL_AREA);
+    if pw == 0 || ph == 0 {
+        return (xr, yr);
+    }
+    let per_px = ((xr.1 - xr.0) / pw as f64).max((yr.1 - yr.0) / ph as f64);
+    let widen = |r: (f64, f64), px: u32| {
+        let (c, half) = (0.5 * (r.0 + r.1), 0.5 * per_px * px as f64);
+        (c - half, c + half)
+    };
+    (widen(xr, pw), widen(yr, ph))
+}
+
 fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> DrawResult
 where
     DB::ErrorType: 'static,
@@ -162,7 +200,7 @@ where
     };
     let n_labels = p.series.iter().filter(|s| !s.label.is_empty()).count();
     // Room above the data for the legend when it would cover points in every corner.
-    let mut yr = yr;
+    let (mut xr, mut yr) = (xr, yr);
     let mut corner = legend_corner(&pts, xr, yr, n_labels);
     if n_labels > 0 {
         let h = (0.07 * n_labels as f64 + 0.04).min(0.9);
@@ -189,14 +227,17 @@ where
         }
     }
 
+    if p.equal_axes {
+        (xr, yr) = equal_scales(area, &p.title, xr, yr);
+    }
     let tx = linear_ticks(xr.0, xr.1, 9);
     let ty = linear_ticks(yr.0, yr.1, 8);
     let mut chart = ChartBuilder::on(area)
-        .caption(&p.title, (FAMILY, 20))
-        .margin(14)
-        .margin_right(24)
-        .x_label_area_size(54)
-        .y_label_area_size(84)
+        .caption(&p.title, (FAMILY, CAPTION_FONT))
+        .margin(CHART_MARGIN)
+        .margin_right(CHART_MARGIN_RIGHT)
+        .x_label_area_size(X_LABEL_AREA)
+        .y_label_area_size(Y_LABEL_AREA)
         .build_cartesian_2d(
             TickAxis::new(xr.0, xr.1, tx.clone()),
             TickAxis::new(yr.0, yr.1, ty.clone()),

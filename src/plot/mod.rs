@@ -6,7 +6,9 @@
 //! - [`stability_map`]: outcome of every cell of a two-axis grid, stable cells shaded by a
 //!   metric, and level lines ([`contour::marching_squares`]) such as the linear stability
 //!   boundary and the ISO 14839-3 zone limits.
-//! - [`sweep_dir`]: the maps of a finished sweep folder (`rotorsweep plot`).
+//! - [`sweep_dir`]: the maps of a finished sweep folder (`rotorsweep plot DIR`).
+//! - [`trace_picture`]: orbits, displacements, forces and currents of one trace
+//!   (`rotorsweep plot TRACE.csv`).
 //!
 //! Both files of a picture are rendered under temporary names and renamed into place only when
 //! both are complete, so a failure leaves neither half-written.
@@ -15,9 +17,11 @@ pub mod contour;
 mod lines;
 mod map;
 pub mod sweep_dir;
+mod trace;
 
 pub use lines::line_panels;
 pub use map::stability_map;
+pub use trace::trace_picture;
 
 use crate::error::Error;
 use crate::metrics::Outcome;
@@ -137,6 +141,9 @@ pub struct Panel {
     pub y_label: String,
     /// The series.
     pub series: Vec<Series>,
+    /// One unit is as long on x as on y (orbits: a circle stays a circle). The ranges fitted
+    /// to the data are widened about their centres until the scales match.
+    pub equal_axes: bool,
 }
 
 /// A cell's outcome in a [`MapData`]; the [`Outcome`] names of `cases.csv`.
