@@ -10,6 +10,95 @@
 
 use std::collections::HashMap;
 
+/// Grids with fewer points than this along an axis are refined before contouring.
+pub const SMOOTH_BELOW: usize = 64;
+
+/// A finer copy of a field for contouring (issue 13 item 5): on a coarse grid, marching
+/// squares follows the cell staircase, so each axis with fewer than [`SMOOTH_BELOW`] points is
+/// subdivided `factor` times per cell and the field interpolated by Catmull–Rom cubics in the
+/// grid index (separable: along x in each row, then along y in each column; the end intervals
+/// repeat the end slope). Grid values themselves are kept exactly, positions are linear in the
+/// index between grid values. Where any of the four values a cubic needs is not finite, the
+/// linear interpolation is used, and a non-finite end value stays non-finite, so a contour
+/// still ends where the data end. The map's cells are drawn from the original values; only
+/// the level lines use this.
+pub fn smooth_field(
+    xs: &[f64],
+    ys: &[f64],
+    values: &[Vec<f64>],
+    factor: usize,
+) -> (Vec<f64>, Vec<f64>, Vec<Vec<f64>>) {
+    let fx = if xs.len() < SMOOTH_BELOW {
+        factor.max(1)
+    } else {
+        1
+    };
+    let fy = if ys.len() < SMOOTH_BELOW {
+        factor.max(1)
+    } else {
+        1
+    };
+    let rows: Vec<Vec<f64>> = values.iter().map(|r| refine_1d(r, fx)).collect();
+    let ny2 = refine_len(ys.len(), fy);
+    let nx2 = rows.first().map_or(0, |r| r.len());
+    let mut out = vec![vec![f64::NAN; nx2]; ny2];
+    for ix in 0..nx2 {
+        let col: Vec<f64> = rows.iter().map(|r| r[ix]).collect();
+        for (iy, v) in refine_1d(&col, fy).into_iter().enumerate() {
+            out[iy][ix] = v;
+        }
+    }
+    (refine_positions(xs, fx), refine_positions(ys, fy), out)
+}
+
+fn refine_len(n: usize, f: usize) -> usize {
+    if n < 2 { n } else { (n - 1) * f + 1 }
+}
+
+/// Positions between grid values, linear in the index.
+fn refine_positions(v: &[f64], f: usize) -> Vec<f64> {
+    let mut out = Vec::with_capacity(refine_len(v.len(), f));
+    for w in v.windows(2) {
+        for k in 0..f {
+            out.push(w[0] + (w[1] - w[0]) * k as f64 / f as f64);
+        }
+    }
+    out.extend(v.last());
+    out
+}
+
+/// Catmull–Rom interpolation of `v` at `f` points per interval (linear where a neighbour is
+/// not finite).
+fn refine_1d(v: &[f64], f: usize) -> Vec<f64> {
+    let n = v.len();
+    if n < 2 || f == 1 {
+        return v.to_vec();
+    }
+    let mut out = Vec::with_capacity(refine_len(n, f));
+    for i in 0..n - 1 {
+        let (p1, p2) = (v[i], v[i + 1]);
+        let p0 = if i > 0 { v[i - 1] } else { 2.0 * p1 - p2 };
+        let p3 = if i + 2 < n { v[i + 2] } else { 2.0 * p2 - p1 };
+        let cubic = [p0, p1, p2, p3].iter().all(|x| x.is_finite());
+        for k in 0..f {
+            let t = k as f64 / f as f64;
+            out.push(if k == 0 {
+                p1
+            } else if cubic {
+                let (t2, t3) = (t * t, t * t * t);
+                0.5 * (2.0 * p1
+                    + (p2 - p0) * t
+                    + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2
+                    + (3.0 * (p1 - p2) + p3 - p0) * t3)
+            } else {
+                p1 + (p2 - p1) * t
+            });
+        }
+    }
+    out.push(v[n - 1]);
+    out
+}
+
 /// An edge of the grid: horizontal `(ix, iy)`–`(ix+1, iy)` or vertical `(ix, iy)`–`(ix, iy+1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Edge {
@@ -194,6 +283,48 @@ mod tests {
     }
 
     /// Non-finite cells are skipped: the contour stops where NaN begins.
+    /// Issue 13 item 5: on a coarse 6 x 6 grid the level line of a circular field follows the
+    /// true circle more closely from the smoothed field than from the raw one (marching
+    /// squares on the raw grid cuts corners between grid points). Measured: the largest
+    /// distance of the contour's points from the circle, raw against smoothed.
+    #[test]
+    fn smoothing_follows_a_circle_closer_than_the_staircase() {
+        let g: Vec<f64> = (0..6).map(|k| -1.0 + 0.4 * k as f64).collect();
+        let f: Vec<Vec<f64>> = g
+            .iter()
+            .map(|&y| g.iter().map(|&x| (x * x + y * y).sqrt()).collect())
+            .collect();
+        let err = |lines: &Vec<Vec<(f64, f64)>>| {
+            lines
+                .iter()
+                .flatten()
+                .map(|(x, y)| ((x * x + y * y).sqrt() - 0.7).abs())
+                .fold(0.0f64, f64::max)
+        };
+        let raw = err(&marching_squares(&g, &g, &f, 0.7));
+        let (sx, sy, sf) = smooth_field(&g, &g, &f, 8);
+        assert_eq!((sx.len(), sy.len()), (41, 41));
+        // grid values are kept exactly
+        assert_eq!(sf[8][16], f[1][2]);
+        let smooth = err(&marching_squares(&sx, &sy, &sf, 0.7));
+        println!("largest distance from the r = 0.7 circle: raw {raw:.4}, smoothed {smooth:.4}");
+        assert!(
+            smooth < 0.5 * raw,
+            "smoothing did not help: {smooth} vs {raw}"
+        );
+    }
+
+    /// A NaN in the field stays a hole after smoothing (contours end where the data end).
+    #[test]
+    fn smoothing_keeps_nan_holes() {
+        let g: Vec<f64> = (0..4).map(|k| k as f64).collect();
+        let mut f = vec![vec![1.0; 4]; 4];
+        f[2][2] = f64::NAN;
+        let (_, _, sf) = smooth_field(&g, &g, &f, 4);
+        assert!(sf[8][8].is_nan());
+        assert!(sf[0][0].is_finite() && sf[12][12].is_finite());
+    }
+
     #[test]
     fn nan_cells_are_skipped() {
         let (xs, ys) = (grid(5), grid(5));

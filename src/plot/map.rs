@@ -1,6 +1,6 @@
 //! [`stability_map`]: outcome cells, a shaded metric with a colour bar, and level lines.
 
-use super::contour::marching_squares;
+use super::contour::{marching_squares, smooth_field};
 use super::{
     CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, TickAxis, dashes, linear_ticks,
     log_ticks, pattern, short_label, tick_format, write_figure,
@@ -17,6 +17,8 @@ const MARGIN: u32 = 16;
 const X_AREA: u32 = 62;
 const Y_AREA: u32 = 84;
 const ROW_H: u32 = 30;
+/// Subdivisions per cell of the field that level lines are drawn from (coarse grids).
+const SMOOTH_FACTOR: usize = 8;
 /// Grids of at most this many values per axis get a tick at every value.
 const SMALL_GRID: usize = 12;
 
@@ -284,10 +286,15 @@ impl Figure for Map<'_> {
         let (w, h) = root.dim_in_pixel();
         let ax = AxisT::new(&m.xs);
         let ay = AxisT::new(&m.ys);
+        // Level lines from the smoothed field (coarse grids), so they do not follow the cell
+        // staircase; the cells below stay as computed.
         let lines: Vec<Vec<Vec<(f64, f64)>>> = m
             .contours
             .iter()
-            .map(|c| marching_squares(&ax.u, &ay.u, &c.values, c.level))
+            .map(|c| {
+                let (u, v, f) = smooth_field(&ax.u, &ay.u, &c.values, SMOOTH_FACTOR);
+                marching_squares(&u, &v, &f, c.level)
+            })
             .collect();
         let crossed: Vec<bool> = lines.iter().map(|l| !l.is_empty()).collect();
         let entries = self.entries(&crossed);
