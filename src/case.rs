@@ -1,8 +1,12 @@
 //! One simulation case: the parameters a user sets ([`CaseParams`], defaults = MODEL.md) and
 //! the validated, derived numbers the step function needs ([`Case`]).
 //!
-//! Parameter names are the sweep-file keys and the `cases.csv` columns. Validation names the
-//! parameter, its command-line flag and the allowed range.
+//! Every user-settable parameter is one entry of the table [`crate::sweep::params::PARAMS`]:
+//! its name is the field name here, the sweep-file key and the `cases.csv` column, and the
+//! table holds its flag, unit, default and validity range. [`CaseParams::resolve`] checks
+//! every entry's own range, then the rules between parameters, and derives the [`Case`].
+//! Errors name the parameter and what is allowed ([`Error::Param`]); the command line adds the
+//! flag.
 
 use crate::error::Error;
 use crate::physics::controller::PdController;
@@ -11,6 +15,7 @@ use crate::physics::flywheel::{self, FlywheelDesign};
 use crate::physics::material::{JilesAtherton, Material};
 use crate::physics::rotation::{self, PhaseIncrements};
 use crate::physics::rotor::{DEFAULT_BALANCE_GRADE_MM_S, Rotor};
+use crate::sweep::params;
 
 /// Largest ring size per bearing (elements); n_cells must be a multiple of 4 up to this.
 pub const MAX_N_CELLS: u32 = 64;
@@ -37,12 +42,7 @@ impl Scenario {
         match s {
             "step" => Ok(Scenario::Step),
             "unbalance" => Ok(Scenario::Unbalance),
-            _ => Err(Error::param(
-                "scenario",
-                "--scenario",
-                s,
-                "step or unbalance",
-            )),
+            _ => Err(Error::param("scenario", s, "step or unbalance")),
         }
     }
     /// The name used on the command line and in files.
@@ -70,7 +70,7 @@ impl MaterialKind {
         match s {
             "ja" => Ok(MaterialKind::Ja),
             "linear" => Ok(MaterialKind::Linear),
-            _ => Err(Error::param("material", "--material", s, "ja or linear")),
+            _ => Err(Error::param("material", s, "ja or linear")),
         }
     }
     /// The name used on the command line and in files.
@@ -119,7 +119,8 @@ pub struct CaseParams {
     pub mu_r: f64,
     /// Ring elements per bearing (multiple of 4, <= 64); default 4.
     pub n_cells: u32,
-    /// Touchdown clearance (m); default g0 - 10e-6.
+    /// Touchdown (retainer) clearance (m); default g0 - 10e-6. When set it stays fixed
+    /// whatever g0 is (it wins over the derived default).
     pub clearance_m: Option<f64>,
     /// Simulated time (s); default 0.4 (step) or 0.5 (unbalance).
     pub t_end_s: Option<f64>,
@@ -129,6 +130,20 @@ pub struct CaseParams {
     pub g0_m: f64,
     /// Turns per electromagnet (-); default 174.
     pub turns: f64,
+    /// Jiles–Atherton interdomain coupling `alpha` (-); default 0.15 (Table 6).
+    pub ja_alpha: f64,
+    /// Jiles–Atherton reversibility `c` (-); default 0.20.
+    pub ja_c: f64,
+    /// Jiles–Atherton Langevin shape parameter `a` (A/m); default 9.94e4.
+    pub ja_a_a_per_m: f64,
+    /// Jiles–Atherton pinning coefficient `k` (A/m); default 5.16e4.
+    pub ja_k_a_per_m: f64,
+    /// Jiles–Atherton saturation magnetisation `M_s` (A/m); default 2.02e6.
+    pub ja_ms_a_per_m: f64,
+    /// Pole area `A_p` (m^2); default 2010e-6 (Table 3).
+    pub a_p_m2: f64,
+    /// Flux path length in the rotor `l_r` (m); default 36e-3 (Table 3).
+    pub l_r_m: f64,
 }
 
 impl CaseParams {
@@ -136,6 +151,7 @@ impl CaseParams {
     pub fn new(scenario: Scenario) -> Self {
         let ctrl = PdController::default();
         let em = Electromagnet::default();
+        let ja = JilesAtherton::default();
         CaseParams {
             scenario,
             p_a_per_m: ctrl.p_a_per_m,
@@ -158,117 +174,58 @@ impl CaseParams {
             dt_s: 1e-5,
             g0_m: em.g0_m,
             turns: em.turns,
+            ja_alpha: ja.alpha,
+            ja_c: ja.c,
+            ja_a_a_per_m: ja.a,
+            ja_k_a_per_m: ja.k,
+            ja_ms_a_per_m: ja.ms,
+            a_p_m2: em.a_p_m2,
+            l_r_m: em.l_r_m,
         }
     }
 
-    /// Validates and derives everything the step needs.
+    /// Validates and derives everything the step needs: every parameter's own range
+    /// ([`params::check_all`]), then the rules between parameters.
     pub fn resolve(&self) -> Result<Case, Error> {
-        let finite = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
-            if v.is_finite() {
-                Ok(v)
-            } else {
-                Err(Error::param(name, flag, v, "a finite number"))
-            }
-        };
-        let positive = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
-            if v.is_finite() && v > 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::param(name, flag, v, "> 0"))
-            }
-        };
-        let non_negative = |name: &'static str, flag: &'static str, v: f64| -> Result<f64, Error> {
-            if v.is_finite() && v >= 0.0 {
-                Ok(v)
-            } else {
-                Err(Error::param(name, flag, v, ">= 0"))
-            }
-        };
-        let p = finite("p_a_per_m", "--p", self.p_a_per_m)?;
-        let d = finite("d_as_per_m", "--d", self.d_as_per_m)?;
-        let tau_d = positive("tau_d_s", "--tau-d", self.tau_d_s)?;
-        let i0 = non_negative("i0_a", "--i0", self.i0_a)?;
-        let i_sat = positive("i_sat_a", "--i-sat", self.i_sat_a)?;
+        params::check_all(self)?;
+        let (i0, i_sat, g0, dt) = (self.i0_a, self.i_sat_a, self.g0_m, self.dt_s);
         if i_sat < i0 {
             return Err(Error::param(
                 "i_sat_a",
-                "--i-sat",
                 i_sat,
                 format!(">= the bias current i0_a = {i0} A"),
             ));
         }
-        let force = finite("force_n", "--force", self.force_n)?;
-        let scale = non_negative("unbalance_scale", "--unbalance-scale", self.unbalance_scale)?;
-        let grade = non_negative(
-            "balance_grade_mm_s",
-            "--balance-grade",
-            self.balance_grade_mm_s,
-        )?;
-        let dt = positive("dt_s", "--dt", self.dt_s)?;
-        let g0 = positive("g0_m", "--g0", self.g0_m)?;
-        let turns = positive("turns", "--turns", self.turns)?;
-        if let Some(b) = self.beta
-            && !(b.is_finite() && b > 0.0 && b < 1.0)
-        {
-            return Err(Error::param(
-                "beta",
-                "--beta",
-                b,
-                "in the open interval (0, 1)",
-            ));
-        }
-        if let Some(h) = self.height_m {
-            positive("height_m", "--height", h)?;
-        }
-        let mu_r = self.mu_r;
-        if !(mu_r.is_finite() && mu_r >= 1.0) {
-            return Err(Error::param("mu_r", "--mu-r", mu_r, ">= 1"));
-        }
-        if self.n_cells == 0 || !self.n_cells.is_multiple_of(4) || self.n_cells > MAX_N_CELLS {
-            return Err(Error::param(
-                "n_cells",
-                "--n-cells",
-                self.n_cells,
-                format!("a positive multiple of 4 up to {MAX_N_CELLS}"),
-            ));
-        }
-        let clearance = match self.clearance_m {
-            Some(c) => c,
-            None => g0 - 10e-6,
-        };
-        if !(clearance.is_finite() && clearance > 0.0 && clearance <= g0) {
+        let clearance = self.clearance_m.unwrap_or(g0 - 10e-6);
+        if !(clearance > 0.0 && clearance <= g0) {
             return Err(Error::param(
                 "clearance_m",
-                "--clearance",
                 clearance,
-                format!("in (0, g0 = {g0} m]"),
+                format!("in (0, g0_m = {g0} m] (the retainer sits inside the air gap)"),
             ));
         }
         let t_end = self.t_end_s.unwrap_or(match self.scenario {
             Scenario::Step => 0.4,
             Scenario::Unbalance => 0.5,
         });
-        positive("t_end_s", "--t-end", t_end)?;
-        let n_steps = steps_in("t_end_s", "--t-end", t_end, dt)?;
+        let n_steps = steps_in("t_end_s", t_end, dt)?;
         if n_steps == 0 || n_steps > u32::MAX as u64 / 2 {
             return Err(Error::param(
                 "t_end_s",
-                "--t-end",
                 t_end,
                 "between one step and 2^31 steps of dt",
             ));
         }
-        let t_step = non_negative("t_step_s", "--t-step", self.t_step_s)?;
+        let t_step = self.t_step_s;
         let n_step = if self.scenario == Scenario::Step {
             if t_step >= t_end {
                 return Err(Error::param(
                     "t_step_s",
-                    "--t-step",
                     t_step,
                     format!("< t_end_s = {t_end} s"),
                 ));
             }
-            steps_in("t_step_s", "--t-step", t_step, dt)? as u32
+            steps_in("t_step_s", t_step, dt)? as u32
         } else {
             u32::MAX
         };
@@ -281,14 +238,9 @@ impl CaseParams {
             ),
         };
         let design = FlywheelDesign::new(beta, h);
-        let rotor = Rotor::from_design(&design, grade);
+        let rotor = Rotor::from_design(&design, self.balance_grade_mm_s);
         let rpm = match self.rpm {
-            Some(r) => {
-                if !(r.is_finite() && r >= 0.0) {
-                    return Err(Error::param("rpm", "--rpm", r, ">= 0"));
-                }
-                r
-            }
+            Some(r) => r,
             None => match (self.scenario, self.beta) {
                 (Scenario::Step, _) => 0.0,
                 (Scenario::Unbalance, None) => PAPER_RPM,
@@ -299,13 +251,20 @@ impl CaseParams {
         let phase = rotation::phase_increments(self.n_cells, omega, dt).map_err(|hops| {
             Error::param(
                 "rpm",
-                "--rpm",
                 rpm,
                 format!("at most one ring hop per step (this is {hops:.3} hops/step: lower rpm, n_cells or dt)"),
             )
         })?;
+        let mu_r = self.mu_r;
         let material = match self.material {
-            MaterialKind::Ja => Material::JilesAtherton(JilesAtherton::default()),
+            MaterialKind::Ja => Material::JilesAtherton(JilesAtherton {
+                alpha: self.ja_alpha,
+                c: self.ja_c,
+                a: self.ja_a_a_per_m,
+                k: self.ja_k_a_per_m,
+                ms: self.ja_ms_a_per_m,
+                ..JilesAtherton::default()
+            }),
             MaterialKind::Linear => Material::Linear { mu_r },
         };
         let n_final = ((FINAL_FRACTION * n_steps as f64).ceil() as u32).min(n_steps as u32 - 1);
@@ -315,23 +274,24 @@ impl CaseParams {
             design,
             rotor,
             ctrl: PdController {
-                p_a_per_m: p,
-                d_as_per_m: d,
-                tau_d_s: tau_d,
+                p_a_per_m: self.p_a_per_m,
+                d_as_per_m: self.d_as_per_m,
+                tau_d_s: self.tau_d_s,
                 i0_a: i0,
                 i_sat_a: i_sat,
             },
             magnet: Electromagnet {
+                a_p_m2: self.a_p_m2,
                 g0_m: g0,
-                turns,
-                ..Electromagnet::default()
+                l_r_m: self.l_r_m,
+                turns: self.turns,
             },
             material,
             mu_r,
             rpm,
             omega,
-            unbalance_scale: scale,
-            force_n: force,
+            unbalance_scale: self.unbalance_scale,
+            force_n: self.force_n,
             t_step_s: t_step,
             n_step,
             t_end_s: t_end,
@@ -346,13 +306,12 @@ impl CaseParams {
 }
 
 /// `t/dt` as an integer step count; refuses when it is not within 1e-6 of an integer.
-fn steps_in(name: &'static str, flag: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
+fn steps_in(name: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
     let ratio = t / dt;
     let n = ratio.round();
     if (ratio - n).abs() > 1e-6 {
         return Err(Error::param(
             name,
-            flag,
             t,
             format!(
                 "a whole number of time steps dt = {dt} s (t/dt = {ratio}, not within 1e-6 of an integer)"

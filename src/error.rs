@@ -6,13 +6,13 @@ use std::path::PathBuf;
 /// Errors of rotorsweep.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A case parameter (or its command-line flag) has a value outside what is allowed.
-    #[error("{name} ({flag}) = {value}: must be {allowed}")]
+    /// A case parameter has a value outside what is allowed. The library names the parameter
+    /// only (as in sweep files and `cases.csv`); the command line adds its flag
+    /// ([`crate::cli::name_flags`]), a sweep the file, line and case.
+    #[error("{name} = {value}: must be {allowed}")]
     Param {
         /// Parameter name, as in sweep files and CSV columns.
         name: &'static str,
-        /// The command-line flag that sets it.
-        flag: &'static str,
         /// The offending value.
         value: String,
         /// What is allowed.
@@ -55,13 +55,11 @@ impl Error {
     /// A [`Error::Param`] from any displayable value.
     pub fn param(
         name: &'static str,
-        flag: &'static str,
         value: impl std::fmt::Display,
         allowed: impl Into<String>,
     ) -> Self {
         Error::Param {
             name,
-            flag,
             value: value.to_string(),
             allowed: allowed.into(),
         }

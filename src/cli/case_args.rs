@@ -1,94 +1,111 @@
-//! Command-line flags for one case (shared by `simulate` and `linear`). Every flag left out
-//! keeps the MODEL.md default; validation happens in [`crate::case::CaseParams::resolve`].
+//! Command-line flags for one case (shared by `simulate` and `linear`), built at run time from
+//! the parameter table [`crate::sweep::params::PARAMS`]: one flag per entry (`--p`, `--tau-d`,
+//! ...), with the entry's unit, default and range as help. Every flag left out keeps the
+//! MODEL.md default; validation happens in [`crate::case::CaseParams::resolve`].
 
-use crate::case::{CaseParams, MaterialKind, Scenario};
+use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
+use crate::sweep::params::{PARAMS, ParamSpec};
+use clap::{Arg, ArgMatches, Command};
 
-/// Flags that set one case's parameters.
-#[derive(Debug, Clone, clap::Args)]
+/// Flags that set one case's parameters: the scenario and the values given, as written.
+#[derive(Debug, Clone, Default)]
 pub struct CaseArgs {
-    /// Scenario: step (force step at standstill) or unbalance (spinning rotor).
-    #[arg(long, default_value = "step")]
-    pub scenario: String,
-    /// Rotor material: ja (Jiles-Atherton) or linear.
-    #[arg(long, default_value = "ja")]
-    pub material: String,
-    /// Relative permeability of linear material (-).
-    #[arg(long, value_name = "MU_R", allow_hyphen_values = true)]
-    pub mu_r: Option<f64>,
-    /// Step force at the centre of mass (N); default 100.
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
-    pub force: Option<f64>,
-    /// Time of the force step (s); default 0.010.
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub t_step: Option<f64>,
-    /// Spin speed (rpm); default 0 (step) or 18,000 / the rotor's maximum speed (unbalance).
-    #[arg(long, value_name = "R", allow_hyphen_values = true)]
-    pub rpm: Option<f64>,
-    /// Radius ratio r_i/r_o in (0, 1); when set, h comes from eq. (8) unless --height.
-    #[arg(long, value_name = "B", allow_hyphen_values = true)]
-    pub beta: Option<f64>,
-    /// Flywheel height (m); default 0.600 (paper rotor).
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pub height: Option<f64>,
-    /// Ring elements per bearing (multiple of 4, up to 64); default 4.
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
-    pub n_cells: Option<u32>,
-    /// Simulated time (s); default 0.4 (step) or 0.5 (unbalance).
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub t_end: Option<f64>,
-    /// Time step (s); default 1e-5.
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub dt: Option<f64>,
-    /// Proportional gain (A/m); default 12039.
-    #[arg(long, value_name = "A_PER_M", allow_hyphen_values = true)]
-    pub p: Option<f64>,
-    /// Derivative gain (A s/m); default 111.
-    #[arg(long, value_name = "AS_PER_M", allow_hyphen_values = true)]
-    pub d: Option<f64>,
-    /// Derivative filter time constant (s); default 3.3e-3.
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub tau_d: Option<f64>,
-    /// Bias current (A); default 2.5.
-    #[arg(long, value_name = "A", allow_hyphen_values = true)]
-    pub i0: Option<f64>,
-    /// Amplifier saturation current (A); default 10.
-    #[arg(long, value_name = "A", allow_hyphen_values = true)]
-    pub i_sat: Option<f64>,
-    /// Touchdown clearance (m); default g0 - 10e-6.
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pub clearance: Option<f64>,
-    /// Unbalance multiplier (-); default 1.
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
-    pub unbalance_scale: Option<f64>,
-    /// ISO 1940 balance grade (mm/s); default 6.3.
-    #[arg(long, value_name = "MM_S", allow_hyphen_values = true)]
-    pub balance_grade: Option<f64>,
-    /// Nominal air gap (m); default 0.8e-3.
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pub g0: Option<f64>,
-    /// Turns per electromagnet (-); default 174.
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
-    pub turns: Option<f64>,
+    /// `--scenario` (default step).
+    pub scenario: Option<String>,
+    /// The parameters given on the command line, in table order, with their text.
+    pub given: Vec<(&'static ParamSpec, String)>,
 }
 
 impl CaseArgs {
     /// The case parameters these flags describe (not yet validated).
     pub fn params(&self) -> Result<CaseParams, Error> {
-        let mut p = CaseParams::new(Scenario::parse(&self.scenario)?);
-        p.material = MaterialKind::parse(&self.material)?;
-        macro_rules! set {
-            ($($flag:ident => $field:ident),*) => { $(if let Some(v) = self.$flag { p.$field = v; })* };
+        let scenario = Scenario::parse(self.scenario.as_deref().unwrap_or("step"))?;
+        let mut p = CaseParams::new(scenario);
+        for (spec, text) in &self.given {
+            let v = spec.parse_text(text)?;
+            (spec.set)(&mut p, v).map_err(|m| {
+                let allowed = m.rsplit("must be ").next().unwrap_or(&m).to_string();
+                Error::param(spec.name, text, allowed)
+            })?;
         }
-        set!(mu_r => mu_r, force => force_n, t_step => t_step_s, n_cells => n_cells, dt => dt_s,
-             p => p_a_per_m, d => d_as_per_m, tau_d => tau_d_s, i0 => i0_a, i_sat => i_sat_a,
-             unbalance_scale => unbalance_scale, balance_grade => balance_grade_mm_s,
-             g0 => g0_m, turns => turns);
-        p.rpm = self.rpm;
-        p.beta = self.beta;
-        p.height_m = self.height;
-        p.clearance_m = self.clearance;
-        p.t_end_s = self.t_end;
         Ok(p)
+    }
+}
+
+impl clap::FromArgMatches for CaseArgs {
+    fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+        let mut a = CaseArgs::default();
+        a.update_from_arg_matches(m)?;
+        Ok(a)
+    }
+
+    fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+        if let Some(s) = m.get_one::<String>("scenario") {
+            self.scenario = Some(s.clone());
+        }
+        for spec in PARAMS {
+            if let Some(v) = m.get_one::<String>(spec.name) {
+                self.given.retain(|(s, _)| s.name != spec.name);
+                self.given.push((spec, v.clone()));
+            }
+        }
+        self.given
+            .sort_by_key(|(s, _)| PARAMS.iter().position(|t| t.name == s.name));
+        Ok(())
+    }
+}
+
+impl clap::Args for CaseArgs {
+    fn augment_args(cmd: Command) -> Command {
+        let cmd = cmd.arg(
+            Arg::new("scenario")
+                .long("scenario")
+                .value_name("NAME")
+                .help("Scenario: step (force step at standstill) or unbalance (spinning rotor); default step"),
+        );
+        cmd.args(PARAMS.iter().map(|spec| {
+            Arg::new(spec.name)
+                .long(&spec.flag[2..])
+                .value_name(spec.value_name)
+                .help(spec.help())
+                .allow_hyphen_values(true)
+        }))
+    }
+
+    fn augment_args_for_update(cmd: Command) -> Command {
+        Self::augment_args(cmd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::{Args, FromArgMatches};
+
+    /// Every table entry has its flag, and a value given there lands in that parameter.
+    #[test]
+    fn every_param_has_a_flag() {
+        let cmd = CaseArgs::augment_args(Command::new("t"));
+        for spec in PARAMS {
+            let v = if spec.name == "material" {
+                "linear"
+            } else {
+                "8"
+            };
+            let m = cmd
+                .clone()
+                .try_get_matches_from(["t", spec.flag, v])
+                .unwrap();
+            let p = CaseArgs::from_arg_matches(&m).unwrap().params().unwrap();
+            let got = (spec.raw)(&p).unwrap();
+            println!("{} {v} -> {:?}", spec.flag, got);
+            assert_eq!(got, spec.parse_text(v).unwrap(), "{}", spec.name);
+        }
+        let m = cmd
+            .try_get_matches_from(["t", "--p", "-5", "--scenario", "unbalance"])
+            .unwrap();
+        let p = CaseArgs::from_arg_matches(&m).unwrap().params().unwrap();
+        assert_eq!((p.p_a_per_m, p.scenario), (-5.0, Scenario::Unbalance));
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::error::Error;
 use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
+use crate::sweep::params;
 use crate::util::fmt_f64;
 
 /// CSV columns of `design --format csv`, in order.
@@ -90,10 +91,9 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
             args.format
         )));
     }
-    if let Some(h) = args.height
-        && !(h.is_finite() && h > 0.0)
-    {
-        return Err(Error::param("height_m", "--height", h, "> 0"));
+    let limit = |name: &str| params::spec(name).expect("in the table").limit;
+    if let Some(h) = args.height {
+        limit("height_m").check("height_m", h)?;
     }
     let betas = match (&args.beta_range, args.beta) {
         (Some(_), Some(_)) => {
@@ -105,14 +105,7 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
         (None, b) => vec![b.unwrap_or(flywheel::PAPER_BETA)],
     };
     for &b in &betas {
-        if !(b.is_finite() && b > 0.0 && b < 1.0) {
-            return Err(Error::param(
-                "beta",
-                "--beta",
-                b,
-                "in the open interval (0, 1)",
-            ));
-        }
+        limit("beta").check("beta", b)?;
     }
     let designs: Vec<FlywheelDesign> = betas
         .iter()

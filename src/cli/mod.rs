@@ -47,16 +47,39 @@ pub enum Command {
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
-        Command::Design(a) => design::run(&a)?,
-        Command::Loop(a) => loop_cmd::run(&a)?,
-        Command::Simulate(a) => simulate::run(&a)?,
-        Command::Linear(a) => linear::run(&a)?,
-        Command::Paper(a) => paper::run(&a)?,
-        Command::Sweep(a) => sweep::run(&a)?,
-        Command::Merge(a) => sweep::run_merge(&a)?,
-        Command::Plot(a) => plot::run(&a)?,
-        Command::Bench(a) => bench::run(&a)?,
-    }
+    let r = match cli.command {
+        Command::Design(a) => design::run(&a),
+        Command::Loop(a) => loop_cmd::run(&a),
+        Command::Simulate(a) => simulate::run(&a),
+        Command::Linear(a) => linear::run(&a),
+        Command::Paper(a) => paper::run(&a),
+        Command::Sweep(a) => sweep::run(&a),
+        Command::Merge(a) => sweep::run_merge(&a),
+        Command::Plot(a) => plot::run(&a),
+        Command::Bench(a) => bench::run(&a),
+    };
+    r.map_err(name_flags)?;
     Ok(())
+}
+
+/// A parameter error as the command line reports it: the library names the parameter, this
+/// adds the flag that sets it (from the parameter table), e.g. `tau_d_s (--tau-d) = -1: ...`.
+pub fn name_flags(e: crate::Error) -> crate::Error {
+    match e {
+        crate::Error::Param {
+            name,
+            value,
+            allowed,
+        } => match crate::sweep::params::flag_of(name) {
+            Some(flag) => {
+                crate::Error::Input(format!("{name} ({flag}) = {value}: must be {allowed}"))
+            }
+            None => crate::Error::Param {
+                name,
+                value,
+                allowed,
+            },
+        },
+        e => e,
+    }
 }

@@ -1,11 +1,13 @@
 //! The `cases.csv` columns, built from (name, value) pairs so a new column group is one more
 //! function here, not edits in many places.
 //!
-//! Order: `case_id`, `scenario`, every parameter of [`super::params::PARAMS`] as resolved for
-//! the case (defaults filled in), the derived rotor and run numbers, then `outcome` and every
-//! metric of [`METRIC_NAMES`]. No wall time: the file is reproducible byte for byte.
+//! Order: `case_id`, `scenario`, the first [`CASE_BLOCK`] parameters of [`PARAMS`] as resolved
+//! for the case (defaults filled in), the derived rotor and run numbers, then `outcome`, every
+//! metric of [`METRIC_NAMES`] and the linear columns, then the parameters added later
+//! ([`PARAMS`] from [`CASE_BLOCK`] on), so older columns keep their positions. No wall time: the
+//! file is reproducible byte for byte.
 
-use super::params::PARAMS;
+use super::params::{CASE_BLOCK, PARAMS, ParamSpec};
 use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
@@ -15,51 +17,71 @@ use crate::util::fmt_f64;
 /// One row as (column, value) pairs.
 pub type Fields = Vec<(&'static str, String)>;
 
+fn param_fields<'a>(
+    f: &mut Fields,
+    specs: impl IntoIterator<Item = &'a ParamSpec>,
+    p: &CaseParams,
+    c: &Case,
+) {
+    for spec in specs {
+        f.push((spec.name, spec.text((spec.get)(p, c))));
+    }
+}
+
+/// Names of the derived (not settable) case columns, after the parameters.
+pub const DERIVED_NAMES: [&str; 9] = [
+    "m_kg",
+    "ip_kgm2",
+    "it_kgm2",
+    "a_m",
+    "b_m",
+    "m_eps_kgm",
+    "u_c_kgm2",
+    "max_rpm",
+    "n_steps",
+];
+
 /// The case columns: id, scenario, resolved parameters, derived values.
 pub fn case_fields(id: u64, p: &CaseParams, c: &Case) -> Fields {
     let mut f: Fields = Vec::with_capacity(40);
     f.push(("case_id", id.to_string()));
     f.push(("scenario", c.scenario.name().to_string()));
-    for spec in PARAMS {
-        let v = match spec.name {
-            "p_a_per_m" => fmt_f64(c.ctrl.p_a_per_m),
-            "d_as_per_m" => fmt_f64(c.ctrl.d_as_per_m),
-            "tau_d_s" => fmt_f64(c.ctrl.tau_d_s),
-            "i0_a" => fmt_f64(c.ctrl.i0_a),
-            "i_sat_a" => fmt_f64(c.ctrl.i_sat_a),
-            "force_n" => fmt_f64(c.force_n),
-            "t_step_s" => fmt_f64(c.t_step_s),
-            "rpm" => fmt_f64(c.rpm),
-            "unbalance_scale" => fmt_f64(c.unbalance_scale),
-            "balance_grade_mm_s" => fmt_f64(p.balance_grade_mm_s),
-            "beta" => fmt_f64(c.design.beta),
-            "height_m" => fmt_f64(c.design.h_m),
-            "material" => c.material_kind.name().to_string(),
-            "mu_r" => fmt_f64(p.mu_r),
-            "n_cells" => c.n_cells.to_string(),
-            "clearance_m" => fmt_f64(c.clearance_m),
-            "t_end_s" => fmt_f64(c.t_end_s),
-            "dt_s" => fmt_f64(c.dt_s),
-            "g0_m" => fmt_f64(c.magnet.g0_m),
-            "turns" => fmt_f64(c.magnet.turns),
-            other => unreachable!("no column for parameter {other}"),
-        };
-        f.push((spec.name, v));
-    }
+    param_fields(&mut f, &PARAMS[..CASE_BLOCK], p, c);
     let r = &c.rotor;
-    for (name, v) in [
-        ("m_kg", r.m_kg),
-        ("ip_kgm2", r.ip_kgm2),
-        ("it_kgm2", r.it_kgm2),
-        ("a_m", r.a_m),
-        ("b_m", r.b_m),
-        ("m_eps_kgm", r.m_eps_kgm),
-        ("u_c_kgm2", r.u_c_kgm2),
-        ("max_rpm", rad_s_to_rpm(c.design.omega_max)),
-    ] {
+    for (name, v) in DERIVED_NAMES.iter().zip([
+        r.m_kg,
+        r.ip_kgm2,
+        r.it_kgm2,
+        r.a_m,
+        r.b_m,
+        r.m_eps_kgm,
+        r.u_c_kgm2,
+        rad_s_to_rpm(c.design.omega_max),
+    ]) {
         f.push((name, fmt_f64(v)));
     }
     f.push(("n_steps", c.n_steps.to_string()));
+    f
+}
+
+/// The parameter columns added after the format was fixed (written after every other column).
+pub fn appended_fields(p: &CaseParams, c: &Case) -> Fields {
+    let mut f: Fields = Vec::with_capacity(PARAMS.len() - CASE_BLOCK);
+    param_fields(&mut f, &PARAMS[CASE_BLOCK..], p, c);
+    f
+}
+
+/// One whole `cases.csv` row.
+pub fn row(
+    id: u64,
+    p: &CaseParams,
+    c: &Case,
+    m: &Metrics,
+    linear: Option<&LinearResult>,
+) -> Fields {
+    let mut f = case_fields(id, p, c);
+    f.extend(result_fields(m, linear));
+    f.extend(appended_fields(p, c));
     f
 }
 
@@ -80,7 +102,7 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
     f
 }
 
-/// Column names, in order (the names [`case_fields`] and [`result_fields`] produce).
+/// Column names, in order (the names [`row`] produces).
 pub fn header() -> Vec<&'static str> {
     let p = CaseParams::new(Scenario::Step);
     let c = p.resolve().expect("the default case is valid");
@@ -90,6 +112,7 @@ pub fn header() -> Vec<&'static str> {
         .chain(["outcome"])
         .chain(METRIC_NAMES)
         .chain(LINEAR_NAMES)
+        .chain(PARAMS[CASE_BLOCK..].iter().map(|s| s.name))
         .collect()
 }
 

@@ -13,7 +13,7 @@
 //! Results never depend on thread count, chunk size or shards: each case is a pure function of
 //! its index, and rows are written in case order.
 
-use super::columns::{self, case_fields, join, result_fields};
+use super::columns::{self, case_fields, join};
 use super::map::MapAcc;
 use super::plan::Plan;
 use crate::analysis::linear::{IsoZones, LinearResult, analyse};
@@ -142,7 +142,6 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
                 name,
                 value,
                 allowed,
-                ..
             } => (*name, format!("{name} = {value}: must be {allowed}")),
             other => ("", other.to_string()),
         };
@@ -176,6 +175,8 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     for i in 0..plan.n_cases {
         let (p, c) = resolve_case(plan, i)?;
         h.write(join(&case_fields(i, &p, &c)).as_bytes());
+        h.write(b",");
+        h.write(join(&columns::appended_fields(&p, &c)).as_bytes());
         h.write(b"\n");
         all += c.n_steps as u64;
         if range.contains(&i) {
@@ -515,8 +516,7 @@ pub fn run(
         };
         let mut text = String::with_capacity(cases.len() * 400);
         for (n, m) in metrics.iter().enumerate() {
-            let mut f = case_fields(i + n as u64, &params[n], &cases[n]);
-            f.extend(result_fields(m, linear[n].as_ref()));
+            let f = columns::row(i + n as u64, &params[n], &cases[n], m, linear[n].as_ref());
             text.push_str(&join(&f));
             text.push('\n');
         }

@@ -1,10 +1,28 @@
-//! The case parameters a sweep file may set, by name: [`PARAMS`] and [`set_param`].
+//! The one table of case parameters: [`PARAMS`]. Every per-case parameter is one entry, and
+//! everything else about it comes from that entry:
 //!
-//! The names are the sweep-file keys (`[base]` keys and `[[axis]] param`) and the `cases.csv`
-//! columns. Values are numbers, except `material` (`"ja"` or `"linear"`); `n_cells` must be a
-//! whole number. Ranges are checked by [`CaseParams::resolve`], not here.
+//! - its name: the `[base]` key and `[[axis]] param` of sweep files and the `cases.csv` column;
+//! - its command-line flag and help (`simulate`, `linear`: [`crate::cli::case_args`]);
+//! - its kind (number, whole number, material name), unit, default and doc line (the reference
+//!   page docs/FORMATS.md is generated from them: `rotorsweep formats`);
+//! - its setter and its raw getter on [`CaseParams`] (the field of the same name), and the
+//!   resolved value written to `cases.csv` (defaults filled in, from the [`Case`]);
+//! - its validity range with the reason for the limit ([`Limit`]), checked by
+//!   [`CaseParams::resolve`]; an error names the parameter and what is allowed
+//!   ([`Error::Param`]), and the command line adds the flag.
+//!
+//! Adding a parameter: a field on [`CaseParams`] (default in [`CaseParams::new`]), its use in
+//! [`CaseParams::resolve`], and one entry at the END of [`PARAMS`]. Entries from
+//! [`CASE_BLOCK`] on are written after every other `cases.csv` column, so the columns of older
+//! files keep their positions.
+//!
+//! Rules between parameters (i_sat_a >= i0_a, clearance_m <= g0_m, t_step_s < t_end_s, whole
+//! numbers of time steps, at most one ring hop per step) are checked by
+//! [`CaseParams::resolve`] after every entry's own range.
 
-use crate::case::{CaseParams, MaterialKind};
+use crate::case::{Case, CaseParams, MaterialKind};
+use crate::error::Error;
+use crate::util::fmt_f64;
 
 /// What kind of value a parameter takes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,6 +33,17 @@ pub enum Kind {
     Whole,
     /// A material name.
     Material,
+}
+
+impl Kind {
+    /// The word used in the reference page.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Number => "number",
+            Kind::Whole => "whole number",
+            Kind::Material => "\"ja\" or \"linear\"",
+        }
+    }
 }
 
 /// A parameter's value in a sweep.
@@ -36,60 +65,563 @@ impl Value {
     }
 }
 
-/// One settable parameter.
-#[derive(Debug, Clone, Copy)]
-pub struct ParamSpec {
-    /// Name (sweep-file key, CSV column).
-    pub name: &'static str,
-    /// Value kind.
-    pub kind: Kind,
+/// One end of a validity range.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum End {
+    /// No limit on this side (the value must still be finite).
+    Free,
+    /// The end is allowed.
+    Incl(f64),
+    /// The end is not allowed.
+    Excl(f64),
 }
 
-const fn num(name: &'static str) -> ParamSpec {
-    ParamSpec {
-        name,
-        kind: Kind::Number,
+/// A parameter's own validity range (always finite), with the reason for the limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limit {
+    /// Lower end.
+    pub lo: End,
+    /// Upper end.
+    pub hi: End,
+    /// Whole multiples of this only (0: any value).
+    pub multiple_of: u32,
+    /// Why the limit is where it is (shown in errors and the reference page).
+    pub why: &'static str,
+}
+
+const fn limit(lo: End, hi: End, why: &'static str) -> Limit {
+    Limit {
+        lo,
+        hi,
+        multiple_of: 0,
+        why,
+    }
+}
+const fn any(why: &'static str) -> Limit {
+    limit(End::Free, End::Free, why)
+}
+const fn positive(why: &'static str) -> Limit {
+    limit(End::Excl(0.0), End::Free, why)
+}
+const fn non_negative(why: &'static str) -> Limit {
+    limit(End::Incl(0.0), End::Free, why)
+}
+
+impl Limit {
+    /// The allowed values in words: `> 0`, `>= 1`, `in (0, 1)`, `a multiple of 4 in [4, 64]`.
+    pub fn allowed(&self) -> String {
+        let f = |x: f64| format!("{x}");
+        let range = match (self.lo, self.hi) {
+            (End::Free, End::Free) => "a finite number".to_string(),
+            (End::Excl(a), End::Free) => format!("> {}", f(a)),
+            (End::Incl(a), End::Free) => format!(">= {}", f(a)),
+            (End::Free, End::Excl(b)) => format!("< {}", f(b)),
+            (End::Free, End::Incl(b)) => format!("<= {}", f(b)),
+            (lo, hi) => {
+                let (l, a) = match lo {
+                    End::Incl(a) => ('[', a),
+                    End::Excl(a) => ('(', a),
+                    End::Free => unreachable!(),
+                };
+                let (h, b) = match hi {
+                    End::Incl(b) => (']', b),
+                    End::Excl(b) => (')', b),
+                    End::Free => unreachable!(),
+                };
+                format!("in {l}{}, {}{h}", f(a), f(b))
+            }
+        };
+        if self.multiple_of > 0 {
+            format!("a multiple of {} {range}", self.multiple_of)
+        } else {
+            range
+        }
+    }
+
+    /// Whether `x` is allowed.
+    pub fn contains(&self, x: f64) -> bool {
+        let lo = match self.lo {
+            End::Free => true,
+            End::Incl(a) => x >= a,
+            End::Excl(a) => x > a,
+        };
+        let hi = match self.hi {
+            End::Free => true,
+            End::Incl(b) => x <= b,
+            End::Excl(b) => x < b,
+        };
+        let multiple = self.multiple_of == 0 || (x / self.multiple_of as f64).fract() == 0.0;
+        x.is_finite() && lo && hi && multiple
+    }
+
+    /// `Ok` when `x` is allowed, else an [`Error::Param`] naming `name`, the range and why.
+    pub fn check(&self, name: &'static str, x: f64) -> Result<(), Error> {
+        if self.contains(x) {
+            Ok(())
+        } else {
+            Err(Error::param(
+                name,
+                x,
+                format!("{} ({})", self.allowed(), self.why),
+            ))
+        }
     }
 }
 
-/// Every parameter a sweep file may set, in `cases.csv` column order.
-pub const PARAMS: [ParamSpec; 20] = [
-    num("p_a_per_m"),
-    num("d_as_per_m"),
-    num("tau_d_s"),
-    num("i0_a"),
-    num("i_sat_a"),
-    num("force_n"),
-    num("t_step_s"),
-    num("rpm"),
-    num("unbalance_scale"),
-    num("balance_grade_mm_s"),
-    num("beta"),
-    num("height_m"),
-    ParamSpec {
-        name: "material",
-        kind: Kind::Material,
+/// One case parameter: everything about it, in one place.
+#[derive(Debug, Clone, Copy)]
+pub struct ParamSpec {
+    /// Name: sweep-file key, `cases.csv` column, [`CaseParams`] field.
+    pub name: &'static str,
+    /// Command-line flag (`--p`).
+    pub flag: &'static str,
+    /// The flag's value name in `--help`.
+    pub value_name: &'static str,
+    /// Value kind.
+    pub kind: Kind,
+    /// Unit (`-` for none).
+    pub unit: &'static str,
+    /// What it is (one line).
+    pub doc: &'static str,
+    /// The default, in words (the value, or how it is derived).
+    pub default: &'static str,
+    /// Its own validity range.
+    pub limit: Limit,
+    /// Axis label of pictures and the factor from the `cases.csv` value to the shown one.
+    pub label: (&'static str, f64),
+    /// The value as set (`None`: left to the derived default).
+    pub raw: fn(&CaseParams) -> Option<Value>,
+    /// Sets it; an error (wrong kind, not a whole number) says what is allowed.
+    pub set: fn(&mut CaseParams, Value) -> Result<(), String>,
+    /// The resolved value of a case (what `cases.csv` holds).
+    pub get: fn(&CaseParams, &Case) -> Value,
+}
+
+/// A [`CaseParams`] field type a parameter may have.
+pub trait Field {
+    /// The kind of value.
+    const KIND: Kind;
+    /// The value as set (`None`: derived default).
+    fn value(&self) -> Option<Value>;
+    /// Sets it from `v`.
+    fn put(&mut self, v: Value, name: &str) -> Result<(), String>;
+}
+
+fn number(v: Value, name: &str) -> Result<f64, String> {
+    match v {
+        Value::Num(x) => Ok(x),
+        Value::Material(m) => Err(format!("{name} = \"{}\": expected a number", m.name())),
+    }
+}
+
+impl Field for f64 {
+    const KIND: Kind = Kind::Number;
+    fn value(&self) -> Option<Value> {
+        Some(Value::Num(*self))
+    }
+    fn put(&mut self, v: Value, name: &str) -> Result<(), String> {
+        *self = number(v, name)?;
+        Ok(())
+    }
+}
+
+impl Field for Option<f64> {
+    const KIND: Kind = Kind::Number;
+    fn value(&self) -> Option<Value> {
+        self.map(Value::Num)
+    }
+    fn put(&mut self, v: Value, name: &str) -> Result<(), String> {
+        *self = Some(number(v, name)?);
+        Ok(())
+    }
+}
+
+impl Field for u32 {
+    const KIND: Kind = Kind::Whole;
+    fn value(&self) -> Option<Value> {
+        Some(Value::Num(*self as f64))
+    }
+    fn put(&mut self, v: Value, name: &str) -> Result<(), String> {
+        let x = number(v, name)?;
+        if !(x.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&x)) {
+            return Err(format!("{name} = {x}: must be a whole number"));
+        }
+        *self = x as u32;
+        Ok(())
+    }
+}
+
+impl Field for MaterialKind {
+    const KIND: Kind = Kind::Material;
+    fn value(&self) -> Option<Value> {
+        Some(Value::Material(*self))
+    }
+    fn put(&mut self, v: Value, name: &str) -> Result<(), String> {
+        match v {
+            Value::Material(m) => {
+                *self = m;
+                Ok(())
+            }
+            Value::Num(x) => Err(format!("{name} = {x}: expected \"ja\" or \"linear\"")),
+        }
+    }
+}
+
+/// A resolved value as a [`Value`].
+pub trait IntoValue {
+    /// The value.
+    fn into_value(self) -> Value;
+}
+impl IntoValue for f64 {
+    fn into_value(self) -> Value {
+        Value::Num(self)
+    }
+}
+impl IntoValue for u32 {
+    fn into_value(self) -> Value {
+        Value::Num(self as f64)
+    }
+}
+impl IntoValue for MaterialKind {
+    fn into_value(self) -> Value {
+        Value::Material(self)
+    }
+}
+
+/// Builds [`PARAMS`]: one entry per [`CaseParams`] field (the entry's name is the field's).
+macro_rules! param_table {
+    ($(
+        $field:ident : $ty:ty {
+            flag: $flag:literal, value: $vn:literal, unit: $unit:literal,
+            doc: $doc:literal, default: $default:literal,
+            limit: $limit:expr, label: ($label:literal, $scale:expr),
+            resolved: |$p:ident, $c:ident| $get:expr $(,)?
+        }
+    ),* $(,)?) => {
+        /// Every case parameter, in sweep-file and `cases.csv` order (see the module doc).
+        pub const PARAMS: &[ParamSpec] = &[$(
+            ParamSpec {
+                name: stringify!($field),
+                flag: $flag,
+                value_name: $vn,
+                kind: <$ty as Field>::KIND,
+                unit: $unit,
+                doc: $doc,
+                default: $default,
+                limit: $limit,
+                label: ($label, $scale),
+                raw: {
+                    fn raw(p: &CaseParams) -> Option<Value> {
+                        let f: &$ty = &p.$field;
+                        f.value()
+                    }
+                    raw
+                },
+                set: {
+                    fn set(p: &mut CaseParams, v: Value) -> Result<(), String> {
+                        let f: &mut $ty = &mut p.$field;
+                        f.put(v, stringify!($field))
+                    }
+                    set
+                },
+                get: {
+                    #[allow(unused_variables)]
+                    fn get($p: &CaseParams, $c: &Case) -> Value {
+                        IntoValue::into_value($get)
+                    }
+                    get
+                },
+            },
+        )*];
+    };
+}
+
+param_table! {
+    p_a_per_m: f64 {
+        flag: "--p", value: "A_PER_M", unit: "A/m",
+        doc: "Proportional gain P of the PD controllers", default: "12039 (Table 5)",
+        limit: any("any sign: a negative gain is a valid, unstable design"),
+        label: ("P gain (A/m)", 1.0),
+        resolved: |p, c| c.ctrl.p_a_per_m,
     },
-    num("mu_r"),
-    ParamSpec {
-        name: "n_cells",
-        kind: Kind::Whole,
+    d_as_per_m: f64 {
+        flag: "--d", value: "AS_PER_M", unit: "A s/m",
+        doc: "Derivative gain D of the PD controllers", default: "111 (Table 5)",
+        limit: any("any sign: a negative gain is a valid, unstable design"),
+        label: ("D gain (A·s/m)", 1.0),
+        resolved: |p, c| c.ctrl.d_as_per_m,
     },
-    num("clearance_m"),
-    num("t_end_s"),
-    num("dt_s"),
-    num("g0_m"),
-    num("turns"),
-];
+    tau_d_s: f64 {
+        flag: "--tau-d", value: "S", unit: "s",
+        doc: "Time constant of the derivative filter", default: "3.3e-3 (Table 5)",
+        limit: positive("the filter divides by it"),
+        label: ("derivative filter τ_d (ms)", 1e3),
+        resolved: |p, c| c.ctrl.tau_d_s,
+    },
+    i0_a: f64 {
+        flag: "--i0", value: "A", unit: "A",
+        doc: "Bias current of every coil", default: "2.5 (Table 5)",
+        limit: non_negative("a coil current is a magnitude; i_sat_a must be >= it"),
+        label: ("bias current i_0 (A)", 1.0),
+        resolved: |p, c| c.ctrl.i0_a,
+    },
+    i_sat_a: f64 {
+        flag: "--i-sat", value: "A", unit: "A",
+        doc: "Amplifier limit: coil currents are clamped to [0, i_sat_a]; must be >= i0_a",
+        default: "10 (Table 5)",
+        limit: positive("the amplifier must pass the bias current"),
+        label: ("saturation current i_sat (A)", 1.0),
+        resolved: |p, c| c.ctrl.i_sat_a,
+    },
+    force_n: f64 {
+        flag: "--force", value: "N", unit: "N",
+        doc: "Step force along x at the centre of mass (step scenario only)",
+        default: "100",
+        limit: any("any sign: the direction of the step"),
+        label: ("step force (N)", 1.0),
+        resolved: |p, c| c.force_n,
+    },
+    t_step_s: f64 {
+        flag: "--t-step", value: "S", unit: "s",
+        doc: "Time of the force step; must be < t_end_s and a whole number of dt_s",
+        default: "0.010",
+        limit: non_negative("a time from the start of the run"),
+        label: ("step time (s)", 1.0),
+        resolved: |p, c| c.t_step_s,
+    },
+    rpm: Option<f64> {
+        flag: "--rpm", value: "R", unit: "rpm",
+        doc: "Spin speed; at most one ring hop per time step",
+        default: "0 (step); 18000 (unbalance, paper rotor) or the rotor's maximum speed (unbalance with beta set)",
+        limit: non_negative("the rotor turns one way, from +x towards +y"),
+        label: ("speed (rpm)", 1.0),
+        resolved: |p, c| c.rpm,
+    },
+    unbalance_scale: f64 {
+        flag: "--unbalance-scale", value: "X", unit: "-",
+        doc: "Multiplier of the unbalance forces", default: "1",
+        limit: non_negative("a multiplier of the ISO 1940 unbalance"),
+        label: ("unbalance scale (-)", 1.0),
+        resolved: |p, c| c.unbalance_scale,
+    },
+    balance_grade_mm_s: f64 {
+        flag: "--balance-grade", value: "MM_S", unit: "mm/s",
+        doc: "ISO 1940 balance grade G of the rotor", default: "6.3",
+        limit: non_negative("a grade is a speed magnitude"),
+        label: ("balance grade G (mm/s)", 1.0),
+        resolved: |p, c| p.balance_grade_mm_s,
+    },
+    beta: Option<f64> {
+        flag: "--beta", value: "B", unit: "-",
+        doc: "Radius ratio r_i/r_o of the flywheel; when set, h comes from eq. (8) unless height_m is set",
+        default: "0.9 (paper rotor, h = 0.6 m)",
+        limit: limit(End::Excl(0.0), End::Excl(1.0), "an annulus: 0 < r_i < r_o"),
+        label: ("β = r_i / r_o (-)", 1.0),
+        resolved: |p, c| c.design.beta,
+    },
+    height_m: Option<f64> {
+        flag: "--height", value: "M", unit: "m",
+        doc: "Flywheel height h", default: "0.600 (paper rotor); eq. (8) when beta is set",
+        limit: positive("a length"),
+        label: ("height h (mm)", 1e3),
+        resolved: |p, c| c.design.h_m,
+    },
+    material: MaterialKind {
+        flag: "--material", value: "NAME", unit: "-",
+        doc: "Rotor material: ja (Jiles-Atherton, Table 6) or linear (B = mu0 mu_r H)",
+        default: "ja",
+        limit: any("a name"),
+        label: ("material", 1.0),
+        resolved: |p, c| c.material_kind,
+    },
+    mu_r: f64 {
+        flag: "--mu-r", value: "MU_R", unit: "-",
+        doc: "Relative permeability of the linear material (also the linear analysis's mu_r)",
+        default: "13",
+        limit: limit(End::Incl(1.0), End::Free, "the rotor is iron, not diamagnetic"),
+        label: ("linear μ_r (-)", 1.0),
+        resolved: |p, c| p.mu_r,
+    },
+    n_cells: u32 {
+        flag: "--n-cells", value: "N", unit: "-",
+        doc: "Ring elements per bearing (the rotor material's memory under the 4 magnets)",
+        default: "4",
+        limit: Limit {
+            lo: End::Incl(4.0),
+            hi: End::Incl(crate::case::MAX_N_CELLS as f64),
+            multiple_of: 4,
+            why: "the 4 magnets of a bearing share the ring equally; 64 is the kernel's ring size",
+        },
+        label: ("material cells n_cells (-)", 1.0),
+        resolved: |p, c| c.n_cells,
+    },
+    clearance_m: Option<f64> {
+        flag: "--clearance", value: "M", unit: "m",
+        doc: "Touchdown (retainer) clearance; must be <= g0_m. Given explicitly it stays fixed while g0_m varies (it wins over the default)",
+        default: "g0_m - 10e-6",
+        limit: positive("a gap"),
+        label: ("clearance (mm)", 1e3),
+        resolved: |p, c| c.clearance_m,
+    },
+    t_end_s: Option<f64> {
+        flag: "--t-end", value: "S", unit: "s",
+        doc: "Simulated time; a whole number of dt_s, at most 2^31 steps",
+        default: "0.4 (step) or 0.5 (unbalance)",
+        limit: positive("a run of at least one step"),
+        label: ("t_end (s)", 1.0),
+        resolved: |p, c| c.t_end_s,
+    },
+    dt_s: f64 {
+        flag: "--dt", value: "S", unit: "s",
+        doc: "Time step of the RK4 integration", default: "1e-5",
+        limit: positive("time runs forward"),
+        label: ("time step dt (µs)", 1e6),
+        resolved: |p, c| c.dt_s,
+    },
+    g0_m: f64 {
+        flag: "--g0", value: "M", unit: "m",
+        doc: "Nominal air gap g0 of the electromagnets", default: "0.8e-3 (Table 3)",
+        limit: positive("the load line divides by the gap"),
+        label: ("nominal gap g_0 (mm)", 1e3),
+        resolved: |p, c| c.magnet.g0_m,
+    },
+    turns: f64 {
+        flag: "--turns", value: "N", unit: "-",
+        doc: "Turns N per electromagnet", default: "174 (Table 3)",
+        limit: positive("a coil with no turns has no field"),
+        label: ("coil turns N (-)", 1.0),
+        resolved: |p, c| c.magnet.turns,
+    },
+    ja_alpha: f64 {
+        flag: "--ja-alpha", value: "ALPHA", unit: "-",
+        doc: "Jiles-Atherton interdomain coupling alpha (H_eff = H + alpha M); the load-line solve is unique while alpha X < 1 along the path (MODEL.md §4)",
+        default: "0.15 (Table 6)",
+        limit: limit(End::Incl(0.0), End::Excl(1.0), "a coupling fraction, not negative; alpha >= 1 feeds back more than the applied field"),
+        label: ("JA α (-)", 1.0),
+        resolved: |p, c| p.ja_alpha,
+    },
+    ja_c: f64 {
+        flag: "--ja-c", value: "C", unit: "-",
+        doc: "Jiles-Atherton reversibility c", default: "0.20 (Table 6)",
+        limit: limit(End::Incl(0.0), End::Excl(1.0), "a fraction; M_irr = (M - c M_an) / (1 - c) divides by 1 - c"),
+        label: ("JA c (-)", 1.0),
+        resolved: |p, c| p.ja_c,
+    },
+    ja_a_a_per_m: f64 {
+        flag: "--ja-a", value: "A_PER_M", unit: "A/m",
+        doc: "Jiles-Atherton Langevin shape parameter a", default: "9.94e4 (Table 6)",
+        limit: positive("L(H_eff / a) divides by it"),
+        label: ("JA a (kA/m)", 1e-3),
+        resolved: |p, c| p.ja_a_a_per_m,
+    },
+    ja_k_a_per_m: f64 {
+        flag: "--ja-k", value: "A_PER_M", unit: "A/m",
+        doc: "Jiles-Atherton pinning coefficient k", default: "5.16e4 (Table 6)",
+        limit: positive("eq. (19) divides by it"),
+        label: ("JA k (kA/m)", 1e-3),
+        resolved: |p, c| p.ja_k_a_per_m,
+    },
+    ja_ms_a_per_m: f64 {
+        flag: "--ja-ms", value: "A_PER_M", unit: "A/m",
+        doc: "Jiles-Atherton saturation magnetisation M_s", default: "2.02e6 (Table 6)",
+        limit: positive("a magnetisation magnitude"),
+        label: ("JA M_s (MA/m)", 1e-6),
+        resolved: |p, c| p.ja_ms_a_per_m,
+    },
+    a_p_m2: f64 {
+        flag: "--a-p", value: "M2", unit: "m^2",
+        doc: "Pole area A_p of an electromagnet (force A_p B^2 / mu0, eq. 23)",
+        default: "2010e-6 (Table 3)",
+        limit: positive("an area; zero area has no force"),
+        label: ("pole area A_p (mm²)", 1e6),
+        resolved: |p, c| c.magnet.a_p_m2,
+    },
+    l_r_m: f64 {
+        flag: "--l-r", value: "M", unit: "m",
+        doc: "Flux path length l_r in the rotor (load line eq. 17)", default: "36e-3 (Table 3)",
+        limit: non_negative("lambda = l_r / (2 g) >= 0 keeps the load-line residual increasing in H"),
+        label: ("rotor path l_r (mm)", 1e3),
+        resolved: |p, c| c.magnet.l_r_m,
+    },
+}
+
+/// Number of [`PARAMS`] entries whose columns sit between `scenario` and the derived rotor
+/// columns of `cases.csv`; later entries were added after the format was fixed and their
+/// columns come after every other column.
+pub const CASE_BLOCK: usize = 20;
+
+impl ParamSpec {
+    /// The `cases.csv` text of value `v` (shortest round-trip decimal; whole numbers without a
+    /// fraction; material names).
+    pub fn text(&self, v: Value) -> String {
+        match (self.kind, v) {
+            (_, Value::Material(m)) => m.name().to_string(),
+            (Kind::Whole, Value::Num(x)) => format!("{}", x as u64),
+            (_, Value::Num(x)) => fmt_f64(x),
+        }
+    }
+
+    /// Reads text (a `cases.csv` field or a command-line value) as a value of this parameter.
+    pub fn parse_text(&self, s: &str) -> Result<Value, Error> {
+        let s = s.trim();
+        match self.kind {
+            Kind::Material => MaterialKind::parse(s).map(Value::Material),
+            _ => s.parse::<f64>().map(Value::Num).map_err(|_| {
+                Error::param(
+                    self.name,
+                    s,
+                    format!("a {} ({})", self.kind.name(), self.unit),
+                )
+            }),
+        }
+    }
+
+    /// Checks the value as set in `p` against [`Self::limit`] (a derived default is not
+    /// checked here).
+    pub fn check(&self, p: &CaseParams) -> Result<(), Error> {
+        match (self.raw)(p) {
+            Some(Value::Num(x)) => self.limit.check(self.name, x),
+            _ => Ok(()),
+        }
+    }
+
+    /// The help line of the command-line flag.
+    pub fn help(&self) -> String {
+        let unit = if self.unit == "-" {
+            String::new()
+        } else {
+            format!(" [{}]", self.unit)
+        };
+        let allowed = if self.kind == Kind::Material {
+            String::new()
+        } else {
+            format!("; allowed: {}", self.limit.allowed())
+        };
+        format!("{}{unit}; default {}{allowed}", self.doc, self.default)
+    }
+}
 
 /// The spec of parameter `name`.
 pub fn spec(name: &str) -> Option<&'static ParamSpec> {
     PARAMS.iter().find(|p| p.name == name)
 }
 
+/// The command-line flag of parameter `name` (`scenario`, a sweep-level setting, included).
+pub fn flag_of(name: &str) -> Option<&'static str> {
+    if name == "scenario" {
+        return Some("--scenario");
+    }
+    spec(name).map(|s| s.flag)
+}
+
 /// The list of known names, for error messages.
 pub fn known_names() -> String {
-    PARAMS.map(|p| p.name).join(", ")
+    PARAMS.iter().map(|p| p.name).collect::<Vec<_>>().join(", ")
+}
+
+/// Every entry's own range, on the values as set in `p`, in table order.
+pub fn check_all(p: &CaseParams) -> Result<(), Error> {
+    PARAMS.iter().try_for_each(|s| s.check(p))
 }
 
 /// Reads a TOML value as a value of parameter `spec`; the error says what is allowed.
@@ -112,55 +644,13 @@ pub fn from_toml(spec: &ParamSpec, v: &toml::Value) -> Result<Value, String> {
 /// Sets parameter `name` of `p` to `v`. Errors (unknown name, wrong kind, `n_cells` not a
 /// whole number) say what is allowed; ranges are left to [`CaseParams::resolve`].
 pub fn set_param(p: &mut CaseParams, name: &str, v: Value) -> Result<(), String> {
-    let Some(spec) = spec(name) else {
-        return Err(format!(
+    match spec(name) {
+        Some(s) => (s.set)(p, v),
+        None => Err(format!(
             "unknown parameter \"{name}\": known are {}",
             known_names()
-        ));
-    };
-    let x = match (spec.kind, v) {
-        (Kind::Material, Value::Material(m)) => {
-            p.material = m;
-            return Ok(());
-        }
-        (Kind::Material, Value::Num(x)) => {
-            return Err(format!("material = {x}: expected \"ja\" or \"linear\""));
-        }
-        (_, Value::Material(m)) => {
-            return Err(format!("{name} = \"{}\": expected a number", m.name()));
-        }
-        (_, Value::Num(x)) => x,
-    };
-    match name {
-        "p_a_per_m" => p.p_a_per_m = x,
-        "d_as_per_m" => p.d_as_per_m = x,
-        "tau_d_s" => p.tau_d_s = x,
-        "i0_a" => p.i0_a = x,
-        "i_sat_a" => p.i_sat_a = x,
-        "force_n" => p.force_n = x,
-        "t_step_s" => p.t_step_s = x,
-        "rpm" => p.rpm = Some(x),
-        "unbalance_scale" => p.unbalance_scale = x,
-        "balance_grade_mm_s" => p.balance_grade_mm_s = x,
-        "beta" => p.beta = Some(x),
-        "height_m" => p.height_m = Some(x),
-        "mu_r" => p.mu_r = x,
-        "n_cells" => {
-            if !(x.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&x)) {
-                return Err(format!(
-                    "n_cells = {x}: must be a whole number (a positive multiple of 4)"
-                ));
-            }
-            p.n_cells = x as u32;
-        }
-        "clearance_m" => p.clearance_m = Some(x),
-        "t_end_s" => p.t_end_s = Some(x),
-        "dt_s" => p.dt_s = x,
-        "g0_m" => p.g0_m = x,
-        "turns" => p.turns = x,
-        _ => unreachable!("{name} is in PARAMS but not set here"),
+        )),
     }
-    Ok(())
 }
 
 #[cfg(test)]
@@ -168,25 +658,23 @@ mod tests {
     use super::*;
     use crate::case::Scenario;
 
-    /// Every name in PARAMS is settable and lands in its own field (no two names alias).
+    /// Every name in PARAMS is settable and lands in its own field (no two names alias), and
+    /// reads back through its raw getter.
     #[test]
     fn every_param_is_settable_and_distinct() {
         let base = CaseParams::new(Scenario::Step);
+        let value = |k: usize, spec: &ParamSpec| match spec.kind {
+            Kind::Material => Value::Material(MaterialKind::Linear),
+            _ => Value::Num(1000.0 + 4.0 * k as f64),
+        };
         for (k, spec) in PARAMS.iter().enumerate() {
             let mut p = base.clone();
-            let v = match spec.kind {
-                Kind::Material => Value::Material(MaterialKind::Linear),
-                _ => Value::Num(1000.0 + 4.0 * k as f64),
-            };
-            set_param(&mut p, spec.name, v).unwrap();
+            set_param(&mut p, spec.name, value(k, spec)).unwrap();
             assert_ne!(p, base, "{} changed nothing", spec.name);
+            assert_eq!((spec.raw)(&p), Some(value(k, spec)), "{} raw", spec.name);
             for other in &PARAMS[k + 1..] {
                 let mut q = base.clone();
-                let v2 = match other.kind {
-                    Kind::Material => Value::Material(MaterialKind::Linear),
-                    _ => Value::Num(1000.0 + 4.0 * k as f64),
-                };
-                set_param(&mut q, other.name, v2).unwrap();
+                set_param(&mut q, other.name, value(k, other)).unwrap();
                 assert_ne!(p, q, "{} and {} set the same field", spec.name, other.name);
             }
         }
@@ -194,5 +682,85 @@ mod tests {
         assert!(set_param(&mut p, "nope", Value::Num(1.0)).is_err());
         assert!(set_param(&mut p, "n_cells", Value::Num(4.5)).is_err());
         assert!(set_param(&mut p, "material", Value::Num(4.0)).is_err());
+    }
+
+    /// Names and flags are unique, flags are `--` + lowercase words, and the first
+    /// CASE_BLOCK names are the columns of the format before issue 8 (their order is fixed).
+    #[test]
+    fn names_flags_unique_and_old_columns_fixed() {
+        let old = [
+            "p_a_per_m",
+            "d_as_per_m",
+            "tau_d_s",
+            "i0_a",
+            "i_sat_a",
+            "force_n",
+            "t_step_s",
+            "rpm",
+            "unbalance_scale",
+            "balance_grade_mm_s",
+            "beta",
+            "height_m",
+            "material",
+            "mu_r",
+            "n_cells",
+            "clearance_m",
+            "t_end_s",
+            "dt_s",
+            "g0_m",
+            "turns",
+        ];
+        let names: Vec<&str> = PARAMS.iter().map(|s| s.name).collect();
+        assert_eq!(&names[..CASE_BLOCK], &old[..]);
+        for (k, s) in PARAMS.iter().enumerate() {
+            assert!(
+                s.flag.starts_with("--")
+                    && s.flag[2..]
+                        .chars()
+                        .all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'),
+                "{}",
+                s.flag
+            );
+            for t in &PARAMS[k + 1..] {
+                assert_ne!(s.name, t.name);
+                assert_ne!(s.flag, t.flag, "{} and {}", s.name, t.name);
+            }
+        }
+    }
+
+    /// The default written in each entry is the value CaseParams::new sets (for the
+    /// parameters that have a plain default), so the reference page cannot drift from it.
+    #[test]
+    fn documented_defaults_are_the_defaults() {
+        let p = CaseParams::new(Scenario::Step);
+        for s in PARAMS {
+            let first = s.default.split_whitespace().next().unwrap();
+            match (s.raw)(&p) {
+                Some(Value::Num(x)) => {
+                    let doc: f64 = first
+                        .parse()
+                        .unwrap_or_else(|_| panic!("{}: {first}", s.name));
+                    println!("{}: documented {doc}, CaseParams::new {x}", s.name);
+                    assert_eq!(doc, x, "{}", s.name);
+                }
+                Some(Value::Material(m)) => assert_eq!(first, m.name()),
+                None => {}
+            }
+        }
+    }
+
+    /// Range words and checks: open and closed ends, multiples, finiteness.
+    #[test]
+    fn limits_say_what_they_check() {
+        let beta = spec("beta").unwrap().limit;
+        assert_eq!(beta.allowed(), "in (0, 1)");
+        assert!(beta.contains(0.5) && !beta.contains(0.0) && !beta.contains(1.0));
+        let n = spec("n_cells").unwrap().limit;
+        assert_eq!(n.allowed(), "a multiple of 4 in [4, 64]");
+        assert!(n.contains(4.0) && n.contains(64.0) && !n.contains(6.0) && !n.contains(68.0));
+        let p = spec("p_a_per_m").unwrap().limit;
+        assert!(p.contains(-1.0) && !p.contains(f64::NAN) && !p.contains(f64::INFINITY));
+        assert_eq!(spec("tau_d_s").unwrap().limit.allowed(), "> 0");
+        assert_eq!(spec("mu_r").unwrap().limit.allowed(), ">= 1");
     }
 }
