@@ -1,64 +1,9 @@
-//! A small in-memory view of a `cases.csv`, and the REPORT.md writer.
+//! The paper sweeps' `cases.csv` in memory (the one reader, [`crate::sweep::cases::Table`]),
+//! and the REPORT.md writer.
 
 use super::Verdict;
 use crate::backend::BackendInfo;
-use crate::error::Error;
-use std::path::Path;
-
-/// Rows of a CSV file with a header.
-pub struct Table {
-    header: Vec<String>,
-    rows: Vec<Vec<String>>,
-}
-
-impl Table {
-    /// Reads `path`.
-    pub fn read(path: &Path) -> Result<Self, Error> {
-        let mut rd = csv::Reader::from_path(path)
-            .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
-        let header = rd
-            .headers()
-            .map_err(|e| Error::Input(format!("{}: {e}", path.display())))?
-            .iter()
-            .map(String::from)
-            .collect();
-        let mut rows = Vec::new();
-        for r in rd.records() {
-            let r = r.map_err(|e| Error::Input(format!("{}: {e}", path.display())))?;
-            rows.push(r.iter().map(String::from).collect());
-        }
-        Ok(Table { header, rows })
-    }
-
-    /// Number of rows.
-    pub fn len(&self) -> usize {
-        self.rows.len()
-    }
-
-    /// Whether there are no rows.
-    pub fn is_empty(&self) -> bool {
-        self.rows.is_empty()
-    }
-
-    /// The text in row `r`, column `col` ("" when the column is missing).
-    pub fn get(&self, r: usize, col: &str) -> &str {
-        self.header
-            .iter()
-            .position(|h| h == col)
-            .map(|c| self.rows[r][c].as_str())
-            .unwrap_or("")
-    }
-
-    /// The number in row `r`, column `col` (NaN when missing or not a number).
-    pub fn num(&self, r: usize, col: &str) -> f64 {
-        self.get(r, col).parse().unwrap_or(f64::NAN)
-    }
-
-    /// A whole numeric column.
-    pub fn column(&self, col: &str) -> Vec<f64> {
-        (0..self.len()).map(|r| self.num(r, col)).collect()
-    }
-}
+pub use crate::sweep::cases::Table;
 
 /// REPORT.md: the verdict table, what ran, and the pictures.
 pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String {

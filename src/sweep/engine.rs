@@ -13,8 +13,9 @@
 //! Results never depend on thread count, chunk size or shards: each case is a pure function of
 //! its index, and rows are written in case order.
 
+use super::cases::CasesReader;
 use super::columns::{self, case_fields, join};
-use super::map::MapAcc;
+use super::map::{self, MapAcc};
 use super::plan::Plan;
 use crate::analysis::linear::{IsoZones, LinearResult, analyse};
 use crate::backend::{Backend, BackendInfo};
@@ -22,7 +23,7 @@ use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::output::write_atomic;
-use std::io::{BufRead, Seek, Write};
+use std::io::{Seek, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -335,50 +336,30 @@ pub fn read_state(dir: &Path) -> Result<State, Error> {
 /// Checks `cases.csv` of a killed run: truncates a partial last line (or rewrites a partial
 /// header) and returns the number of complete rows.
 fn recover_rows(path: &Path, header: &str, first_case: u64) -> Result<u64, Error> {
+    let mut rd = CasesReader::open(path)?;
+    let header_ok = match rd.header() {
+        Ok(h) if h.line() != header => {
+            return Err(Error::Input(format!(
+                "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
+                path.display()
+            )));
+        }
+        Ok(_) => true,
+        // Killed before the header was complete.
+        Err(_) => false,
+    };
+    if header_ok {
+        rd.for_each_case(first_case, |_, _, _| Ok(()))
+            .map_err(|e| Error::Input(format!("{e}; cannot resume")))?;
+    }
+    let (rows, good_end) = (rd.rows(), rd.complete_bytes());
+    drop(rd);
     let file = std::fs::OpenOptions::new()
-        .read(true)
         .write(true)
         .open(path)
         .map_err(io(path))?;
-    let mut r = std::io::BufReader::new(&file);
-    let mut line = String::new();
-    let mut good_end: u64 = 0;
-    let mut rows: u64 = 0;
-    let mut last_id: Option<u64> = None;
-    let mut first = true;
-    loop {
-        line.clear();
-        let n = r.read_line(&mut line).map_err(io(path))?;
-        if n == 0 || !line.ends_with('\n') {
-            break;
-        }
-        if first {
-            if line.trim_end_matches('\n') != header {
-                return Err(Error::Input(format!(
-                    "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
-                    path.display()
-                )));
-            }
-            first = false;
-        } else {
-            last_id = line.split(',').next().and_then(|s| s.parse().ok());
-            rows += 1;
-        }
-        good_end += n as u64;
-    }
-    if let Some(id) = last_id
-        && id != first_case + rows - 1
-    {
-        return Err(Error::Input(format!(
-            "{}: row {rows} has case_id {id}, expected {}; cannot resume",
-            path.display(),
-            first_case + rows - 1
-        )));
-    }
-    drop(r);
     file.set_len(good_end).map_err(io(path))?;
-    if first {
-        // Killed before the header was complete.
+    if !header_ok {
         let mut f = &file;
         f.seek(std::io::SeekFrom::Start(0)).map_err(io(path))?;
         writeln!(f, "{header}").map_err(io(path))?;
@@ -577,57 +558,25 @@ pub fn finish(
     timing: Timing,
 ) -> Result<Summary, Error> {
     let cases_path = out.join("cases.csv");
-    let f = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
-    let mut r = std::io::BufReader::new(f);
-    let mut line = String::new();
-    r.read_line(&mut line).map_err(io(&cases_path))?;
-    let header: Vec<String> = line.trim_end().split(',').map(String::from).collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h == name)
-            .ok_or_else(|| Error::Input(format!("{}: no column {name}", cases_path.display())))
-    };
-    let outcome_col = col("outcome")?;
+    let mut rd = CasesReader::open(&cases_path)?;
     let whole = state.first_case == 0 && state.end_case == plan.n_cases;
     let mut maps: Vec<MapAcc> = if whole {
+        let header = rd.header()?;
         plan.maps
             .iter()
-            .map(|&(a1, a2)| MapAcc::new(plan, a1, a2, &header))
+            .map(|&(a1, a2)| MapAcc::new(plan, a1, a2, header))
             .collect::<Result<_, _>>()?
     } else {
         Vec::new()
     };
     let mut counts = Counts::default();
-    let mut rows = 0u64;
-    loop {
-        line.clear();
-        if r.read_line(&mut line).map_err(io(&cases_path))? == 0 {
-            break;
-        }
-        let fields: Vec<&str> = line.trim_end_matches('\n').split(',').collect();
-        let id = state.first_case + rows;
-        let outcome = fields
-            .get(outcome_col)
-            .and_then(|o| Outcome::parse(o))
-            .filter(|_| fields.len() == header.len() && fields[0] == id.to_string())
-            .ok_or_else(|| {
-                Error::Input(format!(
-                    "{}: row {} is not case {id} with {} columns",
-                    cases_path.display(),
-                    rows + 1,
-                    header.len()
-                ))
-            })?;
-        counts.add(outcome);
-        for m in &mut maps {
-            m.add(plan, id, outcome, &fields);
-        }
-        rows += 1;
-    }
-    if rows != state.end_case - state.first_case {
+    map::reduce(plan, &mut rd, state.first_case, &mut maps, |_, o| {
+        counts.add(o)
+    })?;
+    let rows = rd.rows();
+    if rows != state.end_case - state.first_case || rd.partial_tail() {
         return Err(Error::Input(format!(
-            "{}: {rows} rows, expected {}",
+            "{}: {rows} complete rows, expected {}",
             cases_path.display(),
             state.end_case - state.first_case
         )));

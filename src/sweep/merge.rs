@@ -5,12 +5,13 @@
 //! Shard contract: every input folder holds a finished run (`summary.json` present) of the same
 //! sweep (same fingerprint and case count), and their case ranges tile [0, n_cases) exactly.
 
+use super::cases::{CasesReader, Header, read_summary};
 use super::engine::{self, State, Summary, Timing, read_state};
 use super::file;
 use crate::backend::BackendInfo;
 use crate::error::Error;
 use crate::output::AtomicFile;
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -25,16 +26,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, Error> {
     let mut shards: Vec<(State, Summary, &PathBuf)> = Vec::new();
     for d in dirs {
         let state = read_state(d)?;
-        let sp = d.join("summary.json");
-        let text = std::fs::read_to_string(&sp).map_err(|e| {
-            Error::Input(format!(
-                "{}: no readable summary.json ({e}): that run has not finished; finish it with --resume",
-                d.display()
-            ))
-        })?;
-        let summary: Summary = serde_json::from_str(&text).map_err(|e| {
-            Error::Input(format!("{}: not a rotorsweep summary: {e}", sp.display()))
-        })?;
+        let summary = read_summary(d)?;
         shards.push((state, summary, d));
     }
     shards.sort_by_key(|(s, _, _)| s.first_case);
@@ -109,29 +101,27 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, Error> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let cases_path = out.join("cases.csv");
     let mut w = AtomicFile::create(&cases_path)?;
-    let mut header: Option<String> = None;
-    for (_, _, d) in &shards {
-        let p = d.join("cases.csv");
-        let f = std::fs::File::open(&p).map_err(io(&p))?;
-        let mut r = std::io::BufReader::new(f);
-        let mut line = String::new();
-        r.read_line(&mut line).map_err(io(&p))?;
+    let mut header: Option<Header> = None;
+    for (s, _, d) in &shards {
+        let mut rd = CasesReader::open(&d.join("cases.csv"))?;
+        let h = rd.header()?.clone();
         match &header {
             None => {
-                w.writer()
-                    .write_all(line.as_bytes())
-                    .map_err(io(&cases_path))?;
-                header = Some(line.clone());
+                writeln!(w.writer(), "{}", h.line()).map_err(io(&cases_path))?;
+                header = Some(h);
             }
-            Some(h) if *h != line => {
+            Some(first) if first.names() != h.names() => {
                 return Err(Error::Input(format!(
                     "{}: header differs from the first shard's",
-                    p.display()
+                    rd.path().display()
                 )));
             }
             Some(_) => {}
         }
-        std::io::copy(&mut r, w.writer()).map_err(io(&p))?;
+        let writer = w.writer();
+        rd.for_each_case(s.first_case, |_, _, row| {
+            writeln!(writer, "{}", row.line).map_err(io(&cases_path))
+        })?;
     }
     w.commit()?;
     crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
