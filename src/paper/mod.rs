@@ -9,6 +9,7 @@
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
 
 pub mod figures;
+pub mod shell;
 pub mod table;
 
 use crate::backend::Backend;

@@ -7,7 +7,9 @@
 //! - [`electromagnet`]: load line and forces (eq. 14-17, 23);
 //! - [`material`]: linear and Jiles–Atherton rotor material, the operating-point solve
 //!   (eq. 18-22);
-//! - [`rotation`]: rotation angle and material transport (Sec. 4, Fig. 10).
+//! - [`rotation`]: rotation angle and material transport (Sec. 4, Fig. 10);
+//! - [`shell`]: the rotor's own cross-section (shell) modes against speed (Sec. 3.2, Fig. 5;
+//!   MODEL.md §10).
 
 pub mod controller;
 pub mod electromagnet;
@@ -15,3 +17,4 @@ pub mod flywheel;
 pub mod material;
 pub mod rotation;
 pub mod rotor;
+pub mod shell;
