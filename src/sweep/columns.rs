@@ -10,6 +10,7 @@ use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
+use crate::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, SHELL_NAMES, ShellSummary};
 use crate::util::fmt_f64;
 
 /// One row as (column, value) pairs.
@@ -80,7 +81,20 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
     f
 }
 
-/// Column names, in order (the names [`case_fields`] and [`result_fields`] produce).
+/// The shell-mode columns (MODEL.md §10, issue 17): n = 2 mode A at the rotor's maximum
+/// speed, with Young's modulus 200 GPa (an assumption: the paper gives none). Appended after
+/// every other column of a row.
+pub fn shell_fields(c: &Case) -> Fields {
+    let s = ShellSummary::new(&c.design, DEFAULT_YOUNGS_MODULUS_PA);
+    SHELL_NAMES
+        .iter()
+        .copied()
+        .zip(s.values().map(fmt_f64))
+        .collect()
+}
+
+/// Column names, in order (the names [`case_fields`], [`result_fields`] and
+/// [`shell_fields`] produce).
 pub fn header() -> Vec<&'static str> {
     let p = CaseParams::new(Scenario::Step);
     let c = p.resolve().expect("the default case is valid");
@@ -90,6 +104,7 @@ pub fn header() -> Vec<&'static str> {
         .chain(["outcome"])
         .chain(METRIC_NAMES)
         .chain(LINEAR_NAMES)
+        .chain(SHELL_NAMES)
         .collect()
 }
 

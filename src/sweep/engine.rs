@@ -13,7 +13,7 @@
 //! Results never depend on thread count, chunk size or shards: each case is a pure function of
 //! its index, and rows are written in case order.
 
-use super::columns::{self, case_fields, join, result_fields};
+use super::columns::{self, case_fields, join, result_fields, shell_fields};
 use super::map::MapAcc;
 use super::plan::Plan;
 use crate::analysis::linear::{IsoZones, LinearResult, analyse};
@@ -517,6 +517,7 @@ pub fn run(
         for (n, m) in metrics.iter().enumerate() {
             let mut f = case_fields(i + n as u64, &params[n], &cases[n]);
             f.extend(result_fields(m, linear[n].as_ref()));
+            f.extend(shell_fields(&cases[n]));
             text.push_str(&join(&f));
             text.push('\n');
         }
