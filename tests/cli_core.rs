@@ -38,7 +38,7 @@ fn design_csv_columns_and_values() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "beta,r_i_m,h_m,m_kg,ip_kgm2,it_kgm2,ip_over_it,k_shape,burst_rpm,max_rpm,min_rpm,energy_wh,energy_density_wh_per_kg"
+        "beta,r_i_m,h_m,m_kg,ip_kgm2,it_kgm2,ip_over_it,k_shape,burst_rpm,max_rpm,min_rpm,energy_wh,energy_density_wh_per_kg,youngs_modulus_pa,shell_f0_hz,shell_bw_hz,shell_fw_rot_hz,shell_margin"
     );
     let row: Vec<f64> = lines
         .next()
@@ -52,6 +52,47 @@ fn design_csv_columns_and_values() {
             && (row[5] - 2.46).abs() < 0.005
             && (row[10] - 6000.0).abs() < 50.0
     );
+    // MODEL.md §10, E = 200 GPa: mode A 486.2 Hz at rest, BW 245.1 Hz (stationary) and fw
+    // 365.0 Hz (rotating) at 17,990 rpm, margin 1.62.
+    println!(
+        "shell: E {} Pa, f0 {} Hz (486.2), bw {} Hz (245.1), fw_rot {} Hz (365.0), margin {} (1.62)",
+        row[13], row[14], row[15], row[16], row[17]
+    );
+    assert_eq!(row[13], 200e9);
+    assert!(
+        (row[14] - 486.2).abs() < 0.5
+            && (row[15] - 245.1).abs() < 0.25
+            && (row[16] - 365.0).abs() < 0.4
+            && (row[17] - 1.62).abs() < 0.005
+    );
+    // Every shell frequency scales with sqrt(E): at 450 GPa the margin is 1.5x.
+    let o = rotorsweep(
+        &[
+            "design",
+            "--beta",
+            "0.9",
+            "--youngs-modulus",
+            "450e9",
+            "--format",
+            "csv",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success());
+    let m450: f64 = stdout(&o)
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .nth(17)
+        .unwrap()
+        .parse()
+        .unwrap();
+    println!(
+        "margin at 450 GPa: measured {m450}, expected 1.5 x {}",
+        row[17]
+    );
+    assert!((m450 / row[17] - 1.5).abs() < 1e-9);
     let o = rotorsweep(
         &["design", "--beta-range", "0.5:0.95:0.05", "--format", "csv"],
         dir.path(),
@@ -172,6 +213,15 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     let o = rotorsweep(&["design", "--beta", "1.5"], dir.path());
     assert_eq!(o.status.code(), Some(2));
+    for bad in ["-1", "200", "NaN", "1e13"] {
+        let o = rotorsweep(&["design", "--youngs-modulus", bad], dir.path());
+        assert_eq!(o.status.code(), Some(2), "--youngs-modulus {bad}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("youngs_modulus_pa") && err.contains("--youngs-modulus"),
+            "{err}"
+        );
+    }
     let o = rotorsweep(&["loop", "--h-max", "-1", "--out", "l.csv"], dir.path());
     assert_eq!(o.status.code(), Some(2));
     assert!(!dir.path().join("l.csv").exists());

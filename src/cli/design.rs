@@ -1,11 +1,19 @@
-//! `rotorsweep design`: flywheel sizing for one beta or a range (paper Sec. 3.1, Tables 2, 4).
+//! `rotorsweep design`: flywheel sizing for one beta or a range (paper Sec. 3.1, Tables 2, 4),
+//! with the n = 2 shell mode of each rotor (paper Sec. 3.2, MODEL.md §10): its frequency at
+//! rest, the stationary backward and rotating-frame forward branches at the maximum speed, and
+//! the margin to the top speed, for Young's modulus `--youngs-modulus` (default 200 GPa, an
+//! assumption the output states).
 
 use crate::error::Error;
 use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
+use crate::physics::shell::{
+    DEFAULT_YOUNGS_MODULUS_PA, ShellSummary, YOUNGS_MODULUS_RANGE_PA, beta_at_unit_margin,
+    youngs_modulus_ok,
+};
 use crate::util::fmt_f64;
 
 /// CSV columns of `design --format csv`, in order.
-pub const COLUMNS: [&str; 13] = [
+pub const COLUMNS: [&str; 18] = [
     "beta",
     "r_i_m",
     "h_m",
@@ -19,6 +27,17 @@ pub const COLUMNS: [&str; 13] = [
     "min_rpm",
     "energy_wh",
     "energy_density_wh_per_kg",
+    "youngs_modulus_pa",
+    "shell_f0_hz",
+    "shell_bw_hz",
+    "shell_fw_rot_hz",
+    "shell_margin",
+];
+
+/// Units of [`COLUMNS`], for the table's header.
+const UNITS: [&str; 18] = [
+    "-", "m", "m", "kg", "kg m^2", "kg m^2", "-", "-", "rpm", "rpm", "rpm", "Wh", "Wh/kg", "Pa",
+    "Hz", "Hz", "Hz", "-",
 ];
 
 /// Flags of `design`.
@@ -33,6 +52,10 @@ pub struct DesignArgs {
     /// A range of beta, START:STOP:STEP, both ends included.
     #[arg(long, allow_hyphen_values = true, value_name = "START:STOP:STEP")]
     pub beta_range: Option<String>,
+    /// Young's modulus (Pa) for the shell modes; the paper gives none, so 200e9 is an
+    /// assumption (every shell frequency scales with sqrt(E)).
+    #[arg(long, allow_hyphen_values = true, value_name = "PA", default_value_t = DEFAULT_YOUNGS_MODULUS_PA)]
+    pub youngs_modulus: f64,
     /// Output format: table or csv.
     #[arg(long, default_value = "table")]
     pub format: String,
@@ -64,7 +87,8 @@ fn parse_range(s: &str) -> Result<Vec<f64>, Error> {
     Ok((0..=n).map(|j| start + j as f64 * step).collect())
 }
 
-fn row(d: &FlywheelDesign) -> [f64; 13] {
+fn row(d: &FlywheelDesign, e_pa: f64) -> [f64; 18] {
+    let s = ShellSummary::new(d, e_pa);
     [
         d.beta,
         d.r_i_m,
@@ -79,6 +103,11 @@ fn row(d: &FlywheelDesign) -> [f64; 13] {
         rad_s_to_rpm(d.omega_min),
         d.energy_wh,
         d.energy_density_wh_per_kg,
+        e_pa,
+        s.f0_hz,
+        s.bw_hz,
+        s.fw_rot_hz,
+        s.margin,
     ]
 }
 
@@ -94,6 +123,18 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
         && !(h.is_finite() && h > 0.0)
     {
         return Err(Error::param("height_m", "--height", h, "> 0"));
+    }
+    let e_pa = args.youngs_modulus;
+    if !youngs_modulus_ok(e_pa) {
+        return Err(Error::param(
+            "youngs_modulus_pa",
+            "--youngs-modulus",
+            e_pa,
+            format!(
+                "in [{:e}, {:e}] Pa (a value in GPa? 200 GPa is 200e9)",
+                YOUNGS_MODULUS_RANGE_PA.0, YOUNGS_MODULUS_RANGE_PA.1
+            ),
+        ));
     }
     let betas = match (&args.beta_range, args.beta) {
         (Some(_), Some(_)) => {
@@ -124,7 +165,7 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
         out.push('\n');
         for d in &designs {
             out.push_str(
-                &row(d)
+                &row(d, e_pa)
                     .iter()
                     .map(|v| fmt_f64(*v))
                     .collect::<Vec<_>>()
@@ -133,19 +174,28 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
             out.push('\n');
         }
     } else {
-        let units = [
-            "-", "m", "m", "kg", "kg m^2", "kg m^2", "-", "-", "rpm", "rpm", "rpm", "Wh", "Wh/kg",
-        ];
         let heads: Vec<String> = COLUMNS
             .iter()
-            .zip(units)
+            .zip(UNITS)
             .map(|(c, u)| format!("{c} [{u}]"))
             .collect();
         let cells: Vec<Vec<String>> = designs
             .iter()
-            .map(|d| row(d).iter().map(|v| format!("{v:.4}")).collect())
+            .map(|d| {
+                row(d, e_pa)
+                    .iter()
+                    .zip(COLUMNS)
+                    .map(|(v, c)| {
+                        if c == "youngs_modulus_pa" {
+                            format!("{v:.4e}")
+                        } else {
+                            format!("{v:.4}")
+                        }
+                    })
+                    .collect()
+            })
             .collect();
-        let widths: Vec<usize> = (0..13)
+        let widths: Vec<usize> = (0..COLUMNS.len())
             .map(|j| {
                 cells
                     .iter()
@@ -182,6 +232,20 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
                 d.beta,
                 flywheel::E_MAX_WH / d.m_kg,
                 d.energy_density_wh_per_kg
+            ));
+        }
+        out.push_str(&format!(
+            "shell_*: n = 2 ring mode (\"pure radial\", MODEL.md §10) of each rotor at its max speed, with E = {:.4e} Pa{} (every shell frequency scales with sqrt(E)); shell_margin = shell_f0_hz / max speed in Hz, below 1 the mode at rest lies inside the speed range.\n",
+            e_pa,
+            if e_pa == DEFAULT_YOUNGS_MODULUS_PA {
+                " (the default: an assumption, the paper gives no E)"
+            } else {
+                " (as given)"
+            },
+        ));
+        if let Some(b) = beta_at_unit_margin(e_pa) {
+            out.push_str(&format!(
+                "shell_margin = 1 at beta = {b:.4} with this E: thinner walls put the mode at rest inside the speed range.\n"
             ));
         }
     }
