@@ -5,6 +5,7 @@ use super::table::Table;
 use crate::error::Error;
 use crate::physics::flywheel::FlywheelDesign;
 use crate::physics::material::major_loop::MajorLoop;
+use crate::physics::shell;
 use crate::plot::sweep_dir::plot_sweep_dir;
 use crate::plot::{Panel, Series, Style, line_panels};
 use std::path::Path;
@@ -39,29 +40,17 @@ fn envelope(y: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
         .unzip()
 }
 
-/// Draws every figure into `out`; returns the file names written (relative to `out`).
-#[allow(clippy::too_many_arguments)]
-pub fn render(
-    out: &Path,
-    designs: &[FlywheelDesign],
-    lp: &MajorLoop,
-    steps: &[Trace],
-    unb: &Trace,
-    step_table: &Table,
-    _gains: &Table,
-    _beta_gains: &Table,
-) -> Result<Vec<String>, Error> {
-    let mut names = Vec::new();
-    let mut emit = |stem: &str| {
-        names.push(format!("{stem}.png"));
-        names.push(format!("{stem}.svg"));
-        out.join(stem)
-    };
-
-    // Fig. 3: h(beta) and I_p/I_t(beta)
+/// Fig. 3: I_p/I_t(beta) and h(beta), and beyond the paper the n = 2 shell margin (MODEL.md
+/// §10, E = 200 GPa assumed) against beta with the line margin = 1.
+fn fig03_design(path: &Path, designs: &[FlywheelDesign]) -> Result<(), Error> {
     let beta: Vec<f64> = designs.iter().map(|d| d.beta).collect();
+    let e = shell::DEFAULT_YOUNGS_MODULUS_PA;
+    let ends = match (beta.first(), beta.last()) {
+        (Some(&a), Some(&b)) => vec![a, b],
+        _ => Vec::new(),
+    };
     line_panels(
-        &emit("fig03_design"),
+        path,
         "Flywheel sizing for 600 Wh (paper Fig. 3, eq. 8)",
         &[
             panel(
@@ -81,13 +70,65 @@ pub fn render(
                 "h (mm)",
                 vec![series(
                     "h, eq. (8)",
-                    beta,
+                    beta.clone(),
                     designs.iter().map(|d| 1e3 * d.h_m).collect(),
                     Style::solid(1),
                 )],
             ),
+            panel(
+                &format!(
+                    "(c) shell margin: n = 2 ring mode at rest / top speed (E = {:.0} GPa assumed)",
+                    e / 1e9
+                ),
+                "beta = r_i / r_o (-)",
+                "shell_margin (-)",
+                vec![
+                    series(
+                        "shell_margin (MODEL.md 10)",
+                        beta,
+                        designs
+                            .iter()
+                            .map(|d| shell::ShellSummary::new(d, e).margin)
+                            .collect(),
+                        Style::solid(2),
+                    ),
+                    series("margin = 1", ends, vec![1.0, 1.0], Style::dotted(6)),
+                ]
+                .into_iter()
+                .chain(shell::beta_at_unit_margin(e).map(|bc| {
+                    series(
+                        &format!("beta = {bc:.4}: margin = 1"),
+                        vec![bc, bc],
+                        vec![0.0, 2.0],
+                        Style::dashed(1),
+                    )
+                }))
+                .collect(),
+            ),
         ],
-    )?;
+    )
+}
+
+/// Draws every figure into `out`; returns the file names written (relative to `out`).
+#[allow(clippy::too_many_arguments)]
+pub fn render(
+    out: &Path,
+    designs: &[FlywheelDesign],
+    lp: &MajorLoop,
+    steps: &[Trace],
+    unb: &Trace,
+    step_table: &Table,
+    _gains: &Table,
+    _beta_gains: &Table,
+) -> Result<Vec<String>, Error> {
+    let mut names = Vec::new();
+    let mut emit = |stem: &str| {
+        names.push(format!("{stem}.png"));
+        names.push(format!("{stem}.svg"));
+        out.join(stem)
+    };
+
+    fig03_design(&emit("fig03_design"), designs)?;
 
     // Fig. 9: the loop
     let mut h = vec![0.0];
