@@ -144,6 +144,9 @@ pub struct CaseParams {
     pub a_p_m2: f64,
     /// Flux path length in the rotor `l_r` (m); default 36e-3 (Table 3).
     pub l_r_m: f64,
+    /// Young's modulus of the rotor (Pa), for the shell modes only (MODEL.md §10); default
+    /// 200e9, an assumption (the paper gives none).
+    pub youngs_modulus_pa: f64,
 }
 
 impl CaseParams {
@@ -181,6 +184,7 @@ impl CaseParams {
             ja_ms_a_per_m: ja.ms,
             a_p_m2: em.a_p_m2,
             l_r_m: em.l_r_m,
+            youngs_modulus_pa: crate::physics::shell::DEFAULT_YOUNGS_MODULUS_PA,
         }
     }
 
@@ -301,6 +305,7 @@ impl CaseParams {
             clearance_m: clearance,
             n_cells: self.n_cells,
             phase,
+            youngs_modulus_pa: self.youngs_modulus_pa,
         })
     }
 }
@@ -367,6 +372,8 @@ pub struct Case {
     pub n_cells: u32,
     /// Integer phase increments (MODEL.md §6).
     pub phase: PhaseIncrements,
+    /// Young's modulus of the rotor (Pa): shell modes only (MODEL.md §10), not the step.
+    pub youngs_modulus_pa: f64,
 }
 
 impl Case {

@@ -41,6 +41,7 @@ fn samples(name: &str) -> [&'static str; 2] {
         "ja_ms_a_per_m" => ["1.8e6", "2.2e6"],
         "a_p_m2" => ["1.8e-3", "2.2e-3"],
         "l_r_m" => ["30e-3", "40e-3"],
+        "youngs_modulus_pa" => ["190e9", "215e9"],
         other => panic!("no sample values for parameter {other}: add two to samples()"),
     }
 }

@@ -10,6 +10,7 @@
 
 pub mod figures;
 pub mod sections;
+pub mod shell;
 pub mod table;
 
 use crate::backend::Backend;

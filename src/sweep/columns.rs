@@ -12,6 +12,7 @@ use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
+use crate::physics::shell::{SHELL_NAMES, ShellSummary};
 use crate::util::fmt_f64;
 
 /// One row as (column, value) pairs.
@@ -82,6 +83,7 @@ pub fn row(
     let mut f = case_fields(id, p, c);
     f.extend(result_fields(m, linear));
     f.extend(appended_fields(p, c));
+    f.extend(shell_fields(c));
     f
 }
 
@@ -102,7 +104,20 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
     f
 }
 
-/// Column names, in order (the names [`row`] produces).
+/// The shell-mode columns (MODEL.md §10, issue 17): n = 2 mode A at the rotor's maximum
+/// speed, with the case's `youngs_modulus_pa` (default 200 GPa, an assumption: the paper
+/// gives none). Appended after every other column of a row.
+pub fn shell_fields(c: &Case) -> Fields {
+    let s = ShellSummary::new(&c.design, c.youngs_modulus_pa);
+    SHELL_NAMES
+        .iter()
+        .copied()
+        .zip(s.values().map(fmt_f64))
+        .collect()
+}
+
+/// Column names, in order (the names [`case_fields`], [`result_fields`] and
+/// [`shell_fields`] produce).
 pub fn header() -> Vec<&'static str> {
     let p = CaseParams::new(Scenario::Step);
     let c = p.resolve().expect("the default case is valid");
@@ -113,6 +128,7 @@ pub fn header() -> Vec<&'static str> {
         .chain(METRIC_NAMES)
         .chain(LINEAR_NAMES)
         .chain(PARAMS[CASE_BLOCK..].iter().map(|s| s.name))
+        .chain(SHELL_NAMES)
         .collect()
 }
 

@@ -543,6 +543,14 @@ param_table! {
         label: ("rotor path l_r (mm)", 1e3),
         resolved: |p, c| c.magnet.l_r_m,
     },
+    youngs_modulus_pa: f64 {
+        flag: "--youngs-modulus", value: "PA", unit: "Pa",
+        doc: "Young's modulus E of the rotor, for the shell modes only (MODEL.md §10; every shell frequency scales with sqrt(E)); not used by the time step",
+        default: "200e9 (an assumption: the paper gives none)",
+        limit: limit(End::Incl(50e9), End::Incl(500e9), "structural metals span about 70-410 GPa; the range also catches a value typed in GPa (200 GPa is 200e9)"),
+        label: ("Young's modulus E (GPa)", 1e-9),
+        resolved: |p, c| c.youngs_modulus_pa,
+    },
 }
 
 /// Number of [`PARAMS`] entries whose columns sit between `scenario` and the derived rotor
