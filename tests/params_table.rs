@@ -94,10 +94,11 @@ fn round_trip(text: &str, dir: &Path, value_of: &dyn Fn(usize, &str) -> &'static
             .collect();
         again.extend(appended_fields(&back, &c).into_iter().map(|f| f.1));
         let n = again.len() - (PARAMS.len() - CASE_BLOCK);
-        let cols = h.names();
         let mut written: Vec<String> = (0..n).map(|k| row.get(k).to_string()).collect();
         written.extend(
-            (cols.len() - (PARAMS.len() - CASE_BLOCK)..cols.len()).map(|k| row.get(k).to_string()),
+            PARAMS[CASE_BLOCK..]
+                .iter()
+                .map(|s| row.get(h.col(s.name).unwrap()).to_string()),
         );
         assert_eq!(again, written, "case {id}: resolved again from its row");
         Ok(())

@@ -495,5 +495,12 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         agrees: None,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
     });
+    // Sec. 3.2, Fig. 5: the rotor's shell modes (MODEL.md §10), and the beta x P cells they
+    // rule out.
+    v.extend(super::shell::shell_verdicts(
+        crate::physics::shell::DEFAULT_YOUNGS_MODULUS_PA,
+        &bg,
+        "",
+    ));
     Ok((v, gains, bg))
 }
