@@ -12,6 +12,7 @@ pub mod analysis;
 pub mod backend;
 pub mod case;
 pub mod cli;
+pub mod cluster;
 pub mod cpu;
 pub mod error;
 pub mod gpu;

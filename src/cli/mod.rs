@@ -9,6 +9,8 @@ pub mod loop_cmd;
 pub mod paper;
 pub mod plot;
 pub mod simulate;
+pub mod status;
+pub mod submit;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -39,6 +41,10 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Join the output folders of a sharded sweep into one.
     Merge(sweep::MergeArgs),
+    /// Submit a sweep to Slurm: one array task per shard, then a merge job.
+    Submit(submit::SubmitArgs),
+    /// Progress of a submitted sweep, read from its job folder: shards finished, running, missing.
+    Status(status::StatusArgs),
     /// Render the pictures of a finished sweep folder: a stability map per map pair (PNG, SVG).
     Plot(plot::PlotArgs),
     /// Case-steps per second of the GPU and CPU paths on sweeps/bench.toml's grid.
@@ -55,6 +61,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Paper(a) => paper::run(&a)?,
         Command::Sweep(a) => sweep::run(&a)?,
         Command::Merge(a) => sweep::run_merge(&a)?,
+        Command::Submit(a) => submit::run(&a)?,
+        Command::Status(a) => status::run(&a)?,
         Command::Plot(a) => plot::run(&a)?,
         Command::Bench(a) => bench::run(&a)?,
     }

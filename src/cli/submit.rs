@@ -1,0 +1,227 @@
+//! `rotorsweep submit FILE --shards N`: the sweep as a Slurm job array plus a merge job
+//! (see [`crate::cluster`] for the job folder, [`crate::cluster::slurm`] for the scripts).
+
+use crate::cluster::slurm::{self, SlurmOptions, SubmitPlan};
+use crate::cluster::{Layout, sh_quote};
+use crate::error::Error;
+use crate::gpu::Precision;
+use crate::sweep::{engine, file};
+use std::path::PathBuf;
+
+/// Flags of `submit`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SubmitArgs {
+    /// The sweep file (TOML; see sweeps/). The shards read it: leave it unchanged until the
+    /// merge job has run.
+    pub file: PathBuf,
+    /// Number of shards = array tasks (1 to the sweep's case count).
+    #[arg(long, value_name = "N")]
+    pub shards: u64,
+    /// Job folder (must not exist or be empty); default results/<name>/. The merged result is
+    /// DIR/merged/.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Slurm partition of both jobs (default: the cluster's default).
+    #[arg(long, value_name = "P")]
+    pub partition: Option<String>,
+    /// Time limit of each job, in Slurm's form (e.g. 30, 02:00:00, 1-12).
+    #[arg(long, value_name = "T")]
+    pub time: Option<String>,
+    /// CPUs of each array task; a CPU shard runs that many threads (default 1).
+    #[arg(long, value_name = "C")]
+    pub cpus_per_task: Option<u32>,
+    /// GPUs of each array task (implies --backend gpu; default 1 with --backend gpu).
+    #[arg(long, value_name = "G")]
+    pub gpus_per_task: Option<u32>,
+    /// A further sbatch option for both jobs, e.g. --sbatch-arg=--account=phys (repeatable).
+    #[arg(long = "sbatch-arg", value_name = "ARG", allow_hyphen_values = true)]
+    pub sbatch_arg: Vec<String>,
+    /// cpu or gpu: every shard runs on it (default cpu, gpu with --gpus-per-task).
+    #[arg(long)]
+    pub backend: Option<String>,
+    /// f32 or f64, passed to every shard's `sweep`.
+    #[arg(long)]
+    pub precision: Option<String>,
+    /// GPU adapter name substring, passed to every shard's `sweep`.
+    #[arg(long, value_name = "NAME-SUBSTRING")]
+    pub adapter: Option<String>,
+    /// GPU steps per dispatch, passed to every shard's `sweep`.
+    #[arg(long, value_name = "K")]
+    pub k_steps: Option<u32>,
+    /// Cases per chunk, passed to every shard's `sweep` (rows are written per chunk).
+    #[arg(long, value_name = "N")]
+    pub chunk: Option<usize>,
+    /// Print the two scripts and the sbatch commands; write and submit nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// Checks the flags and the whole sweep file into a [`SubmitPlan`].
+pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
+    let text = std::fs::read_to_string(&args.file).map_err(|e| Error::SweepFile {
+        path: args.file.clone(),
+        msg: format!("cannot read the sweep file: {e}"),
+    })?;
+    let plan = file::parse(&args.file, &text)?;
+    if args.shards == 0 || args.shards > plan.n_cases {
+        return Err(Error::Input(format!(
+            "--shards {}: must be between 1 and the sweep's {} cases",
+            args.shards, plan.n_cases
+        )));
+    }
+    // Every case is checked here, so a bad file fails before anything is submitted.
+    let validated = engine::validate(&plan, 0..plan.n_cases)?;
+
+    let backend = match args.backend.as_deref() {
+        None if args.gpus_per_task.is_some() => "gpu",
+        None | Some("cpu") => "cpu",
+        Some("gpu") => "gpu",
+        Some("auto") => {
+            return Err(Error::Input(
+                "--backend auto: every shard must run on the same backend (merge joins one backend's results); choose cpu or gpu".into(),
+            ));
+        }
+        Some(other) => {
+            return Err(Error::Input(format!(
+                "--backend {other}: must be cpu or gpu"
+            )));
+        }
+    };
+    let precision = args
+        .precision
+        .as_deref()
+        .map(Precision::parse)
+        .transpose()?;
+    if backend == "cpu" {
+        if args.gpus_per_task.is_some() {
+            return Err(Error::Input(
+                "--gpus-per-task with --backend cpu: the CPU backend uses no GPU; drop --gpus-per-task or use --backend gpu".into(),
+            ));
+        }
+        if precision == Some(Precision::F32) {
+            return Err(Error::Input(
+                "--precision f32 with --backend cpu: the CPU reference path is f64 only".into(),
+            ));
+        }
+    }
+    if args.gpus_per_task == Some(0) {
+        return Err(Error::Input("--gpus-per-task 0: must be at least 1".into()));
+    }
+    if args.cpus_per_task == Some(0) {
+        return Err(Error::Input("--cpus-per-task 0: must be at least 1".into()));
+    }
+    if args.chunk == Some(0) {
+        return Err(Error::Input("--chunk 0: must be at least 1".into()));
+    }
+    if args.k_steps == Some(0) {
+        return Err(Error::Input(
+            "--k-steps 0: must be a positive number of steps".into(),
+        ));
+    }
+    if let Some(p) = &args.partition {
+        slurm::check_partition(p)?;
+    }
+    if let Some(t) = &args.time {
+        slurm::check_time(t)?;
+    }
+    for a in &args.sbatch_arg {
+        slurm::check_extra(a)?;
+    }
+    let mut sweep_flags = Vec::new();
+    if let Some(p) = precision {
+        sweep_flags.extend(["--precision".to_string(), p.name().to_string()]);
+    }
+    if let Some(a) = &args.adapter {
+        sweep_flags.extend(["--adapter".to_string(), a.clone()]);
+    }
+    if let Some(k) = args.k_steps {
+        sweep_flags.extend(["--k-steps".to_string(), k.to_string()]);
+    }
+    if let Some(c) = args.chunk {
+        sweep_flags.extend(["--chunk".to_string(), c.to_string()]);
+    }
+
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+    let dir = std::path::absolute(&out).map_err(|e| Error::io(&out, e))?;
+    slurm::check_dir(&dir)?;
+    if std::fs::read_dir(&dir).is_ok_and(|mut it| it.next().is_some()) {
+        return Err(Error::Input(format!(
+            "--out {}: exists and is not empty; choose another folder (or delete it)",
+            dir.display()
+        )));
+    }
+    let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
+    let exe = std::env::current_exe()
+        .and_then(std::fs::canonicalize)
+        .map_err(|e| Error::Input(format!("cannot find the running rotorsweep binary: {e}")))?;
+    Ok(SubmitPlan {
+        exe,
+        sweep_file,
+        layout: Layout { dir },
+        name: plan.name.clone(),
+        n_cases: plan.n_cases,
+        fingerprint: validated.fingerprint,
+        shards: args.shards,
+        backend: backend.to_string(),
+        sweep_flags,
+        slurm: SlurmOptions {
+            partition: args.partition.clone(),
+            time: args.time.clone(),
+            cpus_per_task: args.cpus_per_task,
+            gpus_per_task: if backend == "gpu" {
+                Some(args.gpus_per_task.unwrap_or(1))
+            } else {
+                None
+            },
+            extra: args.sbatch_arg.clone(),
+        },
+    })
+}
+
+/// Runs `submit`.
+pub fn run(args: &SubmitArgs) -> Result<(), Error> {
+    let p = plan(args)?;
+    let l = &p.layout;
+    if args.dry_run {
+        print!(
+            "# rotorsweep submit --dry-run: nothing written, nothing submitted\n\
+             # ---- {} ----\n{}\
+             # ---- {} ----\n{}\
+             # ---- would run ----\n\
+             # sbatch --parsable --hold {}\n\
+             # sbatch --parsable --dependency=afterok:<array job> {}\n\
+             # scontrol release <array job>\n",
+            l.array_script().display(),
+            p.array_script(),
+            l.merge_script().display(),
+            p.merge_script(),
+            l.array_script().display(),
+            l.merge_script().display()
+        );
+        return Ok(());
+    }
+    let s = slurm::submit(&p)?;
+    let inner = format!(
+        "squeue -j {},{}; {} status {}",
+        s.array_job,
+        s.merge_job,
+        sh_quote(&s.rotorsweep),
+        sh_quote(&l.dir.to_string_lossy())
+    );
+    println!(
+        "array_job={}\nmerge_job={}\ndir={}\nsubmitted sweep {}: {} shards as array job {}, merged by job {} into {}\nwatch: watch -n 10 {}",
+        s.array_job,
+        s.merge_job,
+        l.dir.display(),
+        s.name,
+        s.shards,
+        s.array_job,
+        s.merge_job,
+        l.merged().display(),
+        sh_quote(&inner)
+    );
+    Ok(())
+}
