@@ -14,7 +14,9 @@ pub struct StatusArgs {
 
 /// Runs `status`.
 pub fn run(args: &StatusArgs) -> Result<(), Error> {
-    let p = status::read(&args.dir)?;
-    print!("{}", status::report(&p, &args.dir));
+    // absolute, so that the printed commands work from any folder
+    let dir = std::path::absolute(&args.dir).map_err(|e| Error::io(&args.dir, e))?;
+    let p = status::read(&dir)?;
+    print!("{}", status::report(&p, &dir));
     Ok(())
 }
