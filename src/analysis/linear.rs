@@ -1,36 +1,84 @@
 //! Linearised closed loop of one case: stability, damping and the ISO 14839-3 sensitivity
-//! (issue 5; MODEL.md §2-4 linearised).
+//! (issues 5 and 10; MODEL.md §2-5 linearised).
 //!
-//! About the bias point (s = 0, i = i0) with linear rotor material (mu_r), each magnet pulls
-//! `f_e = A_p mu0 mu_r^2 N^2 i^2 / (2 g mu_r + l_r)^2` (eq. 17, 23 with B = mu0 mu_r H), so an
-//! axis of differential driving gives `f = k_i i_c + k_x s` with
+//! **Bearing gains.** An axis of differential driving gives `f = k_i i_c + k_x s` about the bias
+//! point (s = 0, i = i0), with `k_x > 0` the negative stiffness of the bearing. Each magnet pulls
+//! `f_e = A_p B^2 / mu0` (eq. 23) with `B` on the load line of eq. (17).
 //!
-//! ```text
-//! k_i = 4 f_e0 / i0 = 4 A_p mu0 mu_r^2 N^2 i0 / D^2,   k_x = 8 mu_r f_e0 / D,   D = 2 g0 mu_r + l_r
-//! ```
+//! - Linear material (`linearised_at = mu_r`): `B = mu0 mu_r H` gives the closed form
 //!
-//! (k_x > 0: the negative stiffness of the bearing). With the PD law of MODEL.md §3 and the
-//! rotor of eq. (12)-(13), the closed loop `x' = A x` has 12 states `x = [q, q', z]`:
+//!   ```text
+//!   k_i = 4 f_e0 / i0 = 4 A_p mu0 mu_r^2 N^2 i0 / D^2,   k_x = 8 mu_r f_e0 / D,   D = 2 g0 mu_r + l_r
+//!   ```
+//!
+//! - Jiles–Atherton material (`linearised_at = ja_bias`): the small-signal model of the
+//!   hysteretic bearing about its bias state. The operating point is the committed material
+//!   state `P0` of a magnet after the bias current `i0` has been applied from the virgin state at
+//!   the nominal gap `g0` (one load-line solve of MODEL.md §4 from (0, 0)): that is where every
+//!   magnet of the step scenario stands when the step comes, and the state the ring inherits
+//!   before unbalance builds up. From `P0`, without committing, each magnet is solved in its own
+//!   direction for a small perturbation: the + magnet of an axis at `i0 + di` (or gap `g0 - ds`),
+//!   the - magnet at `i0 - di` (or `g0 + ds`), so one climbs on from `P0` and the other reverses
+//!   onto its recoil line, as they do in the simulation. Chord slopes of the axis force
+//!   `f = f_e(+) - f_e(-)`:
+//!
+//!   ```text
+//!   k_i = [F(P0; i0 + di, g0) - F(P0; i0 - di, g0)] / di            di = JA_DELTA_I_A = 0.01 A
+//!   k_x = [F(P0; i0, g0 - ds) - F(P0; i0, g0 + ds)] / ds            ds = JA_DELTA_S_M = 1 um
+//!   ```
+//!
+//!   (`F(P0; i, g)` the pull after the load-line solve from `P0`; the chord over `+-d` of the
+//!   axis force is `(f(d) - f(-d)) / 2d = f(d) / d` since both magnets start at `P0`).
+//!
+//! **Closed loop.** With the PD law of MODEL.md §3 and the rotor of eq. (12)-(13), `x' = A x`
+//! has 12 states `x = [q, q', z]`:
 //!
 //! ```text
 //! q''  = M^-1 ( -Omega G q' + B_T [ (k_x - k_i (P + D/tau)) B_T^T q + k_i (D/tau) z ] )
-//! z'   = (B_T^T q - z) / tau
+//! z'   = (s - z) / tau,   s = B_T^T q
 //! ```
-//!
-//! Reported: the largest real part of the eigenvalues, the damping ratio `-Re/|lambda|` and
-//! frequency `|Im|/2pi` of the least-damped mode, and the sensitivity peak: for each loop j,
-//! `L_j` is the loop broken at its controller output with the other three closed; over 2000
-//! log-spaced frequencies from 1 Hz to 10 kHz, `sensitivity_peak_db` is the largest
-//! `|1/(1 + L_j(jw))|` in dB, and `iso_zone` its zone (ISO 14839-3:2006, Mechanical vibration
-//! — Vibration of rotating machinery equipped with active magnetic bearings — Part 3:
-//! Evaluation of stability: zone limits 9.5, 12 and 14 dB, as [`IsoZones`]).
 //!
 //! At standstill the x and y planes are decoupled and identical, so the analysis runs on the
 //! x plane (6 states) alone; spinning, on all 12.
+//!
+//! **Reported**: the largest real part of the eigenvalues of `A`, the damping ratio
+//! `-Re/|lambda|` and frequency `|Im|/2pi` of the least-damped mode, and the sensitivity peak.
+//! For loop j (broken at its controller output, the other loops closed), `A = A_j + b_j c_j`
+//! with `b_j` the actuator column and `c_j` the controller row, so by the matrix determinant
+//! lemma
+//!
+//! ```text
+//! S_j(s) = 1 / (1 + L_j(s)) = 1 / (1 - c_j (sI - A_j)^-1 b_j) = det(sI - A_j) / det(sI - A)
+//!        = prod_k (s - mu_jk) / prod_k (s - lambda_k)
+//! ```
+//!
+//! with `lambda_k` the eigenvalues of `A` and `mu_jk` those of `A_j`. One eigenvalue
+//! computation per matrix, then `|S_j(jw)|^2 = prod |jw - mu|^2 / |jw - lambda|^2` and
+//! `d ln|S_j|^2 / dw` cost O(n) real operations per frequency. The peak is found, not sampled:
+//! on the band 1 Hz - 10 kHz, a log grid of [`N_GRID`] frequencies plus, around every pole and
+//! zero `r` with `|Im r|` in the band, the frequencies `|Im r| + t |Re r|` for `t` in
+//! [`ROOT_OFFSETS`] (so a mode of any damping ratio is sampled across its half-power width);
+//! every sign change + to - of the slope between neighbours is refined to the root of the slope
+//! (Illinois regula falsi, to 1e-12 relative in w), and the band edges count. The peak is the
+//! largest of these over the loops: `sensitivity_peak_db`, and `iso_zone` its zone
+//! (ISO 14839-3:2006, Mechanical vibration — Vibration of rotating machinery equipped with
+//! active magnetic bearings — Part 3: Evaluation of stability: zone limits 9.5, 12 and 14 dB,
+//! as [`IsoZones`]; an unstable loop is zone D).
+//!
+//! **Speed range** ([`SpeedRange`]): the spinning analysis at evenly spaced speeds from the
+//! rotor's minimum speed at 89 % depth of discharge (`Omega_max sqrt(1 - 0.89)`) to its maximum
+//! speed, the worst sensitivity peak and the least damping ratio each refined by golden-section
+//! search between the neighbours of the worst sample: `worst_sensitivity_peak_db`,
+//! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
+//! speed of the worst peak).
 
 use crate::case::Case;
-use crate::physics::material::MU0;
-use nalgebra::{Complex, DMatrix, DVector};
+use crate::physics::flywheel::rad_s_to_rpm;
+use crate::physics::material::{
+    JilesAtherton, MU0, Material, MaterialPoint, SOLVE_TOL_F64, solve_ja,
+};
+use nalgebra::{Complex, DMatrix};
+use std::f64::consts::PI;
 
 /// ISO 14839-3 sensitivity zone limits (dB). Defaults are the standard's.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,12 +116,73 @@ impl IsoZones {
     }
 }
 
-/// Frequencies of the sensitivity sweep.
-pub const N_FREQ: usize = 2000;
-/// Lowest frequency (Hz).
+/// Log-spaced frequencies of the peak search's base grid.
+pub const N_GRID: usize = 160;
+/// Lowest frequency of the sensitivity band (Hz).
 pub const F_LO_HZ: f64 = 1.0;
-/// Highest frequency (Hz).
+/// Highest frequency of the sensitivity band (Hz).
 pub const F_HI_HZ: f64 = 10_000.0;
+/// Offsets `t` (in units of `|Re r|`) of the frequencies placed about each pole and zero `r`.
+pub const ROOT_OFFSETS: [f64; 11] = [-4.0, -2.0, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 2.0, 4.0];
+/// Current perturbation of the Jiles–Atherton small-signal chord (A).
+pub const JA_DELTA_I_A: f64 = 0.01;
+/// Gap perturbation of the Jiles–Atherton small-signal chord (m).
+pub const JA_DELTA_S_M: f64 = 1e-6;
+/// `linearised_at` of linear material: the closed form in `mu_r`.
+pub const AT_MU_R: &str = "mu_r";
+/// `linearised_at` of Jiles–Atherton material: chords about the bias state from virgin.
+pub const AT_JA_BIAS: &str = "ja_bias";
+/// Names of the control loops, in the order of MODEL.md §3.
+pub const LOOP_NAMES: [&str; 4] = ["x_A", "x_B", "y_A", "y_B"];
+
+/// Small-signal bearing gains of one axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Gains {
+    /// Force/current gain `k_i` (N/A).
+    pub k_i: f64,
+    /// Negative stiffness `k_x` (N/m).
+    pub k_x: f64,
+    /// Where they were taken: [`AT_MU_R`] or [`AT_JA_BIAS`].
+    pub linearised_at: &'static str,
+}
+
+/// The speed range of [`analyse_with`]: `n` evenly spaced speeds from `lo_rpm` to `hi_rpm`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedRange {
+    /// Lowest speed (rpm); `None`: the rotor's minimum speed at 89 % depth of discharge.
+    pub lo_rpm: Option<f64>,
+    /// Highest speed (rpm); `None`: the rotor's maximum speed.
+    pub hi_rpm: Option<f64>,
+    /// Number of sampled speeds (>= 2); default 25.
+    pub n: usize,
+}
+
+impl Default for SpeedRange {
+    fn default() -> Self {
+        SpeedRange {
+            lo_rpm: None,
+            hi_rpm: None,
+            n: 25,
+        }
+    }
+}
+
+/// The worst case over a speed range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorstOverSpeed {
+    /// Largest sensitivity peak over the range (dB).
+    pub sensitivity_peak_db: f64,
+    /// Its ISO 14839-3 zone (D when any speed is unstable).
+    pub iso_zone: &'static str,
+    /// Smallest damping ratio over the range (-).
+    pub min_damping_ratio: f64,
+    /// Speed of the largest sensitivity peak (rpm).
+    pub at_rpm: f64,
+    /// The range evaluated (rpm).
+    pub lo_rpm: f64,
+    /// The range evaluated (rpm).
+    pub hi_rpm: f64,
+}
 
 /// What the linear analysis reports.
 #[derive(Debug, Clone, PartialEq)]
@@ -82,42 +191,80 @@ pub struct LinearResult {
     pub k_i: f64,
     /// Negative stiffness per axis (N/m).
     pub k_x: f64,
+    /// Operating point of the gains ([`AT_MU_R`] or [`AT_JA_BIAS`]).
+    pub linearised_at: &'static str,
     /// Largest real part of the closed-loop eigenvalues (1/s); < 0 is stable.
     pub max_re_eig_per_s: f64,
     /// Smallest damping ratio -Re/|lambda| over the eigenvalues (-).
     pub min_damping_ratio: f64,
     /// Frequency |Im|/2pi of that least-damped mode (Hz).
     pub least_damped_hz: f64,
-    /// Largest sensitivity |1/(1 + L_j)| over loops and frequencies (dB).
+    /// Largest sensitivity |1/(1 + L_j)| over loops and the band (dB).
     pub sensitivity_peak_db: f64,
+    /// Frequency of that peak (Hz).
+    pub sensitivity_peak_hz: f64,
     /// ISO 14839-3 zone of the peak (A, B, C, D; D when unstable).
     pub iso_zone: &'static str,
+    /// The worst case over a speed range, when asked for.
+    pub worst: Option<WorstOverSpeed>,
 }
 
-/// Column names of [`LinearResult::values`], in order.
-pub const LINEAR_NAMES: [&str; 5] = [
+/// Column names of [`LinearResult::values`], in order (new columns are appended at the end).
+pub const LINEAR_NAMES: [&str; 12] = [
     "max_re_eig_per_s",
     "min_damping_ratio",
     "least_damped_hz",
     "sensitivity_peak_db",
     "iso_zone",
+    "k_i_n_per_a",
+    "k_x_n_per_m",
+    "linearised_at",
+    "worst_sensitivity_peak_db",
+    "worst_iso_zone",
+    "worst_min_damping_ratio",
+    "worst_at_rpm",
 ];
+
+/// The value a linear column holds when it was not computed: `-` for text, `NaN` for numbers.
+pub fn missing_value(name: &str) -> &'static str {
+    match name {
+        "iso_zone" | "linearised_at" | "worst_iso_zone" => "-",
+        _ => "NaN",
+    }
+}
 
 impl LinearResult {
     /// Values in [`LINEAR_NAMES`] order.
-    pub fn values(&self) -> [String; 5] {
+    pub fn values(&self) -> Vec<String> {
         use crate::util::fmt_f64 as f;
-        [
+        let mut v = vec![
             f(self.max_re_eig_per_s),
             f(self.min_damping_ratio),
             f(self.least_damped_hz),
             f(self.sensitivity_peak_db),
             self.iso_zone.to_string(),
-        ]
+            f(self.k_i),
+            f(self.k_x),
+            self.linearised_at.to_string(),
+        ];
+        match &self.worst {
+            Some(w) => v.extend([
+                f(w.sensitivity_peak_db),
+                w.iso_zone.to_string(),
+                f(w.min_damping_ratio),
+                f(w.at_rpm),
+            ]),
+            None => v.extend(
+                LINEAR_NAMES[8..]
+                    .iter()
+                    .map(|n| missing_value(n).to_string()),
+            ),
+        }
+        v
     }
 }
 
-/// `(k_i, k_x)` of one axis at the bias point with linear material `mu_r`.
+/// `(k_i, k_x)` of one axis at the bias point with linear material `mu_r` (closed form).
 pub fn bearing_gains(case: &Case) -> (f64, f64) {
     let em = &case.magnet;
     let mu_r = case.mu_r;
@@ -128,21 +275,93 @@ pub fn bearing_gains(case: &Case) -> (f64, f64) {
     (4.0 * c * i0 / (d * d), 8.0 * mu_r * f_e0 / d)
 }
 
-/// The closed-loop model: `A`, and per loop j the input column `b_j` (actuator current of loop
-/// j) and output row `c_j` (controller output of loop j), with loop `open` (if any) broken.
-struct Model {
-    n: usize,
+/// The committed Jiles–Atherton state of a magnet after the bias current has been applied from
+/// the virgin state at the nominal gap (the operating point of [`ja_gains`]).
+pub fn ja_bias_state(case: &Case, ja: &JilesAtherton) -> MaterialPoint {
+    let em = &case.magnet;
+    let line = em.load_line(em.g0_m, case.ctrl.i0_a);
+    solve_ja(ja, MaterialPoint::default(), &line, SOLVE_TOL_F64).point
+}
+
+/// `(k_i, k_x)` of one axis of Jiles–Atherton material: chord slopes of the axis force about
+/// the bias state (module doc), each magnet solved from that state in its own direction.
+pub fn ja_gains(case: &Case, ja: &JilesAtherton) -> (f64, f64) {
+    let em = &case.magnet;
+    let (i0, g0) = (case.ctrl.i0_a, em.g0_m);
+    let p0 = ja_bias_state(case, ja);
+    let pull = |i: f64, g: f64| {
+        let s = solve_ja(ja, p0, &em.load_line(g, i), SOLVE_TOL_F64);
+        em.force(s.point.b())
+    };
+    let (di, ds) = (JA_DELTA_I_A, JA_DELTA_S_M);
+    let k_i = (pull(i0 + di, g0) - pull(i0 - di, g0)) / di;
+    let k_x = (pull(i0, g0 - ds) - pull(i0, g0 + ds)) / ds;
+    (k_i, k_x)
+}
+
+/// The small-signal gains of `case`'s bearing: closed form for linear material, chords about
+/// the bias state for Jiles–Atherton material.
+pub fn small_signal_gains(case: &Case) -> Gains {
+    match &case.material {
+        Material::Linear { .. } => {
+            let (k_i, k_x) = bearing_gains(case);
+            Gains {
+                k_i,
+                k_x,
+                linearised_at: AT_MU_R,
+            }
+        }
+        Material::JilesAtherton(ja) => {
+            let (k_i, k_x) = ja_gains(case, ja);
+            Gains {
+                k_i,
+                k_x,
+                linearised_at: AT_JA_BIAS,
+            }
+        }
+    }
+}
+
+/// The closed-loop model of one case at one speed: `A`, and `A_j` with loop j broken.
+pub struct Model<'a> {
+    case: &'a Case,
+    gains: Gains,
+    /// Spin speed (rad/s).
+    omega: f64,
+    /// Planes modelled: 1 (x only, standstill) or 2.
     planes: usize,
 }
 
-impl Model {
+impl<'a> Model<'a> {
+    /// The model of `case` with `gains` at speed `omega` (rad/s) on `planes` planes (1: the x
+    /// plane alone, valid at standstill; 2: all 12 states).
+    pub fn new(case: &'a Case, gains: Gains, omega: f64, planes: usize) -> Self {
+        Model {
+            case,
+            gains,
+            omega,
+            planes,
+        }
+    }
+
+    /// Number of states.
+    pub fn n(&self) -> usize {
+        6 * self.planes
+    }
+
+    /// Number of control loops.
+    pub fn loops(&self) -> usize {
+        2 * self.planes
+    }
+
     /// Builds `A` with loop `open` broken (its controller output no longer drives its magnets).
-    fn a(&self, case: &Case, open: Option<usize>) -> DMatrix<f64> {
-        let (k_i, k_x) = bearing_gains(case);
+    pub fn a(&self, open: Option<usize>) -> DMatrix<f64> {
+        let case = self.case;
+        let (k_i, k_x) = (self.gains.k_i, self.gains.k_x);
         let r = &case.rotor;
         let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
         let nq = 2 * self.planes; // generalised coordinates
-        let n = self.n;
+        let n = self.n();
         let mut a = DMatrix::<f64>::zeros(n, n);
         // q indices: plane 0: eta = 0, x = 1; plane 1: psi = 2, y = 3. loops: plane 0: x_A = 0,
         // x_B = 1; plane 1: y_A = 2, y_B = 3 (the order of MODEL.md §3).
@@ -180,99 +399,339 @@ impl Model {
         }
         if self.planes == 2 {
             // gyroscopics: eta'' -= Omega I_p psi' / I_t, psi'' += Omega I_p eta' / I_t
-            a[(nq, nq + 2)] -= case.omega * r.ip_kgm2 / r.it_kgm2;
-            a[(nq + 2, nq)] += case.omega * r.ip_kgm2 / r.it_kgm2;
+            a[(nq, nq + 2)] -= self.omega * r.ip_kgm2 / r.it_kgm2;
+            a[(nq + 2, nq)] += self.omega * r.ip_kgm2 / r.it_kgm2;
         }
         a
     }
+}
 
-    /// Input column of loop j's actuator current (N/A into the accelerations).
-    fn b(&self, case: &Case, j: usize) -> DVector<f64> {
-        let (k_i, _) = bearing_gains(case);
-        let r = &case.rotor;
-        let nq = 2 * self.planes;
-        let (pl, l) = (j / 2, j % 2);
-        let pos = [r.a_m, r.b_m];
-        let mut b = DVector::zeros(self.n);
-        b[nq + 2 * pl] = pos[l] * k_i / r.it_kgm2;
-        b[nq + 2 * pl + 1] = k_i / r.m_kg;
-        b
+/// `(|S|^2, d ln|S|^2 / dw)` at `w` (rad/s) of `S(s) = prod (s - zeros) / prod (s - poles)`.
+#[inline]
+pub fn s2_and_slope(poles: &[Complex<f64>], zeros: &[Complex<f64>], w: f64) -> (f64, f64) {
+    let (mut r, mut g) = (1.0f64, 0.0f64);
+    for (p, z) in poles.iter().zip(zeros) {
+        let (ep, ez) = (w - p.im, w - z.im);
+        let dp = p.re * p.re + ep * ep;
+        let dz = z.re * z.re + ez * ez;
+        r *= dz / dp;
+        g += 2.0 * ez / dz - 2.0 * ep / dp;
     }
+    (r, g)
+}
 
-    /// Output row of loop j's controller: c_j = -(P s_j + (D/tau)(s_j - z_j)).
-    fn c(&self, case: &Case, j: usize) -> DVector<f64> {
-        let r = &case.rotor;
-        let nq = 2 * self.planes;
-        let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
-        let (pl, l) = (j / 2, j % 2);
-        let pos = [r.a_m, r.b_m];
-        let mut c = DVector::zeros(self.n);
-        let ks = -(p + dg / tau);
-        c[2 * pl + 1] = ks;
-        c[2 * pl] = ks * pos[l];
-        c[2 * nq + j] = dg / tau;
-        c
+/// The largest `|S(jw)|` over `[w_lo, w_hi]` (rad/s) and where: the search of the module doc.
+pub fn peak_of(poles: &[Complex<f64>], zeros: &[Complex<f64>], w_lo: f64, w_hi: f64) -> (f64, f64) {
+    let mut ws: Vec<f64> = Vec::with_capacity(N_GRID + ROOT_OFFSETS.len() * poles.len() * 2);
+    let ratio = w_hi / w_lo;
+    for k in 0..N_GRID {
+        ws.push(w_lo * ratio.powf(k as f64 / (N_GRID - 1) as f64));
+    }
+    ws[N_GRID - 1] = w_hi;
+    for r in poles.iter().chain(zeros) {
+        if r.im <= 0.0 {
+            continue; // conjugates share |Im|; a real root has no resonance on the axis
+        }
+        let sigma = r.re.abs();
+        if r.im + 4.0 * sigma < w_lo || r.im - 4.0 * sigma > w_hi {
+            continue;
+        }
+        for t in ROOT_OFFSETS {
+            let w = r.im + t * sigma;
+            if w > w_lo && w < w_hi {
+                ws.push(w);
+            }
+        }
+    }
+    ws.sort_by(|a, b| a.total_cmp(b));
+    ws.dedup();
+    let eval: Vec<(f64, f64)> = ws.iter().map(|&w| s2_and_slope(poles, zeros, w)).collect();
+    let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
+    for (k, &(v, _)) in eval.iter().enumerate() {
+        if v > best || v.is_nan() {
+            best = if v.is_nan() { f64::INFINITY } else { v };
+            best_w = ws[k];
+        }
+    }
+    for k in 0..ws.len() - 1 {
+        let (ga, gb) = (eval[k].1, eval[k + 1].1);
+        if ga > 0.0 && gb < 0.0 {
+            let w = refine_slope_root(poles, zeros, ws[k], ga, ws[k + 1], gb);
+            let (v, _) = s2_and_slope(poles, zeros, w);
+            if v > best {
+                best = v;
+                best_w = w;
+            }
+        }
+    }
+    (best.sqrt(), best_w)
+}
+
+/// The root of the slope in `(a, b)` where it goes from `ga > 0` to `gb < 0` (Illinois).
+fn refine_slope_root(
+    poles: &[Complex<f64>],
+    zeros: &[Complex<f64>],
+    mut a: f64,
+    mut ga: f64,
+    mut b: f64,
+    mut gb: f64,
+) -> f64 {
+    let mut side = 0i8;
+    let mut c = 0.5 * (a + b);
+    for _ in 0..200 {
+        c = (a * gb - b * ga) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let (_, gc) = s2_and_slope(poles, zeros, c);
+        if gc == 0.0 || !gc.is_finite() {
+            return c;
+        }
+        if gc > 0.0 {
+            if side == 1 {
+                gb *= 0.5;
+            }
+            a = c;
+            ga = gc;
+            side = 1;
+        } else {
+            if side == -1 {
+                ga *= 0.5;
+            }
+            b = c;
+            gb = gc;
+            side = -1;
+        }
+        if b - a <= 1e-12 * b {
+            break;
+        }
+    }
+    c
+}
+
+/// Eigenvalues, damping and the sensitivity peak of one model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelResult {
+    /// Eigenvalues of the closed loop `A` (1/s).
+    pub eig: Vec<Complex<f64>>,
+    /// Largest real part (1/s).
+    pub max_re: f64,
+    /// Smallest damping ratio (-).
+    pub min_zeta: f64,
+    /// Frequency of the least-damped mode (Hz).
+    pub zeta_hz: f64,
+    /// Largest |S| over the loops and the band (-), and its frequency (Hz).
+    pub peak: f64,
+    /// Frequency of the peak (Hz).
+    pub peak_hz: f64,
+    /// Per loop: the eigenvalues of `A_j` (the zeros of `S_j`).
+    pub zeros: Vec<Vec<Complex<f64>>>,
+}
+
+impl Model<'_> {
+    /// Eigenvalues of `A` and of every `A_j`, damping, and the sensitivity peak.
+    pub fn solve(&self) -> ModelResult {
+        let eig: Vec<Complex<f64>> = self.a(None).complex_eigenvalues().iter().copied().collect();
+        let mut max_re = f64::NEG_INFINITY;
+        let (mut min_zeta, mut zeta_hz) = (f64::INFINITY, f64::NAN);
+        for l in eig.iter() {
+            max_re = max_re.max(l.re);
+            let mag = l.norm();
+            if mag > 0.0 {
+                let zeta = -l.re / mag;
+                if zeta < min_zeta {
+                    min_zeta = zeta;
+                    zeta_hz = l.im.abs() / (2.0 * PI);
+                }
+            }
+        }
+        let (w_lo, w_hi) = (2.0 * PI * F_LO_HZ, 2.0 * PI * F_HI_HZ);
+        let (mut peak, mut peak_w) = (0.0f64, f64::NAN);
+        let mut zeros = Vec::with_capacity(self.loops());
+        for j in 0..self.loops() {
+            let z: Vec<Complex<f64>> = self
+                .a(Some(j))
+                .complex_eigenvalues()
+                .iter()
+                .copied()
+                .collect();
+            let (p, w) = peak_of(&eig, &z, w_lo, w_hi);
+            if p > peak || p.is_nan() {
+                peak = p;
+                peak_w = w;
+            }
+            zeros.push(z);
+        }
+        ModelResult {
+            eig,
+            max_re,
+            min_zeta,
+            zeta_hz,
+            peak,
+            peak_hz: peak_w / (2.0 * PI),
+            zeros,
+        }
     }
 }
 
-/// Runs the linear analysis of `case`.
+/// Planes the analysis of `omega` needs: 1 at standstill, 2 spinning.
+fn planes_at(omega: f64) -> usize {
+    if omega > 0.0 { 2 } else { 1 }
+}
+
+/// Runs the linear analysis of `case` at its own speed.
 pub fn analyse(case: &Case, zones: &IsoZones) -> LinearResult {
-    let planes = if case.omega > 0.0 { 2 } else { 1 };
-    let model = Model {
-        n: 6 * planes,
-        planes,
-    };
-    let (k_i, k_x) = bearing_gains(case);
-    let a = model.a(case, None);
-    let eig = a.clone().complex_eigenvalues();
-    let mut max_re = f64::NEG_INFINITY;
-    let (mut min_zeta, mut zeta_hz) = (f64::INFINITY, f64::NAN);
-    for l in eig.iter() {
-        max_re = max_re.max(l.re);
-        let mag = l.norm();
-        if mag > 0.0 {
-            let zeta = -l.re / mag;
-            if zeta < min_zeta {
-                min_zeta = zeta;
-                zeta_hz = l.im.abs() / (2.0 * std::f64::consts::PI);
-            }
-        }
-    }
-    let mut peak = 0.0f64;
-    for j in 0..2 * planes {
-        let aj = model.a(case, Some(j)).map(|v| Complex::new(v, 0.0));
-        let bj = model.b(case, j).map(|v| Complex::new(v, 0.0));
-        let cj = model.c(case, j);
-        for k in 0..N_FREQ {
-            let f = F_LO_HZ * (F_HI_HZ / F_LO_HZ).powf(k as f64 / (N_FREQ - 1) as f64);
-            let w = 2.0 * std::f64::consts::PI * f;
-            let mut m = -aj.clone();
-            for d in 0..model.n {
-                m[(d, d)] += Complex::new(0.0, w);
-            }
-            let Some(x) = m.lu().solve(&bj) else { continue };
-            let g: Complex<f64> = cj.iter().zip(x.iter()).map(|(c, x)| x * *c).sum();
-            // the loop closes with u = c_j, so 1 + L = 1 - G
-            let s = 1.0 / (Complex::new(1.0, 0.0) - g);
-            peak = peak.max(s.norm());
-        }
-    }
-    let peak_db = 20.0 * peak.log10();
+    analyse_with(case, zones, None)
+}
+
+/// Runs the linear analysis of `case`, and over `range` when given.
+pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -> LinearResult {
+    let gains = small_signal_gains(case);
+    let r = Model::new(case, gains, case.omega, planes_at(case.omega)).solve();
+    let peak_db = 20.0 * r.peak.log10();
     LinearResult {
-        k_i,
-        k_x,
-        max_re_eig_per_s: max_re,
-        min_damping_ratio: min_zeta,
-        least_damped_hz: zeta_hz,
+        k_i: gains.k_i,
+        k_x: gains.k_x,
+        linearised_at: gains.linearised_at,
+        max_re_eig_per_s: r.max_re,
+        min_damping_ratio: r.min_zeta,
+        least_damped_hz: r.zeta_hz,
         sensitivity_peak_db: peak_db,
-        iso_zone: zones.zone(peak_db, max_re < 0.0),
+        sensitivity_peak_hz: r.peak_hz,
+        iso_zone: zones.zone(peak_db, r.max_re < 0.0),
+        worst: range.map(|s| worst_over_speed(case, gains, zones, s)),
     }
+}
+
+/// The bounds (rpm) of `range` for `case`'s rotor.
+pub fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
+    (
+        range
+            .lo_rpm
+            .unwrap_or_else(|| rad_s_to_rpm(case.design.omega_min)),
+        range
+            .hi_rpm
+            .unwrap_or_else(|| rad_s_to_rpm(case.design.omega_max)),
+    )
+}
+
+/// The worst case of `case` over `range` (module doc).
+pub fn worst_over_speed(
+    case: &Case,
+    gains: Gains,
+    zones: &IsoZones,
+    range: &SpeedRange,
+) -> WorstOverSpeed {
+    let (lo, hi) = speed_bounds(case, range);
+    let n = range.n.max(2);
+    let at = |rpm: f64| {
+        let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
+        Model::new(case, gains, omega, planes_at(omega)).solve()
+    };
+    let rpms: Vec<f64> = (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect();
+    let res: Vec<ModelResult> = rpms.iter().map(|&r| at(r)).collect();
+    let stable = res.iter().all(|r| r.max_re < 0.0);
+    let arg = |f: &dyn Fn(&ModelResult) -> f64| {
+        (0..n)
+            .max_by(|&a, &b| f(&res[a]).total_cmp(&f(&res[b])))
+            .unwrap_or(0)
+    };
+    // golden section for the largest f between the neighbours of sample k
+    let refine = |k: usize, f: &dyn Fn(&ModelResult) -> f64| -> (f64, f64) {
+        let (mut a, mut b) = (rpms[k.saturating_sub(1)], rpms[(k + 1).min(n - 1)]);
+        let (mut best, mut best_rpm) = (f(&res[k]), rpms[k]);
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut f1, mut f2) = (f(&at(x1)), f(&at(x2)));
+        for _ in 0..24 {
+            if f1 > f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - g * (b - a);
+                f1 = f(&at(x1));
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + g * (b - a);
+                f2 = f(&at(x2));
+            }
+        }
+        for (x, v) in [(x1, f1), (x2, f2)] {
+            if v > best {
+                best = v;
+                best_rpm = x;
+            }
+        }
+        (best, best_rpm)
+    };
+    let peak_f = |r: &ModelResult| r.peak;
+    let (peak, at_rpm) = refine(arg(&peak_f), &peak_f);
+    let zeta_f = |r: &ModelResult| -r.min_zeta;
+    let (neg_zeta, _) = refine(arg(&zeta_f), &zeta_f);
+    let peak_db = 20.0 * peak.log10();
+    WorstOverSpeed {
+        sensitivity_peak_db: peak_db,
+        iso_zone: zones.zone(peak_db, stable),
+        min_damping_ratio: -neg_zeta,
+        at_rpm,
+        lo_rpm: lo,
+        hi_rpm: hi,
+    }
+}
+
+/// `|S_j(j 2 pi f)|` in dB of every loop of `case` at its own speed, at the frequencies `f_hz`,
+/// with each loop's peak `(dB, Hz)` found as in [`analyse`].
+pub fn sensitivity_curves(case: &Case, f_hz: &[f64]) -> Vec<LoopCurve> {
+    let gains = small_signal_gains(case);
+    let m = Model::new(case, gains, case.omega, planes_at(case.omega));
+    let r = m.solve();
+    let (w_lo, w_hi) = (2.0 * PI * F_LO_HZ, 2.0 * PI * F_HI_HZ);
+    r.zeros
+        .iter()
+        .enumerate()
+        .map(|(j, z)| {
+            let (p, w) = peak_of(&r.eig, z, w_lo, w_hi);
+            LoopCurve {
+                name: LOOP_NAMES[j],
+                db: f_hz
+                    .iter()
+                    .map(|&f| 10.0 * s2_and_slope(&r.eig, z, 2.0 * PI * f).0.log10())
+                    .collect(),
+                peak_db: 20.0 * p.log10(),
+                peak_hz: w / (2.0 * PI),
+            }
+        })
+        .collect()
+}
+
+/// One loop's sensitivity curve.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopCurve {
+    /// Loop name (x_A, x_B, y_A, y_B).
+    pub name: &'static str,
+    /// `20 log10 |S_j|` at each frequency (dB).
+    pub db: Vec<f64>,
+    /// The loop's peak (dB).
+    pub peak_db: f64,
+    /// Where (Hz).
+    pub peak_hz: f64,
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::{CaseParams, Scenario};
+    use crate::case::{CaseParams, MaterialKind, Scenario};
+    use nalgebra::DVector;
+
+    fn lin(scenario: Scenario) -> CaseParams {
+        let mut p = CaseParams::new(scenario);
+        p.material = MaterialKind::Linear;
+        p
+    }
 
     /// The paper's bearing at the bias point: k_i and k_x from eq. (17), (23) with mu_r = 13,
     /// checked against central differences of the magnet force.
@@ -295,23 +754,27 @@ mod tests {
         assert!(((k_x - k_x_fd) / k_x).abs() < 1e-5);
     }
 
-    /// The paper's gains are stable; P below the negative stiffness k_x/k_i is not.
+    /// The paper's gains are stable; P below the negative stiffness k_x/k_i is not (both
+    /// materials, each with its own small-signal gains).
     #[test]
     fn paper_gains_stable_and_low_p_unstable() {
-        let c = CaseParams::new(Scenario::Step).resolve().unwrap();
-        let r = analyse(&c, &IsoZones::default());
-        println!("paper gains: {r:?}");
-        assert!(r.max_re_eig_per_s < 0.0);
-        assert!(r.sensitivity_peak_db > 0.0 && r.sensitivity_peak_db < 30.0);
-        let (k_i, k_x) = bearing_gains(&c);
-        let mut p = CaseParams::new(Scenario::Step);
-        p.p_a_per_m = 0.5 * k_x / k_i;
-        let low = analyse(&p.resolve().unwrap(), &IsoZones::default());
-        println!(
-            "P = {:.0} A/m (half of k_x/k_i): max Re {:.2} 1/s, zone {}",
-            p.p_a_per_m, low.max_re_eig_per_s, low.iso_zone
-        );
-        assert!(low.max_re_eig_per_s > 0.0 && low.iso_zone == "D");
+        for material in [MaterialKind::Linear, MaterialKind::Ja] {
+            let mut p = CaseParams::new(Scenario::Step);
+            p.material = material;
+            let c = p.resolve().unwrap();
+            let r = analyse(&c, &IsoZones::default());
+            println!("paper gains, {material:?}: {r:?}");
+            assert!(r.max_re_eig_per_s < 0.0);
+            assert!(r.sensitivity_peak_db > 0.0 && r.sensitivity_peak_db < 30.0);
+            let g = small_signal_gains(&c);
+            p.p_a_per_m = 0.5 * g.k_x / g.k_i;
+            let low = analyse(&p.resolve().unwrap(), &IsoZones::default());
+            println!(
+                "P = {:.0} A/m (half of k_x/k_i): max Re {:.2} 1/s, zone {}",
+                p.p_a_per_m, low.max_re_eig_per_s, low.iso_zone
+            );
+            assert!(low.max_re_eig_per_s > 0.0 && low.iso_zone == "D");
+        }
     }
 
     /// Spinning: 12 states with gyroscopic coupling; at Omega -> 0 it agrees with the x plane.
@@ -330,5 +793,144 @@ mod tests {
                 < 1e-6 * still.max_re_eig_per_s.abs()
         );
         assert!((slow.sensitivity_peak_db - still.sensitivity_peak_db).abs() < 1e-6);
+    }
+
+    /// Input column `b_j` (actuator current of loop j into the accelerations) and output row
+    /// `c_j = -(P s_j + (D/tau)(s_j - z_j))` of loop j: the loop of issue 5's direct form.
+    fn b_c(case: &Case, gains: &Gains, planes: usize, j: usize) -> (DVector<f64>, DVector<f64>) {
+        let r = &case.rotor;
+        let (n, nq) = (6 * planes, 2 * planes);
+        let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
+        let (pl, l) = (j / 2, j % 2);
+        let pos = [r.a_m, r.b_m];
+        let mut b = DVector::zeros(n);
+        b[nq + 2 * pl] = pos[l] * gains.k_i / r.it_kgm2;
+        b[nq + 2 * pl + 1] = gains.k_i / r.m_kg;
+        let mut c = DVector::zeros(n);
+        let ks = -(p + dg / tau);
+        c[2 * pl + 1] = ks;
+        c[2 * pl] = ks * pos[l];
+        c[2 * nq + j] = dg / tau;
+        (b, c)
+    }
+
+    /// `|S_j(jw)|` from the loop broken at its controller output, `1 / (1 - c_j (jw - A_j)^-1
+    /// b_j)`, by a complex LU solve per frequency (the direct form of issue 5).
+    fn s_direct(case: &Case, gains: &Gains, planes: usize, j: usize, w: f64) -> f64 {
+        let m = Model::new(case, *gains, case.omega, planes);
+        let aj = m.a(Some(j)).map(|v| Complex::new(v, 0.0));
+        let (b, c) = b_c(case, gains, planes, j);
+        let mut mm = -aj;
+        for d in 0..m.n() {
+            mm[(d, d)] += Complex::new(0.0, w);
+        }
+        let x = mm.lu().solve(&b.map(|v| Complex::new(v, 0.0))).unwrap();
+        let g: Complex<f64> = c.iter().zip(x.iter()).map(|(c, x)| x * *c).sum();
+        (1.0 / (Complex::new(1.0, 0.0) - g)).norm()
+    }
+
+    /// Matrix determinant lemma: `A = A_j + b_j c_j`, and the product form
+    /// `det(jw - A_j) / det(jw - A)` equals the direct form at every frequency, standstill and
+    /// spinning, both materials.
+    #[test]
+    fn product_form_equals_direct_loop_form() {
+        let mut rng = crate::util::SplitMix64::from_time();
+        println!("seed {}", rng.seed());
+        let mut worst = 0.0f64;
+        let mut cases = vec![lin(Scenario::Step), lin(Scenario::Unbalance)];
+        cases.push(CaseParams::new(Scenario::Unbalance));
+        let mut low_d = lin(Scenario::Unbalance);
+        low_d.d_as_per_m = 5.0;
+        cases.push(low_d);
+        for p in cases {
+            let c = p.resolve().unwrap();
+            let g = small_signal_gains(&c);
+            let planes = planes_at(c.omega);
+            let m = Model::new(&c, g, c.omega, planes);
+            let r = m.solve();
+            for j in 0..m.loops() {
+                // A = A_j + b_j c_j exactly as built
+                let (b, cc) = b_c(&c, &g, planes, j);
+                let diff = (m.a(Some(j)) + &b * cc.transpose() - m.a(None)).abs().max();
+                assert!(
+                    diff <= 1e-9 * m.a(None).abs().max(),
+                    "A - A_j - b c = {diff}"
+                );
+                for _ in 0..200 {
+                    let f = 10f64.powf(rng.uniform(0.0, 4.0));
+                    let w = 2.0 * PI * f;
+                    let direct = s_direct(&c, &g, planes, j, w);
+                    let prod = s2_and_slope(&r.eig, &r.zeros[j], w).0.sqrt();
+                    worst = worst.max(((prod - direct) / direct).abs());
+                }
+            }
+        }
+        println!("worst relative difference product vs direct form: {worst:.3e} (bound 1e-8)");
+        assert!(worst < 1e-8);
+    }
+
+    /// The slope `d ln|S|^2 / dw` of [`s2_and_slope`] against central differences.
+    #[test]
+    fn slope_matches_central_differences() {
+        let c = lin(Scenario::Unbalance).resolve().unwrap();
+        let r = Model::new(&c, small_signal_gains(&c), c.omega, 2).solve();
+        let mut worst = 0.0f64;
+        for k in 0..50 {
+            let w = 2.0 * PI * 10f64.powf(k as f64 * 4.0 / 49.0);
+            let h = 1e-6 * w;
+            let (_, g) = s2_and_slope(&r.eig, &r.zeros[0], w);
+            let lp = s2_and_slope(&r.eig, &r.zeros[0], w + h).0.ln();
+            let lm = s2_and_slope(&r.eig, &r.zeros[0], w - h).0.ln();
+            let fd = (lp - lm) / (2.0 * h);
+            worst = worst.max((g - fd).abs() / (g.abs() + 1e-6));
+        }
+        println!("slope vs central difference: worst relative error {worst:.3e} (bound 1e-5)");
+        assert!(worst < 1e-5);
+    }
+
+    /// Issue 10 item 1: JA and linear material differ where the physics says they must. The
+    /// JA chords reproduce small nonlinear steps of the bias state within 1 % (the chord is the
+    /// secant of those steps) and come out of the bias state from virgin.
+    #[test]
+    fn ja_gains_are_chords_of_the_load_line_solves() {
+        let c = CaseParams::new(Scenario::Step).resolve().unwrap();
+        let Material::JilesAtherton(ja) = c.material else {
+            panic!("the default is JA")
+        };
+        let g = small_signal_gains(&c);
+        let (lk_i, lk_x) = bearing_gains(&c);
+        let p0 = ja_bias_state(&c, &ja);
+        println!(
+            "JA bias state H = {:.1} A/m, M = {:.1} A/m, B = {:.4} T; k_i {:.4} N/A (mu_r = 13: {lk_i:.4}), k_x {:.1} N/m (mu_r = 13: {lk_x:.1})",
+            p0.h,
+            p0.m,
+            p0.b(),
+            g.k_i,
+            g.k_x
+        );
+        assert_eq!(g.linearised_at, AT_JA_BIAS);
+        assert!(p0.b() > 0.0 && p0.m > 0.0);
+        // an independent route to the same chord: the axis force with each magnet solved from
+        // the bias state, + magnet at i0 + di, - magnet at i0 - di
+        let em = &c.magnet;
+        let pull = |i: f64, g0: f64| {
+            em.force(
+                crate::physics::material::solve_operating_point(
+                    &c.material,
+                    p0,
+                    &em.load_line(g0, i),
+                    SOLVE_TOL_F64,
+                )
+                .point
+                .b(),
+            )
+        };
+        for d in [0.005, 0.02] {
+            let k_i_d = (pull(c.ctrl.i0_a + d, em.g0_m) - pull(c.ctrl.i0_a - d, em.g0_m)) / d;
+            println!("chord over +-{d} A: k_i {k_i_d:.4} N/A");
+            assert!(((k_i_d - g.k_i) / g.k_i).abs() < 0.01);
+        }
+        // the JA bearing is not the mu_r = 13 bearing
+        assert!(((g.k_i - lk_i) / lk_i).abs() > 0.01 || ((g.k_x - lk_x) / lk_x).abs() > 0.01);
     }
 }

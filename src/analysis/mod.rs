@@ -1,3 +1,4 @@
 //! Analyses of a case beside its time simulation.
 
+pub mod campbell;
 pub mod linear;

@@ -1,32 +1,103 @@
-//! `rotorsweep linear [case flags]`: the linearised closed loop of one case.
+//! `rotorsweep linear [case flags] [--speed-range [LO:HI[:N]]] [--bode STEM]`: the linearised
+//! closed loop of one case, its worst case over a speed range, and the picture of `|S(jw)|`.
 
 use super::case_args::CaseArgs;
-use crate::analysis::linear::{IsoZones, LINEAR_NAMES, analyse};
+use crate::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
 use crate::error::Error;
 use crate::util::fmt_f64;
+use std::path::PathBuf;
 
 /// Flags of `linear`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct LinearArgs {
     #[command(flatten)]
     pub case: CaseArgs,
+    /// Also evaluate the spinning rotor over a speed range and print the worst case
+    /// (worst_* lines): `auto` (the default when the flag has no value: the rotor's minimum
+    /// speed at 89 % depth of discharge to its maximum speed, 25 speeds), `LO:HI` or `LO:HI:N`
+    /// (rpm, N >= 2 speeds).
+    #[arg(long, value_name = "LO:HI[:N]", num_args = 0..=1, default_missing_value = "auto")]
+    pub speed_range: Option<String>,
+    /// Write the sensitivity |S(jw)| of every loop with the ISO 14839-3 zone limits:
+    /// STEM.png, STEM.svg and STEM.csv.
+    #[arg(long, value_name = "STEM")]
+    pub bode: Option<PathBuf>,
+}
+
+/// Parses `--speed-range`: `auto`, `LO:HI` or `LO:HI:N`.
+pub fn parse_speed_range(s: &str) -> Result<SpeedRange, Error> {
+    let bad = |why: &str| {
+        Error::Input(format!(
+            "--speed-range {s:?}: {why}; allowed: auto, LO:HI or LO:HI:N (rpm, 0 <= LO < HI, N >= 2 speeds)"
+        ))
+    };
+    if s == "auto" {
+        return Ok(SpeedRange::default());
+    }
+    let parts: Vec<&str> = s.split(':').collect();
+    if !(2..=3).contains(&parts.len()) {
+        return Err(bad("expected two or three fields separated by ':'"));
+    }
+    let num = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| bad(&format!("{t:?} is not a number")))
+    };
+    let (lo, hi) = (num(parts[0])?, num(parts[1])?);
+    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+        return Err(bad("need 0 <= LO < HI"));
+    }
+    let n = match parts.get(2) {
+        Some(t) => t
+            .trim()
+            .parse::<usize>()
+            .ok()
+            .filter(|n| (2..=10_000).contains(n))
+            .ok_or_else(|| bad(&format!("N = {t:?} is not a whole number in 2..=10000")))?,
+        None => SpeedRange::default().n,
+    };
+    Ok(SpeedRange {
+        lo_rpm: Some(lo),
+        hi_rpm: Some(hi),
+        n,
+    })
 }
 
 /// Runs `linear`.
 pub fn run(args: &LinearArgs) -> Result<(), Error> {
     let case = args.case.params()?.resolve()?;
+    let range = args
+        .speed_range
+        .as_deref()
+        .map(parse_speed_range)
+        .transpose()?;
     let t = std::time::Instant::now();
-    let r = analyse(&case, &IsoZones::default());
+    let r = analyse_with(&case, &IsoZones::default(), range.as_ref());
+    let wall = t.elapsed().as_secs_f64();
     let mut out = String::new();
     for (k, v) in LINEAR_NAMES.iter().zip(r.values()) {
+        if k.starts_with("worst_") && r.worst.is_none() {
+            continue;
+        }
         out.push_str(&format!("{k}={v}\n"));
     }
     out.push_str(&format!(
-        "k_i_n_per_a={}\nk_x_n_per_m={}\n",
-        fmt_f64(r.k_i),
-        fmt_f64(r.k_x)
+        "sensitivity_peak_hz={}\n",
+        fmt_f64(r.sensitivity_peak_hz)
     ));
-    out.push_str(&format!("wall_s={}\n", fmt_f64(t.elapsed().as_secs_f64())));
+    if let Some(w) = &r.worst {
+        out.push_str(&format!(
+            "speed_range_rpm={}:{}\n",
+            fmt_f64(w.lo_rpm),
+            fmt_f64(w.hi_rpm)
+        ));
+    }
+    out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
+    if let Some(stem) = &args.bode {
+        for p in crate::plot::bode::write_sensitivity(stem, &case)? {
+            out.push_str(&format!("wrote {}\n", p.display()));
+        }
+    }
     print!("{out}");
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 pub mod backend_args;
 pub mod bench;
+pub mod campbell;
 pub mod case_args;
 pub mod design;
 pub mod linear;
@@ -33,6 +34,8 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Linearised closed loop of one case: stability, damping, ISO 14839-3 sensitivity.
     Linear(linear::LinearArgs),
+    /// Campbell diagram of one case: whirl frequencies and damping of all modes against speed.
+    Campbell(campbell::CampbellArgs),
     /// Reproduce the seed paper: built-in sweeps, pictures and REPORT.md with a verdict table.
     Paper(paper::PaperArgs),
     /// Run a sweep file's cases: cases.csv, summary.json and stability maps.
@@ -52,6 +55,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Loop(a) => loop_cmd::run(&a)?,
         Command::Simulate(a) => simulate::run(&a)?,
         Command::Linear(a) => linear::run(&a)?,
+        Command::Campbell(a) => campbell::run(&a)?,
         Command::Paper(a) => paper::run(&a)?,
         Command::Sweep(a) => sweep::run(&a)?,
         Command::Merge(a) => sweep::run_merge(&a)?,

@@ -11,6 +11,8 @@
 //! Both files of a picture are rendered under temporary names and renamed into place only when
 //! both are complete, so a failure leaves neither half-written.
 
+pub mod bode;
+pub mod campbell;
 pub mod contour;
 mod lines;
 mod map;

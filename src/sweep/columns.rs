@@ -6,7 +6,7 @@
 //! metric of [`METRIC_NAMES`]. No wall time: the file is reproducible byte for byte.
 
 use super::params::PARAMS;
-use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
+use crate::analysis::linear::{LINEAR_NAMES, LinearResult, missing_value};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
@@ -74,7 +74,7 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
         None => f.extend(
             LINEAR_NAMES
                 .iter()
-                .map(|n| (*n, if *n == "iso_zone" { "-" } else { "NaN" }.to_string())),
+                .map(|n| (*n, missing_value(n).to_string())),
         ),
     }
     f

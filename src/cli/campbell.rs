@@ -1,0 +1,101 @@
+//! `rotorsweep campbell [case flags] [--rpm-range LO:HI:STEP] [--out DIR]`: the Campbell
+//! diagram of one case ([`crate::analysis::campbell`]): DIR/campbell.csv (every mode at every
+//! speed), DIR/critical_speeds.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
+//! used: the speed is what the diagram sweeps.
+
+use super::case_args::CaseArgs;
+use crate::analysis::campbell::campbell;
+use crate::error::Error;
+use crate::physics::flywheel::rad_s_to_rpm;
+use crate::util::fmt_f64;
+use std::path::PathBuf;
+
+/// Flags of `campbell`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CampbellArgs {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Speeds LO:HI:STEP (rpm, 0 <= LO < HI, STEP > 0, at most 10,000 speeds); default
+    /// 0:MAX:250 with MAX the rotor's maximum speed.
+    #[arg(long, value_name = "LO:HI:STEP")]
+    pub rpm_range: Option<String>,
+    /// Output folder (created if missing); default `campbell`.
+    #[arg(long, value_name = "DIR", default_value = "campbell")]
+    pub out: PathBuf,
+}
+
+/// Parses `LO:HI:STEP` into the speeds LO, LO + STEP, ..., and HI itself.
+pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
+    let bad = |why: String| {
+        Error::Input(format!(
+            "--rpm-range {s:?}: {why}; allowed: LO:HI:STEP in rpm with 0 <= LO < HI, STEP > 0, at most 10000 speeds"
+        ))
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    if parts.len() != 3 {
+        return Err(bad("expected three fields separated by ':'".into()));
+    }
+    let mut v = [0.0; 3];
+    for (k, t) in parts.iter().enumerate() {
+        v[k] = t
+            .trim()
+            .parse::<f64>()
+            .map_err(|_| bad(format!("{t:?} is not a number")))?;
+    }
+    let [lo, hi, step] = v;
+    if !(lo.is_finite() && hi.is_finite() && step.is_finite() && lo >= 0.0 && hi > lo && step > 0.0)
+    {
+        return Err(bad("need 0 <= LO < HI and STEP > 0".into()));
+    }
+    let n = ((hi - lo) / step * (1.0 + 1e-12)).floor() as usize + 1;
+    if n > 10_000 {
+        return Err(bad(format!("{n} speeds")));
+    }
+    let mut rpms: Vec<f64> = (0..n).map(|k| lo + k as f64 * step).collect();
+    if rpms.last().is_some_and(|&r| hi - r > 1e-9 * hi) {
+        rpms.push(hi);
+    }
+    Ok(rpms)
+}
+
+/// Runs `campbell`.
+pub fn run(args: &CampbellArgs) -> Result<(), Error> {
+    let case = args.case.params()?.resolve()?;
+    let rpms = match &args.rpm_range {
+        Some(s) => parse_rpm_range(s)?,
+        None => {
+            let max = rad_s_to_rpm(case.design.omega_max);
+            parse_rpm_range(&format!("0:{max}:250"))?
+        }
+    };
+    let c = campbell(&case, &rpms);
+    std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
+    let modes = args.out.join("campbell.csv");
+    let crit = args.out.join("critical_speeds.csv");
+    let stem = args.out.join("campbell");
+    let title = format!(
+        "Campbell diagram ({} material, P = {} A/m, D = {} A s/m, beta = {})",
+        case.material_kind.name(),
+        case.ctrl.p_a_per_m,
+        case.ctrl.d_as_per_m,
+        case.design.beta
+    );
+    crate::plot::campbell::campbell_picture(&stem, &title, &c)?;
+    crate::output::write_atomic(&modes, c.modes_csv().as_bytes())?;
+    crate::output::write_atomic(&crit, c.criticals_csv().as_bytes())?;
+    for k in &c.criticals {
+        println!(
+            "critical speed: {} rpm ({} whirl mode {}, {} Hz, damping ratio {})",
+            fmt_f64(k.rpm),
+            k.whirl.name(),
+            k.rank,
+            fmt_f64(k.freq_hz),
+            fmt_f64(k.damping_ratio)
+        );
+    }
+    for p in [&modes, &crit] {
+        println!("wrote {}", p.display());
+    }
+    println!("wrote {}.png\nwrote {}.svg", stem.display(), stem.display());
+    Ok(())
+}

@@ -1,0 +1,49 @@
+//! Issue 10 item 3: the cost of the linear analysis per case on one core: <= 100 us at
+//! standstill and <= 300 us spinning (issue 5's direct form took 1.6-2 ms and 13-17 ms). The
+//! figure is the median over cases of a P x D grid (each case timed as the best of 3 runs, so a
+//! busy neighbour on the machine does not count). Release builds only: a debug build is ~20x
+//! slower and says nothing about the budget.
+
+use rotorsweep::analysis::linear::{IsoZones, analyse};
+use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
+use std::time::Instant;
+
+fn median_us(scenario: Scenario, material: MaterialKind) -> (f64, f64) {
+    let mut t = Vec::new();
+    for p_k in 0..6 {
+        for d_k in 0..6 {
+            let mut p = CaseParams::new(scenario);
+            p.material = material;
+            p.p_a_per_m = 4000.0 + 3000.0 * p_k as f64;
+            p.d_as_per_m = 20.0 + 40.0 * d_k as f64;
+            let c = p.resolve().unwrap();
+            let best = (0..3)
+                .map(|_| {
+                    let s = Instant::now();
+                    std::hint::black_box(analyse(&c, &IsoZones::default()));
+                    s.elapsed().as_secs_f64()
+                })
+                .fold(f64::INFINITY, f64::min);
+            t.push(best * 1e6);
+        }
+    }
+    t.sort_by(|a, b| a.total_cmp(b));
+    (t[t.len() / 2], t[t.len() - 1])
+}
+
+#[test]
+#[cfg_attr(debug_assertions, ignore = "timing: run with --release")]
+fn linear_analysis_costs_at_most_100_us_standstill_and_300_us_spinning() {
+    for (scenario, budget) in [(Scenario::Step, 100.0), (Scenario::Unbalance, 300.0)] {
+        for material in [MaterialKind::Linear, MaterialKind::Ja] {
+            let (med, worst) = median_us(scenario, material);
+            println!(
+                "{scenario:?} {material:?}: median {med:.1} us per case, slowest {worst:.1} us (budget {budget} us)"
+            );
+            assert!(
+                med <= budget,
+                "{scenario:?} {material:?}: {med:.1} us > {budget} us"
+            );
+        }
+    }
+}
