@@ -180,6 +180,21 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
     }
 }
 
+/// Step of [`default_rpms`] (rpm).
+pub const DEFAULT_RPM_STEP: f64 = 250.0;
+
+/// The default speeds of a Campbell diagram: 0 to the rotor's maximum speed in steps of
+/// [`DEFAULT_RPM_STEP`], the maximum speed itself last.
+pub fn default_rpms(case: &Case) -> Vec<f64> {
+    let max = crate::physics::flywheel::rad_s_to_rpm(case.design.omega_max);
+    let n = (max / DEFAULT_RPM_STEP).floor() as usize;
+    let mut v: Vec<f64> = (0..=n).map(|k| k as f64 * DEFAULT_RPM_STEP).collect();
+    if max - v[n] > 1e-9 * max {
+        v.push(max);
+    }
+    v
+}
+
 /// The Campbell diagram of `case` at the speeds `rpms` (rpm, increasing).
 pub fn campbell(case: &Case, rpms: &[f64]) -> Campbell {
     let points: Vec<SpeedPoint> = rpms.iter().map(|&r| modes_at(case, r)).collect();

@@ -6,7 +6,6 @@
 use super::case_args::CaseArgs;
 use crate::analysis::campbell::campbell;
 use crate::error::Error;
-use crate::physics::flywheel::rad_s_to_rpm;
 use crate::util::fmt_f64;
 use std::path::PathBuf;
 
@@ -63,10 +62,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     let case = args.case.params()?.resolve()?;
     let rpms = match &args.rpm_range {
         Some(s) => parse_rpm_range(s)?,
-        None => {
-            let max = rad_s_to_rpm(case.design.omega_max);
-            parse_rpm_range(&format!("0:{max}:250"))?
-        }
+        None => crate::analysis::campbell::default_rpms(&case),
     };
     let c = campbell(&case, &rpms);
     std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;

@@ -57,7 +57,7 @@ pub fn write_sensitivity(stem: &Path, case: &Case) -> Result<Vec<PathBuf>, Error
         });
     }
     let title = format!(
-        "Sensitivity |S(jw)| of each loop ({}, {} rpm, P = {} A/m, D = {} A s/m)",
+        "|S(jw)|: {}, {} rpm, P {} A/m, D {} A s/m",
         case.material_kind.name(),
         case.rpm,
         case.ctrl.p_a_per_m,
