@@ -4,7 +4,6 @@
 //! used: the speed is what the diagram sweeps.
 
 use super::case_args::CaseArgs;
-use crate::analysis::campbell::campbell;
 use crate::error::Error;
 use crate::util::fmt_f64;
 use std::path::PathBuf;
@@ -64,21 +63,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         Some(s) => parse_rpm_range(s)?,
         None => crate::analysis::campbell::default_rpms(&case),
     };
-    let c = campbell(&case, &rpms);
-    std::fs::create_dir_all(&args.out).map_err(|e| Error::io(&args.out, e))?;
-    let modes = args.out.join("campbell.csv");
-    let crit = args.out.join("critical_speeds.csv");
-    let stem = args.out.join("campbell");
-    let title = format!(
-        "Campbell diagram ({} material, P = {} A/m, D = {} A s/m, beta = {})",
-        case.material_kind.name(),
-        case.ctrl.p_a_per_m,
-        case.ctrl.d_as_per_m,
-        case.design.beta
-    );
-    crate::plot::campbell::campbell_picture(&stem, &title, &c)?;
-    crate::output::write_atomic(&modes, c.modes_csv().as_bytes())?;
-    crate::output::write_atomic(&crit, c.criticals_csv().as_bytes())?;
+    let (c, files) = crate::plot::campbell::write_campbell(&args.out, &case, &rpms)?;
     for k in &c.criticals {
         println!(
             "critical speed: {} rpm ({} whirl mode {}, {} Hz, damping ratio {})",
@@ -89,9 +74,8 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
             fmt_f64(k.damping_ratio)
         );
     }
-    for p in [&modes, &crit] {
+    for p in files {
         println!("wrote {}", p.display());
     }
-    println!("wrote {}.png\nwrote {}.svg", stem.display(), stem.display());
     Ok(())
 }

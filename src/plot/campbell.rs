@@ -3,9 +3,42 @@
 //! (critical speeds); (b) the damping ratio of the same modes.
 
 use super::{Panel, Series, Style, line_panels};
-use crate::analysis::campbell::{Campbell, Whirl};
+use crate::analysis::campbell::{Campbell, Whirl, campbell};
+use crate::case::Case;
 use crate::error::Error;
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+/// Computes the Campbell diagram of `case` at `rpms` and writes `dir/campbell.csv` (every mode
+/// at every speed), `dir/critical_speeds.csv`, `dir/campbell.png` and `dir/campbell.svg`
+/// (`dir` is created if missing). Returns the diagram and the paths written (`campbell` and
+/// `paper` share it).
+pub fn write_campbell(
+    dir: &Path,
+    case: &Case,
+    rpms: &[f64],
+) -> Result<(Campbell, Vec<PathBuf>), Error> {
+    let c = campbell(case, rpms);
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let modes = dir.join("campbell.csv");
+    let crit = dir.join("critical_speeds.csv");
+    let title = format!(
+        "Campbell diagram ({} material, P = {} A/m, D = {} A s/m, beta = {})",
+        case.material_kind.name(),
+        case.ctrl.p_a_per_m,
+        case.ctrl.d_as_per_m,
+        case.design.beta
+    );
+    campbell_picture(&dir.join("campbell"), &title, &c)?;
+    crate::output::write_atomic(&modes, c.modes_csv().as_bytes())?;
+    crate::output::write_atomic(&crit, c.criticals_csv().as_bytes())?;
+    let files = vec![
+        modes,
+        crit,
+        dir.join("campbell.png"),
+        dir.join("campbell.svg"),
+    ];
+    Ok((c, files))
+}
 
 /// Draws `c` into `<stem>.png` and `<stem>.svg` under `title`.
 pub fn campbell_picture(stem: &Path, title: &str, c: &Campbell) -> Result<(), Error> {
