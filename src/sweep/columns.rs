@@ -8,7 +8,7 @@
 //! file is reproducible byte for byte.
 
 use super::params::{CASE_BLOCK, PARAMS, ParamSpec};
-use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
+use crate::analysis::linear::{LINEAR_NAMES, LinearResult, missing_value};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
@@ -98,7 +98,7 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
         None => f.extend(
             LINEAR_NAMES
                 .iter()
-                .map(|n| (*n, if *n == "iso_zone" { "-" } else { "NaN" }.to_string())),
+                .map(|n| (*n, missing_value(n).to_string())),
         ),
     }
     f
