@@ -31,12 +31,15 @@ fn paper_writes_report_pictures_and_data() {
         "n_cells 16 vs 4",
         "beta x P",
         "Fig. 4: von Mises stress against radius",
+        "Campbell diagram of the design point",
     ] {
         assert!(report.contains(must), "REPORT.md lacks {must:?}");
     }
     for f in [
         "fig03_design.png",
         "fig04_stress.png",
+        "campbell/campbell.png",
+        "campbell/shell_modes.csv",
         "fig09_loop.svg",
         "fig11_step_response.png",
         "fig12_currents.png",

@@ -1,6 +1,7 @@
 //! `rotorsweep campbell [case flags] [--rpm-range LO:HI:STEP] [--out DIR]`: the Campbell
-//! diagram of one case ([`crate::analysis::campbell`]): DIR/campbell.csv (every mode at every
-//! speed), DIR/critical_speeds.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
+//! diagram of one case ([`crate::analysis::campbell`]) with the rotor's shell modes
+//! (`--frame stationary|rotating`): DIR/campbell.csv (every rigid-body mode at every speed),
+//! DIR/critical_speeds.csv, DIR/shell_modes.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
 //! used: the speed is what the diagram sweeps.
 
 use super::case_args::CaseArgs;
@@ -17,6 +18,9 @@ pub struct CampbellArgs {
     /// 0:MAX:250 with MAX the rotor's maximum speed.
     #[arg(long, value_name = "LO:HI:STEP")]
     pub rpm_range: Option<String>,
+    /// Frame of the shell-mode lines: stationary (inertial, the default) or rotating.
+    #[arg(long, value_name = "FRAME", default_value = "stationary")]
+    pub frame: String,
     /// Output folder (created if missing); default `campbell`.
     #[arg(long, value_name = "DIR", default_value = "campbell")]
     pub out: PathBuf,
@@ -63,7 +67,13 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         Some(s) => parse_rpm_range(s)?,
         None => crate::analysis::campbell::default_rpms(&case),
     };
-    let (c, files) = crate::plot::campbell::write_campbell(&args.out, &case, &rpms)?;
+    let frame = crate::physics::shell::Frame::parse(&args.frame).ok_or_else(|| {
+        Error::Input(format!(
+            "--frame {}: must be stationary or rotating",
+            args.frame
+        ))
+    })?;
+    let (c, files) = crate::plot::campbell::write_campbell(&args.out, &case, &rpms, frame)?;
     for k in &c.criticals {
         println!(
             "critical speed: {} rpm ({} whirl mode {}, {} Hz, damping ratio {})",

@@ -145,8 +145,11 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
     v.extend(rows);
     let (rows, gains, bg) = sections::maps(&run)?;
     v.extend(rows);
+    let (rows, campbell_pictures) = sections::rotor_modes(&run, &bg)?;
+    v.extend(rows);
     run.say("pictures");
-    let pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
+    let mut pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
+    pictures.extend(campbell_pictures);
     let report = table::report(&v, &info, &pictures);
     write_atomic(out.join("REPORT.md"), report.as_bytes())?;
     Ok(PaperOutput {

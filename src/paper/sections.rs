@@ -495,12 +495,66 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         agrees: None,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
     });
-    // Sec. 3.2, Fig. 5: the rotor's shell modes (MODEL.md §10), and the beta x P cells they
-    // rule out.
-    v.extend(super::shell::shell_verdicts(
-        crate::physics::shell::DEFAULT_YOUNGS_MODULUS_PA,
-        &bg,
-        "",
-    ));
     Ok((v, gains, bg))
+}
+
+/// Sec. 3.2 and Fig. 5: the Campbell diagram of the paper's design point (JA bearing, rigid-body
+/// modes and the n = 2, 3 shell modes, stationary frame) into `out/campbell/`, its critical
+/// speeds and the linear model's worst case over the operating speed range, then the shell-mode
+/// rows (MODEL.md §10) with the beta x P cells they rule out. Returns the rows and the pictures.
+pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<String>), Error> {
+    use crate::analysis::linear::{IsoZones, SpeedRange, analyse_with};
+    use crate::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, Frame};
+    run.say("Campbell diagram of the design point");
+    let case = CaseParams::new(Scenario::Unbalance).resolve()?;
+    let rpms = crate::analysis::campbell::default_rpms(&case);
+    let (c, _) = crate::plot::campbell::write_campbell(
+        &run.out.join("campbell"),
+        &case,
+        &rpms,
+        Frame::Stationary,
+    )?;
+    let picture = "campbell/campbell.png";
+    let lin = analyse_with(&case, &IsoZones::default(), Some(&SpeedRange::default()));
+    let criticals = c
+        .criticals
+        .iter()
+        .map(|k| format!("{:.0} rpm ({} whirl)", k.rpm, k.whirl.name()))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let worst = lin.worst.as_ref().map_or("not computed".to_string(), |w| {
+        format!(
+            "worst over {:.0}-{:.0} rpm: sensitivity peak {:.2} dB (zone {}) at {:.0} rpm, least damping ratio {:.4}",
+            flywheel::rad_s_to_rpm(case.design.omega_min),
+            flywheel::rad_s_to_rpm(case.design.omega_max),
+            w.sensitivity_peak_db,
+            w.iso_zone,
+            w.at_rpm,
+            w.min_damping_ratio
+        )
+    });
+    let mut v = vec![Verdict {
+        source:
+            "Beyond the paper: Campbell diagram of the design point (JA bearing, 0 to max speed)"
+                .into(),
+        paper: "(rigid rotor assumed; no Campbell diagram of the bearing modes)".into(),
+        measured: format!(
+            "k_i {:.2} N/A, k_x {:.0} N/m about the bias state; critical speeds (1x crossings): {}; {worst}",
+            lin.k_i,
+            lin.k_x,
+            if criticals.is_empty() {
+                "none".into()
+            } else {
+                criticals
+            },
+        ),
+        agrees: None,
+        picture: picture.into(),
+    }];
+    v.extend(super::shell::shell_verdicts(
+        DEFAULT_YOUNGS_MODULUS_PA,
+        beta_gains,
+        picture,
+    ));
+    Ok((v, vec![picture.into(), "campbell/campbell.svg".into()]))
 }
