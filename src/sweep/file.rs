@@ -18,7 +18,7 @@
 //! values = [40.0, 60.0]              # or random = { min, max, n, seed }
 //! ```
 
-use super::params;
+use super::params::{self, ParamSpec};
 use super::plan::{Axis, Combine, Plan, PlanAxis};
 use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
@@ -149,350 +149,23 @@ pub fn load(path: &Path) -> Result<Plan, Error> {
     parse(path, &text)
 }
 
-/// Parses and checks sweep-file `text` (read from `path`, named in errors).
+/// Parses and checks sweep-file `text` (read from `path`, named in errors), in named steps:
+/// the TOML itself, the name, the scenario, `[base]`, `combine`, each `[[axis]]`, the case
+/// count and the maps.
 pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
-    let err = |line: usize, msg: String| Error::SweepFile {
-        path: path.to_path_buf(),
-        msg: if line > 0 {
-            format!("line {line}: {msg}")
-        } else {
-            msg
-        },
-    };
-    let line = |span: std::ops::Range<usize>| line_of(text, span.start);
-    let raw: RawSweep = toml::from_str(text).map_err(|e| {
-        let l = e.span().map(|s| line_of(text, s.start)).unwrap_or(0);
-        let src = text.lines().nth(l.max(1) - 1).unwrap_or("").trim();
-        if l > 0 && !src.is_empty() {
-            err(l, format!("`{src}`: {}", e.message().trim()))
-        } else {
-            err(l, e.message().trim().to_string())
-        }
-    })?;
-
-    let name = raw.name.get_ref().clone();
-    if name.is_empty()
-        || !name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
-        || name.starts_with('.')
-    {
-        return Err(err(
-            line(raw.name.span()),
-            format!(
-                "name = \"{name}\": must be a non-empty file name of letters, digits, '_', '-' or '.'"
-            ),
-        ));
-    }
-    let scenario = match &raw.scenario {
-        None => Scenario::Step,
-        Some(s) => Scenario::parse(s.get_ref()).map_err(|_| {
-            err(
-                line(s.span()),
-                format!(
-                    "scenario = \"{}\": unknown scenario; allowed are \"step\" or \"unbalance\"",
-                    s.get_ref()
-                ),
-            )
-        })?,
-    };
-
-    let mut base = CaseParams::new(scenario);
-    let mut base_keys = Vec::new();
-    for (key, v) in &raw.base {
-        let l = line(v.span());
-        let Some(spec) = params::spec(key) else {
-            let hint = if TOP_LEVEL.contains(&key.as_str()) {
-                " (top-level keys must come before the first table: in TOML a key after [base] belongs to [base])"
-            } else {
-                ""
-            };
-            return Err(err(
-                l,
-                format!(
-                    "[base] {key}: unknown parameter{hint}; known are {}",
-                    params::known_names()
-                ),
-            ));
-        };
-        let value = params::from_toml(spec, v.get_ref())
-            .map_err(|m| err(l, format!("[base] {key}: {m}")))?;
-        params::set_param(&mut base, key, value)
-            .map_err(|m| err(l, format!("[base] {key}: {m}")))?;
-        base_keys.push((spec.name, l));
-    }
-
-    let combine_name = raw
-        .combine
-        .as_ref()
-        .map(|c| (c.get_ref().as_str(), line(c.span())))
-        .unwrap_or(("grid", 0));
-    let combine = match (combine_name.0, &raw.lhs) {
-        ("grid", None) => Combine::Grid,
-        ("zip", None) => Combine::Zip,
-        ("lhs", Some(l)) => {
-            let r = l.get_ref();
-            if r.n == 0 {
-                return Err(err(
-                    line(l.span()),
-                    "lhs.n = 0: empty sweep; must be >= 1".into(),
-                ));
-            }
-            Combine::Lhs {
-                n: r.n,
-                seed: r.seed,
-            }
-        }
-        ("lhs", None) => {
-            return Err(err(
-                combine_name.1,
-                "combine = \"lhs\" needs lhs = { n = CASES, seed = SEED }".into(),
-            ));
-        }
-        ("grid" | "zip", Some(l)) => {
-            return Err(err(
-                line(l.span()),
-                format!(
-                    "lhs: only used with combine = \"lhs\" (combine is \"{}\")",
-                    combine_name.0
-                ),
-            ));
-        }
-        (other, _) => {
-            return Err(err(
-                combine_name.1,
-                format!("combine = \"{other}\": allowed are \"grid\", \"zip\" or \"lhs\""),
-            ));
-        }
-    };
-    let is_lhs = matches!(combine, Combine::Lhs { .. });
-
+    let cx = Cx { path, text };
+    let raw = cx.toml()?;
+    let name = cx.name(&raw)?;
+    let scenario = cx.scenario(&raw)?;
+    let (base, base_keys) = cx.base(&raw, scenario)?;
+    let combine = cx.combine(&raw)?;
     let mut axes: Vec<PlanAxis> = Vec::new();
     for a in &raw.axis {
-        let al = line(a.span());
-        let ra = a.get_ref();
-        let pname = ra.param.get_ref();
-        let pl = line(ra.param.span());
-        let Some(spec) = params::spec(pname) else {
-            return Err(err(
-                pl,
-                format!(
-                    "[[axis]] param = \"{pname}\": unknown parameter; known are {}",
-                    params::known_names()
-                ),
-            ));
-        };
-        let what = format!("[[axis]] param = \"{pname}\"");
-        if axes.iter().any(|x| x.param == spec.name) {
-            return Err(err(pl, format!("{what}: swept by two axes; sweep it once")));
-        }
-        if let Some((_, bl)) = base_keys.iter().find(|(k, _)| *k == spec.name) {
-            return Err(err(
-                pl,
-                format!("{what}: also set in [base] (line {bl}); set it in one place"),
-            ));
-        }
-        let given = [ra.range.is_some(), ra.values.is_some(), ra.random.is_some()]
-            .iter()
-            .filter(|&&g| g)
-            .count();
-        if given != 1 {
-            return Err(err(
-                al,
-                format!("{what}: give exactly one of range, values or random (found {given})"),
-            ));
-        }
-        let axis = if let Some(r) = &ra.range {
-            let rl = line(r.span());
-            let rr = r.get_ref();
-            if spec.kind == params::Kind::Material {
-                return Err(err(
-                    rl,
-                    format!("{what}: material takes values = [\"ja\", \"linear\"], not a range"),
-                ));
-            }
-            if !(rr.start.is_finite() && rr.stop.is_finite()) {
-                return Err(err(
-                    rl,
-                    format!("{what}: range start and stop must be finite"),
-                ));
-            }
-            if rr.log && !(rr.start > 0.0 && rr.stop > 0.0) {
-                return Err(err(
-                    rl,
-                    format!("{what}: log = true needs start > 0 and stop > 0"),
-                ));
-            }
-            let steps = match (rr.steps, is_lhs) {
-                (Some(_), true) => {
-                    return Err(err(
-                        rl,
-                        format!(
-                            "{what}: range.steps is not used with combine = \"lhs\" (lhs.n sets the case count); remove it"
-                        ),
-                    ));
-                }
-                (None, true) => 0,
-                (None, false) => {
-                    return Err(err(
-                        rl,
-                        format!(
-                            "{what}: range needs steps (number of points, both ends included, >= 1)"
-                        ),
-                    ));
-                }
-                (Some(0), false) => {
-                    return Err(err(
-                        rl,
-                        format!("{what}: empty axis (range.steps = 0); must be >= 1"),
-                    ));
-                }
-                (Some(s), false) => s,
-            };
-            Axis::Range {
-                start: rr.start,
-                stop: rr.stop,
-                steps,
-                log: rr.log,
-            }
-        } else if let Some(v) = &ra.values {
-            let vl = line(v.span());
-            if v.get_ref().is_empty() {
-                return Err(err(
-                    vl,
-                    format!("{what}: empty axis (values = []); give at least one value"),
-                ));
-            }
-            let mut vals = Vec::with_capacity(v.get_ref().len());
-            for (j, x) in v.get_ref().iter().enumerate() {
-                let value = params::from_toml(spec, x.get_ref())
-                    .map_err(|m| err(line(x.span()), format!("{what}: values[{j}]: {m}")))?;
-                let mut probe = base.clone();
-                params::set_param(&mut probe, spec.name, value)
-                    .map_err(|m| err(line(x.span()), format!("{what}: values[{j}]: {m}")))?;
-                vals.push(value);
-            }
-            Axis::Values(vals)
-        } else {
-            let r = ra.random.as_ref().expect("one of three");
-            let rl = line(r.span());
-            let rr = r.get_ref();
-            if is_lhs {
-                return Err(err(
-                    rl,
-                    format!(
-                        "{what}: random axes are not used with combine = \"lhs\"; give range = {{ start, stop }}"
-                    ),
-                ));
-            }
-            if spec.kind != params::Kind::Number {
-                return Err(err(
-                    rl,
-                    format!("{what}: random draws need a continuous parameter; use values"),
-                ));
-            }
-            if rr.n == 0 {
-                return Err(err(
-                    rl,
-                    format!("{what}: empty axis (random.n = 0); must be >= 1"),
-                ));
-            }
-            if !(rr.min.is_finite() && rr.max.is_finite() && rr.min <= rr.max) {
-                return Err(err(
-                    rl,
-                    format!(
-                        "{what}: random needs finite min <= max (min = {}, max = {})",
-                        rr.min, rr.max
-                    ),
-                ));
-            }
-            Axis::Random {
-                min: rr.min,
-                max: rr.max,
-                n: rr.n,
-                seed: rr.seed,
-            }
-        };
-        axes.push(PlanAxis {
-            param: spec.name,
-            axis,
-            line: al,
-        });
+        let axis = cx.axis(a, &axes, &base, &base_keys, combine)?;
+        axes.push(axis);
     }
-
-    let n_cases = match combine {
-        Combine::Grid => axes
-            .iter()
-            .try_fold(1u64, |n, a| n.checked_mul(a.axis.len())),
-        Combine::Zip => {
-            if let Some(first) = axes.first() {
-                if let Some(b) = axes.iter().find(|b| b.axis.len() != first.axis.len()) {
-                    return Err(err(
-                        b.line,
-                        format!(
-                            "combine = \"zip\" needs axes of equal length: {} has {} values, {} has {}",
-                            first.param,
-                            first.axis.len(),
-                            b.param,
-                            b.axis.len()
-                        ),
-                    ));
-                }
-                Some(first.axis.len())
-            } else {
-                Some(1)
-            }
-        }
-        Combine::Lhs { n, .. } => Some(n),
-    };
-    let n_cases = match n_cases {
-        Some(n) if n <= MAX_CASES => n,
-        _ => {
-            return Err(err(
-                0,
-                format!("more than {MAX_CASES} cases; split the sweep"),
-            ));
-        }
-    };
-
-    let mut maps = Vec::new();
-    for m in &raw.maps {
-        let ml = line(m.span());
-        let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
-        let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
-        let [p1, p2] = pair[..] else {
-            return Err(err(
-                ml,
-                format!("maps: each map is a pair of axis parameters, found {pair:?}"),
-            ));
-        };
-        let find = |p: &str| {
-            axes.iter().position(|a| a.param == p).ok_or_else(|| {
-                err(
-                    ml,
-                    format!("maps: \"{p}\" is not an axis of this sweep; axes are: {names}"),
-                )
-            })
-        };
-        let (a1, a2) = (find(p1)?, find(p2)?);
-        if a1 == a2 {
-            return Err(err(
-                ml,
-                format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
-            ));
-        }
-        if combine != Combine::Grid {
-            return Err(err(
-                ml,
-                format!(
-                    "maps need combine = \"grid\" (combine is \"{}\")",
-                    combine.name()
-                ),
-            ));
-        }
-        maps.push((a1, a2));
-    }
-
+    let n_cases = cx.case_count(&axes, combine)?;
+    let maps = cx.maps(&raw, &axes, combine)?;
     Ok(Plan {
         path: path.to_path_buf(),
         name,
@@ -505,6 +178,400 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         n_cases,
         linear: raw.linear.unwrap_or(true),
     })
+}
+
+/// `[base]` keys with their lines.
+type BaseKeys = Vec<(&'static str, usize)>;
+
+/// The file being parsed: its path and text, for errors with lines.
+struct Cx<'a> {
+    path: &'a Path,
+    text: &'a str,
+}
+
+impl Cx<'_> {
+    /// A sweep-file error at `line` (0: no line).
+    fn err(&self, line: usize, msg: String) -> Error {
+        Error::SweepFile {
+            path: self.path.to_path_buf(),
+            msg: if line > 0 {
+                format!("line {line}: {msg}")
+            } else {
+                msg
+            },
+        }
+    }
+
+    /// The line where `span` starts.
+    fn line(&self, span: std::ops::Range<usize>) -> usize {
+        line_of(self.text, span.start)
+    }
+
+    /// The TOML read into [`RawSweep`]; a parse error quotes the offending line.
+    fn toml(&self) -> Result<RawSweep, Error> {
+        toml::from_str(self.text).map_err(|e| {
+            let l = e.span().map(|s| line_of(self.text, s.start)).unwrap_or(0);
+            let src = self.text.lines().nth(l.max(1) - 1).unwrap_or("").trim();
+            if l > 0 && !src.is_empty() {
+                self.err(l, format!("`{src}`: {}", e.message().trim()))
+            } else {
+                self.err(l, e.message().trim().to_string())
+            }
+        })
+    }
+
+    /// `name`: a file name (the default output folder).
+    fn name(&self, raw: &RawSweep) -> Result<String, Error> {
+        let name = raw.name.get_ref().clone();
+        if name.is_empty()
+            || !name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.".contains(c))
+            || name.starts_with('.')
+        {
+            return Err(self.err(
+                self.line(raw.name.span()),
+                format!(
+                    "name = \"{name}\": must be a non-empty file name of letters, digits, '_', '-' or '.'"
+                ),
+            ));
+        }
+        Ok(name)
+    }
+
+    /// `scenario` (default step).
+    fn scenario(&self, raw: &RawSweep) -> Result<Scenario, Error> {
+        match &raw.scenario {
+            None => Ok(Scenario::Step),
+            Some(s) => Scenario::parse(s.get_ref()).map_err(|_| {
+                self.err(
+                    self.line(s.span()),
+                    format!(
+                        "scenario = \"{}\": unknown scenario; allowed are \"step\" or \"unbalance\"",
+                        s.get_ref()
+                    ),
+                )
+            }),
+        }
+    }
+
+    /// `[base]`: the MODEL.md defaults of `scenario` with every key applied, and the keys
+    /// with their lines.
+    fn base(
+        &self,
+        raw: &RawSweep,
+        scenario: Scenario,
+    ) -> Result<(CaseParams, BaseKeys), Error> {
+        let mut base = CaseParams::new(scenario);
+        let mut base_keys = Vec::new();
+        for (key, v) in &raw.base {
+            let l = self.line(v.span());
+            let Some(spec) = params::spec(key) else {
+                let hint = if TOP_LEVEL.contains(&key.as_str()) {
+                    " (top-level keys must come before the first table: in TOML a key after [base] belongs to [base])"
+                } else {
+                    ""
+                };
+                return Err(self.err(
+                    l,
+                    format!(
+                        "[base] {key}: unknown parameter{hint}; known are {}",
+                        params::known_names()
+                    ),
+                ));
+            };
+            let value = params::from_toml(spec, v.get_ref())
+                .map_err(|m| self.err(l, format!("[base] {key}: {m}")))?;
+            (spec.set)(&mut base, value).map_err(|m| self.err(l, format!("[base] {key}: {m}")))?;
+            base_keys.push((spec.name, l));
+        }
+        Ok((base, base_keys))
+    }
+
+    /// `combine` (default grid) with its `lhs` settings.
+    fn combine(&self, raw: &RawSweep) -> Result<Combine, Error> {
+        let (name, cl) = raw
+            .combine
+            .as_ref()
+            .map(|c| (c.get_ref().as_str(), self.line(c.span())))
+            .unwrap_or(("grid", 0));
+        match (name, &raw.lhs) {
+            ("grid", None) => Ok(Combine::Grid),
+            ("zip", None) => Ok(Combine::Zip),
+            ("lhs", Some(l)) => {
+                let r = l.get_ref();
+                if r.n == 0 {
+                    return Err(self.err(
+                        self.line(l.span()),
+                        "lhs.n = 0: empty sweep; must be >= 1".into(),
+                    ));
+                }
+                Ok(Combine::Lhs {
+                    n: r.n,
+                    seed: r.seed,
+                })
+            }
+            ("lhs", None) => Err(self.err(
+                cl,
+                "combine = \"lhs\" needs lhs = { n = CASES, seed = SEED }".into(),
+            )),
+            ("grid" | "zip", Some(l)) => Err(self.err(
+                self.line(l.span()),
+                format!("lhs: only used with combine = \"lhs\" (combine is \"{name}\")"),
+            )),
+            (other, _) => Err(self.err(
+                cl,
+                format!("combine = \"{other}\": allowed are \"grid\", \"zip\" or \"lhs\""),
+            )),
+        }
+    }
+
+    /// One `[[axis]]`: a known parameter, swept once and not also in `[base]`, with exactly
+    /// one of range, values or random.
+    fn axis(
+        &self,
+        a: &Spanned<RawAxis>,
+        earlier: &[PlanAxis],
+        base: &CaseParams,
+        base_keys: &[(&'static str, usize)],
+        combine: Combine,
+    ) -> Result<PlanAxis, Error> {
+        let al = self.line(a.span());
+        let ra = a.get_ref();
+        let pname = ra.param.get_ref();
+        let pl = self.line(ra.param.span());
+        let Some(spec) = params::spec(pname) else {
+            return Err(self.err(
+                pl,
+                format!(
+                    "[[axis]] param = \"{pname}\": unknown parameter; known are {}",
+                    params::known_names()
+                ),
+            ));
+        };
+        let what = format!("[[axis]] param = \"{pname}\"");
+        if earlier.iter().any(|x| x.param == spec.name) {
+            return Err(self.err(pl, format!("{what}: swept by two axes; sweep it once")));
+        }
+        if let Some((_, bl)) = base_keys.iter().find(|(k, _)| *k == spec.name) {
+            return Err(self.err(
+                pl,
+                format!("{what}: also set in [base] (line {bl}); set it in one place"),
+            ));
+        }
+        let given = [ra.range.is_some(), ra.values.is_some(), ra.random.is_some()]
+            .iter()
+            .filter(|&&g| g)
+            .count();
+        if given != 1 {
+            return Err(self.err(
+                al,
+                format!("{what}: give exactly one of range, values or random (found {given})"),
+            ));
+        }
+        let is_lhs = matches!(combine, Combine::Lhs { .. });
+        let axis = if let Some(r) = &ra.range {
+            self.range_axis(r, spec, &what, is_lhs)?
+        } else if let Some(v) = &ra.values {
+            self.values_axis(v, spec, &what, base)?
+        } else {
+            self.random_axis(
+                ra.random.as_ref().expect("one of three"),
+                spec,
+                &what,
+                is_lhs,
+            )?
+        };
+        Ok(PlanAxis {
+            param: spec.name,
+            axis,
+            line: al,
+        })
+    }
+
+    /// `range = { start, stop, steps, log }`.
+    fn range_axis(
+        &self,
+        r: &Spanned<RawRange>,
+        spec: &ParamSpec,
+        what: &str,
+        is_lhs: bool,
+    ) -> Result<Axis, Error> {
+        let rl = self.line(r.span());
+        let rr = r.get_ref();
+        let fail = |msg: String| Err(self.err(rl, format!("{what}: {msg}")));
+        if spec.kind == params::Kind::Material {
+            return fail("material takes values = [\"ja\", \"linear\"], not a range".into());
+        }
+        if !(rr.start.is_finite() && rr.stop.is_finite()) {
+            return fail("range start and stop must be finite".into());
+        }
+        if rr.log && !(rr.start > 0.0 && rr.stop > 0.0) {
+            return fail("log = true needs start > 0 and stop > 0".into());
+        }
+        let steps = match (rr.steps, is_lhs) {
+            (Some(_), true) => {
+                return fail(
+                    "range.steps is not used with combine = \"lhs\" (lhs.n sets the case count); remove it".into(),
+                );
+            }
+            (None, true) => 0,
+            (None, false) => {
+                return fail(
+                    "range needs steps (number of points, both ends included, >= 1)".into(),
+                );
+            }
+            (Some(0), false) => return fail("empty axis (range.steps = 0); must be >= 1".into()),
+            (Some(s), false) => s,
+        };
+        Ok(Axis::Range {
+            start: rr.start,
+            stop: rr.stop,
+            steps,
+            log: rr.log,
+        })
+    }
+
+    /// `values = [...]`: each of the parameter's kind.
+    fn values_axis(
+        &self,
+        v: &Spanned<Vec<Spanned<toml::Value>>>,
+        spec: &ParamSpec,
+        what: &str,
+        base: &CaseParams,
+    ) -> Result<Axis, Error> {
+        if v.get_ref().is_empty() {
+            return Err(self.err(
+                self.line(v.span()),
+                format!("{what}: empty axis (values = []); give at least one value"),
+            ));
+        }
+        let mut vals = Vec::with_capacity(v.get_ref().len());
+        for (j, x) in v.get_ref().iter().enumerate() {
+            let bad =
+                |m: String| self.err(self.line(x.span()), format!("{what}: values[{j}]: {m}"));
+            let value = params::from_toml(spec, x.get_ref()).map_err(bad)?;
+            (spec.set)(&mut base.clone(), value).map_err(bad)?;
+            vals.push(value);
+        }
+        Ok(Axis::Values(vals))
+    }
+
+    /// `random = { min, max, n, seed }` (a continuous parameter, not with lhs).
+    fn random_axis(
+        &self,
+        r: &Spanned<RawRandom>,
+        spec: &ParamSpec,
+        what: &str,
+        is_lhs: bool,
+    ) -> Result<Axis, Error> {
+        let rl = self.line(r.span());
+        let rr = r.get_ref();
+        let fail = |msg: String| Err(self.err(rl, format!("{what}: {msg}")));
+        if is_lhs {
+            return fail(
+                "random axes are not used with combine = \"lhs\"; give range = { start, stop }"
+                    .into(),
+            );
+        }
+        if spec.kind != params::Kind::Number {
+            return fail("random draws need a continuous parameter; use values".into());
+        }
+        if rr.n == 0 {
+            return fail("empty axis (random.n = 0); must be >= 1".into());
+        }
+        if !(rr.min.is_finite() && rr.max.is_finite() && rr.min <= rr.max) {
+            return fail(format!(
+                "random needs finite min <= max (min = {}, max = {})",
+                rr.min, rr.max
+            ));
+        }
+        Ok(Axis::Random {
+            min: rr.min,
+            max: rr.max,
+            n: rr.n,
+            seed: rr.seed,
+        })
+    }
+
+    /// The number of cases (zip: axes of equal length; at most [`MAX_CASES`]).
+    fn case_count(&self, axes: &[PlanAxis], combine: Combine) -> Result<u64, Error> {
+        let n = match combine {
+            Combine::Grid => axes
+                .iter()
+                .try_fold(1u64, |n, a| n.checked_mul(a.axis.len())),
+            Combine::Zip => match axes.first() {
+                Some(first) => {
+                    if let Some(b) = axes.iter().find(|b| b.axis.len() != first.axis.len()) {
+                        return Err(self.err(
+                            b.line,
+                            format!(
+                                "combine = \"zip\" needs axes of equal length: {} has {} values, {} has {}",
+                                first.param,
+                                first.axis.len(),
+                                b.param,
+                                b.axis.len()
+                            ),
+                        ));
+                    }
+                    Some(first.axis.len())
+                }
+                None => Some(1),
+            },
+            Combine::Lhs { n, .. } => Some(n),
+        };
+        match n {
+            Some(n) if n <= MAX_CASES => Ok(n),
+            _ => Err(self.err(0, format!("more than {MAX_CASES} cases; split the sweep"))),
+        }
+    }
+
+    /// `maps`: pairs of distinct axes of a grid sweep.
+    fn maps(
+        &self,
+        raw: &RawSweep,
+        axes: &[PlanAxis],
+        combine: Combine,
+    ) -> Result<Vec<(usize, usize)>, Error> {
+        let mut maps = Vec::new();
+        for m in &raw.maps {
+            let ml = self.line(m.span());
+            let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
+            let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+            let [p1, p2] = pair[..] else {
+                return Err(self.err(
+                    ml,
+                    format!("maps: each map is a pair of axis parameters, found {pair:?}"),
+                ));
+            };
+            let find = |p: &str| {
+                axes.iter().position(|a| a.param == p).ok_or_else(|| {
+                    self.err(
+                        ml,
+                        format!("maps: \"{p}\" is not an axis of this sweep; axes are: {names}"),
+                    )
+                })
+            };
+            let (a1, a2) = (find(p1)?, find(p2)?);
+            if a1 == a2 {
+                return Err(self.err(
+                    ml,
+                    format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
+                ));
+            }
+            if combine != Combine::Grid {
+                return Err(self.err(
+                    ml,
+                    format!(
+                        "maps need combine = \"grid\" (combine is \"{}\")",
+                        combine.name()
+                    ),
+                ));
+            }
+            maps.push((a1, a2));
+        }
+        Ok(maps)
+    }
 }
 
 #[cfg(test)]

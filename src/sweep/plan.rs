@@ -9,6 +9,12 @@
 //!   jitter inside it. The permutation is a keyed Feistel bijection on [0, n) (cycle-walking),
 //!   so it too is computed from k alone. A `values` axis maps the stratum onto its list.
 //!
+//! Range points: point k of `steps` is `start + k (stop - start) / (steps - 1)`, computed in
+//! decimal from the numbers as written when that decimal terminates (so 0.5..0.95 in 10 steps
+//! gives 0.8, which prints as 0.8, not 0.7999999999999999), else by binary interpolation
+//! (thirds, 31sts: no short decimal exists); both ends exactly. Log ranges are geometric in
+//! binary.
+//!
 //! Random axes (`random = { min, max, n, seed }`) take value k = the k-th draw of
 //! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
 
@@ -78,7 +84,11 @@ impl Axis {
                     return Value::Num(if *steps <= 1 { *start } else { *stop });
                 }
                 let t = k as f64 / (*steps - 1) as f64;
-                Value::Num(lerp(*start, *stop, t, *log))
+                let x = lerp(*start, *stop, t, *log);
+                if *log {
+                    return Value::Num(x);
+                }
+                Value::Num(decimal_grid_point(*start, *stop, k, *steps - 1).unwrap_or(x))
             }
             Axis::Values(v) => v[k as usize],
             Axis::Random { min, max, seed, .. } => {
@@ -101,6 +111,77 @@ impl Axis {
             Axis::Random { .. } => unreachable!("random axes are refused with lhs"),
         }
     }
+}
+
+/// A decimal number `m * 10^e`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Decimal {
+    m: i128,
+    e: i32,
+}
+
+impl Decimal {
+    /// The shortest decimal that reads back as `x` (what a person wrote, for a number written
+    /// in a sweep file).
+    fn of(x: f64) -> Option<Decimal> {
+        if !x.is_finite() {
+            return None;
+        }
+        let s = format!("{x:e}"); // d.ddde±x, shortest round trip
+        let (mant, exp) = s.split_once('e')?;
+        let exp: i32 = exp.parse().ok()?;
+        let frac = mant.split_once('.').map_or(0, |(_, f)| f.len()) as i32;
+        let m: i128 = mant.replace('.', "").parse().ok()?;
+        Some(Decimal { m, e: exp - frac })
+    }
+
+    /// The mantissa at exponent `e <= self.e`.
+    fn at(self, e: i32) -> Option<i128> {
+        10i128
+            .checked_pow((self.e - e) as u32)
+            .and_then(|p| self.m.checked_mul(p))
+    }
+}
+
+fn gcd(mut a: i128, mut b: i128) -> i128 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a.abs()
+}
+
+/// Point `k` of `n + 1` evenly spaced points from `start` to `stop`, computed in decimal from
+/// the numbers as written: `start + k (stop - start) / n`. When that is a terminating decimal
+/// (e.g. 0.8 for 0.5..0.95 in 10 steps) it is returned correctly rounded, so it prints as that
+/// decimal (not 0.7999999999999999); otherwise (e.g. thirds) `None`, and the caller keeps the
+/// binary interpolation.
+fn decimal_grid_point(start: f64, stop: f64, k: u64, n: u64) -> Option<f64> {
+    let (a, b) = (Decimal::of(start)?, Decimal::of(stop)?);
+    let e = a.e.min(b.e);
+    let (sa, sb) = (a.at(e)?, b.at(e)?);
+    let (k, n) = (k as i128, n as i128);
+    let num = sa
+        .checked_mul(n)?
+        .checked_add(k.checked_mul(sb.checked_sub(sa)?)?)?;
+    let g = gcd(num, n).max(1);
+    let (mut num, mut den) = (num / g, n / g);
+    let (mut twos, mut fives) = (0u32, 0u32);
+    while den % 2 == 0 {
+        den /= 2;
+        twos += 1;
+    }
+    while den % 5 == 0 {
+        den /= 5;
+        fives += 1;
+    }
+    if den != 1 {
+        return None;
+    }
+    let j = twos.max(fives);
+    num = num
+        .checked_mul(2i128.checked_pow(j - twos)?)?
+        .checked_mul(5i128.checked_pow(j - fives)?)?;
+    format!("{num}e{}", e - j as i32).parse().ok()
 }
 
 fn lerp(a: f64, b: f64, t: f64, log: bool) -> f64 {
@@ -287,6 +368,54 @@ mod tests {
         println!("log midpoint {mid} (expected 10)");
         assert!((mid - 10.0).abs() < 1e-12);
         assert_eq!(l.value(2), Value::Num(100.0));
+    }
+
+    /// Item 8 of issue 8: a range prints the decimals a person wrote (0.8, not
+    /// 0.7999999999999999), and points with no short decimal keep the binary interpolation.
+    #[test]
+    fn range_points_are_the_written_decimals() {
+        let beta = Axis::Range {
+            start: 0.5,
+            stop: 0.95,
+            steps: 10,
+            log: false,
+        };
+        let got: Vec<String> = (0..10)
+            .map(|k| crate::util::fmt_f64(beta.value(k).num().unwrap()))
+            .collect();
+        println!("beta 0.5..0.95 in 10: {got:?}");
+        assert_eq!(
+            got,
+            [
+                "0.5", "0.55", "0.6", "0.65", "0.7", "0.75", "0.8", "0.85", "0.9", "0.95"
+            ]
+        );
+        let mut lerp_spelling = 0.5 + (0.95 - 0.5) * (6.0 / 9.0);
+        println!("binary interpolation of point 6: {lerp_spelling:?}");
+        assert_ne!(
+            crate::util::fmt_f64(lerp_spelling),
+            "0.8",
+            "the case this fixes"
+        );
+        let p = Axis::Range {
+            start: 4000.0,
+            stop: 24000.0,
+            steps: 32,
+            log: false,
+        };
+        // 4000 + 20000/31 has no terminating decimal: the interpolation stays as it was
+        lerp_spelling = 4000.0 + (24000.0 - 4000.0) * (1.0 / 31.0);
+        assert_eq!(p.value(1), Value::Num(lerp_spelling));
+        let small = Axis::Range {
+            start: 1e-3,
+            stop: 5e-3,
+            steps: 5,
+            log: false,
+        };
+        let got: Vec<f64> = (0..5).map(|k| small.value(k).num().unwrap()).collect();
+        assert_eq!(got, [1e-3, 2e-3, 3e-3, 4e-3, 5e-3]);
+        assert_eq!(decimal_grid_point(-1.5, 2.5, 1, 4), Some(-0.5));
+        assert_eq!(decimal_grid_point(0.0, 1.0, 1, 3), None);
     }
 
     /// The Feistel permutation is a bijection of [0, n) for awkward n.
