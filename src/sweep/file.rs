@@ -257,11 +257,7 @@ impl Cx<'_> {
 
     /// `[base]`: the MODEL.md defaults of `scenario` with every key applied, and the keys
     /// with their lines.
-    fn base(
-        &self,
-        raw: &RawSweep,
-        scenario: Scenario,
-    ) -> Result<(CaseParams, BaseKeys), Error> {
+    fn base(&self, raw: &RawSweep, scenario: Scenario) -> Result<(CaseParams, BaseKeys), Error> {
         let mut base = CaseParams::new(scenario);
         let mut base_keys = Vec::new();
         for (key, v) in &raw.base {

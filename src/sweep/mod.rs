@@ -8,6 +8,7 @@ pub mod check;
 pub mod columns;
 pub mod engine;
 pub mod file;
+pub mod formats;
 pub mod map;
 pub mod merge;
 pub mod params;

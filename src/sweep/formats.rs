@@ -1,0 +1,406 @@
+//! The reference page of every user-facing format, docs/FORMATS.md, generated from the
+//! parameter table ([`super::params::PARAMS`]) and the column lists ([`super::columns`]):
+//! [`reference_page`]. The test `tests/formats_page.rs` regenerates it and fails when the
+//! committed page differs (`UPDATE_FORMATS=1` rewrites it), and checks that every `cases.csv`
+//! column and `summary.json` key of a real run is described here.
+
+use super::columns;
+use super::file::TOP_LEVEL;
+use super::params::{CASE_BLOCK, Kind, PARAMS};
+
+/// Top-level sweep-file keys: (key, type, default, meaning).
+pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 7] = [
+    (
+        "name",
+        "string",
+        "(required)",
+        "Sweep name: letters, digits, `_`, `-`, `.`; the default output folder is `results/<name>/`",
+    ),
+    ("description", "string", "none", "Free text"),
+    (
+        "scenario",
+        "string",
+        "`\"step\"`",
+        "`\"step\"` (force step at standstill, paper Sec. 5.1) or `\"unbalance\"` (spinning rotor, Sec. 5.2)",
+    ),
+    (
+        "combine",
+        "string",
+        "`\"grid\"`",
+        "How axes combine: `\"grid\"` (cartesian product, last axis fastest), `\"zip\"` (value k of every axis; equal lengths) or `\"lhs\"` (Latin hypercube)",
+    ),
+    (
+        "lhs",
+        "table `{ n, seed }`",
+        "none",
+        "Latin hypercube: `n` cases (>= 1, whole), `seed` (whole); only with `combine = \"lhs\"`",
+    ),
+    (
+        "maps",
+        "array of pairs of strings",
+        "`[]`",
+        "Stability maps: pairs of axis parameters (grid only); each writes `map_<p1>__<p2>.csv`",
+    ),
+    (
+        "linear",
+        "boolean",
+        "`true`",
+        "Whether rows get the linear-analysis columns (else NaN and `-`)",
+    ),
+];
+
+/// `[[axis]]` keys: (key, meaning).
+pub const AXIS_DOCS: [(&str, &str); 4] = [
+    (
+        "param",
+        "The parameter swept: a name of the parameter table; each parameter at most once, and not also in `[base]`",
+    ),
+    (
+        "range",
+        "`{ start, stop, steps, log }`: `steps` points (>= 1, both ends included; not with lhs) from `start` to `stop` (finite); point k = start + k (stop - start) / (steps - 1), computed in decimal from the written numbers when that terminates (so it prints as written, 0.8), else in binary; `log = true` (start, stop > 0) spaces them geometrically. Not for `material`",
+    ),
+    (
+        "values",
+        "An explicit, non-empty list of values of the parameter's kind",
+    ),
+    (
+        "random",
+        "`{ min, max, n, seed }`: `n` (>= 1) uniform draws in [min, max) of SplitMix64(seed), value k computed from k alone; numbers only, not with lhs",
+    ),
+];
+
+/// The derived case columns after the parameters: (name, unit, meaning).
+pub const DERIVED_DOCS: [(&str, &str, &str); 9] = [
+    ("m_kg", "kg", "Rotor mass m (Table 4, from beta and h)"),
+    ("ip_kgm2", "kg m^2", "Polar moment of inertia I_p"),
+    (
+        "it_kgm2",
+        "kg m^2",
+        "Transversal moment of inertia I_t (eq. 9 corrected, MODEL.md §1)",
+    ),
+    ("a_m", "m", "Axial coordinate of bearing A (negative)"),
+    ("b_m", "m", "Axial coordinate of bearing B (= -a_m)"),
+    (
+        "m_eps_kgm",
+        "kg m",
+        "Static unbalance m_eps from the balance grade",
+    ),
+    ("u_c_kgm2", "kg m^2", "Couple unbalance U_c"),
+    ("max_rpm", "rpm", "The rotor's maximum speed (eq. 8 design)"),
+    ("n_steps", "-", "Time steps N = t_end_s / dt_s"),
+];
+
+/// The result columns: (name, unit, meaning), MODEL.md §8 and issue 5.
+pub const RESULT_DOCS: [(&str, &str, &str); 25] = [
+    (
+        "outcome",
+        "-",
+        "`touchdown` (an orbit reached clearance_m), `diverged` (a non-finite value, or more than 1% of the solves unconverged), `unsettled` (step scenario: settling_time_s > 0.8 t_end_s - t_step_s), else `stable`",
+    ),
+    ("peak_x_a_m", "m", "max |x_A|"),
+    (
+        "final_x_a_m",
+        "m",
+        "Mean of x_A over the final steps (n >= ceil(0.8 N))",
+    ),
+    (
+        "peak_orbit_a_m",
+        "m",
+        "max orbit radius sqrt(x^2 + y^2) at bearing A",
+    ),
+    ("peak_orbit_b_m", "m", "max orbit radius at bearing B"),
+    (
+        "final_orbit_a_m",
+        "m",
+        "max orbit radius at A over the final steps",
+    ),
+    (
+        "final_orbit_b_m",
+        "m",
+        "max orbit radius at B over the final steps",
+    ),
+    ("max_current_a", "A", "Largest coil current"),
+    (
+        "saturated",
+        "-",
+        "`true` when any coil current reached i_sat_a",
+    ),
+    (
+        "saturated_fraction",
+        "-",
+        "Fraction of steps with any coil at i_sat_a",
+    ),
+    (
+        "rms_control_current_a",
+        "A",
+        "RMS over steps and the four loops of the control current (i_plus - i_minus)/2",
+    ),
+    (
+        "settling_time_s",
+        "s",
+        "Step scenario: time of the last step with |x_A - final_x_a_m| > max(5e-6 m, 0.02 |final_x_a_m|), minus t_step_s (0 if none); NaN otherwise",
+    ),
+    (
+        "overshoot_ratio",
+        "-",
+        "Step scenario: (peak_x_a_m - |final_x_a_m|) / |final_x_a_m|; NaN otherwise",
+    ),
+    (
+        "solve_failures",
+        "-",
+        "Unconverged load-line solves (MODEL.md §4)",
+    ),
+    (
+        "steps",
+        "-",
+        "Steps simulated (fewer than n_steps when the case stopped early)",
+    ),
+    (
+        "fig13_total_force_n",
+        "N",
+        "Fig. 13: mean pull over the final steps of bearing A's x-axis magnet with the larger mean pull",
+    ),
+    (
+        "fig13_residual_force_n",
+        "N",
+        "Fig. 13: that magnet's pull at its final material state with its coil current set to zero",
+    ),
+    (
+        "fig13_current_force_n",
+        "N",
+        "Fig. 13: total minus residual",
+    ),
+    (
+        "fig13_current_a",
+        "A",
+        "Fig. 13: that coil's mean current over the final steps",
+    ),
+    (
+        "fig13_peak_current_a",
+        "A",
+        "Fig. 13: that coil's largest current in the run",
+    ),
+    (
+        "max_re_eig_per_s",
+        "1/s",
+        "Linear analysis: largest real part of the closed-loop eigenvalues (< 0 is stable); NaN with `linear = false`",
+    ),
+    (
+        "min_damping_ratio",
+        "-",
+        "Linear analysis: smallest damping ratio -Re/|lambda|",
+    ),
+    (
+        "least_damped_hz",
+        "Hz",
+        "Linear analysis: frequency |Im|/2pi of the least-damped mode",
+    ),
+    (
+        "sensitivity_peak_db",
+        "dB",
+        "Linear analysis: largest sensitivity |1/(1 + L_j)| over loops and 1 Hz to 10 kHz",
+    ),
+    (
+        "iso_zone",
+        "-",
+        "Linear analysis: ISO 14839-3 zone of the peak (A, B, C, D; D when unstable); `-` with `linear = false`",
+    ),
+];
+
+/// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
+pub const SUMMARY_DOCS: [(&str, &str); 28] = [
+    ("name", "Sweep name"),
+    ("sweep_file", "The sweep file as given on the command line"),
+    ("scenario", "`step` or `unbalance`"),
+    ("combine", "`grid`, `zip` or `lhs`"),
+    (
+        "fingerprint",
+        "FNV-1a 64 (hex) of the header and every case's parameter columns: equal fingerprints, equal cases",
+    ),
+    ("n_cases", "Cases in the whole sweep"),
+    (
+        "shard",
+        "`K/N` (0-based shard K of N), or null for the whole sweep",
+    ),
+    ("first_case", "First case in this output"),
+    ("end_case", "One past the last case in this output"),
+    ("case_steps", "Sum of n_steps over the cases in this output"),
+    ("counts", "Cases per outcome (object)"),
+    ("counts.stable", "Stable cases"),
+    ("counts.unsettled", "Unsettled cases"),
+    ("counts.diverged", "Diverged cases"),
+    ("counts.touchdown", "Touchdown cases"),
+    ("maps", "Map files written"),
+    ("backend", "Backend that ran the cases (`cpu`, `gpu`)"),
+    ("precision", "`f64` or `f32`"),
+    ("adapter", "GPU adapter or CPU description"),
+    ("device_type", "Adapter device type; `host` for the CPU"),
+    ("threads", "Worker threads (CPU)"),
+    ("rotorsweep_version", "rotorsweep version"),
+    ("git_revision", "Git revision of the build"),
+    (
+        "timing",
+        "Timing (object; the only fields that differ between equal runs)",
+    ),
+    (
+        "timing.wall_s",
+        "Wall time of this invocation (s); for `merge`, the sum over shards",
+    ),
+    (
+        "timing.cases_run",
+        "Cases run by this invocation (fewer than the range after `--resume`)",
+    ),
+    (
+        "timing.case_steps_run",
+        "Case-steps (sum of n_steps) run by this invocation",
+    ),
+    ("timing.case_steps_per_s", "case_steps_run / wall_s"),
+];
+
+/// A Markdown table cell: no `|`, no line breaks.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// The page.
+pub fn reference_page() -> String {
+    let mut s = String::new();
+    s.push_str("# rotorsweep formats: sweep files, `cases.csv`, `summary.json`\n\n");
+    s.push_str(
+        "Generated from the parameter table (`src/sweep/params.rs`) and the column lists \
+         (`src/sweep/columns.rs`, `src/sweep/formats.rs`) by `UPDATE_FORMATS=1 cargo test \
+         --release --test formats_page`; the same test fails when this page is out of date. \
+         Do not edit by hand.\n\n",
+    );
+    sweep_file_section(&mut s);
+    params_section(&mut s);
+    columns_section(&mut s);
+    summary_section(&mut s);
+    s
+}
+
+fn sweep_file_section(s: &mut String) {
+    s.push_str("## Sweep files (TOML)\n\n");
+    s.push_str(
+        "Top-level keys come before the first table (in TOML a key after `[base]` belongs to \
+         `[base]`). Unknown keys are errors naming the file, line and key.\n\n",
+    );
+    s.push_str("| key | type | default | meaning |\n| --- | --- | --- | --- |\n");
+    for k in TOP_LEVEL {
+        let (_, t, d, m) = TOP_LEVEL_DOCS
+            .iter()
+            .find(|x| x.0 == k)
+            .expect("every top-level key documented");
+        s.push_str(&format!("| `{k}` | {t} | {d} | {} |\n", cell(m)));
+    }
+    s.push_str(
+        "\n`[base]`: any case parameter below, as `name = value`; the others keep their \
+         defaults.\n\n`[[axis]]` (one table per swept parameter; exactly one of range, values, \
+         random):\n\n| key | meaning |\n| --- | --- |\n",
+    );
+    for (k, m) in AXIS_DOCS {
+        s.push_str(&format!("| `{k}` | {} |\n", cell(m)));
+    }
+    s.push('\n');
+}
+
+fn params_section(s: &mut String) {
+    s.push_str("## Case parameters\n\n");
+    s.push_str(
+        "Each name is a `[base]` key, an `[[axis]] param`, a `cases.csv` column (holding the \
+         resolved value, defaults filled in) and, as the flag shown, an option of `simulate` \
+         and `linear`. Values must be finite; the range is checked before anything runs, and an \
+         error names the parameter (the command line adds its flag, a sweep the file, line and \
+         case) and what is allowed.\n\n",
+    );
+    s.push_str("| name | flag | kind | unit | default | allowed | why | meaning |\n");
+    s.push_str("| --- | --- | --- | --- | --- | --- | --- | --- |\n");
+    for p in PARAMS {
+        let allowed = if p.kind == Kind::Material {
+            "`ja`, `linear`".to_string()
+        } else {
+            p.limit.allowed()
+        };
+        s.push_str(&format!(
+            "| `{}` | `{}` | {} | {} | {} | {} | {} | {} |\n",
+            p.name,
+            p.flag,
+            p.kind.name(),
+            p.unit,
+            cell(p.default),
+            cell(&allowed),
+            cell(p.limit.why),
+            cell(p.doc)
+        ));
+    }
+    s.push_str(
+        "\nRules between parameters: `i_sat_a >= i0_a`; `0 < clearance_m <= g0_m` (an explicit \
+         `clearance_m` wins over the default g0_m - 10e-6 and stays fixed while `g0_m` varies); \
+         `t_step_s < t_end_s`; `t_end_s` and `t_step_s` whole numbers of `dt_s` (within 1e-6), \
+         at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1).\n\n",
+    );
+}
+
+fn columns_section(s: &mut String) {
+    s.push_str("## `cases.csv`\n\n");
+    s.push_str(
+        "A header line, then one line per case in case order; comma-separated, never quoted; \
+         numbers in shortest round-trip form, `NaN` for not-a-number. Reproducible byte for \
+         byte (no wall time). Columns, in order:\n\n",
+    );
+    s.push_str("| # | column | unit | meaning |\n| --- | --- | --- | --- |\n");
+    let header = columns::header();
+    for (k, name) in header.iter().enumerate() {
+        let (unit, meaning) = column_doc(name).expect("every column documented");
+        s.push_str(&format!(
+            "| {} | `{name}` | {unit} | {} |\n",
+            k + 1,
+            cell(&meaning)
+        ));
+    }
+    s.push_str(&format!(
+        "\nThe parameters from `{}` on were added after the format was fixed (issue 8): their \
+         columns come after all others, so older columns keep their positions.\n\n",
+        PARAMS[CASE_BLOCK].name
+    ));
+    s.push_str(
+        "`map_<p1>__<p2>.csv`: one row per (p1, p2) grid cell, p1 slowest: `p1,p2,outcome,` \
+         and the metric columns `peak_x_a_m` .. `fig13_peak_current_a` of the worst case over \
+         the other axes (highest outcome touchdown > diverged > unsettled > stable, then the \
+         largest max(peak_orbit_a_m, peak_orbit_b_m), NaN largest, then the first case), as \
+         written in `cases.csv`.\n\n",
+    );
+}
+
+/// (unit, meaning) of `cases.csv` column `name`.
+pub fn column_doc(name: &str) -> Option<(String, String)> {
+    match name {
+        "case_id" => return Some(("-".into(), "Case index, 0-based, in case order".into())),
+        "scenario" => return Some(("-".into(), "`step` or `unbalance`".into())),
+        _ => {}
+    }
+    if let Some(p) = super::params::spec(name) {
+        return Some((p.unit.into(), format!("Parameter (resolved): {}", p.doc)));
+    }
+    DERIVED_DOCS
+        .iter()
+        .chain(RESULT_DOCS.iter())
+        .find(|d| d.0 == name)
+        .map(|d| (d.1.into(), d.2.into()))
+}
+
+fn summary_section(s: &mut String) {
+    s.push_str("## `summary.json`\n\n");
+    s.push_str(
+        "Written last (its presence marks a finished run; shards write their own, `merge` \
+         the joined one). Equal runs give equal files except `timing`.\n\n",
+    );
+    s.push_str("| key | meaning |\n| --- | --- |\n");
+    for (k, m) in SUMMARY_DOCS {
+        s.push_str(&format!("| `{k}` | {} |\n", cell(m)));
+    }
+    s.push_str(
+        "\n`state.json` (written before the first case; what `--resume` and `merge` check): \
+         `fingerprint`, `n_cases`, `shard`, `first_case`, `end_case` as above.\n",
+    );
+}
