@@ -207,6 +207,31 @@ pub const RESULT_DOCS: [(&str, &str, &str); 25] = [
     ),
 ];
 
+/// The shell-mode columns of issue 17 (MODEL.md §10), appended after every other column once
+/// that work is merged: (name, unit, meaning).
+pub const SHELL_DOCS: [(&str, &str, &str); 4] = [
+    (
+        "shell_f0_hz",
+        "Hz",
+        "Shell mode n = 2, shape A, at rest (with youngs_modulus_pa)",
+    ),
+    (
+        "shell_bw_hz",
+        "Hz",
+        "That mode's stationary-frame backward branch at the rotor's maximum speed",
+    ),
+    (
+        "shell_fw_rot_hz",
+        "Hz",
+        "That mode's rotating-frame forward branch at the maximum speed",
+    ),
+    (
+        "shell_margin",
+        "-",
+        "shell_f0_hz / (maximum speed / 2 pi): below 1 the mode at rest lies inside the speed range",
+    ),
+];
+
 /// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
 pub const SUMMARY_DOCS: [(&str, &str); 28] = [
     ("name", "Sweep name"),
@@ -385,6 +410,7 @@ pub fn column_doc(name: &str) -> Option<(String, String)> {
     DERIVED_DOCS
         .iter()
         .chain(RESULT_DOCS.iter())
+        .chain(SHELL_DOCS.iter())
         .find(|d| d.0 == name)
         .map(|d| (d.1.into(), d.2.into()))
 }
