@@ -207,9 +207,41 @@ pub const RESULT_DOCS: [(&str, &str, &str); 25] = [
     ),
 ];
 
-/// The shell-mode columns of issue 17 (MODEL.md §10), appended after every other column once
-/// that work is merged: (name, unit, meaning).
-pub const SHELL_DOCS: [(&str, &str, &str); 4] = [
+/// Columns of work merged beside issue 8 (the linear gains and speed range of issue 10, the
+/// shell modes of issue 17, MODEL.md §10): (name, unit, meaning). A name not in this build's
+/// header is not shown.
+pub const LATER_DOCS: [(&str, &str, &str); 11] = [
+    (
+        "k_i_n_per_a",
+        "N/A",
+        "Linear analysis: force/current gain k_i per axis",
+    ),
+    (
+        "k_x_n_per_m",
+        "N/m",
+        "Linear analysis: negative stiffness k_x per axis",
+    ),
+    (
+        "linearised_at",
+        "-",
+        "Linear analysis: where the gains were taken, `mu_r` (linear material, closed form) or `ja_bias` (Jiles-Atherton chords about the bias state); `-` with `linear = false`",
+    ),
+    (
+        "worst_sensitivity_peak_db",
+        "dB",
+        "Linear analysis over a speed range (`linear` command only): largest sensitivity peak; NaN in sweeps",
+    ),
+    ("worst_iso_zone", "-", "Its ISO 14839-3 zone; `-` in sweeps"),
+    (
+        "worst_min_damping_ratio",
+        "-",
+        "Smallest damping ratio over the speed range; NaN in sweeps",
+    ),
+    (
+        "worst_at_rpm",
+        "rpm",
+        "Speed of the largest sensitivity peak; NaN in sweeps",
+    ),
     (
         "shell_f0_hz",
         "Hz",
@@ -410,7 +442,7 @@ pub fn column_doc(name: &str) -> Option<(String, String)> {
     DERIVED_DOCS
         .iter()
         .chain(RESULT_DOCS.iter())
-        .chain(SHELL_DOCS.iter())
+        .chain(LATER_DOCS.iter())
         .find(|d| d.0 == name)
         .map(|d| (d.1.into(), d.2.into()))
 }

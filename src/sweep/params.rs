@@ -110,7 +110,13 @@ const fn non_negative(why: &'static str) -> Limit {
 impl Limit {
     /// The allowed values in words: `> 0`, `>= 1`, `in (0, 1)`, `a multiple of 4 in [4, 64]`.
     pub fn allowed(&self) -> String {
-        let f = |x: f64| format!("{x}");
+        let f = |x: f64| {
+            if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            }
+        };
         let range = match (self.lo, self.hi) {
             (End::Free, End::Free) => "a finite number".to_string(),
             (End::Excl(a), End::Free) => format!("> {}", f(a)),
@@ -762,5 +768,7 @@ mod tests {
         assert!(p.contains(-1.0) && !p.contains(f64::NAN) && !p.contains(f64::INFINITY));
         assert_eq!(spec("tau_d_s").unwrap().limit.allowed(), "> 0");
         assert_eq!(spec("mu_r").unwrap().limit.allowed(), ">= 1");
+        let big = limit(End::Incl(50e9), End::Incl(500e9), "");
+        assert_eq!(big.allowed(), "in [5e10, 5e11]");
     }
 }
