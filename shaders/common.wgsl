@@ -46,6 +46,8 @@ struct GpuCase {
     ring_offset: u32,   // first ring element of this case in `ring` (2 n_cells elements)
     trace_every: u32,   // 0: no trace
     trace_offset: u32,  // first trace row of this case in `trace`
+    history_offset: u32, // first x_A of this case in `history`
+    history_len: u32,   // steps kept in `history` (n_steps for the step scenario, else 0)
 }
 
 // One case's state between dispatches; the accumulators are `RawMetrics` (src/metrics.rs).
@@ -84,7 +86,7 @@ struct GpuState {
 struct GpuDispatch {
     n_cases: u32,
     k_steps: u32,         // steps per dispatch (a slice)
-    _pad0: u32,
+    first_step: u32,      // settle_cases: the slice's first step
     _pad1: u32,
 }
 

@@ -1,5 +1,5 @@
 // Rotor material and the operating-point solve. CPU twins: `src/physics/material/langevin.rs`
-// (`langevin`), `jiles_atherton.rs` (`dm_dheff`, `sub_steps`, `integrate`) and `mod.rs`
+// (`langevin`), `jiles_atherton.rs` (`anhysteretic`, `slope`, `sub_steps`, `integrate`) and `mod.rs`
 // (`bracket`, `solve_ja`, `solve_operating_point`). Equations: MODEL.md §4-5, paper eq. 17-21.
 
 // (L(x), L'(x)): short series below SERIES_BELOW, long series below LONG_SERIES_BELOW (f64
@@ -31,11 +31,17 @@ fn langevin(x: real) -> vec2<real> {
     return vec2<real>(coth - 1.0 / x, 1.0 / (x * x) - 4.0 * e / (one_minus * one_minus));
 }
 
-// X = dM/dH_eff at (H_eff, M) moving in direction delta (+1 or -1), eq. (19).
-fn ja_dm_dheff(ja: Ja, h_eff: real, m: real, delta: real) -> real {
+// (M_an, dM_an/dH_eff) at H_eff, eq. (21): one Langevin evaluation; depends on H_eff only.
+fn ja_anhysteretic(ja: Ja, h_eff: real) -> vec2<real> {
     let ld = langevin(h_eff / ja.a);
-    let m_an = ja.ms * ld.x;
-    let dm_an = ja.ms / ja.a * ld.y;
+    return vec2<real>(ja.ms * ld.x, ja.ms / ja.a * ld.y);
+}
+
+// X = dM/dH_eff at M moving in direction delta (+1 or -1), eq. (19), from the anhysteretic
+// values `an` = (M_an, dM_an/dH_eff) at the same H_eff.
+fn ja_slope(ja: Ja, an: vec2<real>, m: real, delta: real) -> real {
+    let m_an = an.x;
+    let dm_an = an.y;
     let m_irr = (m - ja.c * m_an) / (1.0 - ja.c);
     let diff = m_an - m_irr;
     let delta_star = select(real(0.0), real(1.0), diff * delta > 0.0);
@@ -47,23 +53,31 @@ fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {
     return u32(clamp(n, 1.0, 256.0));
 }
 
-// Integrates M from (H_eff0, M0) to H_eff1 in one direction with RK4 sub-steps; returns
-// (M1, last stage slope), or (M0, slope in direction delta_if_equal) when H_eff1 == H_eff0.
-fn ja_integrate(ja: Ja, h_eff0: real, m0: real, h_eff1: real, delta_if_equal: real) -> vec2<real> {
+// Integrates M from (H_eff0, M0) to H_eff1 in one direction with RK4 sub-steps; `an0` is
+// ja_anhysteretic at H_eff0 (shared by the solve's trials). Returns (M1, last stage slope), or
+// (M0, slope in direction delta_if_equal) when H_eff1 == H_eff0. k2 and k3 share the values
+// at he + step/2; k1 takes an0 in sub-step 0.
+fn ja_integrate(ja: Ja, h_eff0: real, an0: vec2<real>, m0: real, h_eff1: real, delta_if_equal: real) -> vec2<real> {
     if h_eff1 == h_eff0 {
-        return vec2<real>(m0, ja_dm_dheff(ja, h_eff0, m0, delta_if_equal));
+        return vec2<real>(m0, ja_slope(ja, an0, m0, delta_if_equal));
     }
     let delta = select(real(-1.0), real(1.0), h_eff1 > h_eff0);
     let n_sub = ja_sub_steps(ja, h_eff0, h_eff1);
     let step = (h_eff1 - h_eff0) / real(n_sub);
     var m = m0;
     var k4: real = 0.0;
+    var an_start = an0;
     for (var j = 0u; j < n_sub; j++) {
         let he = h_eff0 + real(j) * step;
-        let k1 = ja_dm_dheff(ja, he, m, delta);
-        let k2 = ja_dm_dheff(ja, he + 0.5 * step, m + 0.5 * step * k1, delta);
-        let k3 = ja_dm_dheff(ja, he + 0.5 * step, m + 0.5 * step * k2, delta);
-        k4 = ja_dm_dheff(ja, he + step, m + step * k3, delta);
+        if j > 0u {
+            an_start = ja_anhysteretic(ja, he);
+        }
+        let k1 = ja_slope(ja, an_start, m, delta);
+        let an_mid = ja_anhysteretic(ja, he + 0.5 * step);
+        let k2 = ja_slope(ja, an_mid, m + 0.5 * step * k1, delta);
+        let k3 = ja_slope(ja, an_mid, m + 0.5 * step * k2, delta);
+        let an_end = ja_anhysteretic(ja, he + step);
+        k4 = ja_slope(ja, an_end, m + step * k3, delta);
         m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     return vec2<real>(m, k4);
@@ -92,7 +106,8 @@ fn solve_ja(ja: Ja, h0: real, m0: real, line: Line) -> Solve {
         hi = min(hi, h_eff0);
     }
     let delta0 = select(real(-1.0), real(1.0), r0 < 0.0);
-    let x0 = ja_dm_dheff(ja, h_eff0, m0, delta0);
+    let an0 = ja_anhysteretic(ja, h_eff0);
+    let x0 = ja_slope(ja, an0, m0, delta0);
     var dr = line.w_h * (1.0 - ja.alpha * x0) + line.w_m * x0;
     var x = h_eff0;
     var r = r0;
@@ -103,7 +118,7 @@ fn solve_ja(ja: Ja, h0: real, m0: real, line: Line) -> Solve {
             xn = 0.5 * (lo + hi);
         }
         x = xn;
-        let ms = ja_integrate(ja, h_eff0, m0, x, delta0);
+        let ms = ja_integrate(ja, h_eff0, an0, m0, x, delta0);
         let m = ms.x;
         let slope = ms.y;
         let h = x - ja.alpha * m;

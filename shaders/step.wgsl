@@ -2,12 +2,14 @@
 // dispatch. CPU twin: `src/cpu/step.rs` (`step`, `stage_rates`), same names, same order:
 // (1) hop, (2) sensors/checks/displacement metrics, (3) currents/current metrics,
 // (4) operating-point solves and forces, (5) generalised forces, (6) RK4 (MODEL.md §7).
+// `settle_cases` then finds each step-scenario case's settling step in its x_A history.
 
 @group(0) @binding(0) var<storage, read> cases: array<GpuCase>;
 @group(0) @binding(1) var<storage, read_write> states: array<GpuState>;
 @group(0) @binding(2) var<storage, read_write> ring: array<vec2<real>>;
 @group(0) @binding(3) var<storage, read_write> trace: array<real>;
 @group(0) @binding(4) var<uniform> dispatch: GpuDispatch;
+@group(0) @binding(5) var<storage, read_write> history: array<real>;
 
 fn hop_due(n: u32, hop_r: u32) -> bool {
     return n >= 1u && n * hop_r < (n - 1u) * hop_r;
@@ -97,8 +99,8 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
         (*st).final_orbit_a = max((*st).final_orbit_a, orbit_a);
         (*st).final_orbit_b = max((*st).final_orbit_b, orbit_b);
     }
-    if (*st).settle_band >= 0.0 && abs(s[0] - (*st).settle_center) > (*st).settle_band {
-        (*st).last_exceed_step = i32(n);
+    if c.history_len > 0u {
+        history[c.history_offset + n] = s[0];
     }
     let max_s = max(max(abs(s[0]), abs(s[1])), max(abs(s[2]), abs(s[3])));
     if max_s >= c.clearance_m {
@@ -235,4 +237,41 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
         st.status = 3u;
     }
     states[i] = st;
+}
+
+// The settling step (MODEL.md §8) of the cases whose band the host has set after the run
+// (`settle_band` >= 0; centre and band from the final mean, as on the CPU): the last step of
+// this slice [first_step, first_step + k_steps) of the case's x_A history with
+// |x_A - centre| > band. Slices run in increasing order, so the last one that finds a step
+// wins. CPU twin: `last_exceed_step` in src/metrics.rs (the same test on every step).
+@compute @workgroup_size(64)
+fn settle_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if i >= dispatch.n_cases {
+        return;
+    }
+    let band = states[i].settle_band;
+    if band < 0.0 {
+        return;
+    }
+    let centre = states[i].settle_center;
+    let offset = cases[i].history_offset;
+    let end = min(dispatch.first_step + dispatch.k_steps, cases[i].history_len);
+    var last = states[i].last_exceed_step;
+    var left_normally = false;
+    var n = dispatch.first_step;
+    loop {
+        if n >= end {
+            left_normally = true;
+            break;
+        }
+        if abs(history[offset + n] - centre) > band {
+            last = i32(n);
+        }
+        n += 1u;
+    }
+    if !left_normally {
+        states[i].status = 3u;
+    }
+    states[i].last_exceed_step = last;
 }

@@ -5,9 +5,10 @@
 //! current metrics use steps n = 0..N-1 as seen at step stages (2) and (3); "final" means
 //! n >= ceil(0.8 N).
 //!
-//! `settling_time_s` needs `final_x_a_m` before it can be measured, so a step-scenario case runs
-//! twice: the second, bitwise-identical pass knows the band and records the last step outside
-//! it (see `cpu::run_case` and the GPU driver).
+//! `settling_time_s` needs `final_x_a_m` before it can be measured: a step-scenario case keeps
+//! `x_A` of every step in a per-case history (CPU: the case's own buffer; GPU: a storage buffer,
+//! `history_offset` in `GpuCase`), and when the case has ended [`last_exceed_step`] finds the
+//! last step outside the band around the final mean (MODEL.md §8). One integration pass.
 
 use crate::case::{Case, Scenario};
 use crate::physics::material::{MaterialPoint, SOLVE_TOL_F64, solve_operating_point};
@@ -121,9 +122,9 @@ pub struct RawMetrics {
     pub solve_failures: u32,
     /// Load-line solves done.
     pub solves: u32,
-    /// Centre of the settling band (m), second pass only.
+    /// Centre of the settling band (m), once the case has ended (step scenario).
     pub settle_center: f64,
-    /// Half-width of the settling band (m); negative: no band (first pass).
+    /// Half-width of the settling band (m); negative: no band (not measured).
     pub settle_band: f64,
     /// Last step with |x_A - centre| > band; -1 if none.
     pub last_exceed_step: i32,
@@ -181,10 +182,31 @@ impl RawMetrics {
         (0.02 * f.abs()).max(5e-6)
     }
 
-    /// Whether the settling pass is needed: step scenario, the run reached its end.
-    pub fn needs_settling_pass(&self, case: &Case) -> bool {
+    /// Whether the settling time is measured: step scenario, the run reached its end.
+    pub fn needs_settling(&self, case: &Case) -> bool {
         case.scenario == Scenario::Step && self.status == Status::Running && self.final_count > 0
     }
+
+    /// The settling band `(centre, half-width)` of a case that [`RawMetrics::needs_settling`].
+    pub fn settling_band(&self) -> (f64, f64) {
+        let centre = self.final_x_a();
+        (centre, RawMetrics::band_for(centre))
+    }
+}
+
+/// Whether a case keeps its per-step `x_A` history (the step scenario: its settling time).
+pub fn keeps_x_a_history(case: &Case) -> bool {
+    case.scenario == Scenario::Step
+}
+
+/// The last step `n` of `x_a_history` with `|x_A(n) - centre| > band`, or -1 (MODEL.md §8).
+/// The WGSL twin is `settle_cases` in `shaders/step.wgsl`, which makes the same test on every
+/// step of its slice.
+pub fn last_exceed_step(x_a_history: &[f64], centre: f64, band: f64) -> i32 {
+    x_a_history
+        .iter()
+        .rposition(|x| (x - centre).abs() > band)
+        .map_or(-1, |n| n as i32)
 }
 
 /// The metrics of MODEL.md §8 for one case.

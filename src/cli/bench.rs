@@ -9,7 +9,7 @@ use super::backend_args::BackendArgs;
 use crate::backend::{Backend, CpuBackend};
 use crate::case::{Case, Scenario};
 use crate::error::Error;
-use crate::physics::material::take_solve_work;
+use crate::physics::material::SolveWork;
 use crate::sweep::engine::resolve_case;
 use crate::sweep::file;
 
@@ -96,20 +96,20 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
         .step_by((cases.len() / 16).max(1))
         .cloned()
         .collect();
-    take_solve_work();
+    let mut w = SolveWork::default();
     let steps: u64 = sample
         .iter()
-        .map(|c| crate::cpu::run_case(c).0.steps as u64)
+        .map(|c| crate::cpu::run_case_counted(c, &mut w).0.steps as u64)
         .sum();
-    let w = take_solve_work();
     let per = |x: u64| x as f64 / steps as f64;
     println!(
-        "work per case-step (CPU, {} sampled cases, both passes): {:.2} JA solves, {:.2} Newton iterations, {:.2} RK4 sub-steps, {:.2} Langevin evaluations",
+        "work per case-step (CPU, {} sampled cases, one pass): {:.2} JA solves, {:.2} Newton iterations, {:.2} RK4 sub-steps, {:.2} slope evaluations, {:.2} Langevin evaluations",
         sample.len(),
         per(w.solves),
         per(w.iterations),
         per(w.sub_steps),
-        per(w.slopes)
+        per(w.slopes),
+        per(w.langevin)
     );
     Ok(())
 }

@@ -1,35 +1,43 @@
 //! The CPU reference path: f64 (the sweep engine runs one case per rayon task through
 //! [`crate::backend::CpuBackend`]).
 //!
-//! [`run_case`] runs MODEL.md §7's steps n = 0..N-1 and, for a step-scenario case that reached
-//! its end, the settling pass (see [`crate::metrics`]). The GPU driver does the same passes.
+//! [`run_case`] runs MODEL.md §7's steps n = 0..N-1 once and, for a step-scenario case that
+//! reached its end, finds the settling step in the case's `x_A` history (see
+//! [`crate::metrics`]). The GPU driver does the same.
 
 pub mod step;
 
 use crate::case::Case;
-use crate::metrics::{Metrics, RawMetrics, finish};
+use crate::metrics::{Metrics, RawMetrics, finish, keeps_x_a_history, last_exceed_step};
+use crate::physics::material::{NoWork, SolveWork, WorkCounter};
 use crate::physics::rotation::element_under;
 pub use step::{CaseState, StepTrace, step};
 
 /// A per-step observer: step index and what the step computed.
 pub type StepObserver<'a> = &'a mut dyn FnMut(u32, &StepTrace);
 
-/// Runs all steps of one pass; `on_step` sees each completed step's trace.
-pub fn run_pass(
+/// Runs all steps of a case; `on_step` sees each completed step's trace. A step-scenario case
+/// that reached its end gets its settling step from its `x_A` history (one pass).
+pub fn run_steps<W: WorkCounter>(
     case: &Case,
-    settle: Option<(f64, f64)>,
     mut on_step: Option<StepObserver<'_>>,
+    work: &mut W,
 ) -> RawMetrics {
     let mut st = CaseState::default();
-    if let Some((centre, band)) = settle {
-        st.acc.settle_center = centre;
-        st.acc.settle_band = band;
+    if keeps_x_a_history(case) {
+        st.x_a_history.reserve_exact(case.n_steps as usize);
     }
     let mut tr = StepTrace::default();
     let n_steps = case.n_steps;
     for n in 0..n_steps {
         let want = on_step.is_some();
-        if !step(case, &mut st, n, if want { Some(&mut tr) } else { None }) {
+        if !step(
+            case,
+            &mut st,
+            n,
+            if want { Some(&mut tr) } else { None },
+            work,
+        ) {
             break;
         }
         if let Some(f) = on_step.as_mut() {
@@ -39,23 +47,82 @@ pub fn run_pass(
     for (k, p) in [0u32, 2].into_iter().enumerate() {
         st.acc.fig13_final[k] = st.ring[0][element_under(p, st.hops, case.n_cells) as usize];
     }
+    if st.acc.needs_settling(case) {
+        let (centre, band) = st.acc.settling_band();
+        st.acc.settle_center = centre;
+        st.acc.settle_band = band;
+        st.acc.last_exceed_step = last_exceed_step(&st.x_a_history, centre, band);
+    }
     st.acc
 }
 
-/// Runs one case to its metrics (both passes where needed).
+/// Runs one case to its metrics.
 pub fn run_case(case: &Case) -> (Metrics, RawMetrics) {
     run_case_traced(case, None)
 }
 
-/// [`run_case`] with a per-step trace callback (called during the first pass only).
+/// [`run_case`] with a per-step trace callback.
 pub fn run_case_traced(case: &Case, on_step: Option<StepObserver<'_>>) -> (Metrics, RawMetrics) {
-    let mut raw = run_pass(case, None, on_step);
-    if raw.needs_settling_pass(case) {
-        let centre = raw.final_x_a();
-        let second = run_pass(case, Some((centre, RawMetrics::band_for(centre))), None);
-        raw.last_exceed_step = second.last_exceed_step;
-        raw.settle_center = second.settle_center;
-        raw.settle_band = second.settle_band;
-    }
+    let raw = run_steps(case, on_step, &mut NoWork);
     (finish(case, &raw), raw)
+}
+
+/// [`run_case`] adding the work of its solves to `work` (for `bench`'s FLOP model).
+pub fn run_case_counted(case: &Case, work: &mut SolveWork) -> (Metrics, RawMetrics) {
+    let raw = run_steps(case, None, work);
+    (finish(case, &raw), raw)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CaseParams, MaterialKind, Scenario};
+    use crate::physics::material::SolveWork;
+
+    /// MODEL.md §8: the one-pass settling step (from the case's x_A history) is the last step
+    /// whose traced x_A lies outside the band around the final mean, found here independently
+    /// from the per-step trace; it lies after the step time, and counting the work changes
+    /// nothing.
+    #[test]
+    fn one_pass_settling_step_is_last_traced_exceedance() {
+        for (material, p, d) in [
+            (MaterialKind::Ja, 8000.0, 60.0),
+            (MaterialKind::Ja, 16000.0, 140.0),
+            (MaterialKind::Linear, 12000.0, 30.0),
+        ] {
+            let mut cp = CaseParams::new(Scenario::Step);
+            cp.material = material;
+            cp.p_a_per_m = p;
+            cp.d_as_per_m = d;
+            cp.t_end_s = Some(0.1);
+            let case = cp.resolve().unwrap();
+            let mut x_a = Vec::new();
+            let mut cb = |_n: u32, tr: &StepTrace| x_a.push(tr.s[0]);
+            let (m, raw) = run_case_traced(&case, Some(&mut cb));
+            assert!(raw.needs_settling(&case), "{material:?} P {p} D {d}: {m:?}");
+            let centre = raw.final_x_a();
+            let band = RawMetrics::band_for(centre);
+            let expected = x_a
+                .iter()
+                .enumerate()
+                .filter(|(_, x)| (*x - centre).abs() > band)
+                .map(|(n, _)| n as i32)
+                .max()
+                .unwrap_or(-1);
+            println!(
+                "{material:?} P {p} D {d}: last exceedance {} (traced {expected}), n_step {}, settling {:.4e} s",
+                raw.last_exceed_step, case.n_step, m.settling_time_s
+            );
+            assert_eq!(raw.last_exceed_step, expected);
+            assert!(raw.last_exceed_step >= case.n_step as i32);
+            assert!(m.settling_time_s > 0.0);
+            let mut work = SolveWork::default();
+            let (m2, raw2) = run_case_counted(&case, &mut work);
+            assert_eq!(format!("{raw:?}"), format!("{raw2:?}"));
+            assert_eq!(m.values(), m2.values());
+            if material == MaterialKind::Ja {
+                assert_eq!(work.solves, 8 * raw.current_steps as u64);
+            }
+        }
+    }
 }

@@ -4,7 +4,9 @@
 //! Step n, always in this order (MODEL.md §7):
 //! 1. hop the ring if due (§6);
 //! 2. sensor displacements `s_n = B_T^T q`; non-finite and touchdown checks; accumulate
-//!    displacement metrics (a touchdown step included);
+//!    displacement metrics (a touchdown step included); keep `x_A` in the case's history
+//!    (step scenario: the settling time is found from it when the case ends, see
+//!    [`crate::metrics`]);
 //! 3. controller currents and amplifier clamps (§3); accumulate current metrics;
 //! 4. the 8 operating-point solves and bearing forces (§4-5), committing each magnet's
 //!    ring element;
@@ -13,8 +15,10 @@
 //!    (`t_n`, `t_n + dt/2`, `t_n + dt`) and `s = B_T^T q` at each stage.
 
 use crate::case::{Case, MAX_N_CELLS};
-use crate::metrics::{RawMetrics, Status};
-use crate::physics::material::{MaterialPoint, SOLVE_TOL_F64, solve_operating_point};
+use crate::metrics::{RawMetrics, Status, keeps_x_a_history};
+use crate::physics::material::{
+    MaterialPoint, SOLVE_TOL_F64, WorkCounter, solve_operating_point_counted,
+};
 use crate::physics::rotation::{angle, element_under, hop_due};
 
 /// The state of one case between steps.
@@ -32,6 +36,9 @@ pub struct CaseState {
     pub ring: [[MaterialPoint; MAX_N_CELLS as usize]; 2],
     /// Metric accumulators.
     pub acc: RawMetrics,
+    /// `x_A` (m) of every step seen at stage (2), for the settling time (step scenario only,
+    /// see [`keeps_x_a_history`]; empty otherwise). 8 bytes a step.
+    pub x_a_history: Vec<f64>,
 }
 
 impl Default for CaseState {
@@ -44,6 +51,7 @@ impl Default for CaseState {
             hops: 0,
             ring: [[MaterialPoint::default(); MAX_N_CELLS as usize]; 2],
             acc: RawMetrics::default(),
+            x_a_history: Vec::new(),
         }
     }
 }
@@ -91,7 +99,15 @@ fn stage_rates(
 }
 
 /// Advances `st` by step `n` (MODEL.md §7). Returns `false` when the case stopped at (2).
-pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrace>) -> bool {
+/// The solves report their work to `work` ([`crate::physics::material::NoWork`] outside
+/// `bench`).
+pub fn step<W: WorkCounter>(
+    case: &Case,
+    st: &mut CaseState,
+    n: u32,
+    trace: Option<&mut StepTrace>,
+    work: &mut W,
+) -> bool {
     // (1) hop the ring if due
     if hop_due(n, case.phase.hop_r) {
         st.hops = (st.hops + 1) % case.n_cells;
@@ -120,8 +136,8 @@ pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrac
         acc.final_orbit_a = acc.final_orbit_a.max(orbit_a);
         acc.final_orbit_b = acc.final_orbit_b.max(orbit_b);
     }
-    if acc.settle_band >= 0.0 && (s[0] - acc.settle_center).abs() > acc.settle_band {
-        acc.last_exceed_step = n as i32;
+    if keeps_x_a_history(case) {
+        st.x_a_history.push(s[0]);
     }
     let max_s = s[0].abs().max(s[1].abs()).max(s[2].abs()).max(s[3].abs());
     if max_s >= case.clearance_m {
@@ -166,8 +182,13 @@ pub fn step(case: &Case, st: &mut CaseState, n: u32, trace: Option<&mut StepTrac
             let g = case.magnet.g0_m - sign * s[j];
             let line = case.magnet.load_line(g, coil[j][side as usize]);
             let e = element_under(p, st.hops, case.n_cells) as usize;
-            let solve =
-                solve_operating_point(&case.material, st.ring[bearing][e], &line, SOLVE_TOL_F64);
+            let solve = solve_operating_point_counted(
+                &case.material,
+                st.ring[bearing][e],
+                &line,
+                SOLVE_TOL_F64,
+                work,
+            );
             st.ring[bearing][e] = solve.point;
             point[bearing][p as usize] = solve.point;
             acc.solves += 1;

@@ -1,6 +1,6 @@
 //! Adapter and device set-up, and the kernel's compute pipelines (one per precision).
 
-use super::shader::{self, ENTRY_POINT, Precision};
+use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT};
 use crate::error::Error;
 use std::sync::Arc;
 
@@ -27,7 +27,42 @@ pub struct GpuContext {
     pub summary: AdapterSummary,
     /// The device's limits (the adapter's own).
     pub limits: wgpu::Limits,
-    pipelines: std::sync::Mutex<Vec<(Precision, Arc<wgpu::ComputePipeline>)>>,
+    pipelines: std::sync::Mutex<Vec<(Precision, Arc<Kernels>)>>,
+}
+
+/// The kernel's two entry points for one precision, over one bind group layout.
+pub struct Kernels {
+    /// `step_cases`: slices of steps.
+    pub step: wgpu::ComputePipeline,
+    /// `settle_cases`: slices of the settling-step scan of the x_A history.
+    pub settle: wgpu::ComputePipeline,
+    /// Bindings 0-5 of `shaders/step.wgsl` (cases, states, ring, trace, dispatch, history).
+    pub layout: wgpu::BindGroupLayout,
+}
+
+fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty,
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let rw = wgpu::BufferBindingType::Storage { read_only: false };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("ensemble"),
+        entries: &[
+            entry(0, wgpu::BufferBindingType::Storage { read_only: true }),
+            entry(1, rw),
+            entry(2, rw),
+            entry(3, rw),
+            entry(4, wgpu::BufferBindingType::Uniform),
+            entry(5, rw),
+        ],
+    })
 }
 
 fn describe(a: &wgpu::Adapter) -> AdapterSummary {
@@ -119,8 +154,8 @@ impl GpuContext {
         }
     }
 
-    /// The kernel for precision `p`, compiled once.
-    pub fn pipeline(&self, p: Precision) -> Result<Arc<wgpu::ComputePipeline>, Error> {
+    /// The kernels for precision `p`, compiled once.
+    pub fn pipeline(&self, p: Precision) -> Result<Arc<Kernels>, Error> {
         if p == Precision::F64 && !self.summary.f64 {
             return Err(Error::NoAdapter(format!(
                 "adapter {} lacks SHADER_F64: use --precision f32",
@@ -139,16 +174,30 @@ impl GpuContext {
                 label: Some(p.name()),
                 source: wgpu::ShaderSource::Wgsl(src.into()),
             });
-        let pipeline = self
+        let layout = bind_group_layout(&self.device);
+        let pipeline_layout = self
             .device
-            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(ENTRY_POINT),
-                layout: None,
-                module: &module,
-                entry_point: Some(ENTRY_POINT),
-                compilation_options: Default::default(),
-                cache: None,
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("ensemble"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
             });
+        let make = |entry: &str| {
+            self.device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(entry),
+                    layout: Some(&pipeline_layout),
+                    module: &module,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+        };
+        let kernels = Kernels {
+            step: make(ENTRY_POINT),
+            settle: make(SETTLE_ENTRY_POINT),
+            layout,
+        };
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(Error::Gpu(format!(
                 "{} kernel on {}: {e}",
@@ -156,8 +205,8 @@ impl GpuContext {
                 self.summary.name
             )));
         }
-        let pipeline = Arc::new(pipeline);
-        cache.push((p, pipeline.clone()));
-        Ok(pipeline)
+        let kernels = Arc::new(kernels);
+        cache.push((p, kernels.clone()));
+        Ok(kernels)
     }
 }

@@ -1,21 +1,27 @@
 //! Running a batch of cases on the GPU: upload, slices of K steps per dispatch, read back.
 //!
 //! The state lives in storage buffers between dispatches; only the per-case accumulators (and
-//! the trace of a case that asks for one) come back. A step-scenario case that reached its end
-//! runs a second, identical pass with its settling band (see [`crate::metrics`]), like the CPU
-//! path. Batches beyond the adapter's buffer or dispatch limits are split.
+//! the trace of a case that asks for one) come back. One integration pass: a step-scenario case
+//! writes `x_A` of every step into its part of the `history` buffer (`real` a step), and once
+//! the run has ended the host sets each settling case's band from its final mean (in f64, as
+//! on the CPU) and `settle_cases` finds the last step outside it (see [`crate::metrics`]).
+//! Batches beyond the adapter's buffer or dispatch limits are split.
 
 use super::context::GpuContext;
 use super::layout::{GpuDispatch, f32_layout, f64_layout};
 use super::shader::Precision;
 use crate::case::Case;
 use crate::error::Error;
-use crate::metrics::RawMetrics;
+use crate::metrics::{RawMetrics, keeps_x_a_history};
 use crate::physics::rotation::element_under;
 use wgpu::util::DeviceExt;
 
 /// Invocations per workgroup (the WGSL `@workgroup_size`).
 pub const WORKGROUP_SIZE: u32 = 64;
+
+/// History steps one `settle_cases` invocation scans per dispatch (one loop back-edge each,
+/// under lavapipe's 65535 per invocation).
+pub const SETTLE_STEPS_PER_DISPATCH: u32 = 16_384;
 
 /// A request for one case's trace.
 #[derive(Debug, Clone, Copy)]
@@ -31,12 +37,17 @@ trait Layout {
     type Case: bytemuck::Pod;
     type State: bytemuck::Pod;
     const REAL_BYTES: u64;
-    fn case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32) -> Self::Case;
-    fn initial(settle: Option<(f64, f64)>) -> Self::State;
-    fn finished(n_steps: u32) -> Self::State;
+    fn case(
+        c: &Case,
+        ring_offset: u32,
+        trace_every: u32,
+        trace_offset: u32,
+        history: (u32, u32),
+    ) -> Self::Case;
+    fn initial() -> Self::State;
+    fn set_band(s: &mut Self::State, centre: f64, band: f64);
     fn raw(s: &Self::State) -> RawMetrics;
     fn hops(s: &Self::State) -> u32;
-    fn without_trace(c: &Self::Case) -> Self::Case;
     fn widen(bytes: &[u8]) -> Vec<f64>;
 }
 
@@ -47,26 +58,26 @@ macro_rules! impl_layout {
             type Case = $m::GpuCase;
             type State = $m::GpuState;
             const REAL_BYTES: u64 = std::mem::size_of::<$R>() as u64;
-            fn case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32) -> Self::Case {
-                $m::GpuCase::from_case(c, ring_offset, trace_every, trace_offset)
+            fn case(
+                c: &Case,
+                ring_offset: u32,
+                trace_every: u32,
+                trace_offset: u32,
+                history: (u32, u32),
+            ) -> Self::Case {
+                $m::GpuCase::from_case(c, ring_offset, trace_every, trace_offset, history)
             }
-            fn initial(settle: Option<(f64, f64)>) -> Self::State {
-                $m::GpuState::initial(settle)
+            fn initial() -> Self::State {
+                $m::GpuState::initial()
             }
-            fn finished(n_steps: u32) -> Self::State {
-                $m::GpuState::finished(n_steps)
+            fn set_band(s: &mut Self::State, centre: f64, band: f64) {
+                s.set_band(centre, band)
             }
             fn raw(s: &Self::State) -> RawMetrics {
                 s.raw()
             }
             fn hops(s: &Self::State) -> u32 {
                 s.hops
-            }
-            fn without_trace(c: &Self::Case) -> Self::Case {
-                $m::GpuCase {
-                    trace_every: 0,
-                    ..*c
-                }
             }
             fn widen(bytes: &[u8]) -> Vec<f64> {
                 bytemuck::cast_slice::<u8, $R>(bytes)
@@ -114,10 +125,16 @@ fn batch_capacity<L: Layout>(ctx: &GpuContext, cases: &[Case]) -> usize {
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size);
     let max_cells = cases.iter().map(|c| c.n_cells as u64).max().unwrap_or(4);
+    let max_history = cases
+        .iter()
+        .map(|c| history_len(c) as u64)
+        .max()
+        .unwrap_or(0);
     let per_case = [
         std::mem::size_of::<L::Case>() as u64,
         std::mem::size_of::<L::State>() as u64,
         2 * max_cells * 2 * L::REAL_BYTES,
+        (max_history * L::REAL_BYTES).max(1),
     ];
     let by_memory = per_case.iter().map(|b| max_binding / b).min().unwrap_or(1);
     let by_dispatch =
@@ -152,11 +169,16 @@ fn run_layout<L: Layout>(
     })
 }
 
+/// Steps of `c` kept in the x_A history buffer.
+fn history_len(c: &Case) -> u32 {
+    if keeps_x_a_history(c) { c.n_steps } else { 0 }
+}
+
 struct Buffers {
-    cases: wgpu::Buffer,
     states: wgpu::Buffer,
     ring: wgpu::Buffer,
     trace: wgpu::Buffer,
+    dispatch: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
@@ -167,10 +189,10 @@ fn run_batch<L: Layout>(
     k_steps: u32,
     trace: Option<TraceRequest>,
 ) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
-    let pipeline = ctx.pipeline(p)?;
+    let kernels = ctx.pipeline(p)?;
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
-    let mut ring_len = 0u64;
+    let (mut ring_len, mut history_total) = (0u64, 0u64);
     let mut gpu_cases = Vec::with_capacity(cases.len());
     let mut ring_offsets = Vec::with_capacity(cases.len());
     let trace_rows = trace
@@ -181,9 +203,11 @@ fn run_batch<L: Layout>(
             Some(t) if t.case == i => (t.every, 0),
             _ => (0, 0),
         };
-        gpu_cases.push(L::case(c, ring_len as u32, every, offset));
+        let history = (history_total as u32, history_len(c));
+        gpu_cases.push(L::case(c, ring_len as u32, every, offset, history));
         ring_offsets.push(ring_len as usize);
         ring_len += 2 * c.n_cells as u64;
+        history_total += history.1 as u64;
     }
     let storage =
         wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
@@ -192,7 +216,7 @@ fn run_batch<L: Layout>(
         contents: bytemuck::cast_slice(&gpu_cases),
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     });
-    let initial: Vec<L::State> = cases.iter().map(|_| L::initial(None)).collect();
+    let initial: Vec<L::State> = cases.iter().map(|_| L::initial()).collect();
     let state_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("states"),
         contents: bytemuck::cast_slice(&initial),
@@ -211,20 +235,26 @@ fn run_batch<L: Layout>(
         usage: storage,
         mapped_at_creation: false,
     });
+    let history_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("x_a history"),
+        size: history_total.max(1) * L::REAL_BYTES,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
     let dispatch = GpuDispatch {
         n_cases: cases.len() as u32,
         k_steps,
-        _pad0: 0,
+        first_step: 0,
         _pad1: 0,
     };
     let dispatch_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("dispatch"),
         contents: bytemuck::bytes_of(&dispatch),
-        usage: wgpu::BufferUsages::UNIFORM,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
     });
     let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("ensemble"),
-        layout: &pipeline.get_bind_group_layout(0),
+        layout: &kernels.layout,
         entries: &[
             wgpu::BindGroupEntry {
                 binding: 0,
@@ -246,37 +276,38 @@ fn run_batch<L: Layout>(
                 binding: 4,
                 resource: dispatch_buf.as_entire_binding(),
             },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: history_buf.as_entire_binding(),
+            },
         ],
     });
     let bufs = Buffers {
-        cases: case_buf,
         states: state_buf,
         ring: ring_buf,
         trace: trace_buf,
+        dispatch: dispatch_buf,
         bind,
     };
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("buffer set-up: {e}")));
     }
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
+    let n_cases = cases.len() as u32;
 
-    let pass = || -> Result<Vec<L::State>, Error> {
-        advance(
-            ctx,
-            &pipeline,
-            &bufs,
-            cases.len() as u32,
-            max_steps,
-            k_steps,
-        )?;
-        let states: Vec<L::State> = read_back(ctx, &bufs.states)?;
-        refuse_cut_short(ctx, &states.iter().map(L::raw).collect::<Vec<_>>(), k_steps)?;
-        Ok(states)
-    };
-
-    // pass 1
-    let states = pass()?;
+    // the one integration pass
+    advance(
+        ctx,
+        &kernels.step,
+        &bufs,
+        n_cases,
+        max_steps,
+        k_steps,
+        false,
+    )?;
+    let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect();
+    refuse_cut_short(ctx, &raw, k_steps)?;
     // Fig. 13: the final material state of bearing A's +x and -x magnets
     let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
     for (i, (r, c)) in raw.iter_mut().zip(cases).enumerate() {
@@ -303,43 +334,27 @@ fn run_batch<L: Layout>(
         None => None,
     };
 
-    // pass 2: settling band, for the cases that need it
-    let settle: Vec<Option<(f64, f64)>> = cases
-        .iter()
-        .zip(&raw)
-        .map(|(c, r)| {
-            r.needs_settling_pass(c)
-                .then(|| (r.final_x_a(), RawMetrics::band_for(r.final_x_a())))
-        })
-        .collect();
-    if settle.iter().any(Option::is_some) {
-        let second: Vec<L::State> = cases
-            .iter()
-            .zip(&settle)
-            .map(|(c, s)| match s {
-                Some(band) => L::initial(Some(*band)),
-                None => L::finished(c.n_steps),
-            })
-            .collect();
-        ctx.queue
-            .write_buffer(&bufs.states, 0, bytemuck::cast_slice(&second));
-        let mut enc = dev.create_command_encoder(&Default::default());
-        enc.clear_buffer(&bufs.ring, 0, None);
-        // a second pass must not overwrite the first pass's trace
-        if trace.is_some() {
-            let stripped: Vec<L::Case> = gpu_cases.iter().map(L::without_trace).collect();
-            ctx.queue
-                .write_buffer(&bufs.cases, 0, bytemuck::cast_slice(&stripped));
+    // the settling step of the cases that need it, from their x_A history
+    let mut any = false;
+    for ((c, r), s) in cases.iter().zip(&raw).zip(states.iter_mut()) {
+        if r.needs_settling(c) {
+            let (centre, band) = r.settling_band();
+            L::set_band(s, centre, band);
+            any = true;
         }
-        ctx.queue.submit([enc.finish()]);
-        let states2 = pass()?;
-        for ((r, s2), s) in raw.iter_mut().zip(&states2).zip(&settle) {
-            if s.is_some() {
-                let r2 = L::raw(s2);
-                r.last_exceed_step = r2.last_exceed_step;
-                r.settle_center = r2.settle_center;
-                r.settle_band = r2.settle_band;
-            }
+    }
+    if any {
+        ctx.queue
+            .write_buffer(&bufs.states, 0, bytemuck::cast_slice(&states));
+        let steps = SETTLE_STEPS_PER_DISPATCH;
+        advance(ctx, &kernels.settle, &bufs, n_cases, max_steps, steps, true)?;
+        let settled: Vec<L::State> = read_back(ctx, &bufs.states)?;
+        let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect();
+        refuse_cut_short(ctx, &settled_raw, steps)?;
+        for (r, s) in raw.iter_mut().zip(&settled_raw) {
+            r.last_exceed_step = s.last_exceed_step;
+            r.settle_center = s.settle_center;
+            r.settle_band = s.settle_band;
         }
     }
     Ok((raw, trace_out))
@@ -361,6 +376,8 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
 }
 
 /// Dispatches slices of `k_steps` until every case has run `max_steps` steps (or stopped).
+/// `scan` (the settling scan) sets each slice's `first_step` (`k_steps` apart), one slice per
+/// submission; the step kernel keeps its own position per case.
 fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -368,17 +385,28 @@ fn advance(
     n_cases: u32,
     max_steps: u32,
     k_steps: u32,
+    scan: bool,
 ) -> Result<(), Error> {
     let groups = n_cases.div_ceil(WORKGROUP_SIZE);
     let slices = max_steps.div_ceil(k_steps);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     // several slices per submission keep the queue fed; waiting after each group bounds the
     // work in flight
-    const SLICES_PER_SUBMIT: u32 = 8;
+    let per_submit: u32 = if scan { 1 } else { 8 };
     let mut done = 0;
     while done < slices {
+        if scan {
+            let d = GpuDispatch {
+                n_cases,
+                k_steps,
+                first_step: done * k_steps,
+                _pad1: 0,
+            };
+            ctx.queue
+                .write_buffer(&bufs.dispatch, 0, bytemuck::bytes_of(&d));
+        }
         let mut enc = ctx.device.create_command_encoder(&Default::default());
-        let n = SLICES_PER_SUBMIT.min(slices - done);
+        let n = per_submit.min(slices - done);
         for _ in 0..n {
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_pipeline(pipeline);

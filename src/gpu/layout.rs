@@ -32,8 +32,8 @@ pod_struct! {
         n_cases: u32,
         /// Steps per dispatch.
         k_steps: u32,
-        /// Explicit padding to 16 bytes (uniform buffer rules).
-        _pad0: u32,
+        /// `settle_cases`: the first step of the slice.
+        first_step: u32,
         /// Explicit padding.
         _pad1: u32,
     }
@@ -54,6 +54,7 @@ macro_rules! precision_layout {
                     turns: $R, mu_r: $R, ja_alpha: $R, ja_c: $R, ja_a: $R, ja_k: $R, ja_ms: $R, ja_sub_step: $R,
                     n_steps: u32, n_step: u32, n_final: u32, hop_r: u32, angle_w: u32, n_cells: u32,
                     material: u32, ring_offset: u32, trace_every: u32, trace_offset: u32,
+                    history_offset: u32, history_len: u32,
                 }
             }
 
@@ -72,7 +73,8 @@ macro_rules! precision_layout {
 
             impl GpuCase {
                 /// The kernel's view of `c` (host-derived in f64, then rounded once).
-                pub fn from_case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32) -> Self {
+                /// `history` is the case's `(offset, length)` in the x_A history buffer.
+                pub fn from_case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32, history: (u32, u32)) -> Self {
                     let (material, mu_r, ja) = match c.material {
                         Material::Linear { mu_r } => (0, mu_r, Default::default()),
                         Material::JilesAtherton(ja) => (1, 1.0, ja),
@@ -116,26 +118,25 @@ macro_rules! precision_layout {
                         ring_offset,
                         trace_every,
                         trace_offset,
+                        history_offset: history.0,
+                        history_len: history.1,
                     }
                 }
             }
 
             impl GpuState {
-                /// Rotor at rest, virgin material; the settling band of the second pass.
-                pub fn initial(settle: Option<(f64, f64)>) -> Self {
+                /// Rotor at rest, virgin material, no settling band.
+                pub fn initial() -> Self {
                     let mut s: GpuState = bytemuck::Zeroable::zeroed();
-                    let (centre, band) = settle.unwrap_or((0.0, -1.0));
-                    s.settle_center = centre as $R;
-                    s.settle_band = band as $R;
+                    s.settle_band = -1.0;
                     s.last_exceed_step = -1;
                     s
                 }
 
-                /// A state that the kernel skips (the case needs no further pass).
-                pub fn finished(n_steps: u32) -> Self {
-                    let mut s = Self::initial(None);
-                    s.n_next = n_steps;
-                    s
+                /// Sets the settling band that `settle_cases` tests the case's history against.
+                pub fn set_band(&mut self, centre: f64, band: f64) {
+                    self.settle_center = centre as $R;
+                    self.settle_band = band as $R;
                 }
 
                 /// The accumulators, widened to f64.

@@ -54,6 +54,8 @@ pub const FILES: [(&str, &str); 4] = [
 
 /// The entry point of the kernel.
 pub const ENTRY_POINT: &str = "step_cases";
+/// The entry point of the settling-step scan (after the run, step scenario).
+pub const SETTLE_ENTRY_POINT: &str = "settle_cases";
 
 fn lit(x: f64) -> String {
     let s = format!("{x:?}");

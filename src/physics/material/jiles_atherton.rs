@@ -14,7 +14,7 @@
 //! below ~6.5 on the major loop, while `dM/dH` reaches ~260 near the coercive field) with
 //! classical RK4 sub-steps, always from a committed state in one direction:
 //! `n_sub = clamp(ceil(|H_eff - H_eff0| / 200 A/m), 1, 256)`. The WGSL twin is
-//! `ja_dm_dheff` / `ja_integrate` in `shaders/material.wgsl`.
+//! `ja_anhysteretic` / `ja_slope` / `ja_integrate` in `shaders/material.wgsl`.
 
 use super::langevin::langevin;
 
@@ -51,17 +51,36 @@ impl Default for JilesAtherton {
     }
 }
 
+/// The anhysteretic magnetisation at one `H_eff` (eq. 21): `M_an = M_s L(H_eff / a)` (A/m) and
+/// `dM_an/dH_eff = (M_s / a) L'(H_eff / a)` (-). It depends on `H_eff` only, not on `M`, so a
+/// solve evaluates it once per distinct `H_eff` (one Langevin evaluation each).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Anhysteretic {
+    /// `M_an` (A/m).
+    pub m_an: f64,
+    /// `dM_an/dH_eff` (-).
+    pub dm_an: f64,
+}
+
 impl JilesAtherton {
-    /// `X = dM/dH_eff` at `(H_eff, M)` moving in direction `delta` (+1 or -1), eq. (19).
+    /// `M_an` and its slope at `h_eff` (one Langevin evaluation).
     #[inline]
-    pub fn dm_dheff(&self, h_eff: f64, m: f64, delta: f64) -> f64 {
+    pub fn anhysteretic(&self, h_eff: f64) -> Anhysteretic {
         let (l, dl) = langevin(h_eff / self.a);
-        let m_an = self.ms * l;
-        let dm_an = self.ms / self.a * dl;
-        let m_irr = (m - self.c * m_an) / (1.0 - self.c);
-        let diff = m_an - m_irr;
+        Anhysteretic {
+            m_an: self.ms * l,
+            dm_an: self.ms / self.a * dl,
+        }
+    }
+
+    /// `X = dM/dH_eff` at `M` moving in direction `delta` (+1 or -1), eq. (19), from the
+    /// anhysteretic values `an` at the same `H_eff`.
+    #[inline]
+    pub fn slope(&self, an: Anhysteretic, m: f64, delta: f64) -> f64 {
+        let m_irr = (m - self.c * an.m_an) / (1.0 - self.c);
+        let diff = an.m_an - m_irr;
         let delta_star = if diff * delta > 0.0 { 1.0 } else { 0.0 };
-        self.c * dm_an + (1.0 - self.c) * delta_star * diff / (self.k * delta)
+        self.c * an.dm_an + (1.0 - self.c) * delta_star * diff / (self.k * delta)
     }
 
     /// Number of RK4 sub-steps from `H_eff0` to `H_eff1`.
@@ -71,28 +90,47 @@ impl JilesAtherton {
         n.clamp(1.0, MAX_SUB_STEPS as f64) as u32
     }
 
-    /// Integrates `M` from `(H_eff0, M0)` to `H_eff1` in one direction.
+    /// Integrates `M` from `(H_eff0, M0)` to `H_eff1` in one direction; `an0` is
+    /// [`JilesAtherton::anhysteretic`] at `H_eff0` (shared by every Newton trial of a solve).
     ///
-    /// Returns `(M1, X)` with `X` the last stage slope (the Newton derivative of the solve).
-    /// For `H_eff1 == H_eff0` it returns `M0` and the slope in direction `delta_if_equal`.
+    /// Returns `(M1, X, n_sub)` with `X` the last stage slope (the Newton derivative of the
+    /// solve) and `n_sub` the RK4 sub-steps taken. For `H_eff1 == H_eff0` it returns `M0`, the
+    /// slope in direction `delta_if_equal` and 0 sub-steps.
+    ///
+    /// Sub-step j runs from `he = H_eff0 + j step`; k2 and k3 share the anhysteretic values at
+    /// `he + step/2`, so a sub-step takes two new Langevin evaluations (k1's are the previous
+    /// sub-step's k4's, or `an0`).
     #[inline]
-    pub fn integrate(&self, h_eff0: f64, m0: f64, h_eff1: f64, delta_if_equal: f64) -> (f64, f64) {
+    pub fn integrate(
+        &self,
+        h_eff0: f64,
+        an0: Anhysteretic,
+        m0: f64,
+        h_eff1: f64,
+        delta_if_equal: f64,
+    ) -> (f64, f64, u32) {
         if h_eff1 == h_eff0 {
-            return (m0, self.dm_dheff(h_eff0, m0, delta_if_equal));
+            return (m0, self.slope(an0, m0, delta_if_equal), 0);
         }
         let delta = if h_eff1 > h_eff0 { 1.0 } else { -1.0 };
         let n_sub = self.sub_steps(h_eff0, h_eff1);
         let step = (h_eff1 - h_eff0) / n_sub as f64;
         let mut m = m0;
         let mut k4 = 0.0;
+        let mut an_start = an0;
         for j in 0..n_sub {
             let he = h_eff0 + j as f64 * step;
-            let k1 = self.dm_dheff(he, m, delta);
-            let k2 = self.dm_dheff(he + 0.5 * step, m + 0.5 * step * k1, delta);
-            let k3 = self.dm_dheff(he + 0.5 * step, m + 0.5 * step * k2, delta);
-            k4 = self.dm_dheff(he + step, m + step * k3, delta);
+            if j > 0 {
+                an_start = self.anhysteretic(he);
+            }
+            let k1 = self.slope(an_start, m, delta);
+            let an_mid = self.anhysteretic(he + 0.5 * step);
+            let k2 = self.slope(an_mid, m + 0.5 * step * k1, delta);
+            let k3 = self.slope(an_mid, m + 0.5 * step * k2, delta);
+            let an_end = self.anhysteretic(he + step);
+            k4 = self.slope(an_end, m + step * k3, delta);
             m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         }
-        (m, k4)
+        (m, k4, n_sub)
     }
 }

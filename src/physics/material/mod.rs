@@ -26,7 +26,7 @@ pub mod jiles_atherton;
 pub mod langevin;
 pub mod major_loop;
 
-pub use jiles_atherton::JilesAtherton;
+pub use jiles_atherton::{Anhysteretic, JilesAtherton};
 
 /// Most Newton iterations of one solve (MODEL.md §4).
 pub const MAX_SOLVE_ITERATIONS: u32 = 40;
@@ -109,8 +109,11 @@ pub struct Solve {
     pub by_bracket: bool,
     /// Residual evaluations after the initial one.
     pub iterations: u32,
-    /// RK4 sub-steps taken over all trials (for the FLOP model).
+    /// RK4 sub-steps taken over all trials (for the FLOP model; counted when the solve's
+    /// [`WorkCounter`] counts, else 0).
     pub sub_steps: u32,
+    /// Langevin evaluations (as `sub_steps`).
+    pub langevin: u32,
 }
 
 /// Margin on `M_s` in [`bracket`]: RK4 may overshoot the saturation slightly.
@@ -126,8 +129,8 @@ pub fn bracket(ja: &JilesAtherton, line: &Line) -> (f64, f64) {
     (centre - half, centre + half)
 }
 
-/// Work counters of the operating-point solves on this thread (for the FLOP model of
-/// `rotorsweep bench`): solves, Newton iterations, RK4 sub-steps, slope (`dm_dheff`) calls.
+/// Work counts of operating-point solves (for the FLOP model of `rotorsweep bench`): solves,
+/// Newton iterations, RK4 sub-steps, slope (`X`) and Langevin evaluations.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SolveWork {
     /// Jiles–Atherton solves.
@@ -136,29 +139,41 @@ pub struct SolveWork {
     pub iterations: u64,
     /// RK4 sub-steps.
     pub sub_steps: u64,
-    /// Evaluations of `dm_dheff` (one Langevin evaluation each).
+    /// Evaluations of the slope `X` (eq. 19): the initial one, then 4 per sub-step.
     pub slopes: u64,
+    /// Langevin evaluations: the one at `H_eff0` (shared by all trials of a solve), then the
+    /// new `H_eff` values of each sub-step (see [`JilesAtherton::integrate`]).
+    pub langevin: u64,
 }
 
-thread_local! {
-    static WORK: std::cell::Cell<SolveWork> = const { std::cell::Cell::new(SolveWork { solves: 0, iterations: 0, sub_steps: 0, slopes: 0 }) };
+/// Where a solve reports its work. The sweep paths use [`NoWork`] (the counting compiles away,
+/// the solve is monomorphised per counter); `bench` uses [`SolveWork`].
+pub trait WorkCounter {
+    /// Whether this counter counts (a constant, so the counting code is removed when not).
+    const COUNTS: bool;
+    /// Adds one Jiles–Atherton solve's work.
+    fn record(&mut self, s: &Solve);
 }
 
-/// Takes (and resets) this thread's [`SolveWork`].
-pub fn take_solve_work() -> SolveWork {
-    WORK.with(|w| w.replace(SolveWork::default()))
+/// The counter that counts nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoWork;
+
+impl WorkCounter for NoWork {
+    const COUNTS: bool = false;
+    #[inline(always)]
+    fn record(&mut self, _s: &Solve) {}
 }
 
-fn record(s: &Solve) {
-    WORK.with(|w| {
-        let mut v = w.get();
-        v.solves += 1;
-        v.iterations += s.iterations as u64;
-        v.sub_steps += s.sub_steps as u64;
-        // the initial slope, then 4 per sub-step (or 1 for a zero-length trial)
-        v.slopes += 1 + 4 * s.sub_steps as u64;
-        w.set(v);
-    });
+impl WorkCounter for SolveWork {
+    const COUNTS: bool = true;
+    fn record(&mut self, s: &Solve) {
+        self.solves += 1;
+        self.iterations += s.iterations as u64;
+        self.sub_steps += s.sub_steps as u64;
+        self.slopes += 1 + 4 * s.sub_steps as u64;
+        self.langevin += s.langevin as u64;
+    }
 }
 
 /// Solves the material's operating point on `line`, starting from the committed state `from`.
@@ -167,6 +182,18 @@ pub fn solve_operating_point(
     from: MaterialPoint,
     line: &Line,
     tol: f64,
+) -> Solve {
+    solve_operating_point_counted(material, from, line, tol, &mut NoWork)
+}
+
+/// [`solve_operating_point`], reporting the work of a Jiles–Atherton solve to `work`.
+#[inline]
+pub fn solve_operating_point_counted<W: WorkCounter>(
+    material: &Material,
+    from: MaterialPoint,
+    line: &Line,
+    tol: f64,
+    work: &mut W,
 ) -> Solve {
     match material {
         Material::Linear { mu_r } => {
@@ -181,11 +208,12 @@ pub fn solve_operating_point(
                 by_bracket: false,
                 iterations: 0,
                 sub_steps: 0,
+                langevin: 0,
             }
         }
         Material::JilesAtherton(ja) => {
-            let s = solve_ja(ja, from, line, tol);
-            record(&s);
+            let s = solve_ja::<W>(ja, from, line, tol);
+            work.record(&s);
             s
         }
     }
@@ -196,8 +224,16 @@ fn scale(line: &Line, h: f64, m: f64) -> f64 {
     line.t.abs() + line.w_h * h.abs() + line.w_m * m.abs()
 }
 
-/// The safeguarded Newton solve of the module doc for Jiles–Atherton material.
-pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) -> Solve {
+/// The safeguarded Newton solve of the module doc for Jiles–Atherton material. The
+/// anhysteretic values at `H_eff0` are evaluated once and shared by every trial. `W` only says
+/// whether the work counts in [`Solve`] are kept.
+#[inline]
+pub fn solve_ja<W: WorkCounter>(
+    ja: &JilesAtherton,
+    from: MaterialPoint,
+    line: &Line,
+    tol: f64,
+) -> Solve {
     let h_eff0 = from.h + ja.alpha * from.m;
     let r0 = line.w_h * from.h + line.w_m * from.m - line.t;
     let mut out = Solve {
@@ -206,6 +242,7 @@ pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) 
         by_bracket: false,
         iterations: 0,
         sub_steps: 0,
+        langevin: 0,
     };
     if r0.abs() <= tol * scale(line, from.h, from.m) {
         return out;
@@ -217,7 +254,11 @@ pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) 
         hi = hi.min(h_eff0);
     }
     let delta0 = if r0 < 0.0 { 1.0 } else { -1.0 };
-    let x0 = ja.dm_dheff(h_eff0, from.m, delta0);
+    let an0 = ja.anhysteretic(h_eff0);
+    if W::COUNTS {
+        out.langevin += 1;
+    }
+    let x0 = ja.slope(an0, from.m, delta0);
     // dR/dH_eff = w_h dH/dH_eff + w_m dM/dH_eff = w_h (1 - alpha X) + w_m X
     let mut dr = line.w_h * (1.0 - ja.alpha * x0) + line.w_m * x0;
     let (mut x, mut r) = (h_eff0, r0);
@@ -228,8 +269,12 @@ pub fn solve_ja(ja: &JilesAtherton, from: MaterialPoint, line: &Line, tol: f64) 
             xn = 0.5 * (lo + hi);
         }
         x = xn;
-        out.sub_steps += ja.sub_steps(h_eff0, x);
-        let (m, slope) = ja.integrate(h_eff0, from.m, x, delta0);
+        let (m, slope, n_sub) = ja.integrate(h_eff0, an0, from.m, x, delta0);
+        if W::COUNTS {
+            out.sub_steps += n_sub;
+            // k1 of sub-step 0 reuses an0; then 3 new H_eff a sub-step, one shared by k2/k3
+            out.langevin += (3 * n_sub).saturating_sub(1);
+        }
         let h = x - ja.alpha * m;
         r = line.w_h * h + line.w_m * m - line.t;
         dr = line.w_h * (1.0 - ja.alpha * slope) + line.w_m * slope;
