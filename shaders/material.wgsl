@@ -56,7 +56,8 @@ fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {
 // Integrates M from (H_eff0, M0) to H_eff1 in one direction with RK4 sub-steps; `an0` is
 // ja_anhysteretic at H_eff0 (shared by the solve's trials). Returns (M1, last stage slope), or
 // (M0, slope in direction delta_if_equal) when H_eff1 == H_eff0. k2 and k3 share the values
-// at he + step/2; k1 takes an0 in sub-step 0.
+// at he + step/2; k1 takes those of the previous k4 (an0 in sub-step 0): two Langevin
+// evaluations a sub-step.
 fn ja_integrate(ja: Ja, h_eff0: real, an0: vec2<real>, m0: real, h_eff1: real, delta_if_equal: real) -> vec2<real> {
     if h_eff1 == h_eff0 {
         return vec2<real>(m0, ja_slope(ja, an0, m0, delta_if_equal));
@@ -69,16 +70,15 @@ fn ja_integrate(ja: Ja, h_eff0: real, an0: vec2<real>, m0: real, h_eff1: real, d
     var an_start = an0;
     for (var j = 0u; j < n_sub; j++) {
         let he = h_eff0 + real(j) * step;
-        if j > 0u {
-            an_start = ja_anhysteretic(ja, he);
-        }
         let k1 = ja_slope(ja, an_start, m, delta);
         let an_mid = ja_anhysteretic(ja, he + 0.5 * step);
         let k2 = ja_slope(ja, an_mid, m + 0.5 * step * k1, delta);
         let k3 = ja_slope(ja, an_mid, m + 0.5 * step * k2, delta);
-        let an_end = ja_anhysteretic(ja, he + step);
+        // the end of sub-step j is spelled as the start of sub-step j + 1
+        let an_end = ja_anhysteretic(ja, h_eff0 + real(j + 1u) * step);
         k4 = ja_slope(ja, an_end, m + step * k3, delta);
         m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        an_start = an_end;
     }
     return vec2<real>(m, k4);
 }

@@ -97,9 +97,9 @@ impl JilesAtherton {
     /// solve) and `n_sub` the RK4 sub-steps taken. For `H_eff1 == H_eff0` it returns `M0`, the
     /// slope in direction `delta_if_equal` and 0 sub-steps.
     ///
-    /// Sub-step j runs from `he = H_eff0 + j step`; k2 and k3 share the anhysteretic values at
-    /// `he + step/2`, so a sub-step takes two new Langevin evaluations (k1's are the previous
-    /// sub-step's k4's, or `an0`).
+    /// Sub-step j runs from `he = H_eff0 + j step` to `H_eff0 + (j + 1) step` (both spelled
+    /// so); k2 and k3 share the anhysteretic values at `he + step/2`, and k1 takes those of the
+    /// previous sub-step's k4 (or `an0`), so a sub-step takes two Langevin evaluations.
     #[inline]
     pub fn integrate(
         &self,
@@ -120,16 +120,15 @@ impl JilesAtherton {
         let mut an_start = an0;
         for j in 0..n_sub {
             let he = h_eff0 + j as f64 * step;
-            if j > 0 {
-                an_start = self.anhysteretic(he);
-            }
             let k1 = self.slope(an_start, m, delta);
             let an_mid = self.anhysteretic(he + 0.5 * step);
             let k2 = self.slope(an_mid, m + 0.5 * step * k1, delta);
             let k3 = self.slope(an_mid, m + 0.5 * step * k2, delta);
-            let an_end = self.anhysteretic(he + step);
+            // the end of sub-step j is spelled as the start of sub-step j + 1
+            let an_end = self.anhysteretic(h_eff0 + (j + 1) as f64 * step);
             k4 = self.slope(an_end, m + step * k3, delta);
             m += step / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            an_start = an_end;
         }
         (m, k4, n_sub)
     }

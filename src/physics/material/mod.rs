@@ -272,8 +272,8 @@ pub fn solve_ja<W: WorkCounter>(
         let (m, slope, n_sub) = ja.integrate(h_eff0, an0, from.m, x, delta0);
         if W::COUNTS {
             out.sub_steps += n_sub;
-            // k1 of sub-step 0 reuses an0; then 3 new H_eff a sub-step, one shared by k2/k3
-            out.langevin += (3 * n_sub).saturating_sub(1);
+            // k1 reuses an0 or the previous k4's; k2/k3 share one, k4 one
+            out.langevin += 2 * n_sub;
         }
         let h = x - ja.alpha * m;
         r = line.w_h * h + line.w_m * m - line.t;
