@@ -3,7 +3,8 @@
 //
 // `real` is f32 or f64: the host prepends `alias real = ...;` and the precision constants
 // (SOLVE_TOL, SERIES_BELOW, LONG_SERIES_BELOW, EPS, MU0, PI, LN2_HI, LN2_LO, PIO2_HI, PIO2_LO)
-// before this file (`src/gpu/shader.rs`). Every literal here is an abstract float, so the same
+// and the integer constants shared with the host (STATUS_*, TRACE_WIDTH, WORKGROUP_SIZE,
+// MAX_SOLVE_ITERATIONS, MAX_SUB_STEPS) before this file (`src/gpu/shader.rs`). Every literal here is an abstract float, so the same
 // text serves both precisions.
 
 // One case's parameters, derived on the host in f64 (MODEL.md §1-7).
@@ -71,7 +72,7 @@ struct GpuState {
     fig13_sum_current_neg: real,
     fig13_peak_current_pos: real,
     fig13_peak_current_neg: real,
-    status: u32,          // 0 running, 1 touchdown, 2 non-finite
+    status: u32,          // STATUS_* (header)
     steps: u32,
     current_steps: u32,
     final_count: u32,
@@ -90,8 +91,6 @@ struct GpuDispatch {
     _pad1: u32,
 }
 
-// Values of one trace row (src/cli/simulate.rs TRACE_COLUMNS after t_s).
-const TRACE_WIDTH: u32 = 16u;
 
 // The straight line `w_h H + w_m M = t` in the material's (H, M) plane (src/physics/material).
 struct Line {

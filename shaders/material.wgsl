@@ -50,7 +50,7 @@ fn ja_slope(ja: Ja, an: vec2<real>, m: real, delta: real) -> real {
 
 fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {
     let n = ceil(abs(h_eff1 - h_eff0) / ja.sub_step);
-    return u32(clamp(n, 1.0, 256.0));
+    return u32(clamp(n, 1.0, real(MAX_SUB_STEPS)));
 }
 
 // Integrates M from (H_eff0, M0) to H_eff1 in one direction with RK4 sub-steps; `an0` is
@@ -112,7 +112,7 @@ fn solve_ja(ja: Ja, h0: real, m0: real, line: Line) -> Solve {
     var x = h_eff0;
     var r = r0;
     var best_abs_r = abs(r0);
-    for (var it = 1u; it <= 40u; it++) {
+    for (var it = 1u; it <= MAX_SOLVE_ITERATIONS; it++) {
         var xn = x - r / dr;
         if !(xn > lo && xn < hi) {
             xn = 0.5 * (lo + hi);

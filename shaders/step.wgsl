@@ -84,7 +84,7 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
         finite = finite && is_finite(s[j]) && is_finite((*st).qd[j]) && is_finite((*st).z[j]);
     }
     if !finite {
-        (*st).status = 2u;
+        (*st).status = STATUS_NON_FINITE;
         return false;
     }
     (*st).steps += 1u;
@@ -104,7 +104,7 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
     }
     let max_s = max(max(abs(s[0]), abs(s[1])), max(abs(s[2]), abs(s[3])));
     if max_s >= c.clearance_m {
-        (*st).status = 1u;
+        (*st).status = STATUS_TOUCHDOWN;
         return false;
     }
 
@@ -203,7 +203,7 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
     return true;
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= dispatch.n_cases {
@@ -221,7 +221,7 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
             break;
         }
         let n = st.n_next;
-        if n >= c.n_steps || st.status != 0u {
+        if n >= c.n_steps || st.status != STATUS_RUNNING {
             left_normally = true;
             break;
         }
@@ -234,7 +234,7 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
         k += 1u;
     }
     if !left_normally {
-        st.status = 3u;
+        st.status = STATUS_LOOP_LIMIT;
     }
     states[i] = st;
 }
@@ -244,7 +244,7 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
 // this slice [first_step, first_step + k_steps) of the case's x_A history with
 // |x_A - centre| > band. Slices run in increasing order, so the last one that finds a step
 // wins. CPU twin: `last_exceed_step` in src/metrics.rs (the same test on every step).
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn settle_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     if i >= dispatch.n_cases {
@@ -271,7 +271,7 @@ fn settle_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
         n += 1u;
     }
     if !left_normally {
-        states[i].status = 3u;
+        states[i].status = STATUS_LOOP_LIMIT;
     }
     states[i].last_exceed_step = last;
 }

@@ -68,8 +68,16 @@ pub enum Status {
 }
 
 impl Status {
-    /// Integer code shared with the WGSL kernel.
-    pub fn code(self) -> u32 {
+    /// Every status, in code order.
+    pub const ALL: [Status; 4] = [
+        Status::Running,
+        Status::Touchdown,
+        Status::NonFinite,
+        Status::LoopLimit,
+    ];
+
+    /// Integer code shared with the WGSL kernel (emitted into its header as `STATUS_*`).
+    pub const fn code(self) -> u32 {
         match self {
             Status::Running => 0,
             Status::Touchdown => 1,
@@ -77,14 +85,28 @@ impl Status {
             Status::LoopLimit => 3,
         }
     }
-    /// Inverse of [`Status::code`].
-    pub fn from_code(c: u32) -> Self {
-        match c {
-            1 => Status::Touchdown,
-            2 => Status::NonFinite,
-            3 => Status::LoopLimit,
-            _ => Status::Running,
+
+    /// The kernel's constant name of this status.
+    pub const fn wgsl_name(self) -> &'static str {
+        match self {
+            Status::Running => "STATUS_RUNNING",
+            Status::Touchdown => "STATUS_TOUCHDOWN",
+            Status::NonFinite => "STATUS_NON_FINITE",
+            Status::LoopLimit => "STATUS_LOOP_LIMIT",
         }
+    }
+
+    /// Inverse of [`Status::code`]; an unknown code (a kernel that wrote garbage) is an error.
+    pub fn from_code(c: u32) -> Result<Self, crate::Error> {
+        Status::ALL
+            .into_iter()
+            .find(|s| s.code() == c)
+            .ok_or_else(|| {
+                crate::Error::Gpu(format!(
+                    "unknown case status code {c} from the kernel (known: 0-{})",
+                    Status::ALL.len() - 1
+                ))
+            })
     }
 }
 

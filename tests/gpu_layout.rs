@@ -1,8 +1,9 @@
 //! Without a GPU: every shader parses and validates with naga, and each host Pod struct has the
 //! size and member offsets of its WGSL twin (naga's layouter), for both precisions.
 
+use rotorsweep::gpu::ensemble;
 use rotorsweep::gpu::layout::{GpuDispatch, f32_layout, f64_layout};
-use rotorsweep::gpu::shader::{Precision, validate};
+use rotorsweep::gpu::shader::{self, Precision, validate};
 
 fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, usize)>, usize) {
     let mut layouter = naga::proc::Layouter::default();
@@ -97,5 +98,133 @@ fn pod_structs_match_wgsl_layout() {
             size_of::<GpuDispatch>(),
             Precision::F32,
         );
+    }
+}
+
+/// A naga type as the Rust spelling of its host twin (`f32`, `u32`, `[f64; 4]`).
+fn rust_spelling(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
+    match &module.types[ty].inner {
+        naga::TypeInner::Scalar(s) => {
+            let k = match s.kind {
+                naga::ScalarKind::Float => "f",
+                naga::ScalarKind::Uint => "u",
+                naga::ScalarKind::Sint => "i",
+                other => panic!("unexpected scalar kind {other:?}"),
+            };
+            format!("{k}{}", 8 * s.width)
+        }
+        naga::TypeInner::Array {
+            base,
+            size: naga::ArraySize::Constant(n),
+            ..
+        } => format!("[{}; {n}]", rust_spelling(module, *base)),
+        other => panic!("unexpected member type {other:?}"),
+    }
+}
+
+fn wgsl_member_types(module: &naga::Module, name: &str) -> Vec<(String, String)> {
+    for (_, ty) in module.types.iter() {
+        if ty.name.as_deref() == Some(name)
+            && let naga::TypeInner::Struct { members, .. } = &ty.inner
+        {
+            return members
+                .iter()
+                .map(|m| {
+                    (
+                        m.name.clone().unwrap_or_default(),
+                        rust_spelling(module, m.ty),
+                    )
+                })
+                .collect();
+        }
+    }
+    panic!("struct {name} not in the shader");
+}
+
+/// Host structs match the WGSL structs in every member's type (f32/f64/u32/i32, array lengths).
+#[test]
+fn pod_struct_member_types_match_wgsl() {
+    for p in [Precision::F32, Precision::F64] {
+        let m = validate(p).unwrap();
+        let rust: [(&str, Vec<(&str, &str)>); 3] = match p {
+            Precision::F32 => [
+                ("GpuCase", f32_layout::GpuCase::member_types()),
+                ("GpuState", f32_layout::GpuState::member_types()),
+                ("GpuDispatch", GpuDispatch::member_types()),
+            ],
+            Precision::F64 => [
+                ("GpuCase", f64_layout::GpuCase::member_types()),
+                ("GpuState", f64_layout::GpuState::member_types()),
+                ("GpuDispatch", GpuDispatch::member_types()),
+            ],
+        };
+        for (name, r) in rust {
+            let w = wgsl_member_types(&m, name);
+            println!("{} {name}: {} member types compared", p.name(), w.len());
+            assert_eq!(w.len(), r.len(), "{name} member count ({})", p.name());
+            for (w, r) in w.iter().zip(&r) {
+                assert_eq!(
+                    (w.0.as_str(), w.1.as_str()),
+                    *r,
+                    "{name} member type ({}): WGSL vs Rust",
+                    p.name()
+                );
+            }
+        }
+    }
+}
+
+/// The storage buffers' element strides in the shader (naga) are the ones the host sizes and
+/// indexes them with (`ensemble::buffer_strides`).
+#[test]
+fn buffer_strides_match_wgsl() {
+    for p in [Precision::F32, Precision::F64] {
+        let m = validate(p).unwrap();
+        for (name, host) in ensemble::buffer_strides(p) {
+            let var = m
+                .global_variables
+                .iter()
+                .find(|(_, v)| v.name.as_deref() == Some(name))
+                .map(|(_, v)| v)
+                .unwrap_or_else(|| panic!("no buffer {name} in the shader"));
+            let naga::TypeInner::Array { stride, .. } = m.types[var.ty].inner else {
+                panic!("buffer {name} is not an array");
+            };
+            println!("{} {name}: WGSL stride {stride} B, host {host} B", p.name());
+            assert_eq!(stride as u64, host, "{name} stride ({})", p.name());
+        }
+    }
+}
+
+/// The integer constants shared with the host are emitted into the kernel header from the
+/// Rust values, and the kernel source defines none of them itself.
+#[test]
+fn shared_constants_come_from_rust() {
+    for p in [Precision::F32, Precision::F64] {
+        let header = shader::header(p);
+        let body = shader::source(p)[header.len()..].to_string();
+        for (name, v) in shader::shared_u32() {
+            let line = format!("const {name}: u32 = {v}u;");
+            println!("{}: {line}", p.name());
+            assert!(header.contains(&line), "header lacks {line}");
+            assert!(
+                !body.contains(&format!("const {name}")),
+                "shaders/ define {name} themselves"
+            );
+        }
+        // the kernel's workgroup size is the host's dispatch divisor
+        let m = validate(p).unwrap();
+        for ep in &m.entry_points {
+            assert_eq!(
+                ep.workgroup_size,
+                [ensemble::WORKGROUP_SIZE, 1, 1],
+                "{} workgroup size",
+                ep.name
+            );
+        }
+    }
+    assert!(rotorsweep::metrics::Status::from_code(7).is_err());
+    for s in rotorsweep::metrics::Status::ALL {
+        assert_eq!(rotorsweep::metrics::Status::from_code(s.code()).unwrap(), s);
     }
 }

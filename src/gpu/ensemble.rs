@@ -16,8 +16,12 @@ use crate::metrics::{RawMetrics, keeps_x_a_history};
 use crate::physics::rotation::element_under;
 use wgpu::util::DeviceExt;
 
-/// Invocations per workgroup (the WGSL `@workgroup_size`).
+/// Invocations per workgroup (the WGSL `@workgroup_size`, emitted into the kernel header).
 pub const WORKGROUP_SIZE: u32 = 64;
+
+/// Values of one trace row: `s`, `f_amb` and the coil currents (`TRACE_WIDTH` in the kernel
+/// header).
+pub const TRACE_WIDTH: usize = 16;
 
 /// History steps one `settle_cases` invocation scans per dispatch (one loop back-edge each,
 /// under lavapipe's 65535 per invocation).
@@ -46,7 +50,7 @@ trait Layout {
     ) -> Self::Case;
     fn initial() -> Self::State;
     fn set_band(s: &mut Self::State, centre: f64, band: f64);
-    fn raw(s: &Self::State) -> RawMetrics;
+    fn raw(s: &Self::State) -> Result<RawMetrics, Error>;
     fn hops(s: &Self::State) -> u32;
     fn widen(bytes: &[u8]) -> Vec<f64>;
 }
@@ -73,7 +77,7 @@ macro_rules! impl_layout {
             fn set_band(s: &mut Self::State, centre: f64, band: f64) {
                 s.set_band(centre, band)
             }
-            fn raw(s: &Self::State) -> RawMetrics {
+            fn raw(s: &Self::State) -> Result<RawMetrics, Error> {
                 s.raw()
             }
             fn hops(s: &Self::State) -> u32 {
@@ -92,14 +96,33 @@ macro_rules! impl_layout {
 impl_layout!(F32, f32_layout, f32);
 impl_layout!(F64, f64_layout, f64);
 
-/// Trace rows of one case: `s`, `f_amb` and coil currents (16 values a row).
-pub type Trace = Vec<[f64; 16]>;
+/// Trace rows of one case: `s`, `f_amb` and coil currents ([`TRACE_WIDTH`] values a row).
+pub type Trace = Vec<[f64; TRACE_WIDTH]>;
+
+/// The element strides (bytes) the host assumes for the kernel's storage buffers in precision
+/// `p`: `cases` and `states` (one struct a case), `ring` (`(H, M)` a material element), `trace`
+/// and `history` (one `real` a value). `tests/gpu_layout.rs` checks them against the shader.
+pub fn buffer_strides(p: Precision) -> [(&'static str, u64); 5] {
+    fn of<L: Layout>() -> [(&'static str, u64); 5] {
+        [
+            ("cases", std::mem::size_of::<L::Case>() as u64),
+            ("states", std::mem::size_of::<L::State>() as u64),
+            ("ring", 2 * L::REAL_BYTES),
+            ("trace", L::REAL_BYTES),
+            ("history", L::REAL_BYTES),
+        ]
+    }
+    match p {
+        Precision::F32 => of::<F32>(),
+        Precision::F64 => of::<F64>(),
+    }
+}
 
 /// Result of a batch.
 pub struct BatchResult {
     /// Accumulators per case, in input order.
     pub raw: Vec<RawMetrics>,
-    /// The requested trace: rows of 16 values (`s`, `f_amb`, coil currents), one per
+    /// The requested trace: rows of [`TRACE_WIDTH`] values (`s`, `f_amb`, coil currents), one per
     /// `every` steps from step 0, as far as the case ran.
     pub trace: Option<Trace>,
 }
@@ -231,7 +254,7 @@ fn run_batch<L: Layout>(
     });
     let trace_buf = dev.create_buffer(&wgpu::BufferDescriptor {
         label: Some("trace"),
-        size: (trace_rows as u64 * 16).max(1) * L::REAL_BYTES,
+        size: (trace_rows as u64 * TRACE_WIDTH as u64).max(1) * L::REAL_BYTES,
         usage: storage,
         mapped_at_creation: false,
     });
@@ -306,7 +329,7 @@ fn run_batch<L: Layout>(
         false,
     )?;
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
-    let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect();
+    let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &raw, k_steps)?;
     // Fig. 13: the final material state of bearing A's +x and -x magnets
     let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
@@ -324,10 +347,10 @@ fn run_batch<L: Layout>(
             let v = L::widen(&read_bytes(ctx, &bufs.trace)?);
             // steps that completed all six stages
             let ran = raw[t.case].current_steps;
-            let rows = (ran.div_ceil(t.every) as usize).min(v.len() / 16);
+            let rows = (ran.div_ceil(t.every) as usize).min(v.len() / TRACE_WIDTH);
             Some(
                 (0..rows)
-                    .map(|r| std::array::from_fn(|j| v[16 * r + j]))
+                    .map(|r| std::array::from_fn(|j| v[TRACE_WIDTH * r + j]))
                     .collect(),
             )
         }
@@ -349,7 +372,7 @@ fn run_batch<L: Layout>(
         let steps = SETTLE_STEPS_PER_DISPATCH;
         advance(ctx, &kernels.settle, &bufs, n_cases, max_steps, steps, true)?;
         let settled: Vec<L::State> = read_back(ctx, &bufs.states)?;
-        let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect();
+        let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect::<Result<_, _>>()?;
         refuse_cut_short(ctx, &settled_raw, steps)?;
         for (r, s) in raw.iter_mut().zip(&settled_raw) {
             r.last_exceed_step = s.last_exceed_step;

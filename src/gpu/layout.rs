@@ -21,6 +21,10 @@ macro_rules! pod_struct {
             pub fn layout() -> Vec<(&'static str, usize)> {
                 vec![$((stringify!($f), std::mem::offset_of!($name, $f))),*]
             }
+            /// Member names and Rust types (`f32`, `u32`, `[f64; 4]`, ...), in declaration order.
+            pub fn member_types() -> Vec<(&'static str, &'static str)> {
+                vec![$((stringify!($f), stringify!($t))),*]
+            }
         }
     };
 }
@@ -139,10 +143,10 @@ macro_rules! precision_layout {
                     self.settle_band = band as $R;
                 }
 
-                /// The accumulators, widened to f64.
-                pub fn raw(&self) -> RawMetrics {
-                    RawMetrics {
-                        status: Status::from_code(self.status),
+                /// The accumulators, widened to f64; an unknown status code is an error.
+                pub fn raw(&self) -> Result<RawMetrics, crate::Error> {
+                    Ok(RawMetrics {
+                        status: Status::from_code(self.status)?,
                         steps: self.steps,
                         current_steps: self.current_steps,
                         peak_x_a: self.peak_x_a as f64,
@@ -165,7 +169,7 @@ macro_rules! precision_layout {
                         fig13_peak_current: [self.fig13_peak_current_pos as f64, self.fig13_peak_current_neg as f64],
                         // read from the ring buffer by the driver
                         fig13_final: Default::default(),
-                    }
+                    })
                 }
             }
         }

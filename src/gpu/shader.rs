@@ -8,10 +8,15 @@
 //! GLSL.std.450 has none. Constants shared with the CPU path are printed from the Rust
 //! values (shortest round-trip), so both paths use the same numbers.
 
+use crate::gpu::ensemble::{TRACE_WIDTH, WORKGROUP_SIZE};
+use crate::metrics::Status;
+use crate::physics::material::jiles_atherton::MAX_SUB_STEPS;
 use crate::physics::material::langevin::{
     LONG_SERIES_BELOW_F32, LONG_SERIES_BELOW_F64, SERIES_BELOW_F32, SERIES_BELOW_F64,
 };
-use crate::physics::material::{BRACKET_MS_MARGIN, MU0, SOLVE_TOL_F32, SOLVE_TOL_F64};
+use crate::physics::material::{
+    BRACKET_MS_MARGIN, MAX_SOLVE_ITERATIONS, MU0, SOLVE_TOL_F32, SOLVE_TOL_F64,
+};
 use crate::physics::rotor::UNBALANCE_RAMP_S;
 
 /// Floating-point precision of a kernel.
@@ -109,6 +114,9 @@ pub fn header(p: Precision) -> String {
     for (name, v) in consts {
         h.push_str(&format!("const {name}: real = {};\n", lit(v)));
     }
+    for (name, v) in shared_u32() {
+        h.push_str(&format!("const {name}: u32 = {v}u;\n"));
+    }
     // exp/cos/sin: the 32-bit built-ins in f32, the kernel's own polynomials in f64
     h.push_str(match p {
         Precision::F32 => {
@@ -121,6 +129,25 @@ pub fn header(p: Precision) -> String {
         }
     });
     h
+}
+
+/// The integer constants the kernel shares with the host, written once in Rust and emitted into
+/// the header: the case status codes ([`Status`]), the trace row width, the workgroup size, the
+/// solve's iteration and sub-step limits. (The kernel has no ring-size constant: each case's
+/// ring length comes with it, `n_cells` in `GpuCase`, checked on the host against
+/// `MAX_N_CELLS`.)
+pub fn shared_u32() -> Vec<(&'static str, u32)> {
+    let mut v: Vec<(&'static str, u32)> = Status::ALL
+        .iter()
+        .map(|s| (s.wgsl_name(), s.code()))
+        .collect();
+    v.extend([
+        ("TRACE_WIDTH", TRACE_WIDTH as u32),
+        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+        ("MAX_SOLVE_ITERATIONS", MAX_SOLVE_ITERATIONS),
+        ("MAX_SUB_STEPS", MAX_SUB_STEPS),
+    ]);
+    v
 }
 
 /// The whole kernel source for precision `p`.
