@@ -44,8 +44,11 @@ fn ja_slope(ja: Ja, an: vec2<real>, m: real, delta: real) -> real {
     let dm_an = an.y;
     let m_irr = (m - ja.c * m_an) / (1.0 - ja.c);
     let diff = m_an - m_irr;
-    let delta_star = select(real(0.0), real(1.0), diff * delta > 0.0);
-    return ja.c * dm_an + (1.0 - ja.c) * delta_star * diff / (ja.k * delta);
+    // delta* = 0: the irreversible term is a signed zero (NaN for a non-finite diff)
+    if diff * delta > 0.0 {
+        return ja.c * dm_an + (1.0 - ja.c) * diff / (ja.k * delta);
+    }
+    return ja.c * dm_an + 0.0 * diff;
 }
 
 fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {

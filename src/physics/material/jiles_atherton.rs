@@ -75,12 +75,19 @@ impl JilesAtherton {
 
     /// `X = dM/dH_eff` at `M` moving in direction `delta` (+1 or -1), eq. (19), from the
     /// anhysteretic values `an` at the same `H_eff`.
+    ///
+    /// With `delta* = 0` the irreversible term is `0 diff / (k delta)`, a signed zero (or NaN
+    /// for a non-finite `diff`), so that branch skips the division and adds `0 diff`: the
+    /// same value, bit for bit.
     #[inline]
     pub fn slope(&self, an: Anhysteretic, m: f64, delta: f64) -> f64 {
         let m_irr = (m - self.c * an.m_an) / (1.0 - self.c);
         let diff = an.m_an - m_irr;
-        let delta_star = if diff * delta > 0.0 { 1.0 } else { 0.0 };
-        self.c * an.dm_an + (1.0 - self.c) * delta_star * diff / (self.k * delta)
+        if diff * delta > 0.0 {
+            self.c * an.dm_an + (1.0 - self.c) * diff / (self.k * delta)
+        } else {
+            self.c * an.dm_an + 0.0 * diff
+        }
     }
 
     /// Number of RK4 sub-steps from `H_eff0` to `H_eff1`.
