@@ -18,9 +18,9 @@ use super::map::MapAcc;
 use super::plan::Plan;
 use crate::analysis::linear::{IsoZones, LinearResult, analyse};
 use crate::backend::{Backend, BackendInfo};
-use crate::case::Case;
+use crate::case::{Case, CaseParams};
 use crate::error::Error;
-use crate::metrics::Outcome;
+use crate::metrics::{Metrics, Outcome};
 use crate::output::write_atomic;
 use std::io::{BufRead, Seek, Write};
 use std::ops::Range;
@@ -240,6 +240,20 @@ pub struct Timing {
     pub case_steps_run: u64,
     /// case_steps_run / wall_s.
     pub case_steps_per_s: f64,
+    /// Cases per chunk of this run (0 in a merged summary).
+    #[serde(default)]
+    pub chunk: u64,
+    /// Seconds in the backend's integration of the chunks (for a GPU: upload, kernels, read
+    /// back). The chunk loop is pipelined (the backend integrates chunk k+1 while the host
+    /// does chunk k's columns and rows), so the three parts can sum to more than `wall_s`.
+    #[serde(default)]
+    pub integrate_s: f64,
+    /// Seconds computing the linear-analysis columns on the host.
+    #[serde(default)]
+    pub columns_s: f64,
+    /// Seconds formatting and writing `cases.csv` rows.
+    #[serde(default)]
+    pub io_s: f64,
 }
 
 /// `summary.json`.
@@ -483,46 +497,71 @@ pub fn run(
         .build()
         .map_err(|e| Error::Input(format!("thread pool: {e}")))?;
     let mut steps_run = 0u64;
+    let mut split = Split::default();
+    // Pipelined chunk loop: the backend integrates chunk k+1 on its own thread while this one
+    // computes chunk k's linear columns and writes its rows (in case order, as before).
+    let mut pending: Option<Integrated> = None;
     let mut i = todo.start;
-    while i < todo.end {
-        let j = (i + chunk).min(todo.end);
-        let mut params = Vec::with_capacity((j - i) as usize);
-        let mut cases = Vec::with_capacity((j - i) as usize);
-        for k in i..j {
-            let (p, c) = resolve_case(plan, k)?;
-            steps_run += c.n_steps as u64;
-            params.push(p);
-            cases.push(c);
-        }
-        let metrics = backend.run(&cases, &|n| pb.inc(n as u64))?;
-        if metrics.len() != cases.len() {
-            return Err(Error::Gpu(format!(
-                "backend returned {} results for {} cases",
-                metrics.len(),
-                cases.len()
-            )));
-        }
-        let linear: Vec<Option<LinearResult>> = if plan.linear {
-            use rayon::prelude::*;
-            linear_pool.install(|| {
-                cases
-                    .par_iter()
-                    .map(|c| Some(analyse(c, &IsoZones::default())))
-                    .collect()
-            })
+    loop {
+        let next = if i < todo.end {
+            let j = (i + chunk).min(todo.end);
+            let mut params = Vec::with_capacity((j - i) as usize);
+            let mut cases = Vec::with_capacity((j - i) as usize);
+            for k in i..j {
+                let (p, c) = resolve_case(plan, k)?;
+                steps_run += c.n_steps as u64;
+                params.push(p);
+                cases.push(c);
+            }
+            Some((i, j, params, cases))
         } else {
-            vec![None; cases.len()]
+            None
         };
-        let mut text = String::with_capacity(cases.len() * 400);
-        for (n, m) in metrics.iter().enumerate() {
-            let mut f = case_fields(i + n as u64, &params[n], &cases[n]);
-            f.extend(result_fields(m, linear[n].as_ref()));
-            text.push_str(&join(&f));
-            text.push('\n');
+        if next.is_none() && pending.is_none() {
+            break;
         }
-        file.write_all(text.as_bytes()).map_err(io(&cases_path))?;
-        file.flush().map_err(io(&cases_path))?;
-        i = j;
+        let (ran, written) = std::thread::scope(|s| {
+            let worker = next.as_ref().map(|(_, _, _, cases)| {
+                s.spawn(|| {
+                    let t = std::time::Instant::now();
+                    let r = backend.run(cases, &|n| pb.inc(n as u64));
+                    (r, t.elapsed().as_secs_f64())
+                })
+            });
+            let written = pending.take().map(|done| {
+                write_chunk(
+                    plan,
+                    &linear_pool,
+                    &done,
+                    &mut file,
+                    &cases_path,
+                    &mut split,
+                )
+            });
+            let ran = worker.map(|w| w.join().expect("backend thread"));
+            (ran, written)
+        });
+        if let Some(w) = written {
+            w?;
+        }
+        if let (Some((r, dt)), Some((first, j, params, cases))) = (ran, next) {
+            split.integrate_s += dt;
+            let metrics = r?;
+            if metrics.len() != cases.len() {
+                return Err(Error::Gpu(format!(
+                    "backend returned {} results for {} cases",
+                    metrics.len(),
+                    cases.len()
+                )));
+            }
+            pending = Some(Integrated {
+                first,
+                params,
+                cases,
+                metrics,
+            });
+            i = j;
+        }
     }
     drop(file);
     pb.finish_and_clear();
@@ -536,6 +575,10 @@ pub fn run(
         } else {
             0.0
         },
+        chunk,
+        integrate_s: split.integrate_s,
+        columns_s: split.columns_s,
+        io_s: split.io_s,
     };
     finish(
         plan,
@@ -546,6 +589,60 @@ pub fn run(
         &backend.info(),
         timing,
     )
+}
+
+/// Where a run's host time went (see [`Timing`]).
+#[derive(Debug, Default)]
+struct Split {
+    integrate_s: f64,
+    columns_s: f64,
+    io_s: f64,
+}
+
+/// A chunk the backend has integrated, waiting for its columns and rows.
+struct Integrated {
+    /// Index of its first case.
+    first: u64,
+    params: Vec<CaseParams>,
+    cases: Vec<Case>,
+    metrics: Vec<Metrics>,
+}
+
+/// Computes one integrated chunk's linear columns on `linear_pool` and appends its rows.
+fn write_chunk(
+    plan: &Plan,
+    linear_pool: &rayon::ThreadPool,
+    done: &Integrated,
+    file: &mut std::io::BufWriter<std::fs::File>,
+    cases_path: &Path,
+    split: &mut Split,
+) -> Result<(), Error> {
+    let (first, params, cases, metrics) = (done.first, &done.params, &done.cases, &done.metrics);
+    let t = std::time::Instant::now();
+    let linear: Vec<Option<LinearResult>> = if plan.linear {
+        use rayon::prelude::*;
+        linear_pool.install(|| {
+            cases
+                .par_iter()
+                .map(|c| Some(analyse(c, &IsoZones::default())))
+                .collect()
+        })
+    } else {
+        vec![None; cases.len()]
+    };
+    split.columns_s += t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
+    let mut text = String::with_capacity(cases.len() * 400);
+    for (n, m) in metrics.iter().enumerate() {
+        let mut f = case_fields(first + n as u64, &params[n], &cases[n]);
+        f.extend(result_fields(m, linear[n].as_ref()));
+        text.push_str(&join(&f));
+        text.push('\n');
+    }
+    file.write_all(text.as_bytes()).map_err(io(cases_path))?;
+    file.flush().map_err(io(cases_path))?;
+    split.io_s += t.elapsed().as_secs_f64();
+    Ok(())
 }
 
 fn progress_bar(len: u64, done: u64, quiet: bool) -> indicatif::ProgressBar {
