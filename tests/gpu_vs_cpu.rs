@@ -365,12 +365,12 @@ fn gpu_batches_split_at_buffer_limits() {
         assert_eq!(
             bits(a),
             bits(b),
-            "case {i} differs when split into batches of 3"
+            "case {i} differs when split at a binding limit of 3 states"
         );
     }
     assert_eq!(whole.trace, split.trace, "trace of case 9");
     println!(
-        "{} cases in batches of 3 (binding limit {} B): bitwise equal, trace of case 9 equal ({} rows)",
+        "{} cases split at a binding limit of {} B (3 states; a step case's x_A history needs more, so those go one a batch): bitwise equal, trace of case 9 equal ({} rows)",
         cases.len(),
         3 * state_bytes,
         split.trace.as_ref().map_or(0, |t| t.len())
