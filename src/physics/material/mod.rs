@@ -139,7 +139,9 @@ pub struct SolveWork {
     pub iterations: u64,
     /// RK4 sub-steps.
     pub sub_steps: u64,
-    /// Evaluations of the slope `X` (eq. 19): the initial one, then 4 per sub-step.
+    /// Evaluations of the slope `X` (eq. 19): the initial one, then 4 per sub-step (none when
+    /// the committed state already meets the stopping rule; trials at `H_eff0` itself, which
+    /// take one slope and no sub-step, are not counted).
     pub slopes: u64,
     /// Langevin evaluations: the one at `H_eff0` (shared by all trials of a solve), then the
     /// new `H_eff` values of each sub-step (see [`JilesAtherton::integrate`]).
@@ -171,7 +173,10 @@ impl WorkCounter for SolveWork {
         self.solves += 1;
         self.iterations += s.iterations as u64;
         self.sub_steps += s.sub_steps as u64;
-        self.slopes += 1 + 4 * s.sub_steps as u64;
+        // a solve that stops at its initial residual evaluates no slope (and no Langevin)
+        if s.langevin > 0 {
+            self.slopes += 1 + 4 * s.sub_steps as u64;
+        }
         self.langevin += s.langevin as u64;
     }
 }
