@@ -51,8 +51,13 @@ fn ja_slope(ja: Ja, an: vec2<real>, m: real, delta: real) -> real {
     return ja.c * dm_an + 0.0 * diff;
 }
 
+// A span no wider than one sub-step is 1 without the division (the same count).
 fn ja_sub_steps(ja: Ja, h_eff0: real, h_eff1: real) -> u32 {
-    let n = ceil(abs(h_eff1 - h_eff0) / ja.sub_step);
+    let span = abs(h_eff1 - h_eff0);
+    if span <= ja.sub_step {
+        return 1u;
+    }
+    let n = ceil(span / ja.sub_step);
     return u32(clamp(n, 1.0, real(MAX_SUB_STEPS)));
 }
 
@@ -67,7 +72,11 @@ fn ja_integrate(ja: Ja, h_eff0: real, an0: vec2<real>, m0: real, h_eff1: real, d
     }
     let delta = select(real(-1.0), real(1.0), h_eff1 > h_eff0);
     let n_sub = ja_sub_steps(ja, h_eff0, h_eff1);
-    let step = (h_eff1 - h_eff0) / real(n_sub);
+    // (x / 1 is x: one sub-step needs no division)
+    var step = h_eff1 - h_eff0;
+    if n_sub > 1u {
+        step = step / real(n_sub);
+    }
     var m = m0;
     var k4: real = 0.0;
     var an_start = an0;

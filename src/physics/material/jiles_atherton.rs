@@ -92,8 +92,15 @@ impl JilesAtherton {
 
     /// Number of RK4 sub-steps from `H_eff0` to `H_eff1`.
     #[inline]
+    ///
+    /// A span no wider than one sub-step is 1 without the division (`|d| <= w` gives
+    /// `|d|/w <= 1`, so the same count).
     pub fn sub_steps(&self, h_eff0: f64, h_eff1: f64) -> u32 {
-        let n = ((h_eff1 - h_eff0).abs() / self.sub_step).ceil();
+        let span = (h_eff1 - h_eff0).abs();
+        if span <= self.sub_step {
+            return 1;
+        }
+        let n = (span / self.sub_step).ceil();
         n.clamp(1.0, MAX_SUB_STEPS as f64) as u32
     }
 
@@ -121,7 +128,12 @@ impl JilesAtherton {
         }
         let delta = if h_eff1 > h_eff0 { 1.0 } else { -1.0 };
         let n_sub = self.sub_steps(h_eff0, h_eff1);
-        let step = (h_eff1 - h_eff0) / n_sub as f64;
+        // (x / 1 is x: one sub-step needs no division)
+        let step = if n_sub == 1 {
+            h_eff1 - h_eff0
+        } else {
+            (h_eff1 - h_eff0) / n_sub as f64
+        };
         let mut m = m0;
         let mut k4 = 0.0;
         let mut an_start = an0;
