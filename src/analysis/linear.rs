@@ -75,7 +75,7 @@
 use crate::case::Case;
 use crate::physics::flywheel::rad_s_to_rpm;
 use crate::physics::material::{
-    JilesAtherton, MU0, Material, MaterialPoint, SOLVE_TOL_F64, solve_ja,
+    JilesAtherton, MU0, Material, MaterialPoint, NoWork, SOLVE_TOL_F64, solve_ja,
 };
 use nalgebra::{Complex, DMatrix};
 use std::f64::consts::PI;
@@ -280,7 +280,7 @@ pub fn bearing_gains(case: &Case) -> (f64, f64) {
 pub fn ja_bias_state(case: &Case, ja: &JilesAtherton) -> MaterialPoint {
     let em = &case.magnet;
     let line = em.load_line(em.g0_m, case.ctrl.i0_a);
-    solve_ja(ja, MaterialPoint::default(), &line, SOLVE_TOL_F64).point
+    solve_ja::<NoWork>(ja, MaterialPoint::default(), &line, SOLVE_TOL_F64).point
 }
 
 /// `(k_i, k_x)` of one axis of Jiles–Atherton material: chord slopes of the axis force about
@@ -290,7 +290,7 @@ pub fn ja_gains(case: &Case, ja: &JilesAtherton) -> (f64, f64) {
     let (i0, g0) = (case.ctrl.i0_a, em.g0_m);
     let p0 = ja_bias_state(case, ja);
     let pull = |i: f64, g: f64| {
-        let s = solve_ja(ja, p0, &em.load_line(g, i), SOLVE_TOL_F64);
+        let s = solve_ja::<NoWork>(ja, p0, &em.load_line(g, i), SOLVE_TOL_F64);
         em.force(s.point.b())
     };
     let (di, ds) = (JA_DELTA_I_A, JA_DELTA_S_M);
