@@ -4,6 +4,8 @@
 //! (MODEL.md §7-8), and the values change the result (so neither path ignores them). With `CI`
 //! set a missing adapter fails the test; without it the test says so and skips.
 
+mod common;
+
 use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
 use rotorsweep::cpu;
 use rotorsweep::gpu::ensemble;
@@ -12,20 +14,7 @@ use rotorsweep::metrics::{Metrics, Outcome, finish};
 use rotorsweep::sweep::check::{self, COMPARED, rel};
 
 fn context(need_f64: bool) -> Option<GpuContext> {
-    match GpuContext::new(None, need_f64) {
-        Ok(c) => {
-            println!(
-                "adapter: {} ({}, {}), f64 {}",
-                c.summary.name, c.summary.backend, c.summary.device_type, c.summary.f64
-            );
-            Some(c)
-        }
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI is set and no GPU adapter: {e}"),
-        Err(e) => {
-            eprintln!("SKIPPED (no GPU adapter, CI unset): {e}");
-            None
-        }
-    }
+    common::gpu_context(need_f64)
 }
 
 /// Step and spinning JA cases, each with default and with changed coefficients.

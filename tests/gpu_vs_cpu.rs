@@ -2,6 +2,8 @@
 //! step function on both paths. With `CI` set a missing adapter fails the test; without it the
 //! test says so and skips.
 
+mod common;
+
 use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
 use rotorsweep::cpu;
 use rotorsweep::gpu::ensemble::{self, TraceRequest};
@@ -11,20 +13,7 @@ use rotorsweep::sweep::check::{self, COMPARED, rel};
 use rotorsweep::util::SplitMix64;
 
 fn context(need_f64: bool) -> Option<GpuContext> {
-    match GpuContext::new(None, need_f64) {
-        Ok(c) => {
-            println!(
-                "adapter: {} ({}, {}), f64 {}",
-                c.summary.name, c.summary.backend, c.summary.device_type, c.summary.f64
-            );
-            Some(c)
-        }
-        Err(e) if std::env::var_os("CI").is_some() => panic!("CI is set and no GPU adapter: {e}"),
-        Err(e) => {
-            eprintln!("SKIPPED (no GPU adapter, CI unset): {e}");
-            None
-        }
-    }
+    common::gpu_context(need_f64)
 }
 
 fn gpu_metrics(
