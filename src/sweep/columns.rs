@@ -4,10 +4,12 @@
 //! Order: `case_id`, `scenario`, the first [`CASE_BLOCK`] parameters of [`PARAMS`] as resolved
 //! for the case (defaults filled in), the derived rotor and run numbers, then `outcome`, every
 //! metric of [`METRIC_NAMES`] and the linear columns, then the parameters added later
-//! ([`PARAMS`] from [`CASE_BLOCK`] on), so older columns keep their positions. No wall time: the
+//! ([`PARAMS`] from [`CASE_BLOCK`] on), so older columns keep their positions, and last the
+//! columns of a tolerance study ([`plan_names`]: `design_id`, `sample_id`, `feasible`). No wall time: the
 //! file is reproducible byte for byte.
 
 use super::params::{CASE_BLOCK, PARAMS, ParamSpec};
+use super::plan::Plan;
 use crate::analysis::linear::{LINEAR_NAMES, LinearResult};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_NAMES, Metrics};
@@ -114,6 +116,43 @@ pub fn header() -> Vec<&'static str> {
         .chain(LINEAR_NAMES)
         .chain(PARAMS[CASE_BLOCK..].iter().map(|s| s.name))
         .collect()
+}
+
+/// The columns a plan adds after every other column (issue 12): `design_id`, `sample_id`
+/// with `[uncertain]`, `feasible` with `[[constraint]]`. A plain sweep adds none, so its file
+/// is the format before issue 12 byte for byte.
+pub fn plan_names(plan: &Plan) -> Vec<&'static str> {
+    let mut n = Vec::new();
+    if plan.uncertain.is_some() {
+        n.extend(["design_id", "sample_id"]);
+    }
+    if !plan.constraints.is_empty() {
+        n.push("feasible");
+    }
+    n
+}
+
+/// The header of `plan`'s `cases.csv`: [`header`] and [`plan_names`].
+pub fn header_for(plan: &Plan) -> Vec<&'static str> {
+    let mut h = header();
+    h.extend(plan_names(plan));
+    h
+}
+
+/// The values of [`plan_names`] for case `id` whose other fields are `row`.
+pub fn plan_fields(plan: &Plan, id: u64, row: &Fields) -> Fields {
+    let mut f: Fields = Vec::new();
+    if plan.uncertain.is_some() {
+        let (d, s) = plan.design_sample(id);
+        f.push(("design_id", d.to_string()));
+        f.push(("sample_id", s.to_string()));
+    }
+    if !plan.constraints.is_empty() {
+        let get = |c: &str| row.iter().find(|(n, _)| *n == c).map(|(_, v)| v.as_str());
+        let ok = super::designs::feasible(&plan.constraints, &get);
+        f.push(("feasible", ok.to_string()));
+    }
+    f
 }
 
 /// Joins values into one CSV line (no newline); no value holds a comma or quote.

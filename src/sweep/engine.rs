@@ -8,7 +8,8 @@
 //!   completed chunk, so a killed run leaves whole chunks (and at most one partial line,
 //!   which `--resume` truncates);
 //! - `summary.json` and `map_<p1>__<p2>.csv` (full runs only, not shards), written last: their
-//!   presence marks a finished run.
+//!   presence marks a finished run; with `[uncertain]` also `designs.csv`
+//!   ([`super::designs`]), rebuilt from `cases.csv` by the run or by `merge`.
 //!
 //! Results never depend on thread count, chunk size or shards: each case is a pure function of
 //! its index, and rows are written in case order.
@@ -129,6 +130,24 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
             .join(", ")
     };
     let p = plan.case_params(i).map_err(|(a, m)| {
+        if a >= plan.axes.len() {
+            let u = plan.uncertain.as_ref().expect("an uncertain index");
+            let (d, s) = plan.design_sample(i);
+            return match u.params.get(a - plan.axes.len()) {
+                Some(up) => sweep_err(format!(
+                    "line {}: [uncertain] {}: case {i} (design {d}, sample {s}): {m}",
+                    up.line, up.param
+                )),
+                None => sweep_err(format!(
+                    "case {i} (design {d}{}): {m}",
+                    if plan.axes.is_empty() {
+                        String::new()
+                    } else {
+                        format!(": {}", assignments())
+                    }
+                )),
+            };
+        }
         let ax = &plan.axes[a];
         sweep_err(format!(
             "line {}: [[axis]] param = \"{}\": case {i} ({}): {m}",
@@ -146,7 +165,17 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
             } => (*name, format!("{name} = {value}: must be {allowed}")),
             other => ("", other.to_string()),
         };
-        let place = if let Some(a) = plan.axis_of(name) {
+        let uncertain = plan
+            .uncertain
+            .as_ref()
+            .and_then(|u| u.params.iter().find(|up| up.param == name));
+        let place = if let Some(up) = uncertain {
+            let (d, s) = plan.design_sample(i);
+            format!(
+                "line {}: [uncertain] {name} (design {d}, sample {s}; truncate or narrow the distribution)",
+                up.line
+            )
+        } else if let Some(a) = plan.axis_of(name) {
             format!("line {}: [[axis]] param = \"{name}\"", plan.axes[a].line)
         } else if let Some((_, l)) = plan.base_keys.iter().find(|(k, _)| *k == name) {
             format!("line {l}: [base] {name}")
@@ -166,18 +195,25 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
 /// Resolves every case (streaming, no list kept): the first invalid case is an error.
 pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     let mut h = Fnv::default();
-    h.write(columns::header().join(",").as_bytes());
+    h.write(columns::header_for(plan).join(",").as_bytes());
     h.write(if plan.linear {
         b"linear\n"
     } else {
         b"no linear\n"
     });
+    for c in &plan.constraints {
+        h.write(format!("constraint {}\n", c.describe()).as_bytes());
+    }
     let (mut all, mut inside) = (0u64, 0u64);
     for i in 0..plan.n_cases {
         let (p, c) = resolve_case(plan, i)?;
         h.write(join(&case_fields(i, &p, &c)).as_bytes());
         h.write(b",");
         h.write(join(&columns::appended_fields(&p, &c)).as_bytes());
+        if plan.uncertain.is_some() {
+            let (d, s) = plan.design_sample(i);
+            h.write(format!(",{d},{s}").as_bytes());
+        }
         h.write(b"\n");
         all += c.n_steps as u64;
         if range.contains(&i) {
@@ -376,7 +412,7 @@ pub fn run(
     opts: &RunOptions,
 ) -> Result<Summary, Error> {
     let start = std::time::Instant::now();
-    let header = columns::header().join(",");
+    let header = columns::header_for(plan).join(",");
     let range = validated.range.clone();
     let state = State {
         fingerprint: validated.fingerprint.clone(),
@@ -497,7 +533,10 @@ pub fn run(
         };
         let mut text = String::with_capacity(cases.len() * 400);
         for (n, m) in metrics.iter().enumerate() {
-            let f = columns::row(i + n as u64, &params[n], &cases[n], m, linear[n].as_ref());
+            let id = i + n as u64;
+            let mut f = columns::row(id, &params[n], &cases[n], m, linear[n].as_ref());
+            let extra = columns::plan_fields(plan, id, &f);
+            f.extend(extra);
             text.push_str(&join(&f));
             text.push('\n');
         }
@@ -580,6 +619,12 @@ pub fn finish(
             cases_path.display(),
             state.end_case - state.first_case
         )));
+    }
+    if whole && plan.uncertain.is_some() {
+        // the designs.csv hook (issue 12): one row per design point, from the whole cases.csv
+        let mut rd = CasesReader::open(&cases_path)?;
+        let text = super::designs::designs_csv(plan, &mut rd)?;
+        write_atomic(out.join("designs.csv"), text.as_bytes())?;
     }
     let mut map_files = Vec::new();
     for m in &maps {

@@ -72,6 +72,12 @@ pub struct RawSweep {
     /// Axes.
     #[serde(default)]
     pub axis: Vec<Spanned<RawAxis>>,
+    /// Tolerance study (issue 12; [`super::uncertain`]).
+    #[serde(default)]
+    pub uncertain: Option<Spanned<BTreeMap<String, Spanned<toml::Value>>>>,
+    /// Constraints of a feasible case ([`super::designs`]).
+    #[serde(default)]
+    pub constraint: Vec<Spanned<super::designs::RawConstraint>>,
 }
 
 /// `lhs = { n, seed }`.
@@ -445,6 +451,9 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         }
         Combine::Lhs { n, .. } => Some(n),
     };
+    let linear = raw.linear.unwrap_or(true);
+    let (uncertain, constraints) = tolerance(&raw, text, &err, linear)?;
+    let n_cases = n_cases.and_then(|n| n.checked_mul(uncertain.as_ref().map_or(1, |u| u.samples)));
     let n_cases = match n_cases {
         Some(n) if n <= MAX_CASES => n,
         _ => {
@@ -503,8 +512,59 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         combine,
         maps,
         n_cases,
-        linear: raw.linear.unwrap_or(true),
+        linear,
+        uncertain,
+        constraints,
     })
+}
+
+/// The `[uncertain]` table and the `[[constraint]]` tables of `raw` (issue 12), checked.
+#[allow(clippy::type_complexity)]
+fn tolerance(
+    raw: &RawSweep,
+    text: &str,
+    err: &dyn Fn(usize, String) -> Error,
+    linear: bool,
+) -> Result<
+    (
+        Option<super::uncertain::Uncertain>,
+        Vec<super::designs::Constraint>,
+    ),
+    Error,
+> {
+    let uncertain = match &raw.uncertain {
+        None => None,
+        Some(t) => {
+            let entries = t
+                .get_ref()
+                .iter()
+                .map(|(k, v)| {
+                    (
+                        k.clone(),
+                        (v.get_ref().clone(), line_of(text, v.span().start)),
+                    )
+                })
+                .collect();
+            Some(super::uncertain::parse(
+                &entries,
+                line_of(text, t.span().start),
+                err,
+            )?)
+        }
+    };
+    let constraints = raw
+        .constraint
+        .iter()
+        .map(|c| {
+            super::designs::parse_constraint(
+                c.get_ref(),
+                line_of(text, c.span().start),
+                linear,
+                err,
+            )
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok((uncertain, constraints))
 }
 
 #[cfg(test)]

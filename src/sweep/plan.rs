@@ -12,7 +12,9 @@
 //! Random axes (`random = { min, max, n, seed }`) take value k = the k-th draw of
 //! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
 
+use super::designs::Constraint;
 use super::params::{Value, set_param};
+use super::uncertain::Uncertain;
 use crate::case::{CaseParams, Scenario};
 use crate::util::SplitMix64;
 use std::path::PathBuf;
@@ -172,11 +174,33 @@ pub struct Plan {
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
     pub linear: bool,
+    /// The tolerance study (`[uncertain]`): samples per design point; None: one case per
+    /// design point.
+    pub uncertain: Option<Uncertain>,
+    /// `[[constraint]]` tables: what a feasible case satisfies.
+    pub constraints: Vec<Constraint>,
 }
 
 impl Plan {
+    /// Cases per design point: the `[uncertain]` samples, else 1.
+    pub fn samples_per_design(&self) -> u64 {
+        self.uncertain.as_ref().map_or(1, |u| u.samples)
+    }
+
+    /// Number of design points (combinations of the axes).
+    pub fn n_designs(&self) -> u64 {
+        self.n_cases / self.samples_per_design()
+    }
+
+    /// The design point and sample of case `i`: (i div S, i mod S).
+    pub fn design_sample(&self, i: u64) -> (u64, u64) {
+        let s = self.samples_per_design();
+        (i / s, i % s)
+    }
+
     /// The index of axis `a`'s value in case `i` (grid and zip).
     pub fn axis_index(&self, i: u64, a: usize) -> u64 {
+        let i = self.design_sample(i).0;
         match self.combine {
             Combine::Zip => i,
             Combine::Grid => {
@@ -187,11 +211,12 @@ impl Plan {
         }
     }
 
-    /// The value of axis `a` in case `i`.
+    /// The value of axis `a` in case `i` (the design point's value).
     pub fn axis_value(&self, i: u64, a: usize) -> Value {
         match self.combine {
             Combine::Grid | Combine::Zip => self.axes[a].axis.value(self.axis_index(i, a)),
             Combine::Lhs { n, seed } => {
+                let i = self.design_sample(i).0;
                 let key = mix(seed ^ mix(a as u64 + 1));
                 let stratum = permute(i, n, key);
                 let u = (mix(key ^ mix(i.wrapping_add(GAMMA))) >> 11) as f64 / (1u64 << 53) as f64;
@@ -202,12 +227,32 @@ impl Plan {
         }
     }
 
-    /// The parameters of case `i` (0 <= i < n_cases). An error names the axis (index) that
-    /// could not be set and why.
+    /// The parameters of case `i` (0 <= i < n_cases): the design point's, then the
+    /// `[uncertain]` draws of its sample around the design's resolved values. An error names
+    /// the axis (index `a`) or the uncertain parameter (index `axes.len() + j`) that could not
+    /// be set and why.
     pub fn case_params(&self, i: u64) -> Result<CaseParams, (usize, String)> {
         let mut p = self.base.clone();
         for a in 0..self.axes.len() {
             set_param(&mut p, self.axes[a].param, self.axis_value(i, a)).map_err(|e| (a, e))?;
+        }
+        if let Some(u) = &self.uncertain {
+            let n = self.axes.len();
+            let design = p
+                .resolve()
+                .map_err(|e| (usize::MAX, format!("the design point: {e}")))?;
+            let s = self.design_sample(i).1;
+            let nominal: Vec<Value> = u
+                .params
+                .iter()
+                .map(|up| {
+                    let spec = super::params::spec(up.param).expect("checked by the parser");
+                    (spec.get)(&p, &design)
+                })
+                .collect();
+            for (j, up) in u.params.iter().enumerate() {
+                set_param(&mut p, up.param, u.value(j, s, nominal[j])).map_err(|e| (n + j, e))?;
+            }
         }
         Ok(p)
     }
@@ -219,7 +264,7 @@ impl Plan {
 }
 
 /// SplitMix64's finaliser: a well-mixed 64-bit hash.
-fn mix(mut z: u64) -> u64 {
+pub fn mix(mut z: u64) -> u64 {
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)

@@ -1,0 +1,675 @@
+//! Tolerance studies (issue 12): the `[uncertain]` table of a sweep file. Every design point
+//! (each combination of the ordinary axes) is run `samples` times with some parameters drawn
+//! from a distribution around the design's own (resolved) value, the *nominal* x0.
+//!
+//! ```toml
+//! [uncertain]
+//! method = "lhs"          # random | lhs | corners
+//! samples = 256           # not with corners (2^k + 1)
+//! seed = 1
+//! i0_a = { dist = "uniform", rel = 0.10 }                  # x0 (1 + rel (2u - 1))
+//! g0_m = { dist = "normal", rel_sd = 0.05, truncate = 3 }  # x0 + sd z, |z| <= 3
+//! turns = { dist = "uniform", half_width = 4 }             # x0 + half_width (2u - 1)
+//! n_cells = { dist = "values", values = [4, 8, 16] }       # one of the list
+//! ```
+//!
+//! Case `i` of the sweep is sample `s = i mod S` of design `d = i div S` (S samples per
+//! design): `design_id` and `sample_id` columns of `cases.csv`.
+//!
+//! Draws. For parameter j (in file order) and sample s a number u in (0, 1) is made:
+//! - `random`: u = hash(seed, j, s), independent uniform;
+//! - `lhs`: u = (pi_j(s) + v) / S with pi_j a keyed bijection of [0, S) (the Feistel
+//!   permutation of the `lhs` combine) and v = hash(seed, j, s) a jitter inside the stratum,
+//!   so each parameter's S strata are each hit exactly once;
+//!
+//! and mapped through the distribution's inverse CDF: uniform x0 - w + 2 w u (w = half_width,
+//! or rel |x0|); normal x0 + sd Phi^-1(u) (sd, or rel_sd |x0|), with `truncate = k` the normal
+//! truncated to |z| <= k (u mapped into [Phi(-k), Phi(k)]); values: entry floor(u n).
+//! `corners`: sample 0 is the nominal, sample c = 1 .. 2^k takes for parameter j the lower end
+//! x0 - w when bit j of c - 1 is 0, else the upper end x0 + w (k <= 12 uniform parameters).
+//!
+//! The u of (j, s) does not depend on the design: every design gets the same sample set (common
+//! random numbers), so two designs are compared on the same draws. Nothing depends on thread
+//! count, chunk size or shards: a case is a function of its index.
+
+use super::params::{self, Kind, Value};
+use super::plan::{mix, permute};
+use std::collections::BTreeMap;
+
+/// The most uniform parameters `corners` enumerates (2^12 + 1 = 4097 samples per design).
+pub const MAX_CORNERS: usize = 12;
+
+/// How samples are drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Independent uniform numbers per (parameter, sample).
+    Random,
+    /// Latin hypercube over the samples.
+    Lhs,
+    /// The nominal and the 2^k extremes of the uniform ranges.
+    Corners,
+}
+
+impl Method {
+    /// `random`, `lhs` or `corners`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Random => "random",
+            Method::Lhs => "lhs",
+            Method::Corners => "corners",
+        }
+    }
+}
+
+/// A spread around the nominal: absolute or relative to |x0|.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Spread {
+    /// In the parameter's unit.
+    Abs(f64),
+    /// A fraction of |x0|.
+    Rel(f64),
+}
+
+impl Spread {
+    /// The spread at nominal `x0`.
+    pub fn at(self, x0: f64) -> f64 {
+        match self {
+            Spread::Abs(w) => w,
+            Spread::Rel(r) => r * x0.abs(),
+        }
+    }
+}
+
+/// One parameter's distribution.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Dist {
+    /// Normal with standard deviation `sd`, truncated to |z| <= `truncate` when given.
+    Normal {
+        /// Standard deviation.
+        sd: Spread,
+        /// Truncation in standard deviations (None: untruncated).
+        truncate: Option<f64>,
+    },
+    /// Uniform on [x0 - w, x0 + w].
+    Uniform {
+        /// Half width w.
+        half_width: Spread,
+    },
+    /// One of a list, each equally likely.
+    Values(Vec<Value>),
+}
+
+impl Dist {
+    /// The value at probability `u` in (0, 1) around nominal `x0` (inverse CDF).
+    pub fn at(&self, u: f64, x0: Value) -> Value {
+        match self {
+            Dist::Values(v) => v[((u * v.len() as f64) as usize).min(v.len() - 1)],
+            Dist::Uniform { half_width } => {
+                let x0 = x0.num().unwrap_or(f64::NAN);
+                let w = half_width.at(x0);
+                Value::Num(x0 - w + 2.0 * w * u)
+            }
+            Dist::Normal { sd, truncate } => {
+                let x0 = x0.num().unwrap_or(f64::NAN);
+                let q = match truncate {
+                    Some(k) => {
+                        let lo = normal_cdf(-k);
+                        lo + u * (normal_cdf(*k) - lo)
+                    }
+                    None => u,
+                };
+                Value::Num(x0 + sd.at(x0) * normal_quantile(q))
+            }
+        }
+    }
+
+    /// The lower and upper corner around `x0` (uniform only).
+    pub fn corner(&self, upper: bool, x0: Value) -> Value {
+        match self {
+            Dist::Uniform { half_width } => {
+                let x0 = x0.num().unwrap_or(f64::NAN);
+                let w = half_width.at(x0);
+                Value::Num(if upper { x0 + w } else { x0 - w })
+            }
+            _ => unreachable!("corners are refused for non-uniform distributions"),
+        }
+    }
+}
+
+/// One uncertain parameter.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UncertainParam {
+    /// Parameter name (an entry of [`params::PARAMS`]).
+    pub param: &'static str,
+    /// Its distribution.
+    pub dist: Dist,
+    /// Line of its entry in the sweep file.
+    pub line: usize,
+}
+
+/// The `[uncertain]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertain {
+    /// How samples are drawn.
+    pub method: Method,
+    /// Samples per design point.
+    pub samples: u64,
+    /// Seed (0 for corners).
+    pub seed: u64,
+    /// The parameters, in file order.
+    pub params: Vec<UncertainParam>,
+    /// Line of the `[uncertain]` table.
+    pub line: usize,
+}
+
+/// A 53-bit uniform number in (0, 1) from a hash.
+fn unit(h: u64) -> f64 {
+    ((h >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+}
+
+impl Uncertain {
+    /// The number u in (0, 1) of parameter `j`, sample `s` (random and lhs).
+    pub fn u(&self, j: usize, s: u64) -> f64 {
+        let key = mix(self.seed ^ mix(0x7e57_0000 + j as u64));
+        let jitter = unit(mix(key ^ mix(s.wrapping_add(0x9E37_79B9_7F4A_7C15))));
+        match self.method {
+            Method::Random => jitter,
+            Method::Lhs => (permute(s, self.samples, key) as f64 + jitter) / self.samples as f64,
+            Method::Corners => unreachable!("corners draw no numbers"),
+        }
+    }
+
+    /// The value of parameter `j` in sample `s` around nominal `x0`.
+    pub fn value(&self, j: usize, s: u64, x0: Value) -> Value {
+        let d = &self.params[j].dist;
+        match self.method {
+            Method::Corners if s == 0 => x0,
+            Method::Corners => d.corner(((s - 1) >> j) & 1 == 1, x0),
+            _ => d.at(self.u(j, s), x0),
+        }
+    }
+}
+
+/// The standard normal CDF Phi(x) = erfc(-x / sqrt 2) / 2.
+pub fn normal_cdf(x: f64) -> f64 {
+    0.5 * erfc(-x / std::f64::consts::SQRT_2)
+}
+
+/// The complementary error function (Chebyshev fit, fractional error below 1.2e-7 everywhere;
+/// Numerical Recipes 2nd ed. §6.2 `erfcc`).
+pub fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+/// Phi^-1(q) for q in (0, 1): bisection of [`normal_cdf`] on [-12, 12] to 1e-12 (accurate to
+/// about 1e-6 in z: the erfc fit's error).
+pub fn normal_quantile(q: f64) -> f64 {
+    let (mut lo, mut hi) = (-12.0f64, 12.0f64);
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if normal_cdf(mid) < q {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// One parameter entry of `[uncertain]` as written.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDist {
+    dist: String,
+    #[serde(default)]
+    sd: Option<f64>,
+    #[serde(default)]
+    rel_sd: Option<f64>,
+    #[serde(default)]
+    truncate: Option<f64>,
+    #[serde(default)]
+    half_width: Option<f64>,
+    #[serde(default)]
+    rel: Option<f64>,
+    #[serde(default)]
+    values: Option<Vec<toml::Value>>,
+}
+
+/// Keys of `[uncertain]` that are settings, not parameters.
+const SETTINGS: [&str; 3] = ["method", "samples", "seed"];
+
+/// Checks the `[uncertain]` table `t` (its entries with their lines). `err(line, msg)` builds
+/// the sweep-file error. `axis_or_base` says whether a parameter is fixed in `[base]` or swept
+/// (allowed: the nominal is then the design's value).
+pub fn parse<E>(
+    t: &BTreeMap<String, (toml::Value, usize)>,
+    table_line: usize,
+    err: &dyn Fn(usize, String) -> E,
+) -> Result<Uncertain, E> {
+    let setting = |k: &str| t.get(k);
+    let method = match setting("method") {
+        None => {
+            return Err(err(
+                table_line,
+                "[uncertain]: needs method = \"random\", \"lhs\" or \"corners\"".into(),
+            ));
+        }
+        Some((toml::Value::String(s), l)) => match s.as_str() {
+            "random" => (Method::Random, *l),
+            "lhs" => (Method::Lhs, *l),
+            "corners" => (Method::Corners, *l),
+            other => {
+                return Err(err(
+                    *l,
+                    format!(
+                        "[uncertain] method = \"{other}\": allowed are \"random\", \"lhs\" or \"corners\""
+                    ),
+                ));
+            }
+        },
+        Some((v, l)) => {
+            return Err(err(
+                *l,
+                format!(
+                    "[uncertain] method: expected a string (\"random\", \"lhs\" or \"corners\"), found {}",
+                    v.type_str()
+                ),
+            ));
+        }
+    };
+    let whole = |k: &str| -> Result<Option<(u64, usize)>, E> {
+        match setting(k) {
+            None => Ok(None),
+            Some((toml::Value::Integer(n), l)) if *n >= 0 => Ok(Some((*n as u64, *l))),
+            Some((v, l)) => Err(err(
+                *l,
+                format!(
+                    "[uncertain] {k} = {v}: must be a whole number >= 0{}",
+                    if k == "samples" { " (>= 1)" } else { "" }
+                ),
+            )),
+        }
+    };
+    let samples = whole("samples")?;
+    let seed = whole("seed")?;
+    let mut list = Vec::new();
+    for (key, (v, l)) in t {
+        if SETTINGS.contains(&key.as_str()) {
+            continue;
+        }
+        let l = *l;
+        let Some(spec) = params::spec(key) else {
+            return Err(err(
+                l,
+                format!(
+                    "[uncertain] {key}: unknown parameter (settings are method, samples, seed); known are {}",
+                    params::known_names()
+                ),
+            ));
+        };
+        let what = format!("[uncertain] {key}");
+        let raw: RawDist = v.clone().try_into().map_err(|e: toml::de::Error| {
+            err(
+                l,
+                format!(
+                    "{what}: {}; write e.g. {key} = {{ dist = \"uniform\", rel = 0.1 }}",
+                    e.message().trim()
+                ),
+            )
+        })?;
+        let positive = |name: &str, x: f64| -> Result<f64, E> {
+            if x.is_finite() && x > 0.0 {
+                Ok(x)
+            } else {
+                Err(err(l, format!("{what}: {name} = {x}: must be > 0")))
+            }
+        };
+        let one_of = |a: (&str, Option<f64>), b: (&str, Option<f64>)| -> Result<Spread, E> {
+            match (a.1, b.1) {
+                (Some(x), None) => Ok(Spread::Abs(positive(a.0, x)?)),
+                (None, Some(r)) => Ok(Spread::Rel(positive(b.0, r)?)),
+                (n, _) => Err(err(
+                    l,
+                    format!(
+                        "{what}: dist = \"{}\" needs exactly one of {} (absolute) or {} (relative to the nominal), found {}",
+                        raw.dist,
+                        a.0,
+                        b.0,
+                        if n.is_some() { "both" } else { "neither" }
+                    ),
+                )),
+            }
+        };
+        let unused = |names: &[(&str, bool)]| -> Result<(), E> {
+            match names.iter().find(|(_, set)| *set) {
+                Some((n, _)) => Err(err(
+                    l,
+                    format!("{what}: {n} is not used with dist = \"{}\"", raw.dist),
+                )),
+                None => Ok(()),
+            }
+        };
+        let continuous = || -> Result<(), E> {
+            if spec.kind == Kind::Number {
+                Ok(())
+            } else {
+                Err(err(
+                    l,
+                    format!(
+                        "{what}: {} is a {}; give it dist = \"values\", values = [...]",
+                        key,
+                        spec.kind.name()
+                    ),
+                ))
+            }
+        };
+        let dist = match raw.dist.as_str() {
+            "normal" => {
+                continuous()?;
+                unused(&[
+                    ("half_width", raw.half_width.is_some()),
+                    ("rel", raw.rel.is_some()),
+                    ("values", raw.values.is_some()),
+                ])?;
+                let sd = one_of(("sd", raw.sd), ("rel_sd", raw.rel_sd))?;
+                let truncate = raw.truncate.map(|k| positive("truncate", k)).transpose()?;
+                Dist::Normal { sd, truncate }
+            }
+            "uniform" => {
+                continuous()?;
+                unused(&[
+                    ("sd", raw.sd.is_some()),
+                    ("rel_sd", raw.rel_sd.is_some()),
+                    ("truncate", raw.truncate.is_some()),
+                    ("values", raw.values.is_some()),
+                ])?;
+                Dist::Uniform {
+                    half_width: one_of(("half_width", raw.half_width), ("rel", raw.rel))?,
+                }
+            }
+            "values" => {
+                unused(&[
+                    ("sd", raw.sd.is_some()),
+                    ("rel_sd", raw.rel_sd.is_some()),
+                    ("truncate", raw.truncate.is_some()),
+                    ("half_width", raw.half_width.is_some()),
+                    ("rel", raw.rel.is_some()),
+                ])?;
+                let vs = raw.values.as_deref().unwrap_or(&[]);
+                if vs.is_empty() {
+                    return Err(err(
+                        l,
+                        format!(
+                            "{what}: dist = \"values\" needs values = [...] with at least one value"
+                        ),
+                    ));
+                }
+                let mut out = Vec::new();
+                for (k, x) in vs.iter().enumerate() {
+                    out.push(
+                        params::from_toml(spec, x)
+                            .map_err(|m| err(l, format!("{what}: values[{k}]: {m}")))?,
+                    );
+                }
+                Dist::Values(out)
+            }
+            other => {
+                return Err(err(
+                    l,
+                    format!(
+                        "{what}: dist = \"{other}\": allowed are \"normal\", \"uniform\" or \"values\""
+                    ),
+                ));
+            }
+        };
+        list.push(UncertainParam {
+            param: spec.name,
+            dist,
+            line: l,
+        });
+    }
+    if list.is_empty() {
+        return Err(err(
+            table_line,
+            "[uncertain]: names no parameter; add e.g. i0_a = { dist = \"uniform\", rel = 0.1 }"
+                .into(),
+        ));
+    }
+    let (method, ml) = method;
+    let (samples, seed) = match method {
+        Method::Corners => {
+            if let Some((_, l)) = samples {
+                return Err(err(
+                    l,
+                    "[uncertain] samples: not used with method = \"corners\" (it runs the nominal and the 2^k corners); remove it".into(),
+                ));
+            }
+            if let Some(p) = list
+                .iter()
+                .find(|p| !matches!(p.dist, Dist::Uniform { .. }))
+            {
+                return Err(err(
+                    p.line,
+                    format!(
+                        "[uncertain] {}: method = \"corners\" takes the ends of uniform ranges; give dist = \"uniform\"",
+                        p.param
+                    ),
+                ));
+            }
+            if list.len() > MAX_CORNERS {
+                return Err(err(
+                    ml,
+                    format!(
+                        "[uncertain] method = \"corners\": {} parameters give 2^{} corners; at most {MAX_CORNERS} (use lhs)",
+                        list.len(),
+                        list.len()
+                    ),
+                ));
+            }
+            ((1u64 << list.len()) + 1, seed.map_or(0, |s| s.0))
+        }
+        _ => {
+            let Some((n, nl)) = samples else {
+                return Err(err(
+                    table_line,
+                    format!(
+                        "[uncertain] method = \"{}\" needs samples = N (>= 1)",
+                        method.name()
+                    ),
+                ));
+            };
+            if n == 0 {
+                return Err(err(
+                    nl,
+                    "[uncertain] samples = 0: no samples; must be >= 1".into(),
+                ));
+            }
+            let Some((s, _)) = seed else {
+                return Err(err(
+                    table_line,
+                    format!(
+                        "[uncertain] method = \"{}\" needs seed = SEED (a whole number)",
+                        method.name()
+                    ),
+                ));
+            };
+            (n, s)
+        }
+    };
+    Ok(Uncertain {
+        method,
+        samples,
+        seed,
+        params: list,
+        line: table_line,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn uncertain(method: Method, samples: u64, seed: u64, dists: Vec<Dist>) -> Uncertain {
+        Uncertain {
+            method,
+            samples,
+            seed,
+            params: dists
+                .into_iter()
+                .map(|dist| UncertainParam {
+                    param: "i0_a",
+                    dist,
+                    line: 0,
+                })
+                .collect(),
+            line: 0,
+        }
+    }
+
+    /// Phi and Phi^-1 against table values: Phi(1.959964) = 0.975, Phi(-1) = 0.158655.
+    #[test]
+    fn normal_cdf_and_quantile() {
+        let z = normal_quantile(0.975);
+        println!("Phi^-1(0.975) = {z} (table 1.959964)");
+        assert!((z - 1.959_964).abs() < 2e-6);
+        let p = normal_cdf(-1.0);
+        println!("Phi(-1) = {p} (table 0.158655)");
+        assert!((p - 0.158_655_25).abs() < 1e-7);
+        // the erfc fit's 1.2e-7 fractional error bounds the quantile's error near 0 to ~3e-7
+        let m = normal_quantile(0.5);
+        println!("Phi^-1(0.5) = {m} (0)");
+        assert!(m.abs() < 1e-6);
+    }
+
+    /// Samples match their distribution: mean and spread within sampling error (4 standard
+    /// errors) for normal (random), truncated normal (lhs) and uniform (random); the seed is
+    /// printed so a failure can be replayed.
+    #[test]
+    fn samples_match_their_distribution() {
+        let seed = crate::util::SplitMix64::from_time().seed();
+        println!("seed {seed} (ROTORSWEEP_SEED={seed} replays)");
+        let n = 20_000u64;
+        let x0 = Value::Num(2.5);
+        let stats = |u: &Uncertain| {
+            let xs: Vec<f64> = (0..n).map(|s| u.value(0, s, x0).num().unwrap()).collect();
+            let m = xs.iter().sum::<f64>() / n as f64;
+            let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1) as f64;
+            let (lo, hi) = xs
+                .iter()
+                .fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+            (m, v.sqrt(), lo, hi)
+        };
+        // normal, sd = 0.1 * 2.5 = 0.25
+        let (m, sd, _, _) = stats(&uncertain(
+            Method::Random,
+            n,
+            seed,
+            vec![Dist::Normal {
+                sd: Spread::Rel(0.1),
+                truncate: None,
+            }],
+        ));
+        let se_m = 0.25 / (n as f64).sqrt();
+        let se_sd = 0.25 / (2.0 * (n as f64 - 1.0)).sqrt();
+        println!("normal: mean {m} (2.5 +- {se_m}), sd {sd} (0.25 +- {se_sd})");
+        assert!((m - 2.5).abs() < 4.0 * se_m && (sd - 0.25).abs() < 4.0 * se_sd);
+        // truncated normal |z| <= 1, sd 0.25: sd of the truncated law is
+        // 0.25 sqrt(1 - 2 phi(1) / (2 Phi(1) - 1)) = 0.25 * 0.53956
+        let (m, sd, lo, hi) = stats(&uncertain(
+            Method::Lhs,
+            n,
+            seed,
+            vec![Dist::Normal {
+                sd: Spread::Abs(0.25),
+                truncate: Some(1.0),
+            }],
+        ));
+        let phi1 = (-0.5f64).exp() / (2.0 * std::f64::consts::PI).sqrt();
+        let want = 0.25 * (1.0 - 2.0 * phi1 / (2.0 * normal_cdf(1.0) - 1.0)).sqrt();
+        println!("truncated normal (lhs): mean {m}, sd {sd} (want {want}), range [{lo}, {hi}]");
+        assert!((m - 2.5).abs() < 4.0 * want / (n as f64).sqrt());
+        assert!((sd - want).abs() < 4.0 * want / (2.0 * n as f64).sqrt());
+        assert!(lo >= 2.25 - 1e-9 && hi <= 2.75 + 1e-9);
+        // uniform +-0.5: sd 0.5 / sqrt 3
+        let (m, sd, lo, hi) = stats(&uncertain(
+            Method::Random,
+            n,
+            seed,
+            vec![Dist::Uniform {
+                half_width: Spread::Abs(0.5),
+            }],
+        ));
+        let want = 0.5 / 3f64.sqrt();
+        println!("uniform: mean {m}, sd {sd} (want {want}), range [{lo}, {hi}]");
+        assert!((m - 2.5).abs() < 4.0 * want / (n as f64).sqrt());
+        assert!((sd - want).abs() < 4.0 * 0.5 * 0.5 / (n as f64).sqrt());
+        assert!(lo >= 2.0 && hi <= 3.0);
+    }
+
+    /// LHS: every one of the S strata of each parameter is hit exactly once.
+    #[test]
+    fn lhs_strata_once_per_parameter() {
+        let s = 97u64;
+        let u = uncertain(
+            Method::Lhs,
+            s,
+            3,
+            vec![
+                Dist::Uniform {
+                    half_width: Spread::Abs(1.0),
+                },
+                Dist::Uniform {
+                    half_width: Spread::Abs(1.0),
+                },
+            ],
+        );
+        for j in 0..2 {
+            let mut hit = vec![0; s as usize];
+            for k in 0..s {
+                hit[(u.u(j, k) * s as f64) as usize] += 1;
+            }
+            assert!(hit.iter().all(|&h| h == 1), "parameter {j}: {hit:?}");
+        }
+    }
+
+    /// Corners: sample 0 is the nominal, samples 1 .. 2^k are the 2^k distinct corners.
+    #[test]
+    fn corners_are_the_nominal_and_all_extremes() {
+        let k = 3;
+        let u = uncertain(
+            Method::Corners,
+            (1 << k) + 1,
+            0,
+            (0..k)
+                .map(|_| Dist::Uniform {
+                    half_width: Spread::Rel(0.1),
+                })
+                .collect(),
+        );
+        let x0 = Value::Num(10.0);
+        assert!((0..k).all(|j| u.value(j, 0, x0) == x0));
+        let mut seen = std::collections::BTreeSet::new();
+        for s in 1..=(1u64 << k) {
+            let c: Vec<i64> = (0..k)
+                .map(|j| u.value(j, s, x0).num().unwrap().round() as i64)
+                .collect();
+            assert!(c.iter().all(|&v| v == 9 || v == 11), "{c:?}");
+            seen.insert(c);
+        }
+        assert_eq!(seen.len(), 1 << k);
+    }
+}
