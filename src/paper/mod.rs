@@ -11,6 +11,7 @@
 pub mod figures;
 pub mod sections;
 pub mod table;
+pub mod tolerance;
 
 use crate::backend::Backend;
 use crate::error::Error;

@@ -16,7 +16,8 @@
 //! Case `i` of the sweep is sample `s = i mod S` of design `d = i div S` (S samples per
 //! design): `design_id` and `sample_id` columns of `cases.csv`.
 //!
-//! Draws. For parameter j (in file order) and sample s a number u in (0, 1) is made:
+//! Draws. For parameter j (the uncertain parameters in alphabetical order of their names) and
+//! sample s a number u in (0, 1) is made:
 //! - `random`: u = hash(seed, j, s), independent uniform;
 //! - `lhs`: u = (pi_j(s) + v) / S with pi_j a keyed bijection of [0, S) (the Feistel
 //!   permutation of the `lhs` combine) and v = hash(seed, j, s) a jitter inside the stratum,
@@ -156,7 +157,7 @@ pub struct Uncertain {
     pub samples: u64,
     /// Seed (0 for corners).
     pub seed: u64,
-    /// The parameters, in file order.
+    /// The parameters, in alphabetical order of their names (the order of the draws).
     pub params: Vec<UncertainParam>,
     /// Line of the `[uncertain]` table.
     pub line: usize,
