@@ -370,3 +370,78 @@ fn bad_tolerance_tables_exit_2_and_write_nothing() {
         assert!(!d.join("out").exists(), "{what}: output folder created");
     }
 }
+
+/// `plot` of a tolerance study with a map pair: the outcome map plus one design map per chosen
+/// designs.csv column (default p_touchdown and p_feasible; `--column` picks others); an unknown
+/// column is exit code 2 naming the allowed ones.
+#[test]
+fn plot_draws_design_maps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let text = r#"
+name = "dm"
+maps = [["p_a_per_m", "force_n"]]
+[base]
+t_end_s = 0.02
+[[axis]]
+param = "p_a_per_m"
+values = [8000.0, 16000.0]
+[[axis]]
+param = "force_n"
+values = [100.0, 400.0]
+[uncertain]
+method = "random"
+samples = 3
+seed = 3
+i0_a = { dist = "uniform", rel = 0.1 }
+"#;
+    std::fs::write(d.join("dm.toml"), text).unwrap();
+    ok(
+        &rotorsweep(&["sweep", "dm.toml", "--out", "o", "--quiet"], d),
+        "sweep",
+    );
+    let p = rotorsweep(&["plot", "o", "--out", "pics"], d);
+    ok(&p, "plot");
+    let listed = String::from_utf8_lossy(&p.stdout);
+    println!("{listed}");
+    for stem in [
+        "map_p_a_per_m__force_n",
+        "designs_p_touchdown__p_a_per_m__force_n",
+        "designs_p_feasible__p_a_per_m__force_n",
+    ] {
+        let png = d.join("pics").join(format!("{stem}.png"));
+        assert!(
+            std::fs::metadata(&png)
+                .map(|m| m.len() > 1000)
+                .unwrap_or(false),
+            "{stem}.png"
+        );
+    }
+    let p = rotorsweep(
+        &[
+            "plot",
+            "o",
+            "--out",
+            "pics2",
+            "--column",
+            "max_current_a_p95",
+            "--levels",
+            "5,7",
+        ],
+        d,
+    );
+    ok(&p, "plot --column");
+    assert!(
+        d.join("pics2/designs_max_current_a_p95__p_a_per_m__force_n.png")
+            .is_file()
+    );
+    let bad = rotorsweep(&["plot", "o", "--out", "pics3", "--column", "p_nope"], d);
+    let err = String::from_utf8_lossy(&bad.stderr);
+    println!("{}", err.trim());
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(err.contains("p_nope") && err.contains("p_touchdown_hi"));
+    assert!(
+        !d.join("pics3").exists(),
+        "nothing written for a bad column"
+    );
+}

@@ -19,6 +19,18 @@ pub struct PlotArgs {
     /// Touchdown clearance drawn in a trace's orbit panels (m); default g0 - 10e-6 = 790e-6.
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub clearance: Option<f64>,
+    /// Tolerance studies: a designs.csv column to map over each map pair (repeatable; e.g.
+    /// p_touchdown, p_feasible, max_current_a_p95); default p_touchdown and p_feasible.
+    #[arg(long, value_name = "NAME")]
+    pub column: Vec<String>,
+    /// Tolerance studies: contour levels of the design maps, comma-separated; default 0.05,0.5.
+    #[arg(
+        long,
+        value_name = "L,L",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    pub levels: Vec<f64>,
 }
 
 /// Runs `plot`: prints each picture written.
@@ -33,7 +45,26 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
             )));
         }
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
-        crate::plot::sweep_dir::plot_sweep_dir(&args.path, &out)?
+        use crate::plot::sweep_dir::{DEFAULT_DESIGN_COLUMNS, DEFAULT_LEVELS, plot_sweep_dir_with};
+        let columns: Vec<String> = if args.column.is_empty() {
+            DEFAULT_DESIGN_COLUMNS
+                .iter()
+                .map(|s| s.to_string())
+                .collect()
+        } else {
+            args.column.clone()
+        };
+        let levels = if args.levels.is_empty() {
+            DEFAULT_LEVELS.to_vec()
+        } else {
+            args.levels.clone()
+        };
+        if let Some(l) = levels.iter().find(|l| !l.is_finite()) {
+            return Err(Error::Input(format!(
+                "--levels {l}: must be finite numbers"
+            )));
+        }
+        plot_sweep_dir_with(&args.path, &out, &columns, &levels)?
     };
     for stem in stems {
         println!("{}.png", stem.display());

@@ -142,6 +142,9 @@ enum Entry {
 struct Map<'a> {
     title: &'a str,
     m: &'a MapData,
+    /// A field map ([`field_map`]): every cell with data shows the shade, the legend names no
+    /// outcomes.
+    field_only: bool,
 }
 
 /// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
@@ -150,6 +153,33 @@ struct Map<'a> {
 /// (white halo, black line, one dash pattern per contour); a legend below the axes names the
 /// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
 pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
+    check_grids(stem, map)?;
+    write_figure(
+        stem,
+        &Map {
+            title,
+            m: map,
+            field_only: false,
+        },
+    )
+}
+
+/// Draws a field over a grid (a `designs.csv` column such as `p_touchdown` over two design
+/// axes, issue 12) as [`stability_map`] does, but every cell whose `outcome` is `Some(_)` is
+/// shaded by `map.shade` and the legend names only the shade and the contours.
+pub fn field_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
+    check_grids(stem, map)?;
+    write_figure(
+        stem,
+        &Map {
+            title,
+            m: map,
+            field_only: true,
+        },
+    )
+}
+
+fn check_grids(stem: &Path, map: &MapData) -> Result<(), Error> {
     let (nx, ny) = (map.xs.len(), map.ys.len());
     let grid_ok = |g: usize, row: &dyn Fn(usize) -> usize| g == ny && (0..ny).all(|k| row(k) == nx);
     if !grid_ok(map.outcome.len(), &|k| map.outcome[k].len()) {
@@ -175,7 +205,7 @@ pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Erro
             )));
         }
     }
-    write_figure(stem, &Map { title, m: map })
+    Ok(())
 }
 
 impl Map<'_> {
@@ -187,7 +217,12 @@ impl Map<'_> {
         for (iy, row) in self.m.outcome.iter().enumerate() {
             for (ix, o) in row.iter().enumerate() {
                 let x = v[iy][ix];
-                if *o == Some(CellOutcome::Stable) && x.is_finite() {
+                let shaded = if self.field_only {
+                    o.is_some()
+                } else {
+                    *o == Some(CellOutcome::Stable)
+                };
+                if shaded && x.is_finite() {
                     lo = lo.min(x);
                     hi = hi.max(x);
                 }
@@ -209,6 +244,23 @@ impl Map<'_> {
 
     fn entries(&self, crossed: &[bool]) -> Vec<Entry> {
         let shade = self.m.shade.as_ref().map(|s| s.0.as_str());
+        if self.field_only {
+            let mut e = vec![Entry::Swatch(
+                blues(0.55),
+                format!("shade: {}", shade.unwrap_or("-")),
+            )];
+            if self.m.outcome.iter().flatten().any(|o| o.is_none()) {
+                e.push(Entry::Swatch(NO_DATA, "no design".into()));
+            }
+            for (k, c) in self.m.contours.iter().enumerate() {
+                let mut l = c.label.clone();
+                if !crossed[k] {
+                    l.push_str(" (not crossed)");
+                }
+                e.push(Entry::Line(Self::contour_style(k), l));
+            }
+            return e;
+        }
         let mut e = vec![Entry::Swatch(
             if shade.is_some() { blues(0.55) } else { STABLE },
             match shade {
@@ -408,6 +460,7 @@ impl Map<'_> {
         for iy in 0..m.ys.len() {
             for ix in 0..m.xs.len() {
                 let c = match m.outcome[iy][ix] {
+                    Some(_) if self.field_only => shade_of(ix, iy),
                     Some(CellOutcome::Stable) => shade_of(ix, iy),
                     Some(CellOutcome::Unsettled) => UNSETTLED,
                     Some(CellOutcome::Diverged) => DIVERGED,

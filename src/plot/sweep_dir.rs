@@ -8,11 +8,16 @@
 //! `final_orbit_b_m` for unbalance sweeps, in mm). The contour fields, when `cases.csv` has
 //! them, are the maximum over the other axes (the worst case): `max_re_eig_per_s` at 0 (the
 //! linear stability boundary) and `sensitivity_peak_db` at the ISO 14839-3 zone limits.
+//!
+//! A tolerance study (`[uncertain]`, issue 12) also gets, per map pair, one [`field_map`] per
+//! chosen `designs.csv` column (default `p_touchdown` and `p_feasible`) with level lines at the
+//! chosen levels (default 0.05 and 0.5): `designs_<column>__<p1>__<p2>.png`.
 
-use super::{Contour, MapData, stability_map};
+use super::{Contour, MapData, field_map, stability_map};
 use crate::case::Scenario;
 use crate::error::Error;
 use crate::sweep::cases::Finished;
+use crate::sweep::cases::Table;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
 use crate::sweep::params::{self, Value};
 use crate::sweep::plan::Plan;
@@ -213,9 +218,30 @@ fn title(plan: &Plan, a1: usize, a2: usize) -> String {
 }
 
 /// Renders every map of the sweep folder `dir` into `out` (created if missing) as
-/// `map_<p1>__<p2>.png` and `.svg`; returns the stems written. Nothing is written when `dir`
-/// is bad input.
+/// `map_<p1>__<p2>.png` and `.svg`, and for a tolerance study the [`DEFAULT_DESIGN_COLUMNS`]
+/// maps of `designs.csv` with contours at [`DEFAULT_LEVELS`]; returns the stems written.
+/// Nothing is written when `dir` is bad input.
 pub fn plot_sweep_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
+    let cols: Vec<String> = DEFAULT_DESIGN_COLUMNS
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    plot_sweep_dir_with(dir, out, &cols, &DEFAULT_LEVELS)
+}
+
+/// [`plot_sweep_dir`] with the `designs.csv` columns and contour levels of the design maps.
+pub fn plot_sweep_dir_with(
+    dir: &Path,
+    out: &Path,
+    columns: &[String],
+    levels: &[f64],
+) -> Result<Vec<PathBuf>, Error> {
+    let folder = Finished::open(dir)?;
+    let designs = if folder.plan.uncertain.is_some() && !folder.plan.maps.is_empty() {
+        design_maps(dir, &folder.plan, columns, levels)?
+    } else {
+        Vec::new()
+    };
     let maps = sweep_maps(dir)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
@@ -224,5 +250,128 @@ pub fn plot_sweep_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
         stability_map(&stem, &m.title, &m.data)?;
         written.push(stem);
     }
+    for m in &designs {
+        let stem = out.join(&m.stem);
+        field_map(&stem, &m.title, &m.data)?;
+        written.push(stem);
+    }
     Ok(written)
+}
+
+/// The `designs.csv` columns mapped by default.
+pub const DEFAULT_DESIGN_COLUMNS: [&str; 2] = ["p_touchdown", "p_feasible"];
+
+/// The default contour levels of a design map (5% and 50%).
+pub const DEFAULT_LEVELS: [f64; 2] = [0.05, 0.5];
+
+/// Whether a smaller value of `designs.csv` column `c` is worse (the probabilities of good
+/// outcomes), so that other axes reduce by minimum instead of maximum.
+fn smaller_is_worse(c: &str) -> bool {
+    c.starts_with("p_stable")
+        || c.starts_with("p_feasible")
+        || c.starts_with("n_stable")
+        || c.starts_with("n_feasible")
+}
+
+/// The design maps of a tolerance study (issue 12): per map pair of the sweep and per
+/// `designs.csv` column, one field over the two design axes with level lines at `levels`.
+/// Other axes reduce to their worst design: the maximum of the column (the minimum for
+/// `p_stable*`, `p_feasible*`, `n_stable`, `n_feasible`).
+pub fn design_maps(
+    dir: &Path,
+    plan: &Plan,
+    columns: &[String],
+    levels: &[f64],
+) -> Result<Vec<SweepMap>, Error> {
+    let path = dir.join("designs.csv");
+    let t = Table::read(&path)?;
+    for c in columns {
+        if t.header().find(c).is_none() || c == "design_id" {
+            return Err(Error::Input(format!(
+                "--column {c}: not a designs.csv column; allowed are {}",
+                t.header().names()[1..].join(", ")
+            )));
+        }
+    }
+    if t.len() as u64 != plan.n_designs() {
+        return Err(Error::Input(format!(
+            "{}: {} rows, the sweep has {} design points",
+            path.display(),
+            t.len(),
+            plan.n_designs()
+        )));
+    }
+    let per = plan.samples_per_design();
+    let mut out = Vec::new();
+    for &(a1, a2) in &plan.maps {
+        let (x, y) = (plot_axis(plan, a1), plot_axis(plan, a2));
+        let (nx, ny) = (x.values.len(), y.values.len());
+        for col in columns {
+            let worse = |a: f64, b: f64| {
+                if a.is_nan() {
+                    b
+                } else if smaller_is_worse(col) {
+                    a.min(b)
+                } else {
+                    a.max(b)
+                }
+            };
+            let mut grid = vec![vec![f64::NAN; nx]; ny];
+            let mut seen = vec![vec![false; nx]; ny];
+            for d in 0..t.len() {
+                let i = d as u64 * per;
+                let (ix, iy) = (
+                    x.pos[plan.axis_index(i, a1) as usize],
+                    y.pos[plan.axis_index(i, a2) as usize],
+                );
+                let v = t.num(d, col);
+                grid[iy][ix] = if seen[iy][ix] {
+                    worse(grid[iy][ix], v)
+                } else {
+                    v
+                };
+                seen[iy][ix] = true;
+            }
+            let (p1, p2) = (plan.axes[a1].param, plan.axes[a2].param);
+            let mut title = format!("{}: {col} over {} samples per design", plan.name, per);
+            let others: Vec<&str> = plan
+                .axes
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != a1 && *k != a2)
+                .map(|(_, a)| a.param)
+                .collect();
+            if !others.is_empty() {
+                title.push_str(&format!(" (worst over {})", others.join(", ")));
+            }
+            out.push(SweepMap {
+                stem: format!("designs_{col}__{p1}__{p2}"),
+                title,
+                data: MapData {
+                    x_label: x.label.clone(),
+                    y_label: y.label.clone(),
+                    xs: x.values.clone(),
+                    ys: y.values.clone(),
+                    outcome: seen
+                        .iter()
+                        .map(|r| {
+                            r.iter()
+                                .map(|&s| s.then_some(crate::metrics::Outcome::Stable))
+                                .collect()
+                        })
+                        .collect(),
+                    contours: levels
+                        .iter()
+                        .map(|&l| Contour {
+                            label: format!("{col} = {l}"),
+                            values: grid.clone(),
+                            level: l,
+                        })
+                        .collect(),
+                    shade: Some((col.clone(), grid)),
+                },
+            });
+        }
+    }
+    Ok(out)
 }
