@@ -445,3 +445,53 @@ i0_a = { dist = "uniform", rel = 0.1 }
         "nothing written for a bad column"
     );
 }
+
+/// Maps of a non-grid sweep are scatter pictures, not a refusal: an lhs sweep's `maps` pair
+/// and a pair of `[uncertain]` parameters give `scatter_<p1>__<p2>.png`, one marker colour per
+/// outcome.
+#[test]
+fn non_grid_maps_are_scatter_pictures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let text = r#"
+name = "sc"
+combine = "lhs"
+lhs = { n = 6, seed = 2 }
+maps = [["p_a_per_m", "force_n"], ["i0_a", "g0_m"]]
+[base]
+t_end_s = 0.02
+[[axis]]
+param = "p_a_per_m"
+range = { start = 6000.0, stop = 18000.0 }
+[[axis]]
+param = "force_n"
+range = { start = 100.0, stop = 400.0 }
+[uncertain]
+method = "random"
+samples = 2
+seed = 5
+i0_a = { dist = "uniform", rel = 0.1 }
+g0_m = { dist = "uniform", rel = 0.1 }
+"#;
+    std::fs::write(d.join("sc.toml"), text).unwrap();
+    ok(
+        &rotorsweep(&["sweep", "sc.toml", "--out", "o", "--quiet"], d),
+        "sweep",
+    );
+    assert!(
+        !d.join("o/map_p_a_per_m__force_n.csv").exists(),
+        "no cell map of an lhs sweep"
+    );
+    let p = rotorsweep(&["plot", "o", "--out", "pics"], d);
+    ok(&p, "plot");
+    println!("{}", String::from_utf8_lossy(&p.stdout));
+    for stem in ["scatter_p_a_per_m__force_n", "scatter_i0_a__g0_m"] {
+        let png = d.join("pics").join(format!("{stem}.png"));
+        assert!(
+            std::fs::metadata(&png)
+                .map(|m| m.len() > 1000)
+                .unwrap_or(false),
+            "{stem}.png"
+        );
+    }
+}

@@ -13,9 +13,10 @@
 //! chosen `designs.csv` column (default `p_touchdown` and `p_feasible`) with level lines at the
 //! chosen levels (default 0.05 and 0.5): `designs_<column>__<p1>__<p2>.png`.
 
-use super::{Contour, MapData, field_map, stability_map};
+use super::{Contour, MapData, Panel, Series, Style, field_map, line_panels, stability_map};
 use crate::case::Scenario;
 use crate::error::Error;
+use crate::metrics::Outcome;
 use crate::sweep::cases::Finished;
 use crate::sweep::cases::Table;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
@@ -99,7 +100,7 @@ fn plot_axis(plan: &Plan, a: usize) -> PlotAxis {
 pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
     let folder = Finished::open(dir)?;
     let plan = &folder.plan;
-    if plan.maps.is_empty() {
+    if plan.maps.is_empty() && plan.scatters.is_empty() {
         return Err(Error::Input(format!(
             "{}: the sweep names no maps (add e.g. maps = [[\"p_a_per_m\", \"d_as_per_m\"]] to the sweep file)",
             dir.join("sweep.toml").display()
@@ -243,11 +244,17 @@ pub fn plot_sweep_dir_with(
         Vec::new()
     };
     let maps = sweep_maps(dir)?;
+    let scatters = scatters(&folder)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
     for m in &maps {
         let stem = out.join(&m.stem);
         stability_map(&stem, &m.title, &m.data)?;
+        written.push(stem);
+    }
+    for (stem, title, panel) in &scatters {
+        let stem = out.join(stem);
+        line_panels(&stem, title, std::slice::from_ref(panel))?;
         written.push(stem);
     }
     for m in &designs {
@@ -374,4 +381,84 @@ pub fn design_maps(
         }
     }
     Ok(out)
+}
+
+/// The scatter pictures of a sweep (`maps` pairs of a zip or lhs sweep, or naming an
+/// `[uncertain]` parameter): every case at its two parameter values (as the parameter table
+/// labels and scales them), one marker colour per outcome. (stem `scatter_<p1>__<p2>`, title,
+/// panel).
+pub fn scatters(folder: &Finished) -> Result<Vec<(String, String, Panel)>, Error> {
+    let plan = &folder.plan;
+    if plan.scatters.is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut rd = folder.cases()?;
+    let header = rd.header()?.clone();
+    let oc = header.col("outcome")?;
+    let cols: Vec<(usize, usize)> = plan
+        .scatters
+        .iter()
+        .map(|(a, b)| Ok((header.col(a)?, header.col(b)?)))
+        .collect::<Result<_, Error>>()?;
+    const OUTCOMES: [(Outcome, usize); 4] = [
+        (Outcome::Stable, 0),
+        (Outcome::Unsettled, 4),
+        (Outcome::Diverged, 3),
+        (Outcome::Touchdown, 1),
+    ];
+    // per scatter, per outcome: (xs, ys)
+    let mut pts: Vec<[(Vec<f64>, Vec<f64>); 4]> =
+        vec![std::array::from_fn(|_| (Vec::new(), Vec::new())); cols.len()];
+    let path = rd.path().to_path_buf();
+    rd.for_each_case(0, |_, _, row| {
+        let o = row.outcome(oc).ok_or_else(|| {
+            Error::Input(format!(
+                "{}: row {}: outcome {:?} is not stable/unsettled/diverged/touchdown",
+                path.display(),
+                row.index + 1,
+                row.get(oc)
+            ))
+        })?;
+        let k = OUTCOMES.iter().position(|(x, _)| *x == o).unwrap_or(0);
+        for (n, &(cx, cy)) in cols.iter().enumerate() {
+            pts[n][k].0.push(row.num(cx));
+            pts[n][k].1.push(row.num(cy));
+        }
+        Ok(())
+    })?;
+    Ok(plan
+        .scatters
+        .iter()
+        .zip(pts)
+        .map(|(&(p1, p2), by_outcome)| {
+            let ((lx, sx), (ly, sy)) = (param_label(p1), param_label(p2));
+            let series = by_outcome
+                .into_iter()
+                .zip(OUTCOMES)
+                .filter(|((x, _), _)| !x.is_empty())
+                .map(|((x, y), (o, colour))| Series {
+                    label: format!("{} ({})", o.name(), x.len()),
+                    x: x.iter().map(|v| v * sx).collect(),
+                    y: y.iter().map(|v| v * sy).collect(),
+                    style: Style::markers(colour),
+                })
+                .collect();
+            (
+                format!("scatter_{p1}__{p2}"),
+                format!(
+                    "{}: {} sweep, {} cases by outcome",
+                    plan.name,
+                    plan.scenario.name(),
+                    plan.n_cases
+                ),
+                Panel {
+                    title: String::new(),
+                    x_label: lx,
+                    y_label: ly,
+                    series,
+                    equal_axes: false,
+                },
+            )
+        })
+        .collect())
 }

@@ -6,7 +6,8 @@
 //! name = "gains_map"
 //! scenario = "step"                  # step | unbalance
 //! combine = "grid"                   # grid | zip | lhs (then lhs = { n = 100, seed = 1 })
-//! maps = [["p_a_per_m", "d_as_per_m"]]
+//! maps = [["p_a_per_m", "d_as_per_m"]]  # grid axes: outcome maps; else (zip, lhs, [uncertain]
+//!                                    # parameters) scatter pictures of the cases
 //! linear = true                      # linear-analysis columns (default true)
 //! [base]                             # any case parameter; the rest keep MODEL.md defaults
 //! force_n = 100.0
@@ -16,6 +17,14 @@
 //! [[axis]]
 //! param = "d_as_per_m"
 //! values = [40.0, 60.0]              # or random = { min, max, n, seed }
+//! [uncertain]                        # tolerance study (docs/TOLERANCE.md, super::uncertain)
+//! method = "lhs"                     # random | lhs | corners
+//! samples = 64
+//! seed = 1
+//! i0_a = { dist = "uniform", rel = 0.1 }
+//! [[constraint]]                     # what a feasible case satisfies (super::designs)
+//! metric = "max_current_a"
+//! max = 8.0
 //! ```
 
 use super::params;
@@ -465,41 +474,51 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     };
 
     let mut maps = Vec::new();
+    let mut scatters = Vec::new();
+    let uncertain_names: Vec<&'static str> = uncertain
+        .as_ref()
+        .map_or(Vec::new(), |u| u.params.iter().map(|p| p.param).collect());
     for m in &raw.maps {
         let ml = line(m.span());
         let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
-        let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+        let mut names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+        if !uncertain_names.is_empty() {
+            names.push_str(&format!("; [uncertain]: {}", uncertain_names.join(", ")));
+        }
         let [p1, p2] = pair[..] else {
             return Err(err(
                 ml,
                 format!("maps: each map is a pair of axis parameters, found {pair:?}"),
             ));
         };
-        let find = |p: &str| {
-            axes.iter().position(|a| a.param == p).ok_or_else(|| {
-                err(
-                    ml,
-                    format!("maps: \"{p}\" is not an axis of this sweep; axes are: {names}"),
-                )
-            })
+        let known = |p: &str| -> Result<&'static str, Error> {
+            axes.iter()
+                .map(|a| a.param)
+                .chain(uncertain_names.iter().copied())
+                .find(|a| *a == p)
+                .ok_or_else(|| {
+                    err(
+                        ml,
+                        format!(
+                            "maps: \"{p}\" is not an axis (or [uncertain] parameter) of this sweep; axes are: {names}"
+                        ),
+                    )
+                })
         };
-        let (a1, a2) = (find(p1)?, find(p2)?);
-        if a1 == a2 {
+        let (n1, n2) = (known(p1)?, known(p2)?);
+        if n1 == n2 {
             return Err(err(
                 ml,
                 format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
             ));
         }
-        if combine != Combine::Grid {
-            return Err(err(
-                ml,
-                format!(
-                    "maps need combine = \"grid\" (combine is \"{}\")",
-                    combine.name()
-                ),
-            ));
+        let axis = |p: &str| axes.iter().position(|a| a.param == p);
+        match (combine, axis(n1), axis(n2)) {
+            // a grid of two axes: an outcome map (cells, worst case over the rest)
+            (Combine::Grid, Some(a1), Some(a2)) => maps.push((a1, a2)),
+            // zip, lhs, or an [uncertain] parameter: a scatter picture of the cases
+            _ => scatters.push((n1, n2)),
         }
-        maps.push((a1, a2));
     }
 
     Ok(Plan {
@@ -511,6 +530,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         axes,
         combine,
         maps,
+        scatters,
         n_cases,
         linear,
         uncertain,

@@ -170,6 +170,9 @@ pub struct Plan {
     pub combine: Combine,
     /// Stability maps: pairs of axis indices (grid only).
     pub maps: Vec<(usize, usize)>,
+    /// Scatter pictures of the cases (`maps` pairs of a zip or lhs sweep, or naming an
+    /// `[uncertain]` parameter): pairs of parameter names.
+    pub scatters: Vec<(&'static str, &'static str)>,
     /// Number of cases.
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
