@@ -402,7 +402,7 @@ pub fn scatters(folder: &Finished) -> Result<Vec<(String, String, Panel)>, Error
         .collect::<Result<_, Error>>()?;
     const OUTCOMES: [(Outcome, usize); 4] = [
         (Outcome::Stable, 0),
-        (Outcome::Unsettled, 4),
+        (Outcome::Unsettled, 2),
         (Outcome::Diverged, 3),
         (Outcome::Touchdown, 1),
     ];
