@@ -495,3 +495,61 @@ g0_m = { dist = "uniform", rel = 0.1 }
         );
     }
 }
+
+/// A plain grid sweep with a constraint: every row gets `feasible`, there is no designs.csv,
+/// and its outcome map carries the feasible-region line, whose field is 1 exactly in the cells
+/// whose case is feasible.
+#[test]
+fn plain_sweep_with_constraint_draws_feasible_region() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let text = r#"
+name = "fr"
+maps = [["p_a_per_m", "force_n"]]
+[base]
+t_end_s = 0.02
+t_step_s = 0.005
+[[axis]]
+param = "p_a_per_m"
+values = [4000.0, 12039.0, 20000.0]
+[[axis]]
+param = "force_n"
+values = [50.0, 200.0, 400.0]
+[[constraint]]
+metric = "max_current_a"
+max = 6.0
+"#;
+    std::fs::write(d.join("fr.toml"), text).unwrap();
+    ok(
+        &rotorsweep(&["sweep", "fr.toml", "--out", "o", "--quiet"], d),
+        "sweep",
+    );
+    assert!(
+        !d.join("o/designs.csv").exists(),
+        "designs.csv only with [uncertain]"
+    );
+    let cases = rows(&read(d.join("o/cases.csv")));
+    let maps = rotorsweep::plot::sweep_dir::sweep_maps(&d.join("o")).unwrap();
+    let c = maps[0]
+        .data
+        .contours
+        .iter()
+        .find(|c| c.label.starts_with("feasible region boundary"))
+        .expect("a feasible-region line");
+    println!("{}: {:?}", c.label, c.values);
+    assert!(c.label.contains("max_current_a <= 6"));
+    let mut n_feasible = 0;
+    for (i, r) in cases.iter().enumerate() {
+        let (ix, iy) = (i / 3, i % 3); // p_a_per_m on x, force_n on y (values sorted)
+        let want = r["feasible"] == "true";
+        n_feasible += want as usize;
+        assert_eq!(c.values[iy][ix], if want { 1.0 } else { 0.0 }, "case {i}");
+        assert_eq!(
+            want,
+            r["outcome"] != "touchdown" && num(r, "max_current_a") <= 6.0,
+            "case {i}"
+        );
+    }
+    println!("{n_feasible} of 9 feasible");
+    assert!(n_feasible > 0 && n_feasible < 9, "a boundary to draw");
+}

@@ -11,7 +11,9 @@
 //!
 //! A tolerance study (`[uncertain]`, issue 12) also gets, per map pair, one [`field_map`] per
 //! chosen `designs.csv` column (default `p_touchdown` and `p_feasible`) with level lines at the
-//! chosen levels (default 0.05 and 0.5): `designs_<column>__<p1>__<p2>.png`.
+//! chosen levels (default 0.05 and 0.5): `designs_<column>__<p1>__<p2>.png`. A sweep with
+//! `[[constraint]]` tables draws the feasible region over its outcome maps: the level line 0.5
+//! of a field that is 1 where every case of the cell is feasible and 0 elsewhere.
 
 use super::{Contour, MapData, Panel, Series, Style, field_map, line_panels, stability_map};
 use crate::case::Scenario;
@@ -131,16 +133,49 @@ pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
         .iter()
         .map(|c| header.find(c).is_some())
         .collect();
+    let feasible = feasible_cells(&folder, &maps)?;
     Ok(maps
         .iter()
-        .map(|m| picture(plan, m, shade, &contours))
+        .zip(&feasible)
+        .map(|(m, f)| picture(plan, m, shade, &contours, f.as_deref()))
         .collect())
+}
+
+/// With `[[constraint]]` tables (a `feasible` column): per map and per map cell, 1 when every
+/// case of the cell is feasible, else 0 (NaN: no case), for the feasible-region line.
+fn feasible_cells(folder: &Finished, maps: &[MapAcc]) -> Result<Vec<Option<Vec<f64>>>, Error> {
+    let plan = &folder.plan;
+    let mut rd = folder.cases()?;
+    let Some(fc) = rd.header()?.find("feasible") else {
+        return Ok(vec![None; maps.len()]);
+    };
+    let mut grids: Vec<Vec<f64>> = maps
+        .iter()
+        .map(|m| vec![f64::NAN; m.cells().len()])
+        .collect();
+    rd.for_each_case(0, |_, id, row| {
+        let ok = if row.get(fc) == "true" { 1.0 } else { 0.0 };
+        for (g, m) in grids.iter_mut().zip(maps) {
+            let (a1, a2) = m.axes;
+            let len2 = plan.axes[a2].axis.len();
+            let k = (plan.axis_index(id, a1) * len2 + plan.axis_index(id, a2)) as usize;
+            g[k] = if g[k].is_nan() { ok } else { g[k].min(ok) };
+        }
+        Ok(())
+    })?;
+    Ok(grids.into_iter().map(Some).collect())
 }
 
 /// The picture of one reduced map: cells placed on the sorted axis values (axis indices with
 /// equal values fall on one picture cell, reduced again), the stable cells shaded by `shade`
 /// (mm), the level lines of the [`MAX_COLUMNS`] present in `cases.csv`.
-fn picture(plan: &Plan, m: &MapAcc, shade: (&str, &str), contours: &[bool]) -> SweepMap {
+fn picture(
+    plan: &Plan,
+    m: &MapAcc,
+    shade: (&str, &str),
+    contours: &[bool],
+    feasible: Option<&[f64]>,
+) -> SweepMap {
     let (a1, a2) = m.axes;
     // p1 on x, p2 on y.
     let (x, y) = (plot_axis(plan, a1), plot_axis(plan, a2));
@@ -180,6 +215,31 @@ fn picture(plan: &Plan, m: &MapAcc, shade: (&str, &str), contours: &[bool]) -> S
                 level: db,
             });
         }
+    }
+    if let Some(f) = feasible {
+        // picture cells: feasible only when every map cell falling on it is
+        let mut g = vec![vec![f64::NAN; nx]; ny];
+        for (k, v) in f.iter().enumerate() {
+            if v.is_nan() {
+                continue;
+            }
+            let (ix, iy) = (x.pos[k / len2], y.pos[k % len2]);
+            g[iy][ix] = if g[iy][ix].is_nan() {
+                *v
+            } else {
+                g[iy][ix].min(*v)
+            };
+        }
+        let what: Vec<String> = plan.constraints.iter().map(|c| c.describe()).collect();
+        lines.push(Contour {
+            label: format!(
+                "feasible region boundary (every case: no touchdown{}{})",
+                if what.is_empty() { "" } else { ", " },
+                what.join(", ")
+            ),
+            values: g,
+            level: 0.5,
+        });
     }
     SweepMap {
         stem: m.stem(),
