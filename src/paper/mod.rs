@@ -12,6 +12,7 @@ pub mod figures;
 pub mod sections;
 pub mod shell;
 pub mod table;
+pub mod tolerance;
 
 use crate::backend::Backend;
 use crate::error::Error;
@@ -147,6 +148,7 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
     v.extend(rows);
     let (rows, campbell_pictures) = sections::rotor_modes(&run, &bg)?;
     v.extend(rows);
+    v.extend(tolerance::tolerance_rows(&run)?);
     run.say("pictures");
     let mut pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
     pictures.extend(campbell_pictures);

@@ -6,7 +6,8 @@
 //! name = "gains_map"
 //! scenario = "step"                  # step | unbalance
 //! combine = "grid"                   # grid | zip | lhs (then lhs = { n = 100, seed = 1 })
-//! maps = [["p_a_per_m", "d_as_per_m"]]
+//! maps = [["p_a_per_m", "d_as_per_m"]]  # grid axes: outcome maps; else (zip, lhs, [uncertain]
+//!                                    # parameters) scatter pictures of the cases
 //! linear = true                      # linear-analysis columns (default true)
 //! [base]                             # any case parameter; the rest keep MODEL.md defaults
 //! force_n = 100.0
@@ -16,6 +17,14 @@
 //! [[axis]]
 //! param = "d_as_per_m"
 //! values = [40.0, 60.0]              # or random = { min, max, n, seed }
+//! [uncertain]                        # tolerance study (docs/TOLERANCE.md, super::uncertain)
+//! method = "lhs"                     # random | lhs | corners
+//! samples = 64
+//! seed = 1
+//! i0_a = { dist = "uniform", rel = 0.1 }
+//! [[constraint]]                     # what a feasible case satisfies (super::designs)
+//! metric = "max_current_a"
+//! max = 8.0
 //! ```
 
 use super::params::{self, ParamSpec};
@@ -72,6 +81,12 @@ pub struct RawSweep {
     /// Axes.
     #[serde(default)]
     pub axis: Vec<Spanned<RawAxis>>,
+    /// Tolerance study (issue 12; [`super::uncertain`]).
+    #[serde(default)]
+    pub uncertain: Option<Spanned<BTreeMap<String, Spanned<toml::Value>>>>,
+    /// Constraints of a feasible case ([`super::designs`]).
+    #[serde(default)]
+    pub constraint: Vec<Spanned<super::designs::RawConstraint>>,
 }
 
 /// `lhs = { n, seed }`.
@@ -164,8 +179,11 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         let axis = cx.axis(a, &axes, &base, &base_keys, combine)?;
         axes.push(axis);
     }
-    let n_cases = cx.case_count(&axes, combine)?;
-    let maps = cx.maps(&raw, &axes, combine)?;
+    let linear = raw.linear.unwrap_or(true);
+    let (uncertain, constraints) = cx.tolerance(&raw, linear)?;
+    let samples = uncertain.as_ref().map_or(1, |u| u.samples);
+    let n_cases = cx.case_count(&axes, combine, samples)?;
+    let (maps, scatters) = cx.maps(&raw, &axes, combine, uncertain.as_ref())?;
     Ok(Plan {
         path: path.to_path_buf(),
         name,
@@ -175,8 +193,11 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         axes,
         combine,
         maps,
+        scatters,
         n_cases,
-        linear: raw.linear.unwrap_or(true),
+        linear,
+        uncertain,
+        constraints,
     })
 }
 
@@ -490,8 +511,9 @@ impl Cx<'_> {
         })
     }
 
-    /// The number of cases (zip: axes of equal length; at most [`MAX_CASES`]).
-    fn case_count(&self, axes: &[PlanAxis], combine: Combine) -> Result<u64, Error> {
+    /// The number of cases: design points times the `[uncertain]` samples (zip: axes of equal
+    /// length; at most [`MAX_CASES`]).
+    fn case_count(&self, axes: &[PlanAxis], combine: Combine, samples: u64) -> Result<u64, Error> {
         let n = match combine {
             Combine::Grid => axes
                 .iter()
@@ -516,57 +538,108 @@ impl Cx<'_> {
             },
             Combine::Lhs { n, .. } => Some(n),
         };
-        match n {
+        match n.and_then(|n| n.checked_mul(samples)) {
             Some(n) if n <= MAX_CASES => Ok(n),
             _ => Err(self.err(0, format!("more than {MAX_CASES} cases; split the sweep"))),
         }
     }
 
-    /// `maps`: pairs of distinct axes of a grid sweep.
+    /// `maps`: pairs of distinct axes (or `[uncertain]` parameters): outcome maps of two grid
+    /// axes, scatter pictures of the cases otherwise (zip, lhs, an `[uncertain]` parameter).
+    #[allow(clippy::type_complexity)]
     fn maps(
         &self,
         raw: &RawSweep,
         axes: &[PlanAxis],
         combine: Combine,
-    ) -> Result<Vec<(usize, usize)>, Error> {
+        uncertain: Option<&super::uncertain::Uncertain>,
+    ) -> Result<(Vec<(usize, usize)>, Vec<(&'static str, &'static str)>), Error> {
         let mut maps = Vec::new();
+        let mut scatters = Vec::new();
+        let uncertain_names: Vec<&'static str> =
+            uncertain.map_or(Vec::new(), |u| u.params.iter().map(|p| p.param).collect());
         for m in &raw.maps {
             let ml = self.line(m.span());
             let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
-            let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+            let mut names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+            if !uncertain_names.is_empty() {
+                names.push_str(&format!("; [uncertain]: {}", uncertain_names.join(", ")));
+            }
             let [p1, p2] = pair[..] else {
                 return Err(self.err(
                     ml,
                     format!("maps: each map is a pair of axis parameters, found {pair:?}"),
                 ));
             };
-            let find = |p: &str| {
-                axes.iter().position(|a| a.param == p).ok_or_else(|| {
-                    self.err(
-                        ml,
-                        format!("maps: \"{p}\" is not an axis of this sweep; axes are: {names}"),
-                    )
-                })
+            let known = |p: &str| -> Result<&'static str, Error> {
+                axes.iter()
+                    .map(|a| a.param)
+                    .chain(uncertain_names.iter().copied())
+                    .find(|a| *a == p)
+                    .ok_or_else(|| {
+                        self.err(
+                            ml,
+                            format!(
+                                "maps: \"{p}\" is not an axis (or [uncertain] parameter) of this sweep; axes are: {names}"
+                            ),
+                        )
+                    })
             };
-            let (a1, a2) = (find(p1)?, find(p2)?);
-            if a1 == a2 {
+            let (n1, n2) = (known(p1)?, known(p2)?);
+            if n1 == n2 {
                 return Err(self.err(
                     ml,
                     format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
                 ));
             }
-            if combine != Combine::Grid {
-                return Err(self.err(
-                    ml,
-                    format!(
-                        "maps need combine = \"grid\" (combine is \"{}\")",
-                        combine.name()
-                    ),
-                ));
+            let axis = |p: &str| axes.iter().position(|a| a.param == p);
+            match (combine, axis(n1), axis(n2)) {
+                // a grid of two axes: an outcome map (cells, worst case over the rest)
+                (Combine::Grid, Some(a1), Some(a2)) => maps.push((a1, a2)),
+                // zip, lhs, or an [uncertain] parameter: a scatter picture of the cases
+                _ => scatters.push((n1, n2)),
             }
-            maps.push((a1, a2));
         }
-        Ok(maps)
+        Ok((maps, scatters))
+    }
+
+    /// The `[uncertain]` table and the `[[constraint]]` tables (issue 12), checked.
+    #[allow(clippy::type_complexity)]
+    fn tolerance(
+        &self,
+        raw: &RawSweep,
+        linear: bool,
+    ) -> Result<
+        (
+            Option<super::uncertain::Uncertain>,
+            Vec<super::designs::Constraint>,
+        ),
+        Error,
+    > {
+        let err = |line: usize, msg: String| self.err(line, msg);
+        let uncertain = match &raw.uncertain {
+            None => None,
+            Some(t) => {
+                let entries = t
+                    .get_ref()
+                    .iter()
+                    .map(|(k, v)| (k.clone(), (v.get_ref().clone(), self.line(v.span()))))
+                    .collect();
+                Some(super::uncertain::parse(
+                    &entries,
+                    self.line(t.span()),
+                    &err,
+                )?)
+            }
+        };
+        let constraints = raw
+            .constraint
+            .iter()
+            .map(|c| {
+                super::designs::parse_constraint(c.get_ref(), self.line(c.span()), linear, &err)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok((uncertain, constraints))
     }
 }
 
