@@ -265,7 +265,7 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
 ];
 
 /// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
-pub const SUMMARY_DOCS: [(&str, &str); 28] = [
+pub const SUMMARY_DOCS: [(&str, &str); 32] = [
     ("name", "Sweep name"),
     ("sweep_file", "The sweep file as given on the command line"),
     ("scenario", "`step` or `unbalance`"),
@@ -312,6 +312,16 @@ pub const SUMMARY_DOCS: [(&str, &str); 28] = [
         "Case-steps (sum of n_steps) run by this invocation",
     ),
     ("timing.case_steps_per_s", "case_steps_run / wall_s"),
+    ("timing.chunk", "Cases per chunk of this run (0 in a merged summary)"),
+    (
+        "timing.integrate_s",
+        "Seconds in the backend's integration of the chunks (GPU: upload, kernels, read-back); the chunk loop is pipelined, so the three parts can sum to more than wall_s",
+    ),
+    (
+        "timing.columns_s",
+        "Seconds computing the linear-analysis columns on the host",
+    ),
+    ("timing.io_s", "Seconds formatting and writing cases.csv rows"),
 ];
 
 /// A Markdown table cell: no `|`, no line breaks.
