@@ -61,6 +61,9 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         msg: format!("cannot read the sweep file: {e}"),
     })?;
     let plan = file::parse(&args.file, &text)?;
+    if let Some(r) = crate::sweep::refine::parse(&plan, &args.file, &text)? {
+        return run_refined(args, &plan, &r, text);
+    }
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if args.chunk == Some(0) {
         return Err(Error::Input("--chunk 0: must be at least 1".into()));
@@ -157,6 +160,80 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
             c.touchdown,
             s.timing.wall_s,
             s.timing.case_steps_per_s
+        );
+    }
+    Ok(())
+}
+
+/// Runs a sweep file with a `[refine]` table ([`crate::sweep::refine`]).
+fn run_refined(
+    args: &SweepArgs,
+    plan: &crate::sweep::plan::Plan,
+    r: &crate::sweep::refine::Refine,
+    text: String,
+) -> Result<(), Error> {
+    use crate::sweep::refine;
+    for (given, flag) in [
+        (args.shard.is_some(), "--shard"),
+        (args.resume, "--resume"),
+        (args.check, "--check"),
+    ] {
+        if given {
+            return Err(Error::Input(format!(
+                "{flag}: not implemented for a sweep with [refine] ({}); run it whole, without {flag}",
+                args.file.display()
+            )));
+        }
+    }
+    if args.chunk == Some(0) {
+        return Err(Error::Input("--chunk 0: must be at least 1".into()));
+    }
+    if args.dry_run {
+        refine::validate(plan, r)?;
+        print!(
+            "level0_cases={}\nmin_level_cases={}\ndense_cases={}\nbudget={}\nfinest_grid={}x{}\nslices={}\n",
+            r.dense_at(0),
+            r.dense_at(r.min_level),
+            r.dense_at(r.levels),
+            r.budget,
+            r.fine.0,
+            r.fine.1,
+            r.slices
+        );
+        return Ok(());
+    }
+    let chosen = args.backend.open("auto", args.quiet)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+    let opts = refine::RefineOptions {
+        out: out.clone(),
+        sweep_file: args.file.display().to_string(),
+        sweep_text: text,
+        chunk: args.chunk.unwrap_or(if chosen.gpu.is_some() {
+            GPU_CHUNK
+        } else {
+            DEFAULT_CHUNK
+        }),
+        quiet: args.quiet,
+        picture: true,
+    };
+    let s = refine::run(plan, r, chosen.backend.as_ref(), &opts)?;
+    if !args.quiet {
+        eprintln!(
+            "{}: {} cases ({:.1}% of the dense {} x {} grid{}) in {:.2} s",
+            out.display(),
+            s.refine.cases_run,
+            100.0 * s.refine.fraction_of_dense,
+            r.fine.0,
+            r.fine.1,
+            if r.slices > 1 {
+                format!(", {} slices", r.slices)
+            } else {
+                String::new()
+            },
+            s.summary.timing.wall_s
         );
     }
     Ok(())

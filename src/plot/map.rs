@@ -142,6 +142,8 @@ enum Entry {
 struct Map<'a> {
     title: &'a str,
     m: &'a MapData,
+    /// Grid points `(ix, iy)` marked with a dot (the computed points of a refined map).
+    marks: &'a [(usize, usize)],
 }
 
 /// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
@@ -150,6 +152,18 @@ struct Map<'a> {
 /// (white halo, black line, one dash pattern per contour); a legend below the axes names the
 /// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
 pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
+    stability_map_marked(stem, title, map, &[])
+}
+
+/// [`stability_map`] with the grid points `marks` (`(ix, iy)` into `xs`, `ys`) marked by a
+/// small black dot, drawn over the cells and under the contours (issue 11: the points a
+/// refined map computed).
+pub fn stability_map_marked(
+    stem: &Path,
+    title: &str,
+    map: &MapData,
+    marks: &[(usize, usize)],
+) -> Result<(), Error> {
     let (nx, ny) = (map.xs.len(), map.ys.len());
     let grid_ok = |g: usize, row: &dyn Fn(usize) -> usize| g == ny && (0..ny).all(|k| row(k) == nx);
     if !grid_ok(map.outcome.len(), &|k| map.outcome[k].len()) {
@@ -175,7 +189,20 @@ pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Erro
             )));
         }
     }
-    write_figure(stem, &Map { title, m: map })
+    if let Some(&(ix, iy)) = marks.iter().find(|&&(ix, iy)| ix >= nx || iy >= ny) {
+        return Err(Error::Plot(format!(
+            "{}: mark ({ix}, {iy}) outside the {nx} x {ny} grid",
+            stem.display()
+        )));
+    }
+    write_figure(
+        stem,
+        &Map {
+            title,
+            m: map,
+            marks,
+        },
+    )
 }
 
 impl Map<'_> {
@@ -326,6 +353,11 @@ impl Figure for Map<'_> {
         if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
             draw_cell_grid(&mut chart, &ax, &ay)?;
         }
+        chart.draw_series(
+            self.marks
+                .iter()
+                .map(|&(ix, iy)| Circle::new((ax.u[ix], ay.u[iy]), 2, BLACK.filled())),
+        )?;
         draw_contours(&mut chart, &lines)?;
         let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
         chart.draw_series(std::iter::once(Rectangle::new(

@@ -20,7 +20,7 @@ pub mod sweep_dir;
 mod trace;
 
 pub use lines::line_panels;
-pub use map::stability_map;
+pub use map::{stability_map, stability_map_marked};
 pub use trace::trace_picture;
 
 use crate::error::Error;

@@ -72,6 +72,9 @@ pub struct RawSweep {
     /// Axes.
     #[serde(default)]
     pub axis: Vec<Spanned<RawAxis>>,
+    /// Adaptive refinement, checked by [`super::refine::parse`].
+    #[serde(default)]
+    pub refine: Option<toml::Value>,
 }
 
 /// `lhs = { n, seed }`.

@@ -1,0 +1,251 @@
+//! Adaptive refinement of a map (issue 11, `[refine]`), through the real binary on the CPU
+//! reference backend: the known linear stability limit, equality with the dense sweep,
+//! determinism, and bad tables refused with exit 2 before anything is written.
+
+use rotorsweep::analysis::linear::{IsoZones, analyse};
+use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
+use rotorsweep::sweep::cases::Table;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rotorsweep(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(args)
+        .args(["--backend", "cpu", "--quiet"])
+        .current_dir(dir)
+        .output()
+        .expect("run rotorsweep")
+}
+
+fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("rotorsweep-refine-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Linear material, short runs: P 500..2500 (5 points) x D 40..200 (3 points), 3 levels
+/// (33 x 17 finest points).
+const LINEAR: &str = "name = \"lin\"\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\n\
+[base]\nmaterial = \"linear\"\nt_end_s = 0.02\n\
+[[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 500.0, stop = 2500.0, steps = 5 }\n\
+[[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 40.0, stop = 200.0, steps = 3 }\n";
+
+const REFINE: &str =
+    "[refine]\nlevels = 3\non = [{ metric = \"max_re_eig_per_s\", threshold = 0.0 }]\n";
+
+/// The linear stability limit P = k_x / k_i (MODEL.md's linear analysis, src/analysis/linear.rs:
+/// the bearing stiffness k_x − k_i P must be negative) is bracketed on every D line of the
+/// refined map by two computed neighbours one finest cell apart, and every boundary point lies
+/// within one finest cell of it.
+#[test]
+fn linear_limit_located_within_one_finest_cell() {
+    let dir = tmp("known");
+    std::fs::write(dir.join("s.toml"), format!("{LINEAR}{REFINE}")).unwrap();
+    let o = rotorsweep(&["sweep", "s.toml", "--out", "out"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut p = CaseParams::new(Scenario::Step);
+    p.material = MaterialKind::Linear;
+    let lin = analyse(&p.resolve().unwrap(), &IsoZones::default());
+    let pc = lin.k_x / lin.k_i;
+    let cell = 2000.0 / 32.0;
+    let map = Table::read(&dir.join("out/map_p_a_per_m__d_as_per_m.csv")).unwrap();
+    assert_eq!(map.len(), 33 * 17, "finest-grid rows");
+    let (ps, ds, eig) = (
+        map.column("p_a_per_m"),
+        map.column("d_as_per_m"),
+        map.column("max_re_eig_per_s"),
+    );
+    for j in 0..17 {
+        let line: Vec<usize> = (0..33).map(|i| i * 17 + j).collect();
+        let lo = *line
+            .iter()
+            .rev()
+            .find(|&&k| eig[k] > 0.0)
+            .expect("an unstable point on the line");
+        let hi = lo + 17;
+        println!(
+            "D = {}: bracket P in [{}, {}] ({} / {}), expected P = k_x/k_i = {pc:.3}",
+            ds[lo],
+            ps[lo],
+            ps[hi],
+            map.get(lo, "source"),
+            map.get(hi, "source")
+        );
+        assert!(eig[hi] < 0.0, "D = {}: stable after the bracket", ds[lo]);
+        assert!(
+            ps[lo] < pc && pc <= ps[hi],
+            "D = {}: bracket misses P_c",
+            ds[lo]
+        );
+        assert!((ps[hi] - ps[lo] - cell).abs() < 1e-9, "one finest cell");
+        assert_eq!(map.get(lo, "source"), "computed");
+        assert_eq!(map.get(hi, "source"), "computed");
+    }
+    let b =
+        Table::read(&dir.join("out/boundary_p_a_per_m__d_as_per_m__max_re_eig_per_s.csv")).unwrap();
+    assert!(
+        b.len() >= 17,
+        "a boundary point per D line, found {}",
+        b.len()
+    );
+    let worst = b
+        .column("p_a_per_m")
+        .iter()
+        .map(|x| (x - pc).abs())
+        .fold(0.0, f64::max);
+    println!(
+        "boundary: {} points, worst |P - P_c| = {worst:.3} (one finest cell {cell})",
+        b.len()
+    );
+    assert!(worst < cell);
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    let run = s["refine"]["cases_run"].as_u64().unwrap();
+    let levels: u64 = s["refine"]["per_level"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["cases"].as_u64().unwrap())
+        .sum();
+    println!("cases run {run} of the dense {}", 33 * 17);
+    assert_eq!(run, levels, "cases per level add up");
+    assert_eq!(s["n_cases"].as_u64().unwrap(), run);
+    assert!(run < 33 * 17 / 4, "refinement ran {run} cases");
+    let cases = Table::read(&dir.join("out/cases.csv")).unwrap();
+    assert_eq!(cases.len() as u64, run);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every refined case is exactly the dense sweep's case at the same finest-grid point (same
+/// parameters and results, byte for byte), and a rerun with another chunk size gives
+/// byte-identical files.
+#[test]
+fn refined_points_equal_dense_sweep_and_runs_repeat() {
+    let dir = tmp("dense");
+    std::fs::write(dir.join("r.toml"), format!("{LINEAR}{REFINE}")).unwrap();
+    let dense = LINEAR
+        .replace("steps = 3 }", "steps = 17 }")
+        .replace("steps = 5 }", "steps = 33 }");
+    std::fs::write(dir.join("d.toml"), dense).unwrap();
+    for (f, out, chunk) in [
+        ("r.toml", "r1", "256"),
+        ("r.toml", "r2", "7"),
+        ("d.toml", "d", "256"),
+    ] {
+        let o = rotorsweep(&["sweep", f, "--out", out, "--chunk", chunk], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in [
+        "cases.csv",
+        "map_p_a_per_m__d_as_per_m.csv",
+        "boundary_p_a_per_m__d_as_per_m__max_re_eig_per_s.csv",
+    ] {
+        let (a, b) = (
+            std::fs::read(dir.join("r1").join(f)).unwrap(),
+            std::fs::read(dir.join("r2").join(f)).unwrap(),
+        );
+        println!(
+            "{f}: {} bytes, chunk 256 vs 7 identical: {}",
+            a.len(),
+            a == b
+        );
+        assert!(a == b, "{f} differs between chunk sizes");
+    }
+    let r = Table::read(&dir.join("r1/cases.csv")).unwrap();
+    let d = Table::read(&dir.join("d/cases.csv")).unwrap();
+    let width = d.header().names().len();
+    assert_eq!(
+        &r.header().names()[..width],
+        d.header().names(),
+        "existing columns first"
+    );
+    assert_eq!(&r.header().names()[width..], ["level", "fine_i", "fine_j"]);
+    for k in 0..r.len() {
+        let (i, j) = (r.num(k, "fine_i") as usize, r.num(k, "fine_j") as usize);
+        let dk = i * 17 + j;
+        for name in &d.header().names()[1..] {
+            assert_eq!(
+                r.get(k, name),
+                d.get(dk, name),
+                "refined case {k} (fine {i}, {j}) column {name} vs dense case {dk}"
+            );
+        }
+    }
+    println!(
+        "{} refined cases equal their dense cases in all {width} columns",
+        r.len()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Bad `[refine]` tables: exit 2, a message naming `[refine]`, the key and what is allowed,
+/// and no output folder.
+#[test]
+fn bad_refine_tables_are_refused_before_anything_is_written() {
+    let dir = tmp("bad");
+    let bad = [
+        (
+            "unknown metric",
+            format!("{LINEAR}[refine]\nlevels = 2\non = [{{ metric = \"max_curent_a\", threshold = 8.0 }}]\n"),
+            vec!["[refine]", "max_curent_a", "not a cases.csv column", "max_current_a"],
+        ),
+        (
+            "threshold on a text column",
+            format!("{LINEAR}[refine]\nlevels = 2\non = [{{ metric = \"iso_zone\", threshold = 1.0 }}]\n"),
+            vec!["iso_zone", "text column"],
+        ),
+        (
+            "unknown criterion name",
+            format!("{LINEAR}[refine]\nlevels = 2\non = [\"outcomes\"]\n"),
+            vec!["outcomes", "\"outcome\""],
+        ),
+        (
+            "refine axis is a values axis",
+            "name = \"b\"\n[[axis]]\nparam = \"p_a_per_m\"\nvalues = [1000.0, 2000.0]\n[[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 40.0, stop = 200.0, steps = 3 }\n[refine]\naxes = [\"p_a_per_m\", \"d_as_per_m\"]\nlevels = 1\non = [\"outcome\"]\n".to_string(),
+            vec!["p_a_per_m", "not a range axis"],
+        ),
+        (
+            "refine axis not swept",
+            format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\", \"tau_d_s\"]\nlevels = 1\non = [\"outcome\"]\n"),
+            vec!["tau_d_s", "not an axis"],
+        ),
+        (
+            "one axis only",
+            format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nlevels = 1\non = [\"outcome\"]\n"),
+            vec!["two range axes"],
+        ),
+        (
+            "levels beyond the budget",
+            format!("{LINEAR}[refine]\nlevels = 4\nmin_level = 3\nbudget = 100\non = [\"outcome\"]\n"),
+            vec!["budget = 100", "561"],
+        ),
+        (
+            "levels beyond u32 indices",
+            format!("{LINEAR}[refine]\nlevels = 31\non = [\"outcome\"]\n"),
+            vec!["levels = 31", "u32"],
+        ),
+        (
+            "linear metric with linear = false",
+            format!("linear = false\n{LINEAR}{REFINE}"),
+            vec!["max_re_eig_per_s", "linear = false"],
+        ),
+        (
+            "unknown key",
+            format!("{LINEAR}[refine]\nlevels = 1\nlevel_min = 1\non = [\"outcome\"]\n"),
+            vec!["[refine]", "level_min"],
+        ),
+    ];
+    for (what, text, want) in bad {
+        std::fs::write(dir.join("b.toml"), &text).unwrap();
+        let o = rotorsweep(&["sweep", "b.toml", "--out", "out"], &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
+        assert_eq!(o.status.code(), Some(2), "{what}: exit code");
+        for w in want {
+            assert!(err.contains(w), "{what}: message lacks {w:?}: {err}");
+        }
+        assert!(!dir.join("out").exists(), "{what}: output folder written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
