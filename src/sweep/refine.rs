@@ -39,9 +39,10 @@
 //!   `cases.csv`, the columns of the threshold criteria that are not metrics, then `source` (`computed`, or `inherited`: from the nearest corner of the
 //!   smallest cell, a leaf, that encloses it; ties go to the lower index) and `source_case`;
 //! - `boundary_<p1>__<p2>__<criterion>.csv`: per slice, the marching-squares polylines
-//!   ([`crate::plot::contour::marching_squares`]) on the finest grid of the field
-//!   `value − threshold` (level 0), or for `outcome` of 0 stable / 1 not stable (level 1/2), in
-//!   axis units: `polyline,point,p1,p2`;
+//!   ([`crate::plot::contour::marching_squares`]) on the finest grid (computed and inherited
+//!   values) of the column at `level` = its threshold, or for `outcome` of the outcome's
+//!   rank (stable 0, unsettled 1, diverged 2, touchdown 3) at levels 0.5, 1.5 and 2.5, in
+//!   axis units: `level,polyline,point,p1,p2` (the other axes' values first with slices);
 //! - `summary.json`: the sweep summary plus `refine`: cases per level, cells split per level,
 //!   the dense finest grid's case count and the fraction of it that ran;
 //! - `map_<p1>__<p2>.png`/`.svg` (one slice: the map picture with the computed points marked
@@ -115,19 +116,28 @@ impl Criterion {
         }
     }
 
-    /// The contoured field at a point: 0 stable / 1 not stable, or the column's value.
+    /// The contoured field at a point: the outcome's rank (stable 0, unsettled 1, diverged 2,
+    /// touchdown 3), or the column's value.
     fn field(&self, p: &Done) -> f64 {
         match self {
-            Criterion::Outcome => (p.outcome != Outcome::Stable) as u8 as f64,
+            Criterion::Outcome => super::map::rank(p.outcome) as f64,
             Criterion::Threshold { col, .. } => p.num(*col),
         }
     }
 
-    /// The level of the boundary in [`Self::field`]: 1/2, or the threshold.
-    pub fn level(&self) -> f64 {
+    /// The boundaries in [`Self::field`] with their names: for the outcome, rank 0.5 (stable
+    /// | worse), 1.5 (stable or unsettled | diverged or touchdown) and 2.5 (touchdown |
+    /// better); else the threshold.
+    pub fn levels(&self) -> Vec<(f64, String)> {
         match self {
-            Criterion::Outcome => 0.5,
-            Criterion::Threshold { threshold, .. } => *threshold,
+            Criterion::Outcome => vec![
+                (0.5, "stable / not stable".into()),
+                (1.5, "stable or unsettled / diverged or touchdown".into()),
+                (2.5, "touchdown / not touchdown".into()),
+            ],
+            Criterion::Threshold {
+                metric, threshold, ..
+            } => vec![(*threshold, format!("{metric} = {threshold}"))],
         }
     }
 }
@@ -467,6 +477,9 @@ pub struct Point {
     pub j: u32,
 }
 
+/// A cell: its side `h` in finest-grid steps and its lower corner.
+type Square = (u32, Point);
+
 /// A point that ran.
 #[derive(Debug, Clone)]
 struct Done {
@@ -560,11 +573,11 @@ pub fn validate(plan: &Plan, r: &Refine) -> Result<(), Error> {
 pub struct Level {
     /// The level.
     pub level: u32,
-    /// Cases run in its batch.
+    /// Cases run of points of this level.
     pub cases: u64,
-    /// Cells of this level split into children (they make the next level's points).
+    /// Cells of this level split into children.
     pub cells_split: u64,
-    /// Cells of this level kept as leaves.
+    /// Cells of this level kept as leaves (not split).
     pub cells_kept: u64,
 }
 
@@ -587,8 +600,12 @@ pub struct RefineReport {
     pub finest_grid: [u32; 2],
     /// Slices (other axes' grid).
     pub slices: u64,
-    /// Per level.
+    /// Per level (a point's level: the coarsest level whose grid holds it).
     pub per_level: Vec<Level>,
+    /// Cases per batch (one backend run each, in order): batch 0 is level 0, batch k mostly
+    /// level k, with the points of leaves reopened because a neighbour's point on their edge
+    /// disagrees.
+    pub batches: Vec<u64>,
     /// Cases run in all.
     pub cases_run: u64,
     /// Cases of the dense finest grid (all slices).
@@ -648,7 +665,6 @@ impl Run<'_> {
         &mut self,
         backend: &dyn Backend,
         points: &[Point],
-        level: u32,
         chunk: usize,
         pool: &rayon::ThreadPool,
     ) -> Result<(), Error> {
@@ -688,7 +704,7 @@ impl Run<'_> {
                 let id = self.next_id;
                 self.next_id += 1;
                 let mut f = columns::row(id, &ps[n], &cs[n], &metrics[n], linear[n].as_ref());
-                f.push((COLUMNS[0], level.to_string()));
+                f.push((COLUMNS[0], point_level(self.r.levels, pt).to_string()));
                 f.push((COLUMNS[1], pt.i.to_string()));
                 f.push((COLUMNS[2], pt.j.to_string()));
                 let line = join(&f);
@@ -732,20 +748,44 @@ impl Run<'_> {
         }
     }
 
-    /// Whether the corners of the cell at `c` with side `h` disagree on any criterion.
-    fn disagree(&self, c: Point, h: u32) -> bool {
-        let corners = [(0, 0), (h, 0), (0, h), (h, h)].map(|(di, dj)| {
-            &self.done[&Point {
+    /// Whether the points run on the boundary of the cell at `c` with side `h` (its corners,
+    /// and the points at multiples of `step` along its edges that neighbours' refinement ran)
+    /// disagree on any criterion.
+    fn disagree(&self, c: Point, h: u32, step: u32) -> bool {
+        let at = |di: u32, dj: u32| {
+            self.done.get(&Point {
                 slice: c.slice,
                 i: c.i + di,
                 j: c.j + dj,
-            }]
-        });
+            })
+        };
+        let first = at(0, 0).expect("cell corners have run");
+        let mut pts: Vec<&Done> = [(h, 0), (0, h), (h, h)]
+            .iter()
+            .map(|&(di, dj)| at(di, dj).expect("cell corners have run"))
+            .collect();
+        let step = step.max(1);
+        let mut k = step;
+        while k < h {
+            pts.extend(
+                [at(k, 0), at(k, h), at(0, k), at(h, k)]
+                    .into_iter()
+                    .flatten(),
+            );
+            k += step;
+        }
         self.r.on.iter().any(|crit| {
-            let k = crit.class(corners[0]);
-            corners[1..].iter().any(|p| crit.class(p) != k)
+            let c0 = crit.class(first);
+            pts.iter().any(|p| crit.class(p) != c0)
         })
     }
+}
+
+/// The level of a finest-grid point: the coarsest level whose grid holds it (0 for the
+/// sweep's own points, L for points only the finest grid has).
+pub fn point_level(levels: u32, p: Point) -> u32 {
+    let tz = p.i.trailing_zeros().min(p.j.trailing_zeros()).min(levels);
+    levels - tz
 }
 
 /// The header of a refined `cases.csv`.
@@ -803,60 +843,64 @@ pub fn run(
         steps: 0,
     };
     let big = 1u32 << r.levels;
-    let progress = |l: u32, n: usize, total: u64, split: u64| {
-        if !opts.quiet {
-            eprintln!(
-                "refine level {l}: {n} new cases ({total} of budget {}){}",
-                r.budget,
-                if l > 0 {
-                    format!(", from {split} cells split at level {}", l - 1)
-                } else {
-                    String::new()
-                }
-            );
-        }
-    };
-    // Level 0: the sweep's own grid, every slice.
+    let level_of = |h: u32| r.levels - h.trailing_zeros();
+    // Batch 0: the sweep's own grid, every slice.
     let mut pts = Vec::new();
-    let mut active = Vec::new();
+    let mut active: Vec<(u32, Point)> = Vec::new();
     for s in 0..r.slices {
         for a in 0..r.n0.0 as u32 {
             for b in 0..r.n0.1 as u32 {
-                pts.push(Point {
+                let p = Point {
                     slice: s,
                     i: a * big,
                     j: b * big,
-                });
+                };
+                pts.push(p);
                 if a + 1 < r.n0.0 as u32 && b + 1 < r.n0.1 as u32 {
-                    active.push(Point {
-                        slice: s,
-                        i: a * big,
-                        j: b * big,
-                    });
+                    active.push((big, p));
                 }
             }
         }
     }
-    run.batch(backend, &pts, 0, opts.chunk, &pool)?;
-    let mut per_level = vec![Level {
-        level: 0,
-        cases: pts.len() as u64,
-        cells_split: 0,
-        cells_kept: 0,
-    }];
-    progress(0, pts.len(), run.next_id, 0);
-    // Leaves: (side h, lower corner).
-    let mut leaves: Vec<(u32, Point)> = Vec::new();
+    run.batch(backend, &pts, opts.chunk, &pool)?;
+    let mut batches = vec![pts.len() as u64];
+    if !opts.quiet {
+        eprintln!(
+            "refine batch 0 (level 0): {} cases ({} of budget {})",
+            pts.len(),
+            run.next_id,
+            r.budget
+        );
+    }
+    let mut split_per_level = vec![0u64; r.levels as usize + 1];
+    // Leaves: (side h, lower corner); a leaf whose edges later hold a disagreeing point (run
+    // for a refined neighbour) is reopened and split.
+    let mut leaves: BTreeSet<(u32, Point)> = BTreeSet::new();
     let mut exhausted = false;
-    for l in 0..r.levels {
-        let h = big >> l;
-        let half = h / 2;
-        let (split, kept): (Vec<Point>, Vec<Point>) = active
+    // Finest spacing run so far.
+    let mut step = big;
+    loop {
+        let reopened: Vec<(u32, Point)> = leaves
             .iter()
-            .partition(|&&c| l < r.min_level || run.disagree(c, h));
-        leaves.extend(kept.iter().map(|&c| (h, c)));
+            .filter(|&&(h, c)| h > 1 && run.disagree(c, h, step))
+            .copied()
+            .collect();
+        for x in &reopened {
+            leaves.remove(x);
+        }
+        active.extend(reopened);
+        active.sort();
+        active.dedup();
+        let (split, kept): (Vec<Square>, Vec<Square>) = active
+            .iter()
+            .partition(|&&(h, c)| h > 1 && (level_of(h) < r.min_level || run.disagree(c, h, step)));
+        leaves.extend(kept);
+        if split.is_empty() {
+            break;
+        }
         let mut new = BTreeSet::new();
-        for c in &split {
+        for &(h, c) in &split {
+            let half = h / 2;
             for a in 0..3 {
                 for b in 0..3 {
                     let p = Point {
@@ -870,58 +914,75 @@ pub fn run(
                 }
             }
         }
-        per_level[l as usize].cells_split = split.len() as u64;
-        per_level[l as usize].cells_kept = kept.len() as u64;
-        if split.is_empty() {
-            active.clear();
-            break;
-        }
         if run.next_id + new.len() as u64 > r.budget {
             exhausted = true;
-            per_level[l as usize].cells_split = 0;
-            per_level[l as usize].cells_kept += split.len() as u64;
-            leaves.extend(split.iter().map(|&c| (h, c)));
-            active.clear();
             if !opts.quiet {
                 eprintln!(
-                    "refine level {}: {} new cases would pass budget {} ({} run); stopping",
-                    l + 1,
+                    "refine batch {}: {} new cases would pass budget {} ({} run); stopping",
+                    batches.len(),
                     new.len(),
                     r.budget,
                     run.next_id
                 );
             }
+            leaves.extend(split);
             break;
         }
+        for &(h, _) in &split {
+            split_per_level[level_of(h) as usize] += 1;
+        }
         let new: Vec<Point> = new.into_iter().collect();
-        run.batch(backend, &new, l + 1, opts.chunk, &pool)?;
-        progress(l + 1, new.len(), run.next_id, split.len() as u64);
-        per_level.push(Level {
-            level: l + 1,
-            cases: new.len() as u64,
-            cells_split: 0,
-            cells_kept: 0,
-        });
+        run.batch(backend, &new, opts.chunk, &pool)?;
+        let lv: BTreeSet<u32> = new.iter().map(|&p| point_level(r.levels, p)).collect();
+        if !opts.quiet {
+            eprintln!(
+                "refine batch {} (level {}): {} new cases ({} of budget {}), from {} cells split",
+                batches.len(),
+                lv.iter()
+                    .map(|l| l.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                new.len(),
+                run.next_id,
+                r.budget,
+                split.len()
+            );
+        }
+        batches.push(new.len() as u64);
+        step = step.min(split.iter().map(|&(h, _)| h / 2).min().unwrap_or(step));
         active = split
             .iter()
-            .flat_map(|c| {
-                [(0, 0), (half, 0), (0, half), (half, half)].map(|(di, dj)| Point {
-                    slice: c.slice,
-                    i: c.i + di,
-                    j: c.j + dj,
+            .flat_map(|&(h, c)| {
+                let half = h / 2;
+                [(0, 0), (half, 0), (0, half), (half, half)].map(|(di, dj)| {
+                    (
+                        half,
+                        Point {
+                            slice: c.slice,
+                            i: c.i + di,
+                            j: c.j + dj,
+                        },
+                    )
                 })
             })
             .collect();
-        active.sort();
     }
-    // Cells of the last level run are leaves.
-    let last_h = big >> (per_level.len() as u32 - 1);
-    if let Some(lv) = per_level.last_mut() {
-        if !active.is_empty() {
-            lv.cells_kept += active.len() as u64;
-        }
+    leaves.extend(active.iter().copied());
+    let mut per_level: Vec<Level> = (0..=r.levels)
+        .map(|l| Level {
+            level: l,
+            cases: 0,
+            cells_split: split_per_level[l as usize],
+            cells_kept: 0,
+        })
+        .collect();
+    for p in run.done.keys() {
+        per_level[point_level(r.levels, *p) as usize].cases += 1;
     }
-    leaves.extend(active.iter().map(|&c| (last_h, c)));
+    for &(h, _) in &leaves {
+        per_level[level_of(h) as usize].cells_kept += 1;
+    }
+    let mut leaves: Vec<(u32, Point)> = leaves.into_iter().collect();
     drop(run.file);
 
     // Every finest point: computed, or inherited from the nearest corner of the smallest leaf
@@ -1060,33 +1121,36 @@ pub fn run(
             text.push_str(plan.axes[a].param);
             text.push(',');
         }
-        text.push_str(&format!("polyline,point,{n1},{n2}\n"));
+        text.push_str(&format!("level,polyline,point,{n1},{n2}\n"));
         let mut k_line = 0usize;
         for s in 0..r.slices as usize {
-            // values[iy][ix]: x = p1 (index i), y = p2 (index j).
-            let values: Vec<Vec<f64>> = (0..f2)
-                .map(|j| {
-                    (0..f1)
-                        .map(|i| crit.field(source(s * per_slice + i * f2 + j).0))
-                        .collect()
-                })
-                .collect();
-            let lines = crate::plot::contour::marching_squares(&xs, &ys, &values, crit.level());
-            let (d0, _) = source(s * per_slice);
-            let prefix: String = other_cols
-                .iter()
-                .map(|&c| format!("{},", d0.fields[c]))
-                .collect();
-            for line in &lines {
-                for (n, &(x, y)) in line.iter().enumerate() {
-                    let (u, v) = (unit(&run.fine.0, x), unit(&run.fine.1, y));
-                    text.push_str(&format!(
-                        "{prefix}{k_line},{n},{},{}\n",
-                        crate::util::fmt_f64(u),
-                        crate::util::fmt_f64(v)
-                    ));
+            for (level, _) in crit.levels() {
+                // values[iy][ix]: x = p1 (index i), y = p2 (index j).
+                let values: Vec<Vec<f64>> = (0..f2)
+                    .map(|j| {
+                        (0..f1)
+                            .map(|i| crit.field(source(s * per_slice + i * f2 + j).0))
+                            .collect()
+                    })
+                    .collect();
+                let lines = crate::plot::contour::marching_squares(&xs, &ys, &values, level);
+                let (d0, _) = source(s * per_slice);
+                let prefix: String = other_cols
+                    .iter()
+                    .map(|&c| format!("{},", d0.fields[c]))
+                    .collect();
+                for line in &lines {
+                    for (n, &(x, y)) in line.iter().enumerate() {
+                        let (u, v) = (unit(&run.fine.0, x), unit(&run.fine.1, y));
+                        text.push_str(&format!(
+                            "{prefix}{},{k_line},{n},{},{}\n",
+                            crate::util::fmt_f64(level),
+                            crate::util::fmt_f64(u),
+                            crate::util::fmt_f64(v)
+                        ));
+                    }
+                    k_line += 1;
                 }
-                k_line += 1;
             }
         }
         let name = format!("boundary_{n1}__{n2}__{}.csv", crit.name());
@@ -1144,6 +1208,7 @@ pub fn run(
             finest_grid: [r.fine.0, r.fine.1],
             slices: r.slices,
             per_level,
+            batches,
             cases_run,
             dense_cases: dense,
             fraction_of_dense: cases_run as f64 / dense as f64,
@@ -1193,22 +1258,24 @@ fn picture<'d>(
             .map(|iy| (0..f1).map(|ix| g(source(idx(ix, iy)).0)).collect())
             .collect()
     };
-    let contours =
-        r.on.iter()
-            .map(|c| {
-                let label = match c {
-                    Criterion::Outcome => "refined boundary: outcome stable / not".to_string(),
-                    Criterion::Threshold {
-                        metric, threshold, ..
-                    } => format!("refined boundary {metric} = {threshold}"),
-                };
-                crate::plot::Contour {
-                    label,
-                    values: grid(&|d| c.field(d)),
-                    level: c.level(),
-                }
-            })
-            .collect();
+    // One level line per criterion and level that the finest grid crosses.
+    let mut contours = Vec::new();
+    for c in &r.on {
+        let values = grid(&|d| c.field(d));
+        let (u, v): (Vec<f64>, Vec<f64>) = (
+            (0..f1).map(|k| k as f64).collect(),
+            (0..f2).map(|k| k as f64).collect(),
+        );
+        for (level, name) in c.levels() {
+            if !crate::plot::contour::marching_squares(&u, &v, &values, level).is_empty() {
+                contours.push(crate::plot::Contour {
+                    label: format!("refined boundary {name}"),
+                    values: values.clone(),
+                    level,
+                });
+            }
+        }
+    }
     let mut marks = Vec::new();
     for iy in 0..f2 {
         for ix in 0..f1 {
@@ -1233,10 +1300,8 @@ fn picture<'d>(
         ys,
     };
     let title = format!(
-        "{}: refined {} sweep outcome ({} levels, {} computed of {} points)",
+        "{}: refined outcome, {} of {} points run (dots)",
         plan.name,
-        plan.scenario.name(),
-        r.levels,
         marks.len(),
         f1 * f2
     );
