@@ -145,6 +145,8 @@ struct Map<'a> {
     /// A field map ([`field_map`]): every cell with data shows the shade, the legend names no
     /// outcomes.
     field_only: bool,
+    /// Grid points `(ix, iy)` marked with a dot (the computed points of a refined map).
+    marks: &'a [(usize, usize)],
 }
 
 /// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
@@ -153,15 +155,7 @@ struct Map<'a> {
 /// (white halo, black line, one dash pattern per contour); a legend below the axes names the
 /// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
 pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
-    check_grids(stem, map)?;
-    write_figure(
-        stem,
-        &Map {
-            title,
-            m: map,
-            field_only: false,
-        },
-    )
+    stability_map_marked(stem, title, map, &[])
 }
 
 /// Draws a field over a grid (a `designs.csv` column such as `p_touchdown` over two design
@@ -175,6 +169,35 @@ pub fn field_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
             title,
             m: map,
             field_only: true,
+            marks: &[],
+        },
+    )
+}
+
+/// [`stability_map`] with the grid points `marks` (`(ix, iy)` into `xs`, `ys`) marked by a
+/// small black dot, drawn over the cells and under the contours (issue 11: the points a
+/// refined map computed).
+pub fn stability_map_marked(
+    stem: &Path,
+    title: &str,
+    map: &MapData,
+    marks: &[(usize, usize)],
+) -> Result<(), Error> {
+    check_grids(stem, map)?;
+    let (nx, ny) = (map.xs.len(), map.ys.len());
+    if let Some(&(ix, iy)) = marks.iter().find(|&&(ix, iy)| ix >= nx || iy >= ny) {
+        return Err(Error::Plot(format!(
+            "{}: mark ({ix}, {iy}) outside the {nx} x {ny} grid",
+            stem.display()
+        )));
+    }
+    write_figure(
+        stem,
+        &Map {
+            title,
+            m: map,
+            field_only: false,
+            marks,
         },
     )
 }
@@ -378,6 +401,11 @@ impl Figure for Map<'_> {
         if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
             draw_cell_grid(&mut chart, &ax, &ay)?;
         }
+        chart.draw_series(
+            self.marks
+                .iter()
+                .map(|&(ix, iy)| Circle::new((ax.u[ix], ay.u[iy]), 2, BLACK.filled())),
+        )?;
         draw_contours(&mut chart, &lines)?;
         let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
         chart.draw_series(std::iter::once(Rectangle::new(

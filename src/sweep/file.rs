@@ -87,6 +87,9 @@ pub struct RawSweep {
     /// Constraints of a feasible case ([`super::designs`]).
     #[serde(default)]
     pub constraint: Vec<Spanned<super::designs::RawConstraint>>,
+    /// Adaptive refinement, checked by [`super::refine::parse`].
+    #[serde(default)]
+    pub refine: Option<toml::Value>,
 }
 
 /// `lhs = { n, seed }`.
