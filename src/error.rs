@@ -41,13 +41,14 @@ pub enum Error {
     /// Rendering a picture failed (exit 1).
     #[error("picture: {0}")]
     Plot(String),
-    /// Reading or writing a file failed (exit 1).
-    #[error("{path}: {source}")]
+    /// Reading or writing a file failed (exit 1). The cause is part of the message, not an
+    /// error source, so `{:#}` prints the operating system's words once.
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 
@@ -69,7 +70,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 

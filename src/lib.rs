@@ -16,6 +16,7 @@ pub mod cluster;
 pub mod cpu;
 pub mod error;
 pub mod gpu;
+pub mod interrupt;
 pub mod metrics;
 pub mod output;
 pub mod paper;

@@ -66,6 +66,8 @@ fn round_trip(text: &str, dir: &Path, value_of: &dyn Fn(usize, &str) -> &'static
         resume: false,
         chunk: 7,
         quiet: true,
+        repair: false,
+        allow_mixed: false,
     };
     engine::run(&plan, &validated, &CpuBackend::new(2).unwrap(), &opts).unwrap();
     let mut rd = CasesReader::open(&dir.join("cases.csv")).unwrap();

@@ -383,7 +383,14 @@ fn plot_command_renders_a_sweep() {
         out.push_str(&format!("{l},{},{}\n", 8000.0 - p, 6.0 + p / 2000.0));
     }
     std::fs::write(&cases, out).unwrap();
+    // The pictures exist: replacing them needs --overwrite.
     let o = rotorsweep(&["plot", sweep.to_str().unwrap()]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "plot replaced pictures without --overwrite"
+    );
+    let o = rotorsweep(&["plot", sweep.to_str().unwrap(), "--overwrite"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     check_picture(
         &stem,

@@ -528,10 +528,48 @@ pub struct ModelResult {
     pub zeros: Vec<Vec<Complex<f64>>>,
 }
 
+/// Most QR sweeps of one eigenvalue solve (a 24 x 24 `A` converges in a few hundred): the
+/// bound that makes every accepted case finish (issue 16).
+pub const MAX_SCHUR_ITERATIONS: usize = 10_000;
+
+/// The eigenvalues of `m`, or `None` when `m` holds a non-finite entry or the Schur iteration
+/// does not converge in [`MAX_SCHUR_ITERATIONS`] (nalgebra's `complex_eigenvalues` has no
+/// bound: 1e200 turns made it spin for ever).
+pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    if !m.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    nalgebra::linalg::Schur::try_new(m, f64::EPSILON, MAX_SCHUR_ITERATIONS)
+        .map(|s| s.complex_eigenvalues().iter().copied().collect())
+}
+
+impl ModelResult {
+    /// The result of a model whose eigenvalues could not be found: every number NaN.
+    fn unsolved() -> Self {
+        ModelResult {
+            eig: Vec::new(),
+            max_re: f64::NAN,
+            min_zeta: f64::NAN,
+            zeta_hz: f64::NAN,
+            peak: f64::NAN,
+            peak_hz: f64::NAN,
+            zeros: Vec::new(),
+        }
+    }
+
+    /// Whether the eigenvalues were found ([`eigenvalues`]).
+    pub fn solved(&self) -> bool {
+        !self.max_re.is_nan()
+    }
+}
+
 impl Model<'_> {
-    /// Eigenvalues of `A` and of every `A_j`, damping, and the sensitivity peak.
+    /// Eigenvalues of `A` and of every `A_j`, damping, and the sensitivity peak; every number
+    /// NaN when an eigenvalue solve fails ([`eigenvalues`]).
     pub fn solve(&self) -> ModelResult {
-        let eig: Vec<Complex<f64>> = self.a(None).complex_eigenvalues().iter().copied().collect();
+        let Some(eig) = eigenvalues(self.a(None)) else {
+            return ModelResult::unsolved();
+        };
         let mut max_re = f64::NEG_INFINITY;
         let (mut min_zeta, mut zeta_hz) = (f64::INFINITY, f64::NAN);
         for l in eig.iter() {
@@ -549,12 +587,9 @@ impl Model<'_> {
         let (mut peak, mut peak_w) = (0.0f64, f64::NAN);
         let mut zeros = Vec::with_capacity(self.loops());
         for j in 0..self.loops() {
-            let z: Vec<Complex<f64>> = self
-                .a(Some(j))
-                .complex_eigenvalues()
-                .iter()
-                .copied()
-                .collect();
+            let Some(z) = eigenvalues(self.a(Some(j))) else {
+                return ModelResult::unsolved();
+            };
             let (p, w) = peak_of(&eig, &z, w_lo, w_hi);
             if p > peak || p.is_nan() {
                 peak = p;
@@ -598,7 +633,12 @@ pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -
         least_damped_hz: r.zeta_hz,
         sensitivity_peak_db: peak_db,
         sensitivity_peak_hz: r.peak_hz,
-        iso_zone: zones.zone(peak_db, r.max_re < 0.0),
+        // not solved (non-finite or unconverged): no zone, like a case without the analysis
+        iso_zone: if r.solved() {
+            zones.zone(peak_db, r.max_re < 0.0)
+        } else {
+            missing_value("iso_zone")
+        },
         worst: range.map(|s| worst_over_speed(case, gains, zones, s)),
     }
 }

@@ -17,7 +17,7 @@ pub struct BackendArgs {
     /// f32 (GPU default) or f64 (CPU; GPU adapters with SHADER_F64).
     #[arg(long)]
     pub precision: Option<String>,
-    /// CPU worker threads (0: one per core).
+    /// CPU worker threads (0: one per core; at most 4 per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// GPU steps per dispatch (default: 1000 on GPUs, 32 on software adapters).
@@ -48,10 +48,40 @@ impl Backend for Shared {
     }
 }
 
+/// `--threads` may be at most this many times the cores this process may use: more threads than
+/// cores only add switching (the integration is compute-bound), and a typo such as 100000
+/// would otherwise spawn that many threads.
+pub const MAX_THREADS_PER_CORE: usize = 4;
+
+/// The largest `--threads` here: [`MAX_THREADS_PER_CORE`] times the available cores.
+pub fn max_threads() -> usize {
+    MAX_THREADS_PER_CORE * std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
 impl BackendArgs {
     /// Opens the backend these flags ask for; `default` is used without `--backend`.
     pub fn open(&self, default: &str, quiet: bool) -> Result<Chosen, Error> {
         let kind = self.backend.as_deref().unwrap_or(default);
+        let max = max_threads();
+        if self.threads > max {
+            return Err(Error::Input(format!(
+                "--threads {}: must be 0 (one per core) to {max} ({MAX_THREADS_PER_CORE} per core, {} cores here)",
+                self.threads,
+                max / MAX_THREADS_PER_CORE
+            )));
+        }
+        if kind == "cpu" {
+            for (flag, given) in [
+                ("--adapter", self.adapter.is_some()),
+                ("--k-steps", self.k_steps.is_some()),
+            ] {
+                if given {
+                    return Err(Error::Input(format!(
+                        "{flag} with --backend cpu: it sets the GPU path only; drop it, or use --backend gpu or auto"
+                    )));
+                }
+            }
+        }
         let precision = match self.precision.as_deref() {
             Some(p) => Some(Precision::parse(p)?),
             None => None,

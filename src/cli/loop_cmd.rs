@@ -22,6 +22,10 @@ pub struct LoopArgs {
     /// Write the loop as CSV (h_a_per_m,b_t,m_a_per_m).
     #[arg(long, allow_hyphen_values = true, value_name = "FILE")]
     pub out: Option<PathBuf>,
+    /// Replace an existing --out file (never one inside a sweep output folder). Not called
+    /// --force: that is the step force of a case.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Grid steps per h_max of travel.
@@ -35,6 +39,9 @@ pub fn run(args: &LoopArgs) -> Result<(), Error> {
             args.h_max
         )));
     }
+    if let Some(p) = &args.out {
+        crate::output::check_target(p, args.overwrite)?;
+    }
     let l = major_loop(&JilesAtherton::default(), args.h_max, POINTS_PER_H_MAX);
     if let Some(path) = &args.out {
         let mut f = AtomicFile::create(path)?;
@@ -45,7 +52,7 @@ pub fn run(args: &LoopArgs) -> Result<(), Error> {
         for p in &l.points {
             writeln!(w, "{},{},{}", fmt_f64(p.h), fmt_f64(p.b), fmt_f64(p.m)).map_err(io)?;
         }
-        f.commit()?;
+        crate::output::commit(f, args.overwrite)?;
     }
     println!(
         "b_max_t={} b_r_t={} h_c_a_per_m={}",

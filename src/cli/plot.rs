@@ -19,6 +19,9 @@ pub struct PlotArgs {
     /// Touchdown clearance drawn in a trace's orbit panels (m); default g0 - 10e-6 = 790e-6.
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub clearance: Option<f64>,
+    /// Replace pictures that already exist in the output folder.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Runs `plot`: prints each picture written.
@@ -33,7 +36,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
             )));
         }
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
-        crate::plot::sweep_dir::plot_sweep_dir(&args.path, &out)?
+        crate::plot::sweep_dir::plot_sweep_dir(&args.path, &out, args.overwrite)?
     };
     for stem in stems {
         println!("{}.png", stem.display());
@@ -69,6 +72,17 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
             .unwrap_or_else(|| PathBuf::from(".")),
     };
     let stem = dir.join(&name);
+    if !args.overwrite {
+        for ext in ["png", "svg"] {
+            let p = dir.join(format!("{name}.{ext}"));
+            if std::fs::symlink_metadata(&p).is_ok() {
+                return Err(Error::Input(format!(
+                    "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                    p.display()
+                )));
+            }
+        }
+    }
     let title = format!("Trace {name}");
     crate::plot::trace_picture(&stem, &title, &tr, clearance)?;
     Ok(stem)

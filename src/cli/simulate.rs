@@ -24,6 +24,10 @@ pub struct SimulateArgs {
     /// Trace decimation: every K-th step.
     #[arg(long, value_name = "K", default_value_t = 10)]
     pub every: u32,
+    /// Replace an existing --out file (never one inside a sweep output folder). Not called
+    /// --force: that is the step force of a case.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Runs `simulate`.
@@ -33,6 +37,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         return Err(Error::Input(
             "--every 0: must be a positive step count".into(),
         ));
+    }
+    if let Some(p) = &args.out {
+        crate::output::check_target(p, args.overwrite)?;
     }
     let chosen = args.backend.open("cpu", false)?;
     if let Some(g) = &chosen.gpu {
@@ -52,14 +59,15 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         let every = args.every;
         let dt = case.dt_s;
         let mut cb = |n: u32, tr: &StepTrace| {
-            if n.is_multiple_of(every) && io_err.is_none() {
-                if let Err(e) = writeln!(
+            if n.is_multiple_of(every)
+                && io_err.is_none()
+                && let Err(e) = writeln!(
                     f.writer(),
                     "{}",
                     trace::row(n as f64 * dt, &trace::step_values(tr))
-                ) {
-                    io_err = Some(e);
-                }
+                )
+            {
+                io_err = Some(e);
             }
         };
         cpu::run_case_traced(&case, Some(&mut cb))
@@ -70,7 +78,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         return Err(Error::io(p, e));
     }
     if let Some(f) = file {
-        f.commit()?;
+        crate::output::commit(f, args.overwrite)?;
     }
     print_metrics(
         &metrics,
@@ -122,7 +130,7 @@ fn run_gpu(
             let t = (k as u64 * args.every as u64) as f64 * case.dt_s;
             writeln!(f.writer(), "{}", trace::row(t, row)).map_err(io)?;
         }
-        f.commit()?;
+        crate::output::commit(f, args.overwrite)?;
     }
     print_metrics(&metrics, start.elapsed().as_secs_f64(), &g.info());
     Ok(())

@@ -8,7 +8,7 @@ use crate::sweep::{file, merge};
 use std::path::PathBuf;
 
 /// Default cases per chunk on a GPU: one chunk is one batch of the kernel.
-pub const GPU_CHUNK: usize = 16384;
+pub const GPU_CHUNK: u64 = 16384;
 
 /// Flags of `sweep`.
 #[derive(Debug, Clone, clap::Args)]
@@ -37,10 +37,18 @@ pub struct SweepArgs {
     /// No progress bar and no closing line.
     #[arg(long)]
     pub quiet: bool,
-    /// Cases per chunk (rows are written per completed chunk).
+    /// Cases per chunk (rows are written per completed chunk), 1 to 1048576.
     /// Default: 256 on the CPU, 16384 on a GPU (a chunk is one GPU batch).
     #[arg(long, value_name = "N")]
-    pub chunk: Option<usize>,
+    pub chunk: Option<u64>,
+    /// With --resume: recompute the rows that fail their checksum (edited or damaged) instead
+    /// of refusing.
+    #[arg(long, requires = "resume")]
+    pub repair: bool,
+    /// With --resume: accept that rows already on disk came from another backend, precision
+    /// or adapter; summary.json then records which path ran which rows.
+    #[arg(long, requires = "resume")]
+    pub allow_mixed: bool,
 }
 
 /// Flags of `merge`.
@@ -52,6 +60,10 @@ pub struct MergeArgs {
     /// The merged folder (must not exist or be empty).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Accept shards run on different backends, precisions or adapters; summary.json then
+    /// records which path ran which rows.
+    #[arg(long)]
+    pub allow_mixed: bool,
 }
 
 /// Runs `sweep`.
@@ -62,8 +74,13 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     })?;
     let plan = file::parse(&args.file, &text)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
-    if args.chunk == Some(0) {
-        return Err(Error::Input("--chunk 0: must be at least 1".into()));
+    if let Some(c) = args.chunk
+        && !(1..=engine::MAX_CHUNK).contains(&c)
+    {
+        return Err(Error::Input(format!(
+            "--chunk {c}: must be 1 to {} cases",
+            engine::MAX_CHUNK
+        )));
     }
     let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
     let validated = engine::validate(&plan, range.clone())?;
@@ -107,42 +124,45 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         chunk: args.chunk.unwrap_or(if chosen.gpu.is_some() {
             GPU_CHUNK
         } else {
-            DEFAULT_CHUNK
+            DEFAULT_CHUNK as u64
         }),
         quiet: args.quiet,
+        repair: args.repair,
+        allow_mixed: args.allow_mixed,
     };
-    let s = engine::run(&plan, &validated, backend.as_ref(), &opts)?;
-    if let Some(g) = &chosen.gpu {
-        if args.check {
-            let (n, failures, worst) = crate::sweep::check::run_check(
-                &plan,
-                range.clone(),
-                backend.as_ref(),
-                g.precision,
-                args.backend.threads,
-                &out,
-            )?;
+    // the folder stays locked until check.csv is written too
+    let (s, _lock) = engine::run_locked(&plan, &validated, backend.as_ref(), &opts)?;
+    if let Some(g) = &chosen.gpu
+        && args.check
+    {
+        let (n, failures, worst) = crate::sweep::check::run_check(
+            &plan,
+            range.clone(),
+            backend.as_ref(),
+            g.precision,
+            args.backend.threads,
+            &out,
+        )?;
+        println!(
+            "check: {n} comparisons ({} precision), {failures} beyond the bar; worst:",
+            g.precision.name()
+        );
+        for r in &worst {
             println!(
-                "check: {n} comparisons ({} precision), {failures} beyond the bar; worst:",
-                g.precision.name()
+                "  case {} {}: gpu {} cpu {} rel {}{}",
+                r.case_id,
+                r.metric,
+                r.gpu,
+                r.cpu,
+                crate::util::fmt_f64(r.rel),
+                if r.fails { "  FAILS" } else { "" }
             );
-            for r in &worst {
-                println!(
-                    "  case {} {}: gpu {} cpu {} rel {}{}",
-                    r.case_id,
-                    r.metric,
-                    r.gpu,
-                    r.cpu,
-                    crate::util::fmt_f64(r.rel),
-                    if r.fails { "  FAILS" } else { "" }
-                );
-            }
-            if failures > 0 {
-                return Err(Error::Check(format!(
-                    "{failures} comparisons beyond the agreement bar; see {}",
-                    out.join("check.csv").display()
-                )));
-            }
+        }
+        if failures > 0 {
+            return Err(Error::Check(format!(
+                "{failures} comparisons beyond the agreement bar; see {}",
+                out.join("check.csv").display()
+            )));
         }
     }
     if !args.quiet {
@@ -164,7 +184,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
 
 /// Runs `merge`.
 pub fn run_merge(args: &MergeArgs) -> Result<(), Error> {
-    let s = merge::merge(&args.dirs, &args.out)?;
+    let s = merge::merge(&args.dirs, &args.out, args.allow_mixed)?;
     eprintln!(
         "{}: merged {} shards, {} cases",
         args.out.display(),

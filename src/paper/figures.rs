@@ -492,7 +492,7 @@ pub fn render(
 
     // stability maps of the built-in sweeps, in their folders
     for dir in ["paper_gains_16", "paper_beta_gains"] {
-        for p in plot_sweep_dir(&out.join(dir), &out.join(dir))? {
+        for p in plot_sweep_dir(&out.join(dir), &out.join(dir), false)? {
             if let Ok(rel) = p.strip_prefix(out) {
                 names.push(rel.display().to_string());
             }

@@ -72,6 +72,8 @@ fn run_sweep(
         resume: false,
         chunk: 4096,
         quiet,
+        repair: false,
+        allow_mixed: false,
     };
     engine::run(&plan, &validated, backend, &opts)?;
     Table::read(&dir.join("cases.csv"))

@@ -215,8 +215,21 @@ fn title(plan: &Plan, a1: usize, a2: usize) -> String {
 /// Renders every map of the sweep folder `dir` into `out` (created if missing) as
 /// `map_<p1>__<p2>.png` and `.svg`; returns the stems written. Nothing is written when `dir`
 /// is bad input.
-pub fn plot_sweep_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
+pub fn plot_sweep_dir(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBuf>, Error> {
     let maps = sweep_maps(dir)?;
+    if !overwrite {
+        for m in &maps {
+            for ext in ["png", "svg"] {
+                let p = out.join(format!("{}.{ext}", m.stem));
+                if std::fs::symlink_metadata(&p).is_ok() {
+                    return Err(Error::Input(format!(
+                        "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                        p.display()
+                    )));
+                }
+            }
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
     for m in &maps {

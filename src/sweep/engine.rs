@@ -1,12 +1,19 @@
 //! Running a plan: validation of every case before anything is written, chunked execution
 //! through a [`Backend`], rows appended per completed chunk, resume and shards.
 //!
-//! Output folder contract (also what `merge` reads):
-//! - `sweep.toml`: the sweep file as given; `state.json`: fingerprint, case count and this
-//!   run's shard and case range, written before the first case runs;
+//! Output folder contract (also what `merge` reads; guarantees in docs/RELIABILITY.md):
+//! - `.rotorsweep.lock`: an exclusive `flock` held by the one process writing the folder,
+//!   recording its pid and host (see [`crate::output::DirLock`]);
+//! - `sweep.toml`: the sweep file as given; `state.json`: fingerprint, case count, this
+//!   run's shard and case range, and the path (backend, precision, adapter kind) that ran
+//!   each row range, written before the first case runs;
 //! - `cases.csv`: header, then one row per case in case order, appended and flushed per
 //!   completed chunk, so a killed run leaves whole chunks (and at most one partial line,
 //!   which `--resume` truncates);
+//! - `cases.sum`: one line `<case_id> <FNV-1a 64 of the row, hex>` per row of `cases.csv`,
+//!   appended after the chunk's rows are flushed: a row counts as done only once its checksum
+//!   is on disk. `--resume` and `merge` check every row against it, so an edited or damaged
+//!   row is found and named, and `--resume --repair` recomputes exactly those rows;
 //! - `summary.json` and `map_<p1>__<p2>.csv` (full runs only, not shards), written last: their
 //!   presence marks a finished run.
 //!
@@ -23,12 +30,19 @@ use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::output::write_atomic;
-use std::io::{Seek, Write};
+use std::io::{BufRead, Write};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// Default cases per chunk.
 pub const DEFAULT_CHUNK: usize = 256;
+
+/// The largest `--chunk`: a chunk is one GPU batch whose buffers grow with it, and 2^20 cases
+/// (about 0.5 GB of rows in memory) is 64 times the GPU default.
+pub const MAX_CHUNK: u64 = 1 << 20;
+
+/// Name of the per-row checksum file beside `cases.csv`.
+pub const SUMS_FILE: &str = "cases.sum";
 
 /// Shard K of N (0-based): the contiguous case range `[K*n/N, (K+1)*n/N)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -205,6 +219,128 @@ pub struct State {
     pub first_case: u64,
     /// One past the last case of this run.
     pub end_case: u64,
+    /// The path that ran each row range, in case order: entry `j` ran cases
+    /// `from_case..` up to the next entry's `from_case` (or `end_case`). More than one entry
+    /// only with `--allow-mixed`; empty in folders of older rotorsweep versions.
+    #[serde(default)]
+    pub paths: Vec<RunPath>,
+}
+
+impl State {
+    /// Same sweep and same case range (the path is checked apart).
+    fn same_range(&self, o: &State) -> bool {
+        self.fingerprint == o.fingerprint
+            && self.n_cases == o.n_cases
+            && self.shard == o.shard
+            && self.first_case == o.first_case
+            && self.end_case == o.end_case
+    }
+}
+
+/// The path that computed a range of rows.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct RunPath {
+    /// First case of the range.
+    pub from_case: u64,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// `f64` or `f32`.
+    pub precision: String,
+    /// Adapter kind (`host` for the CPU, else the GPU's device type).
+    pub device_type: String,
+    /// GPU adapter name (`cpu` for the CPU path, whose thread count never changes a result).
+    pub adapter: String,
+}
+
+impl RunPath {
+    /// The path of `info`, from case `from_case`.
+    pub fn of(info: &BackendInfo, from_case: u64) -> Self {
+        RunPath {
+            from_case,
+            backend: info.backend.clone(),
+            precision: info.precision.clone(),
+            device_type: info.device_type.clone(),
+            adapter: if info.backend == "cpu" {
+                "cpu".into()
+            } else {
+                info.adapter.clone()
+            },
+        }
+    }
+    /// What decides the results: backend, precision, adapter kind and (GPU) adapter name.
+    pub fn key(&self) -> (&str, &str, &str, &str) {
+        (
+            &self.backend,
+            &self.precision,
+            &self.device_type,
+            &self.adapter,
+        )
+    }
+    /// Whether two paths give the same results (everything but `from_case` equal).
+    pub fn same_path(&self, o: &RunPath) -> bool {
+        self.key() == o.key()
+    }
+    /// `cpu f64 (host)` or `gpu f32 (DiscreteGpu: NAME)`.
+    pub fn describe(&self) -> String {
+        if self.backend == "cpu" {
+            format!("{} {} ({})", self.backend, self.precision, self.device_type)
+        } else {
+            format!(
+                "{} {} ({}: {})",
+                self.backend, self.precision, self.device_type, self.adapter
+            )
+        }
+    }
+}
+
+/// A row range and the path that ran it (`summary.json` `mixed`, only when paths differ).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct PathRange {
+    /// First case.
+    pub first_case: u64,
+    /// One past the last case.
+    pub end_case: u64,
+    /// `cpu` or `gpu`.
+    pub backend: String,
+    /// `f64` or `f32`.
+    pub precision: String,
+    /// Adapter kind.
+    pub device_type: String,
+    /// GPU adapter name, `cpu` for the CPU path.
+    pub adapter: String,
+}
+
+/// The row ranges of `paths` within `first..end`, equal neighbours joined; `None` when one path
+/// ran every row.
+pub fn path_ranges(paths: &[RunPath], first: u64, end: u64) -> Option<Vec<PathRange>> {
+    let mut out: Vec<PathRange> = Vec::new();
+    for (j, p) in paths.iter().enumerate() {
+        let to = paths.get(j + 1).map_or(end, |n| n.from_case);
+        if to <= p.from_case {
+            continue;
+        }
+        match out.last_mut() {
+            Some(l)
+                if (
+                    l.backend.as_str(),
+                    l.precision.as_str(),
+                    l.device_type.as_str(),
+                    l.adapter.as_str(),
+                ) == p.key() =>
+            {
+                l.end_case = to
+            }
+            _ => out.push(PathRange {
+                first_case: p.from_case.max(first),
+                end_case: to,
+                backend: p.backend.clone(),
+                precision: p.precision.clone(),
+                device_type: p.device_type.clone(),
+                adapter: p.adapter.clone(),
+            }),
+        }
+    }
+    (out.len() > 1).then_some(out)
 }
 
 /// Counts per outcome.
@@ -285,6 +421,10 @@ pub struct Summary {
     pub rotorsweep_version: String,
     /// Git revision of the build.
     pub git_revision: String,
+    /// Present only when different paths ran different rows (`--allow-mixed`): each row range
+    /// and its backend, precision and adapter; the fields above then describe the last run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mixed: Option<Vec<PathRange>>,
     /// Timing (not reproducible).
     pub timing: Timing,
 }
@@ -302,19 +442,36 @@ pub struct RunOptions {
     pub shard: Option<Shard>,
     /// Continue a killed run.
     pub resume: bool,
-    /// Cases per chunk.
-    pub chunk: usize,
+    /// Cases per chunk (1..=[`MAX_CHUNK`]).
+    pub chunk: u64,
     /// No progress bar.
     pub quiet: bool,
+    /// With `resume`: recompute the rows whose checksum fails instead of refusing.
+    pub repair: bool,
+    /// With `resume`: accept rows of another backend, precision or adapter (recorded in
+    /// `summary.json` `mixed`).
+    pub allow_mixed: bool,
 }
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |e| Error::io(path, e)
 }
 
+/// Whether `dir` is missing or holds nothing but its lock file and temporary files of a run
+/// killed before it wrote `state.json` (see [`crate::output::AtomicFile`]).
 fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
     match std::fs::read_dir(dir) {
-        Ok(mut it) => Ok(it.next().is_none()),
+        Ok(it) => {
+            for e in it {
+                let e = e.map_err(io(dir))?;
+                let name = e.file_name().to_string_lossy().into_owned();
+                let temp = name.starts_with('.') && name.contains(".tmp-");
+                if name != crate::output::LOCK_FILE && !temp {
+                    return Ok(false);
+                }
+            }
+            Ok(true)
+        }
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
         Err(e) => Err(Error::io(dir, e)),
     }
@@ -333,83 +490,351 @@ pub fn read_state(dir: &Path) -> Result<State, Error> {
         .map_err(|e| Error::Input(format!("{}: not a rotorsweep state file: {e}", p.display())))
 }
 
-/// Checks `cases.csv` of a killed run: truncates a partial last line (or rewrites a partial
-/// header) and returns the number of complete rows.
-fn recover_rows(path: &Path, header: &str, first_case: u64) -> Result<u64, Error> {
-    let mut rd = CasesReader::open(path)?;
-    let header_ok = match rd.header() {
-        Ok(h) if h.line() != header => {
-            return Err(Error::Input(format!(
-                "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
-                path.display()
+fn write_state(dir: &Path, state: &State) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(state).expect("state serialises") + "\n";
+    write_atomic(dir.join("state.json"), json.as_bytes())
+}
+
+/// FNV-1a 64 of one `cases.csv` row (without its newline).
+pub fn row_sum(row: &str) -> u64 {
+    let mut h = Fnv::default();
+    h.write(row.as_bytes());
+    h.0
+}
+
+/// The `cases.sum` line of a row.
+pub fn sum_line(case_id: u64, row: &str) -> String {
+    format!("{case_id} {:016x}\n", row_sum(row))
+}
+
+/// What checking `cases.csv` against `cases.sum` found.
+#[derive(Debug, Clone, Default)]
+pub struct RowCheck {
+    /// Rows that count as written: a complete line with its checksum line (all complete lines
+    /// when `cases.sum` is missing).
+    pub rows: u64,
+    /// Complete data lines in `cases.csv`.
+    pub csv_rows: u64,
+    /// Complete lines in `cases.sum`.
+    pub sum_rows: u64,
+    /// Bytes of `cases.csv` up to the end of row `rows` (0: no complete header).
+    pub csv_len: u64,
+    /// Bytes of `cases.sum` up to the end of line `rows`.
+    pub sum_len: u64,
+    /// Cases among the first `rows` whose row fails its checksum (or has none).
+    pub damaged: Vec<u64>,
+    /// `cases.sum` does not exist (a folder of an older rotorsweep).
+    pub sums_missing: bool,
+}
+
+/// Checks every row of `dir/cases.csv` (rows from case `first_case` on) against `cases.sum`;
+/// reads only. A header that differs from `header` is an error.
+pub fn check_rows(dir: &Path, header: &str, first_case: u64) -> Result<RowCheck, Error> {
+    let sums_path = dir.join(SUMS_FILE);
+    let (sums_text, sums_missing) = match std::fs::read(&sums_path) {
+        Ok(b) => (String::from_utf8_lossy(&b).into_owned(), false),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (String::new(), true),
+        Err(e) => return Err(Error::io(&sums_path, e)),
+    };
+    // complete lines only: (case_id, sum) or None when unreadable, and the byte end of each
+    let mut sums: Vec<(Option<(u64, u64)>, u64)> = Vec::new();
+    let mut at = 0u64;
+    for l in sums_text.split_inclusive('\n') {
+        if !l.ends_with('\n') {
+            break;
+        }
+        at += l.len() as u64;
+        let parsed = l
+            .trim_end()
+            .split_once(' ')
+            .and_then(|(id, h)| Some((id.parse().ok()?, u64::from_str_radix(h, 16).ok()?)));
+        sums.push((parsed, at));
+    }
+    let cases_path = dir.join("cases.csv");
+    let file = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
+    let mut r = std::io::BufReader::new(file);
+    let mut line = String::new();
+    let mut c = RowCheck {
+        sum_rows: sums.len() as u64,
+        sums_missing,
+        ..RowCheck::default()
+    };
+    let n = r.read_line(&mut line).map_err(io(&cases_path))?;
+    if n == 0 || !line.ends_with('\n') {
+        return Ok(c);
+    }
+    if line.trim_end_matches('\n') != header {
+        return Err(Error::Input(format!(
+            "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
+            cases_path.display()
+        )));
+    }
+    let mut end = n as u64;
+    c.csv_len = end;
+    loop {
+        line.clear();
+        let n = r.read_line(&mut line).map_err(io(&cases_path))?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        end += n as u64;
+        let k = c.csv_rows;
+        let id = first_case
+            .checked_add(k)
+            .ok_or_else(|| Error::Input(format!("{}: too many rows", cases_path.display())))?;
+        c.csv_rows += 1;
+        if sums_missing {
+            c.damaged.push(id);
+            c.csv_len = end;
+            continue;
+        }
+        let Some(&(want, sum_end)) = sums.get(k as usize) else {
+            continue; // written, but killed before its checksum: recomputed
+        };
+        if want != Some((id, row_sum(line.trim_end_matches('\n')))) {
+            c.damaged.push(id);
+        }
+        c.csv_len = end;
+        c.sum_len = sum_end;
+    }
+    c.rows = if sums_missing {
+        c.csv_rows
+    } else {
+        c.csv_rows.min(c.sum_rows)
+    };
+    Ok(c)
+}
+
+/// The error for damaged rows, naming the first few; nothing has been changed.
+fn damaged_error(dir: &Path, c: &RowCheck, first_case: u64, how: &str) -> Error {
+    let names: Vec<String> = c
+        .damaged
+        .iter()
+        .take(8)
+        .map(|id| format!("row {} (case {id})", id - first_case + 1))
+        .collect();
+    let more = if c.damaged.len() > names.len() {
+        format!(" and {} more", c.damaged.len() - names.len())
+    } else {
+        String::new()
+    };
+    if c.sums_missing {
+        return Error::Input(format!(
+            "{}: no {SUMS_FILE} (a folder of an older rotorsweep?): its {} rows cannot be checked; {how}",
+            dir.display(),
+            c.damaged.len()
+        ));
+    }
+    Error::Input(format!(
+        "{}: {} rows fail their checksum in {SUMS_FILE} (edited or damaged): {}{more}; {how}",
+        dir.join("cases.csv").display(),
+        c.damaged.len(),
+        names.join(", ")
+    ))
+}
+
+/// Runs cases to `cases.csv` rows: the backend, then the linear columns on a pool of the
+/// backend's thread count (all cores for a GPU).
+struct Rows<'a> {
+    plan: &'a Plan,
+    backend: &'a dyn Backend,
+    linear_pool: rayon::ThreadPool,
+}
+
+impl<'a> Rows<'a> {
+    fn new(plan: &'a Plan, backend: &'a dyn Backend) -> Result<Self, Error> {
+        let linear_pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(backend.info().threads)
+            .build()
+            .map_err(|e| Error::Input(format!("thread pool: {e}")))?;
+        Ok(Rows {
+            plan,
+            backend,
+            linear_pool,
+        })
+    }
+
+    /// The rows (no newline) of cases `ids` and their case-steps.
+    fn compute(
+        &self,
+        ids: &[u64],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<(Vec<String>, u64), Error> {
+        let mut steps = 0u64;
+        let mut params = Vec::with_capacity(ids.len());
+        let mut cases = Vec::with_capacity(ids.len());
+        for &k in ids {
+            let (p, c) = resolve_case(self.plan, k)?;
+            steps = steps.saturating_add(c.n_steps as u64);
+            params.push(p);
+            cases.push(c);
+        }
+        let metrics = self.backend.run(&cases, progress)?;
+        if metrics.len() != cases.len() {
+            return Err(Error::Gpu(format!(
+                "backend returned {} results for {} cases",
+                metrics.len(),
+                cases.len()
             )));
         }
-        Ok(_) => true,
-        // Killed before the header was complete.
-        Err(_) => false,
-    };
-    if header_ok {
-        rd.for_each_case(first_case, |_, _, _| Ok(()))
-            .map_err(|e| Error::Input(format!("{e}; cannot resume")))?;
+        let linear: Vec<Option<LinearResult>> = if self.plan.linear {
+            use rayon::prelude::*;
+            self.linear_pool.install(|| {
+                cases
+                    .par_iter()
+                    .map(|c| Some(analyse(c, &IsoZones::default())))
+                    .collect()
+            })
+        } else {
+            vec![None; cases.len()]
+        };
+        let rows = metrics
+            .iter()
+            .enumerate()
+            .map(|(n, m)| {
+                join(&columns::row(
+                    ids[n],
+                    &params[n],
+                    &cases[n],
+                    m,
+                    linear[n].as_ref(),
+                ))
+            })
+            .collect();
+        Ok((rows, steps))
     }
-    let (rows, good_end) = (rd.rows(), rd.complete_bytes());
-    drop(rd);
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .open(path)
-        .map_err(io(path))?;
-    file.set_len(good_end).map_err(io(path))?;
-    if !header_ok {
-        let mut f = &file;
-        f.seek(std::io::SeekFrom::Start(0)).map_err(io(path))?;
-        writeln!(f, "{header}").map_err(io(path))?;
+}
+
+/// `--repair`: recomputes the damaged rows among the first `c.rows` and rewrites `cases.csv`
+/// and `cases.sum` (each atomically); returns the case-steps run.
+fn repair(
+    out: &Path,
+    header: &str,
+    first_case: u64,
+    c: &RowCheck,
+    rows: &Rows,
+    chunk: u64,
+    quiet: bool,
+) -> Result<u64, Error> {
+    let mut fixed = std::collections::HashMap::new();
+    let mut steps = 0u64;
+    for ids in c.damaged.chunks(chunk.min(usize::MAX as u64) as usize) {
+        let (lines, st) = rows.compute(ids, &|_| {})?;
+        steps = steps.saturating_add(st);
+        fixed.extend(ids.iter().copied().zip(lines));
     }
-    Ok(rows)
+    let cases_path = out.join("cases.csv");
+    let f = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
+    let mut r = std::io::BufReader::new(f);
+    let mut w = crate::output::AtomicFile::create(&cases_path)?;
+    let mut sums = String::with_capacity(c.rows as usize * 24);
+    let mut line = String::new();
+    r.read_line(&mut line).map_err(io(&cases_path))?;
+    writeln!(w.writer(), "{header}").map_err(io(&cases_path))?;
+    for k in 0..c.rows {
+        line.clear();
+        r.read_line(&mut line).map_err(io(&cases_path))?;
+        let id = first_case + k;
+        let row = fixed
+            .get(&id)
+            .map_or(line.trim_end_matches('\n'), |s| s.as_str());
+        writeln!(w.writer(), "{row}").map_err(io(&cases_path))?;
+        sums.push_str(&sum_line(id, row));
+    }
+    drop(r);
+    w.commit()?;
+    write_atomic(out.join(SUMS_FILE), sums.as_bytes())?;
+    if !quiet {
+        let ids: Vec<String> = c.damaged.iter().take(8).map(|i| i.to_string()).collect();
+        eprintln!(
+            "repaired {} rows (cases {}{})",
+            c.damaged.len(),
+            ids.join(", "),
+            if c.damaged.len() > 8 { ", ..." } else { "" }
+        );
+    }
+    Ok(steps)
 }
 
 /// Runs the plan's cases in `validated.range` into `opts.out`, then writes the summary and
-/// (full runs) the maps.
+/// (full runs) the maps. The folder is locked for the whole run.
 pub fn run(
     plan: &Plan,
     validated: &Validated,
     backend: &dyn Backend,
     opts: &RunOptions,
 ) -> Result<Summary, Error> {
+    run_locked(plan, validated, backend, opts).map(|(s, _lock)| s)
+}
+
+/// [`run`], returning the folder's lock too, for a caller that writes more into the folder
+/// (`sweep --check`'s `check.csv`).
+pub fn run_locked(
+    plan: &Plan,
+    validated: &Validated,
+    backend: &dyn Backend,
+    opts: &RunOptions,
+) -> Result<(Summary, crate::output::DirLock), Error> {
     let start = std::time::Instant::now();
     let header = columns::header().join(",");
     let range = validated.range.clone();
-    let state = State {
+    let info = backend.info();
+    let mut state = State {
         fingerprint: validated.fingerprint.clone(),
         n_cases: plan.n_cases,
         shard: opts.shard.map(|s| s.label()),
         first_case: range.start,
         end_case: range.end,
+        paths: vec![RunPath::of(&info, range.start)],
     };
     let out = &opts.out;
+    if !(1..=MAX_CHUNK).contains(&opts.chunk) {
+        return Err(Error::Input(format!(
+            "--chunk {}: must be 1 to {MAX_CHUNK} cases",
+            opts.chunk
+        )));
+    }
     let cases_path = out.join("cases.csv");
+    let sums_path = out.join(SUMS_FILE);
     let state_path = out.join("state.json");
+    let not_sweep = || {
+        Error::Input(format!(
+            "{}: not a rotorsweep sweep folder (no state.json); cannot resume",
+            out.display()
+        ))
+    };
+    // A folder no rotorsweep has locked is refused before touching it (not even a lock file
+    // is left in it); one with a lock file is judged under its lock, so that a second writer
+    // hears that the folder is in use.
+    if !out.join(crate::output::LOCK_FILE).exists() && !dir_is_empty(out)? {
+        if !opts.resume {
+            return Err(not_empty(out));
+        }
+        if !state_path.exists() {
+            return Err(not_sweep());
+        }
+    }
+    let lock = crate::output::DirLock::acquire(out)?;
     let fresh = dir_is_empty(out)?;
+    if !fresh && !state_path.exists() {
+        return Err(if opts.resume {
+            not_sweep()
+        } else {
+            not_empty(out)
+        });
+    }
+    let mut steps_run = 0u64;
     let done = if fresh {
-        std::fs::create_dir_all(out).map_err(io(out))?;
         // state.json first: from here on the folder can be resumed.
-        let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
-        write_atomic(&state_path, json.as_bytes())?;
+        write_state(out, &state)?;
         write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
         let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
         writeln!(f, "{header}").map_err(io(&cases_path))?;
+        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
         0
     } else if !opts.resume {
-        return Err(Error::Input(format!(
-            "{}: output folder exists and is not empty; pass --resume to finish that run, or choose another --out (or delete it)",
-            out.display()
-        )));
+        return Err(not_empty(out));
     } else {
-        if !state_path.exists() {
-            return Err(Error::Input(format!(
-                "{}: not a rotorsweep sweep folder (no state.json); cannot resume",
-                out.display()
-            )));
-        }
         let old = read_state(out)?;
         if old.fingerprint != state.fingerprint || old.n_cases != state.n_cases {
             return Err(Error::Input(format!(
@@ -421,7 +846,7 @@ pub fn run(
                 state.n_cases
             )));
         }
-        if old != state {
+        if !old.same_range(&state) {
             return Err(Error::Input(format!(
                 "{}: the folder holds shard {} (cases {}..{}), this run is {} (cases {}..{}); cannot resume",
                 out.display(),
@@ -437,75 +862,154 @@ pub fn run(
             let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
             writeln!(f, "{header}").map_err(io(&cases_path))?;
         }
+        // Read-only checks first: a refused resume leaves the folder as it was.
+        let chk = check_rows(out, &header, range.start)?;
+        let len = range.end - range.start;
+        if chk.rows > len {
+            return Err(Error::Input(format!(
+                "{}: holds {} rows, more than the {len} cases of this run",
+                cases_path.display(),
+                chk.rows
+            )));
+        }
+        let done_end = range.start + chk.rows;
+        let cur = RunPath::of(&info, done_end);
+        let mut paths: Vec<RunPath> = old
+            .paths
+            .iter()
+            .filter(|p| p.from_case < done_end)
+            .cloned()
+            .collect();
+        if paths.is_empty() && chk.rows > 0 {
+            // an older rotorsweep's folder: which path wrote its rows is not recorded
+            paths.push(RunPath {
+                from_case: range.start,
+                backend: "unknown".into(),
+                precision: "unknown".into(),
+                device_type: "unknown".into(),
+                adapter: "unknown".into(),
+            });
+        }
+        if let Some(p) = paths.iter().find(|p| !p.same_path(&cur)) {
+            let why = format!(
+                "{}: its rows from case {} ran on {}, this run is {}: results would mix paths",
+                out.display(),
+                p.from_case,
+                p.describe(),
+                cur.describe()
+            );
+            if opts.repair && !chk.damaged.is_empty() {
+                return Err(Error::Input(format!(
+                    "{why}; --repair recomputes rows only on the path that wrote them: give its --backend, --precision and --adapter"
+                )));
+            }
+            if !opts.allow_mixed {
+                return Err(Error::Input(format!(
+                    "{why}; resume with the same --backend, --precision and --adapter, or pass --allow-mixed to accept it (recorded per row range in summary.json)"
+                )));
+            }
+        }
+        if !chk.damaged.is_empty() && !opts.repair {
+            return Err(damaged_error(
+                out,
+                &chk,
+                range.start,
+                "nothing was changed: run again with --resume --repair to recompute exactly these rows",
+            ));
+        }
+        // From here on the folder changes.
+        if paths.last().is_none_or(|l| !l.same_path(&cur)) {
+            paths.push(cur);
+        }
+        state.paths = paths;
+        if state.paths != old.paths {
+            write_state(out, &state)?;
+        }
         write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
-        recover_rows(&cases_path, &header, range.start)?
+        if chk.damaged.is_empty() {
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&cases_path)
+                .map_err(io(&cases_path))?;
+            f.set_len(chk.csv_len).map_err(io(&cases_path))?;
+            if chk.csv_len == 0 {
+                // killed before the header was complete
+                let mut f = &f;
+                writeln!(f, "{header}").map_err(io(&cases_path))?;
+            }
+            if chk.sums_missing {
+                std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+            } else {
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&sums_path)
+                    .map_err(io(&sums_path))?;
+                f.set_len(chk.sum_len).map_err(io(&sums_path))?;
+            }
+        } else {
+            let rows = Rows::new(plan, backend)?;
+            steps_run += repair(
+                out,
+                &header,
+                range.start,
+                &chk,
+                &rows,
+                opts.chunk,
+                opts.quiet,
+            )?;
+        }
+        chk.rows
     };
-    if done > range.end - range.start {
-        return Err(Error::Input(format!(
-            "{}: holds {done} rows, more than the {} cases of this run",
-            cases_path.display(),
-            range.end - range.start
-        )));
-    }
     // A rerun summary/maps would be stale until rewritten at the end.
     let _ = std::fs::remove_file(out.join("summary.json"));
 
     let todo = range.start + done..range.end;
-    let pb = progress_bar(range.end - range.start, done, opts.quiet);
-    let mut file = std::io::BufWriter::new(
+    let total = range.end - range.start;
+    let pb = progress_bar(total, done, opts.quiet);
+    crate::interrupt::watch(out, total, done);
+    let open_append = |p: &Path| {
         std::fs::OpenOptions::new()
             .append(true)
-            .open(&cases_path)
-            .map_err(io(&cases_path))?,
-    );
-    let chunk = opts.chunk.max(1) as u64;
-    // the linear columns run on the CPU with the backend's thread count (all cores for a GPU)
-    let linear_pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(backend.info().threads)
-        .build()
-        .map_err(|e| Error::Input(format!("thread pool: {e}")))?;
-    let mut steps_run = 0u64;
+            .open(p)
+            .map(std::io::BufWriter::new)
+            .map_err(io(p))
+    };
+    let mut file = open_append(&cases_path)?;
+    let mut sums = open_append(&sums_path)?;
+    let rows = Rows::new(plan, backend)?;
+    let computed = std::sync::atomic::AtomicU64::new(0);
+    let mut on_disk = done;
     let mut i = todo.start;
     while i < todo.end {
-        let j = (i + chunk).min(todo.end);
-        let mut params = Vec::with_capacity((j - i) as usize);
-        let mut cases = Vec::with_capacity((j - i) as usize);
-        for k in i..j {
-            let (p, c) = resolve_case(plan, k)?;
-            steps_run += c.n_steps as u64;
-            params.push(p);
-            cases.push(c);
-        }
-        let metrics = backend.run(&cases, &|n| pb.inc(n as u64))?;
-        if metrics.len() != cases.len() {
-            return Err(Error::Gpu(format!(
-                "backend returned {} results for {} cases",
-                metrics.len(),
-                cases.len()
-            )));
-        }
-        let linear: Vec<Option<LinearResult>> = if plan.linear {
-            use rayon::prelude::*;
-            linear_pool.install(|| {
-                cases
-                    .par_iter()
-                    .map(|c| Some(analyse(c, &IsoZones::default())))
-                    .collect()
-            })
-        } else {
-            vec![None; cases.len()]
-        };
-        let mut text = String::with_capacity(cases.len() * 400);
-        for (n, m) in metrics.iter().enumerate() {
-            let f = columns::row(i + n as u64, &params[n], &cases[n], m, linear[n].as_ref());
-            text.push_str(&join(&f));
+        let j = i.saturating_add(opts.chunk).min(todo.end);
+        let ids: Vec<u64> = (i..j).collect();
+        computed.store(0, std::sync::atomic::Ordering::Relaxed);
+        let (lines, st) = rows.compute(&ids, &|n| {
+            let c = computed.fetch_add(n as u64, std::sync::atomic::Ordering::Relaxed) + n as u64;
+            pb.set_message(format!("(+{c} computing)"));
+        })?;
+        steps_run = steps_run.saturating_add(st);
+        let mut text = String::with_capacity(lines.len() * 400);
+        let mut sum_text = String::with_capacity(lines.len() * 24);
+        for (k, l) in lines.iter().enumerate() {
+            text.push_str(l);
             text.push('\n');
+            sum_text.push_str(&sum_line(ids[k], l));
         }
         file.write_all(text.as_bytes()).map_err(io(&cases_path))?;
         file.flush().map_err(io(&cases_path))?;
+        // the checksums after the rows: a row counts as done once its checksum is on disk
+        sums.write_all(sum_text.as_bytes())
+            .map_err(io(&sums_path))?;
+        sums.flush().map_err(io(&sums_path))?;
+        on_disk += j - i;
+        crate::interrupt::rows_on_disk(on_disk);
+        pb.set_message("");
+        pb.set_position(on_disk);
         i = j;
     }
     drop(file);
+    drop(sums);
     pb.finish_and_clear();
     let wall = start.elapsed().as_secs_f64();
     let timing = Timing {
@@ -518,15 +1022,24 @@ pub fn run(
             0.0
         },
     };
-    finish(
+    let s = finish(
         plan,
         &state,
         validated.range_case_steps,
         out,
         &opts.sweep_file,
-        &backend.info(),
+        &info,
         timing,
-    )
+    );
+    crate::interrupt::done();
+    s.map(|s| (s, lock))
+}
+
+fn not_empty(out: &Path) -> Error {
+    Error::Input(format!(
+        "{}: output folder exists and is not empty; pass --resume to finish that run, or choose another --out (or delete it)",
+        out.display()
+    ))
 }
 
 fn progress_bar(len: u64, done: u64, quiet: bool) -> indicatif::ProgressBar {
@@ -537,7 +1050,7 @@ fn progress_bar(len: u64, done: u64, quiet: bool) -> indicatif::ProgressBar {
     let pb = indicatif::ProgressBar::new(len);
     pb.set_style(
         indicatif::ProgressStyle::with_template(
-            "{bar:40.cyan/blue} {pos}/{len} cases  {per_sec}  elapsed {elapsed}  ETA {eta}",
+            "{bar:40.cyan/blue} {pos}/{len} cases on disk {msg}  {per_sec}  elapsed {elapsed}  ETA {eta}",
         )
         .expect("valid template"),
     );
@@ -607,6 +1120,7 @@ pub fn finish(
         threads: info.threads,
         rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
         git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
+        mixed: path_ranges(&state.paths, state.first_case, state.end_case),
         timing,
     };
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";

@@ -3,26 +3,47 @@
 //! `timing` (summed over the shards).
 //!
 //! Shard contract: every input folder holds a finished run (`summary.json` present) of the same
-//! sweep (same fingerprint and case count), and their case ranges tile [0, n_cases) exactly.
+//! sweep (same fingerprint and case count), no other process is writing it, its rows all pass
+//! their checksums, the same path (backend, precision, adapter) ran every shard unless
+//! `--allow-mixed`, and their case ranges tile [0, n_cases) exactly.
+//!
+//! The merged folder is built in a temporary folder beside `--out` and renamed into place only
+//! when complete, so a refused or failed merge leaves no `--out` behind.
 
-use super::cases::{CasesReader, Header, read_summary};
-use super::engine::{self, State, Summary, Timing, read_state};
-use super::file;
+use super::cases::read_summary;
+use super::engine::{self, RunPath, SUMS_FILE, State, Summary, Timing, read_state};
+use super::{columns, file};
 use crate::backend::BackendInfo;
 use crate::error::Error;
-use crate::output::AtomicFile;
-use std::io::Write;
+use crate::output::DirLock;
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
     move |e| Error::io(path, e)
 }
 
+/// Removes the temporary merge folder unless the merge completed.
+struct TempDir(Option<PathBuf>);
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        if let Some(p) = self.0.take() {
+            let _ = std::fs::remove_dir_all(p);
+        }
+    }
+}
+
 /// Merges `dirs` into `out`; returns the merged summary.
-pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, Error> {
+pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary, Error> {
     if dirs.is_empty() {
         return Err(Error::Input("merge: give at least one shard folder".into()));
     }
+    // Held to the end: no shard may change while it is read.
+    let _shard_locks = dirs
+        .iter()
+        .map(|d| DirLock::acquire_existing(d))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut shards: Vec<(State, Summary, &PathBuf)> = Vec::new();
     for d in dirs {
         let state = read_state(d)?;
@@ -92,48 +113,123 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, Error> {
             threads: s.threads,
         })
         .collect();
-    if infos.iter().any(|i| i != &infos[0]) {
-        eprintln!(
-            "notice: the shards ran on different backends or thread counts; summary.json records the first shard's"
-        );
-    }
-
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    let cases_path = out.join("cases.csv");
-    let mut w = AtomicFile::create(&cases_path)?;
-    let mut header: Option<Header> = None;
-    for (s, _, d) in &shards {
-        let mut rd = CasesReader::open(&d.join("cases.csv"))?;
-        let h = rd.header()?.clone();
-        match &header {
-            None => {
-                writeln!(w.writer(), "{}", h.line()).map_err(io(&cases_path))?;
-                header = Some(h);
-            }
-            Some(first) if first.names() != h.names() => {
+    // Which path ran which rows: each shard's record (an older folder's: its summary's).
+    let mut paths: Vec<RunPath> = Vec::new();
+    for ((s, _, d), info) in shards.iter().zip(&infos) {
+        let own: Vec<RunPath> = if s.paths.is_empty() {
+            vec![RunPath::of(info, s.first_case)]
+        } else {
+            s.paths.clone()
+        };
+        for p in own {
+            if let Some(first) = paths.first()
+                && !first.same_path(&p)
+                && !allow_mixed
+            {
                 return Err(Error::Input(format!(
-                    "{}: header differs from the first shard's",
-                    rd.path().display()
+                    "{}: its rows from case {} ran on {}, those of {} on {}: results would mix paths; rerun that shard on the same path, or pass --allow-mixed to accept it (recorded per row range in summary.json)",
+                    d.display(),
+                    p.from_case,
+                    p.describe(),
+                    d0.display(),
+                    first.describe()
                 )));
             }
-            Some(_) => {}
+            if paths.last().is_none_or(|l| !l.same_path(&p)) {
+                paths.push(p);
+            }
         }
-        let writer = w.writer();
-        rd.for_each_case(s.first_case, |_, _, row| {
-            writeln!(writer, "{}", row.line).map_err(io(&cases_path))
-        })?;
     }
-    w.commit()?;
-    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    if infos.iter().any(|i| i.threads != infos[0].threads) {
+        eprintln!(
+            "notice: the shards ran with different thread counts (results do not depend on it); summary.json records the first shard's"
+        );
+    }
+    // Every row of every shard must pass its checksum before anything is written.
+    let header = columns::header().join(",");
+    for (s, _, d) in &shards {
+        let c = engine::check_rows(d, &header, s.first_case)?;
+        let len = s.end_case - s.first_case;
+        let bad = if !c.damaged.is_empty() {
+            let first = c.damaged[0];
+            Some(if c.sums_missing {
+                format!("no {SUMS_FILE}: its rows cannot be checked")
+            } else {
+                format!(
+                    "{} rows fail their checksum, the first row {} (case {first})",
+                    c.damaged.len(),
+                    first - s.first_case + 1
+                )
+            })
+        } else if c.csv_rows != len || c.sum_rows != len {
+            Some(format!(
+                "{} rows and {} checksums, expected {len}",
+                c.csv_rows, c.sum_rows
+            ))
+        } else {
+            None
+        };
+        if let Some(why) = bad {
+            return Err(Error::Input(format!(
+                "{}: {why}; repair it with `rotorsweep sweep <file> --out {} --resume --repair{}`, then merge again",
+                d.display(),
+                d.display(),
+                s.shard
+                    .as_deref()
+                    .map(|k| format!(" --shard {k}"))
+                    .unwrap_or_default()
+            )));
+        }
+    }
+
+    // Build the merged folder beside --out, then rename it into place.
+    let name = out
+        .file_name()
+        .ok_or_else(|| Error::Input(format!("--out {}: needs a folder name", out.display())))?
+        .to_string_lossy()
+        .into_owned();
+    let parent = match out.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    std::fs::create_dir_all(&parent).map_err(io(&parent))?;
+    let tmp_path = parent.join(format!(".{name}.merge-tmp-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp_path);
+    std::fs::create_dir(&tmp_path).map_err(io(&tmp_path))?;
+    let mut tmp = TempDir(Some(tmp_path.clone()));
+    let _lock = DirLock::acquire(&tmp_path)?;
+    let cases_path = tmp_path.join("cases.csv");
+    let sums_path = tmp_path.join(SUMS_FILE);
+    let mut w =
+        std::io::BufWriter::new(std::fs::File::create(&cases_path).map_err(io(&cases_path))?);
+    let mut ws =
+        std::io::BufWriter::new(std::fs::File::create(&sums_path).map_err(io(&sums_path))?);
+    writeln!(w, "{header}").map_err(io(&cases_path))?;
+    for (_, _, d) in &shards {
+        let p = d.join("cases.csv");
+        let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(io(&p))?);
+        let mut line = String::new();
+        r.read_line(&mut line).map_err(io(&p))?;
+        std::io::copy(&mut r, &mut w).map_err(io(&p))?;
+        let p = d.join(SUMS_FILE);
+        let mut r = std::fs::File::open(&p).map_err(io(&p))?;
+        std::io::copy(&mut r, &mut ws).map_err(io(&p))?;
+    }
+    for (mut f, p) in [(w, &cases_path), (ws, &sums_path)] {
+        f.flush().map_err(io(p))?;
+        f.get_ref().sync_all().map_err(io(p))?;
+    }
+    crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
     let state = State {
         fingerprint: s0.fingerprint.clone(),
         n_cases: s0.n_cases,
         shard: None,
         first_case: 0,
         end_case: s0.n_cases,
+        paths,
     };
     let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
-    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
+    crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
     let mut timing = Timing::default();
     for (_, s, _) in &shards {
         timing.wall_s += s.timing.wall_s;
@@ -145,13 +241,25 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Summary, Error> {
     } else {
         0.0
     };
-    engine::finish(
+    let summary = engine::finish(
         &plan,
         &state,
         validated.case_steps,
-        out,
+        &tmp_path,
         &sum0.sweep_file,
         &infos[0],
         timing,
-    )
+    )?;
+    // An empty --out folder is replaced; anything else that appeared meanwhile is refused.
+    if out.is_dir() {
+        let _ = std::fs::remove_dir(out);
+    }
+    std::fs::rename(&tmp_path, out).map_err(|e| {
+        Error::Input(format!(
+            "{}: cannot put the merged folder in place ({e}); --out must not exist or be empty",
+            out.display()
+        ))
+    })?;
+    tmp.0 = None;
+    Ok(summary)
 }
