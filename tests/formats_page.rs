@@ -43,6 +43,8 @@ fn every_column_and_summary_key_is_documented() {
         resume: false,
         chunk: 4,
         quiet: true,
+        repair: false,
+        allow_mixed: false,
     };
     engine::run(&plan, &v, &CpuBackend::new(1).unwrap(), &opts).unwrap();
     let csv = std::fs::read_to_string(tmp.path().join("out/cases.csv")).unwrap();

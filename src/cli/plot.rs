@@ -31,6 +31,9 @@ pub struct PlotArgs {
         allow_hyphen_values = true
     )]
     pub levels: Vec<f64>,
+    /// Replace pictures that already exist in the output folder.
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// Runs `plot`: prints each picture written.
@@ -64,7 +67,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
                 "--levels {l}: must be finite numbers"
             )));
         }
-        plot_sweep_dir_with(&args.path, &out, &columns, &levels)?
+        plot_sweep_dir_with(&args.path, &out, &columns, &levels, args.overwrite)?
     };
     for stem in stems {
         println!("{}.png", stem.display());
@@ -100,6 +103,17 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
             .unwrap_or_else(|| PathBuf::from(".")),
     };
     let stem = dir.join(&name);
+    if !args.overwrite {
+        for ext in ["png", "svg"] {
+            let p = dir.join(format!("{name}.{ext}"));
+            if std::fs::symlink_metadata(&p).is_ok() {
+                return Err(Error::Input(format!(
+                    "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                    p.display()
+                )));
+            }
+        }
+    }
     let title = format!("Trace {name}");
     crate::plot::trace_picture(&stem, &title, &tr, clearance)?;
     Ok(stem)

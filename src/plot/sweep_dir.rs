@@ -281,13 +281,14 @@ fn title(plan: &Plan, a1: usize, a2: usize) -> String {
 /// Renders every map of the sweep folder `dir` into `out` (created if missing) as
 /// `map_<p1>__<p2>.png` and `.svg`, and for a tolerance study the [`DEFAULT_DESIGN_COLUMNS`]
 /// maps of `designs.csv` with contours at [`DEFAULT_LEVELS`]; returns the stems written.
-/// Nothing is written when `dir` is bad input.
-pub fn plot_sweep_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
+/// Nothing is written when `dir` is bad input, nor when a picture exists and `overwrite` is
+/// false.
+pub fn plot_sweep_dir(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBuf>, Error> {
     let cols: Vec<String> = DEFAULT_DESIGN_COLUMNS
         .iter()
         .map(|s| s.to_string())
         .collect();
-    plot_sweep_dir_with(dir, out, &cols, &DEFAULT_LEVELS)
+    plot_sweep_dir_with(dir, out, &cols, &DEFAULT_LEVELS, overwrite)
 }
 
 /// [`plot_sweep_dir`] with the `designs.csv` columns and contour levels of the design maps.
@@ -296,6 +297,7 @@ pub fn plot_sweep_dir_with(
     out: &Path,
     columns: &[String],
     levels: &[f64],
+    overwrite: bool,
 ) -> Result<Vec<PathBuf>, Error> {
     let folder = Finished::open(dir)?;
     let designs = if folder.plan.uncertain.is_some() && !folder.plan.maps.is_empty() {
@@ -305,6 +307,24 @@ pub fn plot_sweep_dir_with(
     };
     let maps = sweep_maps(dir)?;
     let scatters = scatters(&folder)?;
+    if !overwrite {
+        let stems = maps
+            .iter()
+            .map(|m| m.stem.as_str())
+            .chain(scatters.iter().map(|s| s.0.as_str()))
+            .chain(designs.iter().map(|m| m.stem.as_str()));
+        for stem in stems {
+            for ext in ["png", "svg"] {
+                let p = out.join(format!("{stem}.{ext}"));
+                if std::fs::symlink_metadata(&p).is_ok() {
+                    return Err(Error::Input(format!(
+                        "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                        p.display()
+                    )));
+                }
+            }
+        }
+    }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
     for m in &maps {

@@ -1172,6 +1172,7 @@ pub fn run(
     let dense = r.dense_at(r.levels);
     let summary = RefineSummary {
         summary: Summary {
+            mixed: None,
             name: plan.name.clone(),
             sweep_file: opts.sweep_file.clone(),
             scenario: plan.scenario.name().to_string(),
