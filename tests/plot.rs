@@ -594,3 +594,54 @@ fn design_picture_is_fig4() {
     ]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Issue 17 item 4: a beta x P map whose rotors' n = 2 shell mode at rest falls inside the
+/// speed range (shell_margin < 1 above beta ~0.937, MODEL.md §10) draws the margin = 1 line;
+/// a map where no cell is there does not.
+#[test]
+fn beta_map_marks_shell_margin_below_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sweep = tmp.path().join("beta.toml");
+    std::fs::write(
+        &sweep,
+        "name = \"beta_shell\"\nscenario = \"unbalance\"\nmaps = [[\"beta\", \"p_a_per_m\"]]\n\
+         [base]\nt_end_s = 0.002\n[[axis]]\nparam = \"beta\"\nvalues = [0.9, 0.93, 0.95]\n\
+         [[axis]]\nparam = \"p_a_per_m\"\nvalues = [8000.0, 12000.0]\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("out");
+    let o = rotorsweep(&[
+        "sweep",
+        sweep.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = rotorsweep(&["plot", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(out.join("map_beta__p_a_per_m.svg")).unwrap();
+    let found = svg.contains("shell margin = 1");
+    println!("beta 0.9-0.95 map: shell margin line drawn: {found} (expected true)");
+    assert!(found);
+    let smoke = tmp.path().join("smoke");
+    let o = rotorsweep(&[
+        "sweep",
+        "sweeps/smoke.toml",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--out",
+        smoke.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let o = rotorsweep(&["plot", smoke.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(smoke.join("map_p_a_per_m__d_as_per_m.svg")).unwrap();
+    assert!(
+        !svg.contains("shell margin"),
+        "the paper rotor (beta 0.9) has margin 1.62"
+    );
+}

@@ -216,6 +216,20 @@ fn picture(
             });
         }
     }
+    // Issue 17: where the rotor's n = 2 shell mode at rest falls inside the speed range (the
+    // rigid-rotor model's own assumption fails), drawn only when some cell is there.
+    if contours[2]
+        && cells
+            .iter()
+            .flatten()
+            .any(|c| c.max[2].is_finite() && c.max[2] < 1.0)
+    {
+        lines.push(Contour {
+            label: "shell margin = 1: n = 2 shell mode at rest = top speed (MODEL.md §10)".into(),
+            values: grid(&|c| c.max[2]),
+            level: 1.0,
+        });
+    }
     if let Some(f) = feasible {
         // picture cells: feasible only when every map cell falling on it is
         let mut g = vec![vec![f64::NAN; nx]; ny];

@@ -15,8 +15,9 @@ use crate::error::Error;
 use crate::metrics::{METRIC_NAMES, Outcome};
 
 /// Columns whose maximum over a cell's cases each cell keeps (when `cases.csv` has them): the
-/// linear stability boundary and the ISO 14839-3 sensitivity.
-pub const MAX_COLUMNS: [&str; 2] = ["max_re_eig_per_s", "sensitivity_peak_db"];
+/// linear stability boundary, the ISO 14839-3 sensitivity and the shell-mode margin (MODEL.md
+/// §10; it depends on beta and E only, so a cell's cases share it when beta is a map axis).
+pub const MAX_COLUMNS: [&str; 3] = ["max_re_eig_per_s", "sensitivity_peak_db", "shell_margin"];
 
 /// Rank of an outcome in the worst-case reduction (higher is worse).
 pub fn rank(o: Outcome) -> u8 {
