@@ -157,6 +157,43 @@ pub struct SpeedRange {
     pub n: usize,
 }
 
+impl SpeedRange {
+    /// Parses `auto` (the default range), `LO:HI` or `LO:HI:N` (rpm, 0 <= LO < HI, N >= 2
+    /// speeds, at most 10,000); the error says why, the caller names the flag or key.
+    pub fn parse(s: &str) -> Result<SpeedRange, String> {
+        if s == "auto" {
+            return Ok(SpeedRange::default());
+        }
+        let parts: Vec<&str> = s.split(':').collect();
+        if !(2..=3).contains(&parts.len()) {
+            return Err("expected two or three fields separated by ':'".into());
+        }
+        let num = |t: &str| {
+            t.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("{t:?} is not a number"))
+        };
+        let (lo, hi) = (num(parts[0])?, num(parts[1])?);
+        if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
+            return Err("need 0 <= LO < HI".into());
+        }
+        let n = match parts.get(2) {
+            Some(t) => t
+                .trim()
+                .parse::<usize>()
+                .ok()
+                .filter(|n| (2..=10_000).contains(n))
+                .ok_or_else(|| format!("N = {t:?} is not a whole number in 2..=10000"))?,
+            None => SpeedRange::default().n,
+        };
+        Ok(SpeedRange {
+            lo_rpm: Some(lo),
+            hi_rpm: Some(hi),
+            n,
+        })
+    }
+}
+
 impl Default for SpeedRange {
     fn default() -> Self {
         SpeedRange {

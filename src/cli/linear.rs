@@ -24,42 +24,12 @@ pub struct LinearArgs {
     pub bode: Option<PathBuf>,
 }
 
-/// Parses `--speed-range`: `auto`, `LO:HI` or `LO:HI:N`.
+/// Parses `--speed-range`: `auto`, `LO:HI` or `LO:HI:N` ([`SpeedRange::parse`]).
 pub fn parse_speed_range(s: &str) -> Result<SpeedRange, Error> {
-    let bad = |why: &str| {
+    SpeedRange::parse(s).map_err(|why| {
         Error::Input(format!(
             "--speed-range {s:?}: {why}; allowed: auto, LO:HI or LO:HI:N (rpm, 0 <= LO < HI, N >= 2 speeds)"
         ))
-    };
-    if s == "auto" {
-        return Ok(SpeedRange::default());
-    }
-    let parts: Vec<&str> = s.split(':').collect();
-    if !(2..=3).contains(&parts.len()) {
-        return Err(bad("expected two or three fields separated by ':'"));
-    }
-    let num = |t: &str| {
-        t.trim()
-            .parse::<f64>()
-            .map_err(|_| bad(&format!("{t:?} is not a number")))
-    };
-    let (lo, hi) = (num(parts[0])?, num(parts[1])?);
-    if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
-        return Err(bad("need 0 <= LO < HI"));
-    }
-    let n = match parts.get(2) {
-        Some(t) => t
-            .trim()
-            .parse::<usize>()
-            .ok()
-            .filter(|n| (2..=10_000).contains(n))
-            .ok_or_else(|| bad(&format!("N = {t:?} is not a whole number in 2..=10000")))?,
-        None => SpeedRange::default().n,
-    };
-    Ok(SpeedRange {
-        lo_rpm: Some(lo),
-        hi_rpm: Some(hi),
-        n,
     })
 }
 

@@ -25,7 +25,7 @@ use super::cases::CasesReader;
 use super::columns::{self, case_fields, join};
 use super::map::{self, MapAcc};
 use super::plan::Plan;
-use crate::analysis::linear::{IsoZones, LinearResult, analyse};
+use crate::analysis::linear::{IsoZones, LinearResult, analyse_with};
 use crate::backend::{Backend, BackendInfo};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
@@ -215,6 +215,10 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     } else {
         b"no linear\n"
     });
+    // only when set, so the fingerprints of sweeps without it stay as they were
+    if let Some(r) = &plan.speed_range {
+        h.write(format!("speed range {:?} {:?} {}\n", r.lo_rpm, r.hi_rpm, r.n).as_bytes());
+    }
     for c in &plan.constraints {
         h.write(format!("constraint {}\n", c.describe()).as_bytes());
     }
@@ -744,7 +748,13 @@ impl<'a> Rows<'a> {
             self.linear_pool.install(|| {
                 done.cases
                     .par_iter()
-                    .map(|c| Some(analyse(c, &IsoZones::default())))
+                    .map(|c| {
+                        Some(analyse_with(
+                            c,
+                            &IsoZones::default(),
+                            self.plan.speed_range.as_ref(),
+                        ))
+                    })
                     .collect()
             })
         } else {

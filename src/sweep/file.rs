@@ -43,7 +43,7 @@ use toml::Spanned;
 pub const MAX_CASES: u64 = 100_000_000;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 7] = [
+pub const TOP_LEVEL: [&str; 8] = [
     "name",
     "description",
     "scenario",
@@ -51,6 +51,7 @@ pub const TOP_LEVEL: [&str; 7] = [
     "lhs",
     "maps",
     "linear",
+    "linear_speed_range",
 ];
 
 /// The file as written.
@@ -78,6 +79,9 @@ pub struct RawSweep {
     /// ~17 ms spinning, on one core).
     #[serde(default)]
     pub linear: Option<bool>,
+    /// The linear analysis' speed range (`"auto"`, `"LO:HI"`, `"LO:HI:N"`): fills the
+    /// `worst_*` columns (issue 10 item 6).
+    pub linear_speed_range: Option<Spanned<String>>,
     /// Base case parameters.
     #[serde(default)]
     pub base: BTreeMap<String, Spanned<toml::Value>>,
@@ -186,6 +190,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         axes.push(axis);
     }
     let linear = raw.linear.unwrap_or(true);
+    let speed_range = cx.speed_range(&raw, linear)?;
     let (uncertain, constraints) = cx.tolerance(&raw, linear)?;
     let samples = uncertain.as_ref().map_or(1, |u| u.samples);
     let n_cases = cx.case_count(&axes, combine, samples)?;
@@ -202,6 +207,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         scatters,
         n_cases,
         linear,
+        speed_range,
         uncertain,
         constraints,
     })
@@ -607,6 +613,35 @@ impl Cx<'_> {
             }
         }
         Ok((maps, scatters))
+    }
+
+    /// `linear_speed_range`: the speed range of the linear analysis (needs `linear`).
+    fn speed_range(
+        &self,
+        raw: &RawSweep,
+        linear: bool,
+    ) -> Result<Option<crate::analysis::linear::SpeedRange>, Error> {
+        let Some(v) = &raw.linear_speed_range else {
+            return Ok(None);
+        };
+        let l = self.line(v.span());
+        if !linear {
+            return Err(self.err(
+                l,
+                "linear_speed_range needs the linear columns: remove it or `linear = false`".into(),
+            ));
+        }
+        crate::analysis::linear::SpeedRange::parse(v.get_ref())
+            .map(Some)
+            .map_err(|why| {
+                self.err(
+                    l,
+                    format!(
+                        "linear_speed_range = {:?}: {why}; allowed: \"auto\", \"LO:HI\" or \"LO:HI:N\" (rpm, 0 <= LO < HI, N >= 2 speeds)",
+                        v.get_ref()
+                    ),
+                )
+            })
     }
 
     /// The `[uncertain]` table and the `[[constraint]]` tables (issue 12), checked.

@@ -9,7 +9,7 @@ use super::file::TOP_LEVEL;
 use super::params::{CASE_BLOCK, Kind, PARAMS};
 
 /// Top-level sweep-file keys: (key, type, default, meaning).
-pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 7] = [
+pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 8] = [
     (
         "name",
         "string",
@@ -46,6 +46,12 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 7] = [
         "boolean",
         "`true`",
         "Whether rows get the linear-analysis columns (else NaN and `-`)",
+    ),
+    (
+        "linear_speed_range",
+        "string",
+        "none",
+        "The linear analysis also over a speed range, filling the `worst_*` columns: `\"auto\"` (the rotor's minimum speed at 89 % depth of discharge to its maximum speed, 25 speeds, the worst refined), `\"LO:HI\"` or `\"LO:HI:N\"` (rpm, 0 <= LO < HI, 2 <= N <= 10000); needs `linear`",
     ),
 ];
 
@@ -229,18 +235,22 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
     (
         "worst_sensitivity_peak_db",
         "dB",
-        "Linear analysis over a speed range (`linear` command only): largest sensitivity peak; NaN in sweeps",
+        "Linear analysis over a speed range (`linear --speed-range`, or a sweep's `linear_speed_range`): largest sensitivity peak; NaN otherwise",
     ),
-    ("worst_iso_zone", "-", "Its ISO 14839-3 zone; `-` in sweeps"),
+    (
+        "worst_iso_zone",
+        "-",
+        "Its ISO 14839-3 zone; `-` without a speed range",
+    ),
     (
         "worst_min_damping_ratio",
         "-",
-        "Smallest damping ratio over the speed range; NaN in sweeps",
+        "Smallest damping ratio over the speed range; NaN without one",
     ),
     (
         "worst_at_rpm",
         "rpm",
-        "Speed of the largest sensitivity peak; NaN in sweeps",
+        "Speed of the largest sensitivity peak; NaN without a speed range",
     ),
     (
         "shell_f0_hz",

@@ -258,6 +258,9 @@ pub struct Plan {
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
     pub linear: bool,
+    /// The linear analysis over a speed range (`linear_speed_range`): fills the `worst_*`
+    /// columns; None leaves them NaN and `-`.
+    pub speed_range: Option<crate::analysis::linear::SpeedRange>,
     /// The tolerance study (`[uncertain]`): samples per design point; None: one case per
     /// design point.
     pub uncertain: Option<Uncertain>,
