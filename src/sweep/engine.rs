@@ -1112,6 +1112,9 @@ pub fn run_locked(
                     &lines,
                 )?;
                 split.io_s += t.elapsed().as_secs_f64();
+                // at once, not after the next chunk's integration: an interrupt from here on
+                // reports these rows as on disk
+                crate::interrupt::rows_on_disk(on_disk + done.ids.len() as u64);
                 Ok(done.ids.len() as u64)
             });
             let ran = worker.map(|w| w.join().expect("backend thread"));
@@ -1123,7 +1126,6 @@ pub fn run_locked(
                 on_disk.min(computed.load(std::sync::atomic::Ordering::Relaxed)),
                 std::sync::atomic::Ordering::Relaxed,
             );
-            crate::interrupt::rows_on_disk(on_disk);
             pb.set_message("");
             pb.set_position(on_disk);
         }
