@@ -259,6 +259,7 @@ fn stability_map_writes_png_and_svg() {
             "peak x_A (mm)".into(),
             field(&|x, y| 0.2 - x / 2e5 + y / 4000.0),
         )),
+        shade_scale: Default::default(),
         contours: vec![
             Contour {
                 label: "linear boundary max Re(eig) = 0".into(),

@@ -4,12 +4,15 @@
 
 use crate::error::Error;
 use crate::physics::electromagnet::Electromagnet;
+use crate::plot::sweep_dir::PlotOptions;
+use crate::sweep::maps_spec::{self, ColourScale};
 use std::path::PathBuf;
 
 /// Flags of `plot`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PlotArgs {
-    /// A finished sweep's output folder (holding sweep.toml, cases.csv and summary.json), or a
+    /// A finished sweep's output folder (holding sweep.toml, cases.csv and summary.json: its
+    /// maps, small multiples over a third axis and line plots of a 1-D sweep), or a
     /// trace CSV written by `simulate --out` (orbits with the clearance circle, displacements,
     /// forces and coil currents against time).
     pub path: PathBuf,
@@ -19,11 +22,84 @@ pub struct PlotArgs {
     /// Touchdown clearance drawn in a trace's orbit panels (m); default g0 - 10e-6 = 790e-6.
     #[arg(long, value_name = "M", allow_hyphen_values = true)]
     pub clearance: Option<f64>,
+    /// Shade every map of a sweep folder by this numeric cases.csv column (e.g.
+    /// max_current_a, sensitivity_peak_db, settling_time_s); default the sweep file's choice.
+    #[arg(long, value_name = "COLUMN")]
+    pub shade: Option<String>,
+    /// Colour scale of the maps' shading: linear or log.
+    #[arg(long, value_name = "linear|log")]
+    pub scale: Option<String>,
+    /// Colour range of the maps' shading, LO:HI in the column's cases.csv unit (e.g. metres);
+    /// default the 2nd to 98th percentile of the stable cells.
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
+    pub range: Option<String>,
+    /// Draw every map also as small multiples, one panel per value of this third axis.
+    #[arg(long, value_name = "AXIS")]
+    pub panels: Option<String>,
+    /// The metrics of every line plot (numeric cases.csv columns, comma-separated).
+    #[arg(long, value_name = "COL,COL", value_delimiter = ',')]
+    pub metrics: Option<Vec<String>>,
+}
+
+/// The sweep-folder flags, checked: an unknown column, a bad scale or an empty range is an
+/// input error naming the flag and what is allowed.
+fn plot_options(args: &PlotArgs) -> Result<PlotOptions, Error> {
+    let bad = |flag: &str, m: String| Error::Input(format!("--{flag} {m}"));
+    if let Some(c) = &args.shade {
+        maps_spec::check_column(c).map_err(|m| bad("shade", m))?;
+    }
+    let scale = match &args.scale {
+        None => None,
+        Some(s) => Some(ColourScale::parse(s).map_err(|m| bad("scale", m))?),
+    };
+    let range = match &args.range {
+        None => None,
+        Some(r) => {
+            let parsed = r
+                .split_once(':')
+                .and_then(|(a, b)| Some((a.trim().parse().ok()?, b.trim().parse().ok()?)));
+            let Some((lo, hi)) = parsed else {
+                return Err(bad("range", format!("{r}: must be LO:HI, two numbers")));
+            };
+            maps_spec::check_range(lo, hi, scale.unwrap_or_default())
+                .map_err(|m| bad("range", m))?;
+            Some((lo, hi))
+        }
+    };
+    if let Some(m) = &args.metrics {
+        if m.is_empty() || m.len() > maps_spec::MAX_METRICS {
+            return Err(bad(
+                "metrics",
+                format!("give 1 to {} columns", maps_spec::MAX_METRICS),
+            ));
+        }
+        for c in m {
+            maps_spec::check_column(c).map_err(|e| bad("metrics", e))?;
+        }
+    }
+    Ok(PlotOptions {
+        shade: args.shade.clone(),
+        scale,
+        range,
+        panels: args.panels.clone(),
+        metrics: args.metrics.clone(),
+    })
 }
 
 /// Runs `plot`: prints each picture written.
 pub fn run(args: &PlotArgs) -> Result<(), Error> {
     let stems = if args.path.is_file() {
+        if args.shade.is_some()
+            || args.scale.is_some()
+            || args.range.is_some()
+            || args.panels.is_some()
+            || args.metrics.is_some()
+        {
+            return Err(Error::Input(format!(
+                "--shade, --scale, --range, --panels and --metrics are for sweep folders; {} is a trace file",
+                args.path.display()
+            )));
+        }
         vec![plot_trace(args)?]
     } else {
         if args.clearance.is_some() {
@@ -32,8 +108,9 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
                 args.path.display()
             )));
         }
+        let opts = plot_options(args)?;
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
-        crate::plot::sweep_dir::plot_sweep_dir(&args.path, &out)?
+        crate::plot::sweep_dir::plot_sweep_dir_with(&args.path, &out, &opts)?
     };
     for stem in stems {
         println!("{}.png", stem.display());

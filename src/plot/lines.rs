@@ -196,7 +196,13 @@ where
     } else {
         let (x0, x1) = fold(|p| p.0);
         let (y0, y1) = fold(|p| p.1);
-        (padded(x0, x1, 0.0), padded(y0, y1, 0.06))
+        // Markers at the ends stay whole inside the frame.
+        let markers = p
+            .series
+            .iter()
+            .any(|s| s.style.line != Line::Solid && pattern(s.style.line).is_none());
+        let xpad = if markers { 0.03 } else { 0.0 };
+        (padded(x0, x1, xpad), padded(y0, y1, 0.06))
     };
     let n_labels = p.series.iter().filter(|s| !s.label.is_empty()).count();
     // Room above the data for the legend when it would cover points in every corner.
@@ -260,7 +266,11 @@ where
         let c = colour(s.style.colour);
         let line = c.stroke_width(2);
         let runs = runs(s);
-        let has_markers = matches!(s.style.line, Line::Markers | Line::LineMarkers);
+        let only_markers = matches!(
+            s.style.line,
+            Line::Markers | Line::Triangles | Line::Squares | Line::Crosses
+        );
+        let has_markers = only_markers || s.style.line == Line::LineMarkers;
         let label = |a| attach(a, s, c);
         // Lines (the legend entry goes with the last element drawn for the series).
         let pieces: Vec<Vec<(f64, f64)>> = match pattern(s.style.line) {
@@ -268,7 +278,7 @@ where
                 .iter()
                 .flat_map(|r| dashes(r, pat, |q| chart.backend_coord(q)))
                 .collect(),
-            None if s.style.line == Line::Markers => Vec::new(),
+            None if only_markers => Vec::new(),
             None => runs,
         };
         if !has_markers {
@@ -283,6 +293,18 @@ where
         } else {
             1
         };
+        let shape = s.style.line;
+        if matches!(shape, Line::Triangles | Line::Squares | Line::Crosses) {
+            let a = chart.draw_series(all.into_iter().map(|q| {
+                EmptyElement::at(q)
+                    + Shape {
+                        line: shape,
+                        colour: c,
+                    }
+            }))?;
+            label(a);
+            continue;
+        }
         let filled = s.style.line == Line::Markers;
         let a = chart.draw_series(all.into_iter().step_by(every).map(|q| {
             // Filled dots, or open circles (white inside) over the line.
@@ -361,7 +383,7 @@ impl<DB: DrawingBackend> Drawable<DB> for Glyph {
             Line::Dashed => &[(0, 12), (19, 32)],
             Line::DashDotted => &[(0, 11), (15, 18), (22, 32)],
             Line::Dotted => &[(0, 3), (7, 10), (14, 17), (21, 24), (28, 31)],
-            Line::Markers => &[],
+            Line::Markers | Line::Triangles | Line::Squares | Line::Crosses => &[],
         };
         for &(a, b) in segs {
             backend.draw_line((x + a, y), (x + b, y), &st)?;
@@ -372,9 +394,68 @@ impl<DB: DrawingBackend> Drawable<DB> for Glyph {
                 backend.draw_circle((x + 16, y), 4, &WHITE.filled(), true)?;
                 backend.draw_circle((x + 16, y), 4, &st, false)?;
             }
+            Line::Triangles | Line::Squares | Line::Crosses => {
+                draw_shape(backend, (x + 16, y), self.line, self.colour)?
+            }
             _ => {}
         }
         Ok(())
+    }
+}
+
+/// A marker of shape `line` (triangle, square or cross), 7 pixels from centre to corner.
+struct Shape {
+    line: Line,
+    colour: RGBColor,
+}
+
+impl<'a> PointCollection<'a, BackendCoord> for &'a Shape {
+    type Point = &'a BackendCoord;
+    type IntoIter = std::iter::Once<&'a BackendCoord>;
+    fn point_iter(self) -> Self::IntoIter {
+        std::iter::once(&(0, 0))
+    }
+}
+
+impl<DB: DrawingBackend> Drawable<DB> for Shape {
+    fn draw<I: Iterator<Item = BackendCoord>>(
+        &self,
+        mut pos: I,
+        backend: &mut DB,
+        _: (u32, u32),
+    ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+        match pos.next() {
+            Some(at) => draw_shape(backend, at, self.line, self.colour),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Draws the marker of `line` centred at `(x, y)`: a triangle (point up), a square, or an
+/// x-cross, with a white rim so it stands out on a line.
+fn draw_shape<DB: DrawingBackend>(
+    backend: &mut DB,
+    (x, y): BackendCoord,
+    line: Line,
+    colour: RGBColor,
+) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+    let r = 7;
+    match line {
+        Line::Triangles => {
+            let pts = [(x, y - r - 1), (x - r, y + r - 1), (x + r, y + r - 1)];
+            backend.fill_polygon(pts, &colour.filled())?;
+            backend.draw_path([pts[0], pts[1], pts[2], pts[0]], &WHITE.stroke_width(1))
+        }
+        Line::Squares => {
+            let (a, b) = ((x - r + 1, y - r + 1), (x + r - 1, y + r - 1));
+            backend.draw_rect(a, b, &colour.filled(), true)?;
+            backend.draw_rect(a, b, &WHITE.stroke_width(1), false)
+        }
+        _ => {
+            let st = colour.stroke_width(3);
+            backend.draw_line((x - r, y - r), (x + r, y + r), &st)?;
+            backend.draw_line((x - r, y + r), (x + r, y - r), &st)
+        }
     }
 }
 

@@ -2,8 +2,8 @@
 
 use super::contour::{marching_squares, smooth_field};
 use super::{
-    CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, TickAxis, dashes, linear_ticks,
-    log_ticks, pattern, short_label, tick_format, write_figure,
+    CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, ShadeScale, TickAxis, dashes,
+    linear_ticks, log_ticks, pattern, short_label, tick_format, write_figure,
 };
 use crate::error::Error;
 use plotters::coord::Shift;
@@ -11,12 +11,12 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-const TITLE_H: u32 = 56;
-const BAR_W: u32 = 150;
-const MARGIN: u32 = 16;
+pub(super) const TITLE_H: u32 = 56;
+pub(super) const BAR_W: u32 = 150;
+pub(super) const MARGIN: u32 = 16;
 const X_AREA: u32 = 62;
-const Y_AREA: u32 = 84;
-const ROW_H: u32 = 30;
+pub(super) const Y_AREA: u32 = 84;
+pub(super) const ROW_H: u32 = 30;
 /// Subdivisions per cell of the field that level lines are drawn from (coarse grids).
 const SMOOTH_FACTOR: usize = 8;
 /// Grids of at most this many values per axis get a tick at every value.
@@ -67,14 +67,14 @@ fn is_log(v: &[f64]) -> bool {
 }
 
 /// One axis in drawing units: `log10` of the values on a log axis.
-struct AxisT {
+pub(super) struct AxisT {
     log: bool,
     u: Vec<f64>,
     edges: Vec<f64>,
 }
 
 impl AxisT {
-    fn new(v: &[f64]) -> Self {
+    pub(super) fn new(v: &[f64]) -> Self {
         let log = is_log(v);
         let u: Vec<f64> = v.iter().map(|&x| if log { x.log10() } else { x }).collect();
         let mut edges = Vec::with_capacity(u.len() + 1);
@@ -99,7 +99,7 @@ impl AxisT {
         AxisT { log, u, edges }
     }
 
-    fn range(&self) -> (f64, f64) {
+    pub(super) fn range(&self) -> (f64, f64) {
         (self.edges[0], self.edges[self.edges.len() - 1])
     }
 
@@ -134,14 +134,20 @@ impl AxisT {
 }
 
 /// Legend entries under the map.
-enum Entry {
+pub(super) enum Entry {
     Swatch(RGBColor, String),
     Line(Line, String),
 }
 
-struct Map<'a> {
-    title: &'a str,
-    m: &'a MapData,
+pub(super) struct Map<'a> {
+    pub(super) title: &'a str,
+    pub(super) m: &'a MapData,
+    /// The shade's colour scale (shared by the panels of small multiples).
+    pub(super) scale: Option<Scale>,
+    /// A caption over the chart (a panel of small multiples).
+    pub(super) caption: Option<String>,
+    /// Whether the x and y axes carry their descriptions (inner panels leave them out).
+    pub(super) desc: (bool, bool),
 }
 
 /// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
@@ -150,6 +156,113 @@ struct Map<'a> {
 /// (white halo, black line, one dash pattern per contour); a legend below the axes names the
 /// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
 pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
+    check_grids(stem, map)?;
+    write_figure(
+        stem,
+        &Map {
+            title,
+            m: map,
+            scale: shade_scale(&[map]),
+            caption: None,
+            desc: (true, true),
+        },
+    )
+}
+
+/// The colour scale of the shade over a set of maps (one map, or the panels of small
+/// multiples that share one colour bar), in drawing units (log10 on a log scale).
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Scale {
+    /// Colour bar label.
+    pub(super) label: String,
+    /// Range, drawing units.
+    pub(super) lo: f64,
+    pub(super) hi: f64,
+    /// Log colours.
+    pub(super) log: bool,
+}
+
+/// The nearest-rank `p`-th percentile of sorted `v` (non-empty).
+fn percentile(v: &[f64], p: f64) -> f64 {
+    let k = ((p / 100.0 * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    v[k - 1]
+}
+
+/// The shade's [`Scale`] over `maps` (the first one's label and [`ShadeScale`]): the given
+/// range, or the percentiles of the stable cells' values; `None` without a shaded stable cell.
+pub(super) fn shade_scale(maps: &[&MapData]) -> Option<Scale> {
+    let first = maps.first()?;
+    let (label, _) = first.shade.as_ref()?;
+    let sc = first.shade_scale;
+    let to_u = |x: f64| if sc.log { x.log10() } else { x };
+    let mut v: Vec<f64> = Vec::new();
+    for m in maps {
+        let Some((_, s)) = &m.shade else { continue };
+        for (iy, row) in m.outcome.iter().enumerate() {
+            for (ix, o) in row.iter().enumerate() {
+                let x = s[iy][ix];
+                if *o == Some(CellOutcome::Stable) && x.is_finite() && (!sc.log || x > 0.0) {
+                    v.push(to_u(x));
+                }
+            }
+        }
+    }
+    v.sort_by(f64::total_cmp);
+    let mut note = String::new();
+    let (mut lo, mut hi) = match sc.range {
+        Some((a, b)) => (to_u(a), to_u(b)),
+        None => {
+            if v.is_empty() {
+                return None;
+            }
+            let (p0, p1) = ShadeScale::PERCENTILES;
+            let (lo, hi) = (percentile(&v, p0), percentile(&v, p1));
+            if lo > v[0] || hi < v[v.len() - 1] {
+                note = format!(", colours span the {p0}nd–{p1}th percentile");
+            }
+            (lo, hi)
+        }
+    };
+    if hi - lo <= lo.abs() * 1e-9 {
+        let w = if lo == 0.0 { 1.0 } else { lo.abs() * 0.05 };
+        (lo, hi) = (lo - w, hi + w);
+    }
+    let log = if sc.log { ", log scale" } else { "" };
+    Some(Scale {
+        label: format!("{label}{log}{note}"),
+        lo,
+        hi,
+        log: sc.log,
+    })
+}
+
+impl Scale {
+    /// The colour of value `x` (shown units): the end colours beyond the range, the low end
+    /// for x <= 0 on a log scale.
+    pub(super) fn colour(&self, x: f64) -> RGBColor {
+        if x.is_nan() {
+            return blues(0.5);
+        }
+        let u = if self.log {
+            if x > 0.0 {
+                x.log10()
+            } else {
+                f64::NEG_INFINITY
+            }
+        } else {
+            x
+        };
+        let t = if u == f64::NEG_INFINITY {
+            0.0
+        } else {
+            (u - self.lo) / (self.hi - self.lo)
+        };
+        blues(t)
+    }
+}
+
+/// Checks that every grid of `map` is `ys` rows by `xs` columns.
+pub(super) fn check_grids(stem: &Path, map: &MapData) -> Result<(), Error> {
     let (nx, ny) = (map.xs.len(), map.ys.len());
     let grid_ok = |g: usize, row: &dyn Fn(usize) -> usize| g == ny && (0..ny).all(|k| row(k) == nx);
     if !grid_ok(map.outcome.len(), &|k| map.outcome[k].len()) {
@@ -175,39 +288,16 @@ pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Erro
             )));
         }
     }
-    write_figure(stem, &Map { title, m: map })
+    Ok(())
 }
 
 impl Map<'_> {
-    /// Finite range of the shade over stable cells.
-    fn shade_range(&self) -> Option<(String, f64, f64)> {
-        let (label, v) = self.m.shade.as_ref()?;
-        let mut lo = f64::INFINITY;
-        let mut hi = f64::NEG_INFINITY;
-        for (iy, row) in self.m.outcome.iter().enumerate() {
-            for (ix, o) in row.iter().enumerate() {
-                let x = v[iy][ix];
-                if *o == Some(CellOutcome::Stable) && x.is_finite() {
-                    lo = lo.min(x);
-                    hi = hi.max(x);
-                }
-            }
-        }
-        if !lo.is_finite() {
-            return None;
-        }
-        if hi - lo <= lo.abs() * 1e-9 {
-            let w = if lo == 0.0 { 1.0 } else { lo.abs() * 0.05 };
-            (lo, hi) = (lo - w, hi + w);
-        }
-        Some((label.clone(), lo, hi))
-    }
-
-    fn contour_style(k: usize) -> Line {
+    pub(super) fn contour_style(k: usize) -> Line {
         [Line::Solid, Line::Dashed, Line::DashDotted, Line::Dotted][k % 4]
     }
 
-    fn entries(&self, crossed: &[bool]) -> Vec<Entry> {
+    /// The legend: the outcomes (and "no case" when `no_case`), then the contours.
+    pub(super) fn entries(&self, crossed: &[bool], no_case: bool) -> Vec<Entry> {
         let shade = self.m.shade.as_ref().map(|s| s.0.as_str());
         let mut e = vec![Entry::Swatch(
             if shade.is_some() { blues(0.55) } else { STABLE },
@@ -219,7 +309,7 @@ impl Map<'_> {
         e.push(Entry::Swatch(UNSETTLED, "unsettled".into()));
         e.push(Entry::Swatch(DIVERGED, "diverged".into()));
         e.push(Entry::Swatch(TOUCHDOWN, "touchdown".into()));
-        if self.m.outcome.iter().flatten().any(|o| o.is_none()) {
+        if no_case {
             e.push(Entry::Swatch(NO_DATA, "no case".into()));
         }
         for (k, c) in self.m.contours.iter().enumerate() {
@@ -233,7 +323,7 @@ impl Map<'_> {
     }
 
     /// Lays the legend out in rows of width `w` (pixels): (row, x offset) per entry.
-    fn layout<DB: DrawingBackend>(
+    pub(super) fn layout<DB: DrawingBackend>(
         area: &DrawingArea<DB, Shift>,
         entries: &[Entry],
         w: i32,
@@ -286,18 +376,10 @@ impl Figure for Map<'_> {
         let (w, h) = root.dim_in_pixel();
         let ax = AxisT::new(&m.xs);
         let ay = AxisT::new(&m.ys);
-        // Level lines from the smoothed field (coarse grids), so they do not follow the cell
-        // staircase; the cells below stay as computed.
-        let lines: Vec<Vec<Vec<(f64, f64)>>> = m
-            .contours
-            .iter()
-            .map(|c| {
-                let (u, v, f) = smooth_field(&ax.u, &ay.u, &c.values, SMOOTH_FACTOR);
-                marching_squares(&u, &v, &f, c.level)
-            })
-            .collect();
+        let lines = self.contour_lines(&ax, &ay);
         let crossed: Vec<bool> = lines.iter().map(|l| !l.is_empty()).collect();
-        let entries = self.entries(&crossed);
+        let no_case = m.outcome.iter().flatten().any(|o| o.is_none());
+        let entries = self.entries(&crossed, no_case);
         let legend_w = w as i32 - Y_AREA as i32 - 2 * MARGIN as i32;
         let layout = Self::layout(root, &entries, legend_w);
         let rows = layout.last().map_or(1, |l| l.0 + 1) as u32;
@@ -313,29 +395,15 @@ impl Figure for Map<'_> {
                 .color(&BLACK)
                 .pos(Pos::new(HPos::Center, VPos::Center)),
         ))?;
-        let shade = self.shade_range();
         let (main, bar) = if m.shade.is_some() {
             let (a, b) = body.split_horizontally(w - BAR_W);
             (a, Some(b))
         } else {
             (body, None)
         };
-        let mut chart = self.axes(&main, &ax, &ay)?;
-        self.draw_cells(&mut chart, &ax, &ay, shade.as_ref())?;
-        let (px, py) = main.dim_in_pixel();
-        if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
-            draw_cell_grid(&mut chart, &ax, &ay)?;
-        }
-        draw_contours(&mut chart, &lines)?;
-        let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
-        chart.draw_series(std::iter::once(Rectangle::new(
-            [(x0, y0), (x1, y1)],
-            BLACK.stroke_width(1),
-        )))?;
-        // Tags after all lines, so that no line crosses a tag.
-        self.draw_level_tags(root, &chart, &lines)?;
-        if let (Some(bar), Some(shade)) = (bar, &shade) {
-            draw_colour_bar(&bar, shade)?;
+        self.draw_chart(root, &main, &ax, &ay, &lines)?;
+        if let (Some(bar), Some(scale)) = (bar, &self.scale) {
+            draw_colour_bar(&bar, scale)?;
         }
         draw_legend(&legend, &entries, &layout)?;
         root.present()?;
@@ -344,6 +412,49 @@ impl Figure for Map<'_> {
 }
 
 impl Map<'_> {
+    /// Level lines from the smoothed field (coarse grids), so they do not follow the cell
+    /// staircase; the cells below stay as computed.
+    pub(super) fn contour_lines(&self, ax: &AxisT, ay: &AxisT) -> Vec<Vec<Vec<(f64, f64)>>> {
+        self.m
+            .contours
+            .iter()
+            .map(|c| {
+                let (u, v, f) = smooth_field(&ax.u, &ay.u, &c.values, SMOOTH_FACTOR);
+                marching_squares(&u, &v, &f, c.level)
+            })
+            .collect()
+    }
+
+    /// The chart on `main`: axes, cells, cell grid, contours, frame, and (on `root`) the
+    /// level tags.
+    pub(super) fn draw_chart<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        main: &DrawingArea<DB, Shift>,
+        ax: &AxisT,
+        ay: &AxisT,
+        lines: &[Vec<Vec<(f64, f64)>>],
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        let m = self.m;
+        let mut chart = self.axes(main, ax, ay)?;
+        self.draw_cells(&mut chart, ax, ay)?;
+        let (px, py) = main.dim_in_pixel();
+        if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
+            draw_cell_grid(&mut chart, ax, ay)?;
+        }
+        draw_contours(&mut chart, lines)?;
+        let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(x0, y0), (x1, y1)],
+            BLACK.stroke_width(1),
+        )))?;
+        // Tags after all lines, so that no line crosses a tag.
+        self.draw_level_tags(root, &chart, lines)
+    }
+
     /// The chart over `main` with both axes labelled (a log axis says so).
     fn axes<'a, DB: DrawingBackend>(
         &self,
@@ -357,7 +468,11 @@ impl Map<'_> {
         let m = self.m;
         let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
         let (tx, ty) = (ax.ticks(), ay.ticks());
-        let mut chart = ChartBuilder::on(main)
+        let mut builder = ChartBuilder::on(main);
+        if let Some(c) = &self.caption {
+            builder.caption(c, (FAMILY, 18));
+        }
+        let mut chart = builder
             .margin(MARGIN)
             .x_label_area_size(X_AREA)
             .y_label_area_size(Y_AREA)
@@ -373,11 +488,18 @@ impl Map<'_> {
                 l.to_string()
             }
         };
+        let desc = |l: &str, log: bool, show: bool| {
+            if show {
+                log_note(l, log)
+            } else {
+                String::new()
+            }
+        };
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(log_note(&m.x_label, ax.log))
-            .y_desc(log_note(&m.y_label, ay.log))
+            .x_desc(desc(&m.x_label, ax.log, self.desc.0))
+            .y_desc(desc(&m.y_label, ay.log, self.desc.1))
             .x_label_formatter(&fx)
             .y_label_formatter(&fy)
             .label_style((FAMILY, 15))
@@ -392,15 +514,14 @@ impl Map<'_> {
         chart: &mut MapChart<'_, DB>,
         ax: &AxisT,
         ay: &AxisT,
-        shade: Option<&(String, f64, f64)>,
     ) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         let m = self.m;
         let shade_of = |ix: usize, iy: usize| -> RGBColor {
-            match (&m.shade, shade) {
-                (Some((_, v)), Some((_, lo, hi))) => blues((v[iy][ix] - lo) / (hi - lo)),
+            match (&m.shade, &self.scale) {
+                (Some((_, v)), Some(scale)) => scale.colour(v[iy][ix]),
                 _ => STABLE,
             }
         };
@@ -527,29 +648,41 @@ where
     Ok(())
 }
 
-/// The colour bar of the shade `(label, lo, hi)`.
-fn draw_colour_bar<DB: DrawingBackend>(
+/// The colour bar of the shade's [`Scale`] (log ticks on a log scale).
+pub(super) fn draw_colour_bar<DB: DrawingBackend>(
     bar: &DrawingArea<DB, Shift>,
-    (label, lo, hi): &(String, f64, f64),
+    scale: &Scale,
 ) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
-    let tb = linear_ticks(*lo, *hi, 8);
+    let (lo, hi) = (scale.lo, scale.hi);
+    let tb = if scale.log {
+        log_ticks(lo, hi, 8)
+    } else {
+        linear_ticks(lo, hi, 8)
+    };
     let mut cb = ChartBuilder::on(bar)
         .margin_top(MARGIN)
         .margin_bottom(MARGIN + X_AREA)
         .margin_left(6)
         .margin_right(MARGIN)
         .set_label_area_size(LabelAreaPosition::Right, 78)
-        .build_cartesian_2d(0.0..1.0, TickAxis::new(*lo, *hi, tb.clone()))?;
-    let fb = tick_format(&tb);
+        .build_cartesian_2d(0.0..1.0, TickAxis::new(lo, hi, tb.clone()))?;
+    let fb: Box<dyn Fn(&f64) -> String> = if scale.log {
+        Box::new(|u: &f64| {
+            let v = 10f64.powf(*u);
+            short_label(v, v.abs() * 1e-6)
+        })
+    } else {
+        Box::new(tick_format(&tb))
+    };
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
         .x_labels(0)
         .y_label_formatter(&fb)
-        .y_desc(label.as_str())
+        .y_desc(scale.label.as_str())
         .label_style((FAMILY, 14))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
@@ -563,14 +696,14 @@ where
         )
     }))?;
     cb.draw_series(std::iter::once(Rectangle::new(
-        [(0.0, *lo), (1.0, *hi)],
+        [(0.0, lo), (1.0, hi)],
         BLACK.stroke_width(1),
     )))?;
     Ok(())
 }
 
 /// The legend rows under the chart, as laid out by [`Map::layout`].
-fn draw_legend<DB: DrawingBackend>(
+pub(super) fn draw_legend<DB: DrawingBackend>(
     legend: &DrawingArea<DB, Shift>,
     entries: &[Entry],
     layout: &[(i32, i32)],
@@ -631,6 +764,44 @@ mod tests {
         assert!(is_log(&geo));
         assert!(!is_log(&lin));
         assert!(!is_log(&[1.0, 100.0]));
+    }
+
+    /// The default colour range is the nearest-rank 2nd-98th percentile of the stable cells:
+    /// one 900 µm outlier among 99 cells of 1..99 µm leaves the range at 2..98 µm (and the
+    /// bar says so); with 40 cells the percentiles are the extremes, nothing is left out and
+    /// the bar says nothing. A given log range is kept, in log10 units.
+    #[test]
+    fn robust_default_range() {
+        let map = |v: Vec<f64>| MapData {
+            x_label: "x".into(),
+            y_label: "y".into(),
+            xs: (0..v.len()).map(|k| k as f64).collect(),
+            ys: vec![0.0],
+            outcome: vec![vec![Some(CellOutcome::Stable); v.len()]],
+            shade: Some(("orbit (µm)".into(), vec![v])),
+            shade_scale: ShadeScale::default(),
+            contours: vec![],
+        };
+        let mut v: Vec<f64> = (1..=99).map(f64::from).collect();
+        v.push(900.0);
+        let s = shade_scale(&[&map(v)]).unwrap();
+        println!("100 cells, one outlier: {} .. {} ({})", s.lo, s.hi, s.label);
+        assert_eq!((s.lo, s.hi), (2.0, 98.0));
+        assert!(s.label.ends_with("colours span the 2nd–98th percentile"));
+        let s = shade_scale(&[&map((1..=40).map(f64::from).collect())]).unwrap();
+        println!("40 cells: {} .. {} ({})", s.lo, s.hi, s.label);
+        assert_eq!((s.lo, s.hi, s.label.as_str()), (1.0, 40.0, "orbit (µm)"));
+        let mut m = map(vec![1.0, 10.0]);
+        m.shade_scale = ShadeScale {
+            log: true,
+            range: Some((0.1, 100.0)),
+        };
+        let s = shade_scale(&[&m]).unwrap();
+        println!("log range: {} .. {} ({})", s.lo, s.hi, s.label);
+        assert!((s.lo + 1.0).abs() < 1e-12 && (s.hi - 2.0).abs() < 1e-12);
+        assert_eq!(s.label, "orbit (µm), log scale");
+        assert_eq!(s.colour(1e-3), blues(0.0));
+        assert_eq!(s.colour(-1.0), blues(0.0));
     }
 
     /// The colour scale runs from light to dark, monotonically darker.

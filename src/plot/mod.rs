@@ -6,7 +6,10 @@
 //! - [`stability_map`]: outcome of every cell of a two-axis grid, stable cells shaded by a
 //!   metric, and level lines ([`contour::marching_squares`]) such as the linear stability
 //!   boundary and the ISO 14839-3 zone limits.
-//! - [`sweep_dir`]: the maps of a finished sweep folder (`rotorsweep plot DIR`).
+//! - [`stability_panels`]: small multiples of maps, one per value of a third axis, with
+//!   shared axes and one shared colour bar.
+//! - [`sweep_dir`]: the maps, small multiples and line plots of a finished sweep folder
+//!   (`rotorsweep plot DIR`).
 //! - [`trace_picture`]: orbits, displacements, forces and currents of one trace
 //!   (`rotorsweep plot TRACE.csv`).
 //!
@@ -16,11 +19,13 @@
 pub mod contour;
 mod lines;
 mod map;
+mod map_panels;
 pub mod sweep_dir;
 mod trace;
 
 pub use lines::line_panels;
 pub use map::stability_map;
+pub use map_panels::stability_panels;
 pub use trace::trace_picture;
 
 use crate::error::Error;
@@ -72,6 +77,12 @@ pub enum Line {
     /// A solid line with open circles at the points (at most about 40 circles are drawn on a
     /// long series, evenly spaced, so they stay legible).
     LineMarkers,
+    /// Filled triangles at the points, no line (outcome markers of line plots).
+    Triangles,
+    /// Filled squares at the points, no line.
+    Squares,
+    /// Crosses at the points, no line.
+    Crosses,
 }
 
 /// A series' look: line kind and colour (an index into a colour-blind-safe palette, Okabe–Ito;
@@ -176,8 +187,27 @@ pub struct MapData {
     pub outcome: Vec<Vec<Option<CellOutcome>>>,
     /// A metric shading the stable cells: (label with unit, `values[iy][ix]`).
     pub shade: Option<(String, Vec<Vec<f64>>)>,
+    /// The shade's colour scale and range.
+    pub shade_scale: ShadeScale,
     /// Level lines drawn over the cells.
     pub contours: Vec<Contour>,
+}
+
+/// The colour scale of a map's shade: linear or log, over a given range or (default) the
+/// [`ShadeScale::PERCENTILES`] of the stable cells' values (nearest rank), so that a few
+/// extreme cells do not wash out the rest; cells beyond the range take the end colours, and
+/// the colour bar says when the range leaves cells out.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ShadeScale {
+    /// Colours linear in log10 of the value (values <= 0 take the low end).
+    pub log: bool,
+    /// The colour range (shown units); `None`: the percentiles.
+    pub range: Option<(f64, f64)>,
+}
+
+impl ShadeScale {
+    /// The default range: these percentiles of the stable cells.
+    pub const PERCENTILES: (f64, f64) = crate::sweep::maps_spec::PERCENTILES;
 }
 
 /// `stem` + `.ext` (the stem may hold dots, so no `with_extension`).
@@ -443,7 +473,12 @@ pub(crate) fn pattern(line: Line) -> Option<&'static [f64]> {
         Line::Dashed => Some(&[12.0, 7.0]),
         Line::DashDotted => Some(&[14.0, 5.0, 3.0, 5.0]),
         Line::Dotted => Some(&[3.0, 4.0]),
-        Line::Solid | Line::Markers | Line::LineMarkers => None,
+        Line::Solid
+        | Line::Markers
+        | Line::LineMarkers
+        | Line::Triangles
+        | Line::Squares
+        | Line::Crosses => None,
     }
 }
 

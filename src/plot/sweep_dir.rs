@@ -9,11 +9,15 @@
 //! them, are the maximum over the other axes (the worst case): `max_re_eig_per_s` at 0 (the
 //! linear stability boundary) and `sensitivity_peak_db` at the ISO 14839-3 zone limits.
 
-use super::{Contour, MapData, stability_map};
-use crate::case::Scenario;
+use super::{
+    Contour, Line, MapData, Panel, Series, ShadeScale, Style, line_panels, stability_map,
+    stability_panels,
+};
 use crate::error::Error;
+use crate::metrics::Outcome;
 use crate::sweep::cases::Finished;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
+use crate::sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
 use crate::sweep::params::{self, Value};
 use crate::sweep::plan::Plan;
 use std::path::{Path, PathBuf};
@@ -43,6 +47,101 @@ pub struct SweepMap {
     pub title: String,
     /// The data.
     pub data: MapData,
+}
+
+/// One picture of a sweep folder.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SweepPicture {
+    /// A worst-case map, `map_<p1>__<p2>`.
+    Map(SweepMap),
+    /// Small multiples `map_<p1>__<p2>__panels_<p3>`: (caption, map) per value of p3.
+    Panels {
+        /// File stem.
+        stem: String,
+        /// Picture title.
+        title: String,
+        /// The panels.
+        panels: Vec<(String, MapData)>,
+    },
+    /// A line plot `lines_<axis>` (or `lines_<axis>__by_<by>`), one panel per metric.
+    Lines {
+        /// File stem.
+        stem: String,
+        /// Picture title.
+        title: String,
+        /// The panels.
+        panels: Vec<Panel>,
+    },
+}
+
+impl SweepPicture {
+    /// The file stem.
+    pub fn stem(&self) -> &str {
+        match self {
+            SweepPicture::Map(m) => &m.stem,
+            SweepPicture::Panels { stem, .. } | SweepPicture::Lines { stem, .. } => stem,
+        }
+    }
+}
+
+/// `plot` flags that override the sweep file's picture keys (checked by the command line).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlotOptions {
+    /// Shade every map by this numeric `cases.csv` column.
+    pub shade: Option<String>,
+    /// Colour scale of every map.
+    pub scale: Option<ColourScale>,
+    /// Colour range of every map, in the shade column's unit.
+    pub range: Option<(f64, f64)>,
+    /// Small multiples of every map over this axis.
+    pub panels: Option<String>,
+    /// The metrics of every line plot.
+    pub metrics: Option<Vec<String>>,
+}
+
+/// Label (with the shown unit) and the factor from the `cases.csv` value to the shown value
+/// of a numeric column: a parameter's from the parameter table, lengths in mm, times in ms,
+/// else the unit its name ends in.
+pub fn column_label(name: &str) -> (String, f64) {
+    if params::spec(name).is_some() {
+        return param_label(name);
+    }
+    let known: &[(&str, &str)] = &[
+        ("peak_x_a_m", "peak x_A"),
+        ("final_x_a_m", "final x_A"),
+        ("peak_orbit_a_m", "peak orbit A"),
+        ("peak_orbit_b_m", "peak orbit B"),
+        ("final_orbit_a_m", "final orbit A"),
+        ("final_orbit_b_m", "final orbit B"),
+        ("max_current_a", "max coil current"),
+        ("rms_control_current_a", "RMS control current"),
+        ("settling_time_s", "settling time"),
+        ("sensitivity_peak_db", "peak sensitivity"),
+        ("max_re_eig_per_s", "max Re(eig)"),
+    ];
+    let text = known
+        .iter()
+        .find(|k| k.0 == name)
+        .map_or(name, |k| k.1)
+        .to_string();
+    let units: &[(&str, &str, f64)] = &[
+        ("_per_s", "1/s", 1.0),
+        ("_kgm2", "kg m²", 1.0),
+        ("_kgm", "kg m", 1.0),
+        ("_kg", "kg", 1.0),
+        ("_db", "dB", 1.0),
+        ("_hz", "Hz", 1.0),
+        ("_rpm", "rpm", 1.0),
+        ("_m", "mm", 1e3),
+        ("_s", "ms", 1e3),
+        ("_a", "A", 1.0),
+        ("_n", "N", 1.0),
+    ];
+    match units.iter().find(|u| name.ends_with(u.0)) {
+        Some((_, unit, f)) => (format!("{text} ({unit})"), *f),
+        None if name == "max_rpm" => (format!("{text} (rpm)"), 1.0),
+        None => (text, 1.0),
+    }
 }
 
 /// One picture axis: the sorted unique shown values, per axis index its position among them,
@@ -88,31 +187,103 @@ fn plot_axis(plan: &Plan, a: usize) -> PlotAxis {
     }
 }
 
+/// One accumulator's role.
+enum Job {
+    Map(MapSpec, String),
+    Panels(MapSpec, String, usize),
+    Lines(LineSpec),
+}
+
 /// Reads `dir` (a finished sweep folder: `sweep.toml`, `cases.csv`, `summary.json`) into its
-/// maps. Bad input (no such folder, no `cases.csv`, an unfinished or sharded run, a sweep
-/// without maps, a malformed row) is an input error naming the file.
-pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
+/// pictures: per map entry the worst-case map and, when it has a panel axis
+/// ([`Panels`]), small multiples; per line entry a line plot. Bad input (no such folder, no
+/// `cases.csv`, an unfinished or sharded run, a sweep with no map and no line plot, a column
+/// or axis that is not there, a malformed row) is an input error naming the file or flag.
+pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture>, Error> {
     let folder = Finished::open(dir)?;
     let plan = &folder.plan;
-    if plan.maps.is_empty() {
+    if plan.pictures.maps.is_empty() && plan.pictures.lines.is_empty() {
         return Err(Error::Input(format!(
-            "{}: the sweep names no maps (add e.g. maps = [[\"p_a_per_m\", \"d_as_per_m\"]] to the sweep file)",
+            "{}: the sweep names no maps and has more than one varying axis (add e.g. maps = [[\"p_a_per_m\", \"d_as_per_m\"]] or lines = [{{ axis = \"force_n\" }}] to the sweep file)",
             dir.join("sweep.toml").display()
         )));
     }
     let mut rd = folder.cases()?;
     let header = rd.header()?.clone();
-    let shade = match plan.scenario {
-        Scenario::Step => ("peak_x_a_m", "peak x_A (mm)"),
-        Scenario::Unbalance => ("final_orbit_b_m", "final orbit B (mm)"),
+    let panel_axis = match &opts.panels {
+        None => None,
+        Some(p) => Some(plan.axis_of(p).ok_or_else(|| {
+            Error::Input(format!(
+                "--panels {p}: not an axis of {}; axes are: {}",
+                dir.join("sweep.toml").display(),
+                plan.axes
+                    .iter()
+                    .map(|a| a.param)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?),
     };
-    header.col(shade.0)?;
-    let mut maps: Vec<MapAcc> = plan
-        .maps
-        .iter()
-        .map(|&(a1, a2)| MapAcc::new(plan, a1, a2, &header))
-        .collect::<Result<_, _>>()?;
-    map::reduce(plan, &mut rd, 0, &mut maps, |_, _| {})?;
+    let mut jobs = Vec::new();
+    let mut accs = Vec::new();
+    for spec in &plan.pictures.maps {
+        let mut spec = spec.clone();
+        let sh = &mut spec.shading;
+        if let Some(c) = &opts.shade {
+            sh.column = Some(c.clone());
+        }
+        if let Some(s) = opts.scale {
+            sh.scale = s;
+        }
+        if opts.range.is_some() {
+            sh.range = opts.range;
+        }
+        if let Some(p) = panel_axis {
+            spec.panels = Panels::Axis(p);
+        }
+        let col = sh
+            .column
+            .clone()
+            .unwrap_or_else(|| maps_spec::default_shade(plan.scenario).to_string());
+        let (a1, a2) = spec.axes;
+        let third = match spec.panels {
+            Panels::Axis(p) if p == a1 || p == a2 => {
+                return Err(Error::Input(format!(
+                    "--panels {}: an axis of the map {} x {} itself; name a third axis",
+                    plan.axes[p].param, plan.axes[a1].param, plan.axes[a2].param
+                )));
+            }
+            Panels::Axis(p) => Some(p),
+            Panels::Auto => {
+                let others: Vec<usize> = (0..plan.axes.len())
+                    .filter(|&k| k != a1 && k != a2)
+                    .collect();
+                match others[..] {
+                    [p] if (2..=maps_spec::AUTO_PANELS).contains(&plan.axes[p].axis.len()) => {
+                        Some(p)
+                    }
+                    _ => None,
+                }
+            }
+        };
+        accs.push(MapAcc::new(plan, a1, a2, &header)?.keep(&[&col], &header)?);
+        jobs.push(Job::Map(spec.clone(), col.clone()));
+        if let Some(p) = third {
+            accs.push(MapAcc::group(plan, &[p, a1, a2], &header)?.keep(&[&col], &header)?);
+            jobs.push(Job::Panels(spec, col, p));
+        }
+    }
+    for spec in &plan.pictures.lines {
+        let mut spec = spec.clone();
+        if let Some(m) = &opts.metrics {
+            spec.metrics = m.clone();
+        }
+        let group: Vec<usize> = spec.by.into_iter().chain([spec.axis]).collect();
+        let cols: Vec<&str> = spec.metrics.iter().map(String::as_str).collect();
+        accs.push(MapAcc::group(plan, &group, &header)?.keep(&cols, &header)?);
+        jobs.push(Job::Lines(spec));
+    }
+    map::reduce(plan, &mut rd, 0, &mut accs, |_, _| {})?;
     if rd.rows() != plan.n_cases {
         return Err(Error::Input(format!(
             "{}: {} rows, the sweep has {} cases",
@@ -125,28 +296,231 @@ pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
         .iter()
         .map(|c| header.find(c).is_some())
         .collect();
-    Ok(maps
-        .iter()
-        .map(|m| picture(plan, m, shade, &contours))
+    let mut seen = std::collections::HashSet::new();
+    Ok(jobs
+        .into_iter()
+        .zip(&accs)
+        .map(|(job, acc)| match job {
+            Job::Map(spec, col) => {
+                let cells: Vec<Option<&Cell>> = acc.cells().iter().map(Option::as_ref).collect();
+                SweepPicture::Map(SweepMap {
+                    stem: map_stem(plan, &spec),
+                    title: title(plan, &[spec.axes.0, spec.axes.1]),
+                    data: picture(plan, spec.axes, &cells, &shade(&spec, &col), &contours),
+                })
+            }
+            Job::Panels(spec, col, p) => {
+                let (a1, a2) = spec.axes;
+                let n = (plan.axes[a1].axis.len() * plan.axes[a2].axis.len()) as usize;
+                let sh = shade(&spec, &col);
+                let panels = acc
+                    .cells()
+                    .chunks(n)
+                    .enumerate()
+                    .map(|(k, chunk)| {
+                        let cells: Vec<Option<&Cell>> = chunk.iter().map(Option::as_ref).collect();
+                        (
+                            panel_caption(plan, p, k as u64),
+                            picture(plan, spec.axes, &cells, &sh, &contours),
+                        )
+                    })
+                    .collect();
+                let mut t = title(plan, &[a1, a2, p]);
+                t = t.replacen(
+                    " sweep outcome",
+                    &format!(" sweep outcome by {}", plan.axes[p].param),
+                    1,
+                );
+                SweepPicture::Panels {
+                    stem: format!("{}__panels_{}", map_stem(plan, &spec), plan.axes[p].param),
+                    title: t,
+                    panels,
+                }
+            }
+            Job::Lines(spec) => line_picture(plan, &spec, acc),
+        })
+        // Two entries that come out alike (say after --shade) give one picture.
+        .filter(|p| seen.insert(p.stem().to_string()))
         .collect())
 }
 
-/// The picture of one reduced map: cells placed on the sorted axis values (axis indices with
-/// equal values fall on one picture cell, reduced again), the stable cells shaded by `shade`
-/// (mm), the level lines of the [`MAX_COLUMNS`] present in `cases.csv`.
-fn picture(plan: &Plan, m: &MapAcc, shade: (&str, &str), contours: &[bool]) -> SweepMap {
-    let (a1, a2) = m.axes;
+/// The maps of `dir` only (the worst-case maps, as `rotorsweep sweep` writes their CSV).
+pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
+    Ok(sweep_pictures(dir, &PlotOptions::default())?
+        .into_iter()
+        .filter_map(|p| match p {
+            SweepPicture::Map(m) => Some(m),
+            _ => None,
+        })
+        .collect())
+}
+
+/// `map_<p1>__<p2>`, and `__shade_<column>` when the entry (or `--shade`) names its shade
+/// column.
+fn map_stem(plan: &Plan, spec: &MapSpec) -> String {
+    let (a1, a2) = spec.axes;
+    let mut s = format!("map_{}__{}", plan.axes[a1].param, plan.axes[a2].param);
+    if let Some(c) = &spec.shading.column {
+        s.push_str(&format!("__shade_{c}"));
+    }
+    s
+}
+
+/// `<param> = <value>` of value `k` of axis `a`.
+fn panel_caption(plan: &Plan, a: usize, k: u64) -> String {
+    let ax = &plan.axes[a];
+    let v = match ax.axis.value(k) {
+        Value::Num(x) => crate::util::fmt_f64(x),
+        Value::Material(m) => m.name().to_string(),
+    };
+    format!("{} = {v}", ax.param)
+}
+
+/// The shade of a map: (cases.csv column, shown label, factor, scale).
+struct Shade {
+    label: String,
+    factor: f64,
+    scale: ShadeScale,
+}
+
+fn shade(spec: &MapSpec, col: &str) -> Shade {
+    let (label, factor) = column_label(col);
+    let sh = &spec.shading;
+    Shade {
+        label,
+        factor,
+        scale: ShadeScale {
+            log: sh.scale == ColourScale::Log,
+            range: sh.range.map(|(a, b)| (a * factor, b * factor)),
+        },
+    }
+}
+
+/// The line plot of one [`LineSpec`]: one panel per metric against the axis, one line per
+/// value of `by`, the stable points as open circles on the line and the other outcomes marked
+/// (unsettled triangles, diverged crosses, touchdown squares; a point without a value drawn
+/// at the panel's lowest value).
+fn line_picture(plan: &Plan, spec: &LineSpec, acc: &MapAcc) -> SweepPicture {
+    let x = plot_axis(plan, spec.axis);
+    let nx = plan.axes[spec.axis].axis.len() as usize;
+    let n_by = spec.by.map_or(1, |b| plan.axes[b].axis.len() as usize);
+    let cells = acc.cells();
+    let mut panels = Vec::new();
+    for (m, metric) in spec.metrics.iter().enumerate() {
+        let (y_label, factor) = column_label(metric);
+        let mut series = Vec::new();
+        let mut marks: [Vec<(f64, f64, bool)>; 3] = Default::default();
+        let mut lowest = f64::INFINITY;
+        for b in 0..n_by {
+            let mut pts: Vec<(f64, f64)> = Vec::new();
+            for i in 0..nx {
+                let Some(c) = &cells[b * nx + i] else {
+                    continue;
+                };
+                let y = c.kept[m] * factor;
+                let xv = x.values[x.pos[i]];
+                if y.is_finite() {
+                    lowest = lowest.min(y);
+                }
+                pts.push((xv, y));
+                let k = match c.outcome {
+                    Outcome::Stable => continue,
+                    Outcome::Unsettled => 0,
+                    Outcome::Diverged => 1,
+                    Outcome::Touchdown => 2,
+                };
+                marks[k].push((xv, y, y.is_finite()));
+            }
+            pts.sort_by(|p, q| p.0.total_cmp(&q.0));
+            let label = match spec.by {
+                Some(a) => panel_caption(plan, a, b as u64),
+                None => String::new(),
+            };
+            let colour = [0, 2, 5, 6, 7, 3][b % 6];
+            series.push(Series {
+                label,
+                x: pts.iter().map(|p| p.0).collect(),
+                y: pts.iter().map(|p| p.1).collect(),
+                style: Style::line_markers(colour),
+            });
+        }
+        if !lowest.is_finite() {
+            lowest = 0.0;
+        }
+        for (k, (name, line, colour)) in [
+            ("unsettled", Line::Triangles, 4),
+            ("diverged", Line::Crosses, 3),
+            ("touchdown", Line::Squares, 1),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            if marks[k].is_empty() {
+                continue;
+            }
+            let moved = marks[k].iter().any(|p| !p.2);
+            series.push(Series {
+                label: if moved {
+                    format!("{name} (no value: at the lowest)")
+                } else {
+                    name.to_string()
+                },
+                x: marks[k].iter().map(|p| p.0).collect(),
+                y: marks[k]
+                    .iter()
+                    .map(|p| if p.2 { p.1 } else { lowest })
+                    .collect(),
+                style: Style::new(line, colour),
+            });
+        }
+        panels.push(Panel {
+            title: format!("({}) {y_label}", (b'a' + m as u8) as char),
+            x_label: x.label.clone(),
+            y_label,
+            series,
+            equal_axes: false,
+        });
+    }
+    let mut axes = vec![spec.axis];
+    let mut stem = format!("lines_{}", plan.axes[spec.axis].param);
+    if let Some(b) = spec.by {
+        axes.push(b);
+        stem.push_str(&format!("__by_{}", plan.axes[b].param));
+    }
+    let t = title(plan, &axes).replacen(
+        " sweep outcome",
+        &format!(" sweep against {}", plan.axes[spec.axis].param),
+        1,
+    );
+    SweepPicture::Lines {
+        stem,
+        title: t,
+        panels,
+    }
+}
+
+/// The picture of one reduced map (`cells`, p1 index slowest): cells placed on the sorted axis
+/// values (axis indices with equal values fall on one picture cell, reduced again), the
+/// stable cells shaded by the kept column, the level lines of the [`MAX_COLUMNS`] present
+/// in `cases.csv`.
+fn picture(
+    plan: &Plan,
+    (a1, a2): (usize, usize),
+    m: &[Option<&Cell>],
+    shade: &Shade,
+    contours: &[bool],
+) -> MapData {
     // p1 on x, p2 on y.
     let (x, y) = (plot_axis(plan, a1), plot_axis(plan, a2));
     let (nx, ny) = (x.values.len(), y.values.len());
     let len2 = plan.axes[a2].axis.len() as usize;
     let mut cells: Vec<Option<Cell>> = vec![None; nx * ny];
-    for (k, c) in m.cells().iter().enumerate() {
+    for (k, c) in m.iter().enumerate() {
         let Some(c) = c else { continue };
         let j = y.pos[k % len2] * nx + x.pos[k / len2];
         match &mut cells[j] {
             Some(have) => have.merge(c),
-            none => *none = Some(c.clone()),
+            none => *none = Some((*c).clone()),
         }
     }
     let grid = |f: &dyn Fn(&Cell) -> f64| -> Vec<Vec<f64>> {
@@ -175,34 +549,31 @@ fn picture(plan: &Plan, m: &MapAcc, shade: (&str, &str), contours: &[bool]) -> S
             });
         }
     }
-    SweepMap {
-        stem: m.stem(),
-        title: title(plan, a1, a2),
-        data: MapData {
-            x_label: x.label,
-            y_label: y.label,
-            outcome: (0..ny)
-                .map(|iy| {
-                    (0..nx)
-                        .map(|ix| cells[iy * nx + ix].as_ref().map(|c| c.outcome))
-                        .collect()
-                })
-                .collect(),
-            shade: Some((shade.1.to_string(), grid(&|c| c.metric(shade.0) * 1e3))),
-            contours: lines,
-            xs: x.values,
-            ys: y.values,
-        },
+    MapData {
+        x_label: x.label,
+        y_label: y.label,
+        outcome: (0..ny)
+            .map(|iy| {
+                (0..nx)
+                    .map(|ix| cells[iy * nx + ix].as_ref().map(|c| c.outcome))
+                    .collect()
+            })
+            .collect(),
+        shade: Some((shade.label.clone(), grid(&|c| c.kept[0] * shade.factor))),
+        shade_scale: shade.scale,
+        contours: lines,
+        xs: x.values,
+        ys: y.values,
     }
 }
 
-/// `<name>: <scenario> sweep outcome (worst case over <the other axes>)`.
-fn title(plan: &Plan, a1: usize, a2: usize) -> String {
+/// `<name>: <scenario> sweep outcome (worst case over <the axes not in `shown`>)`.
+fn title(plan: &Plan, shown: &[usize]) -> String {
     let others: Vec<&str> = plan
         .axes
         .iter()
         .enumerate()
-        .filter(|(k, _)| *k != a1 && *k != a2)
+        .filter(|(k, _)| !shown.contains(k))
         .map(|(_, x)| x.param)
         .collect();
     let mut title = format!("{}: {} sweep outcome", plan.name, plan.scenario.name());
@@ -212,16 +583,29 @@ fn title(plan: &Plan, a1: usize, a2: usize) -> String {
     title
 }
 
-/// Renders every map of the sweep folder `dir` into `out` (created if missing) as
-/// `map_<p1>__<p2>.png` and `.svg`; returns the stems written. Nothing is written when `dir`
-/// is bad input.
+/// Renders every picture of the sweep folder `dir` into `out` (created if missing) as
+/// `<stem>.png` and `.svg`; returns the stems written. Nothing is written when `dir` is bad
+/// input.
 pub fn plot_sweep_dir(dir: &Path, out: &Path) -> Result<Vec<PathBuf>, Error> {
-    let maps = sweep_maps(dir)?;
+    plot_sweep_dir_with(dir, out, &PlotOptions::default())
+}
+
+/// [`plot_sweep_dir`] with the `plot` flags `opts`.
+pub fn plot_sweep_dir_with(
+    dir: &Path,
+    out: &Path,
+    opts: &PlotOptions,
+) -> Result<Vec<PathBuf>, Error> {
+    let pictures = sweep_pictures(dir, opts)?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     let mut written = Vec::new();
-    for m in &maps {
-        let stem = out.join(&m.stem);
-        stability_map(&stem, &m.title, &m.data)?;
+    for p in &pictures {
+        let stem = out.join(p.stem());
+        match p {
+            SweepPicture::Map(m) => stability_map(&stem, &m.title, &m.data)?,
+            SweepPicture::Panels { title, panels, .. } => stability_panels(&stem, title, panels)?,
+            SweepPicture::Lines { title, panels, .. } => line_panels(&stem, title, panels)?,
+        }
         written.push(stem);
     }
     Ok(written)

@@ -6,7 +6,7 @@
 //! name = "gains_map"
 //! scenario = "step"                  # step | unbalance
 //! combine = "grid"                   # grid | zip | lhs (then lhs = { n = 100, seed = 1 })
-//! maps = [["p_a_per_m", "d_as_per_m"]]
+//! maps = [["p_a_per_m", "d_as_per_m"]]  # or tables, and lines = [...]: see maps_spec
 //! linear = true                      # linear-analysis columns (default true)
 //! [base]                             # any case parameter; the rest keep MODEL.md defaults
 //! force_n = 100.0
@@ -31,13 +31,14 @@ use toml::Spanned;
 pub const MAX_CASES: u64 = 1 << 40;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 7] = [
+pub const TOP_LEVEL: [&str; 8] = [
     "name",
     "description",
     "scenario",
     "combine",
     "lhs",
     "maps",
+    "lines",
     "linear",
 ];
 
@@ -59,9 +60,12 @@ pub struct RawSweep {
     /// Latin hypercube settings.
     #[serde(default)]
     pub lhs: Option<Spanned<RawLhs>>,
-    /// Pairs of axis parameters to map.
+    /// Maps: pairs of axis parameters or tables (checked by [`super::maps_spec::check`]).
     #[serde(default)]
-    pub maps: Vec<Spanned<Vec<Spanned<String>>>>,
+    pub maps: Vec<Spanned<toml::Value>>,
+    /// Line plots (checked by [`super::maps_spec::check`]).
+    #[serde(default)]
+    pub lines: Vec<Spanned<toml::Value>>,
     /// Whether rows get the linear-analysis columns (default true; ~2 ms a standstill case,
     /// ~17 ms spinning, on one core).
     #[serde(default)]
@@ -455,43 +459,9 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         }
     };
 
-    let mut maps = Vec::new();
-    for m in &raw.maps {
-        let ml = line(m.span());
-        let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
-        let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
-        let [p1, p2] = pair[..] else {
-            return Err(err(
-                ml,
-                format!("maps: each map is a pair of axis parameters, found {pair:?}"),
-            ));
-        };
-        let find = |p: &str| {
-            axes.iter().position(|a| a.param == p).ok_or_else(|| {
-                err(
-                    ml,
-                    format!("maps: \"{p}\" is not an axis of this sweep; axes are: {names}"),
-                )
-            })
-        };
-        let (a1, a2) = (find(p1)?, find(p2)?);
-        if a1 == a2 {
-            return Err(err(
-                ml,
-                format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
-            ));
-        }
-        if combine != Combine::Grid {
-            return Err(err(
-                ml,
-                format!(
-                    "maps need combine = \"grid\" (combine is \"{}\")",
-                    combine.name()
-                ),
-            ));
-        }
-        maps.push((a1, a2));
-    }
+    let pictures = super::maps_spec::check(&raw.maps, &raw.lines, &axes, combine, scenario, line)
+        .map_err(|(l, m)| err(l, m))?;
+    let maps = pictures.maps.iter().map(|m| m.axes).collect();
 
     Ok(Plan {
         path: path.to_path_buf(),
@@ -502,6 +472,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         axes,
         combine,
         maps,
+        pictures,
         n_cases,
         linear: raw.linear.unwrap_or(true),
     })

@@ -6,6 +6,9 @@
 //! as `cases.csv` wrote them, and the maximum over all its cases of the linear columns
 //! [`MAX_COLUMNS`] that the file has (NaN ignored).
 //!
+//! The same reduction over other grouping axes ([`MapAcc::group`]) gives the panels of small
+//! multiples (p3, p1, p2) and the points of line plots (by, axis).
+//!
 //! `map_<p1>__<p2>.csv` ([`MapAcc::csv`]) is the long form `p1,p2,outcome,<metrics>`, p1
 //! varying slowest; `rotorsweep plot` draws the same cells ([`crate::plot::sweep_dir`]).
 
@@ -37,12 +40,15 @@ pub struct Cell {
     pub outcome: Outcome,
     /// Its peak displacement (m; infinity for NaN).
     pub peak: f64,
-    /// Its p1 and p2 values as written.
-    pub p: (String, String),
+    /// Its values of the grouping axes as written (p1, p2 for a map).
+    pub p: Vec<String>,
     /// `outcome,<metrics>` as written.
     pub tail: String,
     /// Per [`MAX_COLUMNS`] entry: the maximum over the cell's cases (NaN: none or absent).
     pub max: [f64; MAX_COLUMNS.len()],
+    /// The worst case's values of the columns asked for with [`MapAcc::keep`], in that order
+    /// (NaN where not a number).
+    pub kept: Vec<f64>,
 }
 
 impl Cell {
@@ -74,46 +80,75 @@ impl Cell {
     }
 }
 
-/// A map being accumulated from `cases.csv` rows.
+/// A reduction being accumulated from `cases.csv` rows: one cell per combination of the
+/// grouping axes' indices (a map: the pair (p1, p2); a line plot: its axis and the axis of
+/// its lines; small multiples: p1, p2 and the panel axis), the other axes reduced to their
+/// worst case.
 #[derive(Debug)]
 pub struct MapAcc {
-    /// The two axes (indices into the plan's axes).
-    pub axes: (usize, usize),
-    names: (&'static str, &'static str),
-    cols: (usize, usize),
+    /// The grouping axes (indices into the plan's axes), slowest first.
+    pub axes: Vec<usize>,
+    names: Vec<&'static str>,
+    cols: Vec<usize>,
+    lens: Vec<u64>,
     peak_cols: (usize, usize),
     tail_cols: Vec<usize>,
     max_cols: [Option<usize>; MAX_COLUMNS.len()],
-    len2: u64,
+    kept_cols: Vec<usize>,
     cells: Vec<Option<Cell>>,
 }
 
 impl MapAcc {
     /// A map of axes `a1` × `a2` of `plan` reading rows with columns `header`.
     pub fn new(plan: &Plan, a1: usize, a2: usize, header: &Header) -> Result<Self, Error> {
-        let (n1, n2) = (plan.axes[a1].param, plan.axes[a2].param);
+        Self::group(plan, &[a1, a2], header)
+    }
+
+    /// A reduction over the grouping axes `axes` (slowest first) of `plan`.
+    pub fn group(plan: &Plan, axes: &[usize], header: &Header) -> Result<Self, Error> {
         let mut tail_cols = vec![header.col("outcome")?];
         for m in METRIC_NAMES {
             tail_cols.push(header.col(m)?);
         }
-        let len1 = plan.axes[a1].axis.len();
-        let len2 = plan.axes[a2].axis.len();
+        let names: Vec<&'static str> = axes.iter().map(|&a| plan.axes[a].param).collect();
+        let lens: Vec<u64> = axes.iter().map(|&a| plan.axes[a].axis.len()).collect();
         Ok(MapAcc {
-            axes: (a1, a2),
-            names: (n1, n2),
-            cols: (header.col(n1)?, header.col(n2)?),
+            axes: axes.to_vec(),
+            cols: names
+                .iter()
+                .map(|n| header.col(n))
+                .collect::<Result<_, _>>()?,
+            names,
             peak_cols: (header.col("peak_orbit_a_m")?, header.col("peak_orbit_b_m")?),
             tail_cols,
             max_cols: MAX_COLUMNS.map(|c| header.find(c)),
-            len2,
-            cells: vec![None; (len1 * len2) as usize],
+            kept_cols: Vec::new(),
+            cells: vec![None; lens.iter().product::<u64>() as usize],
+            lens,
         })
+    }
+
+    /// Also keeps the worst case's values of columns `names` in each cell ([`Cell::kept`]);
+    /// a missing column is an input error naming the file.
+    pub fn keep(mut self, names: &[&str], header: &Header) -> Result<Self, Error> {
+        self.kept_cols = names
+            .iter()
+            .map(|n| header.col(n))
+            .collect::<Result<_, _>>()?;
+        Ok(self)
+    }
+
+    /// The cell index of case `id`: the grouping axes' indices, the last fastest.
+    pub fn cell_of(&self, plan: &Plan, id: u64) -> usize {
+        self.axes
+            .iter()
+            .zip(&self.lens)
+            .fold(0u64, |k, (&a, &len)| k * len + plan.axis_index(id, a)) as usize
     }
 
     /// Adds case `id`'s row (its outcome already read).
     pub fn add(&mut self, plan: &Plan, id: u64, outcome: Outcome, row: &Row) {
-        let (a1, a2) = self.axes;
-        let cell = (plan.axis_index(id, a1) * self.len2 + plan.axis_index(id, a2)) as usize;
+        let cell = self.cell_of(plan, id);
         let (pa, pb) = (row.num(self.peak_cols.0), row.num(self.peak_cols.1));
         // NaN (a diverged case) counts as the largest displacement.
         let peak = if pa.is_nan() || pb.is_nan() {
@@ -141,12 +176,10 @@ impl MapAcc {
                 id,
                 outcome,
                 peak,
-                p: (
-                    row.get(self.cols.0).to_string(),
-                    row.get(self.cols.1).to_string(),
-                ),
+                p: self.cols.iter().map(|&c| row.get(c).to_string()).collect(),
                 tail,
                 max,
+                kept: self.kept_cols.iter().map(|&c| row.num(c)).collect(),
             });
             if let (Some(c), Some(m)) = (self.cells[cell].as_mut(), old_max) {
                 c.max = std::array::from_fn(|k| c.max[k].max(m[k]));
@@ -156,14 +189,15 @@ impl MapAcc {
         }
     }
 
-    /// The cells, p1 index slowest: cell `i1 * len2 + i2` (None: no case seen).
+    /// The cells, first grouping axis slowest: for a map, cell `i1 * len2 + i2` (None: no case
+    /// seen).
     pub fn cells(&self) -> &[Option<Cell>] {
         &self.cells
     }
 
     /// `map_<p1>__<p2>` (the file stem of the map and its pictures).
     pub fn stem(&self) -> String {
-        format!("map_{}__{}", self.names.0, self.names.1)
+        format!("map_{}", self.names.join("__"))
     }
 
     /// `map_<p1>__<p2>.csv`.
@@ -174,13 +208,12 @@ impl MapAcc {
     /// The map as CSV text.
     pub fn csv(&self) -> String {
         let mut s = format!(
-            "{},{},outcome,{}\n",
-            self.names.0,
-            self.names.1,
+            "{},outcome,{}\n",
+            self.names.join(","),
             METRIC_NAMES.join(",")
         );
         for c in self.cells.iter().flatten() {
-            s.push_str(&format!("{},{},{}\n", c.p.0, c.p.1, c.tail));
+            s.push_str(&format!("{},{}\n", c.p.join(","), c.tail));
         }
         s
     }

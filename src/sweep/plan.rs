@@ -168,6 +168,8 @@ pub struct Plan {
     pub combine: Combine,
     /// Stability maps: pairs of axis indices (grid only).
     pub maps: Vec<(usize, usize)>,
+    /// The pictures: every map's shading and panels, and the line plots.
+    pub pictures: super::maps_spec::Pictures,
     /// Number of cases.
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).

@@ -1,0 +1,442 @@
+//! The picture keys of a sweep file, `maps` and `lines`, checked into [`Pictures`] before
+//! anything runs (every error names the key, its entry and what is allowed).
+//!
+//! ```toml
+//! # a map as a pair of axes (shaded as before: peak_x_a_m for step sweeps,
+//! # final_orbit_b_m for unbalance sweeps), or as a table choosing the shading
+//! maps = [
+//!   ["p_a_per_m", "d_as_per_m"],
+//!   { axes = ["p_a_per_m", "d_as_per_m"], shade = "max_current_a", scale = "log",
+//!     range = [0.5, 8.0], panels = "force_n" },
+//! ]
+//! # line plots of metrics against one axis, one line per value of `by`
+//! lines = [{ axis = "d_as_per_m", metrics = ["final_orbit_b_m", "max_current_a"], by = "material" }]
+//! ```
+//!
+//! - `shade`: any numeric `cases.csv` column ([`numeric_columns`]); `scale`: `"linear"`
+//!   (default) or `"log"`; `range = [lo, hi]` in the column's own unit (as written in
+//!   `cases.csv`, e.g. metres), lo < hi, lo > 0 on a log scale. Without a range the colours
+//!   span the 2nd to 98th percentile of the stable cells ([`PERCENTILES`]).
+//! - `panels`: a third grid axis drawn as small multiples, one panel per value (at most
+//!   [`MAX_PANELS`]); without it a map gets small multiples when exactly one other axis
+//!   exists and has 2 to [`AUTO_PANELS`] values. The worst-case map is drawn as well.
+//! - A sweep with exactly one axis of more than one value gets a line plot of the
+//!   [`default_metrics`] against it when it names no `lines`.
+
+use super::plan::{Combine, PlanAxis};
+use crate::case::Scenario;
+use toml::Spanned;
+
+/// The colour range of a map without `range`: these percentiles of its stable cells.
+pub const PERCENTILES: (f64, f64) = (2.0, 98.0);
+/// Most panels of one small-multiples picture.
+pub const MAX_PANELS: u64 = 24;
+/// Most values of the one other axis that gives small multiples without `panels`.
+pub const AUTO_PANELS: u64 = 12;
+/// Most metrics of one line plot (one panel each).
+pub const MAX_METRICS: usize = 6;
+
+/// `cases.csv` columns that hold no number.
+const NOT_NUMERIC: [&str; 5] = ["scenario", "material", "outcome", "saturated", "iso_zone"];
+
+/// The colour scale of a map's shading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ColourScale {
+    /// Colours linear in the value.
+    #[default]
+    Linear,
+    /// Colours linear in log10 of the value (values <= 0 take the low end).
+    Log,
+}
+
+impl ColourScale {
+    /// `"linear"` or `"log"`; else what is allowed.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        match s {
+            "linear" => Ok(ColourScale::Linear),
+            "log" => Ok(ColourScale::Log),
+            _ => Err(format!("\"{s}\": allowed are \"linear\" or \"log\"")),
+        }
+    }
+}
+
+/// How a map's stable cells are shaded.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Shading {
+    /// The `cases.csv` column; `None`: the scenario's default ([`default_shade`]).
+    pub column: Option<String>,
+    /// Linear or log colours.
+    pub scale: ColourScale,
+    /// The colour range in the column's unit; `None`: [`PERCENTILES`] of the stable cells.
+    pub range: Option<(f64, f64)>,
+}
+
+/// Small multiples of a map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Panels {
+    /// When exactly one other axis exists with 2 to [`AUTO_PANELS`] values.
+    Auto,
+    /// One panel per value of this axis (index into the plan's axes).
+    Axis(usize),
+}
+
+/// One checked `maps` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapSpec {
+    /// The two axes (indices into the plan's axes): p1 on x, p2 on y.
+    pub axes: (usize, usize),
+    /// The shading.
+    pub shading: Shading,
+    /// Small multiples.
+    pub panels: Panels,
+}
+
+/// One checked `lines` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LineSpec {
+    /// The x axis (index into the plan's axes).
+    pub axis: usize,
+    /// One line per value of this axis, if any.
+    pub by: Option<usize>,
+    /// Numeric `cases.csv` columns, one panel each.
+    pub metrics: Vec<String>,
+}
+
+/// The pictures a sweep asks for.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Pictures {
+    /// Maps, in file order.
+    pub maps: Vec<MapSpec>,
+    /// Line plots, in file order (the default one for a 1-D sweep included).
+    pub lines: Vec<LineSpec>,
+}
+
+/// The numeric `cases.csv` columns: every column but [`NOT_NUMERIC`].
+pub fn numeric_columns() -> Vec<&'static str> {
+    super::columns::header()
+        .into_iter()
+        .filter(|c| !NOT_NUMERIC.contains(c))
+        .collect()
+}
+
+/// Checks that `name` is a numeric `cases.csv` column; else says what is allowed.
+pub fn check_column(name: &str) -> Result<(), String> {
+    if numeric_columns().contains(&name) {
+        Ok(())
+    } else {
+        Err(format!(
+            "\"{name}\" is not a numeric cases.csv column; allowed are {}",
+            numeric_columns().join(", ")
+        ))
+    }
+}
+
+/// Checks a colour range `[lo, hi]` for `scale`.
+pub fn check_range(lo: f64, hi: f64, scale: ColourScale) -> Result<(), String> {
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(format!(
+            "[{lo}, {hi}]: must be two finite numbers with lo < hi"
+        ));
+    }
+    if scale == ColourScale::Log && lo <= 0.0 {
+        return Err(format!("[{lo}, {hi}]: a log scale needs lo > 0"));
+    }
+    Ok(())
+}
+
+/// The map shading of a scenario without `shade`: `peak_x_a_m` (step), `final_orbit_b_m`
+/// (unbalance).
+pub fn default_shade(s: Scenario) -> &'static str {
+    match s {
+        Scenario::Step => "peak_x_a_m",
+        Scenario::Unbalance => "final_orbit_b_m",
+    }
+}
+
+/// The metrics of a line plot without `metrics`.
+pub fn default_metrics(s: Scenario) -> Vec<String> {
+    let m: &[&str] = match s {
+        Scenario::Step => &["peak_x_a_m", "settling_time_s", "max_current_a"],
+        Scenario::Unbalance => &["final_orbit_b_m", "peak_orbit_a_m", "max_current_a"],
+    };
+    m.iter().map(|s| s.to_string()).collect()
+}
+
+/// An error at a line: (1-based line, message).
+pub type LineError = (usize, String);
+
+/// Checks the raw `maps` and `lines` entries against the sweep's axes; `line` gives the line
+/// of a span. A sweep with exactly one axis of more than one value and no `lines` gets the
+/// default line plot.
+pub fn check(
+    maps: &[Spanned<toml::Value>],
+    lines: &[Spanned<toml::Value>],
+    axes: &[PlanAxis],
+    combine: Combine,
+    scenario: Scenario,
+    line: impl Fn(std::ops::Range<usize>) -> usize,
+) -> Result<Pictures, LineError> {
+    let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
+    let find = |what: &str, p: &str, l: usize| {
+        axes.iter().position(|a| a.param == p).ok_or_else(|| {
+            (
+                l,
+                format!("{what}: \"{p}\" is not an axis of this sweep; axes are: {names}"),
+            )
+        })
+    };
+    let mut out = Pictures::default();
+    for (k, m) in maps.iter().enumerate() {
+        let l = line(m.span());
+        let what = format!("maps[{k}]");
+        let (pair, table) = match m.get_ref() {
+            toml::Value::Array(a) => (a.clone(), None),
+            toml::Value::Table(t) => {
+                let axes = t.get("axes").ok_or_else(|| {
+                    (
+                        l,
+                        format!("{what}: a map table needs axes = [\"P1\", \"P2\"]"),
+                    )
+                })?;
+                let Some(a) = axes.as_array() else {
+                    return Err((l, format!("{what}.axes: must be a pair of axis parameters")));
+                };
+                (a.clone(), Some(t))
+            }
+            _ => {
+                return Err((
+                    l,
+                    format!(
+                        "{what}: a map is a pair of axes [\"P1\", \"P2\"] or a table {{ axes = [\"P1\", \"P2\"], shade, scale, range, panels }}"
+                    ),
+                ));
+            }
+        };
+        let key = if table.is_some() {
+            format!("{what}.axes")
+        } else {
+            what.clone()
+        };
+        let pair: Vec<&str> = pair.iter().filter_map(|v| v.as_str()).collect();
+        let [p1, p2] = pair[..] else {
+            return Err((
+                l,
+                format!("{key}: each map is a pair of axis parameters, found {pair:?}"),
+            ));
+        };
+        let (a1, a2) = (find(&key, p1, l)?, find(&key, p2, l)?);
+        if a1 == a2 {
+            return Err((
+                l,
+                format!("{key}: [\"{p1}\", \"{p2}\"] names one axis twice"),
+            ));
+        }
+        if combine != Combine::Grid {
+            return Err((
+                l,
+                format!(
+                    "maps need combine = \"grid\" (combine is \"{}\")",
+                    combine.name()
+                ),
+            ));
+        }
+        let mut spec = MapSpec {
+            axes: (a1, a2),
+            shading: Shading::default(),
+            panels: Panels::Auto,
+        };
+        if let Some(t) = table {
+            map_table(&what, t, &mut spec, l, &find, axes)?;
+        }
+        out.maps.push(spec);
+    }
+    for (k, e) in lines.iter().enumerate() {
+        let l = line(e.span());
+        out.lines.push(line_table(
+            &format!("lines[{k}]"),
+            e.get_ref(),
+            l,
+            &find,
+            combine,
+            scenario,
+        )?);
+    }
+    if lines.is_empty() && !matches!(combine, Combine::Lhs { .. }) {
+        let varying: Vec<usize> = (0..axes.len())
+            .filter(|&a| axes[a].axis.len() > 1)
+            .collect();
+        if let [a] = varying[..] {
+            out.lines.push(LineSpec {
+                axis: a,
+                by: None,
+                metrics: default_metrics(scenario),
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn string_of(what: &str, key: &str, v: &toml::Value, l: usize) -> Result<String, LineError> {
+    v.as_str()
+        .map(String::from)
+        .ok_or_else(|| (l, format!("{what}.{key}: must be a string, found {v}")))
+}
+
+/// The keys of a map table after `axes`.
+fn map_table(
+    what: &str,
+    t: &toml::Table,
+    spec: &mut MapSpec,
+    l: usize,
+    find: &dyn Fn(&str, &str, usize) -> Result<usize, LineError>,
+    axes: &[PlanAxis],
+) -> Result<(), LineError> {
+    for key in t.keys() {
+        if !["axes", "shade", "scale", "range", "panels"].contains(&key.as_str()) {
+            return Err((
+                l,
+                format!(
+                    "{what}.{key}: unknown key; a map table has axes, shade, scale, range, panels"
+                ),
+            ));
+        }
+    }
+    if let Some(v) = t.get("shade") {
+        let s = string_of(what, "shade", v, l)?;
+        check_column(&s).map_err(|m| (l, format!("{what}.shade: {m}")))?;
+        spec.shading.column = Some(s);
+    }
+    if let Some(v) = t.get("scale") {
+        let s = string_of(what, "scale", v, l)?;
+        spec.shading.scale =
+            ColourScale::parse(&s).map_err(|m| (l, format!("{what}.scale = {m}")))?;
+    }
+    if let Some(v) = t.get("range") {
+        let nums: Option<Vec<f64>> = v.as_array().and_then(|a| {
+            a.iter()
+                .map(|x| x.as_float().or(x.as_integer().map(|i| i as f64)))
+                .collect()
+        });
+        let Some([lo, hi]) = nums.and_then(|n| <[f64; 2]>::try_from(n).ok()) else {
+            return Err((
+                l,
+                format!("{what}.range: must be [lo, hi], two numbers, found {v}"),
+            ));
+        };
+        check_range(lo, hi, spec.shading.scale).map_err(|m| (l, format!("{what}.range = {m}")))?;
+        spec.shading.range = Some((lo, hi));
+    }
+    if let Some(v) = t.get("panels") {
+        let key = format!("{what}.panels");
+        let p = string_of(what, "panels", v, l)?;
+        let a = find(&key, &p, l)?;
+        if a == spec.axes.0 || a == spec.axes.1 {
+            return Err((
+                l,
+                format!("{key}: \"{p}\" is an axis of the map itself; name a third axis"),
+            ));
+        }
+        let n = axes[a].axis.len();
+        if n > MAX_PANELS {
+            return Err((
+                l,
+                format!("{key}: \"{p}\" has {n} values; at most {MAX_PANELS} panels"),
+            ));
+        }
+        spec.panels = Panels::Axis(a);
+    }
+    Ok(())
+}
+
+/// One `lines` entry.
+fn line_table(
+    what: &str,
+    v: &toml::Value,
+    l: usize,
+    find: &dyn Fn(&str, &str, usize) -> Result<usize, LineError>,
+    combine: Combine,
+    scenario: Scenario,
+) -> Result<LineSpec, LineError> {
+    let Some(t) = v.as_table() else {
+        return Err((
+            l,
+            format!(
+                "{what}: a line plot is a table {{ axis = \"P\", metrics = [...], by = \"Q\" }}"
+            ),
+        ));
+    };
+    for key in t.keys() {
+        if !["axis", "metrics", "by"].contains(&key.as_str()) {
+            return Err((
+                l,
+                format!("{what}.{key}: unknown key; a line plot has axis, metrics, by"),
+            ));
+        }
+    }
+    if matches!(combine, Combine::Lhs { .. }) {
+        return Err((
+            l,
+            format!("{what}: line plots need combine = \"grid\" or \"zip\" (combine is \"lhs\")"),
+        ));
+    }
+    let axis_name = t
+        .get("axis")
+        .ok_or_else(|| (l, format!("{what}: needs axis = \"P\" (the x axis)")))?;
+    let axis = find(
+        &format!("{what}.axis"),
+        &string_of(what, "axis", axis_name, l)?,
+        l,
+    )?;
+    let by = match t.get("by") {
+        None => None,
+        Some(b) => {
+            let key = format!("{what}.by");
+            let b = string_of(what, "by", b, l)?;
+            let a = find(&key, &b, l)?;
+            if a == axis {
+                return Err((l, format!("{key}: \"{b}\" is the x axis itself")));
+            }
+            if combine != Combine::Grid {
+                return Err((
+                    l,
+                    format!(
+                        "{key}: needs combine = \"grid\" (combine is \"{}\")",
+                        combine.name()
+                    ),
+                ));
+            }
+            Some(a)
+        }
+    };
+    let metrics = match t.get("metrics") {
+        None => default_metrics(scenario),
+        Some(m) => {
+            let key = format!("{what}.metrics");
+            let Some(a) = m.as_array() else {
+                return Err((l, format!("{key}: must be a list of column names")));
+            };
+            let mut out = Vec::new();
+            for x in a {
+                let s = x.as_str().ok_or_else(|| {
+                    (
+                        l,
+                        format!("{key}: must be a list of column names, found {x}"),
+                    )
+                })?;
+                check_column(s).map_err(|e| (l, format!("{key}: {e}")))?;
+                out.push(s.to_string());
+            }
+            if out.is_empty() || out.len() > MAX_METRICS {
+                return Err((
+                    l,
+                    format!(
+                        "{key}: give 1 to {MAX_METRICS} metrics, found {}",
+                        out.len()
+                    ),
+                ));
+            }
+            out
+        }
+    };
+    Ok(LineSpec { axis, by, metrics })
+}
