@@ -253,6 +253,14 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
                     plan.axes[p].param, plan.axes[a1].param, plan.axes[a2].param
                 )));
             }
+            Panels::Axis(p) if plan.axes[p].axis.len() > maps_spec::MAX_PANELS => {
+                return Err(Error::Input(format!(
+                    "--panels {}: {} values; at most {} panels",
+                    plan.axes[p].param,
+                    plan.axes[p].axis.len(),
+                    maps_spec::MAX_PANELS
+                )));
+            }
             Panels::Axis(p) => Some(p),
             Panels::Auto => {
                 let others: Vec<usize> = (0..plan.axes.len())
