@@ -292,6 +292,8 @@ fn stability_map_writes_png_and_svg() {
             "P gain (A/m)",
             "D gain (A·s/m), log scale",
             "peak x_A (mm)",
+            "colours span the",
+            "2nd–98th percentile",
             "touchdown",
             "unsettled",
             "diverged",

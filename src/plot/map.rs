@@ -180,6 +180,8 @@ pub(super) struct Scale {
     pub(super) hi: f64,
     /// Log colours.
     pub(super) log: bool,
+    /// Lines written under the bar when the default range leaves cells out.
+    pub(super) note: Option<[String; 2]>,
 }
 
 /// The nearest-rank `p`-th percentile of sorted `v` (non-empty).
@@ -208,7 +210,7 @@ pub(super) fn shade_scale(maps: &[&MapData]) -> Option<Scale> {
         }
     }
     v.sort_by(f64::total_cmp);
-    let mut note = String::new();
+    let mut note = None;
     let (mut lo, mut hi) = match sc.range {
         Some((a, b)) => (to_u(a), to_u(b)),
         None => {
@@ -218,7 +220,10 @@ pub(super) fn shade_scale(maps: &[&MapData]) -> Option<Scale> {
             let (p0, p1) = ShadeScale::PERCENTILES;
             let (lo, hi) = (percentile(&v, p0), percentile(&v, p1));
             if lo > v[0] || hi < v[v.len() - 1] {
-                note = format!(", colours span the {p0}nd–{p1}th percentile");
+                note = Some([
+                    "colours span the".to_string(),
+                    format!("{p0}nd–{p1}th percentile"),
+                ]);
             }
             (lo, hi)
         }
@@ -229,10 +234,11 @@ pub(super) fn shade_scale(maps: &[&MapData]) -> Option<Scale> {
     }
     let log = if sc.log { ", log scale" } else { "" };
     Some(Scale {
-        label: format!("{label}{log}{note}"),
+        label: format!("{label}{log}"),
         lo,
         hi,
         log: sc.log,
+        note,
     })
 }
 
@@ -699,6 +705,18 @@ where
         [(0.0, lo), (1.0, hi)],
         BLACK.stroke_width(1),
     )))?;
+    // The percentile note, in the space under the bar (beside the x-axis labels).
+    if let Some(note) = &scale.note {
+        let (bw, bh) = bar.dim_in_pixel();
+        let font = (FAMILY, 13).into_font().color(&BLACK);
+        for (k, line) in note.iter().enumerate() {
+            bar.draw(&Text::new(
+                line.clone(),
+                (bw as i32 / 2, bh as i32 - X_AREA as i32 + 8 + 17 * k as i32),
+                font.pos(Pos::new(HPos::Center, VPos::Top)),
+            ))?;
+        }
+    }
     Ok(())
 }
 
@@ -787,10 +805,13 @@ mod tests {
         let s = shade_scale(&[&map(v)]).unwrap();
         println!("100 cells, one outlier: {} .. {} ({})", s.lo, s.hi, s.label);
         assert_eq!((s.lo, s.hi), (2.0, 98.0));
-        assert!(s.label.ends_with("colours span the 2nd–98th percentile"));
+        assert_eq!(s.label, "orbit (µm)");
+        let note = s.note.expect("the bar says the range leaves cells out");
+        assert_eq!(note[1], "2nd–98th percentile");
         let s = shade_scale(&[&map((1..=40).map(f64::from).collect())]).unwrap();
         println!("40 cells: {} .. {} ({})", s.lo, s.hi, s.label);
         assert_eq!((s.lo, s.hi, s.label.as_str()), (1.0, 40.0, "orbit (µm)"));
+        assert_eq!(s.note, None);
         let mut m = map(vec![1.0, 10.0]);
         m.shade_scale = ShadeScale {
             log: true,
