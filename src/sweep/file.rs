@@ -6,8 +6,9 @@
 //! name = "gains_map"
 //! scenario = "step"                  # step | unbalance
 //! combine = "grid"                   # grid | zip | lhs (then lhs = { n = 100, seed = 1 })
-//! maps = [["p_a_per_m", "d_as_per_m"]]  # grid axes: outcome maps; else (zip, lhs, [uncertain]
-//!                                    # parameters) scatter pictures of the cases
+//! maps = [["p_a_per_m", "d_as_per_m"]]  # grid axes: outcome maps (or tables: see maps_spec);
+//!                                    # else (zip, lhs, [uncertain] parameters) scatter
+//!                                    # pictures of the cases; lines = [...]: see maps_spec
 //! linear = true                      # linear-analysis columns (default true)
 //! [base]                             # any case parameter; the rest keep MODEL.md defaults
 //! force_n = 100.0
@@ -43,13 +44,14 @@ use toml::Spanned;
 pub const MAX_CASES: u64 = 100_000_000;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 7] = [
+pub const TOP_LEVEL: [&str; 8] = [
     "name",
     "description",
     "scenario",
     "combine",
     "lhs",
     "maps",
+    "lines",
     "linear",
 ];
 
@@ -71,9 +73,12 @@ pub struct RawSweep {
     /// Latin hypercube settings.
     #[serde(default)]
     pub lhs: Option<Spanned<RawLhs>>,
-    /// Pairs of axis parameters to map.
+    /// Maps: pairs of axis parameters or tables (checked by [`super::maps_spec::check`]).
     #[serde(default)]
-    pub maps: Vec<Spanned<Vec<Spanned<String>>>>,
+    pub maps: Vec<Spanned<toml::Value>>,
+    /// Line plots (checked by [`super::maps_spec::check`]).
+    #[serde(default)]
+    pub lines: Vec<Spanned<toml::Value>>,
     /// Whether rows get the linear-analysis columns (default true; ~2 ms a standstill case,
     /// ~17 ms spinning, on one core).
     #[serde(default)]
@@ -189,7 +194,8 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     let (uncertain, constraints) = cx.tolerance(&raw, linear)?;
     let samples = uncertain.as_ref().map_or(1, |u| u.samples);
     let n_cases = cx.case_count(&axes, combine, samples)?;
-    let (maps, scatters) = cx.maps(&raw, &axes, combine, uncertain.as_ref())?;
+    let (pictures, scatters) = cx.pictures(&raw, &axes, combine, scenario, uncertain.as_ref())?;
+    let maps = pictures.maps.iter().map(|m| m.axes).collect();
     Ok(Plan {
         path: path.to_path_buf(),
         name,
@@ -200,6 +206,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         combine,
         maps,
         scatters,
+        pictures,
         n_cases,
         linear,
         uncertain,
@@ -550,63 +557,29 @@ impl Cx<'_> {
         }
     }
 
-    /// `maps`: pairs of distinct axes (or `[uncertain]` parameters): outcome maps of two grid
-    /// axes, scatter pictures of the cases otherwise (zip, lhs, an `[uncertain]` parameter).
-    #[allow(clippy::type_complexity)]
-    fn maps(
+    /// `maps` and `lines` ([`super::maps_spec::check`]): outcome maps of two grid axes (pairs
+    /// or tables) and line plots; scatter pictures of the cases otherwise (zip, lhs, an
+    /// `[uncertain]` parameter).
+    fn pictures(
         &self,
         raw: &RawSweep,
         axes: &[PlanAxis],
         combine: Combine,
+        scenario: Scenario,
         uncertain: Option<&super::uncertain::Uncertain>,
-    ) -> Result<(Vec<(usize, usize)>, Vec<(&'static str, &'static str)>), Error> {
-        let mut maps = Vec::new();
-        let mut scatters = Vec::new();
+    ) -> Result<(super::maps_spec::Pictures, super::maps_spec::Scatters), Error> {
         let uncertain_names: Vec<&'static str> =
             uncertain.map_or(Vec::new(), |u| u.params.iter().map(|p| p.param).collect());
-        for m in &raw.maps {
-            let ml = self.line(m.span());
-            let pair: Vec<&str> = m.get_ref().iter().map(|s| s.get_ref().as_str()).collect();
-            let mut names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
-            if !uncertain_names.is_empty() {
-                names.push_str(&format!("; [uncertain]: {}", uncertain_names.join(", ")));
-            }
-            let [p1, p2] = pair[..] else {
-                return Err(self.err(
-                    ml,
-                    format!("maps: each map is a pair of axis parameters, found {pair:?}"),
-                ));
-            };
-            let known = |p: &str| -> Result<&'static str, Error> {
-                axes.iter()
-                    .map(|a| a.param)
-                    .chain(uncertain_names.iter().copied())
-                    .find(|a| *a == p)
-                    .ok_or_else(|| {
-                        self.err(
-                            ml,
-                            format!(
-                                "maps: \"{p}\" is not an axis (or [uncertain] parameter) of this sweep; axes are: {names}"
-                            ),
-                        )
-                    })
-            };
-            let (n1, n2) = (known(p1)?, known(p2)?);
-            if n1 == n2 {
-                return Err(self.err(
-                    ml,
-                    format!("maps: [\"{p1}\", \"{p2}\"] names one axis twice"),
-                ));
-            }
-            let axis = |p: &str| axes.iter().position(|a| a.param == p);
-            match (combine, axis(n1), axis(n2)) {
-                // a grid of two axes: an outcome map (cells, worst case over the rest)
-                (Combine::Grid, Some(a1), Some(a2)) => maps.push((a1, a2)),
-                // zip, lhs, or an [uncertain] parameter: a scatter picture of the cases
-                _ => scatters.push((n1, n2)),
-            }
-        }
-        Ok((maps, scatters))
+        super::maps_spec::check(
+            &raw.maps,
+            &raw.lines,
+            axes,
+            &uncertain_names,
+            combine,
+            scenario,
+            |span| self.line(span),
+        )
+        .map_err(|(l, m)| self.err(l, m))
     }
 
     /// The `[uncertain]` table and the `[[constraint]]` tables (issue 12), checked.

@@ -254,6 +254,8 @@ pub struct Plan {
     /// Scatter pictures of the cases (`maps` pairs of a zip or lhs sweep, or naming an
     /// `[uncertain]` parameter): pairs of parameter names.
     pub scatters: Vec<(&'static str, &'static str)>,
+    /// The pictures: every map's shading and panels, and the line plots.
+    pub pictures: super::maps_spec::Pictures,
     /// Number of cases.
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
