@@ -146,7 +146,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         );
     }
     // Every row of every shard must pass its checksum before anything is written.
-    let header = columns::header().join(",");
+    let header = columns::header_for(&plan).join(",");
     for (s, _, d) in &shards {
         let c = engine::check_rows(d, &header, s.first_case)?;
         let len = s.end_case - s.first_case;
