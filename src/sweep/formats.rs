@@ -37,9 +37,15 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 8] = [
     ),
     (
         "maps",
-        "array of pairs of strings",
+        "array of pairs of strings or tables",
         "`[]`",
-        "Stability maps: pairs of axis parameters (grid only); each writes `map_<p1>__<p2>.csv`",
+        "Stability maps: a pair `[\"p1\", \"p2\"]` of two axes of a grid writes `map_<p1>__<p2>.csv`; or a table `{ axes = [\"p1\", \"p2\"], shade, scale, range, panels }` (grid axes only): `shade` a numeric `cases.csv` column (default `peak_x_a_m` for step, `final_orbit_b_m` for unbalance), `scale` `\"linear\"` (default) or `\"log\"`, `range = [lo, hi]` in the column's unit (default the 2nd-98th percentile of the stable cells; lo > 0 on a log scale), `panels` a third axis drawn as small multiples (at most 24 values); docs/PICTURES.md. A pair of a zip or lhs sweep, or one naming an `[uncertain]` parameter, is a scatter picture of the cases",
+    ),
+    (
+        "lines",
+        "array of tables",
+        "`[]`",
+        "Line plots `{ axis = \"p\", metrics = [...], by = \"q\" }` (grid or zip; `by` grid only): numeric `cases.csv` columns (1 to 6; default by scenario) against one axis, one line per value of `by`; a sweep with exactly one axis of more than one value gets one by default; docs/PICTURES.md",
     ),
     (
         "linear",

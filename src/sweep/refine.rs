@@ -1301,6 +1301,7 @@ fn picture<'d>(
             })
             .collect(),
         shade: None,
+        shade_scale: Default::default(),
         contours,
         xs,
         ys,
