@@ -44,7 +44,7 @@ use toml::Spanned;
 pub const MAX_CASES: u64 = 100_000_000;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 8] = [
+pub const TOP_LEVEL: [&str; 9] = [
     "name",
     "description",
     "scenario",

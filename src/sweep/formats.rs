@@ -9,7 +9,7 @@ use super::file::TOP_LEVEL;
 use super::params::{CASE_BLOCK, Kind, PARAMS};
 
 /// Top-level sweep-file keys: (key, type, default, meaning).
-pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 8] = [
+pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
     (
         "name",
         "string",
