@@ -2,40 +2,14 @@
 //! results never depend on threads, chunk size, shards or a kill-and-resume; that a sweep case
 //! equals `simulate` with the same flags; and that touchdown and divergence are outcomes.
 
+mod common;
+
+use common::{ok, read, rotorsweep_in as rotorsweep};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-}
-
-/// Runs the binary; a `sweep` without `--backend` runs on the CPU reference here (these tests
-/// check the engine, not the GPU; `sweep`'s own default is auto).
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    let mut args: Vec<&str> = args.to_vec();
-    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
-        args.extend(["--backend", "cpu"]);
-    }
-    bin()
-        .args(&args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-fn ok(o: &Output, what: &str) {
-    assert!(
-        o.status.success(),
-        "{what}: exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn read(p: impl AsRef<Path>) -> String {
-    let p = p.as_ref();
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
 /// summary.json without its timing fields.

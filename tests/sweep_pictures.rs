@@ -7,7 +7,9 @@
 //!
 //! Set `ROTORSWEEP_KEEP_PLOTS=DIR` to keep the sweep folders and pictures for looking at.
 
-use std::collections::HashSet;
+mod common;
+
+use common::{out_dir, png_info};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -17,42 +19,6 @@ fn rotorsweep(args: &[&str]) -> std::process::Output {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("run rotorsweep")
-}
-
-/// Where the sweeps go: ROTORSWEEP_KEEP_PLOTS or a temporary folder.
-fn out_dir() -> (PathBuf, Option<tempfile::TempDir>) {
-    match std::env::var_os("ROTORSWEEP_KEEP_PLOTS") {
-        Some(d) => {
-            let d = PathBuf::from(d);
-            std::fs::create_dir_all(&d).unwrap();
-            (d, None)
-        }
-        None => {
-            let t = tempfile::tempdir().unwrap();
-            (t.path().to_path_buf(), Some(t))
-        }
-    }
-}
-
-/// Decodes `path`; returns (width, height, distinct RGB colours).
-fn png_info(path: &Path) -> (u32, u32, usize) {
-    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    assert_eq!(
-        &bytes[..8],
-        b"\x89PNG\r\n\x1a\n",
-        "{}: PNG signature",
-        path.display()
-    );
-    let dec = png::Decoder::new(std::io::Cursor::new(bytes));
-    let mut r = dec.read_info().unwrap();
-    let mut buf = vec![0; r.output_buffer_size()];
-    let info = r.next_frame(&mut buf).unwrap();
-    let ch = info.color_type.samples();
-    let colours: HashSet<[u8; 3]> = buf[..info.buffer_size()]
-        .chunks(ch)
-        .map(|p| [p[0], p[1], p[2]])
-        .collect();
-    (info.width, info.height, colours.len())
 }
 
 /// Checks both files of a picture: the PNG is `size(w, h)`-true and has at least

@@ -4,36 +4,10 @@
 //! corners, shards and merge, and bad `[uncertain]` / `[[constraint]]` tables refused with exit
 //! code 2 before anything is written.
 
+mod common;
+
+use common::{ok, read, rotorsweep_in as rotorsweep};
 use std::collections::HashMap;
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    let mut args: Vec<&str> = args.to_vec();
-    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
-        args.extend(["--backend", "cpu"]);
-    }
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(&args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-fn ok(o: &Output, what: &str) {
-    assert!(
-        o.status.success(),
-        "{what}: exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-}
-
-fn read(p: impl AsRef<Path>) -> String {
-    let p = p.as_ref();
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 /// Rows of a CSV as maps column -> value.
 fn rows(text: &str) -> Vec<HashMap<String, String>> {
