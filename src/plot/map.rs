@@ -466,14 +466,7 @@ impl Figure for Map<'_> {
 
         let (top, rest) = root.split_vertically(TITLE_H);
         let (body, legend) = rest.split_vertically(h - TITLE_H - legend_h);
-        top.draw(&Text::new(
-            self.title.to_string(),
-            (w as i32 / 2, TITLE_H as i32 / 2 + 4),
-            (FAMILY, 24)
-                .into_font()
-                .color(&BLACK)
-                .pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
+        draw_title(&top, self.title, w)?;
         let (main, bar) = if m.shade.is_some() {
             let (a, b) = body.split_horizontally(w - BAR_W);
             (a, Some(b))
@@ -676,6 +669,27 @@ impl Map<'_> {
         }
         Ok(())
     }
+}
+
+/// The picture's title, centred in the strip `top` of a picture `w` pixels wide (maps and
+/// small multiples).
+pub(super) fn draw_title<DB: DrawingBackend>(
+    top: &DrawingArea<DB, Shift>,
+    title: &str,
+    w: u32,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    top.draw(&Text::new(
+        title.to_string(),
+        (w as i32 / 2, TITLE_H as i32 / 2 + 4),
+        (FAMILY, 24)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Center, VPos::Center)),
+    ))?;
+    Ok(())
 }
 
 /// Thin white lines between cells.

@@ -5,13 +5,12 @@
 
 use super::map::{
     AxisT, BAR_W, MARGIN, Map, ROW_H, TITLE_H, Y_AREA, check_grids, draw_colour_bar, draw_legend,
-    shade_scale,
+    draw_title, shade_scale,
 };
-use super::{DrawResult, FAMILY, Figure, MapData, write_figure};
+use super::{DrawResult, Figure, MapData, write_figure};
 use crate::error::Error;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// Pixel size of one panel.
@@ -139,14 +138,7 @@ impl Figure for Panels<'_> {
         let (top, rest) = root.split_vertically(TITLE_H);
         let body_h = PANEL.1 * rows as u32;
         let (body, legend) = rest.split_vertically(body_h.min(h - TITLE_H));
-        top.draw(&Text::new(
-            self.title.to_string(),
-            (w as i32 / 2, TITLE_H as i32 / 2 + 4),
-            (FAMILY, 24)
-                .into_font()
-                .color(&BLACK)
-                .pos(Pos::new(HPos::Center, VPos::Center)),
-        ))?;
+        draw_title(&top, self.title, w)?;
         let (grid_area, bar) = if first.shade.is_some() {
             let (a, b) = body.split_horizontally(w - BAR_W);
             (a, Some(b))
