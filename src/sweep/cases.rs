@@ -1,7 +1,8 @@
 //! The one reader of a sweep folder: `cases.csv` as typed rows ([`CasesReader`], streamed, so
-//! a million-row file needs no memory; [`Table`] in memory for small files), `summary.json`
-//! ([`read_summary`]) and a finished folder as a whole ([`Finished`]). Resume, `merge`,
-//! `plot`, `paper` and the map reduction read through here.
+//! a million-row file needs no memory; [`Table`] in memory for small files) or as raw lines
+//! for the checksum scan ([`CasesReader::for_each_line`]), `cases.sum` ([`Sums`]),
+//! `summary.json` ([`read_summary`]) and a finished folder as a whole ([`Finished`]). Resume,
+//! repair, `merge`, `plot`, `paper` and the map reduction read through here.
 //!
 //! `cases.csv` is our own format ([`super::columns`]): a header line, then one line per case,
 //! fields separated by commas, none quoted (no value holds a comma or quote). The reader is
@@ -102,6 +103,17 @@ impl<'a> Row<'a> {
     }
 }
 
+/// One row of a `cases.csv` as text ([`CasesReader::for_each_line`]).
+#[derive(Debug, Clone, Copy)]
+pub struct RawRow<'a> {
+    /// 0-based row number.
+    pub index: u64,
+    /// The line without its newline.
+    pub line: &'a str,
+    /// Bytes of the file up to the end of this line (header included).
+    pub end: u64,
+}
+
 /// A streaming reader of one `cases.csv`.
 pub struct CasesReader {
     path: PathBuf,
@@ -170,6 +182,28 @@ impl CasesReader {
                 self.path.display()
             ))
         })
+    }
+
+    /// Calls `f` on every complete row's text as written, in order, without splitting it
+    /// into fields (a damaged row is still a line): the checksum scan of resume and merge
+    /// ([`RawRow`]). Nothing is called when the file has no complete header line.
+    pub fn for_each_line(
+        &mut self,
+        mut f: impl FnMut(RawRow<'_>) -> Result<(), Error>,
+    ) -> Result<(), Error> {
+        if self.header.is_none() {
+            return Ok(());
+        }
+        while self.read_line()? {
+            let row = RawRow {
+                index: self.rows,
+                line: self.line.as_str(),
+                end: self.complete_bytes,
+            };
+            f(row)?;
+            self.rows += 1;
+        }
+        Ok(())
     }
 
     /// Calls `f` on every complete row, in order. A row whose field count differs from the
@@ -301,6 +335,81 @@ impl Table {
     /// A whole numeric column.
     pub fn column(&self, col: &str) -> Vec<f64> {
         (0..self.len()).map(|r| self.num(r, col)).collect()
+    }
+}
+
+/// The `cases.sum` of a sweep folder: one line `<case_id> <FNV-1a 64 of the row, hex>` per
+/// row of `cases.csv` ([`super::engine::sum_line`]), complete lines only.
+#[derive(Debug, Clone, Default)]
+pub struct Sums {
+    lines: Vec<SumLine>,
+    missing: bool,
+}
+
+/// One complete line of `cases.sum`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SumLine {
+    /// `(case_id, checksum)`, or `None` when the line does not read as one.
+    pub entry: Option<(u64, u64)>,
+    /// Bytes of the file up to the end of this line.
+    pub end: u64,
+}
+
+impl Sums {
+    /// Reads `dir/cases.sum`; a missing file is [`Self::missing`] (a folder of an older
+    /// rotorsweep), not an error. A last line without its newline is left out.
+    pub fn read(dir: &Path) -> Result<Self, Error> {
+        let path = dir.join(super::engine::SUMS_FILE);
+        let text = match std::fs::read(&path) {
+            Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(Sums {
+                    lines: Vec::new(),
+                    missing: true,
+                });
+            }
+            Err(e) => return Err(Error::io(&path, e)),
+        };
+        let mut lines = Vec::new();
+        let mut end = 0u64;
+        for l in text.split_inclusive('\n') {
+            if !l.ends_with('\n') {
+                break;
+            }
+            end += l.len() as u64;
+            let entry = l
+                .trim_end()
+                .split_once(' ')
+                .and_then(|(id, h)| Some((id.parse().ok()?, u64::from_str_radix(h, 16).ok()?)));
+            lines.push(SumLine { entry, end });
+        }
+        Ok(Sums {
+            lines,
+            missing: false,
+        })
+    }
+
+    /// Whether the folder has no `cases.sum`.
+    pub fn missing(&self) -> bool {
+        self.missing
+    }
+
+    /// Complete lines.
+    pub fn len(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Whether there are no complete lines.
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// Line `k` (0-based, the checksum of row `k`).
+    pub fn get(&self, k: u64) -> Option<SumLine> {
+        usize::try_from(k)
+            .ok()
+            .and_then(|k| self.lines.get(k))
+            .copied()
     }
 }
 

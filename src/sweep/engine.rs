@@ -21,7 +21,7 @@
 //! Results never depend on thread count, chunk size or shards: each case is a pure function of
 //! its index, and rows are written in case order.
 
-use super::cases::CasesReader;
+use super::cases::{CasesReader, Sums};
 use super::columns::{self, case_fields, join};
 use super::map::{self, MapAcc};
 use super::plan::Plan;
@@ -31,7 +31,7 @@ use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::{Metrics, Outcome};
 use crate::output::write_atomic;
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -584,74 +584,45 @@ pub struct RowCheck {
 /// Checks every row of `dir/cases.csv` (rows from case `first_case` on) against `cases.sum`;
 /// reads only. A header that differs from `header` is an error.
 pub fn check_rows(dir: &Path, header: &str, first_case: u64) -> Result<RowCheck, Error> {
-    let sums_path = dir.join(SUMS_FILE);
-    let (sums_text, sums_missing) = match std::fs::read(&sums_path) {
-        Ok(b) => (String::from_utf8_lossy(&b).into_owned(), false),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => (String::new(), true),
-        Err(e) => return Err(Error::io(&sums_path, e)),
-    };
-    // complete lines only: (case_id, sum) or None when unreadable, and the byte end of each
-    let mut sums: Vec<(Option<(u64, u64)>, u64)> = Vec::new();
-    let mut at = 0u64;
-    for l in sums_text.split_inclusive('\n') {
-        if !l.ends_with('\n') {
-            break;
-        }
-        at += l.len() as u64;
-        let parsed = l
-            .trim_end()
-            .split_once(' ')
-            .and_then(|(id, h)| Some((id.parse().ok()?, u64::from_str_radix(h, 16).ok()?)));
-        sums.push((parsed, at));
-    }
-    let cases_path = dir.join("cases.csv");
-    let file = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
-    let mut r = std::io::BufReader::new(file);
-    let mut line = String::new();
+    let sums = Sums::read(dir)?;
+    let mut rd = CasesReader::open(&dir.join("cases.csv"))?;
     let mut c = RowCheck {
         sum_rows: sums.len() as u64,
-        sums_missing,
+        sums_missing: sums.missing(),
         ..RowCheck::default()
     };
-    let n = r.read_line(&mut line).map_err(io(&cases_path))?;
-    if n == 0 || !line.ends_with('\n') {
-        return Ok(c);
-    }
-    if line.trim_end_matches('\n') != header {
+    let Ok(found) = rd.header() else {
+        return Ok(c); // no complete header line
+    };
+    if found.line() != header {
         return Err(Error::Input(format!(
             "{}: its header differs from this sweep's columns (written by another rotorsweep version?); cannot resume",
-            cases_path.display()
+            rd.path().display()
         )));
     }
-    let mut end = n as u64;
-    c.csv_len = end;
-    loop {
-        line.clear();
-        let n = r.read_line(&mut line).map_err(io(&cases_path))?;
-        if n == 0 || !line.ends_with('\n') {
-            break;
-        }
-        end += n as u64;
-        let k = c.csv_rows;
+    c.csv_len = rd.complete_bytes();
+    let cases_path = rd.path().to_path_buf();
+    rd.for_each_line(|row| {
         let id = first_case
-            .checked_add(k)
+            .checked_add(row.index)
             .ok_or_else(|| Error::Input(format!("{}: too many rows", cases_path.display())))?;
         c.csv_rows += 1;
-        if sums_missing {
+        if c.sums_missing {
             c.damaged.push(id);
-            c.csv_len = end;
-            continue;
+            c.csv_len = row.end;
+            return Ok(());
         }
-        let Some(&(want, sum_end)) = sums.get(k as usize) else {
-            continue; // written, but killed before its checksum: recomputed
+        let Some(want) = sums.get(row.index) else {
+            return Ok(()); // written, but killed before its checksum: recomputed
         };
-        if want != Some((id, row_sum(line.trim_end_matches('\n')))) {
+        if want.entry != Some((id, row_sum(row.line))) {
             c.damaged.push(id);
         }
-        c.csv_len = end;
-        c.sum_len = sum_end;
-    }
-    c.rows = if sums_missing {
+        c.csv_len = row.end;
+        c.sum_len = want.end;
+        Ok(())
+    })?;
+    c.rows = if c.sums_missing {
         c.csv_rows
     } else {
         c.csv_rows.min(c.sum_rows)
@@ -812,24 +783,20 @@ fn repair(
         fixed.extend(ids.iter().copied().zip(lines));
     }
     let cases_path = out.join("cases.csv");
-    let f = std::fs::File::open(&cases_path).map_err(io(&cases_path))?;
-    let mut r = std::io::BufReader::new(f);
+    let mut rd = CasesReader::open(&cases_path)?;
     let mut w = crate::output::AtomicFile::create(&cases_path)?;
     let mut sums = String::with_capacity(c.rows as usize * 24);
-    let mut line = String::new();
-    r.read_line(&mut line).map_err(io(&cases_path))?;
     writeln!(w.writer(), "{header}").map_err(io(&cases_path))?;
-    for k in 0..c.rows {
-        line.clear();
-        r.read_line(&mut line).map_err(io(&cases_path))?;
-        let id = first_case + k;
-        let row = fixed
-            .get(&id)
-            .map_or(line.trim_end_matches('\n'), |s| s.as_str());
-        writeln!(w.writer(), "{row}").map_err(io(&cases_path))?;
+    rd.for_each_line(|r| {
+        if r.index >= c.rows {
+            return Ok(());
+        }
+        let id = first_case + r.index;
+        let row = fixed.get(&id).map_or(r.line, |s| s.as_str());
         sums.push_str(&sum_line(id, row));
-    }
-    drop(r);
+        writeln!(w.writer(), "{row}").map_err(io(&cases_path))
+    })?;
+    drop(rd);
     w.commit()?;
     write_atomic(out.join(SUMS_FILE), sums.as_bytes())?;
     if !quiet {
@@ -864,16 +831,21 @@ pub fn run_locked(
     opts: &RunOptions,
 ) -> Result<(Summary, crate::output::DirLock), Error> {
     let start = std::time::Instant::now();
-    let header = columns::header_for(plan).join(",");
+    let ctx = RunCtx {
+        plan,
+        backend,
+        opts,
+        info: backend.info(),
+        header: columns::header_for(plan).join(","),
+    };
     let range = validated.range.clone();
-    let info = backend.info();
     let mut state = State {
         fingerprint: validated.fingerprint.clone(),
         n_cases: plan.n_cases,
         shard: opts.shard.map(|s| s.label()),
         first_case: range.start,
         end_case: range.end,
-        paths: vec![RunPath::of(&info, range.start)],
+        paths: vec![RunPath::of(&ctx.info, range.start)],
     };
     let out = &opts.out;
     if !(1..=MAX_CHUNK).contains(&opts.chunk) {
@@ -882,267 +854,27 @@ pub fn run_locked(
             opts.chunk
         )));
     }
-    let cases_path = out.join("cases.csv");
-    let sums_path = out.join(SUMS_FILE);
-    let state_path = out.join("state.json");
-    let not_sweep = || {
-        Error::Input(format!(
-            "{}: not a rotorsweep sweep folder (no state.json); cannot resume",
-            out.display()
-        ))
-    };
-    // A folder no rotorsweep has locked is refused before touching it (not even a lock file
-    // is left in it); one with a lock file is judged under its lock, so that a second writer
-    // hears that the folder is in use.
-    if !out.join(crate::output::LOCK_FILE).exists() && !dir_is_empty(out)? {
-        if !opts.resume {
-            return Err(not_empty(out));
-        }
-        if !state_path.exists() {
-            return Err(not_sweep());
-        }
-    }
-    let lock = crate::output::DirLock::acquire(out)?;
-    let fresh = dir_is_empty(out)?;
-    if !fresh && !state_path.exists() {
-        return Err(if opts.resume {
-            not_sweep()
-        } else {
-            not_empty(out)
-        });
-    }
-    let mut steps_run = 0u64;
-    let done = if fresh {
-        // state.json first: from here on the folder can be resumed.
-        write_state(out, &state)?;
-        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
-        let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
-        writeln!(f, "{header}").map_err(io(&cases_path))?;
-        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
-        0
-    } else if !opts.resume {
-        return Err(not_empty(out));
+    let (lock, fresh) = lock_folder(out, opts.resume)?;
+    let (done, repair_steps) = if fresh {
+        ctx.start_fresh(&state)?;
+        (0, 0)
     } else {
-        let old = read_state(out)?;
-        if old.fingerprint != state.fingerprint || old.n_cases != state.n_cases {
-            return Err(Error::Input(format!(
-                "{}: fingerprint mismatch: the folder holds sweep {} ({} cases), the sweep file now gives {} ({} cases); the sweep file changed, so the run cannot be resumed: use another --out",
-                out.display(),
-                old.fingerprint,
-                old.n_cases,
-                state.fingerprint,
-                state.n_cases
-            )));
-        }
-        if !old.same_range(&state) {
-            return Err(Error::Input(format!(
-                "{}: the folder holds shard {} (cases {}..{}), this run is {} (cases {}..{}); cannot resume",
-                out.display(),
-                old.shard.as_deref().unwrap_or("all"),
-                old.first_case,
-                old.end_case,
-                state.shard.as_deref().unwrap_or("all"),
-                state.first_case,
-                state.end_case
-            )));
-        }
-        if !cases_path.exists() {
-            let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
-            writeln!(f, "{header}").map_err(io(&cases_path))?;
-        }
-        // Read-only checks first: a refused resume leaves the folder as it was.
-        let chk = check_rows(out, &header, range.start)?;
-        let len = range.end - range.start;
-        if chk.rows > len {
-            return Err(Error::Input(format!(
-                "{}: holds {} rows, more than the {len} cases of this run",
-                cases_path.display(),
-                chk.rows
-            )));
-        }
-        let done_end = range.start + chk.rows;
-        let cur = RunPath::of(&info, done_end);
-        let mut paths: Vec<RunPath> = old
-            .paths
-            .iter()
-            .filter(|p| p.from_case < done_end)
-            .cloned()
-            .collect();
-        if paths.is_empty() && chk.rows > 0 {
-            // an older rotorsweep's folder: which path wrote its rows is not recorded
-            paths.push(RunPath {
-                from_case: range.start,
-                backend: "unknown".into(),
-                precision: "unknown".into(),
-                device_type: "unknown".into(),
-                adapter: "unknown".into(),
-            });
-        }
-        if let Some(p) = paths.iter().find(|p| !p.same_path(&cur)) {
-            let why = format!(
-                "{}: its rows from case {} ran on {}, this run is {}: results would mix paths",
-                out.display(),
-                p.from_case,
-                p.describe(),
-                cur.describe()
-            );
-            if opts.repair && !chk.damaged.is_empty() {
-                return Err(Error::Input(format!(
-                    "{why}; --repair recomputes rows only on the path that wrote them: give its --backend, --precision and --adapter"
-                )));
-            }
-            if !opts.allow_mixed {
-                return Err(Error::Input(format!(
-                    "{why}; resume with the same --backend, --precision and --adapter, or pass --allow-mixed to accept it (recorded per row range in summary.json)"
-                )));
-            }
-        }
-        if !chk.damaged.is_empty() && !opts.repair {
-            return Err(damaged_error(
-                out,
-                &chk,
-                range.start,
-                "nothing was changed: run again with --resume --repair to recompute exactly these rows",
-            ));
-        }
-        // From here on the folder changes.
-        if paths.last().is_none_or(|l| !l.same_path(&cur)) {
-            paths.push(cur);
-        }
-        state.paths = paths;
-        if state.paths != old.paths {
-            write_state(out, &state)?;
-        }
-        write_atomic(out.join("sweep.toml"), opts.sweep_text.as_bytes())?;
-        if chk.damaged.is_empty() {
-            let f = std::fs::OpenOptions::new()
-                .write(true)
-                .open(&cases_path)
-                .map_err(io(&cases_path))?;
-            f.set_len(chk.csv_len).map_err(io(&cases_path))?;
-            if chk.csv_len == 0 {
-                // killed before the header was complete
-                let mut f = &f;
-                writeln!(f, "{header}").map_err(io(&cases_path))?;
-            }
-            if chk.sums_missing {
-                std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
-            } else {
-                let f = std::fs::OpenOptions::new()
-                    .write(true)
-                    .open(&sums_path)
-                    .map_err(io(&sums_path))?;
-                f.set_len(chk.sum_len).map_err(io(&sums_path))?;
-            }
-        } else {
-            let rows = Rows::new(plan, backend)?;
-            steps_run += repair(
-                out,
-                &header,
-                range.start,
-                &chk,
-                &rows,
-                opts.chunk,
-                opts.quiet,
-            )?;
-        }
-        chk.rows
+        ctx.resume(&mut state)?
     };
     // A rerun summary/maps would be stale until rewritten at the end.
     let _ = std::fs::remove_file(out.join("summary.json"));
 
     let todo = range.start + done..range.end;
     let total = range.end - range.start;
-    let pb = progress_bar(total, done, opts.quiet);
+    let progress = Progress::new(total, done, opts.quiet);
     crate::interrupt::watch(out, total, done);
-    let open_append = |p: &Path| {
-        std::fs::OpenOptions::new()
-            .append(true)
-            .open(p)
-            .map(std::io::BufWriter::new)
-            .map_err(io(p))
-    };
-    let mut file = open_append(&cases_path)?;
-    let mut sums = open_append(&sums_path)?;
+    let mut files = Appender::open(out, done)?;
     let rows = Rows::new(plan, backend)?;
     let chunk = opts.chunk.max(1);
-    let mut split = Split::default();
-    let mut on_disk = done;
-    // the progress bar counts rows on disk; cases integrated but not yet written show as a
-    // message
-    let computed = std::sync::atomic::AtomicU64::new(0);
-    let progress = |n: usize| {
-        let c = computed.fetch_add(n as u64, std::sync::atomic::Ordering::Relaxed) + n as u64;
-        pb.set_message(format!("(+{c} computing)"));
-    };
-    // Pipelined chunk loop: the backend integrates chunk k+1 on its own thread while this one
-    // computes chunk k's linear columns and appends its rows and checksums (in case order).
-    let mut pending: Option<Integrated> = None;
-    let mut i = todo.start;
-    loop {
-        let next = if i < todo.end {
-            let j = i.saturating_add(chunk).min(todo.end);
-            let ids: Vec<u64> = (i..j).collect();
-            let (params, cases, st) = rows.resolve(&ids)?;
-            steps_run = steps_run.saturating_add(st);
-            Some((j, ids, params, cases))
-        } else {
-            None
-        };
-        if next.is_none() && pending.is_none() {
-            break;
-        }
-        let (ran, written) = std::thread::scope(|s| {
-            let worker = next.as_ref().map(|(_, _, _, cases)| {
-                s.spawn(|| {
-                    let t = std::time::Instant::now();
-                    let r = rows.integrate(cases, &progress);
-                    (r, t.elapsed().as_secs_f64())
-                })
-            });
-            let written = pending.take().map(|done| -> Result<u64, Error> {
-                let lines = rows.lines(&done, &mut split);
-                let t = std::time::Instant::now();
-                append_rows(
-                    &mut file,
-                    &cases_path,
-                    &mut sums,
-                    &sums_path,
-                    &done.ids,
-                    &lines,
-                )?;
-                split.io_s += t.elapsed().as_secs_f64();
-                // at once, not after the next chunk's integration: an interrupt from here on
-                // reports these rows as on disk
-                crate::interrupt::rows_on_disk(on_disk + done.ids.len() as u64);
-                Ok(done.ids.len() as u64)
-            });
-            let ran = worker.map(|w| w.join().expect("backend thread"));
-            (ran, written)
-        });
-        if let Some(w) = written {
-            on_disk += w?;
-            computed.fetch_sub(
-                on_disk.min(computed.load(std::sync::atomic::Ordering::Relaxed)),
-                std::sync::atomic::Ordering::Relaxed,
-            );
-            pb.set_message("");
-            pb.set_position(on_disk);
-        }
-        if let (Some((r, dt)), Some((j, ids, params, cases))) = (ran, next) {
-            split.integrate_s += dt;
-            pending = Some(Integrated {
-                ids,
-                params,
-                cases,
-                metrics: r?,
-            });
-            i = j;
-        }
-    }
-    drop(file);
-    drop(sums);
-    pb.finish_and_clear();
+    let (chunk_steps, split) = run_chunks(&rows, todo.clone(), chunk, &progress, &mut files)?;
+    drop(files);
+    progress.finish();
+    let steps_run = repair_steps.saturating_add(chunk_steps);
     let wall = start.elapsed().as_secs_f64();
     let timing = Timing {
         wall_s: wall,
@@ -1164,11 +896,52 @@ pub fn run_locked(
         validated.range_case_steps,
         out,
         &opts.sweep_file,
-        &info,
+        &ctx.info,
         timing,
     );
     crate::interrupt::done();
     s.map(|s| (s, lock))
+}
+
+/// What every step of [`run_locked`] reads: the sweep, its backend and the run's options.
+struct RunCtx<'a> {
+    plan: &'a Plan,
+    backend: &'a dyn Backend,
+    opts: &'a RunOptions,
+    info: BackendInfo,
+    /// The sweep's `cases.csv` header line.
+    header: String,
+}
+
+/// Locks `out` and says whether it is fresh (missing or empty). A folder no rotorsweep has
+/// locked is refused before touching it (not even a lock file is left in it); one with a lock
+/// file is judged under its lock, so that a second writer hears that the folder is in use. A
+/// folder that is not empty is refused unless `resume` and it holds a sweep's `state.json`.
+fn lock_folder(out: &Path, resume: bool) -> Result<(crate::output::DirLock, bool), Error> {
+    let state_path = out.join("state.json");
+    let not_sweep = || {
+        Error::Input(format!(
+            "{}: not a rotorsweep sweep folder (no state.json); cannot resume",
+            out.display()
+        ))
+    };
+    if !out.join(crate::output::LOCK_FILE).exists() && !dir_is_empty(out)? {
+        if !resume {
+            return Err(not_empty(out));
+        }
+        if !state_path.exists() {
+            return Err(not_sweep());
+        }
+    }
+    let lock = crate::output::DirLock::acquire(out)?;
+    let fresh = dir_is_empty(out)?;
+    if !fresh && !state_path.exists() {
+        return Err(if resume { not_sweep() } else { not_empty(out) });
+    }
+    if !fresh && !resume {
+        return Err(not_empty(out));
+    }
+    Ok((lock, fresh))
 }
 
 fn not_empty(out: &Path) -> Error {
@@ -1176,6 +949,250 @@ fn not_empty(out: &Path) -> Error {
         "{}: output folder exists and is not empty; pass --resume to finish that run, or choose another --out (or delete it)",
         out.display()
     ))
+}
+
+/// Creates `path` holding the header line `header`.
+fn write_header(path: &Path, header: &str) -> Result<(), Error> {
+    let mut f = std::fs::File::create(path).map_err(io(path))?;
+    writeln!(f, "{header}").map_err(io(path))
+}
+
+impl RunCtx<'_> {
+    /// A fresh folder: `state.json` first (from here on the folder can be resumed), then
+    /// `sweep.toml`, the header of `cases.csv` and an empty `cases.sum`.
+    fn start_fresh(&self, state: &State) -> Result<(), Error> {
+        let out = &self.opts.out;
+        write_state(out, state)?;
+        write_atomic(out.join("sweep.toml"), self.opts.sweep_text.as_bytes())?;
+        write_header(&out.join("cases.csv"), &self.header)?;
+        let sums_path = out.join(SUMS_FILE);
+        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+        Ok(())
+    }
+
+    /// `--resume`: checks the folder against this run, read-only first (a refused resume
+    /// leaves the folder as it was), then records this run's path and cuts `cases.csv` and
+    /// `cases.sum` back to their checked rows, or (`--repair`) recomputes the damaged ones.
+    /// Returns the rows done and the case-steps a repair ran.
+    fn resume(&self, state: &mut State) -> Result<(u64, u64), Error> {
+        let out = &self.opts.out;
+        let old = read_state(out)?;
+        check_same_run(out, &old, state)?;
+        let cases_path = out.join("cases.csv");
+        if !cases_path.exists() {
+            write_header(&cases_path, &self.header)?;
+        }
+        let chk = check_rows(out, &self.header, state.first_case)?;
+        let len = state.end_case - state.first_case;
+        if chk.rows > len {
+            return Err(Error::Input(format!(
+                "{}: holds {} rows, more than the {len} cases of this run",
+                cases_path.display(),
+                chk.rows
+            )));
+        }
+        let paths = self.resumed_paths(&old, &chk, state.first_case)?;
+        if !chk.damaged.is_empty() && !self.opts.repair {
+            return Err(damaged_error(
+                out,
+                &chk,
+                state.first_case,
+                "nothing was changed: run again with --resume --repair to recompute exactly these rows",
+            ));
+        }
+        // From here on the folder changes.
+        state.paths = paths;
+        if state.paths != old.paths {
+            write_state(out, state)?;
+        }
+        write_atomic(out.join("sweep.toml"), self.opts.sweep_text.as_bytes())?;
+        let steps = if chk.damaged.is_empty() {
+            cut_to_checked(out, &chk, &self.header)?;
+            0
+        } else {
+            let rows = Rows::new(self.plan, self.backend)?;
+            repair(
+                out,
+                &self.header,
+                state.first_case,
+                &chk,
+                &rows,
+                self.opts.chunk,
+                self.opts.quiet,
+            )?
+        };
+        Ok((chk.rows, steps))
+    }
+
+    /// The paths of the rows a resume keeps, then this run's: an error when they differ,
+    /// unless `--allow-mixed` (and never for `--repair`, which recomputes rows only on the
+    /// path that wrote them).
+    fn resumed_paths(
+        &self,
+        old: &State,
+        chk: &RowCheck,
+        first_case: u64,
+    ) -> Result<Vec<RunPath>, Error> {
+        let out = &self.opts.out;
+        let done_end = first_case + chk.rows;
+        let cur = RunPath::of(&self.info, done_end);
+        let mut paths: Vec<RunPath> = old
+            .paths
+            .iter()
+            .filter(|p| p.from_case < done_end)
+            .cloned()
+            .collect();
+        if paths.is_empty() && chk.rows > 0 {
+            // an older rotorsweep's folder: which path wrote its rows is not recorded
+            paths.push(RunPath {
+                from_case: first_case,
+                backend: "unknown".into(),
+                precision: "unknown".into(),
+                device_type: "unknown".into(),
+                adapter: "unknown".into(),
+            });
+        }
+        if let Some(p) = paths.iter().find(|p| !p.same_path(&cur)) {
+            let why = format!(
+                "{}: its rows from case {} ran on {}, this run is {}: results would mix paths",
+                out.display(),
+                p.from_case,
+                p.describe(),
+                cur.describe()
+            );
+            if self.opts.repair && !chk.damaged.is_empty() {
+                return Err(Error::Input(format!(
+                    "{why}; --repair recomputes rows only on the path that wrote them: give its --backend, --precision and --adapter"
+                )));
+            }
+            if !self.opts.allow_mixed {
+                return Err(Error::Input(format!(
+                    "{why}; resume with the same --backend, --precision and --adapter, or pass --allow-mixed to accept it (recorded per row range in summary.json)"
+                )));
+            }
+        }
+        if paths.last().is_none_or(|l| !l.same_path(&cur)) {
+            paths.push(cur);
+        }
+        Ok(paths)
+    }
+}
+
+/// A resume's folder must hold the same sweep (fingerprint, case count) and the same shard.
+fn check_same_run(out: &Path, old: &State, state: &State) -> Result<(), Error> {
+    if old.fingerprint != state.fingerprint || old.n_cases != state.n_cases {
+        return Err(Error::Input(format!(
+            "{}: fingerprint mismatch: the folder holds sweep {} ({} cases), the sweep file now gives {} ({} cases); the sweep file changed, so the run cannot be resumed: use another --out",
+            out.display(),
+            old.fingerprint,
+            old.n_cases,
+            state.fingerprint,
+            state.n_cases
+        )));
+    }
+    if !old.same_range(state) {
+        return Err(Error::Input(format!(
+            "{}: the folder holds shard {} (cases {}..{}), this run is {} (cases {}..{}); cannot resume",
+            out.display(),
+            old.shard.as_deref().unwrap_or("all"),
+            old.first_case,
+            old.end_case,
+            state.shard.as_deref().unwrap_or("all"),
+            state.first_case,
+            state.end_case
+        )));
+    }
+    Ok(())
+}
+
+/// Cuts `cases.csv` and `cases.sum` back to the rows `chk` found whole (a killed run's
+/// partial line and rows without their checksum go; a header cut short is written again).
+fn cut_to_checked(out: &Path, chk: &RowCheck, header: &str) -> Result<(), Error> {
+    let cases_path = out.join("cases.csv");
+    let f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(&cases_path)
+        .map_err(io(&cases_path))?;
+    f.set_len(chk.csv_len).map_err(io(&cases_path))?;
+    if chk.csv_len == 0 {
+        // killed before the header was complete
+        let mut f = &f;
+        writeln!(f, "{header}").map_err(io(&cases_path))?;
+    }
+    let sums_path = out.join(SUMS_FILE);
+    if chk.sums_missing {
+        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+    } else {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(&sums_path)
+            .map_err(io(&sums_path))?;
+        f.set_len(chk.sum_len).map_err(io(&sums_path))?;
+    }
+    Ok(())
+}
+
+/// The pipelined chunk loop over cases `todo`: the backend integrates chunk k+1 on its own
+/// thread while this one computes chunk k's linear columns and appends its rows and checksums
+/// (in case order). Returns the case-steps run and where the time went.
+fn run_chunks(
+    rows: &Rows,
+    todo: Range<u64>,
+    chunk: u64,
+    progress: &Progress,
+    files: &mut Appender,
+) -> Result<(u64, Split), Error> {
+    let mut split = Split::default();
+    let mut steps_run = 0u64;
+    let mut pending: Option<Integrated> = None;
+    let mut i = todo.start;
+    loop {
+        let next = if i < todo.end {
+            let j = i.saturating_add(chunk).min(todo.end);
+            let ids: Vec<u64> = (i..j).collect();
+            let (params, cases, st) = rows.resolve(&ids)?;
+            steps_run = steps_run.saturating_add(st);
+            Some((j, ids, params, cases))
+        } else {
+            None
+        };
+        if next.is_none() && pending.is_none() {
+            break;
+        }
+        let (ran, written) = std::thread::scope(|s| {
+            let worker = next.as_ref().map(|(_, _, _, cases)| {
+                s.spawn(|| {
+                    let t = std::time::Instant::now();
+                    let r = rows.integrate(cases, &|n| progress.computing(n));
+                    (r, t.elapsed().as_secs_f64())
+                })
+            });
+            let written = pending.take().map(|done| -> Result<(), Error> {
+                let lines = rows.lines(&done, &mut split);
+                let t = std::time::Instant::now();
+                files.append(&done.ids, &lines)?;
+                split.io_s += t.elapsed().as_secs_f64();
+                Ok(())
+            });
+            let ran = worker.map(|w| w.join().expect("backend thread"));
+            (ran, written)
+        });
+        if let Some(w) = written {
+            w?;
+            progress.on_disk(files.on_disk);
+        }
+        if let (Some((r, dt)), Some((j, ids, params, cases))) = (ran, next) {
+            split.integrate_s += dt;
+            pending = Some(Integrated {
+                ids,
+                params,
+                cases,
+                metrics: r?,
+            });
+            i = j;
+        }
+    }
+    Ok((steps_run, split))
 }
 
 /// Where a run's host time went (see [`Timing`]).
@@ -1195,28 +1212,96 @@ struct Integrated {
     metrics: Vec<Metrics>,
 }
 
-/// Appends `lines` (the rows of cases `ids`) to `cases.csv`, flushes, then their checksums to
-/// `cases.sum`: a row counts as done once its checksum is on disk.
-fn append_rows(
-    file: &mut std::io::BufWriter<std::fs::File>,
-    cases_path: &Path,
-    sums: &mut std::io::BufWriter<std::fs::File>,
-    sums_path: &Path,
-    ids: &[u64],
-    lines: &[String],
-) -> Result<(), Error> {
-    let mut text = String::with_capacity(lines.len() * 400);
-    let mut sum_text = String::with_capacity(lines.len() * 24);
-    for (k, l) in lines.iter().enumerate() {
-        text.push_str(l);
-        text.push('\n');
-        sum_text.push_str(&sum_line(ids[k], l));
+/// `cases.csv` and `cases.sum` of a run, open for appending, and the rows on disk.
+struct Appender {
+    file: std::io::BufWriter<std::fs::File>,
+    cases_path: PathBuf,
+    sums: std::io::BufWriter<std::fs::File>,
+    sums_path: PathBuf,
+    on_disk: u64,
+}
+
+impl Appender {
+    /// Opens the files of `out`, which hold `on_disk` rows.
+    fn open(out: &Path, on_disk: u64) -> Result<Self, Error> {
+        let open_append = |p: &Path| {
+            std::fs::OpenOptions::new()
+                .append(true)
+                .open(p)
+                .map(std::io::BufWriter::new)
+                .map_err(io(p))
+        };
+        let cases_path = out.join("cases.csv");
+        let sums_path = out.join(SUMS_FILE);
+        Ok(Appender {
+            file: open_append(&cases_path)?,
+            sums: open_append(&sums_path)?,
+            cases_path,
+            sums_path,
+            on_disk,
+        })
     }
-    file.write_all(text.as_bytes()).map_err(io(cases_path))?;
-    file.flush().map_err(io(cases_path))?;
-    sums.write_all(sum_text.as_bytes()).map_err(io(sums_path))?;
-    sums.flush().map_err(io(sums_path))?;
-    Ok(())
+
+    /// Appends `lines` (the rows of cases `ids`) to `cases.csv`, flushes, then their checksums
+    /// to `cases.sum`: a row counts as done once its checksum is on disk, and at once (not
+    /// after the next chunk's integration) an interrupt reports it as on disk.
+    fn append(&mut self, ids: &[u64], lines: &[String]) -> Result<(), Error> {
+        let mut text = String::with_capacity(lines.len() * 400);
+        let mut sum_text = String::with_capacity(lines.len() * 24);
+        for (k, l) in lines.iter().enumerate() {
+            text.push_str(l);
+            text.push('\n');
+            sum_text.push_str(&sum_line(ids[k], l));
+        }
+        let (cases_path, sums_path) = (&self.cases_path, &self.sums_path);
+        self.file
+            .write_all(text.as_bytes())
+            .map_err(io(cases_path))?;
+        self.file.flush().map_err(io(cases_path))?;
+        self.sums
+            .write_all(sum_text.as_bytes())
+            .map_err(io(sums_path))?;
+        self.sums.flush().map_err(io(sums_path))?;
+        self.on_disk += ids.len() as u64;
+        crate::interrupt::rows_on_disk(self.on_disk);
+        Ok(())
+    }
+}
+
+/// The progress bar: rows on disk as its position, cases integrated but not yet written as
+/// its message.
+struct Progress {
+    pb: indicatif::ProgressBar,
+    computed: std::sync::atomic::AtomicU64,
+}
+
+impl Progress {
+    fn new(len: u64, done: u64, quiet: bool) -> Self {
+        Progress {
+            pb: progress_bar(len, done, quiet),
+            computed: std::sync::atomic::AtomicU64::new(0),
+        }
+    }
+
+    /// `n` more cases integrated (called from the backend's threads).
+    fn computing(&self, n: usize) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let c = self.computed.fetch_add(n as u64, Relaxed) + n as u64;
+        self.pb.set_message(format!("(+{c} computing)"));
+    }
+
+    /// Rows up to `on_disk` written.
+    fn on_disk(&self, on_disk: u64) {
+        use std::sync::atomic::Ordering::Relaxed;
+        self.computed
+            .fetch_sub(on_disk.min(self.computed.load(Relaxed)), Relaxed);
+        self.pb.set_message("");
+        self.pb.set_position(on_disk);
+    }
+
+    fn finish(&self) {
+        self.pb.finish_and_clear();
+    }
 }
 
 fn progress_bar(len: u64, done: u64, quiet: bool) -> indicatif::ProgressBar {
