@@ -121,6 +121,28 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
             args.format
         )));
     }
+    let (designs, e_pa) = designs(args)?;
+    if let Some(stem) = &args.picture {
+        if designs.len() != 1 {
+            return Err(Error::Input(
+                "--picture draws one rotor: give --beta, not --beta-range".into(),
+            ));
+        }
+        crate::paper::figures::fig04_stress(stem, &designs[0])?;
+        eprintln!("picture: {0}.png, {0}.svg", stem.display());
+    }
+    let out = if args.format == "csv" {
+        csv(&designs, e_pa)
+    } else {
+        table(&designs, e_pa) + &notes(&designs, e_pa, args.height.is_some())
+    };
+    print!("{out}");
+    Ok(())
+}
+
+/// The rotors the flags ask for (each flag checked against its parameter's range) and the
+/// Young's modulus (Pa).
+fn designs(args: &DesignArgs) -> Result<(Vec<FlywheelDesign>, f64), Error> {
     let limit = |name: &str| params::spec(name).expect("in the table").limit;
     if let Some(h) = args.height {
         limit("height_m").check("height_m", h)?;
@@ -139,109 +161,111 @@ pub fn run(args: &DesignArgs) -> Result<(), Error> {
     for &b in &betas {
         limit("beta").check("beta", b)?;
     }
-    let designs: Vec<FlywheelDesign> = betas
+    let designs = betas
         .iter()
         .map(|&b| FlywheelDesign::new(b, args.height))
         .collect();
-    if let Some(stem) = &args.picture {
-        if designs.len() != 1 {
-            return Err(Error::Input(
-                "--picture draws one rotor: give --beta, not --beta-range".into(),
-            ));
-        }
-        crate::paper::figures::fig04_stress(stem, &designs[0])?;
-        eprintln!("picture: {0}.png, {0}.svg", stem.display());
-    }
-    let mut out = String::new();
-    if args.format == "csv" {
-        out.push_str(&COLUMNS.join(","));
-        out.push('\n');
-        for d in &designs {
-            out.push_str(
-                &row(d, e_pa)
-                    .iter()
-                    .map(|v| fmt_f64(*v))
-                    .collect::<Vec<_>>()
-                    .join(","),
-            );
-            out.push('\n');
-        }
-    } else {
-        let heads: Vec<String> = COLUMNS
-            .iter()
-            .zip(UNITS)
-            .map(|(c, u)| format!("{c} [{u}]"))
-            .collect();
-        let cells: Vec<Vec<String>> = designs
-            .iter()
-            .map(|d| {
-                row(d, e_pa)
-                    .iter()
-                    .zip(COLUMNS)
-                    .map(|(v, c)| {
-                        if c == "youngs_modulus_pa" {
-                            format!("{v:.4e}")
-                        } else {
-                            format!("{v:.4}")
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
-        let widths: Vec<usize> = (0..COLUMNS.len())
-            .map(|j| {
-                cells
-                    .iter()
-                    .map(|r| r[j].len())
-                    .chain([heads[j].len()])
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
-        let line = |v: &[String]| {
-            v.iter()
-                .zip(&widths)
-                .map(|(s, w)| format!("{s:>w$}"))
+    Ok((designs, e_pa))
+}
+
+/// `--format csv`: the [`COLUMNS`] header, then one row per rotor.
+fn csv(designs: &[FlywheelDesign], e_pa: f64) -> String {
+    let mut out = COLUMNS.join(",");
+    out.push('\n');
+    for d in designs {
+        out.push_str(
+            &row(d, e_pa)
+                .iter()
+                .map(|v| fmt_f64(*v))
                 .collect::<Vec<_>>()
-                .join("  ")
-        };
-        out.push_str(&line(&heads));
+                .join(","),
+        );
         out.push('\n');
-        for r in &cells {
-            out.push_str(&line(r));
-            out.push('\n');
-        }
-        let h_note = if args.height.is_some() {
-            "as given"
-        } else {
-            "from eq. (8) for 600 Wh"
-        };
-        out.push_str(&format!(
-            "h: {h_note}. energy_wh: kinetic energy at max speed; energy density: eq. (10) = K sigma_lim/rho.\n"
-        ));
-        for d in &designs {
-            out.push_str(&format!(
-                "beta {:.4}: 600 Wh / m = {:.2} Wh/kg (the paper's 9.8 Wh/kg is this ratio at m = 61.2 kg); E_max/m by eq. (10) = {:.2} Wh/kg\n",
-                d.beta,
-                flywheel::E_MAX_WH / d.m_kg,
-                d.energy_density_wh_per_kg
-            ));
-        }
-        out.push_str(&format!(
-            "shell_*: n = 2 ring mode (\"pure radial\", MODEL.md §10) of each rotor at its max speed, with E = {:.4e} Pa{} (every shell frequency scales with sqrt(E)); shell_margin = shell_f0_hz / max speed in Hz, below 1 the mode at rest lies inside the speed range.\n",
-            e_pa,
-            if e_pa == DEFAULT_YOUNGS_MODULUS_PA {
-                " (the default: an assumption, the paper gives no E)"
-            } else {
-                " (as given)"
-            },
-        ));
-        if let Some(b) = beta_at_unit_margin(e_pa) {
-            out.push_str(&format!(
-                "shell_margin = 1 at beta = {b:.4} with this E: thinner walls put the mode at rest inside the speed range.\n"
-            ));
-        }
     }
-    print!("{out}");
-    Ok(())
+    out
+}
+
+/// `--format table`: right-aligned columns headed by name and unit, one line per rotor.
+fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
+    let heads: Vec<String> = COLUMNS
+        .iter()
+        .zip(UNITS)
+        .map(|(c, u)| format!("{c} [{u}]"))
+        .collect();
+    let cells: Vec<Vec<String>> = designs
+        .iter()
+        .map(|d| {
+            row(d, e_pa)
+                .iter()
+                .zip(COLUMNS)
+                .map(|(v, c)| {
+                    if c == "youngs_modulus_pa" {
+                        format!("{v:.4e}")
+                    } else {
+                        format!("{v:.4}")
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let widths: Vec<usize> = (0..COLUMNS.len())
+        .map(|j| {
+            cells
+                .iter()
+                .map(|r| r[j].len())
+                .chain([heads[j].len()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |v: &[String]| {
+        v.iter()
+            .zip(&widths)
+            .map(|(s, w)| format!("{s:>w$}"))
+            .collect::<Vec<_>>()
+            .join("  ")
+    };
+    let mut out = line(&heads);
+    out.push('\n');
+    for r in &cells {
+        out.push_str(&line(r));
+        out.push('\n');
+    }
+    out
+}
+
+/// The notes under the table: where h came from, the energy density of each rotor, and the
+/// Young's modulus the shell columns assume.
+fn notes(designs: &[FlywheelDesign], e_pa: f64, height_given: bool) -> String {
+    let h_note = if height_given {
+        "as given"
+    } else {
+        "from eq. (8) for 600 Wh"
+    };
+    let mut out = format!(
+        "h: {h_note}. energy_wh: kinetic energy at max speed; energy density: eq. (10) = K sigma_lim/rho.\n"
+    );
+    for d in designs {
+        out.push_str(&format!(
+            "beta {:.4}: 600 Wh / m = {:.2} Wh/kg (the paper's 9.8 Wh/kg is this ratio at m = 61.2 kg); E_max/m by eq. (10) = {:.2} Wh/kg\n",
+            d.beta,
+            flywheel::E_MAX_WH / d.m_kg,
+            d.energy_density_wh_per_kg
+        ));
+    }
+    out.push_str(&format!(
+        "shell_*: n = 2 ring mode (\"pure radial\", MODEL.md §10) of each rotor at its max speed, with E = {:.4e} Pa{} (every shell frequency scales with sqrt(E)); shell_margin = shell_f0_hz / max speed in Hz, below 1 the mode at rest lies inside the speed range.\n",
+        e_pa,
+        if e_pa == DEFAULT_YOUNGS_MODULUS_PA {
+            " (the default: an assumption, the paper gives no E)"
+        } else {
+            " (as given)"
+        },
+    ));
+    if let Some(b) = beta_at_unit_margin(e_pa) {
+        out.push_str(&format!(
+            "shell_margin = 1 at beta = {b:.4} with this E: thinner walls put the mode at rest inside the speed range.\n"
+        ));
+    }
+    out
 }

@@ -71,7 +71,40 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
     }
     // Every case is checked here, so a bad file fails before anything is submitted.
     let validated = engine::validate(&plan, 0..plan.n_cases)?;
+    let (backend, precision) = shard_backend(args)?;
+    check_job_flags(args)?;
+    let dir = job_dir(args, &plan.name)?;
+    let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
+    let exe = std::env::current_exe()
+        .and_then(std::fs::canonicalize)
+        .map_err(|e| Error::Input(format!("cannot find the running rotorsweep binary: {e}")))?;
+    Ok(SubmitPlan {
+        exe,
+        sweep_file,
+        layout: Layout { dir },
+        name: plan.name.clone(),
+        n_cases: plan.n_cases,
+        fingerprint: validated.fingerprint,
+        shards: args.shards,
+        backend: backend.to_string(),
+        sweep_flags: sweep_flags(args, precision),
+        slurm: SlurmOptions {
+            partition: args.partition.clone(),
+            time: args.time.clone(),
+            cpus_per_task: args.cpus_per_task,
+            gpus_per_task: if backend == "gpu" {
+                Some(args.gpus_per_task.unwrap_or(1))
+            } else {
+                None
+            },
+            extra: args.sbatch_arg.clone(),
+        },
+    })
+}
 
+/// The one backend (`cpu` or `gpu`) and precision every shard runs on: merge joins one
+/// backend's results, so `auto` is refused, and the CPU path takes no GPU and no f32.
+fn shard_backend(args: &SubmitArgs) -> Result<(&'static str, Option<Precision>), Error> {
     let backend = match args.backend.as_deref() {
         None if args.gpus_per_task.is_some() => "gpu",
         None | Some("cpu") => "cpu",
@@ -104,6 +137,12 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
             ));
         }
     }
+    Ok((backend, precision))
+}
+
+/// The per-task counts (at least 1 when given) and the Slurm options, checked before
+/// anything is written.
+fn check_job_flags(args: &SubmitArgs) -> Result<(), Error> {
     if args.gpus_per_task == Some(0) {
         return Err(Error::Input("--gpus-per-task 0: must be at least 1".into()));
     }
@@ -127,24 +166,34 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
     for a in &args.sbatch_arg {
         slurm::check_extra(a)?;
     }
-    let mut sweep_flags = Vec::new();
+    Ok(())
+}
+
+/// The flags passed on to every shard's `sweep`.
+fn sweep_flags(args: &SubmitArgs, precision: Option<Precision>) -> Vec<String> {
+    let mut flags = Vec::new();
     if let Some(p) = precision {
-        sweep_flags.extend(["--precision".to_string(), p.name().to_string()]);
+        flags.extend(["--precision".to_string(), p.name().to_string()]);
     }
     if let Some(a) = &args.adapter {
-        sweep_flags.extend(["--adapter".to_string(), a.clone()]);
+        flags.extend(["--adapter".to_string(), a.clone()]);
     }
     if let Some(k) = args.k_steps {
-        sweep_flags.extend(["--k-steps".to_string(), k.to_string()]);
+        flags.extend(["--k-steps".to_string(), k.to_string()]);
     }
     if let Some(c) = args.chunk {
-        sweep_flags.extend(["--chunk".to_string(), c.to_string()]);
+        flags.extend(["--chunk".to_string(), c.to_string()]);
     }
+    flags
+}
 
+/// The job folder as an absolute path (`--out`, default results/<name>/): a path Slurm can
+/// take, missing or empty.
+fn job_dir(args: &SubmitArgs, name: &str) -> Result<PathBuf, Error> {
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
+        .unwrap_or_else(|| PathBuf::from("results").join(name));
     let dir = std::path::absolute(&out).map_err(|e| Error::io(&out, e))?;
     slurm::check_dir(&dir)?;
     if std::fs::read_dir(&dir).is_ok_and(|mut it| it.next().is_some()) {
@@ -153,32 +202,7 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
             dir.display()
         )));
     }
-    let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
-    let exe = std::env::current_exe()
-        .and_then(std::fs::canonicalize)
-        .map_err(|e| Error::Input(format!("cannot find the running rotorsweep binary: {e}")))?;
-    Ok(SubmitPlan {
-        exe,
-        sweep_file,
-        layout: Layout { dir },
-        name: plan.name.clone(),
-        n_cases: plan.n_cases,
-        fingerprint: validated.fingerprint,
-        shards: args.shards,
-        backend: backend.to_string(),
-        sweep_flags,
-        slurm: SlurmOptions {
-            partition: args.partition.clone(),
-            time: args.time.clone(),
-            cpus_per_task: args.cpus_per_task,
-            gpus_per_task: if backend == "gpu" {
-                Some(args.gpus_per_task.unwrap_or(1))
-            } else {
-                None
-            },
-            extra: args.sbatch_arg.clone(),
-        },
-    })
+    Ok(dir)
 }
 
 /// Runs `submit`.

@@ -1,6 +1,7 @@
 //! The paper's figures redrawn from rotorsweep's own results (plotters, PNG and SVG).
 
 use super::table::Table;
+use crate::cpu::StepTrace;
 use crate::error::Error;
 use crate::physics::flywheel::FlywheelDesign;
 use crate::physics::material::major_loop::MajorLoop;
@@ -184,9 +185,7 @@ pub fn render(
         names.push(format!("{stem}.svg"));
         out.join(stem)
     };
-
     fig03_design(&emit("fig03_design"), designs)?;
-
     // Fig. 4: stresses of the paper's rotor at its maximum speed
     fig04_stress(
         &emit("fig04_stress"),
@@ -195,14 +194,38 @@ pub fn render(
             Some(crate::physics::flywheel::PAPER_HEIGHT_M),
         ),
     )?;
+    fig09_loop(&emit("fig09_loop"), lp)?;
+    fig11_step_response(&emit("fig11_step_response"), steps)?;
+    fig12_currents(&emit("fig12_currents"), steps)?;
+    fig13_steady_state(&emit("fig13_steady_state"), step_table)?;
+    fig14_unbalance(&emit("fig14_unbalance"), unb)?;
+    // stability maps of the built-in sweeps, in their folders
+    for dir in ["paper_gains_16", "paper_beta_gains"] {
+        for p in plot_sweep_dir(&out.join(dir), &out.join(dir), false)? {
+            if let Ok(rel) = p.strip_prefix(out) {
+                names.push(rel.display().to_string());
+            }
+        }
+    }
+    Ok(names)
+}
 
-    // Fig. 9: the loop
+/// A quantity of one trace row.
+type Of<'a> = &'a dyn Fn(&StepTrace) -> f64;
+
+/// Quantity `f` over every row of `tr`.
+fn column(tr: &Trace, f: Of) -> Vec<f64> {
+    tr.rows.iter().map(f).collect()
+}
+
+/// Fig. 9: the virgin curve and major loop of the JA material.
+fn fig09_loop(path: &Path, lp: &MajorLoop) -> Result<(), Error> {
     let mut h = vec![0.0];
     let mut b = vec![0.0];
     h.extend(lp.points.iter().map(|p| p.h / 1e3));
     b.extend(lp.points.iter().map(|p| p.b));
     line_panels(
-        &emit("fig09_loop"),
+        path,
         "FeCrCo 48/5, Jiles-Atherton model (paper Fig. 9, Table 6)",
         &[panel(
             "virgin curve and major loop to 300 kA/m",
@@ -210,95 +233,80 @@ pub fn render(
             "B (T)",
             vec![series("JA model", h, b, Style::solid(0))],
         )],
-    )?;
+    )
+}
 
-    // Figs. 11-12: step responses, JA (solid) vs linear (dash-dotted)
-    let t_of = |tr: &Trace| tr.t.clone();
-    let col = |tr: &Trace, f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
-        tr.rows.iter().map(f).collect::<Vec<f64>>()
-    };
-    let pair = |k: usize, f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
-        vec![
-            series(
-                "hysteretic (JA)",
-                t_of(&steps[k]),
-                col(&steps[k], f),
-                Style::solid(0),
-            ),
-            series(
-                "linearised (mu_r = 13)",
-                t_of(&steps[k + 1]),
-                col(&steps[k + 1], f),
-                Style::dash_dotted(1),
-            ),
-        ]
-    };
-    let x_a = |r: &crate::cpu::StepTrace| 1e3 * r.s[0];
-    let f_ax = |r: &crate::cpu::StepTrace| r.f_amb[0];
-    line_panels(
-        &emit("fig11_step_response"),
+/// Quantity `f` of the step response `steps[k]` (JA, solid) and `steps[k + 1]` (linear,
+/// dash-dotted).
+fn ja_vs_linear(steps: &[Trace], k: usize, f: Of) -> Vec<Series> {
+    vec![
+        series(
+            "hysteretic (JA)",
+            steps[k].t.clone(),
+            column(&steps[k], f),
+            Style::solid(0),
+        ),
+        series(
+            "linearised (mu_r = 13)",
+            steps[k + 1].t.clone(),
+            column(&steps[k + 1], f),
+            Style::dash_dotted(1),
+        ),
+    ]
+}
+
+/// Figs. 11-12: two quantities `(what, y label, value)` of the step responses, the first in
+/// panels (a) 100 N and (b) 300 N, the second in (c) and (d); JA against linear in each.
+fn step_figure(
+    path: &Path,
+    title: &str,
+    steps: &[Trace],
+    quantities: [(&str, &str, Of); 2],
+) -> Result<(), Error> {
+    let letters = ["(a)", "(b)", "(c)", "(d)"];
+    let mut panels = Vec::new();
+    for (what, y_label, f) in quantities {
+        for (k, force) in [(0, "100 N"), (2, "300 N")] {
+            panels.push(panel(
+                &format!("{} {what}, {force}", letters[panels.len()]),
+                "t (s)",
+                y_label,
+                ja_vs_linear(steps, k, f),
+            ));
+        }
+    }
+    line_panels(path, title, &panels)
+}
+
+/// Fig. 11: displacement and bearing force at A after a force step at standstill.
+fn fig11_step_response(path: &Path, steps: &[Trace]) -> Result<(), Error> {
+    step_figure(
+        path,
         "Response to a force step at standstill (paper Fig. 11)",
-        &[
-            panel(
-                "(a) displacement at A, 100 N",
-                "t (s)",
-                "x_A (mm)",
-                pair(0, &x_a),
-            ),
-            panel(
-                "(b) displacement at A, 300 N",
-                "t (s)",
-                "x_A (mm)",
-                pair(2, &x_a),
-            ),
-            panel(
-                "(c) bearing A force, 100 N",
-                "t (s)",
-                "f_Ax (N)",
-                pair(0, &f_ax),
-            ),
-            panel(
-                "(d) bearing A force, 300 N",
-                "t (s)",
-                "f_Ax (N)",
-                pair(2, &f_ax),
-            ),
+        steps,
+        [
+            ("displacement at A", "x_A (mm)", &|r| 1e3 * r.s[0]),
+            ("bearing A force", "f_Ax (N)", &|r| r.f_amb[0]),
         ],
-    )?;
-    let i_pos = |r: &crate::cpu::StepTrace| r.coil[0][0];
-    let i_neg = |r: &crate::cpu::StepTrace| r.coil[0][1];
-    line_panels(
-        &emit("fig12_currents"),
-        "Coil currents of bearing A, x axis (paper Fig. 12)",
-        &[
-            panel(
-                "(a) i0 + ic, 100 N",
-                "t (s)",
-                "current (A)",
-                pair(0, &i_pos),
-            ),
-            panel(
-                "(b) i0 + ic, 300 N",
-                "t (s)",
-                "current (A)",
-                pair(2, &i_pos),
-            ),
-            panel(
-                "(c) i0 - ic, 100 N",
-                "t (s)",
-                "current (A)",
-                pair(0, &i_neg),
-            ),
-            panel(
-                "(d) i0 - ic, 300 N",
-                "t (s)",
-                "current (A)",
-                pair(2, &i_neg),
-            ),
-        ],
-    )?;
+    )
+}
 
-    // Fig. 13: steady state vs step amplitude
+/// Fig. 12: the two x-axis coil currents of bearing A after the step.
+fn fig12_currents(path: &Path, steps: &[Trace]) -> Result<(), Error> {
+    step_figure(
+        path,
+        "Coil currents of bearing A, x axis (paper Fig. 12)",
+        steps,
+        [
+            ("i0 + ic", "current (A)", &|r| r.coil[0][0]),
+            ("i0 - ic", "current (A)", &|r| r.coil[0][1]),
+        ],
+    )
+}
+
+/// Fig. 13: the most loaded magnet's steady force parts and currents against the step
+/// amplitude, from the `paper_step` table.
+fn fig13_steady_state(path: &Path, step_table: &Table) -> Result<(), Error> {
     let rows = |mat: &str| -> Vec<usize> {
         (0..step_table.len())
             .filter(|&r| step_table.get(r, "material") == mat)
@@ -310,13 +318,12 @@ pub fn render(
             .map(|&r| step_table.num(r, "force_n"))
             .collect::<Vec<f64>>()
     };
-    let ys = |rs: &[usize], c: &str| {
-        rs.iter()
-            .map(|&r| step_table.num(r, c))
-            .collect::<Vec<f64>>()
+    let line = |label: &str, rs: &[usize], c: &str, style: Style| {
+        let y = rs.iter().map(|&r| step_table.num(r, c)).collect();
+        series(label, xs(rs), y, style)
     };
     line_panels(
-        &emit("fig13_steady_state"),
+        path,
         "Most loaded magnet at steady state vs step amplitude (paper Fig. 13)",
         &[
             panel(
@@ -324,28 +331,28 @@ pub fn render(
                 "step force F (N)",
                 "magnet force (N)",
                 vec![
-                    series(
+                    line(
                         "total (JA)",
-                        xs(&ja),
-                        ys(&ja, "fig13_total_force_n"),
+                        &ja,
+                        "fig13_total_force_n",
                         Style::line_markers(0),
                     ),
-                    series(
+                    line(
                         "residual (JA)",
-                        xs(&ja),
-                        ys(&ja, "fig13_residual_force_n"),
+                        &ja,
+                        "fig13_residual_force_n",
                         Style::dash_dotted(0),
                     ),
-                    series(
+                    line(
                         "current-related (JA)",
-                        xs(&ja),
-                        ys(&ja, "fig13_current_force_n"),
+                        &ja,
+                        "fig13_current_force_n",
                         Style::dashed(0),
                     ),
-                    series(
+                    line(
                         "total (linear)",
-                        xs(&lin),
-                        ys(&lin, "fig13_total_force_n"),
+                        &lin,
+                        "fig13_total_force_n",
                         Style::line_markers(1),
                     ),
                 ],
@@ -355,148 +362,126 @@ pub fn render(
                 "step force F (N)",
                 "coil current (A)",
                 vec![
-                    series(
+                    line(
                         "steady current (JA)",
-                        xs(&ja),
-                        ys(&ja, "fig13_current_a"),
+                        &ja,
+                        "fig13_current_a",
                         Style::line_markers(0),
                     ),
-                    series(
+                    line(
                         "peak current in the transient (JA)",
-                        xs(&ja),
-                        ys(&ja, "fig13_peak_current_a"),
+                        &ja,
+                        "fig13_peak_current_a",
                         Style::dash_dotted(0),
                     ),
-                    series(
+                    line(
                         "steady current (linear)",
-                        xs(&lin),
-                        ys(&lin, "fig13_current_a"),
+                        &lin,
+                        "fig13_current_a",
                         Style::line_markers(1),
                     ),
                 ],
             ),
         ],
-    )?;
+    )
+}
 
-    // Fig. 14: unbalance at 18,000 rpm; forces and currents as per-revolution envelopes (the
-    // 300 Hz carrier is not legible over 0.5 s)
-    let n = unb.rows.len();
+/// Fig. 14: unbalance at 18,000 rpm: the orbits, the orbit radii, and forces and currents as
+/// per-revolution envelopes (the 300 Hz carrier is not legible over 0.5 s).
+fn fig14_unbalance(path: &Path, unb: &Trace) -> Result<(), Error> {
     let dt_row = unb.t.get(1).copied().unwrap_or(1.0) - unb.t[0];
     let per_turn = ((60.0 / 18_000.0) / dt_row).round().max(1.0) as usize;
+    let [force, current] = fig14_envelopes(unb, per_turn);
+    line_panels(
+        path,
+        "Unbalance response at 18,000 rpm, hysteretic material (paper Fig. 14)",
+        &[fig14_orbits(unb), fig14_radii(unb), force, current],
+    )
+}
+
+/// Fig. 14 (a): the orbits of both bearings over the last 20% of the run.
+fn fig14_orbits(unb: &Trace) -> Panel {
+    let n = unb.rows.len();
+    let last = n - n / 5;
+    let um = |f: Of| unb.rows[last..].iter().map(f).collect::<Vec<f64>>();
+    Panel {
+        equal_axes: true,
+        ..panel(
+            "(a) orbits, last 20% of the run",
+            "x (µm)",
+            "y (µm)",
+            vec![
+                series(
+                    "bearing A",
+                    um(&|r| 1e6 * r.s[0]),
+                    um(&|r| 1e6 * r.s[2]),
+                    Style::solid(0),
+                ),
+                series(
+                    "bearing B",
+                    um(&|r| 1e6 * r.s[1]),
+                    um(&|r| 1e6 * r.s[3]),
+                    Style::solid(1),
+                ),
+            ],
+        )
+    }
+}
+
+/// Fig. 14 (b): the orbit radius of each bearing against time.
+fn fig14_radii(unb: &Trace) -> Panel {
+    panel(
+        "(b) displacement magnitude",
+        "t (s)",
+        "orbit radius (µm)",
+        vec![
+            series(
+                "A",
+                unb.t.clone(),
+                column(unb, &|r| 1e6 * (r.s[0] * r.s[0] + r.s[2] * r.s[2]).sqrt()),
+                Style::solid(0),
+            ),
+            series(
+                "B",
+                unb.t.clone(),
+                column(unb, &|r| 1e6 * (r.s[1] * r.s[1] + r.s[3] * r.s[3]).sqrt()),
+                Style::solid(1),
+            ),
+        ],
+    )
+}
+
+/// Fig. 14 (c), (d): the x-axis bearing force amplitude and the + coil's current range, per
+/// revolution of `per_turn` rows.
+fn fig14_envelopes(unb: &Trace, per_turn: usize) -> [Panel; 2] {
     let env_t: Vec<f64> = unb
         .t
         .chunks_exact(per_turn)
         .map(|c| c[c.len() / 2])
         .collect();
-    let last = n - n / 5;
-    let um = |f: &dyn Fn(&crate::cpu::StepTrace) -> f64| {
-        unb.rows[last..].iter().map(f).collect::<Vec<f64>>()
-    };
-    line_panels(
-        &emit("fig14_unbalance"),
-        "Unbalance response at 18,000 rpm, hysteretic material (paper Fig. 14)",
-        &[
-            Panel {
-                equal_axes: true,
-                ..panel(
-                    "(a) orbits, last 20% of the run",
-                    "x (µm)",
-                    "y (µm)",
-                    vec![
-                        series(
-                            "bearing A",
-                            um(&|r| 1e6 * r.s[0]),
-                            um(&|r| 1e6 * r.s[2]),
-                            Style::solid(0),
-                        ),
-                        series(
-                            "bearing B",
-                            um(&|r| 1e6 * r.s[1]),
-                            um(&|r| 1e6 * r.s[3]),
-                            Style::solid(1),
-                        ),
-                    ],
-                )
-            },
-            panel(
-                "(b) displacement magnitude",
-                "t (s)",
-                "orbit radius (µm)",
-                vec![
-                    series(
-                        "A",
-                        unb.t.clone(),
-                        col(unb, &|r| 1e6 * (r.s[0] * r.s[0] + r.s[2] * r.s[2]).sqrt()),
-                        Style::solid(0),
-                    ),
-                    series(
-                        "B",
-                        unb.t.clone(),
-                        col(unb, &|r| 1e6 * (r.s[1] * r.s[1] + r.s[3] * r.s[3]).sqrt()),
-                        Style::solid(1),
-                    ),
-                ],
-            ),
-            panel(
-                "(c) bearing force amplitude per revolution, x axis",
-                "t (s)",
-                "max |f| over one turn (N)",
-                vec![
-                    series(
-                        "bearing A",
-                        env_t.clone(),
-                        envelope(&col(unb, &|r| r.f_amb[0].abs()), per_turn).0,
-                        Style::solid(0),
-                    ),
-                    series(
-                        "bearing B",
-                        env_t.clone(),
-                        envelope(&col(unb, &|r| r.f_amb[1].abs()), per_turn).0,
-                        Style::solid(1),
-                    ),
-                ],
-            ),
-            panel(
-                "(d) coil current range per revolution, x axis (+ coil)",
-                "t (s)",
-                "current (A)",
-                vec![
-                    series(
-                        "bearing A, max",
-                        env_t.clone(),
-                        envelope(&col(unb, &|r| r.coil[0][0]), per_turn).0,
-                        Style::solid(0),
-                    ),
-                    series(
-                        "bearing A, min",
-                        env_t.clone(),
-                        envelope(&col(unb, &|r| r.coil[0][0]), per_turn).1,
-                        Style::dashed(0),
-                    ),
-                    series(
-                        "bearing B, max",
-                        env_t.clone(),
-                        envelope(&col(unb, &|r| r.coil[1][0]), per_turn).0,
-                        Style::solid(1),
-                    ),
-                    series(
-                        "bearing B, min",
-                        env_t,
-                        envelope(&col(unb, &|r| r.coil[1][0]), per_turn).1,
-                        Style::dashed(1),
-                    ),
-                ],
-            ),
-        ],
-    )?;
-
-    // stability maps of the built-in sweeps, in their folders
-    for dir in ["paper_gains_16", "paper_beta_gains"] {
-        for p in plot_sweep_dir(&out.join(dir), &out.join(dir), false)? {
-            if let Ok(rel) = p.strip_prefix(out) {
-                names.push(rel.display().to_string());
-            }
-        }
-    }
-    Ok(names)
+    let env = |f: Of| envelope(&column(unb, f), per_turn);
+    let max = |label: &str, f: Of, style: Style| series(label, env_t.clone(), env(f).0, style);
+    let min = |label: &str, f: Of, style: Style| series(label, env_t.clone(), env(f).1, style);
+    [
+        panel(
+            "(c) bearing force amplitude per revolution, x axis",
+            "t (s)",
+            "max |f| over one turn (N)",
+            vec![
+                max("bearing A", &|r| r.f_amb[0].abs(), Style::solid(0)),
+                max("bearing B", &|r| r.f_amb[1].abs(), Style::solid(1)),
+            ],
+        ),
+        panel(
+            "(d) coil current range per revolution, x axis (+ coil)",
+            "t (s)",
+            "current (A)",
+            vec![
+                max("bearing A, max", &|r| r.coil[0][0], Style::solid(0)),
+                min("bearing A, min", &|r| r.coil[0][0], Style::dashed(0)),
+                max("bearing B, max", &|r| r.coil[1][0], Style::solid(1)),
+                min("bearing B, min", &|r| r.coil[1][0], Style::dashed(1)),
+            ],
+        ),
+    ]
 }

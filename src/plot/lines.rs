@@ -184,55 +184,9 @@ where
     DB::ErrorType: 'static,
 {
     let pts: Vec<(f64, f64)> = p.series.iter().flat_map(finite).collect();
-    let fold = |f: fn(&(f64, f64)) -> f64| {
-        pts.iter()
-            .map(f)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            })
-    };
-    let (xr, yr) = if pts.is_empty() {
-        ((0.0, 1.0), (0.0, 1.0))
-    } else {
-        let (x0, x1) = fold(|p| p.0);
-        let (y0, y1) = fold(|p| p.1);
-        // Markers at the ends stay whole inside the frame.
-        let markers = p
-            .series
-            .iter()
-            .any(|s| s.style.line != Line::Solid && pattern(s.style.line).is_none());
-        let xpad = if markers { 0.03 } else { 0.0 };
-        (padded(x0, x1, xpad), padded(y0, y1, 0.06))
-    };
+    let (xr, yr) = data_ranges(p, &pts);
     let n_labels = p.series.iter().filter(|s| !s.label.is_empty()).count();
-    // Room above the data for the legend when it would cover points in every corner.
-    let (mut xr, mut yr) = (xr, yr);
-    let mut corner = legend_corner(&pts, xr, yr, n_labels);
-    if n_labels > 0 {
-        let h = (0.07 * n_labels as f64 + 0.04).min(0.9);
-        let busy = |c: &SeriesLabelPosition, yr: (f64, f64)| {
-            let (r, u) = match c {
-                SeriesLabelPosition::UpperRight => (true, true),
-                SeriesLabelPosition::UpperLeft => (false, true),
-                SeriesLabelPosition::LowerRight => (true, false),
-                _ => (false, false),
-            };
-            pts.iter().any(|(px, py)| {
-                let uu = (px - xr.0) / (xr.1 - xr.0);
-                let vv = (py - yr.0) / (yr.1 - yr.0);
-                (if r { uu > 0.58 } else { uu < 0.42 }) && (if u { vv > 1.0 - h } else { vv < h })
-            })
-        };
-        if busy(&corner, yr) {
-            yr.1 += (yr.1 - yr.0) * h / (1.0 - h);
-            corner = SeriesLabelPosition::UpperRight;
-            let alt = legend_corner(&pts, xr, yr, n_labels);
-            if !busy(&alt, yr) {
-                corner = alt;
-            }
-        }
-    }
-
+    let (mut xr, (mut yr, corner)) = (xr, place_legend(&pts, xr, yr, n_labels));
     if p.equal_axes {
         (xr, yr) = equal_scales(area, &p.title, xr, yr);
     }
@@ -261,61 +215,8 @@ where
         .bold_line_style(RGBColor(225, 225, 225))
         .axis_style(BLACK.stroke_width(1))
         .draw()?;
-
     for s in &p.series {
-        let c = colour(s.style.colour);
-        let line = c.stroke_width(2);
-        let runs = runs(s);
-        let only_markers = matches!(
-            s.style.line,
-            Line::Markers | Line::Triangles | Line::Squares | Line::Crosses
-        );
-        let has_markers = only_markers || s.style.line == Line::LineMarkers;
-        let label = |a| attach(a, s, c);
-        // Lines (the legend entry goes with the last element drawn for the series).
-        let pieces: Vec<Vec<(f64, f64)>> = match pattern(s.style.line) {
-            Some(pat) => runs
-                .iter()
-                .flat_map(|r| dashes(r, pat, |q| chart.backend_coord(q)))
-                .collect(),
-            None if only_markers => Vec::new(),
-            None => runs,
-        };
-        if !has_markers {
-            let a = chart.draw_series(pieces.into_iter().map(|r| PathElement::new(r, line)))?;
-            label(a);
-            continue;
-        }
-        chart.draw_series(pieces.into_iter().map(|r| PathElement::new(r, line)))?;
-        let all: Vec<(f64, f64)> = finite(s).collect();
-        let every = if s.style.line == Line::LineMarkers {
-            all.len().div_ceil(40).max(1)
-        } else {
-            1
-        };
-        let shape = s.style.line;
-        if matches!(shape, Line::Triangles | Line::Squares | Line::Crosses) {
-            let a = chart.draw_series(all.into_iter().map(|q| {
-                EmptyElement::at(q)
-                    + Shape {
-                        line: shape,
-                        colour: c,
-                    }
-            }))?;
-            label(a);
-            continue;
-        }
-        let filled = s.style.line == Line::Markers;
-        let a = chart.draw_series(all.into_iter().step_by(every).map(|q| {
-            // Filled dots, or open circles (white inside) over the line.
-            let (inner, rim) = if filled {
-                (c.filled(), c.filled())
-            } else {
-                (WHITE.filled(), c.stroke_width(2))
-            };
-            EmptyElement::at(q) + Circle::new((0, 0), 4, inner) + Circle::new((0, 0), 4, rim)
-        }))?;
-        label(a);
+        draw_series(&mut chart, s)?;
     }
     if n_labels > 0 {
         chart
@@ -328,6 +229,130 @@ where
             .border_style(RGBColor(150, 150, 150))
             .draw()?;
     }
+    Ok(())
+}
+
+/// The x and y ranges of a panel: its finite points `pts` padded (x only when markers sit at
+/// the ends, so they stay whole inside the frame), or the unit square without points.
+fn data_ranges(p: &Panel, pts: &[(f64, f64)]) -> ((f64, f64), (f64, f64)) {
+    if pts.is_empty() {
+        return ((0.0, 1.0), (0.0, 1.0));
+    }
+    let fold = |f: fn(&(f64, f64)) -> f64| {
+        pts.iter()
+            .map(f)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    };
+    let (x0, x1) = fold(|p| p.0);
+    let (y0, y1) = fold(|p| p.1);
+    let markers = p
+        .series
+        .iter()
+        .any(|s| s.style.line != Line::Solid && pattern(s.style.line).is_none());
+    let xpad = if markers { 0.03 } else { 0.0 };
+    (padded(x0, x1, xpad), padded(y0, y1, 0.06))
+}
+
+/// The legend corner for `n_labels` entries and the y range: when the legend would cover
+/// points in every corner, room is made above the data for it.
+fn place_legend(
+    pts: &[(f64, f64)],
+    xr: (f64, f64),
+    yr: (f64, f64),
+    n_labels: usize,
+) -> ((f64, f64), SeriesLabelPosition) {
+    let mut yr = yr;
+    let mut corner = legend_corner(pts, xr, yr, n_labels);
+    if n_labels == 0 {
+        return (yr, corner);
+    }
+    let h = (0.07 * n_labels as f64 + 0.04).min(0.9);
+    let busy = |c: &SeriesLabelPosition, yr: (f64, f64)| {
+        let (r, u) = match c {
+            SeriesLabelPosition::UpperRight => (true, true),
+            SeriesLabelPosition::UpperLeft => (false, true),
+            SeriesLabelPosition::LowerRight => (true, false),
+            _ => (false, false),
+        };
+        pts.iter().any(|(px, py)| {
+            let uu = (px - xr.0) / (xr.1 - xr.0);
+            let vv = (py - yr.0) / (yr.1 - yr.0);
+            (if r { uu > 0.58 } else { uu < 0.42 }) && (if u { vv > 1.0 - h } else { vv < h })
+        })
+    };
+    if busy(&corner, yr) {
+        yr.1 += (yr.1 - yr.0) * h / (1.0 - h);
+        corner = SeriesLabelPosition::UpperRight;
+        let alt = legend_corner(pts, xr, yr, n_labels);
+        if !busy(&alt, yr) {
+            corner = alt;
+        }
+    }
+    (yr, corner)
+}
+
+/// Draws one series: its line (solid or dashed; broken at non-finite points) and its markers
+/// (shapes at every point, or dots at up to 40 points over a line). The legend entry goes
+/// with the last element drawn for the series.
+fn draw_series<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<TickAxis, TickAxis>>,
+    s: &Series,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let c = colour(s.style.colour);
+    let line = c.stroke_width(2);
+    let runs = runs(s);
+    let only_markers = matches!(
+        s.style.line,
+        Line::Markers | Line::Triangles | Line::Squares | Line::Crosses
+    );
+    let has_markers = only_markers || s.style.line == Line::LineMarkers;
+    let pieces: Vec<Vec<(f64, f64)>> = match pattern(s.style.line) {
+        Some(pat) => runs
+            .iter()
+            .flat_map(|r| dashes(r, pat, |q| chart.backend_coord(q)))
+            .collect(),
+        None if only_markers => Vec::new(),
+        None => runs,
+    };
+    let lines = chart.draw_series(pieces.into_iter().map(|r| PathElement::new(r, line)))?;
+    if !has_markers {
+        attach(lines, s, c);
+        return Ok(());
+    }
+    let all: Vec<(f64, f64)> = finite(s).collect();
+    let shape = s.style.line;
+    if matches!(shape, Line::Triangles | Line::Squares | Line::Crosses) {
+        let a = chart.draw_series(all.into_iter().map(|q| {
+            EmptyElement::at(q)
+                + Shape {
+                    line: shape,
+                    colour: c,
+                }
+        }))?;
+        attach(a, s, c);
+        return Ok(());
+    }
+    let every = if s.style.line == Line::LineMarkers {
+        all.len().div_ceil(40).max(1)
+    } else {
+        1
+    };
+    let filled = s.style.line == Line::Markers;
+    let a = chart.draw_series(all.into_iter().step_by(every).map(|q| {
+        // Filled dots, or open circles (white inside) over the line.
+        let (inner, rim) = if filled {
+            (c.filled(), c.filled())
+        } else {
+            (WHITE.filled(), c.stroke_width(2))
+        };
+        EmptyElement::at(q) + Circle::new((0, 0), 4, inner) + Circle::new((0, 0), 4, rim)
+    }))?;
+    attach(a, s, c);
     Ok(())
 }
 

@@ -217,70 +217,13 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
     }
     let mut rd = folder.cases()?;
     let header = rd.header()?.clone();
-    let panel_axis = match &opts.panels {
-        None => None,
-        Some(p) => Some(plan.axis_of(p).ok_or_else(|| {
-            Error::Input(format!(
-                "--panels {p}: not an axis of {}; axes are: {}",
-                dir.join("sweep.toml").display(),
-                plan.axes
-                    .iter()
-                    .map(|a| a.param)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })?),
-    };
+    let panel_axis = panel_axis(plan, dir, opts)?;
     let mut jobs = Vec::new();
     let mut accs = Vec::new();
     for spec in &plan.pictures.maps {
-        let mut spec = spec.clone();
-        let sh = &mut spec.shading;
-        if let Some(c) = &opts.shade {
-            sh.column = Some(c.clone());
-        }
-        if let Some(s) = opts.scale {
-            sh.scale = s;
-        }
-        if opts.range.is_some() {
-            sh.range = opts.range;
-        }
-        if let Some(p) = panel_axis {
-            spec.panels = Panels::Axis(p);
-        }
-        let col = sh
-            .column
-            .clone()
-            .unwrap_or_else(|| maps_spec::default_shade(plan.scenario).to_string());
+        let (spec, col) = map_entry(plan, spec, opts, panel_axis);
         let (a1, a2) = spec.axes;
-        let third = match spec.panels {
-            Panels::Axis(p) if p == a1 || p == a2 => {
-                return Err(Error::Input(format!(
-                    "--panels {}: an axis of the map {} x {} itself; name a third axis",
-                    plan.axes[p].param, plan.axes[a1].param, plan.axes[a2].param
-                )));
-            }
-            Panels::Axis(p) if plan.axes[p].axis.len() > maps_spec::MAX_PANELS => {
-                return Err(Error::Input(format!(
-                    "--panels {}: {} values; at most {} panels",
-                    plan.axes[p].param,
-                    plan.axes[p].axis.len(),
-                    maps_spec::MAX_PANELS
-                )));
-            }
-            Panels::Axis(p) => Some(p),
-            Panels::Auto => {
-                let others: Vec<usize> = (0..plan.axes.len())
-                    .filter(|&k| k != a1 && k != a2)
-                    .collect();
-                match others[..] {
-                    [p] if (2..=maps_spec::AUTO_PANELS).contains(&plan.axes[p].axis.len()) => {
-                        Some(p)
-                    }
-                    _ => None,
-                }
-            }
-        };
+        let third = panel_of(plan, &spec)?;
         accs.push(MapAcc::new(plan, a1, a2, &header)?.keep(&[&col], &header)?);
         jobs.push(Job::Map(spec.clone(), col.clone()));
         if let Some(p) = third {
@@ -333,45 +276,138 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
                 })
             }
             Job::Panels(spec, col, p) => {
-                let (a1, a2) = spec.axes;
-                let n = (plan.axes[a1].axis.len() * plan.axes[a2].axis.len()) as usize;
                 let sh = shade(&spec, &col);
-                let panels = acc
-                    .cells()
-                    .chunks(n)
-                    .enumerate()
-                    .map(|(k, chunk)| {
-                        let cells: Vec<Option<&Cell>> = chunk.iter().map(Option::as_ref).collect();
-                        (
-                            panel_caption(plan, p, k as u64),
-                            picture(
-                                plan,
-                                spec.axes,
-                                &cells,
-                                &sh,
-                                &contours,
-                                feasible.as_deref().map(|f| &f[k * n..(k + 1) * n]),
-                            ),
-                        )
-                    })
-                    .collect();
-                let mut t = title(plan, &[a1, a2, p]);
-                t = t.replacen(
-                    " sweep outcome",
-                    &format!(" sweep outcome by {}", plan.axes[p].param),
-                    1,
-                );
-                SweepPicture::Panels {
-                    stem: format!("{}__panels_{}", map_stem(plan, &spec), plan.axes[p].param),
-                    title: t,
-                    panels,
-                }
+                panels_picture(plan, &spec, p, acc, &sh, &contours, feasible.as_deref())
             }
             Job::Lines(spec) => line_picture(plan, &spec, acc),
         })
         // Two entries that come out alike (say after --shade) give one picture.
         .filter(|p| seen.insert(p.stem().to_string()))
         .collect())
+}
+
+/// The axis `--panels` names, if given (an input error naming the axes when it is none).
+fn panel_axis(plan: &Plan, dir: &Path, opts: &PlotOptions) -> Result<Option<usize>, Error> {
+    let Some(p) = &opts.panels else {
+        return Ok(None);
+    };
+    let a = plan.axis_of(p).ok_or_else(|| {
+        Error::Input(format!(
+            "--panels {p}: not an axis of {}; axes are: {}",
+            dir.join("sweep.toml").display(),
+            plan.axes
+                .iter()
+                .map(|a| a.param)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    })?;
+    Ok(Some(a))
+}
+
+/// A map entry of the sweep file with the flags of `plot` applied (`--shade`, `--scale`,
+/// `--range`, `--panels`), and the column that shades it.
+fn map_entry(
+    plan: &Plan,
+    spec: &MapSpec,
+    opts: &PlotOptions,
+    panel_axis: Option<usize>,
+) -> (MapSpec, String) {
+    let mut spec = spec.clone();
+    let sh = &mut spec.shading;
+    if let Some(c) = &opts.shade {
+        sh.column = Some(c.clone());
+    }
+    if let Some(s) = opts.scale {
+        sh.scale = s;
+    }
+    if opts.range.is_some() {
+        sh.range = opts.range;
+    }
+    if let Some(p) = panel_axis {
+        spec.panels = Panels::Axis(p);
+    }
+    let col = spec
+        .shading
+        .column
+        .clone()
+        .unwrap_or_else(|| maps_spec::default_shade(plan.scenario).to_string());
+    (spec, col)
+}
+
+/// The axis a map's small multiples run over: the one named (not an axis of the map itself,
+/// at most [`maps_spec::MAX_PANELS`] values), or with `auto` the one other axis when it has
+/// 2 to [`maps_spec::AUTO_PANELS`] values; `None` for no small multiples.
+fn panel_of(plan: &Plan, spec: &MapSpec) -> Result<Option<usize>, Error> {
+    let (a1, a2) = spec.axes;
+    match spec.panels {
+        Panels::Axis(p) if p == a1 || p == a2 => Err(Error::Input(format!(
+            "--panels {}: an axis of the map {} x {} itself; name a third axis",
+            plan.axes[p].param, plan.axes[a1].param, plan.axes[a2].param
+        ))),
+        Panels::Axis(p) if plan.axes[p].axis.len() > maps_spec::MAX_PANELS => {
+            Err(Error::Input(format!(
+                "--panels {}: {} values; at most {} panels",
+                plan.axes[p].param,
+                plan.axes[p].axis.len(),
+                maps_spec::MAX_PANELS
+            )))
+        }
+        Panels::Axis(p) => Ok(Some(p)),
+        Panels::Auto => {
+            let others: Vec<usize> = (0..plan.axes.len())
+                .filter(|&k| k != a1 && k != a2)
+                .collect();
+            Ok(match others[..] {
+                [p] if (2..=maps_spec::AUTO_PANELS).contains(&plan.axes[p].axis.len()) => Some(p),
+                _ => None,
+            })
+        }
+    }
+}
+
+/// The small multiples of map `spec` over axis `p`: one map per value of `p`, from the cells
+/// of `acc` grouped by (p, a1, a2).
+fn panels_picture(
+    plan: &Plan,
+    spec: &MapSpec,
+    p: usize,
+    acc: &MapAcc,
+    sh: &Shade,
+    contours: &[bool],
+    feasible: Option<&[f64]>,
+) -> SweepPicture {
+    let (a1, a2) = spec.axes;
+    let n = (plan.axes[a1].axis.len() * plan.axes[a2].axis.len()) as usize;
+    let panels = acc
+        .cells()
+        .chunks(n)
+        .enumerate()
+        .map(|(k, chunk)| {
+            let cells: Vec<Option<&Cell>> = chunk.iter().map(Option::as_ref).collect();
+            (
+                panel_caption(plan, p, k as u64),
+                picture(
+                    plan,
+                    spec.axes,
+                    &cells,
+                    sh,
+                    contours,
+                    feasible.map(|f| &f[k * n..(k + 1) * n]),
+                ),
+            )
+        })
+        .collect();
+    let t = title(plan, &[a1, a2, p]).replacen(
+        " sweep outcome",
+        &format!(" sweep outcome by {}", plan.axes[p].param),
+        1,
+    );
+    SweepPicture::Panels {
+        stem: format!("{}__panels_{}", map_stem(plan, spec), plan.axes[p].param),
+        title: t,
+        panels,
+    }
 }
 
 /// The maps of `dir` only (the worst-case maps, as `rotorsweep sweep` writes their CSV).

@@ -182,108 +182,20 @@ pub fn check(
     scenario: Scenario,
     line: impl Fn(std::ops::Range<usize>) -> usize,
 ) -> Result<(Pictures, Scatters), LineError> {
-    let names = axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", ");
-    let find = |what: &str, p: &str, l: usize| {
-        axes.iter().position(|a| a.param == p).ok_or_else(|| {
-            (
-                l,
-                format!("{what}: \"{p}\" is not an axis of this sweep; axes are: {names}"),
-            )
-        })
+    let known = Known {
+        axes,
+        uncertain,
+        combine,
+        names: axes.iter().map(|a| a.param).collect::<Vec<_>>().join(", "),
     };
-    let mut all_names = names.clone();
-    if !uncertain.is_empty() {
-        all_names.push_str(&format!("; [uncertain]: {}", uncertain.join(", ")));
-    }
-    let known = |what: &str, p: &str, l: usize| {
-        axes.iter()
-            .map(|a| a.param)
-            .chain(uncertain.iter().copied())
-            .find(|a| *a == p)
-            .ok_or_else(|| {
-                (
-                    l,
-                    format!(
-                        "{what}: \"{p}\" is not an axis (or [uncertain] parameter) of this sweep; axes are: {all_names}"
-                    ),
-                )
-            })
-    };
+    let find = |what: &str, p: &str, l: usize| known.axis(what, p, l);
     let mut out = Pictures::default();
     let mut scatters = Scatters::new();
     for (k, m) in maps.iter().enumerate() {
-        let l = line(m.span());
-        let what = format!("maps[{k}]");
-        let (pair, table) = match m.get_ref() {
-            toml::Value::Array(a) => (a.clone(), None),
-            toml::Value::Table(t) => {
-                let axes = t.get("axes").ok_or_else(|| {
-                    (
-                        l,
-                        format!("{what}: a map table needs axes = [\"P1\", \"P2\"]"),
-                    )
-                })?;
-                let Some(a) = axes.as_array() else {
-                    return Err((l, format!("{what}.axes: must be a pair of axis parameters")));
-                };
-                (a.clone(), Some(t))
-            }
-            _ => {
-                return Err((
-                    l,
-                    format!(
-                        "{what}: a map is a pair of axes [\"P1\", \"P2\"] or a table {{ axes = [\"P1\", \"P2\"], shade, scale, range, panels }}"
-                    ),
-                ));
-            }
-        };
-        let key = if table.is_some() {
-            format!("{what}.axes")
-        } else {
-            what.clone()
-        };
-        let pair: Vec<&str> = pair.iter().filter_map(|v| v.as_str()).collect();
-        let [p1, p2] = pair[..] else {
-            return Err((
-                l,
-                format!("{key}: each map is a pair of axis parameters, found {pair:?}"),
-            ));
-        };
-        let (n1, n2) = (known(&key, p1, l)?, known(&key, p2, l)?);
-        if n1 == n2 {
-            return Err((
-                l,
-                format!("{key}: [\"{p1}\", \"{p2}\"] names one axis twice"),
-            ));
+        match known.map_entry(&format!("maps[{k}]"), m.get_ref(), line(m.span()))? {
+            MapEntry::Map(spec) => out.maps.push(spec),
+            MapEntry::Scatter(n1, n2) => scatters.push((n1, n2)),
         }
-        let axis = |p: &str| axes.iter().position(|a| a.param == p);
-        let (Combine::Grid, Some(a1), Some(a2)) = (combine, axis(n1), axis(n2)) else {
-            // zip, lhs, or an [uncertain] parameter: a scatter picture of the cases
-            if table.is_some() {
-                let why = if combine == Combine::Grid {
-                    "names an [uncertain] parameter".to_string()
-                } else {
-                    format!("combine is \"{}\"", combine.name())
-                };
-                return Err((
-                    l,
-                    format!(
-                        "{what}: a map table (shade, scale, range, panels) needs two axes of combine = \"grid\" ({why}); for a scatter picture of the cases write the pair [\"{p1}\", \"{p2}\"]"
-                    ),
-                ));
-            }
-            scatters.push((n1, n2));
-            continue;
-        };
-        let mut spec = MapSpec {
-            axes: (a1, a2),
-            shading: Shading::default(),
-            panels: Panels::Auto,
-        };
-        if let Some(t) = table {
-            map_table(&what, t, &mut spec, l, &find, axes)?;
-        }
-        out.maps.push(spec);
     }
     for (k, e) in lines.iter().enumerate() {
         let l = line(e.span());
@@ -309,6 +221,142 @@ pub fn check(
         }
     }
     Ok((out, scatters))
+}
+
+/// The sweep's axes and `[uncertain]` parameters, which picture entries must name.
+struct Known<'a> {
+    axes: &'a [PlanAxis],
+    uncertain: &'a [&'static str],
+    combine: Combine,
+    /// The axes' names, comma-separated (for messages).
+    names: String,
+}
+
+/// What a `maps` entry asks for.
+enum MapEntry {
+    /// An outcome map of two grid axes.
+    Map(MapSpec),
+    /// A scatter picture of the cases (zip, lhs, or an `[uncertain]` parameter).
+    Scatter(&'static str, &'static str),
+}
+
+impl Known<'_> {
+    /// The index of axis `p`; else an error at line `l` naming the axes.
+    fn axis(&self, what: &str, p: &str, l: usize) -> Result<usize, LineError> {
+        self.axes.iter().position(|a| a.param == p).ok_or_else(|| {
+            (
+                l,
+                format!(
+                    "{what}: \"{p}\" is not an axis of this sweep; axes are: {}",
+                    self.names
+                ),
+            )
+        })
+    }
+
+    /// `p` as an axis or `[uncertain]` parameter name; else an error naming them all.
+    fn param(&self, what: &str, p: &str, l: usize) -> Result<&'static str, LineError> {
+        self.axes
+            .iter()
+            .map(|a| a.param)
+            .chain(self.uncertain.iter().copied())
+            .find(|a| *a == p)
+            .ok_or_else(|| {
+                let mut all_names = self.names.clone();
+                if !self.uncertain.is_empty() {
+                    all_names.push_str(&format!("; [uncertain]: {}", self.uncertain.join(", ")));
+                }
+                (
+                    l,
+                    format!(
+                        "{what}: \"{p}\" is not an axis (or [uncertain] parameter) of this sweep; axes are: {all_names}"
+                    ),
+                )
+            })
+    }
+
+    /// The `maps` entry `what` = `v` at line `l`: a pair `["P1", "P2"]` or a table
+    /// `{ axes = ["P1", "P2"], shade, scale, range, panels }` (grid axes only).
+    fn map_entry(&self, what: &str, v: &toml::Value, l: usize) -> Result<MapEntry, LineError> {
+        let (pair, table) = map_pair(what, v, l)?;
+        let key = if table.is_some() {
+            format!("{what}.axes")
+        } else {
+            what.to_string()
+        };
+        let pair: Vec<&str> = pair.iter().filter_map(|v| v.as_str()).collect();
+        let [p1, p2] = pair[..] else {
+            return Err((
+                l,
+                format!("{key}: each map is a pair of axis parameters, found {pair:?}"),
+            ));
+        };
+        let (n1, n2) = (self.param(&key, p1, l)?, self.param(&key, p2, l)?);
+        if n1 == n2 {
+            return Err((
+                l,
+                format!("{key}: [\"{p1}\", \"{p2}\"] names one axis twice"),
+            ));
+        }
+        let axis = |p: &str| self.axes.iter().position(|a| a.param == p);
+        let combine = self.combine;
+        let (Combine::Grid, Some(a1), Some(a2)) = (combine, axis(n1), axis(n2)) else {
+            // zip, lhs, or an [uncertain] parameter: a scatter picture of the cases
+            if table.is_some() {
+                let why = if combine == Combine::Grid {
+                    "names an [uncertain] parameter".to_string()
+                } else {
+                    format!("combine is \"{}\"", combine.name())
+                };
+                return Err((
+                    l,
+                    format!(
+                        "{what}: a map table (shade, scale, range, panels) needs two axes of combine = \"grid\" ({why}); for a scatter picture of the cases write the pair [\"{p1}\", \"{p2}\"]"
+                    ),
+                ));
+            }
+            return Ok(MapEntry::Scatter(n1, n2));
+        };
+        let mut spec = MapSpec {
+            axes: (a1, a2),
+            shading: Shading::default(),
+            panels: Panels::Auto,
+        };
+        if let Some(t) = table {
+            let find = |what: &str, p: &str, l: usize| self.axis(what, p, l);
+            map_table(what, t, &mut spec, l, &find, self.axes)?;
+        }
+        Ok(MapEntry::Map(spec))
+    }
+}
+
+/// The axis pair of a `maps` entry as written, and its table when it is one.
+fn map_pair<'v>(
+    what: &str,
+    v: &'v toml::Value,
+    l: usize,
+) -> Result<(Vec<toml::Value>, Option<&'v toml::Table>), LineError> {
+    match v {
+        toml::Value::Array(a) => Ok((a.clone(), None)),
+        toml::Value::Table(t) => {
+            let axes = t.get("axes").ok_or_else(|| {
+                (
+                    l,
+                    format!("{what}: a map table needs axes = [\"P1\", \"P2\"]"),
+                )
+            })?;
+            let Some(a) = axes.as_array() else {
+                return Err((l, format!("{what}.axes: must be a pair of axis parameters")));
+            };
+            Ok((a.clone(), Some(t)))
+        }
+        _ => Err((
+            l,
+            format!(
+                "{what}: a map is a pair of axes [\"P1\", \"P2\"] or a table {{ axes = [\"P1\", \"P2\"], shade, scale, range, panels }}"
+            ),
+        )),
+    }
 }
 
 fn string_of(what: &str, key: &str, v: &toml::Value, l: usize) -> Result<String, LineError> {

@@ -254,68 +254,190 @@ struct RawDist {
 const SETTINGS: [&str; 3] = ["method", "samples", "seed"];
 
 /// Checks the `[uncertain]` table `t` (its entries with their lines). `err(line, msg)` builds
-/// the sweep-file error. `axis_or_base` says whether a parameter is fixed in `[base]` or swept
-/// (allowed: the nominal is then the design's value).
+/// the sweep-file error. A parameter may also be fixed in `[base]` or swept: its nominal is
+/// then the design's value.
 pub fn parse<E>(
     t: &BTreeMap<String, (toml::Value, usize)>,
     table_line: usize,
     err: &dyn Fn(usize, String) -> E,
 ) -> Result<Uncertain, E> {
-    let setting = |k: &str| t.get(k);
-    let method = match setting("method") {
-        None => {
-            return Err(err(
-                table_line,
-                "[uncertain]: needs method = \"random\", \"lhs\" or \"corners\"".into(),
-            ));
-        }
-        Some((toml::Value::String(s), l)) => match s.as_str() {
-            "random" => (Method::Random, *l),
-            "lhs" => (Method::Lhs, *l),
-            "corners" => (Method::Corners, *l),
-            other => {
-                return Err(err(
-                    *l,
-                    format!(
-                        "[uncertain] method = \"{other}\": allowed are \"random\", \"lhs\" or \"corners\""
-                    ),
-                ));
-            }
-        },
-        Some((v, l)) => {
-            return Err(err(
-                *l,
-                format!(
-                    "[uncertain] method: expected a string (\"random\", \"lhs\" or \"corners\"), found {}",
-                    v.type_str()
-                ),
-            ));
-        }
-    };
-    let whole = |k: &str| -> Result<Option<(u64, usize)>, E> {
-        match setting(k) {
-            None => Ok(None),
-            Some((toml::Value::Integer(n), l)) if *n >= 0 => Ok(Some((*n as u64, *l))),
-            Some((v, l)) => Err(err(
-                *l,
-                format!(
-                    "[uncertain] {k} = {v}: must be a whole number >= 0{}",
-                    if k == "samples" { " (>= 1)" } else { "" }
-                ),
-            )),
-        }
-    };
-    let samples = whole("samples")?;
-    let seed = whole("seed")?;
+    let (method, method_line) = parse_method(t, table_line, err)?;
+    let samples = whole_setting(t, "samples", err)?;
+    let seed = whole_setting(t, "seed", err)?;
     let mut list = Vec::new();
     for (key, (v, l)) in t {
-        if SETTINGS.contains(&key.as_str()) {
-            continue;
+        if !SETTINGS.contains(&key.as_str()) {
+            list.push(Entry::new(key, v, *l, err)?.param()?);
         }
-        let l = *l;
+    }
+    if list.is_empty() {
+        return Err(err(
+            table_line,
+            "[uncertain]: names no parameter; add e.g. i0_a = { dist = \"uniform\", rel = 0.1 }"
+                .into(),
+        ));
+    }
+    let (samples, seed) = match method {
+        Method::Corners => corners_count(&list, method_line, samples, seed, err)?,
+        _ => drawn_count(method, samples, seed, table_line, err)?,
+    };
+    Ok(Uncertain {
+        method,
+        samples,
+        seed,
+        params: list,
+        line: table_line,
+    })
+}
+
+/// `method = "random" | "lhs" | "corners"` (required) and its line.
+fn parse_method<E>(
+    t: &BTreeMap<String, (toml::Value, usize)>,
+    table_line: usize,
+    err: &dyn Fn(usize, String) -> E,
+) -> Result<(Method, usize), E> {
+    match t.get("method") {
+        None => Err(err(
+            table_line,
+            "[uncertain]: needs method = \"random\", \"lhs\" or \"corners\"".into(),
+        )),
+        Some((toml::Value::String(s), l)) => match s.as_str() {
+            "random" => Ok((Method::Random, *l)),
+            "lhs" => Ok((Method::Lhs, *l)),
+            "corners" => Ok((Method::Corners, *l)),
+            other => Err(err(
+                *l,
+                format!(
+                    "[uncertain] method = \"{other}\": allowed are \"random\", \"lhs\" or \"corners\""
+                ),
+            )),
+        },
+        Some((v, l)) => Err(err(
+            *l,
+            format!(
+                "[uncertain] method: expected a string (\"random\", \"lhs\" or \"corners\"), found {}",
+                v.type_str()
+            ),
+        )),
+    }
+}
+
+/// The whole-number setting `k` (`samples`, `seed`) and its line, if given.
+fn whole_setting<E>(
+    t: &BTreeMap<String, (toml::Value, usize)>,
+    k: &str,
+    err: &dyn Fn(usize, String) -> E,
+) -> Result<Option<(u64, usize)>, E> {
+    match t.get(k) {
+        None => Ok(None),
+        Some((toml::Value::Integer(n), l)) if *n >= 0 => Ok(Some((*n as u64, *l))),
+        Some((v, l)) => Err(err(
+            *l,
+            format!(
+                "[uncertain] {k} = {v}: must be a whole number >= 0{}",
+                if k == "samples" { " (>= 1)" } else { "" }
+            ),
+        )),
+    }
+}
+
+/// `corners`: no `samples` (it runs the nominal and the 2^k corners), uniform distributions
+/// only, at most [`MAX_CORNERS`] of them. Returns the samples per design and the seed.
+fn corners_count<E>(
+    list: &[UncertainParam],
+    method_line: usize,
+    samples: Option<(u64, usize)>,
+    seed: Option<(u64, usize)>,
+    err: &dyn Fn(usize, String) -> E,
+) -> Result<(u64, u64), E> {
+    if let Some((_, l)) = samples {
+        return Err(err(
+            l,
+            "[uncertain] samples: not used with method = \"corners\" (it runs the nominal and the 2^k corners); remove it".into(),
+        ));
+    }
+    if let Some(p) = list
+        .iter()
+        .find(|p| !matches!(p.dist, Dist::Uniform { .. }))
+    {
+        return Err(err(
+            p.line,
+            format!(
+                "[uncertain] {}: method = \"corners\" takes the ends of uniform ranges; give dist = \"uniform\"",
+                p.param
+            ),
+        ));
+    }
+    if list.len() > MAX_CORNERS {
+        return Err(err(
+            method_line,
+            format!(
+                "[uncertain] method = \"corners\": {} parameters give 2^{} corners; at most {MAX_CORNERS} (use lhs)",
+                list.len(),
+                list.len()
+            ),
+        ));
+    }
+    Ok(((1u64 << list.len()) + 1, seed.map_or(0, |s| s.0)))
+}
+
+/// `random` and `lhs`: `samples = N` (>= 1) and `seed` are required.
+fn drawn_count<E>(
+    method: Method,
+    samples: Option<(u64, usize)>,
+    seed: Option<(u64, usize)>,
+    table_line: usize,
+    err: &dyn Fn(usize, String) -> E,
+) -> Result<(u64, u64), E> {
+    let Some((n, nl)) = samples else {
+        return Err(err(
+            table_line,
+            format!(
+                "[uncertain] method = \"{}\" needs samples = N (>= 1)",
+                method.name()
+            ),
+        ));
+    };
+    if n == 0 {
+        return Err(err(
+            nl,
+            "[uncertain] samples = 0: no samples; must be >= 1".into(),
+        ));
+    }
+    let Some((s, _)) = seed else {
+        return Err(err(
+            table_line,
+            format!(
+                "[uncertain] method = \"{}\" needs seed = SEED (a whole number)",
+                method.name()
+            ),
+        ));
+    };
+    Ok((n, s))
+}
+
+/// One parameter entry of `[uncertain]` being checked; its errors name the entry and its line.
+struct Entry<'a, E> {
+    key: &'a str,
+    /// `[uncertain] <key>`, the start of every message.
+    what: String,
+    line: usize,
+    spec: &'static params::ParamSpec,
+    raw: RawDist,
+    err: &'a dyn Fn(usize, String) -> E,
+}
+
+impl<'a, E> Entry<'a, E> {
+    /// Entry `key = v` on line `l`: a known parameter and a table of [`RawDist`] keys.
+    fn new(
+        key: &'a str,
+        v: &toml::Value,
+        line: usize,
+        err: &'a dyn Fn(usize, String) -> E,
+    ) -> Result<Self, E> {
         let Some(spec) = params::spec(key) else {
             return Err(err(
-                l,
+                line,
                 format!(
                     "[uncertain] {key}: unknown parameter (settings are method, samples, seed); known are {}",
                     params::known_names()
@@ -325,199 +447,150 @@ pub fn parse<E>(
         let what = format!("[uncertain] {key}");
         let raw: RawDist = v.clone().try_into().map_err(|e: toml::de::Error| {
             err(
-                l,
+                line,
                 format!(
                     "{what}: {}; write e.g. {key} = {{ dist = \"uniform\", rel = 0.1 }}",
                     e.message().trim()
                 ),
             )
         })?;
-        let positive = |name: &str, x: f64| -> Result<f64, E> {
-            if x.is_finite() && x > 0.0 {
-                Ok(x)
-            } else {
-                Err(err(l, format!("{what}: {name} = {x}: must be > 0")))
-            }
-        };
-        let one_of = |a: (&str, Option<f64>), b: (&str, Option<f64>)| -> Result<Spread, E> {
-            match (a.1, b.1) {
-                (Some(x), None) => Ok(Spread::Abs(positive(a.0, x)?)),
-                (None, Some(r)) => Ok(Spread::Rel(positive(b.0, r)?)),
-                (n, _) => Err(err(
-                    l,
-                    format!(
-                        "{what}: dist = \"{}\" needs exactly one of {} (absolute) or {} (relative to the nominal), found {}",
-                        raw.dist,
-                        a.0,
-                        b.0,
-                        if n.is_some() { "both" } else { "neither" }
-                    ),
-                )),
-            }
-        };
-        let unused = |names: &[(&str, bool)]| -> Result<(), E> {
-            match names.iter().find(|(_, set)| *set) {
-                Some((n, _)) => Err(err(
-                    l,
-                    format!("{what}: {n} is not used with dist = \"{}\"", raw.dist),
-                )),
-                None => Ok(()),
-            }
-        };
-        let continuous = || -> Result<(), E> {
-            if spec.kind == Kind::Number {
-                Ok(())
-            } else {
-                Err(err(
-                    l,
-                    format!(
-                        "{what}: {} is a {}; give it dist = \"values\", values = [...]",
-                        key,
-                        spec.kind.name()
-                    ),
-                ))
-            }
-        };
-        let dist = match raw.dist.as_str() {
+        Ok(Entry {
+            key,
+            what,
+            line,
+            spec,
+            raw,
+            err,
+        })
+    }
+
+    fn fail(&self, msg: String) -> E {
+        (self.err)(self.line, msg)
+    }
+
+    /// The checked parameter.
+    fn param(&self) -> Result<UncertainParam, E> {
+        Ok(UncertainParam {
+            param: self.spec.name,
+            dist: self.dist()?,
+            line: self.line,
+        })
+    }
+
+    /// The distribution, with exactly the keys it uses.
+    fn dist(&self) -> Result<Dist, E> {
+        let raw = &self.raw;
+        match raw.dist.as_str() {
             "normal" => {
-                continuous()?;
-                unused(&[
+                self.continuous()?;
+                self.unused(&[
                     ("half_width", raw.half_width.is_some()),
                     ("rel", raw.rel.is_some()),
                     ("values", raw.values.is_some()),
                 ])?;
-                let sd = one_of(("sd", raw.sd), ("rel_sd", raw.rel_sd))?;
-                let truncate = raw.truncate.map(|k| positive("truncate", k)).transpose()?;
-                Dist::Normal { sd, truncate }
+                let sd = self.spread(("sd", raw.sd), ("rel_sd", raw.rel_sd))?;
+                let truncate = raw
+                    .truncate
+                    .map(|k| self.positive("truncate", k))
+                    .transpose()?;
+                Ok(Dist::Normal { sd, truncate })
             }
             "uniform" => {
-                continuous()?;
-                unused(&[
+                self.continuous()?;
+                self.unused(&[
                     ("sd", raw.sd.is_some()),
                     ("rel_sd", raw.rel_sd.is_some()),
                     ("truncate", raw.truncate.is_some()),
                     ("values", raw.values.is_some()),
                 ])?;
-                Dist::Uniform {
-                    half_width: one_of(("half_width", raw.half_width), ("rel", raw.rel))?,
-                }
+                Ok(Dist::Uniform {
+                    half_width: self.spread(("half_width", raw.half_width), ("rel", raw.rel))?,
+                })
             }
-            "values" => {
-                unused(&[
-                    ("sd", raw.sd.is_some()),
-                    ("rel_sd", raw.rel_sd.is_some()),
-                    ("truncate", raw.truncate.is_some()),
-                    ("half_width", raw.half_width.is_some()),
-                    ("rel", raw.rel.is_some()),
-                ])?;
-                let vs = raw.values.as_deref().unwrap_or(&[]);
-                if vs.is_empty() {
-                    return Err(err(
-                        l,
-                        format!(
-                            "{what}: dist = \"values\" needs values = [...] with at least one value"
-                        ),
-                    ));
-                }
-                let mut out = Vec::new();
-                for (k, x) in vs.iter().enumerate() {
-                    out.push(
-                        params::from_toml(spec, x)
-                            .map_err(|m| err(l, format!("{what}: values[{k}]: {m}")))?,
-                    );
-                }
-                Dist::Values(out)
-            }
-            other => {
-                return Err(err(
-                    l,
-                    format!(
-                        "{what}: dist = \"{other}\": allowed are \"normal\", \"uniform\" or \"values\""
-                    ),
-                ));
-            }
-        };
-        list.push(UncertainParam {
-            param: spec.name,
-            dist,
-            line: l,
-        });
-    }
-    if list.is_empty() {
-        return Err(err(
-            table_line,
-            "[uncertain]: names no parameter; add e.g. i0_a = { dist = \"uniform\", rel = 0.1 }"
-                .into(),
-        ));
-    }
-    let (method, ml) = method;
-    let (samples, seed) = match method {
-        Method::Corners => {
-            if let Some((_, l)) = samples {
-                return Err(err(
-                    l,
-                    "[uncertain] samples: not used with method = \"corners\" (it runs the nominal and the 2^k corners); remove it".into(),
-                ));
-            }
-            if let Some(p) = list
-                .iter()
-                .find(|p| !matches!(p.dist, Dist::Uniform { .. }))
-            {
-                return Err(err(
-                    p.line,
-                    format!(
-                        "[uncertain] {}: method = \"corners\" takes the ends of uniform ranges; give dist = \"uniform\"",
-                        p.param
-                    ),
-                ));
-            }
-            if list.len() > MAX_CORNERS {
-                return Err(err(
-                    ml,
-                    format!(
-                        "[uncertain] method = \"corners\": {} parameters give 2^{} corners; at most {MAX_CORNERS} (use lhs)",
-                        list.len(),
-                        list.len()
-                    ),
-                ));
-            }
-            ((1u64 << list.len()) + 1, seed.map_or(0, |s| s.0))
+            "values" => self.values(),
+            other => Err(self.fail(format!(
+                "{}: dist = \"{other}\": allowed are \"normal\", \"uniform\" or \"values\"",
+                self.what
+            ))),
         }
-        _ => {
-            let Some((n, nl)) = samples else {
-                return Err(err(
-                    table_line,
-                    format!(
-                        "[uncertain] method = \"{}\" needs samples = N (>= 1)",
-                        method.name()
-                    ),
-                ));
-            };
-            if n == 0 {
-                return Err(err(
-                    nl,
-                    "[uncertain] samples = 0: no samples; must be >= 1".into(),
-                ));
-            }
-            let Some((s, _)) = seed else {
-                return Err(err(
-                    table_line,
-                    format!(
-                        "[uncertain] method = \"{}\" needs seed = SEED (a whole number)",
-                        method.name()
-                    ),
-                ));
-            };
-            (n, s)
+    }
+
+    /// `dist = "values"`: a non-empty list of values of the parameter's kind.
+    fn values(&self) -> Result<Dist, E> {
+        let raw = &self.raw;
+        self.unused(&[
+            ("sd", raw.sd.is_some()),
+            ("rel_sd", raw.rel_sd.is_some()),
+            ("truncate", raw.truncate.is_some()),
+            ("half_width", raw.half_width.is_some()),
+            ("rel", raw.rel.is_some()),
+        ])?;
+        let vs = raw.values.as_deref().unwrap_or(&[]);
+        if vs.is_empty() {
+            return Err(self.fail(format!(
+                "{}: dist = \"values\" needs values = [...] with at least one value",
+                self.what
+            )));
         }
-    };
-    Ok(Uncertain {
-        method,
-        samples,
-        seed,
-        params: list,
-        line: table_line,
-    })
+        let mut out = Vec::new();
+        for (k, x) in vs.iter().enumerate() {
+            out.push(
+                params::from_toml(self.spec, x)
+                    .map_err(|m| self.fail(format!("{}: values[{k}]: {m}", self.what)))?,
+            );
+        }
+        Ok(Dist::Values(out))
+    }
+
+    /// `x` when it is finite and > 0.
+    fn positive(&self, name: &str, x: f64) -> Result<f64, E> {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            Err(self.fail(format!("{}: {name} = {x}: must be > 0", self.what)))
+        }
+    }
+
+    /// Exactly one of the absolute spread `a` and the relative one `b`.
+    fn spread(&self, a: (&str, Option<f64>), b: (&str, Option<f64>)) -> Result<Spread, E> {
+        match (a.1, b.1) {
+            (Some(x), None) => Ok(Spread::Abs(self.positive(a.0, x)?)),
+            (None, Some(r)) => Ok(Spread::Rel(self.positive(b.0, r)?)),
+            (n, _) => Err(self.fail(format!(
+                "{}: dist = \"{}\" needs exactly one of {} (absolute) or {} (relative to the nominal), found {}",
+                self.what,
+                self.raw.dist,
+                a.0,
+                b.0,
+                if n.is_some() { "both" } else { "neither" }
+            ))),
+        }
+    }
+
+    /// An error naming the first key of `names` that is set but not used by this `dist`.
+    fn unused(&self, names: &[(&str, bool)]) -> Result<(), E> {
+        match names.iter().find(|(_, set)| *set) {
+            Some((n, _)) => Err(self.fail(format!(
+                "{}: {n} is not used with dist = \"{}\"",
+                self.what, self.raw.dist
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// A continuous distribution needs a number parameter.
+    fn continuous(&self) -> Result<(), E> {
+        if self.spec.kind == Kind::Number {
+            Ok(())
+        } else {
+            Err(self.fail(format!(
+                "{}: {} is a {}; give it dist = \"values\", values = [...]",
+                self.what,
+                self.key,
+                self.spec.kind.name()
+            )))
+        }
+    }
 }
 
 #[cfg(test)]
