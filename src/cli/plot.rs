@@ -181,15 +181,7 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     };
     let stem = dir.join(&name);
     if !args.overwrite {
-        for ext in ["png", "svg"] {
-            let p = dir.join(format!("{name}.{ext}"));
-            if std::fs::symlink_metadata(&p).is_ok() {
-                return Err(Error::Input(format!(
-                    "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
-                    p.display()
-                )));
-            }
-        }
+        crate::plot::refuse_existing(&stem)?;
     }
     let title = format!("Trace {name}");
     crate::plot::trace_picture(&stem, &title, &tr, clearance)?;

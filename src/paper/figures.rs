@@ -313,15 +313,19 @@ fn fig13_steady_state(path: &Path, step_table: &Table) -> Result<(), Error> {
             .collect()
     };
     let (ja, lin) = (rows("ja"), rows("linear"));
-    let xs = |rs: &[usize]| {
-        rs.iter()
-            .map(|&r| step_table.num(r, "force_n"))
-            .collect::<Vec<f64>>()
+    // (label, rows, column, style) per series
+    let lines = |entries: &[(&str, &[usize], &str, Style)]| {
+        entries
+            .iter()
+            .map(|&(label, rs, c, style)| {
+                let x = rs.iter().map(|&r| step_table.num(r, "force_n")).collect();
+                let y = rs.iter().map(|&r| step_table.num(r, c)).collect();
+                series(label, x, y, style)
+            })
+            .collect()
     };
-    let line = |label: &str, rs: &[usize], c: &str, style: Style| {
-        let y = rs.iter().map(|&r| step_table.num(r, c)).collect();
-        series(label, xs(rs), y, style)
-    };
+    let total = "fig13_total_force_n";
+    let current = "fig13_current_a";
     line_panels(
         path,
         "Most loaded magnet at steady state vs step amplitude (paper Fig. 13)",
@@ -330,57 +334,42 @@ fn fig13_steady_state(path: &Path, step_table: &Table) -> Result<(), Error> {
                 "(a) force",
                 "step force F (N)",
                 "magnet force (N)",
-                vec![
-                    line(
-                        "total (JA)",
-                        &ja,
-                        "fig13_total_force_n",
-                        Style::line_markers(0),
-                    ),
-                    line(
+                lines(&[
+                    ("total (JA)", &ja, total, Style::line_markers(0)),
+                    (
                         "residual (JA)",
                         &ja,
                         "fig13_residual_force_n",
                         Style::dash_dotted(0),
                     ),
-                    line(
+                    (
                         "current-related (JA)",
                         &ja,
                         "fig13_current_force_n",
                         Style::dashed(0),
                     ),
-                    line(
-                        "total (linear)",
-                        &lin,
-                        "fig13_total_force_n",
-                        Style::line_markers(1),
-                    ),
-                ],
+                    ("total (linear)", &lin, total, Style::line_markers(1)),
+                ]),
             ),
             panel(
                 "(b) current",
                 "step force F (N)",
                 "coil current (A)",
-                vec![
-                    line(
-                        "steady current (JA)",
-                        &ja,
-                        "fig13_current_a",
-                        Style::line_markers(0),
-                    ),
-                    line(
+                lines(&[
+                    ("steady current (JA)", &ja, current, Style::line_markers(0)),
+                    (
                         "peak current in the transient (JA)",
                         &ja,
                         "fig13_peak_current_a",
                         Style::dash_dotted(0),
                     ),
-                    line(
+                    (
                         "steady current (linear)",
                         &lin,
-                        "fig13_current_a",
+                        current,
                         Style::line_markers(1),
                     ),
-                ],
+                ]),
             ),
         ],
     )

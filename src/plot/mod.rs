@@ -233,6 +233,21 @@ pub(crate) trait Figure {
         DB::ErrorType: 'static;
 }
 
+/// Refuses to draw over the picture `<stem>.png` / `<stem>.svg` when either exists (the
+/// commands without `--overwrite`): an input error naming the file.
+pub fn refuse_existing(stem: &Path) -> Result<(), Error> {
+    for ext in ["png", "svg"] {
+        let p = with_ext(stem, ext);
+        if std::fs::symlink_metadata(&p).is_ok() {
+            return Err(Error::Input(format!(
+                "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                p.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Renders `fig` to `<stem>.png` and `<stem>.svg`, both or neither.
 pub(crate) fn write_figure(stem: &Path, fig: &impl Figure) -> Result<(), Error> {
     register_font()?;

@@ -757,15 +757,7 @@ pub fn plot_sweep_dir_with(
             .chain(scatters.iter().map(|s| s.0.as_str()))
             .chain(designs.iter().map(|m| m.stem.as_str()));
         for stem in stems {
-            for ext in ["png", "svg"] {
-                let p = out.join(format!("{stem}.{ext}"));
-                if std::fs::symlink_metadata(&p).is_ok() {
-                    return Err(Error::Input(format!(
-                        "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
-                        p.display()
-                    )));
-                }
-            }
+            super::refuse_existing(&out.join(stem))?;
         }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
@@ -937,16 +929,8 @@ pub fn scatters(folder: &Finished) -> Result<Vec<(String, String, Panel)>, Error
     // per scatter, per outcome: (xs, ys)
     let mut pts: Vec<[(Vec<f64>, Vec<f64>); 4]> =
         vec![std::array::from_fn(|_| (Vec::new(), Vec::new())); cols.len()];
-    let path = rd.path().to_path_buf();
-    rd.for_each_case(0, |_, _, row| {
-        let o = row.outcome(oc).ok_or_else(|| {
-            Error::Input(format!(
-                "{}: row {}: outcome {:?} is not stable/unsettled/diverged/touchdown",
-                path.display(),
-                row.index + 1,
-                row.get(oc)
-            ))
-        })?;
+    rd.for_each_case(0, |h, _, row| {
+        let o = row.outcome(h, oc)?;
         let k = OUTCOMES.iter().position(|(x, _)| *x == o).unwrap_or(0);
         for (n, &(cx, cy)) in cols.iter().enumerate() {
             pts[n][k].0.push(row.num(cx));

@@ -80,9 +80,17 @@ impl<'a> Row<'a> {
         self.get(0).parse().ok()
     }
 
-    /// The outcome in column `c`.
-    pub fn outcome(&self, c: usize) -> Option<Outcome> {
-        Outcome::parse(self.get(c))
+    /// The outcome in column `c` of `header`; an input error naming the file and row when
+    /// it is not one.
+    pub fn outcome(&self, header: &Header, c: usize) -> Result<Outcome, Error> {
+        Outcome::parse(self.get(c)).ok_or_else(|| {
+            Error::Input(format!(
+                "{}: row {}: outcome {:?} is not stable/unsettled/diverged/touchdown",
+                header.path.display(),
+                self.index + 1,
+                self.get(c)
+            ))
+        })
     }
 
     /// The value of parameter `spec` (its column in `header`).

@@ -391,8 +391,7 @@ pub fn designs_csv(plan: &Plan, rd: &mut CasesReader) -> Result<String, Error> {
     text.push('\n');
     let mut acc = Acc::default();
     let mut current = 0u64;
-    let path = rd.path().to_path_buf();
-    rd.for_each_case(0, |_, id, row| {
+    rd.for_each_case(0, |h, id, row| {
         let d = id / per;
         if d != current {
             text.push_str(&acc.row(plan, current));
@@ -400,14 +399,7 @@ pub fn designs_csv(plan: &Plan, rd: &mut CasesReader) -> Result<String, Error> {
             acc = Acc::default();
             current = d;
         }
-        let o = row.outcome(outcome_col).ok_or_else(|| {
-            Error::Input(format!(
-                "{}: row {}: outcome {:?} is not stable/unsettled/diverged/touchdown",
-                path.display(),
-                row.index + 1,
-                row.get(outcome_col)
-            ))
-        })?;
+        let o = row.outcome(h, outcome_col)?;
         acc.n += 1;
         acc.counts[outcome_slot(o)] += 1;
         let ok = match feasible_col {

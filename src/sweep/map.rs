@@ -230,16 +230,8 @@ pub fn reduce(
     mut each: impl FnMut(u64, Outcome),
 ) -> Result<(), Error> {
     let outcome_col = rd.header()?.col("outcome")?;
-    let path = rd.path().to_path_buf();
-    rd.for_each_case(first_case, |_, id, row| {
-        let outcome = row.outcome(outcome_col).ok_or_else(|| {
-            Error::Input(format!(
-                "{}: row {}: outcome {:?} is not stable/unsettled/diverged/touchdown",
-                path.display(),
-                row.index + 1,
-                row.get(outcome_col)
-            ))
-        })?;
+    rd.for_each_case(first_case, |h, id, row| {
+        let outcome = row.outcome(h, outcome_col)?;
         each(id, outcome);
         for m in maps.iter_mut() {
             m.add(plan, id, outcome, &row);

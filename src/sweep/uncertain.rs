@@ -483,11 +483,7 @@ impl<'a, E> Entry<'a, E> {
         match raw.dist.as_str() {
             "normal" => {
                 self.continuous()?;
-                self.unused(&[
-                    ("half_width", raw.half_width.is_some()),
-                    ("rel", raw.rel.is_some()),
-                    ("values", raw.values.is_some()),
-                ])?;
+                self.uses(&["sd", "rel_sd", "truncate"])?;
                 let sd = self.spread(("sd", raw.sd), ("rel_sd", raw.rel_sd))?;
                 let truncate = raw
                     .truncate
@@ -497,12 +493,7 @@ impl<'a, E> Entry<'a, E> {
             }
             "uniform" => {
                 self.continuous()?;
-                self.unused(&[
-                    ("sd", raw.sd.is_some()),
-                    ("rel_sd", raw.rel_sd.is_some()),
-                    ("truncate", raw.truncate.is_some()),
-                    ("values", raw.values.is_some()),
-                ])?;
+                self.uses(&["half_width", "rel"])?;
                 Ok(Dist::Uniform {
                     half_width: self.spread(("half_width", raw.half_width), ("rel", raw.rel))?,
                 })
@@ -518,13 +509,7 @@ impl<'a, E> Entry<'a, E> {
     /// `dist = "values"`: a non-empty list of values of the parameter's kind.
     fn values(&self) -> Result<Dist, E> {
         let raw = &self.raw;
-        self.unused(&[
-            ("sd", raw.sd.is_some()),
-            ("rel_sd", raw.rel_sd.is_some()),
-            ("truncate", raw.truncate.is_some()),
-            ("half_width", raw.half_width.is_some()),
-            ("rel", raw.rel.is_some()),
-        ])?;
+        self.uses(&["values"])?;
         let vs = raw.values.as_deref().unwrap_or(&[]);
         if vs.is_empty() {
             return Err(self.fail(format!(
@@ -567,9 +552,19 @@ impl<'a, E> Entry<'a, E> {
         }
     }
 
-    /// An error naming the first key of `names` that is set but not used by this `dist`.
-    fn unused(&self, names: &[(&str, bool)]) -> Result<(), E> {
-        match names.iter().find(|(_, set)| *set) {
+    /// An error naming the first key that is set but not among the keys `used` by this
+    /// `dist`.
+    fn uses(&self, used: &[&str]) -> Result<(), E> {
+        let r = &self.raw;
+        let set = [
+            ("sd", r.sd.is_some()),
+            ("rel_sd", r.rel_sd.is_some()),
+            ("truncate", r.truncate.is_some()),
+            ("half_width", r.half_width.is_some()),
+            ("rel", r.rel.is_some()),
+            ("values", r.values.is_some()),
+        ];
+        match set.iter().find(|(n, s)| *s && !used.contains(n)) {
             Some((n, _)) => Err(self.fail(format!(
                 "{}: {n} is not used with dist = \"{}\"",
                 self.what, self.raw.dist
