@@ -226,7 +226,7 @@ fn no_function_in_src_is_over_120_lines() {
             all.push((len, name, format!("{}:{line}", f.display())));
         }
     }
-    all.sort_by(|a, b| b.0.cmp(&a.0));
+    all.sort_by_key(|f| std::cmp::Reverse(f.0));
     println!("longest functions in src/ (limit {LIMIT} lines):");
     for (len, name, place) in all.iter().take(10) {
         let note = if ALLOWED.contains(&name.as_str()) {
