@@ -3,7 +3,7 @@
 
 use super::backend_args::BackendArgs;
 use crate::error::Error;
-use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions, Shard};
+use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions, Shard, Validated};
 use crate::sweep::{file, merge};
 use std::path::PathBuf;
 
@@ -88,23 +88,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
     let validated = engine::validate(&plan, range.clone())?;
     if args.dry_run {
-        let mut s = format!(
-            "cases={}\ncase_steps={}\n",
-            range.end - range.start,
-            validated.range_case_steps
-        );
-        if let Some(sh) = shard {
-            s.push_str(&format!(
-                "shard={}\nfirst_case={}\nend_case={}\nsweep_cases={}\nsweep_case_steps={}\n",
-                sh.label(),
-                range.start,
-                range.end,
-                plan.n_cases,
-                validated.case_steps
-            ));
-        }
-        s.push_str(&format!("fingerprint={}\n", validated.fingerprint));
-        print!("{s}");
+        print!("{}", dry_run_text(&plan, &validated, shard));
         return Ok(());
     }
     let chosen = args.backend.open("auto", args.quiet)?;
@@ -146,21 +130,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
             args.backend.threads,
             &out,
         )?;
-        println!(
-            "check: {n} comparisons ({} precision), {failures} beyond the bar; worst:",
-            g.precision.name()
-        );
-        for r in &worst {
-            println!(
-                "  case {} {}: gpu {} cpu {} rel {}{}",
-                r.case_id,
-                r.metric,
-                r.gpu,
-                r.cpu,
-                crate::util::fmt_f64(r.rel),
-                if r.fails { "  FAILS" } else { "" }
-            );
-        }
+        print_check(n, failures, &worst, g.precision);
         if failures > 0 {
             return Err(Error::Check(format!(
                 "{failures} comparisons beyond the agreement bar; see {}",
@@ -183,6 +153,57 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         );
     }
     Ok(())
+}
+
+/// What `--dry-run` prints: the cases and case-steps of this run (and of the whole sweep for
+/// a shard) and the fingerprint.
+fn dry_run_text(
+    plan: &crate::sweep::plan::Plan,
+    validated: &Validated,
+    shard: Option<Shard>,
+) -> String {
+    let range = &validated.range;
+    let mut s = format!(
+        "cases={}\ncase_steps={}\n",
+        range.end - range.start,
+        validated.range_case_steps
+    );
+    if let Some(sh) = shard {
+        s.push_str(&format!(
+            "shard={}\nfirst_case={}\nend_case={}\nsweep_cases={}\nsweep_case_steps={}\n",
+            sh.label(),
+            range.start,
+            range.end,
+            plan.n_cases,
+            validated.case_steps
+        ));
+    }
+    s.push_str(&format!("fingerprint={}\n", validated.fingerprint));
+    s
+}
+
+/// Prints what `--check` found: the count, the failures and the worst comparisons.
+fn print_check(
+    n: usize,
+    failures: usize,
+    worst: &[crate::sweep::check::Row],
+    precision: crate::gpu::Precision,
+) {
+    println!(
+        "check: {n} comparisons ({} precision), {failures} beyond the bar; worst:",
+        precision.name()
+    );
+    for r in worst {
+        println!(
+            "  case {} {}: gpu {} cpu {} rel {}{}",
+            r.case_id,
+            r.metric,
+            r.gpu,
+            r.cpu,
+            crate::util::fmt_f64(r.rel),
+            if r.fails { "  FAILS" } else { "" }
+        );
+    }
 }
 
 /// Runs a sweep file with a `[refine]` table ([`crate::sweep::refine`]).
