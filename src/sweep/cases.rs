@@ -474,3 +474,67 @@ impl Finished {
         CasesReader::open(&self.dir.join("cases.csv"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The checksum scan reads a row with the wrong field count as a line (it is found as
+    /// damaged, not refused), ends before a partial last line, and gives each line's end.
+    #[test]
+    fn raw_lines_keep_damaged_rows_and_stop_before_a_partial_tail() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let p = dir.path().join("cases.csv");
+        std::fs::write(&p, "case_id,x\n0,1\n1,2,extra\n2,").expect("write");
+        let mut rd = CasesReader::open(&p).expect("open");
+        let mut seen = Vec::new();
+        rd.for_each_line(|r| {
+            seen.push((r.index, r.line.to_string(), r.end));
+            Ok(())
+        })
+        .expect("raw lines");
+        println!("lines: {seen:?}, partial tail: {}", rd.partial_tail());
+        assert_eq!(
+            seen,
+            vec![(0, "0,1".into(), 14), (1, "1,2,extra".into(), 24)]
+        );
+        assert!(rd.partial_tail());
+        // the typed reader refuses the same row, naming it
+        let err = CasesReader::open(&p)
+            .expect("open")
+            .for_each_row(|_, _| Ok(()))
+            .expect_err("a row of 3 fields under a header of 2");
+        println!("typed reader: {err}");
+        assert!(err.to_string().contains("row 2 has 3 fields"), "{err}");
+    }
+
+    /// `cases.sum`: complete lines with their byte ends, an unreadable line as `None`, a
+    /// partial last line left out, a missing file as `missing`.
+    #[test]
+    fn sums_read_complete_lines_and_a_missing_file() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let none = Sums::read(dir.path()).expect("no cases.sum is not an error");
+        assert!(none.missing() && none.is_empty());
+        let text = "0 00000000000000ff\nnot a sum\n2 0000000000000001";
+        std::fs::write(dir.path().join(super::super::engine::SUMS_FILE), text).expect("write");
+        let s = Sums::read(dir.path()).expect("read");
+        let got: Vec<_> = (0..3).map(|k| s.get(k)).collect();
+        println!("sums: {got:?}");
+        assert!(!s.missing());
+        assert_eq!(s.len(), 2);
+        assert_eq!(
+            got,
+            vec![
+                Some(SumLine {
+                    entry: Some((0, 0xff)),
+                    end: 19
+                }),
+                Some(SumLine {
+                    entry: None,
+                    end: 29
+                }),
+                None
+            ]
+        );
+    }
+}
