@@ -22,6 +22,29 @@ pub struct BackendInfo {
     pub threads: usize,
 }
 
+/// How a device backend laid out the cases it ran (recorded in `summary.json` `timing`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct DeviceSizing {
+    /// Invocations per workgroup.
+    pub workgroup_size: u32,
+    /// Cases per device batch (the largest batch run).
+    pub batch: u64,
+    /// Device memory per case (bytes: parameters, state, rings and `x_A` history) of the
+    /// largest case run.
+    pub bytes_per_case: u64,
+}
+
+impl DeviceSizing {
+    /// The larger of each field (over the batches of a run).
+    pub fn max(self, o: DeviceSizing) -> DeviceSizing {
+        DeviceSizing {
+            workgroup_size: self.workgroup_size.max(o.workgroup_size),
+            batch: self.batch.max(o.batch),
+            bytes_per_case: self.bytes_per_case.max(o.bytes_per_case),
+        }
+    }
+}
+
 /// A path that runs cases to metrics.
 pub trait Backend: Send + Sync {
     /// Describes the backend.
@@ -29,6 +52,10 @@ pub trait Backend: Send + Sync {
     /// Runs `cases`, calling `progress(k)` as k more cases complete; results in input order.
     fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync))
     -> Result<Vec<Metrics>, Error>;
+    /// How the cases run so far were laid out on the device; `None` for the CPU path.
+    fn sizing(&self) -> Option<DeviceSizing> {
+        None
+    }
 }
 
 /// The f64 CPU reference path on a rayon pool of `threads` workers.

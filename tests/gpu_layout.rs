@@ -212,14 +212,42 @@ fn shared_constants_come_from_rust() {
                 "shaders/ define {name} themselves"
             );
         }
-        // the kernel's workgroup size is the host's dispatch divisor
+        // the workgroup size is one pipeline-overridable constant (set per adapter), with the
+        // host's default, and both entry points take it
+        let line = format!(
+            "override {}: u32 = {}u;",
+            shader::WORKGROUP_SIZE_OVERRIDE,
+            ensemble::WORKGROUP_SIZE
+        );
+        assert!(header.contains(&line), "header lacks {line}");
         let m = validate(p).unwrap();
+        let (handle, o) = m
+            .overrides
+            .iter()
+            .find(|(_, o)| o.name.as_deref() == Some(shader::WORKGROUP_SIZE_OVERRIDE))
+            .expect("override WORKGROUP_SIZE");
+        let init = o.init.expect("a default");
+        assert!(matches!(
+            m.global_expressions[init],
+            naga::Expression::Literal(naga::Literal::U32(v)) if v == ensemble::WORKGROUP_SIZE
+        ));
         for ep in &m.entry_points {
-            assert_eq!(
-                ep.workgroup_size,
-                [ensemble::WORKGROUP_SIZE, 1, 1],
-                "{} workgroup size",
-                ep.name
+            let x = ep.workgroup_size_overrides.and_then(|w| w[0]);
+            let Some(x) = x else {
+                panic!("{}: @workgroup_size is not the override", ep.name)
+            };
+            assert!(
+                matches!(m.global_expressions[x], naga::Expression::Override(h) if h == handle),
+                "{}: @workgroup_size is not {}",
+                ep.name,
+                shader::WORKGROUP_SIZE_OVERRIDE
+            );
+            println!(
+                "{} {}: @workgroup_size({}), default {}",
+                p.name(),
+                ep.name,
+                shader::WORKGROUP_SIZE_OVERRIDE,
+                ensemble::WORKGROUP_SIZE
             );
         }
     }

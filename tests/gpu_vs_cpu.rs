@@ -365,3 +365,131 @@ fn gpu_batches_split_at_buffer_limits() {
         split.trace.as_ref().map_or(0, |t| t.len())
     );
 }
+
+/// A small step sweep on the GPU (lavapipe here): 12 JA cases of 2,000 steps, the six at 600 N
+/// touchdowns (cut short: they stop before the others).
+const SIZING_SWEEP: &str = r#"
+name = "sizing"
+scenario = "step"
+combine = "grid"
+linear = false
+
+[base]
+material = "ja"
+t_end_s = 0.02
+t_step_s = 0.002
+
+[[axis]]
+param = "force_n"
+values = [100.0, 600.0]
+
+[[axis]]
+param = "p_a_per_m"
+values = [2000.0, 24000.0]
+
+[[axis]]
+param = "d_as_per_m"
+values = [20.0, 100.0, 200.0]
+"#;
+
+/// Results never depend on how the GPU path sizes its work (issue 9 item 3): the same sweep
+/// at two chunk sizes and two workgroup sizes (and the adapter's own choice of both) gives a
+/// byte-identical `cases.csv`, and `summary.json` records the chunk, workgroup size and
+/// device memory per case that were used; a workgroup size beyond the adapter's limit is
+/// refused with exit code 2.
+#[test]
+fn gpu_sweep_is_independent_of_chunk_and_workgroup_size() {
+    let Some(ctx) = context(false) else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), SIZING_SWEEP).unwrap();
+    let runs: [(&str, &[&str]); 5] = [
+        ("auto", &[]),
+        ("c3w1", &["--chunk", "3", "--workgroup-size", "1"]),
+        ("c3w64", &["--chunk", "3", "--workgroup-size", "64"]),
+        ("c12w1", &["--chunk", "12", "--workgroup-size", "1"]),
+        ("c12w64", &["--chunk", "12", "--workgroup-size", "64"]),
+    ];
+    let mut first: Option<String> = None;
+    for (name, flags) in runs {
+        let mut args = vec![
+            "sweep",
+            "s.toml",
+            "--backend",
+            "gpu",
+            "--out",
+            name,
+            "--quiet",
+        ];
+        args.extend_from_slice(flags);
+        common::ok(&common::rotorsweep_in(&args, d), name);
+        let csv = common::read(d.join(name).join("cases.csv"));
+        let s: serde_json::Value =
+            serde_json::from_str(&common::read(d.join(name).join("summary.json"))).unwrap();
+        let t = &s["timing"];
+        println!(
+            "{name}: chunk {}, workgroup_size {}, gpu_batch {}, bytes_per_case {}, {} rows",
+            t["chunk"],
+            t["workgroup_size"],
+            t["gpu_batch"],
+            t["bytes_per_case"],
+            csv.lines().count() - 1
+        );
+        // 2000 steps of x_A history, f32, n_cells 4
+        let expect = ensemble::case_bytes(Precision::F32, 4, 2000).total();
+        assert_eq!(t["bytes_per_case"].as_u64(), Some(expect), "{name}");
+        if let [_, chunk, _, w] = flags {
+            assert_eq!(t["workgroup_size"].as_u64(), w.parse().ok(), "{name}");
+            assert_eq!(t["chunk"].as_u64(), chunk.parse().ok(), "{name}");
+            assert_eq!(t["gpu_batch"].as_u64(), chunk.parse().ok(), "{name}");
+        } else {
+            assert_eq!(
+                t["workgroup_size"].as_u64(),
+                Some(ctx.occupancy.workgroup_size as u64)
+            );
+            let cap = ensemble::batch_capacity(&ctx, Precision::F32, 4, 2000)
+                .min(ctx.occupancy.max_batch);
+            assert_eq!(
+                t["chunk"].as_u64(),
+                Some(cap),
+                "{name}: the adapter's batch"
+            );
+        }
+        assert!(
+            csv.contains(",touchdown,"),
+            "{name}: the sweep has a touchdown"
+        );
+        match &first {
+            None => first = Some(csv),
+            Some(f) => assert!(
+                *f == csv,
+                "{name}: cases.csv differs from the adapter's choice"
+            ),
+        }
+    }
+    let too_big = (rotorsweep::gpu::ensemble::max_workgroup_size(&ctx.limits) + 1).to_string();
+    for bad in ["0", too_big.as_str()] {
+        let o = common::rotorsweep_in(
+            &[
+                "sweep",
+                "s.toml",
+                "--backend",
+                "gpu",
+                "--out",
+                "bad",
+                "--workgroup-size",
+                bad,
+            ],
+            d,
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!(
+            "--workgroup-size {bad}: exit {:?}, {}",
+            o.status.code(),
+            err.trim()
+        );
+        assert_eq!(o.status.code(), Some(2), "--workgroup-size {bad}");
+        assert!(err.contains("--workgroup-size"), "{err}");
+        assert!(!d.join("bad").exists(), "nothing written for a refused run");
+    }
+}

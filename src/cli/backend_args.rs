@@ -1,5 +1,6 @@
-//! `--backend`, `--adapter`, `--precision`, `--threads`, `--k-steps`: choosing the path that
-//! integrates cases (shared by `sweep`, `simulate` and `bench`).
+//! `--backend`, `--adapter`, `--precision`, `--threads`, `--k-steps`, `--workgroup-size`,
+//! `--gpu-memory-mb`: choosing the path that integrates cases (shared by `sweep`, `simulate`
+//! and `bench`).
 
 use crate::backend::{Backend, CpuBackend};
 use crate::error::Error;
@@ -23,6 +24,14 @@ pub struct BackendArgs {
     /// GPU steps per dispatch (default: 1000 on GPUs, 32 on software adapters).
     #[arg(long, value_name = "K")]
     pub k_steps: Option<u32>,
+    /// GPU invocations per workgroup (default: 64 on GPUs, 8 on software adapters; at most the
+    /// adapter's limit). Results do not depend on it.
+    #[arg(long, value_name = "N")]
+    pub workgroup_size: Option<u32>,
+    /// GPU memory one batch's buffers may take (MiB; default 2048 on discrete GPUs, 512 on
+    /// integrated, 256 on software adapters). Sets the default cases per chunk of a GPU sweep.
+    #[arg(long, value_name = "MIB")]
+    pub gpu_memory_mb: Option<u64>,
 }
 
 /// A backend and a line saying which.
@@ -46,7 +55,13 @@ impl Backend for Shared {
     ) -> Result<Vec<crate::metrics::Metrics>, Error> {
         self.0.run(cases, progress)
     }
+    fn sizing(&self) -> Option<crate::backend::DeviceSizing> {
+        self.0.sizing()
+    }
 }
+
+/// The largest `--gpu-memory-mb` (1 TiB).
+pub const MAX_GPU_MEMORY_MB: u64 = 1 << 20;
 
 /// `--threads` may be at most this many times the cores this process may use: more threads than
 /// cores only add switching (the integration is compute-bound), and a typo such as 100000
@@ -74,6 +89,8 @@ impl BackendArgs {
             for (flag, given) in [
                 ("--adapter", self.adapter.is_some()),
                 ("--k-steps", self.k_steps.is_some()),
+                ("--workgroup-size", self.workgroup_size.is_some()),
+                ("--gpu-memory-mb", self.gpu_memory_mb.is_some()),
             ] {
                 if given {
                     return Err(Error::Input(format!(
@@ -91,6 +108,13 @@ impl BackendArgs {
                 "--k-steps 0: must be a positive number of steps".into(),
             ));
         }
+        if let Some(m) = self.gpu_memory_mb
+            && !(1..=MAX_GPU_MEMORY_MB).contains(&m)
+        {
+            return Err(Error::Input(format!(
+                "--gpu-memory-mb {m}: must be 1 to {MAX_GPU_MEMORY_MB} MiB"
+            )));
+        }
         let cpu = |threads: usize| -> Result<Chosen, Error> {
             if precision == Some(Precision::F32) {
                 return Err(Error::Input(
@@ -107,6 +131,12 @@ impl BackendArgs {
                 GpuBackend::new(self.adapter.as_deref(), precision.unwrap_or(Precision::F32))?;
             if let Some(k) = self.k_steps {
                 g.k_steps = k;
+            }
+            if let Some(n) = self.workgroup_size {
+                g.ctx.set_workgroup_size(n)?;
+            }
+            if let Some(m) = self.gpu_memory_mb {
+                g.ctx.occupancy.budget_bytes = m << 20;
             }
             let g = std::sync::Arc::new(g);
             Ok(Chosen {

@@ -7,7 +7,9 @@ use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions, Shard};
 use crate::sweep::{file, merge};
 use std::path::PathBuf;
 
-/// Default cases per chunk on a GPU: one chunk is one batch of the kernel.
+/// Default cases per chunk of a refined sweep on a GPU (each chunk runs as batches sized by
+/// the adapter, [`crate::gpu::GpuBackend::auto_chunk`]); a plain sweep's GPU chunk is one such
+/// batch.
 pub const GPU_CHUNK: u64 = 16384;
 
 /// Flags of `sweep`.
@@ -38,7 +40,8 @@ pub struct SweepArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Cases per chunk (rows are written per completed chunk), 1 to 1048576.
-    /// Default: 256 on the CPU, 16384 on a GPU (a chunk is one GPU batch).
+    /// Default: 256 on the CPU; on a GPU one batch sized from the adapter's limits and memory
+    /// budget for the sweep's largest case (summary.json timing.chunk).
     #[arg(long, value_name = "N")]
     pub chunk: Option<u64>,
     /// With --resume: recompute the rows that fail their checksum (edited or damaged) instead
@@ -124,10 +127,11 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         sweep_text: text,
         shard,
         resume: args.resume,
-        chunk: args.chunk.unwrap_or(if chosen.gpu.is_some() {
-            GPU_CHUNK
-        } else {
-            DEFAULT_CHUNK as u64
+        chunk: args.chunk.unwrap_or(match &chosen.gpu {
+            Some(g) => g
+                .auto_chunk(validated.largest.0, validated.largest.1)
+                .min(engine::MAX_CHUNK),
+            None => DEFAULT_CHUNK as u64,
         }),
         quiet: args.quiet,
         repair: args.repair,

@@ -1,6 +1,7 @@
 //! Adapter and device set-up, and the kernel's compute pipelines (one per precision).
 
-use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT};
+use super::ensemble::{Occupancy, max_workgroup_size};
+use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT, WORKGROUP_SIZE_OVERRIDE};
 use crate::error::Error;
 use std::sync::Arc;
 
@@ -27,8 +28,14 @@ pub struct GpuContext {
     pub summary: AdapterSummary,
     /// The device's limits (the adapter's own).
     pub limits: wgpu::Limits,
-    pipelines: std::sync::Mutex<Vec<(Precision, Arc<Kernels>)>>,
+    /// Workgroup size and batch sizing, chosen from the adapter ([`Occupancy::for_adapter`]);
+    /// may be changed before a run (`--workgroup-size`, `--gpu-memory-mb`).
+    pub occupancy: Occupancy,
+    pipelines: std::sync::Mutex<Vec<(PipelineKey, Arc<Kernels>)>>,
 }
+
+/// A compiled kernel's precision and workgroup size.
+type PipelineKey = (Precision, u32);
 
 /// The kernel's two entry points for one precision, over one bind group layout.
 pub struct Kernels {
@@ -133,11 +140,13 @@ impl GpuContext {
         .map_err(|e| Error::Gpu(format!("request_device on {}: {e}", summary.name)))?;
         // Errors are caught with error scopes; anything uncaptured is reported, not a panic.
         device.on_uncaptured_error(Arc::new(|e| eprintln!("wgpu error: {e}")));
+        let occupancy = Occupancy::for_adapter(&limits, &summary.device_type);
         Ok(GpuContext {
             device,
             queue,
             summary,
             limits,
+            occupancy,
             pipelines: std::sync::Mutex::new(Vec::new()),
         })
     }
@@ -154,7 +163,21 @@ impl GpuContext {
         }
     }
 
-    /// The kernels for precision `p`, compiled once.
+    /// Sets the workgroup size, refusing one beyond the adapter's
+    /// `max_compute_workgroup_size_x` or `max_compute_invocations_per_workgroup`.
+    pub fn set_workgroup_size(&mut self, n: u32) -> Result<(), Error> {
+        let max = max_workgroup_size(&self.limits);
+        if !(1..=max).contains(&n) {
+            return Err(Error::Input(format!(
+                "--workgroup-size {n}: must be 1 to {max} on {} (its max_compute_workgroup_size_x and max_compute_invocations_per_workgroup)",
+                self.summary.name
+            )));
+        }
+        self.occupancy.workgroup_size = n;
+        Ok(())
+    }
+
+    /// The kernels for precision `p` at the occupancy's workgroup size, compiled once each.
     pub fn pipeline(&self, p: Precision) -> Result<Arc<Kernels>, Error> {
         if p == Precision::F64 && !self.summary.f64 {
             return Err(Error::NoAdapter(format!(
@@ -162,8 +185,9 @@ impl GpuContext {
                 self.summary.name
             )));
         }
+        let wg = self.occupancy.workgroup_size;
         let mut cache = self.pipelines.lock().expect("pipeline cache");
-        if let Some((_, pl)) = cache.iter().find(|(q, _)| *q == p) {
+        if let Some((_, pl)) = cache.iter().find(|(q, _)| *q == (p, wg)) {
             return Ok(pl.clone());
         }
         let src = shader::source(p);
@@ -182,6 +206,8 @@ impl GpuContext {
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
+        // the workgroup size is the kernel's one pipeline-overridable constant
+        let constants = [(WORKGROUP_SIZE_OVERRIDE, wg as f64)];
         let make = |entry: &str| {
             self.device
                 .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
@@ -189,7 +215,10 @@ impl GpuContext {
                     layout: Some(&pipeline_layout),
                     module: &module,
                     entry_point: Some(entry),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
                     cache: None,
                 })
         };
@@ -206,7 +235,7 @@ impl GpuContext {
             )));
         }
         let kernels = Arc::new(kernels);
-        cache.push((p, kernels.clone()));
+        cache.push(((p, wg), kernels.clone()));
         Ok(kernels)
     }
 }

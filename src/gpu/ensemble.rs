@@ -16,8 +16,75 @@ use crate::metrics::{RawMetrics, keeps_x_a_history};
 use crate::physics::rotation::element_under;
 use wgpu::util::DeviceExt;
 
-/// Invocations per workgroup (the WGSL `@workgroup_size`, emitted into the kernel header).
+/// Invocations per workgroup on a GPU unless the adapter allows fewer: the default of the
+/// kernel's pipeline-overridable `WORKGROUP_SIZE` (the header's `override`), set per adapter
+/// at pipeline creation from [`Occupancy::workgroup_size`].
 pub const WORKGROUP_SIZE: u32 = 64;
+
+/// Invocations per workgroup on a software adapter (lavapipe runs one workgroup on one host
+/// thread, 8 lanes at a time: small groups spread a small chunk over all cores).
+pub const SOFTWARE_WORKGROUP_SIZE: u32 = 8;
+
+/// Device memory a batch's buffers may take together on a discrete GPU (bytes), unless
+/// `--gpu-memory-mb` says otherwise. wgpu does not report an adapter's memory size; 2 GiB fits
+/// every discrete GPU this targets.
+pub const DISCRETE_BUDGET_BYTES: u64 = 2 << 30;
+
+/// The same on integrated and virtual GPUs (they share host memory).
+pub const INTEGRATED_BUDGET_BYTES: u64 = 512 << 20;
+
+/// The same on software adapters (lavapipe: the "device" memory is the process's own).
+pub const SOFTWARE_BUDGET_BYTES: u64 = 256 << 20;
+
+/// Most cases in the default chunk on a hardware GPU: about what an H100 keeps resident
+/// (132 SMs x 2048 threads).
+pub const GPU_MAX_BATCH: u64 = 1 << 18;
+
+/// Most cases in the default chunk on a software adapter: there small batches are as fast, use
+/// less memory, and the host-side columns of one overlap the integration of the next
+/// (docs/PERFORMANCE.md).
+pub const SOFTWARE_MAX_BATCH: u64 = 256;
+
+/// How the GPU path sizes its batches and workgroups, chosen per adapter
+/// ([`Occupancy::for_adapter`]). Results do not depend on any of it (bitwise).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Occupancy {
+    /// Invocations per workgroup (the kernel's `WORKGROUP_SIZE`).
+    pub workgroup_size: u32,
+    /// Bytes all buffers of one batch may take together.
+    pub budget_bytes: u64,
+    /// Most cases in the default chunk of a sweep (one batch; an explicit `--chunk` may be
+    /// larger as long as it fits [`batch_capacity`]).
+    pub max_batch: u64,
+}
+
+impl Occupancy {
+    /// The sizing for an adapter of `device_type` (wgpu's `DeviceType` as text) with `limits`.
+    pub fn for_adapter(limits: &wgpu::Limits, device_type: &str) -> Self {
+        let (wg, budget, max_batch) = match device_type {
+            "Cpu" => (
+                SOFTWARE_WORKGROUP_SIZE,
+                SOFTWARE_BUDGET_BYTES,
+                SOFTWARE_MAX_BATCH,
+            ),
+            "DiscreteGpu" => (WORKGROUP_SIZE, DISCRETE_BUDGET_BYTES, GPU_MAX_BATCH),
+            _ => (WORKGROUP_SIZE, INTEGRATED_BUDGET_BYTES, GPU_MAX_BATCH),
+        };
+        Occupancy {
+            workgroup_size: wg.min(max_workgroup_size(limits)).max(1),
+            budget_bytes: budget,
+            max_batch,
+        }
+    }
+}
+
+/// The largest workgroup the kernel may use under `limits` (x dimension, invocations).
+pub fn max_workgroup_size(limits: &wgpu::Limits) -> u32 {
+    limits
+        .max_compute_workgroup_size_x
+        .min(limits.max_compute_invocations_per_workgroup)
+        .max(1)
+}
 
 /// Values of one trace row: `s`, `f_amb` and the coil currents (`TRACE_WIDTH` in the kernel
 /// header).
@@ -125,6 +192,8 @@ pub struct BatchResult {
     /// The requested trace: rows of [`TRACE_WIDTH`] values (`s`, `f_amb`, coil currents), one per
     /// `every` steps from step 0, as far as the case ran.
     pub trace: Option<Trace>,
+    /// How the cases were laid out on the device.
+    pub sizing: crate::backend::DeviceSizing,
 }
 
 /// Runs `cases` in precision `p` with `k_steps` steps per dispatch.
@@ -141,28 +210,80 @@ pub fn run(
     }
 }
 
-/// Largest number of cases in one batch under the device's limits.
-fn batch_capacity<L: Layout>(ctx: &GpuContext, cases: &[Case]) -> usize {
+/// Device memory of one case, by buffer (bytes): the `cases`, `states`, `ring` and `history`
+/// buffers of the kernel (the trace buffer holds one case's rows and is not per case).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CaseBytes {
+    /// `GpuCase` (parameters).
+    pub case: u64,
+    /// `GpuState` (state and accumulators).
+    pub state: u64,
+    /// The two rings of `n_cells` material elements `(H, M)`.
+    pub ring: u64,
+    /// The `x_A` history, one `real` a step (step scenario only).
+    pub history: u64,
+}
+
+impl CaseBytes {
+    /// All buffers together.
+    pub fn total(&self) -> u64 {
+        self.case + self.state + self.ring + self.history
+    }
+}
+
+/// The device memory of a case with `n_cells` ring elements per bearing and `history_steps`
+/// steps of `x_A` history (0 outside the step scenario), in precision `p`.
+pub fn case_bytes(p: Precision, n_cells: u32, history_steps: u32) -> CaseBytes {
+    fn of<L: Layout>(n_cells: u32, history_steps: u32) -> CaseBytes {
+        CaseBytes {
+            case: std::mem::size_of::<L::Case>() as u64,
+            state: std::mem::size_of::<L::State>() as u64,
+            ring: 2 * n_cells as u64 * 2 * L::REAL_BYTES,
+            history: history_steps as u64 * L::REAL_BYTES,
+        }
+    }
+    match p {
+        Precision::F32 => of::<F32>(n_cells, history_steps),
+        Precision::F64 => of::<F64>(n_cells, history_steps),
+    }
+}
+
+/// The largest ring and history of `cases` (`n_cells`, history steps): the case that sizes a
+/// batch.
+pub fn largest_case(cases: &[Case]) -> (u32, u32) {
+    let cells = cases.iter().map(|c| c.n_cells).max().unwrap_or(4);
+    let history = cases.iter().map(history_len).max().unwrap_or(0);
+    (cells, history)
+}
+
+/// Most cases like the largest of (`n_cells`, `history_steps`) in one batch of precision `p`
+/// on `ctx`: every buffer within the adapter's `max_storage_buffer_binding_size` and
+/// `max_buffer_size`, all of them together within the occupancy's memory budget, the
+/// workgroups of one dispatch within `max_compute_workgroups_per_dimension`, the kernel's
+/// `u32` element offsets (ring, history) within range. At least 1 (a single case beyond the limits fails at buffer creation with the adapter's
+/// own message).
+pub fn batch_capacity(ctx: &GpuContext, p: Precision, n_cells: u32, history_steps: u32) -> u64 {
+    let bytes = case_bytes(p, n_cells, history_steps);
+    let occ = &ctx.occupancy;
     let max_binding = ctx
         .limits
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size);
-    let max_cells = cases.iter().map(|c| c.n_cells as u64).max().unwrap_or(4);
-    let max_history = cases
+    let by_binding = [bytes.case, bytes.state, bytes.ring, bytes.history]
         .iter()
-        .map(|c| history_len(c) as u64)
-        .max()
-        .unwrap_or(0);
-    let per_case = [
-        std::mem::size_of::<L::Case>() as u64,
-        std::mem::size_of::<L::State>() as u64,
-        2 * max_cells * 2 * L::REAL_BYTES,
-        (max_history * L::REAL_BYTES).max(1),
-    ];
-    let by_memory = per_case.iter().map(|b| max_binding / b).min().unwrap_or(1);
+        .map(|b| max_binding / b.max(&1))
+        .min()
+        .unwrap_or(1);
+    let by_budget = occ.budget_bytes / bytes.total().max(1);
     let by_dispatch =
-        ctx.limits.max_compute_workgroups_per_dimension as u64 * WORKGROUP_SIZE as u64;
-    by_memory.min(by_dispatch).clamp(1, 1 << 20) as usize
+        ctx.limits.max_compute_workgroups_per_dimension as u64 * occ.workgroup_size as u64;
+    let elements = (history_steps as u64).max(2 * n_cells as u64).max(1);
+    let by_offsets = u32::MAX as u64 / elements;
+    by_binding
+        .min(by_budget)
+        .min(by_dispatch)
+        .min(by_offsets)
+        .max(1)
 }
 
 fn run_layout<L: Layout>(
@@ -172,7 +293,8 @@ fn run_layout<L: Layout>(
     k_steps: u32,
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
-    let cap = batch_capacity::<L>(ctx, cases);
+    let (n_cells, history) = largest_case(cases);
+    let cap = batch_capacity(ctx, p, n_cells, history) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;
     for (b, chunk) in cases.chunks(cap).enumerate() {
@@ -189,6 +311,11 @@ fn run_layout<L: Layout>(
     Ok(BatchResult {
         raw,
         trace: trace_out,
+        sizing: crate::backend::DeviceSizing {
+            workgroup_size: ctx.occupancy.workgroup_size,
+            batch: cap.min(cases.len()) as u64,
+            bytes_per_case: case_bytes(p, n_cells, history).total(),
+        },
     })
 }
 
@@ -197,22 +324,28 @@ fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }
 }
 
+/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-5), and their
+/// bind group (`_cases` and `_history` are only read by the kernel).
 struct Buffers {
+    _cases: wgpu::Buffer,
     states: wgpu::Buffer,
     ring: wgpu::Buffer,
     trace: wgpu::Buffer,
     dispatch: wgpu::Buffer,
+    _history: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
-fn run_batch<L: Layout>(
+/// Creates the buffers of a batch: parameters with their ring, trace and history offsets,
+/// initial states, the zeroed rings (the virgin material state), trace and history; and each
+/// case's first ring element.
+fn upload<L: Layout>(
     ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
     cases: &[Case],
-    p: Precision,
     k_steps: u32,
     trace: Option<TraceRequest>,
-) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
-    let kernels = ctx.pipeline(p)?;
+) -> Result<(Buffers, Vec<usize>), Error> {
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
     let (mut ring_len, mut history_total) = (0u64, 0u64);
@@ -234,100 +367,85 @@ fn run_batch<L: Layout>(
     }
     let storage =
         wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
-    let case_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("cases"),
-        contents: bytemuck::cast_slice(&gpu_cases),
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-    });
-    let initial: Vec<L::State> = cases.iter().map(|_| L::initial()).collect();
-    let state_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("states"),
-        contents: bytemuck::cast_slice(&initial),
-        usage: storage,
-    });
+    let init = |label, contents: &[u8], usage| {
+        dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents,
+            usage,
+        })
+    };
     // wgpu zero-initialises new buffers: the virgin material state (H, M) = (0, 0)
-    let ring_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("ring"),
-        size: ring_len * 2 * L::REAL_BYTES,
-        usage: storage,
-        mapped_at_creation: false,
-    });
-    let trace_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("trace"),
-        size: (trace_rows as u64 * TRACE_WIDTH as u64).max(1) * L::REAL_BYTES,
-        usage: storage,
-        mapped_at_creation: false,
-    });
-    let history_buf = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("x_a history"),
-        size: history_total.max(1) * L::REAL_BYTES,
-        usage: wgpu::BufferUsages::STORAGE,
-        mapped_at_creation: false,
-    });
+    let zeroed = |label, reals: u64, usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: reals.max(1) * L::REAL_BYTES,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let initial: Vec<L::State> = cases.iter().map(|_| L::initial()).collect();
     let dispatch = GpuDispatch {
         n_cases: cases.len() as u32,
         k_steps,
         first_step: 0,
         _pad1: 0,
     };
-    let dispatch_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("dispatch"),
-        contents: bytemuck::bytes_of(&dispatch),
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-    });
+    let uniform = wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST;
+    let cases_usage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
+    let trace_reals = trace_rows as u64 * TRACE_WIDTH as u64;
+    let (cases, states) = (
+        init("cases", bytemuck::cast_slice(&gpu_cases), cases_usage),
+        init("states", bytemuck::cast_slice(&initial), storage),
+    );
+    let (ring, trace) = (
+        zeroed("ring", ring_len * 2, storage),
+        zeroed("trace", trace_reals, storage),
+    );
+    let dispatch = init("dispatch", bytemuck::bytes_of(&dispatch), uniform);
+    let history = zeroed("x_a history", history_total, wgpu::BufferUsages::STORAGE);
+    let order = [&cases, &states, &ring, &trace, &dispatch, &history];
+    let entries: Vec<wgpu::BindGroupEntry> = order
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
     let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
         label: Some("ensemble"),
-        layout: &kernels.layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: case_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: state_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: ring_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: trace_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 4,
-                resource: dispatch_buf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 5,
-                resource: history_buf.as_entire_binding(),
-            },
-        ],
+        layout,
+        entries: &entries,
     });
-    let bufs = Buffers {
-        states: state_buf,
-        ring: ring_buf,
-        trace: trace_buf,
-        dispatch: dispatch_buf,
-        bind,
-    };
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("buffer set-up: {e}")));
     }
+    let bufs = Buffers {
+        _cases: cases,
+        states,
+        ring,
+        trace,
+        dispatch,
+        _history: history,
+        bind,
+    };
+    Ok((bufs, ring_offsets))
+}
+
+fn run_batch<L: Layout>(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k_steps: u32,
+    trace: Option<TraceRequest>,
+) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
+    let kernels = ctx.pipeline(p)?;
+    let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace)?;
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
-
     // the one integration pass
-    advance(
-        ctx,
-        &kernels.step,
-        &bufs,
-        n_cases,
-        max_steps,
-        k_steps,
-        false,
-    )?;
+    let run = (n_cases, max_steps);
+    advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &raw, k_steps)?;
@@ -335,7 +453,8 @@ fn run_batch<L: Layout>(
     let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
     for (i, (r, c)) in raw.iter_mut().zip(cases).enumerate() {
         for (k, p) in [0u32, 2].into_iter().enumerate() {
-            let e = ring_offsets[i] + element_under(p, L::hops(&states[i]), c.n_cells) as usize;
+            let hops = L::hops(&states[i]);
+            let e = ring_offsets[i] + element_under(p, hops, c.n_cells) as usize;
             r.fig13_final[k] = crate::physics::material::MaterialPoint {
                 h: ring[2 * e],
                 m: ring[2 * e + 1],
@@ -343,44 +462,71 @@ fn run_batch<L: Layout>(
         }
     }
     let trace_out = match trace {
-        Some(t) => {
-            let v = L::widen(&read_bytes(ctx, &bufs.trace)?);
-            // steps that completed all six stages
-            let ran = raw[t.case].current_steps;
-            let rows = (ran.div_ceil(t.every) as usize).min(v.len() / TRACE_WIDTH);
-            Some(
-                (0..rows)
-                    .map(|r| std::array::from_fn(|j| v[TRACE_WIDTH * r + j]))
-                    .collect(),
-            )
-        }
+        Some(t) => Some(read_trace::<L>(ctx, &bufs, t, raw[t.case].current_steps)?),
         None => None,
     };
+    settle::<L>(
+        ctx,
+        &kernels.settle,
+        &bufs,
+        cases,
+        run,
+        &mut states,
+        &mut raw,
+    )?;
+    Ok((raw, trace_out))
+}
 
-    // the settling step of the cases that need it, from their x_A history
+/// The trace rows of the steps that completed all six stages (`ran` of them).
+fn read_trace<L: Layout>(
+    ctx: &GpuContext,
+    bufs: &Buffers,
+    t: TraceRequest,
+    ran: u32,
+) -> Result<Trace, Error> {
+    let v = L::widen(&read_bytes(ctx, &bufs.trace)?);
+    let rows = (ran.div_ceil(t.every) as usize).min(v.len() / TRACE_WIDTH);
+    Ok((0..rows)
+        .map(|r| std::array::from_fn(|j| v[TRACE_WIDTH * r + j]))
+        .collect())
+}
+
+/// The settling step of the cases that need it, from their x_A history: the host sets each
+/// one's band from its final mean (f64, as on the CPU), `settle_cases` finds the last step
+/// outside it.
+fn settle<L: Layout>(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    bufs: &Buffers,
+    cases: &[Case],
+    run: (u32, u32),
+    states: &mut [L::State],
+    raw: &mut [RawMetrics],
+) -> Result<(), Error> {
     let mut any = false;
-    for ((c, r), s) in cases.iter().zip(&raw).zip(states.iter_mut()) {
+    for ((c, r), s) in cases.iter().zip(raw.iter()).zip(states.iter_mut()) {
         if r.needs_settling(c) {
             let (centre, band) = r.settling_band();
             L::set_band(s, centre, band);
             any = true;
         }
     }
-    if any {
-        ctx.queue
-            .write_buffer(&bufs.states, 0, bytemuck::cast_slice(&states));
-        let steps = SETTLE_STEPS_PER_DISPATCH;
-        advance(ctx, &kernels.settle, &bufs, n_cases, max_steps, steps, true)?;
-        let settled: Vec<L::State> = read_back(ctx, &bufs.states)?;
-        let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect::<Result<_, _>>()?;
-        refuse_cut_short(ctx, &settled_raw, steps)?;
-        for (r, s) in raw.iter_mut().zip(&settled_raw) {
-            r.last_exceed_step = s.last_exceed_step;
-            r.settle_center = s.settle_center;
-            r.settle_band = s.settle_band;
-        }
+    if !any {
+        return Ok(());
     }
-    Ok((raw, trace_out))
+    ctx.queue
+        .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
+    let steps = SETTLE_STEPS_PER_DISPATCH;
+    advance(ctx, pipeline, bufs, run, steps, true)?;
+    let settled: Vec<L::State> = read_back(ctx, &bufs.states)?;
+    let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect::<Result<_, _>>()?;
+    refuse_cut_short(ctx, &settled_raw, steps)?;
+    for (r, s) in raw.iter_mut().zip(&settled_raw) {
+        r.last_exceed_step = s.last_exceed_step;
+        r.settle_center = s.settle_center;
+        r.settle_band = s.settle_band;
+    }
+    Ok(())
 }
 
 /// Refuses results of a slice that the adapter cut short (see `GpuContext::default_k_steps`).
@@ -405,12 +551,11 @@ fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
     bufs: &Buffers,
-    n_cases: u32,
-    max_steps: u32,
+    (n_cases, max_steps): (u32, u32),
     k_steps: u32,
     scan: bool,
 ) -> Result<(), Error> {
-    let groups = n_cases.div_ceil(WORKGROUP_SIZE);
+    let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
     let slices = max_steps.div_ceil(k_steps);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     // several slices per submission keep the queue fed; waiting after each group bounds the

@@ -8,7 +8,7 @@ pub mod ensemble;
 pub mod layout;
 pub mod shader;
 
-use crate::backend::{Backend, BackendInfo};
+use crate::backend::{Backend, BackendInfo, DeviceSizing};
 use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::{Metrics, finish};
@@ -23,8 +23,8 @@ pub struct GpuBackend {
     pub precision: Precision,
     /// Steps per dispatch.
     pub k_steps: u32,
-    /// Cases per submitted batch (progress granularity; limits split further).
-    pub batch: usize,
+    /// The largest of what the batches run so far used.
+    used: std::sync::Mutex<DeviceSizing>,
 }
 
 impl GpuBackend {
@@ -36,8 +36,16 @@ impl GpuBackend {
             ctx,
             precision,
             k_steps,
-            batch: 1 << 16,
+            used: Default::default(),
         })
+    }
+
+    /// Cases per chunk for a sweep whose largest case has `n_cells` ring elements and
+    /// `history_steps` steps of `x_A` history: one batch that fits the adapter's limits and the
+    /// memory budget ([`ensemble::batch_capacity`]), at most the occupancy's `max_batch`.
+    pub fn auto_chunk(&self, n_cells: u32, history_steps: u32) -> u64 {
+        let cap = ensemble::batch_capacity(&self.ctx, self.precision, n_cells, history_steps);
+        cap.min(self.ctx.occupancy.max_batch).max(1)
     }
 }
 
@@ -57,12 +65,21 @@ impl Backend for GpuBackend {
         cases: &[Case],
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<Metrics>, Error> {
-        let mut out = Vec::with_capacity(cases.len());
-        for chunk in cases.chunks(self.batch.max(1)) {
-            let r = ensemble::run(&self.ctx, chunk, self.precision, self.k_steps, None)?;
-            out.extend(chunk.iter().zip(&r.raw).map(|(c, raw)| finish(c, raw)));
-            progress(chunk.len());
-        }
+        // batches within the memory budget and the adapter's limits
+        let r = ensemble::run(&self.ctx, cases, self.precision, self.k_steps, None)?;
+        let out = cases
+            .iter()
+            .zip(&r.raw)
+            .map(|(c, raw)| finish(c, raw))
+            .collect();
+        let mut used = self.used.lock().expect("sizing");
+        *used = used.max(r.sizing);
+        drop(used);
+        progress(cases.len());
         Ok(out)
+    }
+
+    fn sizing(&self) -> Option<DeviceSizing> {
+        Some(*self.used.lock().expect("sizing"))
     }
 }

@@ -117,6 +117,10 @@ pub fn header(p: Precision) -> String {
     for (name, v) in shared_u32() {
         h.push_str(&format!("const {name}: u32 = {v}u;\n"));
     }
+    // set per adapter at pipeline creation (`GpuContext::pipeline`)
+    h.push_str(&format!(
+        "override {WORKGROUP_SIZE_OVERRIDE}: u32 = {WORKGROUP_SIZE}u;\n"
+    ));
     // exp/cos/sin: the 32-bit built-ins in f32, the kernel's own polynomials in f64
     h.push_str(match p {
         Precision::F32 => {
@@ -131,9 +135,14 @@ pub fn header(p: Precision) -> String {
     h
 }
 
+/// The name of the kernel's pipeline-overridable workgroup size (`@workgroup_size` of both
+/// entry points): the header declares it `override` with default
+/// [`crate::gpu::ensemble::WORKGROUP_SIZE`], and the pipeline sets it per adapter.
+pub const WORKGROUP_SIZE_OVERRIDE: &str = "WORKGROUP_SIZE";
+
 /// The integer constants the kernel shares with the host, written once in Rust and emitted into
-/// the header: the case status codes ([`Status`]), the trace row width, the workgroup size, the
-/// solve's iteration and sub-step limits. (The kernel has no ring-size constant: each case's
+/// the header: the case status codes ([`Status`]), the trace row width, the solve's iteration
+/// and sub-step limits (the workgroup size is an `override`, [`WORKGROUP_SIZE_OVERRIDE`]). (The kernel has no ring-size constant: each case's
 /// ring length comes with it, `n_cells` in `GpuCase`, checked on the host against
 /// `MAX_N_CELLS`.)
 pub fn shared_u32() -> Vec<(&'static str, u32)> {
@@ -143,7 +152,6 @@ pub fn shared_u32() -> Vec<(&'static str, u32)> {
         .collect();
     v.extend([
         ("TRACE_WIDTH", TRACE_WIDTH as u32),
-        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
         ("MAX_SOLVE_ITERATIONS", MAX_SOLVE_ITERATIONS),
         ("MAX_SUB_STEPS", MAX_SUB_STEPS),
     ]);

@@ -94,6 +94,9 @@ pub struct Validated {
     pub range_case_steps: u64,
     /// The cases this run covers.
     pub range: Range<u64>,
+    /// The largest ring (`n_cells`) and `x_A` history (steps; step scenario) of the cases in
+    /// `range`: what sizes a GPU chunk.
+    pub largest: (u32, u32),
 }
 
 /// FNV-1a 64.
@@ -222,7 +225,7 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     for c in &plan.constraints {
         h.write(format!("constraint {}\n", c.describe()).as_bytes());
     }
-    let (mut all, mut inside) = (0u64, 0u64);
+    let (mut all, mut inside, mut largest) = (0u64, 0u64, (0u32, 0u32));
     for i in 0..plan.n_cases {
         let (p, c) = resolve_case(plan, i)?;
         h.write(join(&case_fields(i, &p, &c)).as_bytes());
@@ -236,6 +239,7 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
         all += c.n_steps as u64;
         if range.contains(&i) {
             inside += c.n_steps as u64;
+            largest = largest.max(crate::gpu::ensemble::largest_case(std::slice::from_ref(&c)));
         }
     }
     Ok(Validated {
@@ -243,6 +247,7 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
         case_steps: all,
         range_case_steps: inside,
         range,
+        largest,
     })
 }
 
@@ -432,6 +437,30 @@ pub struct Timing {
     /// Seconds formatting and writing `cases.csv` rows.
     #[serde(default)]
     pub io_s: f64,
+    /// GPU: invocations per workgroup (0 on the CPU).
+    #[serde(default)]
+    pub workgroup_size: u32,
+    /// GPU: cases per device batch, the largest run (a chunk beyond the adapter's limits or
+    /// memory budget runs as several batches; 0 on the CPU).
+    #[serde(default)]
+    pub gpu_batch: u64,
+    /// GPU: device memory per case, bytes (parameters, state, rings, `x_A` history) of the
+    /// largest case (0 on the CPU).
+    #[serde(default)]
+    pub bytes_per_case: u64,
+}
+
+impl Timing {
+    /// The GPU fields of a backend's [`crate::backend::DeviceSizing`] (all 0 for none).
+    pub fn from_sizing(s: Option<crate::backend::DeviceSizing>) -> Timing {
+        let s = s.unwrap_or_default();
+        Timing {
+            workgroup_size: s.workgroup_size,
+            gpu_batch: s.batch,
+            bytes_per_case: s.bytes_per_case,
+            ..Timing::default()
+        }
+    }
 }
 
 /// `summary.json`.
@@ -1157,6 +1186,7 @@ pub fn run_locked(
         integrate_s: split.integrate_s,
         columns_s: split.columns_s,
         io_s: split.io_s,
+        ..Timing::from_sizing(backend.sizing())
     };
     let s = finish(
         plan,

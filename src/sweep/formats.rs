@@ -281,7 +281,7 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
 ];
 
 /// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
-pub const SUMMARY_DOCS: [(&str, &str); 32] = [
+pub const SUMMARY_DOCS: [(&str, &str); 35] = [
     ("name", "Sweep name"),
     ("sweep_file", "The sweep file as given on the command line"),
     ("scenario", "`step` or `unbalance`"),
@@ -330,7 +330,7 @@ pub const SUMMARY_DOCS: [(&str, &str); 32] = [
     ("timing.case_steps_per_s", "case_steps_run / wall_s"),
     (
         "timing.chunk",
-        "Cases per chunk of this run (0 in a merged summary)",
+        "Cases per chunk of this run (GPU default: one batch sized from the adapter's limits and memory budget; 0 in a merged summary)",
     ),
     (
         "timing.integrate_s",
@@ -343,6 +343,18 @@ pub const SUMMARY_DOCS: [(&str, &str); 32] = [
     (
         "timing.io_s",
         "Seconds formatting and writing cases.csv rows",
+    ),
+    (
+        "timing.workgroup_size",
+        "GPU: invocations per workgroup (--workgroup-size, default from the adapter); 0 on the CPU",
+    ),
+    (
+        "timing.gpu_batch",
+        "GPU: cases per device batch, the largest run (a chunk beyond the adapter's limits or memory budget runs as several batches); 0 on the CPU",
+    ),
+    (
+        "timing.bytes_per_case",
+        "GPU: device memory per case in bytes (parameters, state, rings, x_A history) of the largest case; 0 on the CPU",
     ),
 ];
 
