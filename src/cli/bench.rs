@@ -1,9 +1,14 @@
-//! `rotorsweep bench`: case-steps per second of the GPU and CPU paths on the same cases, their
-//! ratio, and the work of one case-step (for the FLOP model in docs/PERFORMANCE.md).
+//! `rotorsweep bench`: side by side in one run, for the chosen backend and (when that is a GPU)
+//! the f64 CPU reference: case-steps per second of the integration work actually done (the
+//! steps each case ran: one pass, touchdowns stop early), then the wall time of the whole
+//! sweep `sweeps/bench.toml` through the sweep engine (linear-analysis columns and `cases.csv`
+//! included, with its split into integration, columns and I/O), and the work of one case-step
+//! (for the FLOP model in docs/PERFORMANCE-GPU.md).
 //!
 //! The cases are `sweeps/bench.toml` (compiled in): P x D x F, Jiles–Atherton, 20,000 steps
 //! of 1e-5 s, 16 x 16 x 16 = 4096 cases (`--cases N` takes the first N, repeating the grid
-//! beyond 4096); `--spinning` runs the same grid spinning at 18,000 rpm (unbalance).
+//! beyond 4096 for the integration; the sweep runs the first min(N, 4096) cases);
+//! `--spinning` runs the same grid spinning at 18,000 rpm (unbalance; integration only).
 
 use super::backend_args::BackendArgs;
 use crate::backend::{Backend, CpuBackend};
@@ -27,6 +32,12 @@ pub struct BenchArgs {
     /// Skip the CPU reference run (GPU only).
     #[arg(long)]
     pub no_cpu: bool,
+    /// Skip the whole-sweep runs (integration only).
+    #[arg(long)]
+    pub no_sweep: bool,
+    /// Cases per chunk of the whole-sweep runs (default: as `sweep`).
+    #[arg(long, value_name = "N")]
+    pub chunk: Option<u64>,
 }
 
 /// The bench sweep, compiled in (the file `sweeps/bench.toml`).
@@ -54,14 +65,64 @@ fn timed(b: &dyn Backend, cases: &[Case]) -> Result<(f64, u64), Error> {
     Ok((wall, m.iter().map(|x| x.steps as u64).sum()))
 }
 
+/// A backend to time: its label and the backend.
+struct Timed<'a> {
+    label: String,
+    backend: &'a dyn Backend,
+    gpu: Option<&'a crate::gpu::GpuBackend>,
+}
+
+/// The first `n` cases of `sweeps/bench.toml` run as a sweep through the engine into a
+/// temporary folder (removed after): the summary's timing.
+fn whole_sweep(
+    path: &Timed,
+    n: usize,
+    chunk: Option<u64>,
+) -> Result<crate::sweep::engine::Timing, Error> {
+    use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions};
+    let plan = file::parse(std::path::Path::new("sweeps/bench.toml"), BENCH_TOML)?;
+    let validated = engine::validate(&plan, 0..plan.n_cases.min(n as u64))?;
+    let out = std::env::temp_dir().join(format!(
+        "rotorsweep-bench-{}-{}",
+        std::process::id(),
+        path.backend.info().backend
+    ));
+    let _ = std::fs::remove_dir_all(&out);
+    let chunk = chunk.unwrap_or(match path.gpu {
+        Some(g) => g.auto_chunk(validated.largest.0, validated.largest.1),
+        None => DEFAULT_CHUNK as u64,
+    });
+    let opts = RunOptions {
+        out: out.clone(),
+        sweep_file: "sweeps/bench.toml".into(),
+        sweep_text: BENCH_TOML.into(),
+        shard: None,
+        resume: false,
+        chunk,
+        quiet: true,
+        repair: false,
+        allow_mixed: false,
+    };
+    let r = engine::run(&plan, &validated, path.backend, &opts);
+    let _ = std::fs::remove_dir_all(&out);
+    Ok(r?.timing)
+}
+
 /// Runs `bench`.
 pub fn run(args: &BenchArgs) -> Result<(), Error> {
     if args.cases == 0 {
         return Err(Error::Input("--cases 0: must be at least 1".into()));
     }
+    if let Some(c) = args.chunk
+        && !(1..=crate::sweep::engine::MAX_CHUNK).contains(&c)
+    {
+        return Err(Error::Input(format!(
+            "--chunk {c}: must be 1 to {} cases",
+            crate::sweep::engine::MAX_CHUNK
+        )));
+    }
     let cases = bench_cases(args.cases, args.spinning)?;
     let chosen = args.backend.open("auto", false)?;
-    let info = chosen.backend.info();
     let variant = if args.spinning {
         "spinning 18000 rpm"
     } else {
@@ -72,23 +133,43 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
         cases.len(),
         cases[0].n_steps
     );
-    let (wall, steps) = timed(chosen.backend.as_ref(), &cases)?;
-    let rate = steps as f64 / wall;
-    println!(
-        "{} {} on {} ({}): {:.3} s, {:.4e} case-steps/s",
-        info.backend, info.precision, info.adapter, info.device_type, wall, rate
-    );
-    if info.backend == "gpu" && !args.no_cpu {
-        let cpu = CpuBackend::new(args.backend.threads)?;
-        let (cw, cs) = timed(&cpu, &cases)?;
-        let crate_ = cs as f64 / cw;
+    let label = |b: &dyn Backend| {
+        let i = b.info();
+        format!(
+            "{} {} on {} ({})",
+            i.backend, i.precision, i.adapter, i.device_type
+        )
+    };
+    let cpu;
+    let mut paths = vec![Timed {
+        label: label(chosen.backend.as_ref()),
+        backend: chosen.backend.as_ref(),
+        gpu: chosen.gpu.as_deref(),
+    }];
+    if chosen.gpu.is_some() && !args.no_cpu {
+        cpu = CpuBackend::new(args.backend.threads)?;
+        paths.push(Timed {
+            label: label(&cpu),
+            backend: &cpu,
+            gpu: None,
+        });
+    }
+    println!("integration (case-steps actually run, one pass):");
+    let mut rates = Vec::new();
+    for p in &paths {
+        let (wall, steps) = timed(p.backend, &cases)?;
+        rates.push(steps as f64 / wall);
         println!(
-            "cpu f64 on {}: {:.3} s, {:.4e} case-steps/s",
-            cpu.info().adapter,
-            cw,
-            crate_
+            "  {}: {wall:.3} s, {steps} case-steps, {:.4e} case-steps/s",
+            p.label,
+            steps as f64 / wall
         );
-        println!("ratio gpu/cpu = {:.3}", rate / crate_);
+    }
+    if let [gpu, cpu] = rates[..] {
+        println!("  ratio gpu/cpu = {:.3}", gpu / cpu);
+    }
+    if !args.no_sweep && !args.spinning {
+        print_sweeps(&paths, args.cases.min(4096), args.chunk)?;
     }
     // work of one case-step, measured on the CPU path over a sample
     let sample: Vec<Case> = cases
@@ -111,5 +192,36 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
         per(w.slopes),
         per(w.langevin)
     );
+    Ok(())
+}
+
+/// The whole-sweep lines: each path's wall time of the first `n` cases of sweeps/bench.toml.
+fn print_sweeps(paths: &[Timed], n: usize, chunk: Option<u64>) -> Result<(), Error> {
+    println!("whole sweep (sweeps/bench.toml, {n} cases, linear columns and cases.csv included):");
+    let mut walls = Vec::new();
+    for p in paths {
+        let t = whole_sweep(p, n, chunk)?;
+        walls.push(t.wall_s);
+        println!(
+            "  {}: {:.3} s wall (integration {:.3} s, columns {:.3} s, io {:.3} s, overlapped; chunk {}{})",
+            p.label,
+            t.wall_s,
+            t.integrate_s,
+            t.columns_s,
+            t.io_s,
+            t.chunk,
+            if t.workgroup_size > 0 {
+                format!(
+                    ", workgroup {}, gpu batch {}, {} B a case",
+                    t.workgroup_size, t.gpu_batch, t.bytes_per_case
+                )
+            } else {
+                String::new()
+            }
+        );
+    }
+    if let [gpu, cpu] = walls[..] {
+        println!("  wall ratio cpu/gpu = {:.3}", cpu / gpu);
+    }
     Ok(())
 }
