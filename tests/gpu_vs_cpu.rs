@@ -493,3 +493,33 @@ fn gpu_sweep_is_independent_of_chunk_and_workgroup_size() {
         assert!(!d.join("bad").exists(), "nothing written for a refused run");
     }
 }
+
+/// The sweep path sends a chunk's cases to the GPU in order of expected work
+/// (`ensemble::work_order`, issue 9 item 4) and returns them in input order: every case's
+/// metrics are bitwise those of the unsorted batch.
+#[test]
+fn gpu_work_order_leaves_results_alone() {
+    use rotorsweep::backend::Backend;
+    let Some(ctx) = context(false) else { return };
+    let mut rng = SplitMix64::from_time();
+    println!("seed {}", rng.seed());
+    let cases = random_cases(&mut rng, 16, 0.005);
+    let order = ensemble::work_order(&cases);
+    let moved = order.iter().enumerate().filter(|(k, i)| k != *i).count();
+    println!(
+        "work order {order:?}: {moved} of {} cases move",
+        cases.len()
+    );
+    assert!(moved > 0, "random cases are not already in work order");
+    let k = ctx.default_k_steps();
+    let (plain, _) = gpu_metrics(&ctx, &cases, Precision::F32, k);
+    let backend = rotorsweep::gpu::GpuBackend::new(None, Precision::F32).unwrap();
+    let sorted = backend.run(&cases, &|_| {}).unwrap();
+    for (i, (a, b)) in plain.iter().zip(&sorted).enumerate() {
+        assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {i}");
+    }
+    println!(
+        "{} cases: metrics equal in input and work order",
+        cases.len()
+    );
+}

@@ -319,6 +319,35 @@ fn run_layout<L: Layout>(
     })
 }
 
+/// The order in which a sweep's cases go to the GPU (indices into `cases`): by expected work
+/// per step (issue 9 item 4), so that neighbouring lanes of one SIMD group (8 on lavapipe, 32
+/// on NVIDIA) wait less for each other's solves: material (linear before Jiles–Atherton),
+/// rotation speed (spinning takes more sub-steps), then force, P and D (operating point,
+/// Newton work, touchdown), ties in input order. On lavapipe this saves about 7-11% of the
+/// CPU time of a shuffled step sweep and nothing measurable on a grid (docs/PERFORMANCE-GPU.md).
+/// Results do not depend on it: each case's are bitwise those it has in any order.
+pub fn work_order(cases: &[Case]) -> Vec<usize> {
+    let key = |c: &Case| {
+        let ja = c.material_kind == crate::case::MaterialKind::Ja;
+        (
+            ja,
+            [c.omega, c.force_n, c.ctrl.p_a_per_m, c.ctrl.d_as_per_m],
+        )
+    };
+    let mut idx: Vec<usize> = (0..cases.len()).collect();
+    idx.sort_by(|&a, &b| {
+        let (ka, kb) = (key(&cases[a]), key(&cases[b]));
+        ka.0.cmp(&kb.0).then_with(|| {
+            ka.1.iter()
+                .zip(&kb.1)
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+    });
+    idx
+}
+
 /// Steps of `c` kept in the x_A history buffer.
 fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }

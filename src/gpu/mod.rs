@@ -66,11 +66,19 @@ impl Backend for GpuBackend {
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<Metrics>, Error> {
         // batches within the memory budget and the adapter's limits
-        let r = ensemble::run(&self.ctx, cases, self.precision, self.k_steps, None)?;
+        // in order of expected work, so that the lanes of a SIMD group finish together; the
+        // results go back to input order (each case's are independent of its neighbours)
+        let order = ensemble::work_order(cases);
+        let sorted: Vec<Case> = order.iter().map(|&i| cases[i].clone()).collect();
+        let r = ensemble::run(&self.ctx, &sorted, self.precision, self.k_steps, None)?;
+        let mut raw = vec![None; cases.len()];
+        for (&i, m) in order.iter().zip(r.raw) {
+            raw[i] = Some(m);
+        }
         let out = cases
             .iter()
-            .zip(&r.raw)
-            .map(|(c, raw)| finish(c, raw))
+            .zip(raw)
+            .map(|(c, m)| finish(c, &m.expect("every case ran")))
             .collect();
         let mut used = self.used.lock().expect("sizing");
         *used = used.max(r.sizing);
