@@ -37,6 +37,10 @@ struct GpuCase {
     ja_k: real,
     ja_ms: real,
     ja_sub_step: real,
+    sensor_w_rad_s: real, // 2 pi f_s; 0: no sensor low-pass (MODEL.md §3b)
+    amp_w_rad_s: real,    // 2 pi f_a; 0: ideal amplifier
+    amp_decay: real,      // exp(-2 pi f_a dt)
+    slew_max_a: real,     // dt V_dc / L_coil; 0: no slew limit
     n_steps: u32,
     n_step: u32,
     n_final: u32,
@@ -49,6 +53,8 @@ struct GpuCase {
     trace_offset: u32,  // first trace row of this case in `trace`
     history_offset: u32, // first x_A of this case in `history`
     history_len: u32,   // steps kept in `history` (n_steps for the step scenario, else 0)
+    n_delay: u32,       // delay n_d (steps); 0: none
+    delay_offset: u32,  // first value of this case's delay line in `delay` (4 n_d values)
 }
 
 // One case's state between dispatches; the accumulators are `RawMetrics` (src/metrics.rs).
@@ -56,6 +62,8 @@ struct GpuState {
     q: array<real, 4>,
     qd: array<real, 4>,
     z: array<real, 4>,
+    s_m: array<real, 4>,  // sensor low-pass states (MODEL.md §3b)
+    coil: array<real, 8>, // actual coil currents, i_plus of loop j at 2 j, i_minus at 2 j + 1
     peak_x_a: real,
     peak_orbit_a: real,
     peak_orbit_b: real,
@@ -82,6 +90,8 @@ struct GpuState {
     hops: u32,
     last_exceed_step: i32,
     n_next: u32,          // next step to run
+    slew_limited_steps: u32,
+    _pad0: u32,
 }
 
 struct GpuDispatch {

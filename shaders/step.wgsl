@@ -1,7 +1,10 @@
 // The ensemble kernel: one invocation = one case, advanced by up to `k_steps` steps per
-// dispatch. CPU twin: `src/cpu/step.rs` (`step`, `stage_rates`), same names, same order:
-// (1) hop, (2) sensors/checks/displacement metrics, (3) currents/current metrics,
-// (4) operating-point solves and forces, (5) generalised forces, (6) RK4 (MODEL.md §7).
+// dispatch. CPU twin: `src/cpu/step.rs` (`step`, `sense`, `controller_input`, `coil_currents`,
+// `bearing_forces`, `rk4_step`, `stage_rates`) and `src/physics/chain.rs` (`sensor_rate`,
+// `amp_update`), same names, same order: (1) hop, (2) sensors/checks/displacement metrics,
+// (3) controller input (delay line), currents, amplifiers/current metrics, (4) operating-point
+// solves and forces, (5) generalised forces, (6) RK4 of (q, q', z, s_m) (MODEL.md §3b, §7).
+// A chain element that is off is skipped, so the ideal chain's arithmetic is §3's.
 // `settle_cases` then finds each step-scenario case's settling step in its x_A history.
 
 @group(0) @binding(0) var<storage, read> cases: array<GpuCase>;
@@ -10,6 +13,7 @@
 @group(0) @binding(3) var<storage, read_write> trace: array<real>;
 @group(0) @binding(4) var<uniform> dispatch: GpuDispatch;
 @group(0) @binding(5) var<storage, read_write> history: array<real>;
+@group(0) @binding(6) var<storage, read_write> delay: array<real>;
 
 fn hop_due(n: u32, hop_r: u32) -> bool {
     return n >= 1u && n * hop_r < (n - 1u) * hop_r;
@@ -28,14 +32,52 @@ fn is_finite(x: real) -> bool {
     return x == x && abs(x) <= MAX_REAL;
 }
 
-struct Rates {
+// The variables the RK4 step integrates, or their rates.
+struct Vars {
     q: array<real, 4>,
     qd: array<real, 4>,
     z: array<real, 4>,
+    s_m: array<real, 4>,
 }
 
-// Derivatives of (q, q', z) at one RK4 stage.
-fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, q: array<real, 4>, qd: array<real, 4>, z: array<real, 4>) -> Rates {
+// Sensor low-pass rate s_m' = w_s (s - s_m) (MODEL.md §3b).
+fn sensor_rate(c: GpuCase, s: real, s_m: real) -> real {
+    return c.sensor_w_rad_s * (s - s_m);
+}
+
+struct Amp {
+    i: real,
+    limited: bool,
+}
+
+// One step of a coil current from i_old towards the clamped command i_cmd: amplifier lag,
+// slew limit, clamp to [0, i_sat], in that order (MODEL.md §3b). Only when an amplifier
+// element is on.
+fn amp_update(c: GpuCase, i_cmd: real, i_old: real) -> Amp {
+    var i = i_cmd;
+    if c.amp_w_rad_s > 0.0 {
+        i = i_cmd + (i_old - i_cmd) * c.amp_decay;
+    }
+    var limited = false;
+    if c.slew_max_a > 0.0 {
+        if i - i_old > c.slew_max_a {
+            i = i_old + c.slew_max_a;
+            limited = true;
+        } else if i - i_old < -c.slew_max_a {
+            i = i_old - c.slew_max_a;
+            limited = true;
+        }
+    }
+    return Amp(clamp(i, 0.0, c.i_sat_a), limited);
+}
+
+fn amp_on(c: GpuCase) -> bool {
+    return c.amp_w_rad_s > 0.0 || c.slew_max_a > 0.0;
+}
+
+// Derivatives of (q, q', z, s_m) at one RK4 stage. `held`: the controller input `u` is the
+// delayed one, held over the step; else the controller sees s_m (or s) of the stage.
+fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, y: Vars, held: bool, u: array<real, 4>) -> Vars {
     var f = q_gen;
     if c.omega > 0.0 {
         let g = min(t / UNBALANCE_RAMP_S, 1.0) * c.unbalance_scale * c.omega * c.omega;
@@ -45,21 +87,37 @@ fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, q: array<re
         f[2] += g * c.u_c_kgm2 * cs.y;
         f[3] += g * c.m_eps_kgm * cs.y;
     }
+    let qd = y.qd;
     var qdd: array<real, 4>;
     qdd[0] = (f[0] - c.omega * c.ip_kgm2 * qd[2]) / c.it_kgm2;
     qdd[1] = f[1] / c.m_kg;
     qdd[2] = (f[2] + c.omega * c.ip_kgm2 * qd[0]) / c.it_kgm2;
     qdd[3] = f[3] / c.m_kg;
-    let s = sensors(c, q);
+    let s = sensors(c, y.q);
+    let sensor_on = c.sensor_w_rad_s > 0.0;
     var zd: array<real, 4>;
+    var s_md: array<real, 4>;
     for (var j = 0u; j < 4u; j++) {
-        zd[j] = (s[j] - z[j]) / c.tau_d_s;
+        var input = s[j];
+        if held {
+            input = u[j];
+        } else if sensor_on {
+            input = y.s_m[j];
+        }
+        zd[j] = (input - y.z[j]) / c.tau_d_s;
+        if sensor_on {
+            s_md[j] = sensor_rate(c, s[j], y.s_m[j]);
+        }
     }
-    return Rates(qd, qdd, zd);
+    return Vars(qd, qdd, zd, s_md);
 }
 
 fn axpy(y: array<real, 4>, a: real, x: array<real, 4>) -> array<real, 4> {
     return array<real, 4>(y[0] + a * x[0], y[1] + a * x[1], y[2] + a * x[2], y[3] + a * x[3]);
+}
+
+fn vars_axpy(y: Vars, a: real, k: Vars) -> Vars {
+    return Vars(axpy(y.q, a, k.q), axpy(y.qd, a, k.qd), axpy(y.z, a, k.z), axpy(y.s_m, a, k.s_m));
 }
 
 fn rk4_combine(y: array<real, 4>, dt: real, k1: array<real, 4>, k2: array<real, 4>, k3: array<real, 4>, k4: array<real, 4>) -> array<real, 4> {
@@ -79,9 +137,44 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
 
     // (2) sensors, checks, displacement metrics
     let s = sensors(c, (*st).q);
+    if !sense(c, st, n, s) {
+        return false;
+    }
+
+    // (3) controller input (delay line), currents, amplifiers and clamps; current metrics
+    let ctrl = controller_input(c, st, s, n);
+    let coil = coil_currents(c, st, ctrl.u, n);
+
+    // (4) operating-point solves and bearing forces
+    let f_amb = bearing_forces(c, st, s, coil, n);
+
+    // (5) generalised forces B_T f_AMB, held over the step; the step force at the centre of mass
+    var q_gen = array<real, 4>(c.a_m * f_amb[0] + c.b_m * f_amb[1], f_amb[0] + f_amb[1], c.a_m * f_amb[2] + c.b_m * f_amb[3], f_amb[2] + f_amb[3]);
+    if n >= c.n_step {
+        q_gen[1] += c.force_n;
+    }
+
+    // (6) classical RK4 of (q, q', z, s_m)
+    rk4_step(c, st, q_gen, ctrl.held, ctrl.u, n);
+
+    if c.trace_every > 0u && n % c.trace_every == 0u {
+        let row = c.trace_offset + (n / c.trace_every) * TRACE_WIDTH;
+        for (var j = 0u; j < 4u; j++) {
+            trace[row + j] = s[j];
+            trace[row + 4u + j] = f_amb[j];
+            trace[row + 8u + 2u * j] = coil[j].x;
+            trace[row + 9u + 2u * j] = coil[j].y;
+        }
+    }
+    return true;
+}
+
+// Stage (2): checks and displacement metrics of the sensor displacements s. False: the case
+// stopped here.
+fn sense(c: GpuCase, st: ptr<function, GpuState>, n: u32, s: array<real, 4>) -> bool {
     var finite = true;
     for (var j = 0u; j < 4u; j++) {
-        finite = finite && is_finite(s[j]) && is_finite((*st).qd[j]) && is_finite((*st).z[j]);
+        finite = finite && is_finite(s[j]) && is_finite((*st).qd[j]) && is_finite((*st).z[j]) && is_finite((*st).s_m[j]);
     }
     if !finite {
         (*st).status = STATUS_NON_FINITE;
@@ -107,14 +200,55 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
         (*st).status = STATUS_TOUCHDOWN;
         return false;
     }
+    return true;
+}
 
-    // (3) controller currents and clamps; current metrics
+struct CtrlIn {
+    u: array<real, 4>,
+    held: bool,
+}
+
+// Stage (3), first part: what the controller sees at step n (MODEL.md §3b): s, or the
+// low-passed s_m, delayed by n_d steps through the delay line (slot n mod n_d is read, then
+// written); `held` when there is a delay.
+fn controller_input(c: GpuCase, st: ptr<function, GpuState>, s: array<real, 4>, n: u32) -> CtrlIn {
+    var y = s;
+    if c.sensor_w_rad_s > 0.0 {
+        y = (*st).s_m;
+    }
+    let n_d = c.n_delay;
+    if n_d == 0u {
+        return CtrlIn(y, false);
+    }
+    let slot = c.delay_offset + 4u * (n % n_d);
+    var u: array<real, 4>;
+    for (var j = 0u; j < 4u; j++) {
+        u[j] = delay[slot + j];
+        delay[slot + j] = y[j];
+    }
+    return CtrlIn(u, true);
+}
+
+// Stage (3): controller currents and clamps (§3), then the amplifiers (lag, slew limit,
+// clamp; §3b) when they are not ideal; the current metrics of the actual coil currents.
+fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4>, n: u32) -> array<vec2<real>, 4> {
+    let amp = amp_on(c);
     var coil: array<vec2<real>, 4>;
     var saturated = false;
+    var slew_limited = false;
     for (var j = 0u; j < 4u; j++) {
-        let i_c = -(c.p_a_per_m * s[j] + c.d_as_per_m * (s[j] - (*st).z[j]) / c.tau_d_s);
-        let i_plus = clamp(c.i0_a + i_c, 0.0, c.i_sat_a);
-        let i_minus = clamp(c.i0_a - i_c, 0.0, c.i_sat_a);
+        let i_c = -(c.p_a_per_m * ctrl_in[j] + c.d_as_per_m * (ctrl_in[j] - (*st).z[j]) / c.tau_d_s);
+        var i_plus = clamp(c.i0_a + i_c, 0.0, c.i_sat_a);
+        var i_minus = clamp(c.i0_a - i_c, 0.0, c.i_sat_a);
+        if amp {
+            let a = amp_update(c, i_plus, (*st).coil[2u * j]);
+            let b = amp_update(c, i_minus, (*st).coil[2u * j + 1u]);
+            i_plus = a.i;
+            i_minus = b.i;
+            slew_limited = slew_limited || a.limited || b.limited;
+        }
+        (*st).coil[2u * j] = i_plus;
+        (*st).coil[2u * j + 1u] = i_minus;
         coil[j] = vec2<real>(i_plus, i_minus);
         (*st).max_current = max(max((*st).max_current, i_plus), i_minus);
         saturated = saturated || i_plus >= c.i_sat_a || i_minus >= c.i_sat_a;
@@ -125,6 +259,9 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
     if saturated {
         (*st).saturated_steps += 1u;
     }
+    if slew_limited {
+        (*st).slew_limited_steps += 1u;
+    }
     // Fig. 13: the x_A coils (+, -)
     (*st).fig13_peak_current_pos = max((*st).fig13_peak_current_pos, coil[0].x);
     (*st).fig13_peak_current_neg = max((*st).fig13_peak_current_neg, coil[0].y);
@@ -132,9 +269,12 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
         (*st).fig13_sum_current_pos += coil[0].x;
         (*st).fig13_sum_current_neg += coil[0].y;
     }
+    return coil;
+}
 
-    // (4) operating-point solves and bearing forces; loop j = 2 axis + bearing, the + magnet
-    // of an axis is p = axis, the - magnet p = axis + 2
+// Stage (4): operating-point solves and bearing forces; loop j = 2 axis + bearing, the +
+// magnet of an axis is p = axis, the - magnet p = axis + 2
+fn bearing_forces(c: GpuCase, st: ptr<function, GpuState>, s: array<real, 4>, coil: array<vec2<real>, 4>, n: u32) -> array<real, 4> {
     let ja = Ja(c.ja_alpha, c.ja_c, c.ja_a, c.ja_k, c.ja_ms, c.ja_sub_step);
     var f_amb: array<real, 4>;
     for (var j = 0u; j < 4u; j++) {
@@ -167,40 +307,27 @@ fn step(c: GpuCase, st: ptr<function, GpuState>, n: u32) -> bool {
         }
         f_amb[j] = f_axis;
     }
+    return f_amb;
+}
 
-    // (5) generalised forces B_T f_AMB, held over the step; the step force at the centre of mass
-    var q_gen = array<real, 4>(c.a_m * f_amb[0] + c.b_m * f_amb[1], f_amb[0] + f_amb[1], c.a_m * f_amb[2] + c.b_m * f_amb[3], f_amb[2] + f_amb[3]);
-    if n >= c.n_step {
-        q_gen[1] += c.force_n;
-    }
-
-    // (6) classical RK4 of (q, q', z)
+// Stage (6): one classical RK4 step of (q, q', z, s_m).
+fn rk4_step(c: GpuCase, st: ptr<function, GpuState>, q_gen: array<real, 4>, held: bool, u: array<real, 4>, n: u32) {
     let dt = c.dt_s;
     let t = real(n) * dt;
     let th = 2.0 * PI * real(n * c.angle_w) / 4294967296.0;
-    let q = (*st).q;
-    let qd = (*st).qd;
-    let z = (*st).z;
-    let k1 = stage_rates(c, q_gen, t, th, q, qd, z);
+    let y = Vars((*st).q, (*st).qd, (*st).z, (*st).s_m);
+    let k1 = stage_rates(c, q_gen, t, th, y, held, u);
     let th_half = th + 0.5 * c.omega * dt;
-    let k2 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, axpy(q, 0.5 * dt, k1.q), axpy(qd, 0.5 * dt, k1.qd), axpy(z, 0.5 * dt, k1.z));
-    let k3 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, axpy(q, 0.5 * dt, k2.q), axpy(qd, 0.5 * dt, k2.qd), axpy(z, 0.5 * dt, k2.z));
+    let k2 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, vars_axpy(y, 0.5 * dt, k1), held, u);
+    let k3 = stage_rates(c, q_gen, t + 0.5 * dt, th_half, vars_axpy(y, 0.5 * dt, k2), held, u);
     let th_full = th + c.omega * dt;
-    let k4 = stage_rates(c, q_gen, t + dt, th_full, axpy(q, dt, k3.q), axpy(qd, dt, k3.qd), axpy(z, dt, k3.z));
-    (*st).q = rk4_combine(q, dt, k1.q, k2.q, k3.q, k4.q);
-    (*st).qd = rk4_combine(qd, dt, k1.qd, k2.qd, k3.qd, k4.qd);
-    (*st).z = rk4_combine(z, dt, k1.z, k2.z, k3.z, k4.z);
-
-    if c.trace_every > 0u && n % c.trace_every == 0u {
-        let row = c.trace_offset + (n / c.trace_every) * TRACE_WIDTH;
-        for (var j = 0u; j < 4u; j++) {
-            trace[row + j] = s[j];
-            trace[row + 4u + j] = f_amb[j];
-            trace[row + 8u + 2u * j] = coil[j].x;
-            trace[row + 9u + 2u * j] = coil[j].y;
-        }
+    let k4 = stage_rates(c, q_gen, t + dt, th_full, vars_axpy(y, dt, k3), held, u);
+    (*st).q = rk4_combine(y.q, dt, k1.q, k2.q, k3.q, k4.q);
+    (*st).qd = rk4_combine(y.qd, dt, k1.qd, k2.qd, k3.qd, k4.qd);
+    (*st).z = rk4_combine(y.z, dt, k1.z, k2.z, k3.z, k4.z);
+    if c.sensor_w_rad_s > 0.0 {
+        (*st).s_m = rk4_combine(y.s_m, dt, k1.s_m, k2.s_m, k3.s_m, k4.s_m);
     }
-    return true;
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)

@@ -9,6 +9,7 @@
 //! flag.
 
 use crate::error::Error;
+use crate::physics::chain::{Chain, MAX_DELAY_STEPS, default_l_coil_h};
 use crate::physics::controller::PdController;
 use crate::physics::electromagnet::Electromagnet;
 use crate::physics::flywheel::{self, FlywheelDesign};
@@ -147,6 +148,17 @@ pub struct CaseParams {
     /// Young's modulus of the rotor (Pa), for the shell modes only (MODEL.md §10); default
     /// 200e9, an assumption (the paper gives none).
     pub youngs_modulus_pa: f64,
+    /// Sensor low-pass cutoff `f_s` (Hz); default 0 (none), MODEL.md §3b.
+    pub sensor_cutoff_hz: f64,
+    /// Sensing/computation delay (s), a whole number of steps, at most 64; default 0.
+    pub delay_s: f64,
+    /// Current-amplifier bandwidth `f_a` (Hz); default 0 (ideal current source).
+    pub amp_bandwidth_hz: f64,
+    /// Amplifier supply voltage `V_dc` (V), the slew limit dI/dt <= V_dc / L_coil; default 0
+    /// (none).
+    pub v_dc_v: f64,
+    /// Coil inductance (H); default `mu0 N^2 A_p / (2 g0 + l_r / mu_r)` (17.5 mH).
+    pub l_coil_h: Option<f64>,
 }
 
 impl CaseParams {
@@ -185,6 +197,11 @@ impl CaseParams {
             a_p_m2: em.a_p_m2,
             l_r_m: em.l_r_m,
             youngs_modulus_pa: crate::physics::shell::DEFAULT_YOUNGS_MODULUS_PA,
+            sensor_cutoff_hz: 0.0,
+            delay_s: 0.0,
+            amp_bandwidth_hz: 0.0,
+            v_dc_v: 0.0,
+            l_coil_h: None,
         }
     }
 
@@ -271,6 +288,13 @@ impl CaseParams {
             }),
             MaterialKind::Linear => Material::Linear { mu_r },
         };
+        let magnet = Electromagnet {
+            a_p_m2: self.a_p_m2,
+            g0_m: g0,
+            l_r_m: self.l_r_m,
+            turns: self.turns,
+        };
+        let chain = self.chain(&magnet, dt)?;
         let n_final = ((FINAL_FRACTION * n_steps as f64).ceil() as u32).min(n_steps as u32 - 1);
         Ok(Case {
             scenario: self.scenario,
@@ -284,12 +308,8 @@ impl CaseParams {
                 i0_a: i0,
                 i_sat_a: i_sat,
             },
-            magnet: Electromagnet {
-                a_p_m2: self.a_p_m2,
-                g0_m: g0,
-                l_r_m: self.l_r_m,
-                turns: self.turns,
-            },
+            magnet,
+            chain,
             material,
             mu_r,
             rpm,
@@ -307,6 +327,45 @@ impl CaseParams {
             phase,
             youngs_modulus_pa: self.youngs_modulus_pa,
         })
+    }
+}
+
+impl CaseParams {
+    /// The sensor and amplifier chain (MODEL.md §3b): the delay must be a whole number of
+    /// steps, at most [`MAX_DELAY_STEPS`].
+    fn chain(&self, magnet: &Electromagnet, dt: f64) -> Result<Chain, Error> {
+        let n_delay = steps_in("delay_s", self.delay_s, dt)?;
+        if n_delay > MAX_DELAY_STEPS as u64 {
+            return Err(Error::param(
+                "delay_s",
+                self.delay_s,
+                format!(
+                    "at most {MAX_DELAY_STEPS} steps of dt = {dt} s (the delay line's size; this is {n_delay} steps)"
+                ),
+            ));
+        }
+        let w_dt = 2.0 * std::f64::consts::PI * self.sensor_cutoff_hz * dt;
+        if w_dt > 2.5 {
+            return Err(Error::param(
+                "sensor_cutoff_hz",
+                self.sensor_cutoff_hz,
+                format!(
+                    "<= {:.6e} Hz with dt = {dt} s (2 pi f_s dt <= 2.5 keeps the RK4 step of the filter stable)",
+                    2.5 / (2.0 * std::f64::consts::PI * dt)
+                ),
+            ));
+        }
+        let l_coil = self
+            .l_coil_h
+            .unwrap_or_else(|| default_l_coil_h(magnet, self.mu_r));
+        Ok(Chain::new(
+            self.sensor_cutoff_hz,
+            (self.delay_s, n_delay as u32),
+            self.amp_bandwidth_hz,
+            self.v_dc_v,
+            l_coil,
+            dt,
+        ))
     }
 }
 
@@ -341,6 +400,8 @@ pub struct Case {
     pub ctrl: PdController,
     /// Electromagnet geometry (Table 3).
     pub magnet: Electromagnet,
+    /// Sensor and amplifier dynamics (MODEL.md §3b; all off by default).
+    pub chain: Chain,
     /// Rotor material law.
     pub material: Material,
     /// Relative permeability of the linearised material (-): the linear model's mu_r, also

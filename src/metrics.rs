@@ -138,6 +138,8 @@ pub struct RawMetrics {
     pub max_current: f64,
     /// Steps with any coil at i_sat.
     pub saturated_steps: u32,
+    /// Steps with any coil at its slew limit (MODEL.md §3b).
+    pub slew_limited_steps: u32,
     /// Sum over steps and loops of ((i_plus - i_minus)/2)^2 (A^2).
     pub sum_ctrl_sq: f64,
     /// Unconverged load-line solves.
@@ -175,6 +177,7 @@ impl Default for RawMetrics {
             final_orbit_b: 0.0,
             max_current: 0.0,
             saturated_steps: 0,
+            slew_limited_steps: 0,
             sum_ctrl_sq: 0.0,
             solve_failures: 0,
             solves: 0,
@@ -276,10 +279,18 @@ pub struct Metrics {
     pub fig13_current_a: f64,
     /// Fig. 13: that coil's largest current in the run (A).
     pub fig13_peak_current_a: f64,
+    /// Fraction of steps with any coil at its slew limit dt V_dc / L_coil (-), MODEL.md §3b;
+    /// 0 without a slew limit.
+    pub slew_limited_fraction: f64,
 }
 
+/// Number of [`METRIC_NAMES`] written right after `outcome` in `cases.csv`; later metrics
+/// (issue 14) come after every other column of a plain sweep, so older columns keep their
+/// positions.
+pub const METRIC_BLOCK: usize = 19;
+
 /// Names of the metric columns, in output order (after `outcome`).
-pub const METRIC_NAMES: [&str; 19] = [
+pub const METRIC_NAMES: [&str; 20] = [
     "peak_x_a_m",
     "final_x_a_m",
     "peak_orbit_a_m",
@@ -299,11 +310,12 @@ pub const METRIC_NAMES: [&str; 19] = [
     "fig13_current_force_n",
     "fig13_current_a",
     "fig13_peak_current_a",
+    "slew_limited_fraction",
 ];
 
 impl Metrics {
     /// Metric values as strings, in [`METRIC_NAMES`] order.
-    pub fn values(&self) -> [String; 19] {
+    pub fn values(&self) -> [String; 20] {
         use crate::util::fmt_f64 as f;
         [
             f(self.peak_x_a_m),
@@ -325,6 +337,7 @@ impl Metrics {
             f(self.fig13_current_force_n),
             f(self.fig13_current_a),
             f(self.fig13_peak_current_a),
+            f(self.slew_limited_fraction),
         ]
     }
 
@@ -350,6 +363,7 @@ impl Metrics {
             "fig13_current_force_n" => self.fig13_current_force_n,
             "fig13_current_a" => self.fig13_current_a,
             "fig13_peak_current_a" => self.fig13_peak_current_a,
+            "slew_limited_fraction" => self.slew_limited_fraction,
             _ => return None,
         })
     }
@@ -424,6 +438,7 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
         fig13_current_force_n: fig13[0] - fig13[1],
         fig13_current_a: fig13[2],
         fig13_peak_current_a: fig13[3],
+        slew_limited_fraction: raw.slew_limited_steps as f64 / cs,
     }
 }
 

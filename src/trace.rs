@@ -155,6 +155,7 @@ mod tests {
             f_amb: [5.0, 6.0, 7.0, 8.0],
             coil: [[9.0, 10.0], [11.0, 12.0], [13.0, 14.0], [15.0, 16.0]],
             point: Default::default(),
+            ctrl_in: [0.0; 4],
         };
         let r = row(0.5, &step_values(&tr));
         assert_eq!(

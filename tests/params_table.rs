@@ -42,6 +42,11 @@ fn samples(name: &str) -> [&'static str; 2] {
         "a_p_m2" => ["1.8e-3", "2.2e-3"],
         "l_r_m" => ["30e-3", "40e-3"],
         "youngs_modulus_pa" => ["190e9", "215e9"],
+        "sensor_cutoff_hz" => ["5e3", "1e4"],
+        "delay_s" => ["2e-5", "5e-5"],
+        "amp_bandwidth_hz" => ["1e3", "2e3"],
+        "v_dc_v" => ["48.0", "100.0"],
+        "l_coil_h" => ["15e-3", "20e-3"],
         other => panic!("no sample values for parameter {other}: add two to samples()"),
     }
 }

@@ -23,7 +23,7 @@ pub fn run_steps<W: WorkCounter>(
     mut on_step: Option<StepObserver<'_>>,
     work: &mut W,
 ) -> RawMetrics {
-    let mut st = CaseState::default();
+    let mut st = CaseState::new(case);
     if keeps_x_a_history(case) {
         st.x_a_history.reserve_exact(case.n_steps as usize);
     }

@@ -7,12 +7,19 @@
 //!    displacement metrics (a touchdown step included); keep `x_A` in the case's history
 //!    (step scenario: the settling time is found from it when the case ends, see
 //!    [`crate::metrics`]);
-//! 3. controller currents and amplifier clamps (§3); accumulate current metrics;
+//! 3. controller currents and amplifier clamps (§3), through the delay line and the coil
+//!    current states of the sensor and amplifier chain (§3b, [`crate::physics::chain`]);
+//!    accumulate current metrics (of the actual coil currents);
 //! 4. the 8 operating-point solves and bearing forces (§4-5), committing each magnet's
 //!    ring element;
 //! 5. generalised forces `B_T f_AMB` plus the step force, both held over the step;
-//! 6. one classical RK4 step of `(q, q', z)`, with `f_unb` and its ramp at the stage times
-//!    (`t_n`, `t_n + dt/2`, `t_n + dt`) and `s = B_T^T q` at each stage.
+//! 6. one classical RK4 step of `(q, q', z, s_m)` (`s_m`: the sensor low-pass, §3b), with
+//!    `f_unb` and its ramp at the stage times (`t_n`, `t_n + dt/2`, `t_n + dt`) and
+//!    `s = B_T^T q` at each stage; the filter `z` is driven by the held delayed input when
+//!    there is a delay, else by `s_m` (or `s`) at each stage.
+//!
+//! Every element of the chain that is off is skipped, so the ideal chain's arithmetic is the
+//! one of §3 exactly.
 
 use crate::case::{Case, MAX_N_CELLS};
 use crate::metrics::{RawMetrics, Status, keeps_x_a_history};
@@ -30,6 +37,14 @@ pub struct CaseState {
     pub qd: [f64; 4],
     /// Derivative-filter states of the loops `[x_A, x_B, y_A, y_B]` (m).
     pub z: [f64; 4],
+    /// Sensor low-pass states of the loops (m); 0 without the low-pass (MODEL.md §3b).
+    pub s_m: [f64; 4],
+    /// Actual coil currents `(i_plus, i_minus)` of the loops (A), the amplifier states;
+    /// start at the bias i0.
+    pub coil: [[f64; 2]; 4],
+    /// Delay line: `4 n_d` controller inputs (m), slot `n mod n_d` at `4 slot + j`; empty
+    /// without a delay.
+    pub delay: Vec<f64>,
     /// Ring hops so far, mod n_cells.
     pub hops: u32,
     /// Material elements of the rings under bearings A and B (only `n_cells` of each used).
@@ -41,13 +56,18 @@ pub struct CaseState {
     pub x_a_history: Vec<f64>,
 }
 
-impl Default for CaseState {
-    /// Rotor centred at rest, virgin material everywhere (paper Sec. 5).
-    fn default() -> Self {
+impl CaseState {
+    /// Rotor centred at rest, virgin material everywhere (paper Sec. 5), coils at the bias,
+    /// empty sensor filters and delay line (MODEL.md §3b).
+    pub fn new(case: &Case) -> Self {
+        let i0 = case.ctrl.i0_a;
         CaseState {
             q: [0.0; 4],
             qd: [0.0; 4],
             z: [0.0; 4],
+            s_m: [0.0; 4],
+            coil: [[i0; 2]; 4],
+            delay: vec![0.0; 4 * case.chain.n_delay as usize],
             hops: 0,
             ring: [[MaterialPoint::default(); MAX_N_CELLS as usize]; 2],
             acc: RawMetrics::default(),
@@ -67,19 +87,30 @@ pub struct StepTrace {
     pub coil: [[f64; 2]; 4],
     /// Operating points of the magnets `[bearing][p]` after the step's solves.
     pub point: [[MaterialPoint; 4]; 2],
+    /// The controller's input of the step (m): `s`, the low-passed `s_m` or the delayed value.
+    pub ctrl_in: [f64; 4],
 }
 
-/// Derivatives of `(q, q', z)` at one RK4 stage.
+/// The variables the RK4 step integrates, or their rates.
+#[derive(Debug, Clone, Copy)]
+struct Vars {
+    q: [f64; 4],
+    qd: [f64; 4],
+    z: [f64; 4],
+    s_m: [f64; 4],
+}
+
+/// Derivatives of `(q, q', z, s_m)` at one RK4 stage. `held`: the delayed controller input,
+/// held over the step; `None`: the controller sees `s_m` (or `s`) of the stage.
 #[inline]
 fn stage_rates(
     case: &Case,
     q_gen: &[f64; 4],
     t: f64,
     th: f64,
-    q: &[f64; 4],
-    qd: &[f64; 4],
-    z: &[f64; 4],
-) -> ([f64; 4], [f64; 4], [f64; 4]) {
+    y: &Vars,
+    held: Option<&[f64; 4]>,
+) -> Vars {
     let mut f = *q_gen;
     if case.omega > 0.0 {
         let f_unb = case
@@ -89,13 +120,28 @@ fn stage_rates(
             f[j] += f_unb[j];
         }
     }
-    let qdd = case.rotor.accelerations(&f, qd, case.omega);
-    let s = case.rotor.sensors(q);
+    let qdd = case.rotor.accelerations(&f, &y.qd, case.omega);
+    let s = case.rotor.sensors(&y.q);
+    let sensor_on = case.chain.sensor_w_rad_s > 0.0;
     let mut zd = [0.0; 4];
+    let mut s_md = [0.0; 4];
     for j in 0..4 {
-        zd[j] = case.ctrl.filter_rate(s[j], z[j]);
+        let input = match held {
+            Some(u) => u[j],
+            None if sensor_on => y.s_m[j],
+            None => s[j],
+        };
+        zd[j] = case.ctrl.filter_rate(input, y.z[j]);
+        if sensor_on {
+            s_md[j] = case.chain.sensor_rate(s[j], y.s_m[j]);
+        }
     }
-    (*qd, qdd, zd)
+    Vars {
+        q: y.qd,
+        qd: qdd,
+        z: zd,
+        s_m: s_md,
+    }
 }
 
 /// Advances `st` by step `n` (MODEL.md §7). Returns `false` when the case stopped at (2).
@@ -114,15 +160,60 @@ pub fn step<W: WorkCounter>(
     }
 
     // (2) sensors, checks, displacement metrics
+    let Some(s) = sense(case, st, n) else {
+        return false;
+    };
+
+    // (3) controller input (delay line), currents, amplifiers and clamps; current metrics
+    let (ctrl_in, held) = controller_input(case, st, &s, n);
+    let coil = coil_currents(case, st, &ctrl_in, n);
+
+    // (4) operating-point solves and bearing forces
+    let (f_amb, point) = bearing_forces(case, st, &s, &coil, n, work);
+
+    // (5) generalised forces, held over the step; the step force acts at the centre of mass
+    let mut q_gen = case.rotor.generalised_forces(&f_amb);
+    if n >= case.n_step {
+        q_gen[1] += case.force_n;
+    }
+
+    // (6) classical RK4 of (q, q', z, s_m)
+    rk4_step(
+        case,
+        st,
+        &q_gen,
+        if held { Some(&ctrl_in) } else { None },
+        n,
+    );
+
+    if let Some(tr) = trace {
+        *tr = StepTrace {
+            s,
+            f_amb,
+            coil,
+            point,
+            ctrl_in,
+        };
+    }
+    true
+}
+
+/// Stage (2): the sensor displacements, the non-finite and touchdown checks and the
+/// displacement metrics. `None`: the case stopped here.
+fn sense(case: &Case, st: &mut CaseState, n: u32) -> Option<[f64; 4]> {
     let s = case.rotor.sensors(&st.q);
     let acc = &mut st.acc;
     let mut finite = true;
     for j in 0..4 {
-        finite = finite && s[j].is_finite() && st.qd[j].is_finite() && st.z[j].is_finite();
+        finite = finite
+            && s[j].is_finite()
+            && st.qd[j].is_finite()
+            && st.z[j].is_finite()
+            && st.s_m[j].is_finite();
     }
     if !finite {
         acc.status = Status::NonFinite;
-        return false;
+        return None;
     }
     acc.steps += 1;
     let orbit_a = (s[0] * s[0] + s[2] * s[2]).sqrt();
@@ -142,24 +233,62 @@ pub fn step<W: WorkCounter>(
     let max_s = s[0].abs().max(s[1].abs()).max(s[2].abs()).max(s[3].abs());
     if max_s >= case.clearance_m {
         acc.status = Status::Touchdown;
-        return false;
+        return None;
     }
+    Some(s)
+}
 
-    // (3) controller currents and clamps; current metrics
+/// Stage (3), first part: what the controller sees at step `n` (MODEL.md §3b): `s`, or the
+/// low-passed `s_m`, delayed by `n_d` steps through the delay line (slot `n mod n_d` is read,
+/// then written). Returns the input and whether it is held over the step (a delay).
+fn controller_input(case: &Case, st: &mut CaseState, s: &[f64; 4], n: u32) -> ([f64; 4], bool) {
+    let y = if case.chain.sensor_w_rad_s > 0.0 {
+        st.s_m
+    } else {
+        *s
+    };
+    let n_d = case.chain.n_delay;
+    if n_d == 0 {
+        return (y, false);
+    }
+    let slot = 4 * (n % n_d) as usize;
+    let mut u = [0.0; 4];
+    u.copy_from_slice(&st.delay[slot..slot + 4]);
+    st.delay[slot..slot + 4].copy_from_slice(&y);
+    (u, true)
+}
+
+/// Stage (3): controller currents and clamps (§3), then the amplifiers (lag, slew limit,
+/// clamp; §3b) when they are not ideal; the current metrics of the actual coil currents.
+fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) -> [[f64; 2]; 4] {
+    let amp_on = case.chain.amp_on();
+    let i_sat = case.ctrl.i_sat_a;
+    let acc = &mut st.acc;
     let mut coil = [[0.0f64; 2]; 4];
     let mut saturated = false;
+    let mut slew_limited = false;
     for j in 0..4 {
-        let i_c = case.ctrl.control_current(s[j], st.z[j]);
-        let (i_plus, i_minus) = case.ctrl.coil_currents(i_c);
+        let i_c = case.ctrl.control_current(ctrl_in[j], st.z[j]);
+        let (mut i_plus, mut i_minus) = case.ctrl.coil_currents(i_c);
+        if amp_on {
+            let (a, limited_plus) = case.chain.amp_update(i_plus, st.coil[j][0], i_sat);
+            let (b, limited_minus) = case.chain.amp_update(i_minus, st.coil[j][1], i_sat);
+            (i_plus, i_minus) = (a, b);
+            slew_limited = slew_limited || limited_plus || limited_minus;
+        }
+        st.coil[j] = [i_plus, i_minus];
         coil[j] = [i_plus, i_minus];
         acc.max_current = acc.max_current.max(i_plus).max(i_minus);
-        saturated = saturated || i_plus >= case.ctrl.i_sat_a || i_minus >= case.ctrl.i_sat_a;
+        saturated = saturated || i_plus >= i_sat || i_minus >= i_sat;
         let i_ctrl = 0.5 * (i_plus - i_minus);
         acc.sum_ctrl_sq += i_ctrl * i_ctrl;
     }
     acc.current_steps += 1;
     if saturated {
         acc.saturated_steps += 1;
+    }
+    if slew_limited {
+        acc.slew_limited_steps += 1;
     }
     // Fig. 13: the x_A coils (+, -)
     for side in 0..2 {
@@ -168,9 +297,20 @@ pub fn step<W: WorkCounter>(
             acc.fig13_sum_current[side] += coil[0][side];
         }
     }
+    coil
+}
 
-    // (4) operating-point solves and bearing forces. Loop j = 2 axis + bearing; the + magnet of
-    // axis `axis` is p = axis (+x, +y), the - magnet p = axis + 2 (-x, -y).
+/// Stage (4): operating-point solves and bearing forces. Loop j = 2 axis + bearing; the +
+/// magnet of axis `axis` is p = axis (+x, +y), the - magnet p = axis + 2 (-x, -y).
+fn bearing_forces<W: WorkCounter>(
+    case: &Case,
+    st: &mut CaseState,
+    s: &[f64; 4],
+    coil: &[[f64; 2]; 4],
+    n: u32,
+    work: &mut W,
+) -> ([f64; 4], [[MaterialPoint; 4]; 2]) {
+    let acc = &mut st.acc;
     let mut f_amb = [0.0f64; 4];
     let mut point = [[MaterialPoint::default(); 4]; 2];
     for j in 0..4 {
@@ -203,48 +343,56 @@ pub fn step<W: WorkCounter>(
         }
         f_amb[j] = f_axis;
     }
+    (f_amb, point)
+}
 
-    // (5) generalised forces, held over the step; the step force acts at the centre of mass
-    let mut q_gen = case.rotor.generalised_forces(&f_amb);
-    if n >= case.n_step {
-        q_gen[1] += case.force_n;
-    }
-
-    // (6) classical RK4 of (q, q', z)
+/// Stage (6): one classical RK4 step of `(q, q', z, s_m)`.
+fn rk4_step(case: &Case, st: &mut CaseState, q_gen: &[f64; 4], held: Option<&[f64; 4]>, n: u32) {
     let dt = case.dt_s;
     let t = n as f64 * dt;
     let th = angle(n, case.phase.angle_w);
-    let (q, qd, z) = (st.q, st.qd, st.z);
-    let (k1q, k1v, k1z) = stage_rates(case, &q_gen, t, th, &q, &qd, &z);
-    let (q2, v2, z2) = (
-        axpy(&q, 0.5 * dt, &k1q),
-        axpy(&qd, 0.5 * dt, &k1v),
-        axpy(&z, 0.5 * dt, &k1z),
-    );
+    let y = Vars {
+        q: st.q,
+        qd: st.qd,
+        z: st.z,
+        s_m: st.s_m,
+    };
+    let k1 = stage_rates(case, q_gen, t, th, &y, held);
     let th_half = th + 0.5 * case.omega * dt;
-    let (k2q, k2v, k2z) = stage_rates(case, &q_gen, t + 0.5 * dt, th_half, &q2, &v2, &z2);
-    let (q3, v3, z3) = (
-        axpy(&q, 0.5 * dt, &k2q),
-        axpy(&qd, 0.5 * dt, &k2v),
-        axpy(&z, 0.5 * dt, &k2z),
+    let k2 = stage_rates(
+        case,
+        q_gen,
+        t + 0.5 * dt,
+        th_half,
+        &vars_axpy(&y, 0.5 * dt, &k1),
+        held,
     );
-    let (k3q, k3v, k3z) = stage_rates(case, &q_gen, t + 0.5 * dt, th_half, &q3, &v3, &z3);
-    let (q4, v4, z4) = (axpy(&q, dt, &k3q), axpy(&qd, dt, &k3v), axpy(&z, dt, &k3z));
+    let k3 = stage_rates(
+        case,
+        q_gen,
+        t + 0.5 * dt,
+        th_half,
+        &vars_axpy(&y, 0.5 * dt, &k2),
+        held,
+    );
     let th_full = th + case.omega * dt;
-    let (k4q, k4v, k4z) = stage_rates(case, &q_gen, t + dt, th_full, &q4, &v4, &z4);
-    st.q = rk4_combine(&q, dt, &k1q, &k2q, &k3q, &k4q);
-    st.qd = rk4_combine(&qd, dt, &k1v, &k2v, &k3v, &k4v);
-    st.z = rk4_combine(&z, dt, &k1z, &k2z, &k3z, &k4z);
-
-    if let Some(tr) = trace {
-        *tr = StepTrace {
-            s,
-            f_amb,
-            coil,
-            point,
-        };
+    let k4 = stage_rates(case, q_gen, t + dt, th_full, &vars_axpy(&y, dt, &k3), held);
+    st.q = rk4_combine(&y.q, dt, &k1.q, &k2.q, &k3.q, &k4.q);
+    st.qd = rk4_combine(&y.qd, dt, &k1.qd, &k2.qd, &k3.qd, &k4.qd);
+    st.z = rk4_combine(&y.z, dt, &k1.z, &k2.z, &k3.z, &k4.z);
+    if case.chain.sensor_w_rad_s > 0.0 {
+        st.s_m = rk4_combine(&y.s_m, dt, &k1.s_m, &k2.s_m, &k3.s_m, &k4.s_m);
     }
-    true
+}
+
+#[inline]
+fn vars_axpy(y: &Vars, a: f64, k: &Vars) -> Vars {
+    Vars {
+        q: axpy(&y.q, a, &k.q),
+        qd: axpy(&y.qd, a, &k.qd),
+        z: axpy(&y.z, a, &k.z),
+        s_m: axpy(&y.s_m, a, &k.s_m),
+    }
 }
 
 #[inline]

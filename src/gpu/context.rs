@@ -61,6 +61,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(3, rw),
             entry(4, wgpu::BufferBindingType::Uniform),
             entry(5, rw),
+            entry(6, rw),
         ],
     })
 }

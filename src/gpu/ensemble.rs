@@ -47,8 +47,9 @@ trait Layout {
         trace_every: u32,
         trace_offset: u32,
         history: (u32, u32),
+        delay_offset: u32,
     ) -> Self::Case;
-    fn initial() -> Self::State;
+    fn initial(c: &Case) -> Self::State;
     fn set_band(s: &mut Self::State, centre: f64, band: f64);
     fn raw(s: &Self::State) -> Result<RawMetrics, Error>;
     fn hops(s: &Self::State) -> u32;
@@ -68,11 +69,19 @@ macro_rules! impl_layout {
                 trace_every: u32,
                 trace_offset: u32,
                 history: (u32, u32),
+                delay_offset: u32,
             ) -> Self::Case {
-                $m::GpuCase::from_case(c, ring_offset, trace_every, trace_offset, history)
+                $m::GpuCase::from_case(
+                    c,
+                    ring_offset,
+                    trace_every,
+                    trace_offset,
+                    history,
+                    delay_offset,
+                )
             }
-            fn initial() -> Self::State {
-                $m::GpuState::initial()
+            fn initial(c: &Case) -> Self::State {
+                $m::GpuState::initial(c)
             }
             fn set_band(s: &mut Self::State, centre: f64, band: f64) {
                 s.set_band(centre, band)
@@ -101,15 +110,17 @@ pub type Trace = Vec<[f64; TRACE_WIDTH]>;
 
 /// The element strides (bytes) the host assumes for the kernel's storage buffers in precision
 /// `p`: `cases` and `states` (one struct a case), `ring` (`(H, M)` a material element), `trace`
-/// and `history` (one `real` a value). `tests/gpu_layout.rs` checks them against the shader.
-pub fn buffer_strides(p: Precision) -> [(&'static str, u64); 5] {
-    fn of<L: Layout>() -> [(&'static str, u64); 5] {
+/// `history` and `delay` (one `real` a value). `tests/gpu_layout.rs` checks them against the
+/// shader.
+pub fn buffer_strides(p: Precision) -> [(&'static str, u64); 6] {
+    fn of<L: Layout>() -> [(&'static str, u64); 6] {
         [
             ("cases", std::mem::size_of::<L::Case>() as u64),
             ("states", std::mem::size_of::<L::State>() as u64),
             ("ring", 2 * L::REAL_BYTES),
             ("trace", L::REAL_BYTES),
             ("history", L::REAL_BYTES),
+            ("delay", L::REAL_BYTES),
         ]
     }
     match p {
@@ -158,6 +169,13 @@ fn batch_capacity<L: Layout>(ctx: &GpuContext, cases: &[Case]) -> usize {
         std::mem::size_of::<L::State>() as u64,
         2 * max_cells * 2 * L::REAL_BYTES,
         (max_history * L::REAL_BYTES).max(1),
+        (4 * cases
+            .iter()
+            .map(|c| c.chain.n_delay as u64)
+            .max()
+            .unwrap_or(0)
+            * L::REAL_BYTES)
+            .max(1),
     ];
     let by_memory = per_case.iter().map(|b| max_binding / b).min().unwrap_or(1);
     let by_dispatch =
@@ -215,7 +233,7 @@ fn run_batch<L: Layout>(
     let kernels = ctx.pipeline(p)?;
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
-    let (mut ring_len, mut history_total) = (0u64, 0u64);
+    let (mut ring_len, mut history_total, mut delay_total) = (0u64, 0u64, 0u64);
     let mut gpu_cases = Vec::with_capacity(cases.len());
     let mut ring_offsets = Vec::with_capacity(cases.len());
     let trace_rows = trace
@@ -227,7 +245,15 @@ fn run_batch<L: Layout>(
             _ => (0, 0),
         };
         let history = (history_total as u32, history_len(c));
-        gpu_cases.push(L::case(c, ring_len as u32, every, offset, history));
+        gpu_cases.push(L::case(
+            c,
+            ring_len as u32,
+            every,
+            offset,
+            history,
+            delay_total as u32,
+        ));
+        delay_total += 4 * c.chain.n_delay as u64;
         ring_offsets.push(ring_len as usize);
         ring_len += 2 * c.n_cells as u64;
         history_total += history.1 as u64;
@@ -239,7 +265,7 @@ fn run_batch<L: Layout>(
         contents: bytemuck::cast_slice(&gpu_cases),
         usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
     });
-    let initial: Vec<L::State> = cases.iter().map(|_| L::initial()).collect();
+    let initial: Vec<L::State> = cases.iter().map(L::initial).collect();
     let state_buf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("states"),
         contents: bytemuck::cast_slice(&initial),
@@ -261,6 +287,13 @@ fn run_batch<L: Layout>(
     let history_buf = dev.create_buffer(&wgpu::BufferDescriptor {
         label: Some("x_a history"),
         size: history_total.max(1) * L::REAL_BYTES,
+        usage: wgpu::BufferUsages::STORAGE,
+        mapped_at_creation: false,
+    });
+    // the delay lines (MODEL.md §3b), 4 n_d values a case, zero-initialised (no input yet)
+    let delay_buf = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("delay lines"),
+        size: delay_total.max(1) * L::REAL_BYTES,
         usage: wgpu::BufferUsages::STORAGE,
         mapped_at_creation: false,
     });
@@ -302,6 +335,10 @@ fn run_batch<L: Layout>(
             wgpu::BindGroupEntry {
                 binding: 5,
                 resource: history_buf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: delay_buf.as_entire_binding(),
             },
         ],
     });

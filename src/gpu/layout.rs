@@ -1,7 +1,7 @@
 //! Host twins of the WGSL structs in `shaders/common.wgsl` (`GpuCase`, `GpuState`,
 //! `GpuDispatch`), once per precision. `#[repr(C)]` + bytemuck `Pod`: the derive refuses any
 //! implicit padding, so the member order is chosen to need none (reals first, then u32s, with
-//! an even count of u32s), and `GpuDispatch` spells its padding out. The test
+//! an even count of u32s; `GpuState` ends in `_pad0` for that), and `GpuDispatch` spells its padding out. The test
 //! `tests/gpu_layout.rs` checks every member offset and struct size against naga's layout of
 //! the shader.
 
@@ -56,29 +56,32 @@ macro_rules! precision_layout {
                     omega: $R, unbalance_scale: $R, p_a_per_m: $R, d_as_per_m: $R, tau_d_s: $R, i0_a: $R,
                     i_sat_a: $R, force_n: $R, dt_s: $R, clearance_m: $R, a_p_m2: $R, g0_m: $R, l_r_m: $R,
                     turns: $R, mu_r: $R, ja_alpha: $R, ja_c: $R, ja_a: $R, ja_k: $R, ja_ms: $R, ja_sub_step: $R,
+                    sensor_w_rad_s: $R, amp_w_rad_s: $R, amp_decay: $R, slew_max_a: $R,
                     n_steps: u32, n_step: u32, n_final: u32, hop_r: u32, angle_w: u32, n_cells: u32,
                     material: u32, ring_offset: u32, trace_every: u32, trace_offset: u32,
-                    history_offset: u32, history_len: u32,
+                    history_offset: u32, history_len: u32, n_delay: u32, delay_offset: u32,
                 }
             }
 
             pod_struct! {
                 #[doc = concat!("Twin of `GpuState` in shaders/common.wgsl, `real = ", $wgsl, "`; accumulators as in [`RawMetrics`].")]
                 GpuState {
-                    q: [$R; 4], qd: [$R; 4], z: [$R; 4],
+                    q: [$R; 4], qd: [$R; 4], z: [$R; 4], s_m: [$R; 4], coil: [$R; 8],
                     peak_x_a: $R, peak_orbit_a: $R, peak_orbit_b: $R, final_sum_x_a: $R, final_orbit_a: $R,
                     final_orbit_b: $R, max_current: $R, sum_ctrl_sq: $R, settle_center: $R, settle_band: $R,
                     fig13_sum_force_pos: $R, fig13_sum_force_neg: $R, fig13_sum_current_pos: $R,
                     fig13_sum_current_neg: $R, fig13_peak_current_pos: $R, fig13_peak_current_neg: $R,
                     status: u32, steps: u32, current_steps: u32, final_count: u32, saturated_steps: u32,
                     solve_failures: u32, solves: u32, hops: u32, last_exceed_step: i32, n_next: u32,
+                    slew_limited_steps: u32, _pad0: u32,
                 }
             }
 
             impl GpuCase {
                 /// The kernel's view of `c` (host-derived in f64, then rounded once).
-                /// `history` is the case's `(offset, length)` in the x_A history buffer.
-                pub fn from_case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32, history: (u32, u32)) -> Self {
+                /// `history` is the case's `(offset, length)` in the x_A history buffer,
+                /// `delay_offset` its first value in the delay-line buffer (`4 n_d` values).
+                pub fn from_case(c: &Case, ring_offset: u32, trace_every: u32, trace_offset: u32, history: (u32, u32), delay_offset: u32) -> Self {
                     let (material, mu_r, ja) = match c.material {
                         Material::Linear { mu_r } => (0, mu_r, Default::default()),
                         Material::JilesAtherton(ja) => (1, 1.0, ja),
@@ -112,6 +115,10 @@ macro_rules! precision_layout {
                         ja_k: ja.k as $R,
                         ja_ms: ja.ms as $R,
                         ja_sub_step: ja.sub_step as $R,
+                        sensor_w_rad_s: c.chain.sensor_w_rad_s as $R,
+                        amp_w_rad_s: c.chain.amp_w_rad_s as $R,
+                        amp_decay: c.chain.amp_decay as $R,
+                        slew_max_a: c.chain.slew_max_a as $R,
                         n_steps: c.n_steps,
                         n_step: c.n_step,
                         n_final: c.n_final,
@@ -124,14 +131,18 @@ macro_rules! precision_layout {
                         trace_offset,
                         history_offset: history.0,
                         history_len: history.1,
+                        n_delay: c.chain.n_delay,
+                        delay_offset,
                     }
                 }
             }
 
             impl GpuState {
-                /// Rotor at rest, virgin material, no settling band.
-                pub fn initial() -> Self {
+                /// Rotor at rest, virgin material, no settling band, coils at the bias of `c`
+                /// (MODEL.md §3b).
+                pub fn initial(c: &Case) -> Self {
                     let mut s: GpuState = bytemuck::Zeroable::zeroed();
+                    s.coil = [c.ctrl.i0_a as $R; 8];
                     s.settle_band = -1.0;
                     s.last_exceed_step = -1;
                     s
@@ -158,6 +169,7 @@ macro_rules! precision_layout {
                         final_orbit_b: self.final_orbit_b as f64,
                         max_current: self.max_current as f64,
                         saturated_steps: self.saturated_steps,
+                        slew_limited_steps: self.slew_limited_steps,
                         sum_ctrl_sq: self.sum_ctrl_sq as f64,
                         solve_failures: self.solve_failures,
                         solves: self.solves,

@@ -4,6 +4,7 @@
 //! - [`flywheel`]: sizing, stresses, energy (Sec. 3.1, eq. 1-11);
 //! - [`rotor`]: rigid-rotor dynamics, unbalance (Sec. 4, eq. 12-13);
 //! - [`controller`]: PD loops and amplifiers (Tables 3, 5);
+//! - [`chain`]: sensor low-pass, delay and amplifier dynamics (MODEL.md §3b, beyond the paper);
 //! - [`electromagnet`]: load line and forces (eq. 14-17, 23);
 //! - [`material`]: linear and Jiles–Atherton rotor material, the operating-point solve
 //!   (eq. 18-22);
@@ -11,6 +12,7 @@
 //! - [`shell`]: the rotor's own cross-section (shell) modes against speed (Sec. 3.2, Fig. 5;
 //!   MODEL.md §10).
 
+pub mod chain;
 pub mod controller;
 pub mod electromagnet;
 pub mod flywheel;

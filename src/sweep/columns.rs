@@ -4,15 +4,17 @@
 //! Order: `case_id`, `scenario`, the first [`CASE_BLOCK`] parameters of [`PARAMS`] as resolved
 //! for the case (defaults filled in), the derived rotor and run numbers, then `outcome`, every
 //! metric of [`METRIC_NAMES`] and the linear columns, then the parameters added later
-//! ([`PARAMS`] from [`CASE_BLOCK`] on), so older columns keep their positions, and last the
-//! columns of a tolerance study ([`plan_names`]: `design_id`, `sample_id`, `feasible`). No wall time: the
+//! ([`PARAMS`] from [`CASE_BLOCK`] to [`SHELL_BLOCK`]), the shell-mode columns, then the
+//! sensor and amplifier chain's parameters ([`PARAMS`] from [`SHELL_BLOCK`] on) and the
+//! metrics added with it ([`METRIC_NAMES`] from [`METRIC_BLOCK`] on), so older columns keep
+//! their positions, and last the columns of a tolerance study ([`plan_names`]: `design_id`, `sample_id`, `feasible`). No wall time: the
 //! file is reproducible byte for byte.
 
-use super::params::{CASE_BLOCK, PARAMS, ParamSpec};
+use super::params::{CASE_BLOCK, PARAMS, ParamSpec, SHELL_BLOCK};
 use super::plan::Plan;
 use crate::analysis::linear::{LINEAR_NAMES, LinearResult, missing_value};
 use crate::case::{Case, CaseParams, Scenario};
-use crate::metrics::{METRIC_NAMES, Metrics};
+use crate::metrics::{METRIC_BLOCK, METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;
 use crate::physics::shell::{SHELL_NAMES, ShellSummary};
 use crate::util::fmt_f64;
@@ -67,10 +69,25 @@ pub fn case_fields(id: u64, p: &CaseParams, c: &Case) -> Fields {
     f
 }
 
-/// The parameter columns added after the format was fixed (written after every other column).
+/// The parameter columns added after the format was fixed: those before the shell columns,
+/// then those after them (see the module doc).
 pub fn appended_fields(p: &CaseParams, c: &Case) -> Fields {
     let mut f: Fields = Vec::with_capacity(PARAMS.len() - CASE_BLOCK);
     param_fields(&mut f, &PARAMS[CASE_BLOCK..], p, c);
+    f
+}
+
+/// The columns added with the sensor and amplifier chain (issue 14), after the shell columns:
+/// its parameters, then its metrics.
+pub fn chain_fields(p: &CaseParams, c: &Case, m: &Metrics) -> Fields {
+    let mut f: Fields = Vec::new();
+    param_fields(&mut f, &PARAMS[SHELL_BLOCK..], p, c);
+    f.extend(
+        METRIC_NAMES[METRIC_BLOCK..]
+            .iter()
+            .copied()
+            .zip(m.values().into_iter().skip(METRIC_BLOCK)),
+    );
     f
 }
 
@@ -84,17 +101,20 @@ pub fn row(
 ) -> Fields {
     let mut f = case_fields(id, p, c);
     f.extend(result_fields(m, linear));
-    f.extend(appended_fields(p, c));
+    let mut appended = appended_fields(p, c);
+    appended.truncate(SHELL_BLOCK - CASE_BLOCK);
+    f.extend(appended);
     f.extend(shell_fields(c));
+    f.extend(chain_fields(p, c, m));
     f
 }
 
-/// The result columns: outcome, every metric, and the linear analysis (issue 5; NaN and `-`
+/// The result columns: outcome, the metrics before [`METRIC_BLOCK`], and the linear analysis (issue 5; NaN and `-`
 /// when the sweep sets `linear = false`).
 pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
     let mut f: Fields = Vec::with_capacity(1 + METRIC_NAMES.len() + LINEAR_NAMES.len());
     f.push(("outcome", m.outcome.name().to_string()));
-    f.extend(METRIC_NAMES.iter().copied().zip(m.values()));
+    f.extend(METRIC_NAMES[..METRIC_BLOCK].iter().copied().zip(m.values()));
     match linear {
         Some(l) => f.extend(LINEAR_NAMES.iter().copied().zip(l.values())),
         None => f.extend(
@@ -127,10 +147,12 @@ pub fn header() -> Vec<&'static str> {
         .into_iter()
         .map(|(n, _)| n)
         .chain(["outcome"])
-        .chain(METRIC_NAMES)
+        .chain(METRIC_NAMES[..METRIC_BLOCK].iter().copied())
         .chain(LINEAR_NAMES)
-        .chain(PARAMS[CASE_BLOCK..].iter().map(|s| s.name))
+        .chain(PARAMS[CASE_BLOCK..SHELL_BLOCK].iter().map(|s| s.name))
         .chain(SHELL_NAMES)
+        .chain(PARAMS[SHELL_BLOCK..].iter().map(|s| s.name))
+        .chain(METRIC_NAMES[METRIC_BLOCK..].iter().copied())
         .collect()
 }
 

@@ -103,7 +103,7 @@ pub const DERIVED_DOCS: [(&str, &str, &str); 9] = [
 ];
 
 /// The result columns: (name, unit, meaning), MODEL.md §8 and issue 5.
-pub const RESULT_DOCS: [(&str, &str, &str); 25] = [
+pub const RESULT_DOCS: [(&str, &str, &str); 26] = [
     (
         "outcome",
         "-",
@@ -191,6 +191,11 @@ pub const RESULT_DOCS: [(&str, &str, &str); 25] = [
         "fig13_peak_current_a",
         "A",
         "Fig. 13: that coil's largest current in the run",
+    ),
+    (
+        "slew_limited_fraction",
+        "-",
+        "Fraction of steps with any coil at its slew limit dt v_dc_v / l_coil_h (MODEL.md §3b); 0 without a slew limit. Written after the shell columns",
     ),
     (
         "max_re_eig_per_s",
@@ -449,12 +454,16 @@ fn columns_section(s: &mut String) {
     }
     s.push_str(&format!(
         "\nThe parameters from `{}` on were added after the format was fixed (issue 8): their \
-         columns come after all others, so older columns keep their positions.\n\n",
-        PARAMS[CASE_BLOCK].name
+         columns come after the linear columns, so older columns keep their positions; the \
+         parameters from `{}` on and the metric `{}` (the sensor and amplifier chain, issue 14, \
+         MODEL.md §3b) come after the shell columns for the same reason.\n\n",
+        PARAMS[CASE_BLOCK].name,
+        PARAMS[super::params::SHELL_BLOCK].name,
+        crate::metrics::METRIC_NAMES[crate::metrics::METRIC_BLOCK],
     ));
     s.push_str(
         "`map_<p1>__<p2>.csv`: one row per (p1, p2) grid cell, p1 slowest: `p1,p2,outcome,` \
-         and the metric columns `peak_x_a_m` .. `fig13_peak_current_a` of the worst case over \
+         and the metric columns `peak_x_a_m` .. `slew_limited_fraction` of the worst case over \
          the other axes (highest outcome touchdown > diverged > unsettled > stable, then the \
          largest max(peak_orbit_a_m, peak_orbit_b_m), NaN largest, then the first case), as \
          written in `cases.csv`.\n\n",

@@ -557,12 +557,57 @@ param_table! {
         label: ("Young's modulus E (GPa)", 1e-9),
         resolved: |p, c| c.youngs_modulus_pa,
     },
+    sensor_cutoff_hz: f64 {
+        flag: "--sensor-cutoff", value: "HZ", unit: "Hz",
+        doc: "Cutoff f_s of the displacement sensors' first-order low-pass (MODEL.md §3b); 0: ideal sensor. 2 pi f_s dt must stay <= 2.5 (the RK4 step of the filter state)",
+        default: "0 (none)",
+        limit: non_negative("a frequency; 0 switches the low-pass off"),
+        label: ("sensor cutoff f_s (kHz)", 1e-3),
+        resolved: |p, c| c.chain.sensor_cutoff_hz,
+    },
+    delay_s: f64 {
+        flag: "--delay", value: "S", unit: "s",
+        doc: "Sensing/computation delay of the digital controller (MODEL.md §3b): a whole number n_d of steps dt_s (within 1e-6), n_d <= 64",
+        default: "0 (none)",
+        limit: non_negative("a delay, not a prediction"),
+        label: ("delay t_delay (µs)", 1e6),
+        resolved: |p, c| c.chain.delay_s,
+    },
+    amp_bandwidth_hz: f64 {
+        flag: "--amp-bandwidth", value: "HZ", unit: "Hz",
+        doc: "Bandwidth f_a of the current amplifiers' first-order lag (MODEL.md §3b, zero-order hold); 0: ideal current source",
+        default: "0 (none)",
+        limit: non_negative("a frequency; 0 switches the lag off"),
+        label: ("amplifier bandwidth f_a (kHz)", 1e-3),
+        resolved: |p, c| c.chain.amp_bandwidth_hz,
+    },
+    v_dc_v: f64 {
+        flag: "--v-dc", value: "V", unit: "V",
+        doc: "Amplifier supply voltage V_dc: the coil currents slew at most V_dc / l_coil_h (MODEL.md §3b); 0: no slew limit",
+        default: "0 (none)",
+        limit: non_negative("a supply voltage; 0 switches the slew limit off"),
+        label: ("supply voltage V_dc (V)", 1.0),
+        resolved: |p, c| c.chain.v_dc_v,
+    },
+    l_coil_h: Option<f64> {
+        flag: "--l-coil", value: "H", unit: "H",
+        doc: "Coil inductance L_coil of the slew limit (MODEL.md §3b); used only with v_dc_v > 0",
+        default: "mu0 N^2 A_p / (2 g0_m + l_r_m / mu_r) (17.5 mH with Table 3)",
+        limit: positive("an inductance; the slew limit divides by it"),
+        label: ("coil inductance L_coil (mH)", 1e3),
+        resolved: |p, c| c.chain.l_coil_h,
+    },
 }
 
 /// Number of [`PARAMS`] entries whose columns sit between `scenario` and the derived rotor
 /// columns of `cases.csv`; later entries were added after the format was fixed and their
 /// columns come after every other column.
 pub const CASE_BLOCK: usize = 20;
+
+/// Number of [`PARAMS`] entries written before the shell-mode columns; later entries (the
+/// sensor and amplifier chain, issue 14) come after every other column of a plain sweep, so
+/// the columns of older files keep their positions.
+pub const SHELL_BLOCK: usize = 28;
 
 impl ParamSpec {
     /// The `cases.csv` text of value `v` (shortest round-trip decimal; whole numbers without a

@@ -1370,6 +1370,7 @@ mod tests {
                         fig13_current_force_n: 0.0,
                         fig13_current_a: 0.0,
                         fig13_peak_current_a: 0.0,
+                        slew_limited_fraction: 0.0,
                     }
                 })
                 .collect())
