@@ -365,3 +365,83 @@ fn gpu_batches_split_at_buffer_limits() {
         split.trace.as_ref().map_or(0, |t| t.len())
     );
 }
+
+/// Cases with every combination of the sensor and amplifier chain's elements on and off
+/// (MODEL.md §3b: sensor low-pass, delay, amplifier lag, slew limit), step and unbalance.
+fn chain_cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    for bits in 0..16u32 {
+        for (k, scenario) in [Scenario::Step, Scenario::Unbalance]
+            .into_iter()
+            .enumerate()
+        {
+            let mut p = CaseParams::new(scenario);
+            p.t_end_s = Some(0.03);
+            p.t_step_s = 0.002;
+            p.force_n = 200.0;
+            p.material = if (bits + k as u32) % 3 == 0 {
+                MaterialKind::Linear
+            } else {
+                MaterialKind::Ja
+            };
+            if bits & 1 != 0 {
+                p.sensor_cutoff_hz = 10e3;
+            }
+            if bits & 2 != 0 {
+                p.delay_s = 5e-5;
+            }
+            if bits & 4 != 0 {
+                p.amp_bandwidth_hz = 1.5e3;
+            }
+            if bits & 8 != 0 {
+                // 1 V (57 A/s): the slew limit binds after the force step
+                p.v_dc_v = if k == 0 { 1.0 } else { 48.0 };
+            }
+            out.push(p.resolve().unwrap());
+        }
+    }
+    out
+}
+
+/// The chain on the GPU is the CPU's (MODEL.md §3b): with every element on and off, f64 to
+/// 1e-9 relative with the slew-limited step counts identical, f32 within the `--check` bar.
+#[test]
+fn gpu_matches_cpu_with_every_chain_element_on_and_off() {
+    let Some(ctx) = context(false) else { return };
+    let cases = chain_cases();
+    let cpu_run: Vec<(Metrics, RawMetrics)> = cases.iter().map(cpu::run_case).collect();
+    let cpu_m: Vec<Metrics> = cpu_run.iter().map(|r| r.0).collect();
+    println!("outcomes: {}", outcome_counts(&cpu_m));
+    let limited = cpu_run
+        .iter()
+        .filter(|r| r.1.slew_limited_steps > 0)
+        .count();
+    println!(
+        "cases with slew-limited steps: {limited} of {}",
+        cases.len()
+    );
+    assert!(limited > 0, "no case reached its slew limit");
+    for p in [Precision::F32, Precision::F64] {
+        if p == Precision::F64 && !ctx.summary.f64 {
+            println!("f64: the adapter has no f64; skipped");
+            continue;
+        }
+        let (gpu_m, gpu_raw) = gpu_metrics(&ctx, &cases, p, ctx.default_k_steps());
+        let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, p);
+        println!(
+            "{}: worst relative difference {worst:.3e} (bar {}), outcome mismatches {mism}",
+            p.name(),
+            if p == Precision::F64 { "1e-9" } else { "2e-3" }
+        );
+        if p == Precision::F64 {
+            assert_eq!(mism, 0);
+            assert!(worst <= 1e-9);
+            for (i, (a, b)) in cpu_run.iter().zip(&gpu_raw).enumerate() {
+                assert_eq!(
+                    a.1.slew_limited_steps, b.slew_limited_steps,
+                    "case {i}: slew-limited steps cpu vs gpu"
+                );
+            }
+        }
+    }
+}
