@@ -5,6 +5,9 @@
 //! response to the traced displacement; every element at its default leaves the result of the
 //! ideal chain bit for bit; bad chain parameters are refused with exit 2 naming the flag.
 
+// index loops over the four loops of parallel arrays read as MODEL.md writes them
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use rotorsweep::case::{CaseParams, Scenario};

@@ -379,7 +379,7 @@ fn chain_cases() -> Vec<Case> {
             p.t_end_s = Some(0.03);
             p.t_step_s = 0.002;
             p.force_n = 200.0;
-            p.material = if (bits + k as u32) % 3 == 0 {
+            p.material = if (bits + k as u32).is_multiple_of(3) {
                 MaterialKind::Linear
             } else {
                 MaterialKind::Ja

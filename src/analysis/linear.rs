@@ -72,6 +72,7 @@
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
 //! speed of the worst peak).
 
+use super::linear_chain::{self, Delay};
 use crate::case::Case;
 use crate::physics::flywheel::rad_s_to_rpm;
 use crate::physics::material::{
@@ -381,8 +382,12 @@ impl<'a> Model<'a> {
         }
     }
 
-    /// Number of states.
+    /// Number of states (with the chain's lags and the Pade delay states when the case has
+    /// them, [`linear_chain`]).
     pub fn n(&self) -> usize {
+        if linear_chain::extended(self.case) {
+            return linear_chain::n_states(self.case, self.planes, Delay::Pade);
+        }
         6 * self.planes
     }
 
@@ -394,6 +399,17 @@ impl<'a> Model<'a> {
     /// Builds `A` with loop `open` broken (its controller output no longer drives its magnets).
     pub fn a(&self, open: Option<usize>) -> DMatrix<f64> {
         let case = self.case;
+        if linear_chain::extended(case) {
+            let m = linear_chain::build(
+                case,
+                &self.gains,
+                self.omega,
+                self.planes,
+                open,
+                Delay::Pade,
+            );
+            return m.map(|c| c.re);
+        }
         let (k_i, k_x) = (self.gains.k_i, self.gains.k_x);
         let r = &case.rotor;
         let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
@@ -457,8 +473,14 @@ pub fn s2_and_slope(poles: &[Complex<f64>], zeros: &[Complex<f64>], w: f64) -> (
     (r, g)
 }
 
-/// The largest `|S(jw)|` over `[w_lo, w_hi]` (rad/s) and where: the search of the module doc.
-pub fn peak_of(poles: &[Complex<f64>], zeros: &[Complex<f64>], w_lo: f64, w_hi: f64) -> (f64, f64) {
+/// The frequencies (rad/s, sorted) the peak search of the module doc samples first: the log
+/// grid and the half-power widths of the poles and zeros in the band.
+pub fn candidate_frequencies(
+    poles: &[Complex<f64>],
+    zeros: &[Complex<f64>],
+    w_lo: f64,
+    w_hi: f64,
+) -> Vec<f64> {
     let mut ws: Vec<f64> = Vec::with_capacity(N_GRID + ROOT_OFFSETS.len() * poles.len() * 2);
     let ratio = w_hi / w_lo;
     for k in 0..N_GRID {
@@ -482,6 +504,12 @@ pub fn peak_of(poles: &[Complex<f64>], zeros: &[Complex<f64>], w_lo: f64, w_hi: 
     }
     ws.sort_by(|a, b| a.total_cmp(b));
     ws.dedup();
+    ws
+}
+
+/// The largest `|S(jw)|` over `[w_lo, w_hi]` (rad/s) and where: the search of the module doc.
+pub fn peak_of(poles: &[Complex<f64>], zeros: &[Complex<f64>], w_lo: f64, w_hi: f64) -> (f64, f64) {
+    let ws = candidate_frequencies(poles, zeros, w_lo, w_hi);
     let eval: Vec<(f64, f64)> = ws.iter().map(|&w| s2_and_slope(poles, zeros, w)).collect();
     let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
     for (k, &(v, _)) in eval.iter().enumerate() {
@@ -627,7 +655,7 @@ impl Model<'_> {
             let Some(z) = eigenvalues(self.a(Some(j))) else {
                 return ModelResult::unsolved();
             };
-            let (p, w) = peak_of(&eig, &z, w_lo, w_hi);
+            let (p, w) = self.loop_peak(j, &eig, &z, (w_lo, w_hi));
             if p > peak || p.is_nan() {
                 peak = p;
                 peak_w = w;
@@ -643,6 +671,33 @@ impl Model<'_> {
             peak_hz: peak_w / (2.0 * PI),
             zeros,
         }
+    }
+}
+
+impl Model<'_> {
+    /// The sensitivity peak of loop `j` (`|S_j|`, rad/s) from the poles `eig` and zeros `z`;
+    /// with a delay the frequency response is exact ([`linear_chain::peak_exact`]), sampled
+    /// where the Pade model's poles and zeros say.
+    fn loop_peak(
+        &self,
+        j: usize,
+        eig: &[Complex<f64>],
+        z: &[Complex<f64>],
+        (w_lo, w_hi): (f64, f64),
+    ) -> (f64, f64) {
+        if self.case.chain.n_delay == 0 {
+            return peak_of(eig, z, w_lo, w_hi);
+        }
+        let ws = candidate_frequencies(eig, z, w_lo, w_hi);
+        linear_chain::peak_exact(self.case, &self.gains, self.omega, self.planes, j, &ws)
+    }
+
+    /// `|S_j(jw)|^2`: from the poles and zeros, or with the delay exact.
+    fn loop_s2(&self, j: usize, eig: &[Complex<f64>], z: &[Complex<f64>], w: f64) -> f64 {
+        if self.case.chain.n_delay == 0 {
+            return s2_and_slope(eig, z, w).0;
+        }
+        linear_chain::s2_exact(self.case, &self.gains, self.omega, self.planes, j, w)
     }
 }
 
@@ -771,12 +826,12 @@ pub fn sensitivity_curves(case: &Case, f_hz: &[f64]) -> Vec<LoopCurve> {
         .iter()
         .enumerate()
         .map(|(j, z)| {
-            let (p, w) = peak_of(&r.eig, z, w_lo, w_hi);
+            let (p, w) = m.loop_peak(j, &r.eig, z, (w_lo, w_hi));
             LoopCurve {
                 name: LOOP_NAMES[j],
                 db: f_hz
                     .iter()
-                    .map(|&f| 10.0 * s2_and_slope(&r.eig, z, 2.0 * PI * f).0.log10())
+                    .map(|&f| 10.0 * m.loop_s2(j, &r.eig, z, 2.0 * PI * f).log10())
                     .collect(),
                 peak_db: 20.0 * p.log10(),
                 peak_hz: w / (2.0 * PI),

@@ -1,0 +1,330 @@
+//! The sensor and amplifier chain in the linear analysis (MODEL.md §3b, issue 14): the closed
+//! loop of [`super::linear`] with the chain's lags as states, used when any linear element of
+//! the chain is on (the slew limit is nonlinear and left out; without the lags the analysis
+//! is the ideal one, unchanged).
+//!
+//! Per loop j, with `s_j = B_T^T q` its sensor displacement:
+//!
+//! ```text
+//! sensor low-pass:   s_m' = w_s (s - s_m),                 y = s_m   (else y = s)
+//! delay t_d:         u = e^{-s t_d} y
+//!     eigenvalues:   Pade (2,2), e^{-s t_d} ~ (s^2 - 6 s/t_d + 12/t_d^2) / (s^2 + 6 s/t_d + 12/t_d^2):
+//!                    v1' = v2 / t_d,  v2' = (12/t_d) (y - v1 - v2/2),  u = y - v2
+//!                    (the controllable form w1' = w2, w2' = -12/t_d^2 w1 - 6/t_d w2 + y,
+//!                    u = y - (12/t_d) w2, scaled v1 = 12 w1/t_d^2, v2 = 12 w2/t_d so that no
+//!                    entry is of order 1/t_d^2: the QR iteration then keeps the slow modes)
+//!     frequency response: exactly, u = e^{-j w t_d} y at each frequency
+//! filter, PD law:    z' = (u - z) / tau,   i_c = -(P + D/tau) u + (D/tau) z
+//! amplifier lag:     i_d' = w_a (i_c - i_d)   on the differential current (else i_d = i_c)
+//! bearing force:     f_j = k_x s_j + k_i i_d
+//! ```
+//!
+//! The sensitivity of loop j (broken at its actuator, the force term `k_i i_d`; the other
+//! loops closed) is at every frequency the ratio of determinants of
+//! [`super::linear`] (`S_j = det(jw I - A_j) / det(jw I - A)`, the matrix determinant lemma,
+//! which holds at each fixed w also with the complex delay factor), so the delay is exact in
+//! the frequency response. Its peak over the band is searched on the frequencies of
+//! [`super::linear::peak_of`] (a log grid plus the half-power widths of the Pade model's
+//! poles and zeros) and refined by golden section around the largest samples.
+
+use super::linear::Gains;
+use crate::case::Case;
+use nalgebra::{Complex, DMatrix};
+
+/// How the delay enters a model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Delay {
+    /// Pade (2,2) states (a real matrix: eigenvalues).
+    Pade,
+    /// The exact factor at frequency `w` (rad/s): `e^{-j w t_d}` (frequency response).
+    Exact(f64),
+}
+
+/// Whether the linear analysis of `case` needs the chain's states (a sensor low-pass, a delay
+/// or an amplifier lag).
+pub fn extended(case: &Case) -> bool {
+    let c = &case.chain;
+    c.sensor_w_rad_s > 0.0 || c.n_delay > 0 || c.amp_w_rad_s > 0.0
+}
+
+/// Extra states per loop in `delay` form.
+fn per_loop(case: &Case, delay: Delay) -> usize {
+    let c = &case.chain;
+    (c.sensor_w_rad_s > 0.0) as usize
+        + 2 * (c.n_delay > 0 && delay == Delay::Pade) as usize
+        + (c.amp_w_rad_s > 0.0) as usize
+}
+
+/// Number of states of the extended model on `planes` planes.
+pub fn n_states(case: &Case, planes: usize, delay: Delay) -> usize {
+    (6 + 2 * per_loop(case, delay)) * planes
+}
+
+/// A linear combination of states.
+type Combo = Vec<(usize, Complex<f64>)>;
+
+fn scaled(c: &Combo, k: Complex<f64>) -> Combo {
+    c.iter().map(|&(i, v)| (i, v * k)).collect()
+}
+
+fn add_row(a: &mut DMatrix<Complex<f64>>, row: usize, c: &Combo, k: Complex<f64>) {
+    for &(i, v) in c {
+        a[(row, i)] += v * k;
+    }
+}
+
+/// `A` of the extended closed loop with loop `open` broken at its actuator.
+pub fn build(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    open: Option<usize>,
+    delay: Delay,
+) -> DMatrix<Complex<f64>> {
+    let ch = &case.chain;
+    let r = &case.rotor;
+    let (k_i, k_x) = (gains.k_i, gains.k_x);
+    let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
+    let re = |x: f64| Complex::new(x, 0.0);
+    let nq = 2 * planes;
+    let loops = 2 * planes;
+    let n = n_states(case, planes, delay);
+    let mut a = DMatrix::<Complex<f64>>::zeros(n, n);
+    // state layout: q, q', z, then per loop [s_m][v1, v2][i_d] from `base`
+    let k = per_loop(case, delay);
+    let base = |j: usize| 3 * nq + k * j;
+    let sensor = ch.sensor_w_rad_s > 0.0;
+    let pade = ch.n_delay > 0 && delay == Delay::Pade;
+    let amp = ch.amp_w_rad_s > 0.0;
+    let t_d = ch.n_delay as f64 * case.dt_s;
+    let mass = |row: usize| {
+        if row.is_multiple_of(2) {
+            r.it_kgm2
+        } else {
+            r.m_kg
+        }
+    };
+    let pos = [r.a_m, r.b_m];
+    for i in 0..nq {
+        a[(i, nq + i)] = re(1.0);
+    }
+    for pl in 0..planes {
+        for l in 0..2 {
+            let j = 2 * pl + l;
+            let mut idx = base(j);
+            let s: Combo = vec![(2 * pl + 1, re(1.0)), (2 * pl, re(pos[l]))];
+            let y: Combo = if sensor {
+                let sm = idx;
+                idx += 1;
+                add_row(&mut a, sm, &s, re(ch.sensor_w_rad_s));
+                a[(sm, sm)] -= re(ch.sensor_w_rad_s);
+                vec![(sm, re(1.0))]
+            } else {
+                s.clone()
+            };
+            let u: Combo = if pade {
+                let (v1, v2) = (idx, idx + 1);
+                idx += 2;
+                a[(v1, v2)] = re(1.0 / t_d);
+                a[(v2, v1)] = re(-12.0 / t_d);
+                a[(v2, v2)] = re(-6.0 / t_d);
+                add_row(&mut a, v2, &y, re(12.0 / t_d));
+                let mut u = y.clone();
+                u.push((v2, re(-1.0)));
+                u
+            } else if let (Delay::Exact(w), true) = (delay, ch.n_delay > 0) {
+                scaled(&y, Complex::new(0.0, -w * t_d).exp())
+            } else {
+                y
+            };
+            let zj = 2 * nq + j;
+            add_row(&mut a, zj, &u, re(1.0 / tau));
+            a[(zj, zj)] -= re(1.0 / tau);
+            let mut i_c = scaled(&u, re(-(p + dg / tau)));
+            i_c.push((zj, re(dg / tau)));
+            let i_act: Combo = if amp {
+                let id = idx;
+                add_row(&mut a, id, &i_c, re(ch.amp_w_rad_s));
+                a[(id, id)] -= re(ch.amp_w_rad_s);
+                vec![(id, re(1.0))]
+            } else {
+                i_c
+            };
+            let closed = open != Some(j);
+            for (row, lever) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)] {
+                let m = mass(row);
+                add_row(&mut a, nq + row, &s, re(lever * k_x / m));
+                if closed {
+                    add_row(&mut a, nq + row, &i_act, re(lever * k_i / m));
+                }
+            }
+        }
+    }
+    debug_assert!(loops == 2 * planes);
+    if planes == 2 {
+        a[(nq, nq + 2)] -= re(omega * r.ip_kgm2 / r.it_kgm2);
+        a[(nq + 2, nq)] += re(omega * r.ip_kgm2 / r.it_kgm2);
+    }
+    a
+}
+
+/// `|S_j(jw)|^2` with the delay exact: `|det(jw I - A_j) / det(jw I - A)|^2`.
+pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize, w: f64) -> f64 {
+    let det = |open: Option<usize>| {
+        let mut m = -build(case, gains, omega, planes, open, Delay::Exact(w));
+        for i in 0..m.nrows() {
+            m[(i, i)] += Complex::new(0.0, w);
+        }
+        m.lu().determinant()
+    };
+    (det(Some(j)) / det(None)).norm_sqr()
+}
+
+/// The largest `|S_j(jw)|` over `[w_lo, w_hi]` and where (rad/s), the delay exact: sampled on
+/// `ws` (sorted), then golden section between the neighbours of the largest samples.
+pub fn peak_exact(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    j: usize,
+    ws: &[f64],
+) -> (f64, f64) {
+    let f = |w: f64| s2_exact(case, gains, omega, planes, j, w);
+    let v: Vec<f64> = ws.iter().map(|&w| f(w)).collect();
+    let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
+    let mut local: Vec<usize> = (0..ws.len())
+        .filter(|&k| (k == 0 || v[k] >= v[k - 1]) && (k + 1 == ws.len() || v[k] >= v[k + 1]))
+        .collect();
+    local.sort_by(|&a, &b| v[b].total_cmp(&v[a]));
+    local.truncate(4);
+    for (k, &x) in v.iter().enumerate() {
+        if x > best || x.is_nan() {
+            best = if x.is_nan() { f64::INFINITY } else { x };
+            best_w = ws[k];
+        }
+    }
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for k in local {
+        let (mut a, mut b) = (ws[k.saturating_sub(1)], ws[(k + 1).min(ws.len() - 1)]);
+        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
+        let (mut f1, mut f2) = (f(x1), f(x2));
+        while b - a > 1e-9 * b {
+            if f1 > f2 {
+                b = x2;
+                x2 = x1;
+                f2 = f1;
+                x1 = b - g * (b - a);
+                f1 = f(x1);
+            } else {
+                a = x1;
+                x1 = x2;
+                f1 = f2;
+                x2 = a + g * (b - a);
+                f2 = f(x2);
+            }
+        }
+        for (x, fx) in [(x1, f1), (x2, f2)] {
+            if fx > best {
+                best = fx;
+                best_w = x;
+            }
+        }
+    }
+    (best.sqrt(), best_w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::linear::{Model, eigenvalues, s2_and_slope, small_signal_gains};
+    use crate::case::{CaseParams, MaterialKind, Scenario};
+    use std::f64::consts::PI;
+
+    fn realistic(delay_s: f64) -> Case {
+        let mut p = CaseParams::new(Scenario::Step);
+        p.material = MaterialKind::Linear;
+        p.sensor_cutoff_hz = 1e4;
+        p.delay_s = delay_s;
+        p.amp_bandwidth_hz = 1.5e3;
+        p.resolve().unwrap()
+    }
+
+    /// Without a delay the chain's model is rational: the determinant ratio at jw (the exact
+    /// path) equals the pole/zero product of the eigenvalues of A and A_j, within 1e-5
+    /// relative (the eigenvalues of the 12-state model, whose states span m to A and 1/s to
+    /// 6e4/s, carry relative errors of that order; the ideal 6-state model reaches 1e-8).
+    #[test]
+    fn determinant_ratio_equals_pole_zero_product_without_delay() {
+        let c = realistic(0.0);
+        let g = small_signal_gains(&c);
+        let m = Model::new(&c, g, 0.0, 1);
+        let eig = eigenvalues(m.a(None)).unwrap();
+        let mut worst: f64 = 0.0;
+        for j in 0..2 {
+            let z = eigenvalues(m.a(Some(j))).unwrap();
+            for f in [3.0, 30.0, 70.0, 300.0, 3000.0] {
+                let w = 2.0 * PI * f;
+                let (a, b) = (s2_and_slope(&eig, &z, w).0, s2_exact(&c, &g, 0.0, 1, j, w));
+                worst = worst.max((a - b).abs() / a);
+            }
+        }
+        println!(
+            "|S|^2 pole/zero vs determinant ratio: worst relative difference {worst:.3e} (bar 1e-5)"
+        );
+        assert!(worst < 1e-5);
+    }
+
+    /// With every lag off the extended builder gives the ideal model's A (and A_j) of
+    /// [`super::super::linear`], entry for entry (1e-12 relative: sums in another order).
+    #[test]
+    fn builder_without_lags_is_the_ideal_model() {
+        let mut p = CaseParams::new(Scenario::Unbalance);
+        p.material = MaterialKind::Linear;
+        let c = p.resolve().unwrap();
+        let g = small_signal_gains(&c);
+        let m = Model::new(&c, g, c.omega, 2);
+        let mut worst: f64 = 0.0;
+        for open in [None, Some(0), Some(3)] {
+            let a = m.a(open);
+            let b = build(&c, &g, c.omega, 2, open, Delay::Pade).map(|x| x.re);
+            assert_eq!(a.shape(), b.shape());
+            for (x, y) in a.iter().zip(b.iter()) {
+                if x != y {
+                    worst = worst.max((x - y).abs() / x.abs().max(y.abs()));
+                }
+            }
+        }
+        println!(
+            "ideal A vs extended builder without lags: worst relative difference {worst:.3e} (bar 1e-12)"
+        );
+        assert!(worst <= 1e-12);
+    }
+
+    /// Pade (2,2) is e^{-s t_d} to O((w t_d)^5): below w t_d = 0.3 the sensitivity of the
+    /// Pade model's poles and zeros is the exact one within 1e-4 relative.
+    #[test]
+    fn pade_sensitivity_approaches_the_exact_delay_at_low_frequency() {
+        let c = realistic(5e-5);
+        let g = small_signal_gains(&c);
+        let m = Model::new(&c, g, 0.0, 1);
+        let eig = eigenvalues(m.a(None)).unwrap();
+        let z = eigenvalues(m.a(Some(0))).unwrap();
+        let t_d = 5e-5;
+        let mut worst: f64 = 0.0;
+        for f in [10.0, 60.0, 200.0, 500.0, 900.0] {
+            let w = 2.0 * PI * f;
+            let (a, b) = (s2_and_slope(&eig, &z, w).0, s2_exact(&c, &g, 0.0, 1, 0, w));
+            println!(
+                "f {f} Hz (w t_d {:.3}): |S| Pade {:.6} exact {:.6}",
+                w * t_d,
+                a.sqrt(),
+                b.sqrt()
+            );
+            worst = worst.max((a.sqrt() - b.sqrt()).abs() / b.sqrt());
+        }
+        println!("worst relative difference {worst:.3e} (bar 1e-4)");
+        assert!(worst < 1e-4);
+    }
+}
