@@ -72,7 +72,8 @@ values = [-10.0, 20.0, 111.0, 300.0, 1000.0]
         let num = |k: usize| r[cols[k]].parse::<f64>().unwrap();
         let (re, orbit, mean, p, d) = (num(1), num(2), num(3).abs(), num(4), num(5));
         let outcome = &r[cols[0]];
-        let unstable = matches!(outcome, "touchdown" | "diverged") || !(orbit <= 1.05 * mean);
+        let unstable =
+            matches!(outcome, "touchdown" | "diverged") || orbit.is_nan() || orbit > 1.05 * mean;
         n += 1;
         if re.abs() < BAND_PER_S {
             in_band += 1;
