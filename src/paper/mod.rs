@@ -9,6 +9,7 @@
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
 
 pub mod figures;
+pub mod realistic;
 pub mod sections;
 pub mod shell;
 pub mod table;
@@ -151,6 +152,7 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
     let (rows, campbell_pictures) = sections::rotor_modes(&run, &bg)?;
     v.extend(rows);
     v.extend(tolerance::tolerance_rows(&run)?);
+    v.extend(realistic::realistic_rows(&run)?);
     run.say("pictures");
     let mut pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
     pictures.extend(campbell_pictures);
