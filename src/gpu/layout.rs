@@ -1,9 +1,9 @@
 //! Host twins of the WGSL structs in `shaders/common.wgsl` (`GpuCase`, `GpuState`,
 //! `GpuDispatch`), once per precision. `#[repr(C)]` + bytemuck `Pod`: the derive refuses any
 //! implicit padding, so the member order is chosen to need none (reals first, then u32s, with
-//! an even count of u32s; `GpuState` ends in `_pad0` for that), and `GpuDispatch` spells its padding out. The test
-//! `tests/gpu_layout.rs` checks every member offset and struct size against naga's layout of
-//! the shader.
+//! an even count of u32s; `GpuState` ends in `_pad0` for that), and `GpuDispatch` spells its
+//! padding out. The test `tests/gpu_layout.rs` checks every member offset and struct size
+//! against naga's layout of the shader.
 
 use crate::case::Case;
 use crate::metrics::{RawMetrics, Status};
