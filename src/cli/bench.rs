@@ -89,7 +89,7 @@ fn whole_sweep(
     ));
     let _ = std::fs::remove_dir_all(&out);
     let chunk = chunk.unwrap_or(match path.gpu {
-        Some(g) => g.auto_chunk(validated.largest.0, validated.largest.1),
+        Some(g) => g.auto_chunk(validated.largest),
         None => DEFAULT_CHUNK as u64,
     });
     let opts = RunOptions {

@@ -112,9 +112,7 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         shard,
         resume: args.resume,
         chunk: args.chunk.unwrap_or(match &chosen.gpu {
-            Some(g) => g
-                .auto_chunk(validated.largest.0, validated.largest.1)
-                .min(engine::MAX_CHUNK),
+            Some(g) => g.auto_chunk(validated.largest).min(engine::MAX_CHUNK),
             None => DEFAULT_CHUNK as u64,
         }),
         quiet: args.quiet,

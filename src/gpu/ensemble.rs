@@ -114,8 +114,9 @@ trait Layout {
         trace_every: u32,
         trace_offset: u32,
         history: (u32, u32),
+        delay_offset: u32,
     ) -> Self::Case;
-    fn initial() -> Self::State;
+    fn initial(c: &Case) -> Self::State;
     fn set_band(s: &mut Self::State, centre: f64, band: f64);
     fn raw(s: &Self::State) -> Result<RawMetrics, Error>;
     fn hops(s: &Self::State) -> u32;
@@ -135,11 +136,19 @@ macro_rules! impl_layout {
                 trace_every: u32,
                 trace_offset: u32,
                 history: (u32, u32),
+                delay_offset: u32,
             ) -> Self::Case {
-                $m::GpuCase::from_case(c, ring_offset, trace_every, trace_offset, history)
+                $m::GpuCase::from_case(
+                    c,
+                    ring_offset,
+                    trace_every,
+                    trace_offset,
+                    history,
+                    delay_offset,
+                )
             }
-            fn initial() -> Self::State {
-                $m::GpuState::initial()
+            fn initial(c: &Case) -> Self::State {
+                $m::GpuState::initial(c)
             }
             fn set_band(s: &mut Self::State, centre: f64, band: f64) {
                 s.set_band(centre, band)
@@ -168,15 +177,17 @@ pub type Trace = Vec<[f64; TRACE_WIDTH]>;
 
 /// The element strides (bytes) the host assumes for the kernel's storage buffers in precision
 /// `p`: `cases` and `states` (one struct a case), `ring` (`(H, M)` a material element), `trace`
-/// and `history` (one `real` a value). `tests/gpu_layout.rs` checks them against the shader.
-pub fn buffer_strides(p: Precision) -> [(&'static str, u64); 5] {
-    fn of<L: Layout>() -> [(&'static str, u64); 5] {
+/// `history` and `delay` (one `real` a value). `tests/gpu_layout.rs` checks them against the
+/// shader.
+pub fn buffer_strides(p: Precision) -> [(&'static str, u64); 6] {
+    fn of<L: Layout>() -> [(&'static str, u64); 6] {
         [
             ("cases", std::mem::size_of::<L::Case>() as u64),
             ("states", std::mem::size_of::<L::State>() as u64),
             ("ring", 2 * L::REAL_BYTES),
             ("trace", L::REAL_BYTES),
             ("history", L::REAL_BYTES),
+            ("delay", L::REAL_BYTES),
         ]
     }
     match p {
@@ -210,8 +221,57 @@ pub fn run(
     }
 }
 
-/// Device memory of one case, by buffer (bytes): the `cases`, `states`, `ring` and `history`
-/// buffers of the kernel (the trace buffer holds one case's rows and is not per case).
+/// What sizes a case on the device: its ring, its `x_A` history and its delay line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CaseSize {
+    /// Material ring elements per bearing (`n_cells`).
+    pub n_cells: u32,
+    /// Steps of `x_A` history (step scenario; 0 otherwise).
+    pub history_steps: u32,
+    /// Delay steps `n_d` (MODEL.md §3b; the delay line holds `4 n_d` values).
+    pub n_delay: u32,
+}
+
+impl CaseSize {
+    /// Nothing: the start of a running [`CaseSize::max`].
+    pub const NONE: CaseSize = CaseSize {
+        n_cells: 0,
+        history_steps: 0,
+        n_delay: 0,
+    };
+
+    /// The size of case `c`.
+    pub fn of(c: &Case) -> Self {
+        CaseSize {
+            n_cells: c.n_cells,
+            history_steps: history_len(c),
+            n_delay: c.chain.n_delay,
+        }
+    }
+
+    /// The larger of each part (a batch sized by the result holds either case).
+    pub fn max(self, o: CaseSize) -> Self {
+        CaseSize {
+            n_cells: self.n_cells.max(o.n_cells),
+            history_steps: self.history_steps.max(o.history_steps),
+            n_delay: self.n_delay.max(o.n_delay),
+        }
+    }
+}
+
+impl Default for CaseSize {
+    /// The smallest case: the default ring of 4 elements, no history, no delay.
+    fn default() -> Self {
+        CaseSize {
+            n_cells: 4,
+            history_steps: 0,
+            n_delay: 0,
+        }
+    }
+}
+
+/// Device memory of one case, by buffer (bytes): the `cases`, `states`, `ring`, `history` and
+/// `delay` buffers of the kernel (the trace buffer holds one case's rows and is not per case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CaseBytes {
     /// `GpuCase` (parameters).
@@ -222,62 +282,74 @@ pub struct CaseBytes {
     pub ring: u64,
     /// The `x_A` history, one `real` a step (step scenario only).
     pub history: u64,
+    /// The delay line, `4 n_d` `real`s (MODEL.md §3b; 0 without a delay).
+    pub delay: u64,
 }
 
 impl CaseBytes {
     /// All buffers together.
     pub fn total(&self) -> u64 {
-        self.case + self.state + self.ring + self.history
+        self.case + self.state + self.ring + self.history + self.delay
     }
 }
 
-/// The device memory of a case with `n_cells` ring elements per bearing and `history_steps`
-/// steps of `x_A` history (0 outside the step scenario), in precision `p`.
-pub fn case_bytes(p: Precision, n_cells: u32, history_steps: u32) -> CaseBytes {
-    fn of<L: Layout>(n_cells: u32, history_steps: u32) -> CaseBytes {
+/// The device memory of a case of `size` in precision `p`.
+pub fn case_bytes(p: Precision, size: CaseSize) -> CaseBytes {
+    fn of<L: Layout>(z: CaseSize) -> CaseBytes {
         CaseBytes {
             case: std::mem::size_of::<L::Case>() as u64,
             state: std::mem::size_of::<L::State>() as u64,
-            ring: 2 * n_cells as u64 * 2 * L::REAL_BYTES,
-            history: history_steps as u64 * L::REAL_BYTES,
+            ring: 2 * z.n_cells as u64 * 2 * L::REAL_BYTES,
+            history: z.history_steps as u64 * L::REAL_BYTES,
+            delay: 4 * z.n_delay as u64 * L::REAL_BYTES,
         }
     }
     match p {
-        Precision::F32 => of::<F32>(n_cells, history_steps),
-        Precision::F64 => of::<F64>(n_cells, history_steps),
+        Precision::F32 => of::<F32>(size),
+        Precision::F64 => of::<F64>(size),
     }
 }
 
-/// The largest ring and history of `cases` (`n_cells`, history steps): the case that sizes a
-/// batch.
-pub fn largest_case(cases: &[Case]) -> (u32, u32) {
-    let cells = cases.iter().map(|c| c.n_cells).max().unwrap_or(4);
-    let history = cases.iter().map(history_len).max().unwrap_or(0);
-    (cells, history)
+/// The largest ring, history and delay line of `cases`, part by part: what sizes a batch.
+pub fn largest_case(cases: &[Case]) -> CaseSize {
+    cases
+        .iter()
+        .map(CaseSize::of)
+        .reduce(CaseSize::max)
+        .unwrap_or_default()
 }
 
-/// Most cases like the largest of (`n_cells`, `history_steps`) in one batch of precision `p`
-/// on `ctx`: every buffer within the adapter's `max_storage_buffer_binding_size` and
-/// `max_buffer_size`, all of them together within the occupancy's memory budget, the
-/// workgroups of one dispatch within `max_compute_workgroups_per_dimension`, the kernel's
-/// `u32` element offsets (ring, history) within range. At least 1 (a single case beyond the limits fails at buffer creation with the adapter's
-/// own message).
-pub fn batch_capacity(ctx: &GpuContext, p: Precision, n_cells: u32, history_steps: u32) -> u64 {
-    let bytes = case_bytes(p, n_cells, history_steps);
+/// Most cases of `size` in one batch of precision `p` on `ctx`: every buffer within the
+/// adapter's `max_storage_buffer_binding_size` and `max_buffer_size`, all of them together
+/// within the occupancy's memory budget, the workgroups of one dispatch within
+/// `max_compute_workgroups_per_dimension`, the kernel's `u32` element offsets (ring, history,
+/// delay) within range. At least 1 (a single case beyond the limits fails at buffer creation
+/// with the adapter's own message).
+pub fn batch_capacity(ctx: &GpuContext, p: Precision, size: CaseSize) -> u64 {
+    let bytes = case_bytes(p, size);
     let occ = &ctx.occupancy;
     let max_binding = ctx
         .limits
         .max_storage_buffer_binding_size
         .min(ctx.limits.max_buffer_size);
-    let by_binding = [bytes.case, bytes.state, bytes.ring, bytes.history]
-        .iter()
-        .map(|b| max_binding / b.max(&1))
-        .min()
-        .unwrap_or(1);
+    let by_binding = [
+        bytes.case,
+        bytes.state,
+        bytes.ring,
+        bytes.history,
+        bytes.delay,
+    ]
+    .iter()
+    .map(|b| max_binding / b.max(&1))
+    .min()
+    .unwrap_or(1);
     let by_budget = occ.budget_bytes / bytes.total().max(1);
     let by_dispatch =
         ctx.limits.max_compute_workgroups_per_dimension as u64 * occ.workgroup_size as u64;
-    let elements = (history_steps as u64).max(2 * n_cells as u64).max(1);
+    let elements = (size.history_steps as u64)
+        .max(2 * size.n_cells as u64)
+        .max(4 * size.n_delay as u64)
+        .max(1);
     let by_offsets = u32::MAX as u64 / elements;
     by_binding
         .min(by_budget)
@@ -293,8 +365,8 @@ fn run_layout<L: Layout>(
     k_steps: u32,
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
-    let (n_cells, history) = largest_case(cases);
-    let cap = batch_capacity(ctx, p, n_cells, history) as usize;
+    let size = largest_case(cases);
+    let cap = batch_capacity(ctx, p, size) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;
     for (b, chunk) in cases.chunks(cap).enumerate() {
@@ -314,7 +386,7 @@ fn run_layout<L: Layout>(
         sizing: crate::backend::DeviceSizing {
             workgroup_size: ctx.occupancy.workgroup_size,
             batch: cap.min(cases.len()) as u64,
-            bytes_per_case: case_bytes(p, n_cells, history).total(),
+            bytes_per_case: case_bytes(p, size).total(),
         },
     })
 }
@@ -377,7 +449,7 @@ fn upload<L: Layout>(
 ) -> Result<(Buffers, Vec<usize>), Error> {
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
-    let (mut ring_len, mut history_total) = (0u64, 0u64);
+    let (mut ring_len, mut history_total, mut delay_total) = (0u64, 0u64, 0u64);
     let mut gpu_cases = Vec::with_capacity(cases.len());
     let mut ring_offsets = Vec::with_capacity(cases.len());
     let trace_rows = trace
@@ -389,7 +461,15 @@ fn upload<L: Layout>(
             _ => (0, 0),
         };
         let history = (history_total as u32, history_len(c));
-        gpu_cases.push(L::case(c, ring_len as u32, every, offset, history));
+        gpu_cases.push(L::case(
+            c,
+            ring_len as u32,
+            every,
+            offset,
+            history,
+            delay_total as u32,
+        ));
+        delay_total += 4 * c.chain.n_delay as u64;
         ring_offsets.push(ring_len as usize);
         ring_len += 2 * c.n_cells as u64;
         history_total += history.1 as u64;
@@ -412,7 +492,7 @@ fn upload<L: Layout>(
             mapped_at_creation: false,
         })
     };
-    let initial: Vec<L::State> = cases.iter().map(|_| L::initial()).collect();
+    let initial: Vec<L::State> = cases.iter().map(L::initial).collect();
     let dispatch = GpuDispatch {
         n_cases: cases.len() as u32,
         k_steps,
@@ -432,7 +512,9 @@ fn upload<L: Layout>(
     );
     let dispatch = init("dispatch", bytemuck::bytes_of(&dispatch), uniform);
     let history = zeroed("x_a history", history_total, wgpu::BufferUsages::STORAGE);
-    let order = [&cases, &states, &ring, &trace, &dispatch, &history];
+    // the delay lines (MODEL.md §3b), 4 n_d values a case, zero-initialised (no input yet)
+    let delay = zeroed("delay lines", delay_total, wgpu::BufferUsages::STORAGE);
+    let order = [&cases, &states, &ring, &trace, &dispatch, &history, &delay];
     let entries: Vec<wgpu::BindGroupEntry> = order
         .iter()
         .enumerate()

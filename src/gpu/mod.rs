@@ -40,11 +40,11 @@ impl GpuBackend {
         })
     }
 
-    /// Cases per chunk for a sweep whose largest case has `n_cells` ring elements and
-    /// `history_steps` steps of `x_A` history: one batch that fits the adapter's limits and the
-    /// memory budget ([`ensemble::batch_capacity`]), at most the occupancy's `max_batch`.
-    pub fn auto_chunk(&self, n_cells: u32, history_steps: u32) -> u64 {
-        let cap = ensemble::batch_capacity(&self.ctx, self.precision, n_cells, history_steps);
+    /// Cases per chunk for a sweep whose largest case (ring, `x_A` history, delay line) is
+    /// `largest`: one batch that fits the adapter's limits and the memory budget
+    /// ([`ensemble::batch_capacity`]), at most the occupancy's `max_batch`.
+    pub fn auto_chunk(&self, largest: ensemble::CaseSize) -> u64 {
+        let cap = ensemble::batch_capacity(&self.ctx, self.precision, largest);
         cap.min(self.ctx.occupancy.max_batch).max(1)
     }
 }

@@ -94,9 +94,9 @@ pub struct Validated {
     pub range_case_steps: u64,
     /// The cases this run covers.
     pub range: Range<u64>,
-    /// The largest ring (`n_cells`) and `x_A` history (steps; step scenario) of the cases in
-    /// `range`: what sizes a GPU chunk.
-    pub largest: (u32, u32),
+    /// The largest ring, `x_A` history and delay line of the cases in `range`, part by part:
+    /// what sizes a GPU chunk.
+    pub largest: crate::gpu::ensemble::CaseSize,
 }
 
 /// FNV-1a 64.
@@ -225,7 +225,8 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
     for c in &plan.constraints {
         h.write(format!("constraint {}\n", c.describe()).as_bytes());
     }
-    let (mut all, mut inside, mut largest) = (0u64, 0u64, (0u32, 0u32));
+    let (mut all, mut inside) = (0u64, 0u64);
+    let mut largest = crate::gpu::ensemble::CaseSize::NONE;
     for i in 0..plan.n_cases {
         let (p, c) = resolve_case(plan, i)?;
         h.write(join(&case_fields(i, &p, &c)).as_bytes());
@@ -239,7 +240,7 @@ pub fn validate(plan: &Plan, range: Range<u64>) -> Result<Validated, Error> {
         all += c.n_steps as u64;
         if range.contains(&i) {
             inside += c.n_steps as u64;
-            largest = largest.max(crate::gpu::ensemble::largest_case(std::slice::from_ref(&c)));
+            largest = largest.max(crate::gpu::ensemble::CaseSize::of(&c));
         }
     }
     Ok(Validated {
