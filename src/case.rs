@@ -193,21 +193,8 @@ impl CaseParams {
     pub fn resolve(&self) -> Result<Case, Error> {
         params::check_all(self)?;
         let (i0, i_sat, g0, dt) = (self.i0_a, self.i_sat_a, self.g0_m, self.dt_s);
-        if i_sat < i0 {
-            return Err(Error::param(
-                "i_sat_a",
-                i_sat,
-                format!(">= the bias current i0_a = {i0} A"),
-            ));
-        }
-        let clearance = self.clearance_m.unwrap_or(g0 - 10e-6);
-        if !(clearance > 0.0 && clearance <= g0) {
-            return Err(Error::param(
-                "clearance_m",
-                clearance,
-                format!("in (0, g0_m = {g0} m] (the retainer sits inside the air gap)"),
-            ));
-        }
+        self.check_currents()?;
+        let clearance = self.clearance()?;
         let t_end = self.t_end_s.unwrap_or(match self.scenario {
             Scenario::Step => 0.4,
             Scenario::Unbalance => 0.5,
@@ -310,6 +297,76 @@ impl CaseParams {
     }
 }
 
+impl CaseParams {
+    /// `i_sat_a >= i0_a`. The error names the one of the two that is not at its default
+    /// (`i_sat_a` when both are set): `--i0 20` blames `i0_a`, `--i-sat 2` blames `i_sat_a`.
+    fn check_currents(&self) -> Result<(), Error> {
+        let (i0, i_sat) = (self.i0_a, self.i_sat_a);
+        if i_sat >= i0 {
+            return Ok(());
+        }
+        let (short, default) = (params::short, PdController::default());
+        if i_sat == default.i_sat_a && i0 != default.i0_a {
+            return Err(Error::param(
+                "i0_a",
+                short(i0),
+                format!(
+                    "<= the amplifier limit i_sat_a = {} A (raise i_sat_a with it)",
+                    short(i_sat)
+                ),
+            ));
+        }
+        Err(Error::param(
+            "i_sat_a",
+            short(i_sat),
+            format!(">= the bias current i0_a = {} A", short(i0)),
+        ))
+    }
+
+    /// The touchdown clearance: `clearance_m`, or its default `g0_m - 10 µm`; within
+    /// `clearance_m`'s own range and `<= g0_m`. A failing default is reported on `g0_m`, the
+    /// parameter that was set, with the fix (`clearance_m` was never given).
+    fn clearance(&self) -> Result<f64, Error> {
+        let (g0, short) = (self.g0_m, params::short);
+        let own = params::spec("clearance_m").map(|s| s.limit);
+        let lo = match own.map(|l| l.lo) {
+            Some(params::End::Incl(a)) => a,
+            _ => 0.0,
+        };
+        match self.clearance_m {
+            Some(c) if c > g0 => Err(Error::param(
+                "clearance_m",
+                short(c),
+                format!(
+                    "<= g0_m = {} m (the retainer sits inside the air gap)",
+                    short(g0)
+                ),
+            )),
+            Some(c) => Ok(c),
+            None => {
+                let c = g0 - DEFAULT_CLEARANCE_MARGIN_M;
+                if own.is_some_and(|l| l.contains(c)) {
+                    return Ok(c);
+                }
+                Err(Error::param(
+                    "g0_m",
+                    short(g0),
+                    format!(
+                        ">= {} m while clearance_m is left to its default g0_m - 10 µm (here {} m; the retainer needs a gap of at least {} m inside the air gap): raise g0_m, or give clearance_m in [{}, g0_m] m",
+                        short(((lo + DEFAULT_CLEARANCE_MARGIN_M) * 1e12).round() / 1e12),
+                        short(c),
+                        short(lo),
+                        short(lo)
+                    ),
+                ))
+            }
+        }
+    }
+}
+
+/// The default clearance is `g0_m` less this (m): 10 µm.
+pub const DEFAULT_CLEARANCE_MARGIN_M: f64 = 10e-6;
+
 /// `t/dt` as an integer step count; refuses when it is not within 1e-6 of an integer.
 fn steps_in(name: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
     let ratio = t / dt;
@@ -343,8 +400,9 @@ pub struct Case {
     pub magnet: Electromagnet,
     /// Rotor material law.
     pub material: Material,
-    /// Relative permeability of the linearised material (-): the linear model's mu_r, also
-    /// for a Jiles–Atherton case (paper Sec. 5.1).
+    /// Relative permeability of the linear material (-), `B = mu0 mu_r H` (paper Sec. 5.1);
+    /// carried by a Jiles–Atherton case too, which never reads it (its linear analysis takes
+    /// chords of the JA loop).
     pub mu_r: f64,
     /// Spin speed (rpm).
     pub rpm: f64,

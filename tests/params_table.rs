@@ -26,7 +26,7 @@ fn samples(name: &str) -> [&'static str; 2] {
         "balance_grade_mm_s" => ["2.5", "16.0"],
         "beta" => ["0.8", "0.85"],
         "height_m" => ["0.5", "0.7"],
-        "material" => ["\"linear\"", "\"ja\""],
+        "material" => ["\"ja\"", "\"linear\""], // linear last: [base] mu_r needs a linear case
         "mu_r" => ["20.0", "30.0"],
         "n_cells" => ["8", "16"],
         "clearance_m" => ["0.5e-3", "0.6e-3"],

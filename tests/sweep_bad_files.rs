@@ -77,12 +77,12 @@ fn cases() -> Vec<(&'static str, String, Vec<&'static str>)> {
         (
             "out-of-range value in [base]",
             format!("{HEAD}[base]\ntau_d_s = -1.0\n"),
-            vec!["line 3", "tau_d_s", "> 0"],
+            vec!["line 3", "tau_d_s", "in [1e-9, 1000]"],
         ),
         (
             "out-of-range value on an axis",
             format!("{HEAD}[[axis]]\nparam = \"beta\"\nvalues = [0.5, 1.2]\n"),
-            vec!["line 2", "beta", "case 1", "(0, 1)"],
+            vec!["line 2", "beta", "case 1", "(0, 0.999]"],
         ),
         (
             "n_cells not a multiple of 4",

@@ -329,7 +329,7 @@ fn bad_tolerance_tables_exit_2_and_write_nothing() {
             format!(
                 "{head}[uncertain]\nmethod = \"lhs\"\nsamples = 64\nseed = 1\ntau_d_s = {{ dist = \"uniform\", half_width = 1.0 }}\n"
             ),
-            vec!["[uncertain] tau_d_s", "sample", "> 0"],
+            vec!["[uncertain] tau_d_s", "sample", "in [1e-9, 1000]"],
         ),
     ];
     for (what, text, want) in cases {

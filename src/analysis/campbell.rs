@@ -67,6 +67,9 @@ pub struct SpeedPoint {
     pub modes: Vec<Mode>,
     /// Real (non-oscillating) eigenvalues (1/s).
     pub real_eig_per_s: Vec<f64>,
+    /// Whether the eigenvalues were found ([`crate::analysis::linear::eigenvalues`], bounded
+    /// iterations): an unsolved speed has no modes.
+    pub solved: bool,
 }
 
 /// A crossing of the synchronous line.
@@ -119,7 +122,14 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
     let omega = rpm_to_rad_s(rpm);
     let model = Model::new(case, small_signal_gains(case), omega, 2);
     let a = model.a(None);
-    let eig: Vec<Complex<f64>> = a.clone().complex_eigenvalues().iter().copied().collect();
+    let Some(eig) = crate::analysis::linear::eigenvalues(a.clone()) else {
+        return SpeedPoint {
+            rpm,
+            modes: Vec::new(),
+            real_eig_per_s: Vec::new(),
+            solved: false,
+        };
+    };
     let (r_a, r_b) = (case.rotor.a_m, case.rotor.b_m);
     // |Im| <= 1e-9 |lambda|: a real eigenvalue (a repeated real pair may come out of the QR
     // iteration with an Im of rounding size)
@@ -177,6 +187,7 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
         rpm,
         modes,
         real_eig_per_s,
+        solved: true,
     }
 }
 

@@ -74,6 +74,21 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         ))
     })?;
     let (c, files) = crate::plot::campbell::write_campbell(&args.out, &case, &rpms, frame)?;
+    let unsolved: Vec<String> = c
+        .points
+        .iter()
+        .filter(|p| !p.solved)
+        .map(|p| fmt_f64(p.rpm))
+        .collect();
+    if !unsolved.is_empty() {
+        eprintln!(
+            "warning: the eigenvalues were not found (a non-finite model or no convergence in {} QR sweeps) at {} of {} speeds, which have no modes: {} rpm",
+            crate::analysis::linear::MAX_SCHUR_ITERATIONS,
+            unsolved.len(),
+            c.points.len(),
+            unsolved.join(", ")
+        );
+    }
     for k in &c.criticals {
         println!(
             "critical speed: {} rpm ({} whirl mode {}, {} Hz, damping ratio {})",

@@ -3,7 +3,7 @@
 //! ...), with the entry's unit, default and range as help. Every flag left out keeps the
 //! MODEL.md default; validation happens in [`crate::case::CaseParams::resolve`].
 
-use crate::case::{CaseParams, Scenario};
+use crate::case::{CaseParams, MaterialKind, Scenario};
 use crate::error::Error;
 use crate::sweep::params::{PARAMS, ParamSpec};
 use clap::{Arg, ArgMatches, Command};
@@ -29,7 +29,28 @@ impl CaseArgs {
                 Error::param(spec.name, text, allowed)
             })?;
         }
+        self.refuse_unused(&p)?;
         Ok(p)
+    }
+
+    /// A flag this case would ignore is refused rather than dropped (issue 16): `--t-step` and
+    /// `--force` with `--scenario unbalance` (the step never comes), `--mu-r` with Jiles–Atherton
+    /// material (only `--material linear` reads it; the linear analysis of a JA case uses its
+    /// own chords).
+    fn refuse_unused(&self, p: &CaseParams) -> Result<(), Error> {
+        for (spec, _) in &self.given {
+            let why = match spec.name {
+                "t_step_s" | "force_n" if p.scenario == Scenario::Unbalance => {
+                    "sets the force step of --scenario step; an unbalance case never steps: drop it, or use --scenario step"
+                }
+                "mu_r" if p.material == MaterialKind::Ja => {
+                    "sets the permeability of --material linear only; this case is Jiles–Atherton (--material ja, the default), which never reads it: add --material linear, or drop it"
+                }
+                _ => continue,
+            };
+            return Err(Error::Input(format!("{} {why}", spec.flag)));
+        }
+        Ok(())
     }
 }
 
@@ -93,10 +114,12 @@ mod tests {
             } else {
                 "8"
             };
-            let m = cmd
-                .clone()
-                .try_get_matches_from(["t", spec.flag, v])
-                .unwrap();
+            // --mu-r is read by linear material only (a ja case refuses it)
+            let mut args = vec!["t", spec.flag, v];
+            if spec.name == "mu_r" {
+                args.extend(["--material", "linear"]);
+            }
+            let m = cmd.clone().try_get_matches_from(args).unwrap();
             let p = CaseArgs::from_arg_matches(&m).unwrap().params().unwrap();
             let got = (spec.raw)(&p).unwrap();
             println!("{} {v} -> {:?}", spec.flag, got);

@@ -28,9 +28,9 @@
 //! max = 8.0
 //! ```
 
-use super::params::{self, ParamSpec};
+use super::params::{self, ParamSpec, Value};
 use super::plan::{Axis, Combine, Plan, PlanAxis};
-use crate::case::{CaseParams, Scenario};
+use crate::case::{CaseParams, MaterialKind, Scenario};
 use crate::error::Error;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -197,6 +197,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     let linear = raw.linear.unwrap_or(true);
     let speed_range = cx.speed_range(&raw, linear)?;
     let (uncertain, constraints) = cx.tolerance(&raw, linear)?;
+    cx.unused(scenario, &base, &base_keys, &axes, uncertain.as_ref())?;
     let samples = uncertain.as_ref().map_or(1, |u| u.samples);
     let n_cases = cx.case_count(&axes, combine, samples)?;
     let (pictures, scatters) = cx.pictures(&raw, &axes, combine, scenario, uncertain.as_ref())?;
@@ -458,6 +459,14 @@ impl Cx<'_> {
                 );
             }
             (Some(0), false) => return fail("empty axis (range.steps = 0); must be >= 1".into()),
+            (Some(1), false) if rr.stop != rr.start => {
+                return fail(format!(
+                    "range.steps = 1 is the single point start = {}: stop = {} would be ignored; write values = [{}], or steps >= 2 for both ends",
+                    params::short(rr.start),
+                    params::short(rr.stop),
+                    params::short(rr.start)
+                ));
+            }
             (Some(s), false) => s,
         };
         Ok(Axis::Range {
@@ -528,6 +537,48 @@ impl Cx<'_> {
             n: rr.n,
             seed: rr.seed,
         })
+    }
+
+    /// Refuses a parameter that no case of the sweep would use (issue 16): `t_step_s` and
+    /// `force_n` with `scenario = "unbalance"` (the step never comes), `mu_r` when no case has
+    /// `material = "linear"` (Jiles–Atherton cases and their linear analysis never read it).
+    fn unused(
+        &self,
+        scenario: Scenario,
+        base: &CaseParams,
+        base_keys: &BaseKeys,
+        axes: &[PlanAxis],
+        uncertain: Option<&super::uncertain::Uncertain>,
+    ) -> Result<(), Error> {
+        let given = base_keys
+            .iter()
+            .map(|&(n, l)| (n, l, "[base]"))
+            .chain(axes.iter().map(|a| (a.param, a.line, "[[axis]]")))
+            .chain(
+                uncertain
+                    .into_iter()
+                    .flat_map(|u| u.params.iter().map(|p| (p.param, p.line, "[uncertain]"))),
+            );
+        let material_axis = axes.iter().find(|a| a.param == "material");
+        let any_linear = match material_axis {
+            Some(a) => {
+                (0..a.axis.len()).any(|k| a.axis.value(k) == Value::Material(MaterialKind::Linear))
+            }
+            None => base.material == MaterialKind::Linear,
+        };
+        for (name, line, table) in given {
+            let why = match name {
+                "t_step_s" | "force_n" if scenario == Scenario::Unbalance => {
+                    "is the force step of scenario = \"step\"; an unbalance case never steps: remove it, or use scenario = \"step\""
+                }
+                "mu_r" if !any_linear => {
+                    "is the permeability of material = \"linear\" only, and every case here is \"ja\" (Jiles–Atherton, whose linear analysis uses its own chords): remove it, or add material = \"linear\" to [base] or a material axis"
+                }
+                _ => continue,
+            };
+            return Err(self.err(line, format!("{table} {name} {why}")));
+        }
+        Ok(())
     }
 
     /// The number of cases: design points times the `[uncertain]` samples (zip: axes of equal

@@ -69,7 +69,7 @@ pub const AXIS_DOCS: [(&str, &str); 4] = [
     ),
     (
         "range",
-        "`{ start, stop, steps, log }`: `steps` points (>= 1, both ends included; not with lhs) from `start` to `stop` (finite); point k = start + k (stop - start) / (steps - 1), computed in decimal from the written numbers when that terminates (so it prints as written, 0.8), else in binary; `log = true` (start, stop > 0) spaces them geometrically. Not for `material`",
+        "`{ start, stop, steps, log }`: `steps` points (>= 1, both ends included; 1 only with stop = start; not with lhs) from `start` to `stop` (finite); point k = start + k (stop - start) / (steps - 1), computed in decimal from the written numbers when that terminates (so it prints as written, 0.8), else in binary; `log = true` (start, stop > 0) spaces them geometrically. Not for `material`",
     ),
     (
         "values",
@@ -423,10 +423,14 @@ fn params_section(s: &mut String) {
         ));
     }
     s.push_str(
-        "\nRules between parameters: `i_sat_a >= i0_a`; `0 < clearance_m <= g0_m` (an explicit \
-         `clearance_m` wins over the default g0_m - 10e-6 and stays fixed while `g0_m` varies); \
+        "\nRules between parameters: `i_sat_a >= i0_a` (the error names the one not at its \
+         default); `clearance_m <= g0_m` (an explicit `clearance_m` wins over the default \
+         g0_m - 10e-6 and stays fixed while `g0_m` varies; the default must itself be in \
+         `clearance_m`'s range, so g0_m >= 1.01e-5 without an explicit `clearance_m`); \
          `t_step_s < t_end_s`; `t_end_s` and `t_step_s` whole numbers of `dt_s` (within 1e-6), \
-         at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1).\n\n",
+         at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1). \
+         A parameter no case would read is refused: `t_step_s` and `force_n` with \
+         `scenario = \"unbalance\"`, `mu_r` when no case has `material = \"linear\"`.\n\n",
     );
 }
 

@@ -65,6 +65,16 @@ impl Value {
     }
 }
 
+/// A number in the short form of messages: plain in [1e-3, 1e6) (`0.0008`, `12039`), else in
+/// exponent form (`1e300`, `5e-6`), always the shortest text that reads back as `x`.
+pub fn short(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// One end of a validity range.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum End {
@@ -100,9 +110,11 @@ const fn limit(lo: End, hi: End, why: &'static str) -> Limit {
 const fn any(why: &'static str) -> Limit {
     limit(End::Free, End::Free, why)
 }
+#[allow(dead_code)] // kept for new entries
 const fn positive(why: &'static str) -> Limit {
     limit(End::Excl(0.0), End::Free, why)
 }
+#[allow(dead_code)] // kept for new entries
 const fn non_negative(why: &'static str) -> Limit {
     limit(End::Incl(0.0), End::Free, why)
 }
@@ -110,13 +122,7 @@ const fn non_negative(why: &'static str) -> Limit {
 impl Limit {
     /// The allowed values in words: `> 0`, `>= 1`, `in (0, 1)`, `a multiple of 4 in [4, 64]`.
     pub fn allowed(&self) -> String {
-        let f = |x: f64| {
-            if x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
-                format!("{x:e}")
-            } else {
-                format!("{x}")
-            }
-        };
+        let f = short;
         let range = match (self.lo, self.hi) {
             (End::Free, End::Free) => "a finite number".to_string(),
             (End::Excl(a), End::Free) => format!("> {}", f(a)),
@@ -167,7 +173,7 @@ impl Limit {
         } else {
             Err(Error::param(
                 name,
-                x,
+                short(x),
                 format!("{} ({})", self.allowed(), self.why),
             ))
         }
@@ -249,8 +255,15 @@ impl Field for u32 {
     }
     fn put(&mut self, v: Value, name: &str) -> Result<(), String> {
         let x = number(v, name)?;
-        if !(x.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&x)) {
-            return Err(format!("{name} = {x}: must be a whole number"));
+        if x.fract() != 0.0 || !x.is_finite() {
+            return Err(format!("{name} = {}: must be a whole number", short(x)));
+        }
+        if !(0.0..=u32::MAX as f64).contains(&x) {
+            // a whole number out of any u32: say the parameter's own range
+            let allowed = spec(name).map_or("a whole number".to_string(), |s| {
+                format!("{} ({})", s.limit.allowed(), s.limit.why)
+            });
+            return Err(format!("{name} = {}: must be {allowed}", short(x)));
         }
         *self = x as u32;
         Ok(())
@@ -346,28 +359,28 @@ param_table! {
     p_a_per_m: f64 {
         flag: "--p", value: "A_PER_M", unit: "A/m",
         doc: "Proportional gain P of the PD controllers", default: "12039 (Table 5)",
-        limit: any("any sign: a negative gain is a valid, unstable design"),
+        limit: limit(End::Incl(-1e9), End::Incl(1e9), "any sign: a negative gain is a valid, unstable design; 1e9 A/m (1 A per nm, 10^5 times the paper's) saturates the amplifier at any displacement, and keeps the f32 kernel's P x finite"),
         label: ("P gain (A/m)", 1.0),
         resolved: |p, c| c.ctrl.p_a_per_m,
     },
     d_as_per_m: f64 {
         flag: "--d", value: "AS_PER_M", unit: "A s/m",
         doc: "Derivative gain D of the PD controllers", default: "111 (Table 5)",
-        limit: any("any sign: a negative gain is a valid, unstable design"),
+        limit: limit(End::Incl(-1e7), End::Incl(1e7), "any sign: a negative gain is a valid, unstable design; 1e7 A s/m is 10^5 times the paper's"),
         label: ("D gain (A·s/m)", 1.0),
         resolved: |p, c| c.ctrl.d_as_per_m,
     },
     tau_d_s: f64 {
         flag: "--tau-d", value: "S", unit: "s",
         doc: "Time constant of the derivative filter", default: "3.3e-3 (Table 5)",
-        limit: positive("the filter divides by it"),
+        limit: limit(End::Incl(1e-9), End::Incl(1e3), "the filter divides by it; from 1 ns (the shortest dt_s) to 1000 s (longer than any run)"),
         label: ("derivative filter τ_d (ms)", 1e3),
         resolved: |p, c| c.ctrl.tau_d_s,
     },
     i0_a: f64 {
         flag: "--i0", value: "A", unit: "A",
         doc: "Bias current of every coil", default: "2.5 (Table 5)",
-        limit: non_negative("a coil current is a magnitude; i_sat_a must be >= it"),
+        limit: limit(End::Incl(0.0), End::Incl(1e4), "a coil current is a magnitude, at most 10 kA (10^3 times the paper's amplifier); i_sat_a must be >= it"),
         label: ("bias current i_0 (A)", 1.0),
         resolved: |p, c| c.ctrl.i0_a,
     },
@@ -375,7 +388,7 @@ param_table! {
         flag: "--i-sat", value: "A", unit: "A",
         doc: "Amplifier limit: coil currents are clamped to [0, i_sat_a]; must be >= i0_a",
         default: "10 (Table 5)",
-        limit: positive("the amplifier must pass the bias current"),
+        limit: limit(End::Incl(1e-3), End::Incl(1e4), "the amplifier must pass the bias current; from 1 mA to 10 kA, as i0_a"),
         label: ("saturation current i_sat (A)", 1.0),
         resolved: |p, c| c.ctrl.i_sat_a,
     },
@@ -383,7 +396,7 @@ param_table! {
         flag: "--force", value: "N", unit: "N",
         doc: "Step force along x at the centre of mass (step scenario only)",
         default: "100",
-        limit: any("any sign: the direction of the step"),
+        limit: limit(End::Incl(-1e7), End::Incl(1e7), "any sign: the direction of the step; 10 MN is 10^5 times the paper's largest step"),
         label: ("step force (N)", 1.0),
         resolved: |p, c| c.force_n,
     },
@@ -391,7 +404,7 @@ param_table! {
         flag: "--t-step", value: "S", unit: "s",
         doc: "Time of the force step; must be < t_end_s and a whole number of dt_s",
         default: "0.010",
-        limit: non_negative("a time from the start of the run"),
+        limit: limit(End::Incl(0.0), End::Incl(1e5), "a time from the start of the run, at most the longest t_end_s"),
         label: ("step time (s)", 1.0),
         resolved: |p, c| c.t_step_s,
     },
@@ -399,21 +412,21 @@ param_table! {
         flag: "--rpm", value: "R", unit: "rpm",
         doc: "Spin speed; at most one ring hop per time step",
         default: "0 (step); 18000 (unbalance, paper rotor) or the rotor's maximum speed (unbalance with beta set)",
-        limit: non_negative("the rotor turns one way, from +x towards +y"),
+        limit: limit(End::Incl(0.0), End::Incl(1e6), "the rotor turns one way, from +x towards +y; 1e6 rpm is some 30 times the burst speed of every rotor of the sizing (at most about 27,000 rpm, eq. 5)"),
         label: ("speed (rpm)", 1.0),
         resolved: |p, c| c.rpm,
     },
     unbalance_scale: f64 {
         flag: "--unbalance-scale", value: "X", unit: "-",
         doc: "Multiplier of the unbalance forces", default: "1",
-        limit: non_negative("a multiplier of the ISO 1940 unbalance"),
+        limit: limit(End::Incl(0.0), End::Incl(1e6), "a multiplier of the ISO 1940 unbalance, at most 1e6 (beyond any grade)"),
         label: ("unbalance scale (-)", 1.0),
         resolved: |p, c| c.unbalance_scale,
     },
     balance_grade_mm_s: f64 {
         flag: "--balance-grade", value: "MM_S", unit: "mm/s",
         doc: "ISO 1940 balance grade G of the rotor", default: "6.3",
-        limit: non_negative("a grade is a speed magnitude"),
+        limit: limit(End::Incl(0.0), End::Incl(4000.0), "a grade is a speed magnitude; ISO 1940 grades end at G 4000"),
         label: ("balance grade G (mm/s)", 1.0),
         resolved: |p, c| p.balance_grade_mm_s,
     },
@@ -421,14 +434,14 @@ param_table! {
         flag: "--beta", value: "B", unit: "-",
         doc: "Radius ratio r_i/r_o of the flywheel; when set, h comes from eq. (8) unless height_m is set",
         default: "0.9 (paper rotor, h = 0.6 m)",
-        limit: limit(End::Excl(0.0), End::Excl(1.0), "an annulus: 0 < r_i < r_o"),
+        limit: limit(End::Excl(0.0), End::Incl(0.999), "an annulus: 0 < r_i < r_o; at 0.999 eq. (8) already asks for a 52 m tall rotor (h grows as 1 / (1 - beta^4))"),
         label: ("β = r_i / r_o (-)", 1.0),
         resolved: |p, c| c.design.beta,
     },
     height_m: Option<f64> {
         flag: "--height", value: "M", unit: "m",
         doc: "Flywheel height h", default: "0.600 (paper rotor); eq. (8) when beta is set",
-        limit: positive("a length"),
+        limit: limit(End::Incl(1e-3), End::Incl(100.0), "a length, from 1 mm to 100 m (the rotor's radius is 150 mm)"),
         label: ("height h (mm)", 1e3),
         resolved: |p, c| c.design.h_m,
     },
@@ -442,9 +455,9 @@ param_table! {
     },
     mu_r: f64 {
         flag: "--mu-r", value: "MU_R", unit: "-",
-        doc: "Relative permeability of the linear material (also the linear analysis's mu_r)",
+        doc: "Relative permeability of the linear material (B = mu0 mu_r H), in its time step and its linear analysis; ja cases never read it",
         default: "13",
-        limit: limit(End::Incl(1.0), End::Free, "the rotor is iron, not diamagnetic"),
+        limit: limit(End::Incl(1.0), End::Incl(1e6), "the rotor is iron, not diamagnetic; 1e6 is about the most permeable alloy's"),
         label: ("linear μ_r (-)", 1.0),
         resolved: |p, c| p.mu_r,
     },
@@ -465,7 +478,7 @@ param_table! {
         flag: "--clearance", value: "M", unit: "m",
         doc: "Touchdown (retainer) clearance; must be <= g0_m. Given explicitly it stays fixed while g0_m varies (it wins over the default)",
         default: "g0_m - 10e-6",
-        limit: positive("a gap"),
+        limit: limit(End::Incl(1e-7), End::Incl(0.1), "a gap of at least 0.1 µm (a smaller one rounds to 0 in the f32 kernel) and at most the largest g0_m"),
         label: ("clearance (mm)", 1e3),
         resolved: |p, c| c.clearance_m,
     },
@@ -473,28 +486,28 @@ param_table! {
         flag: "--t-end", value: "S", unit: "s",
         doc: "Simulated time; a whole number of dt_s, at most 2^31 steps",
         default: "0.4 (step) or 0.5 (unbalance)",
-        limit: positive("a run of at least one step"),
+        limit: limit(End::Excl(0.0), End::Incl(1e5), "a run of at least one step, at most 1e5 s (about 28 hours)"),
         label: ("t_end (s)", 1.0),
         resolved: |p, c| c.t_end_s,
     },
     dt_s: f64 {
         flag: "--dt", value: "S", unit: "s",
         doc: "Time step of the RK4 integration", default: "1e-5",
-        limit: positive("time runs forward"),
+        limit: limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales: a longer RK4 step only diverges)"),
         label: ("time step dt (µs)", 1e6),
         resolved: |p, c| c.dt_s,
     },
     g0_m: f64 {
         flag: "--g0", value: "M", unit: "m",
         doc: "Nominal air gap g0 of the electromagnets", default: "0.8e-3 (Table 3)",
-        limit: positive("the load line divides by the gap"),
+        limit: limit(End::Incl(1e-6), End::Incl(0.1), "the load line divides by the gap; from 1 µm to 100 mm (2/3 of the rotor's radius)"),
         label: ("nominal gap g_0 (mm)", 1e3),
         resolved: |p, c| c.magnet.g0_m,
     },
     turns: f64 {
         flag: "--turns", value: "N", unit: "-",
         doc: "Turns N per electromagnet", default: "174 (Table 3)",
-        limit: positive("a coil with no turns has no field"),
+        limit: limit(End::Incl(1.0), End::Incl(1e5), "at least one turn, at most 1e5 (the paper's coil has 174): far above, the load line's N^2 A_p mu0 overflows f32 on the GPU (and f64 from about 1e154 turns)"),
         label: ("coil turns N (-)", 1.0),
         resolved: |p, c| c.magnet.turns,
     },
@@ -516,21 +529,21 @@ param_table! {
     ja_a_a_per_m: f64 {
         flag: "--ja-a", value: "A_PER_M", unit: "A/m",
         doc: "Jiles-Atherton Langevin shape parameter a", default: "9.94e4 (Table 6)",
-        limit: positive("L(H_eff / a) divides by it"),
+        limit: limit(End::Incl(100.0), End::Incl(1e8), "L(H_eff / a) divides by it; from 100 A/m (below, the loop is nearly a step and the load-line solves of the paper's bearing start failing) to 1e8 A/m (the paper's is 9.94e4)"),
         label: ("JA a (kA/m)", 1e-3),
         resolved: |p, c| p.ja_a_a_per_m,
     },
     ja_k_a_per_m: f64 {
         flag: "--ja-k", value: "A_PER_M", unit: "A/m",
         doc: "Jiles-Atherton pinning coefficient k", default: "5.16e4 (Table 6)",
-        limit: positive("eq. (19) divides by it"),
+        limit: limit(End::Incl(100.0), End::Incl(1e8), "eq. (19) divides by it; from 100 A/m (below, the load-line solves of the paper's bearing start failing) to 1e8 A/m (the paper's is 5.16e4)"),
         label: ("JA k (kA/m)", 1e-3),
         resolved: |p, c| p.ja_k_a_per_m,
     },
     ja_ms_a_per_m: f64 {
         flag: "--ja-ms", value: "A_PER_M", unit: "A/m",
         doc: "Jiles-Atherton saturation magnetisation M_s", default: "2.02e6 (Table 6)",
-        limit: positive("a magnetisation magnitude"),
+        limit: limit(End::Incl(1e3), End::Incl(1e7), "a magnetisation magnitude; 1e7 A/m (mu0 M_s = 12.6 T) is over five times any ferromagnet's"),
         label: ("JA M_s (MA/m)", 1e-6),
         resolved: |p, c| p.ja_ms_a_per_m,
     },
@@ -538,14 +551,14 @@ param_table! {
         flag: "--a-p", value: "M2", unit: "m^2",
         doc: "Pole area A_p of an electromagnet (force A_p B^2 / mu0, eq. 23)",
         default: "2010e-6 (Table 3)",
-        limit: positive("an area; zero area has no force"),
+        limit: limit(End::Incl(1e-8), End::Incl(1.0), "an area, from 0.01 mm^2 to 1 m^2 (the whole outer surface of the paper's rotor is 0.57 m^2)"),
         label: ("pole area A_p (mm²)", 1e6),
         resolved: |p, c| c.magnet.a_p_m2,
     },
     l_r_m: f64 {
         flag: "--l-r", value: "M", unit: "m",
         doc: "Flux path length l_r in the rotor (load line eq. 17)", default: "36e-3 (Table 3)",
-        limit: non_negative("lambda = l_r / (2 g) >= 0 keeps the load-line residual increasing in H"),
+        limit: limit(End::Incl(0.0), End::Incl(10.0), "lambda = l_r / (2 g) >= 0 keeps the load-line residual increasing in H; at most 10 m"),
         label: ("rotor path l_r (mm)", 1e3),
         resolved: |p, c| c.magnet.l_r_m,
     },
@@ -767,15 +780,19 @@ mod tests {
     #[test]
     fn limits_say_what_they_check() {
         let beta = spec("beta").unwrap().limit;
-        assert_eq!(beta.allowed(), "in (0, 1)");
+        assert_eq!(beta.allowed(), "in (0, 0.999]");
         assert!(beta.contains(0.5) && !beta.contains(0.0) && !beta.contains(1.0));
+        assert!(beta.contains(0.999) && !beta.contains(0.9991));
         let n = spec("n_cells").unwrap().limit;
         assert_eq!(n.allowed(), "a multiple of 4 in [4, 64]");
         assert!(n.contains(4.0) && n.contains(64.0) && !n.contains(6.0) && !n.contains(68.0));
         let p = spec("p_a_per_m").unwrap().limit;
         assert!(p.contains(-1.0) && !p.contains(f64::NAN) && !p.contains(f64::INFINITY));
-        assert_eq!(spec("tau_d_s").unwrap().limit.allowed(), "> 0");
-        assert_eq!(spec("mu_r").unwrap().limit.allowed(), ">= 1");
+        assert_eq!(spec("tau_d_s").unwrap().limit.allowed(), "in [1e-9, 1000]");
+        assert_eq!(spec("mu_r").unwrap().limit.allowed(), "in [1, 1e6]");
+        assert_eq!(positive("").allowed(), "> 0");
+        assert_eq!(non_negative("").allowed(), ">= 0");
+        assert_eq!(any("").allowed(), "a finite number");
         let big = limit(End::Incl(50e9), End::Incl(500e9), "");
         assert_eq!(big.allowed(), "in [5e10, 5e11]");
     }
