@@ -21,7 +21,8 @@ impl AtomicFile {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
         let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
+        // named by the file asked for: its folder is what failed, not the temporary name
+        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&path, e))?;
         Ok(AtomicFile {
             path,
             tmp,

@@ -572,3 +572,26 @@ fn f32_gpu_path_at_the_range_ends_matches_the_cpu_outcomes() {
     }
     assert_eq!(outcomes[0], outcomes[1], "f32 GPU against f64 CPU outcomes");
 }
+
+/// Item 8: an I/O error of a single-file writer names the file asked for (not its temporary
+/// `.NAME.tmp-PID`), gives the operating system's words once, and exits 1 (`Error::Io`; 2 is
+/// for bad input). The old main printed `Not a directory (os error 20): Not a directory (os
+/// error 20)`.
+#[test]
+fn io_errors_name_the_file_asked_for_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "afile", "x");
+    for (out, cause) in [
+        ("afile/sub.csv", "os error 20"),
+        ("nodir/t.csv", "os error 2)"),
+    ] {
+        let o = run(&["simulate", "--t-end", "0.02", "--out", out], d);
+        let e = err(&o);
+        println!("--out {out}: exit {:?}: {}", o.status.code(), e.trim());
+        assert_eq!(o.status.code(), Some(1), "{e}");
+        assert!(e.contains(&format!("{out}: ")), "{e}");
+        assert!(!e.contains(".tmp-"), "{e}");
+        assert_eq!(e.matches(cause).count(), 1, "{e}");
+    }
+}

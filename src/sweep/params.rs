@@ -359,7 +359,7 @@ param_table! {
     p_a_per_m: f64 {
         flag: "--p", value: "A_PER_M", unit: "A/m",
         doc: "Proportional gain P of the PD controllers", default: "12039 (Table 5)",
-        limit: limit(End::Incl(-1e9), End::Incl(1e9), "any sign: a negative gain is a valid, unstable design; 1e9 A/m (1 A per nm, 10^5 times the paper's) saturates the amplifier at any displacement, and keeps the f32 kernel's P x finite"),
+        limit: limit(End::Incl(-1e9), End::Incl(1e9), "any sign: a negative gain is a valid, unstable design; 1e9 A/m (1 A per nm, 10^5 times the paper's) saturates the amplifier at any displacement"),
         label: ("P gain (A/m)", 1.0),
         resolved: |p, c| c.ctrl.p_a_per_m,
     },
@@ -412,7 +412,7 @@ param_table! {
         flag: "--rpm", value: "R", unit: "rpm",
         doc: "Spin speed; at most one ring hop per time step",
         default: "0 (step); 18000 (unbalance, paper rotor) or the rotor's maximum speed (unbalance with beta set)",
-        limit: limit(End::Incl(0.0), End::Incl(1e6), "the rotor turns one way, from +x towards +y; 1e6 rpm is some 30 times the burst speed of every rotor of the sizing (at most about 27,000 rpm, eq. 5)"),
+        limit: limit(End::Incl(0.0), End::Incl(1e6), "the rotor turns one way, from +x towards +y; 1e6 rpm is over 35 times the burst speed of every rotor of the sizing (at most about 27,300 rpm, eq. 5)"),
         label: ("speed (rpm)", 1.0),
         resolved: |p, c| c.rpm,
     },
@@ -493,7 +493,7 @@ param_table! {
     dt_s: f64 {
         flag: "--dt", value: "S", unit: "s",
         doc: "Time step of the RK4 integration", default: "1e-5",
-        limit: limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales: a longer RK4 step only diverges)"),
+        limit: limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales, which a longer RK4 step cannot follow)"),
         label: ("time step dt (µs)", 1e6),
         resolved: |p, c| c.dt_s,
     },
