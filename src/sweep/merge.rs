@@ -34,6 +34,9 @@ impl Drop for TempDir {
     }
 }
 
+/// A shard folder: its `state.json`, `summary.json` and path.
+type ShardDir<'a> = (State, Summary, &'a PathBuf);
+
 /// Merges `dirs` into `out`; returns the merged summary.
 pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary, Error> {
     if dirs.is_empty() {
@@ -44,14 +47,99 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         .iter()
         .map(|d| DirLock::acquire_existing(d))
         .collect::<Result<Vec<_>, _>>()?;
-    let mut shards: Vec<(State, Summary, &PathBuf)> = Vec::new();
+    let shards = read_shards(dirs)?;
+    let empty = match std::fs::read_dir(out) {
+        Ok(mut it) => it.next().is_none(),
+        Err(_) => true,
+    };
+    if !empty {
+        return Err(Error::Input(format!(
+            "{}: --out exists and is not empty; choose another",
+            out.display()
+        )));
+    }
+    let (s0, sum0, d0) = &shards[0];
+    let sweep_text =
+        std::fs::read_to_string(d0.join("sweep.toml")).map_err(io(&d0.join("sweep.toml")))?;
+    let plan = file::parse(&d0.join("sweep.toml"), &sweep_text)?;
+    let validated = engine::validate(&plan, 0..plan.n_cases)?;
+    if validated.fingerprint != s0.fingerprint {
+        return Err(Error::Input(format!(
+            "{}: its sweep.toml gives fingerprint {}, its cases {}: built by another rotorsweep version?",
+            d0.display(),
+            validated.fingerprint,
+            s0.fingerprint
+        )));
+    }
+    let infos: Vec<BackendInfo> = shards
+        .iter()
+        .map(|(_, s, _)| BackendInfo {
+            backend: s.backend.clone(),
+            precision: s.precision.clone(),
+            adapter: s.adapter.clone(),
+            device_type: s.device_type.clone(),
+            threads: s.threads,
+        })
+        .collect();
+    let paths = merged_paths(&shards, &infos, allow_mixed)?;
+    if infos.iter().any(|i| i.threads != infos[0].threads) {
+        eprintln!(
+            "notice: the shards ran with different thread counts (results do not depend on it); summary.json records the first shard's"
+        );
+    }
+    // Every row of every shard must pass its checksum before anything is written.
+    let header = columns::header_for(&plan).join(",");
+    check_shard_rows(&shards, &header)?;
+
+    // Build the merged folder beside --out, then rename it into place.
+    let (tmp_path, mut tmp) = temp_beside(out)?;
+    let _lock = DirLock::acquire(&tmp_path)?;
+    write_rows(&shards, &tmp_path, &header)?;
+    crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
+    let state = State {
+        fingerprint: s0.fingerprint.clone(),
+        n_cases: s0.n_cases,
+        shard: None,
+        first_case: 0,
+        end_case: s0.n_cases,
+        paths,
+    };
+    let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
+    crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
+    let summary = engine::finish(
+        &plan,
+        &state,
+        validated.case_steps,
+        &tmp_path,
+        &sum0.sweep_file,
+        &infos[0],
+        summed_timing(&shards),
+    )?;
+    // An empty --out folder is replaced; anything else that appeared meanwhile is refused.
+    if out.is_dir() {
+        let _ = std::fs::remove_dir(out);
+    }
+    std::fs::rename(&tmp_path, out).map_err(|e| {
+        Error::Input(format!(
+            "{}: cannot put the merged folder in place ({e}); --out must not exist or be empty",
+            out.display()
+        ))
+    })?;
+    tmp.0 = None;
+    Ok(summary)
+}
+
+/// The shards' states and summaries in case order; refused unless they hold one sweep and
+/// their case ranges tile it exactly.
+fn read_shards(dirs: &[PathBuf]) -> Result<Vec<ShardDir<'_>>, Error> {
+    let mut shards: Vec<ShardDir> = Vec::new();
     for d in dirs {
         let state = read_state(d)?;
         let summary = read_summary(d)?;
         shards.push((state, summary, d));
     }
     shards.sort_by_key(|(s, _, _)| s.first_case);
-    let (s0, sum0, d0) = &shards[0];
+    let (s0, _, d0) = &shards[0];
     for (s, _, d) in &shards[1..] {
         if s.fingerprint != s0.fingerprint || s.n_cases != s0.n_cases {
             return Err(Error::Input(format!(
@@ -81,41 +169,19 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             s0.n_cases
         )));
     }
-    let empty = match std::fs::read_dir(out) {
-        Ok(mut it) => it.next().is_none(),
-        Err(_) => true,
-    };
-    if !empty {
-        return Err(Error::Input(format!(
-            "{}: --out exists and is not empty; choose another",
-            out.display()
-        )));
-    }
-    let sweep_text =
-        std::fs::read_to_string(d0.join("sweep.toml")).map_err(io(&d0.join("sweep.toml")))?;
-    let plan = file::parse(&d0.join("sweep.toml"), &sweep_text)?;
-    let validated = engine::validate(&plan, 0..plan.n_cases)?;
-    if validated.fingerprint != s0.fingerprint {
-        return Err(Error::Input(format!(
-            "{}: its sweep.toml gives fingerprint {}, its cases {}: built by another rotorsweep version?",
-            d0.display(),
-            validated.fingerprint,
-            s0.fingerprint
-        )));
-    }
-    let infos: Vec<BackendInfo> = shards
-        .iter()
-        .map(|(_, s, _)| BackendInfo {
-            backend: s.backend.clone(),
-            precision: s.precision.clone(),
-            adapter: s.adapter.clone(),
-            device_type: s.device_type.clone(),
-            threads: s.threads,
-        })
-        .collect();
-    // Which path ran which rows: each shard's record (an older folder's: its summary's).
+    Ok(shards)
+}
+
+/// Which path ran which rows: each shard's record (an older folder's: its summary's);
+/// refused when the paths differ, unless `allow_mixed`.
+fn merged_paths(
+    shards: &[ShardDir],
+    infos: &[BackendInfo],
+    allow_mixed: bool,
+) -> Result<Vec<RunPath>, Error> {
+    let d0 = shards[0].2;
     let mut paths: Vec<RunPath> = Vec::new();
-    for ((s, _, d), info) in shards.iter().zip(&infos) {
+    for ((s, _, d), info) in shards.iter().zip(infos) {
         let own: Vec<RunPath> = if s.paths.is_empty() {
             vec![RunPath::of(info, s.first_case)]
         } else {
@@ -140,15 +206,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             }
         }
     }
-    if infos.iter().any(|i| i.threads != infos[0].threads) {
-        eprintln!(
-            "notice: the shards ran with different thread counts (results do not depend on it); summary.json records the first shard's"
-        );
-    }
-    // Every row of every shard must pass its checksum before anything is written.
-    let header = columns::header_for(&plan).join(",");
-    for (s, _, d) in &shards {
-        let c = engine::check_rows(d, &header, s.first_case)?;
+    Ok(paths)
+}
+
+/// Refuses a shard with a row that fails its checksum, or with too few or too many rows.
+fn check_shard_rows(shards: &[ShardDir], header: &str) -> Result<(), Error> {
+    for (s, _, d) in shards {
+        let c = engine::check_rows(d, header, s.first_case)?;
         let len = s.end_case - s.first_case;
         let bad = if !c.damaged.is_empty() {
             let first = c.damaged[0];
@@ -181,8 +245,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             )));
         }
     }
+    Ok(())
+}
 
-    // Build the merged folder beside --out, then rename it into place.
+/// A fresh temporary folder beside `out` (removed on drop unless disarmed).
+fn temp_beside(out: &Path) -> Result<(PathBuf, TempDir), Error> {
     let name = out
         .file_name()
         .ok_or_else(|| Error::Input(format!("--out {}: needs a folder name", out.display())))?
@@ -196,16 +263,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
     let tmp_path = parent.join(format!(".{name}.merge-tmp-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp_path);
     std::fs::create_dir(&tmp_path).map_err(io(&tmp_path))?;
-    let mut tmp = TempDir(Some(tmp_path.clone()));
-    let _lock = DirLock::acquire(&tmp_path)?;
-    let cases_path = tmp_path.join("cases.csv");
-    let sums_path = tmp_path.join(SUMS_FILE);
+    let tmp = TempDir(Some(tmp_path.clone()));
+    Ok((tmp_path, tmp))
+}
+
+/// Writes `cases.csv` (`header`, then every shard's rows in order) and `cases.sum` into
+/// `dir`, synced.
+fn write_rows(shards: &[ShardDir], dir: &Path, header: &str) -> Result<(), Error> {
+    let cases_path = dir.join("cases.csv");
+    let sums_path = dir.join(SUMS_FILE);
     let mut w =
         std::io::BufWriter::new(std::fs::File::create(&cases_path).map_err(io(&cases_path))?);
     let mut ws =
         std::io::BufWriter::new(std::fs::File::create(&sums_path).map_err(io(&sums_path))?);
     writeln!(w, "{header}").map_err(io(&cases_path))?;
-    for (_, _, d) in &shards {
+    for (_, _, d) in shards {
         let p = d.join("cases.csv");
         let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(io(&p))?);
         let mut line = String::new();
@@ -219,19 +291,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         f.flush().map_err(io(p))?;
         f.get_ref().sync_all().map_err(io(p))?;
     }
-    crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
-    let state = State {
-        fingerprint: s0.fingerprint.clone(),
-        n_cases: s0.n_cases,
-        shard: None,
-        first_case: 0,
-        end_case: s0.n_cases,
-        paths,
-    };
-    let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
-    crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
+    Ok(())
+}
+
+/// The shards' timings summed.
+fn summed_timing(shards: &[ShardDir]) -> Timing {
     let mut timing = Timing::default();
-    for (_, s, _) in &shards {
+    for (_, s, _) in shards {
         timing.wall_s += s.timing.wall_s;
         timing.cases_run += s.timing.cases_run;
         timing.case_steps_run += s.timing.case_steps_run;
@@ -241,25 +307,5 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
     } else {
         0.0
     };
-    let summary = engine::finish(
-        &plan,
-        &state,
-        validated.case_steps,
-        &tmp_path,
-        &sum0.sweep_file,
-        &infos[0],
-        timing,
-    )?;
-    // An empty --out folder is replaced; anything else that appeared meanwhile is refused.
-    if out.is_dir() {
-        let _ = std::fs::remove_dir(out);
-    }
-    std::fs::rename(&tmp_path, out).map_err(|e| {
-        Error::Input(format!(
-            "{}: cannot put the merged folder in place ({e}); --out must not exist or be empty",
-            out.display()
-        ))
-    })?;
-    tmp.0 = None;
-    Ok(summary)
+    timing
 }

@@ -1,0 +1,328 @@
+//! The 2-D refinement of a map ([`run`]): the level-0 grid, then batches of the new points of
+//! every cell split, until no cell disagrees, the finest level is reached or the budget would
+//! be passed (see the module docs of [`super`] for the rules).
+
+use super::batch::Batches;
+use super::output::{self, Sources};
+use super::{COLUMNS, Level, Point, Refine, RefineOptions, RefineSummary, Square};
+use crate::backend::Backend;
+use crate::error::Error;
+use crate::sweep::plan::Plan;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::Path;
+
+/// What the refinement of the cells left: the leaves and the numbers of `summary.json`.
+pub(super) struct Tree {
+    /// Cells not split: (side h, lower corner).
+    pub leaves: BTreeSet<Square>,
+    /// Cases per batch, in order.
+    pub batches: Vec<u64>,
+    /// Cells split per level.
+    pub split_per_level: Vec<u64>,
+    /// A batch was not run because it would pass the budget.
+    pub exhausted: bool,
+}
+
+/// Runs the refinement of `plan` by `r` into `opts.out` (missing or empty; checked before
+/// anything is written) and writes the map, the boundaries, the picture and `summary.json`.
+pub fn run(
+    plan: &Plan,
+    r: &Refine,
+    backend: &dyn Backend,
+    opts: &RefineOptions,
+) -> Result<RefineSummary, Error> {
+    let start = std::time::Instant::now();
+    let out = &opts.out;
+    prepare_folder(plan, r, out, &opts.sweep_text)?;
+    let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
+    let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
+    let extra = |pt: Point| {
+        vec![
+            (COLUMNS[0], super::point_level(r.levels, pt).to_string()),
+            (COLUMNS[1], pt.i.to_string()),
+            (COLUMNS[2], pt.j.to_string()),
+        ]
+    };
+    let mut b = Batches::create(
+        out,
+        &super::header().join(","),
+        backend.info().threads,
+        plan.linear,
+        &resolve,
+        &extra,
+    )?;
+    let tree = refine_cells(r, &mut b, backend, opts)?;
+    b.close();
+    let per_level = per_level(r, &b.done, &tree);
+    let src = Sources::new(r, &tree.leaves, &b.done);
+    let stem = output::write_map(plan, r, &fine, &src, out)?;
+    let boundaries = output::write_boundaries(plan, r, &fine, &src, out)?;
+    if opts.picture && r.slices == 1 {
+        output::picture(plan, r, &fine, &src, &out.join(&stem))?;
+    }
+    let summary = output::summary(
+        plan,
+        r,
+        backend,
+        opts,
+        &b,
+        output::Outcomes {
+            tree,
+            per_level,
+            boundaries,
+            stem,
+            wall: start.elapsed().as_secs_f64(),
+        },
+    );
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
+    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())?;
+    Ok(summary)
+}
+
+/// Refuses a folder that is not missing or empty, resolves every finest point (so a bad case
+/// is refused before anything is written), then creates the folder and `sweep.toml`.
+fn prepare_folder(plan: &Plan, r: &Refine, out: &Path, sweep_text: &str) -> Result<(), Error> {
+    let empty = match std::fs::read_dir(out) {
+        Ok(mut it) => it.next().is_none(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => true,
+        Err(e) => return Err(Error::io(out, e)),
+    };
+    if !empty {
+        return Err(Error::Input(format!(
+            "{}: output folder exists and is not empty; choose another --out (or delete it); a refined sweep cannot be resumed",
+            out.display()
+        )));
+    }
+    super::validate(plan, r)?;
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
+}
+
+/// The level-0 grid of every slice, and its cells.
+fn level0(r: &Refine) -> (Vec<Point>, Vec<Square>) {
+    let big = 1u32 << r.levels;
+    let mut pts = Vec::new();
+    let mut active = Vec::new();
+    for s in 0..r.slices {
+        for a in 0..r.n0.0 as u32 {
+            for b in 0..r.n0.1 as u32 {
+                let p = Point {
+                    slice: s,
+                    i: a * big,
+                    j: b * big,
+                };
+                pts.push(p);
+                if a + 1 < r.n0.0 as u32 && b + 1 < r.n0.1 as u32 {
+                    active.push((big, p));
+                }
+            }
+        }
+    }
+    (pts, active)
+}
+
+/// The level of a cell of side `h`.
+fn level_of(r: &Refine, h: u32) -> u32 {
+    r.levels - h.trailing_zeros()
+}
+
+/// Runs batch 0 (the level-0 grid), then one batch per round of splits.
+fn refine_cells(
+    r: &Refine,
+    b: &mut Batches,
+    backend: &dyn Backend,
+    opts: &RefineOptions,
+) -> Result<Tree, Error> {
+    let big = 1u32 << r.levels;
+    let (pts, mut active) = level0(r);
+    b.batch(backend, &pts, opts.chunk)?;
+    if !opts.quiet {
+        eprintln!(
+            "refine batch 0 (level 0): {} cases ({} of budget {})",
+            pts.len(),
+            b.next_id,
+            r.budget
+        );
+    }
+    let mut t = Tree {
+        leaves: BTreeSet::new(),
+        batches: vec![pts.len() as u64],
+        split_per_level: vec![0u64; r.levels as usize + 1],
+        exhausted: false,
+    };
+    // Finest spacing run so far.
+    let mut step = big;
+    loop {
+        let split = select_splits(r, b, &mut t.leaves, &mut active, step);
+        if split.is_empty() {
+            break;
+        }
+        let new = new_points(&split, &b.done);
+        if b.next_id + new.len() as u64 > r.budget {
+            t.exhausted = true;
+            if !opts.quiet {
+                eprintln!(
+                    "refine batch {}: {} new cases would pass budget {} ({} run); stopping",
+                    t.batches.len(),
+                    new.len(),
+                    r.budget,
+                    b.next_id
+                );
+            }
+            t.leaves.extend(split);
+            break;
+        }
+        for &(h, _) in &split {
+            t.split_per_level[level_of(r, h) as usize] += 1;
+        }
+        b.batch(backend, &new, opts.chunk)?;
+        if !opts.quiet {
+            progress(r, &t, &new, b.next_id, split.len());
+        }
+        t.batches.push(new.len() as u64);
+        step = step.min(split.iter().map(|&(h, _)| h / 2).min().unwrap_or(step));
+        active = children(&split);
+    }
+    t.leaves.extend(active.iter().copied());
+    Ok(t)
+}
+
+/// Reopens the leaves whose edges now hold a disagreeing point (run for a refined
+/// neighbour) and splits the active cells (with the reopened ones) that are above
+/// `min_level` or disagree; the others become leaves. Returns the cells to split.
+fn select_splits(
+    r: &Refine,
+    b: &Batches,
+    leaves: &mut BTreeSet<Square>,
+    active: &mut Vec<Square>,
+    step: u32,
+) -> Vec<Square> {
+    let reopened: Vec<Square> = leaves
+        .iter()
+        .filter(|&&(h, c)| h > 1 && disagree(r, &b.done, c, h, step))
+        .copied()
+        .collect();
+    for x in &reopened {
+        leaves.remove(x);
+    }
+    active.extend(reopened);
+    active.sort();
+    active.dedup();
+    let (split, kept): (Vec<Square>, Vec<Square>) = active.iter().partition(|&&(h, c)| {
+        h > 1 && (level_of(r, h) < r.min_level || disagree(r, &b.done, c, h, step))
+    });
+    leaves.extend(kept);
+    split
+}
+
+/// The corners of the children of `split` not run yet, sorted and deduplicated.
+fn new_points(split: &[Square], done: &BTreeMap<Point, super::Done>) -> Vec<Point> {
+    let mut new = BTreeSet::new();
+    for &(h, c) in split {
+        let half = h / 2;
+        for a in 0..3 {
+            for b in 0..3 {
+                let p = Point {
+                    slice: c.slice,
+                    i: c.i + a * half,
+                    j: c.j + b * half,
+                };
+                if !done.contains_key(&p) {
+                    new.insert(p);
+                }
+            }
+        }
+    }
+    new.into_iter().collect()
+}
+
+/// The four children of every cell of `split`.
+fn children(split: &[Square]) -> Vec<Square> {
+    split
+        .iter()
+        .flat_map(|&(h, c)| {
+            let half = h / 2;
+            [(0, 0), (half, 0), (0, half), (half, half)].map(|(di, dj)| {
+                (
+                    half,
+                    Point {
+                        slice: c.slice,
+                        i: c.i + di,
+                        j: c.j + dj,
+                    },
+                )
+            })
+        })
+        .collect()
+}
+
+/// The progress line of a batch of `new` points from `n_split` cells split.
+fn progress(r: &Refine, t: &Tree, new: &[Point], run: u64, n_split: usize) {
+    let lv: BTreeSet<u32> = new
+        .iter()
+        .map(|&p| super::point_level(r.levels, p))
+        .collect();
+    eprintln!(
+        "refine batch {} (level {}): {} new cases ({} of budget {}), from {} cells split",
+        t.batches.len(),
+        lv.iter()
+            .map(|l| l.to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+        new.len(),
+        run,
+        r.budget,
+        n_split
+    );
+}
+
+/// Whether the points run on the boundary of the cell at `c` with side `h` (its corners,
+/// and the points at multiples of `step` along its edges that neighbours' refinement ran)
+/// disagree on any criterion.
+fn disagree(r: &Refine, done: &BTreeMap<Point, super::Done>, c: Point, h: u32, step: u32) -> bool {
+    let at = |di: u32, dj: u32| {
+        done.get(&Point {
+            slice: c.slice,
+            i: c.i + di,
+            j: c.j + dj,
+        })
+    };
+    let first = at(0, 0).expect("cell corners have run");
+    let mut pts: Vec<&super::Done> = [(h, 0), (0, h), (h, h)]
+        .iter()
+        .map(|&(di, dj)| at(di, dj).expect("cell corners have run"))
+        .collect();
+    let step = step.max(1);
+    let mut k = step;
+    while k < h {
+        pts.extend(
+            [at(k, 0), at(k, h), at(0, k), at(h, k)]
+                .into_iter()
+                .flatten(),
+        );
+        k += step;
+    }
+    r.on.iter().any(|crit| {
+        let c0 = crit.class(first);
+        pts.iter().any(|p| crit.class(p) != c0)
+    })
+}
+
+/// Cases, cells split and cells kept per level.
+fn per_level(r: &Refine, done: &BTreeMap<Point, super::Done>, t: &Tree) -> Vec<Level> {
+    let mut per_level: Vec<Level> = (0..=r.levels)
+        .map(|l| Level {
+            level: l,
+            cases: 0,
+            cells_split: t.split_per_level[l as usize],
+            cells_kept: 0,
+        })
+        .collect();
+    for p in done.keys() {
+        per_level[super::point_level(r.levels, *p) as usize].cases += 1;
+    }
+    for &(h, _) in &t.leaves {
+        per_level[level_of(r, h) as usize].cells_kept += 1;
+    }
+    per_level
+}
