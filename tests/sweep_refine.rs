@@ -211,9 +211,24 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             vec!["tau_d_s", "not an axis"],
         ),
         (
-            "one axis only",
+            "no axis",
+            format!("{LINEAR}[refine]\naxes = []\nlevels = 1\non = [\"outcome\"]\n"),
+            vec!["two range axes", "or one"],
+        ),
+        (
+            "levels on a 1-D refinement",
             format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nlevels = 1\non = [\"outcome\"]\n"),
-            vec!["two range axes"],
+            vec!["levels", "rel_tol"],
+        ),
+        (
+            "rel_tol on a map refinement",
+            format!("{LINEAR}[refine]\nlevels = 1\nrel_tol = 1e-3\non = [\"outcome\"]\n"),
+            vec!["rel_tol", "1-D"],
+        ),
+        (
+            "1-D rel_tol out of range",
+            format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 0.0\non = [\"outcome\"]\n"),
+            vec!["rel_tol = 0", "(0, 1)"],
         ),
         (
             "levels beyond the budget",
@@ -246,6 +261,187 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             assert!(err.contains(w), "{what}: message lacks {w:?}: {err}");
         }
         assert!(!dir.join("out").exists(), "{what}: output folder written");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// 1-D refinement (`[refine]` on one axis): the linear stability limit P = k_x / k_i is
+/// bracketed on every D line to the relative width rel_tol, the bracket's ends are computed
+/// cases on either side, the midpoints of a level form one batch, and `rotorsweep boundary`
+/// on one line prints the same bracket.
+#[test]
+fn bisection_brackets_linear_limit_to_rel_tol() {
+    let dir = tmp("bisect");
+    let rel_tol = 1e-4;
+    let text = format!(
+        "{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = {rel_tol}\non = [{{ metric = \"max_re_eig_per_s\", threshold = 0.0 }}]\n"
+    );
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    let o = rotorsweep(&["sweep", "s.toml", "--out", "out"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut p = CaseParams::new(Scenario::Step);
+    p.material = MaterialKind::Linear;
+    let lin = analyse(&p.resolve().unwrap(), &IsoZones::default());
+    let pc = lin.k_x / lin.k_i;
+    let b = Table::read(&dir.join("out/boundary_p_a_per_m.csv")).unwrap();
+    assert_eq!(b.len(), 3, "one bracket per D line");
+    for k in 0..b.len() {
+        let (lo, hi) = (b.num(k, "p_a_per_m_lo"), b.num(k, "p_a_per_m_hi"));
+        let w = (hi - lo) / lo.min(hi);
+        println!(
+            "D = {}: P in [{lo}, {hi}], rel width {w:.3e} (rel_tol {rel_tol}), expected P = k_x/k_i = {pc:.4}; at ends {} / {}",
+            b.get(k, "d_as_per_m"),
+            b.get(k, "at_lo"),
+            b.get(k, "at_hi")
+        );
+        assert!(lo < pc && pc <= hi, "bracket misses P_c");
+        assert!(
+            w <= rel_tol && (hi - lo) / pc <= rel_tol,
+            "bracket too wide"
+        );
+        assert_eq!(b.get(k, "converged"), "true");
+        assert!(b.num(k, "at_lo") > 0.0 && b.num(k, "at_hi") < 0.0);
+    }
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    let batches: Vec<u64> = s["bisect"]["batches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    println!("batches {batches:?}");
+    assert_eq!(batches[0], 15, "level 0: 5 points on 3 lines");
+    assert!(
+        batches[1..].iter().all(|&n| n == 3),
+        "one midpoint per line per batch"
+    );
+    let cases = Table::read(&dir.join("out/cases.csv")).unwrap();
+    assert_eq!(cases.len() as u64, batches.iter().sum::<u64>());
+    assert_eq!(s["n_cases"].as_u64().unwrap(), cases.len() as u64);
+    // the same line from the command line (D = 120)
+    let o = rotorsweep(
+        &[
+            "boundary",
+            "--axis",
+            "p_a_per_m",
+            "--from",
+            "500",
+            "--to",
+            "2500",
+            "--steps",
+            "5",
+            "--rel-tol",
+            "1e-4",
+            "--on",
+            "max_re_eig_per_s=0",
+            "--material",
+            "linear",
+            "--t-end",
+            "0.02",
+            "--d",
+            "120",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let row = out.lines().nth(1).expect("a bracket row");
+    let f: Vec<&str> = row.split(',').collect();
+    println!("boundary: {row}");
+    assert_eq!(f[2], b.get(1, "p_a_per_m_lo"));
+    assert_eq!(f[3], b.get(1, "p_a_per_m_hi"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `rotorsweep boundary` refuses bad input with exit 2 and a message naming the flag.
+#[test]
+fn boundary_command_refuses_bad_input() {
+    let dir = tmp("bcli");
+    for (args, want) in [
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "max_curent_a=8",
+            ],
+            "max_curent_a",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "outcomes",
+            ],
+            "outcome or METRIC=THRESHOLD",
+        ),
+        (
+            vec![
+                "--axis", "material", "--from", "1", "--to", "2", "--on", "outcome",
+            ],
+            "--axis material",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "-1",
+                "--to",
+                "2",
+                "--on",
+                "outcome",
+            ],
+            "must not contain 0",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "10",
+                "--to",
+                "20",
+                "--on",
+                "outcome",
+                "--p",
+                "5",
+            ],
+            "--p",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "10",
+                "--to",
+                "20",
+                "--on",
+                "outcome",
+                "--rel-tol",
+                "2",
+            ],
+            "--rel-tol",
+        ),
+    ] {
+        let mut a = vec!["boundary"];
+        a.extend(args);
+        let o = rotorsweep(&a, &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("{a:?}: exit {:?}: {}", o.status.code(), err.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(err.contains(want), "message lacks {want:?}");
     }
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -2,6 +2,7 @@
 
 pub mod backend_args;
 pub mod bench;
+pub mod boundary;
 pub mod campbell;
 pub mod case_args;
 pub mod design;
@@ -42,6 +43,8 @@ pub enum Command {
     Paper(paper::PaperArgs),
     /// Run a sweep file's cases: cases.csv, summary.json and stability maps.
     Sweep(sweep::SweepArgs),
+    /// Bisect the boundary of one case parameter between two values: the brackets per criterion.
+    Boundary(boundary::BoundaryArgs),
     /// Join the output folders of a sharded sweep into one.
     Merge(sweep::MergeArgs),
     /// Submit a sweep to Slurm: one array task per shard, then a merge job.
@@ -64,6 +67,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Campbell(a) => campbell::run(&a),
         Command::Paper(a) => paper::run(&a),
         Command::Sweep(a) => sweep::run(&a),
+        Command::Boundary(a) => boundary::run(&a),
         Command::Merge(a) => sweep::run_merge(&a),
         Command::Submit(a) => submit::run(&a),
         Command::Status(a) => status::run(&a),

@@ -73,8 +73,11 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         msg: format!("cannot read the sweep file: {e}"),
     })?;
     let plan = file::parse(&args.file, &text)?;
-    if let Some(r) = crate::sweep::refine::parse(&plan, &args.file, &text)? {
-        return run_refined(args, &plan, &r, text);
+    if let Some(t) = crate::sweep::refine::parse(&plan, &args.file, &text)? {
+        return match t {
+            crate::sweep::refine::Table::Map(r) => run_refined(args, &plan, &r, text),
+            crate::sweep::refine::Table::Line(b) => run_bisect(args, &plan, &b, text),
+        };
     }
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if let Some(c) = args.chunk
@@ -185,14 +188,8 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Runs a sweep file with a `[refine]` table ([`crate::sweep::refine`]).
-fn run_refined(
-    args: &SweepArgs,
-    plan: &crate::sweep::plan::Plan,
-    r: &crate::sweep::refine::Refine,
-    text: String,
-) -> Result<(), Error> {
-    use crate::sweep::refine;
+/// Refuses the flags a refined sweep does not take, and a bad `--chunk`.
+fn refined_flags(args: &SweepArgs) -> Result<(), Error> {
     for (given, flag) in [
         (args.shard.is_some(), "--shard"),
         (args.resume, "--resume"),
@@ -205,9 +202,89 @@ fn run_refined(
             )));
         }
     }
-    if args.chunk == Some(0) {
-        return Err(Error::Input("--chunk 0: must be at least 1".into()));
+    if let Some(c) = args.chunk
+        && !(1..=engine::MAX_CHUNK).contains(&c)
+    {
+        return Err(Error::Input(format!(
+            "--chunk {c}: must be 1 to {} cases",
+            engine::MAX_CHUNK
+        )));
     }
+    Ok(())
+}
+
+/// The options of a refined run (`picture`: draw the map picture).
+fn refined_options(
+    args: &SweepArgs,
+    plan: &crate::sweep::plan::Plan,
+    gpu: bool,
+    text: String,
+) -> crate::sweep::refine::RefineOptions {
+    crate::sweep::refine::RefineOptions {
+        out: args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("results").join(&plan.name)),
+        sweep_file: args.file.display().to_string(),
+        sweep_text: text,
+        chunk: args
+            .chunk
+            .unwrap_or(if gpu { GPU_CHUNK } else { DEFAULT_CHUNK as u64 }) as usize,
+        quiet: args.quiet,
+        picture: true,
+    }
+}
+
+/// Runs a sweep file with a 1-D `[refine]` table ([`crate::sweep::refine::line`]).
+fn run_bisect(
+    args: &SweepArgs,
+    plan: &crate::sweep::plan::Plan,
+    b: &crate::sweep::refine::Bisect,
+    text: String,
+) -> Result<(), Error> {
+    use crate::sweep::refine;
+    refined_flags(args)?;
+    let l = &b.lines;
+    if args.dry_run {
+        refine::validate_line(plan, b)?;
+        print!(
+            "level0_cases={}\nmax_cases={}\nbudget={}\nlevels={}\nfinest_points={}\nlines={}\n",
+            l.n0 * l.lines,
+            l.max_cases(),
+            l.budget,
+            l.levels,
+            l.fine_points(),
+            l.lines
+        );
+        return Ok(());
+    }
+    let chosen = args.backend.open("auto", args.quiet)?;
+    let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
+    let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts)?;
+    if !args.quiet {
+        eprintln!(
+            "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines, in {:.2} s",
+            opts.out.display(),
+            s.bisect.cases_run,
+            s.bisect.converged,
+            s.bisect.brackets,
+            l.rel_tol,
+            l.lines,
+            s.summary.timing.wall_s
+        );
+    }
+    Ok(())
+}
+
+/// Runs a sweep file with a `[refine]` table ([`crate::sweep::refine`]).
+fn run_refined(
+    args: &SweepArgs,
+    plan: &crate::sweep::plan::Plan,
+    r: &crate::sweep::refine::Refine,
+    text: String,
+) -> Result<(), Error> {
+    use crate::sweep::refine;
+    refined_flags(args)?;
     if args.dry_run {
         refine::validate(plan, r)?;
         print!(
@@ -222,31 +299,9 @@ fn run_refined(
         );
         return Ok(());
     }
-    if let Some(c) = args.chunk
-        && !(1..=engine::MAX_CHUNK).contains(&c)
-    {
-        return Err(Error::Input(format!(
-            "--chunk {c}: must be 1 to {} cases",
-            engine::MAX_CHUNK
-        )));
-    }
     let chosen = args.backend.open("auto", args.quiet)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("results").join(&plan.name));
-    let opts = refine::RefineOptions {
-        out: out.clone(),
-        sweep_file: args.file.display().to_string(),
-        sweep_text: text,
-        chunk: args.chunk.unwrap_or(if chosen.gpu.is_some() {
-            GPU_CHUNK
-        } else {
-            DEFAULT_CHUNK as u64
-        }) as usize,
-        quiet: args.quiet,
-        picture: true,
-    };
+    let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
+    let out = opts.out.clone();
     let s = refine::run(plan, r, chosen.backend.as_ref(), &opts)?;
     if !args.quiet {
         eprintln!(

@@ -365,6 +365,7 @@ pub fn reference_page() -> String {
     params_section(&mut s);
     columns_section(&mut s);
     summary_section(&mut s);
+    super::refine::docs::formats_section(&mut s);
     s
 }
 

@@ -56,9 +56,21 @@ impl<'a> Batches<'a> {
         let cases_path = out.join("cases.csv");
         let mut f = std::fs::File::create(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
         writeln!(f, "{header}").map_err(|e| Error::io(&cases_path, e))?;
-        let mut hash = Fnv::default();
-        hash.write(header.as_bytes());
-        hash.write(b"\n");
+        let mut b = Self::in_memory(threads, linear, resolve, extra)?;
+        b.hash.write(header.as_bytes());
+        b.hash.write(b"\n");
+        b.file = Some(std::io::BufWriter::new(f));
+        b.cases_path = cases_path;
+        Ok(b)
+    }
+
+    /// Keeps the rows in memory only (`rotorsweep boundary`): no `cases.csv`.
+    pub fn in_memory(
+        threads: usize,
+        linear: bool,
+        resolve: &'a Resolve<'a>,
+        extra: &'a Extra<'a>,
+    ) -> Result<Self, Error> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -69,9 +81,9 @@ impl<'a> Batches<'a> {
             linear,
             done: BTreeMap::new(),
             next_id: 0,
-            file: Some(std::io::BufWriter::new(f)),
-            cases_path,
-            hash,
+            file: None,
+            cases_path: PathBuf::new(),
+            hash: Fnv::default(),
             counts: Counts::default(),
             steps: 0,
             pool,
@@ -173,10 +185,9 @@ impl<'a> Batches<'a> {
     /// Appends rows `text` to `cases.csv` and flushes.
     fn append(&mut self, text: &str) -> Result<(), Error> {
         let path = &self.cases_path;
-        let f = self
-            .file
-            .as_mut()
-            .expect("cases.csv is open while batches run");
+        let Some(f) = self.file.as_mut() else {
+            return Ok(()); // in memory, or closed
+        };
         f.write_all(text.as_bytes())
             .map_err(|e| Error::io(path, e))?;
         f.flush().map_err(|e| Error::io(path, e))

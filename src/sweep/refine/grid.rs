@@ -33,7 +33,7 @@ pub fn run(
 ) -> Result<RefineSummary, Error> {
     let start = std::time::Instant::now();
     let out = &opts.out;
-    prepare_folder(plan, r, out, &opts.sweep_text)?;
+    prepare_folder(out, &opts.sweep_text, &|| super::validate(plan, r))?;
     let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
     let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
     let extra = |pt: Point| {
@@ -79,9 +79,14 @@ pub fn run(
     Ok(summary)
 }
 
-/// Refuses a folder that is not missing or empty, resolves every finest point (so a bad case
-/// is refused before anything is written), then creates the folder and `sweep.toml`.
-fn prepare_folder(plan: &Plan, r: &Refine, out: &Path, sweep_text: &str) -> Result<(), Error> {
+/// Refuses a folder that is not missing or empty, runs `validate` (resolving the points, so
+/// a bad case is refused before anything is written), then creates the folder and
+/// `sweep.toml`.
+pub(super) fn prepare_folder(
+    out: &Path,
+    sweep_text: &str,
+    validate: &dyn Fn() -> Result<(), Error>,
+) -> Result<(), Error> {
     let empty = match std::fs::read_dir(out) {
         Ok(mut it) => it.next().is_none(),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => true,
@@ -93,7 +98,7 @@ fn prepare_folder(plan: &Plan, r: &Refine, out: &Path, sweep_text: &str) -> Resu
             out.display()
         )));
     }
-    super::validate(plan, r)?;
+    validate()?;
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
     crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
 }

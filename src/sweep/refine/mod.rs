@@ -52,16 +52,31 @@
 //! - `map_<p1>__<p2>.png`/`.svg` (one slice: the map picture with the computed points marked
 //!   and the boundaries drawn).
 //!
-//! Not done (refused with exit 2): `--resume` and `--shard` of a refined sweep, and 1-D
-//! bisection (`[refine]` on one axis).
+//! A `[refine]` table on ONE axis is a 1-D bisection instead ([`bisect`], [`line`]).
+//!
+//! Not done (refused with exit 2): `--resume` and `--shard` of a refined sweep.
 
 mod batch;
+pub mod bisect;
+pub mod docs;
 mod grid;
+pub mod line;
 mod output;
 mod parse;
 
+pub use batch::Batches;
 pub use grid::run;
-pub use parse::parse;
+pub use line::{Bisect, BisectReport, BisectSummary, run_line, validate_line};
+pub use parse::{DEFAULT_REL_TOL, parse, threshold_criterion};
+
+/// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Table {
+    /// Two axes: adaptive refinement of the map.
+    Map(Refine),
+    /// One axis: bisection of the boundary on every line.
+    Line(Bisect),
+}
 
 use super::columns;
 use super::engine::Summary;
@@ -119,6 +134,14 @@ impl Criterion {
                     (v >= *threshold) as u8
                 }
             }
+        }
+    }
+
+    /// The field the class is read from, as written: the outcome, or the column.
+    fn shown<'d>(&self, p: &'d Done) -> &'d str {
+        match self {
+            Criterion::Outcome => p.outcome.name(),
+            Criterion::Threshold { col, .. } => &p.fields[*col],
         }
     }
 
@@ -215,17 +238,37 @@ type Square = (u32, Point);
 
 /// A point that ran.
 #[derive(Debug, Clone)]
-struct Done {
-    case_id: u64,
-    outcome: Outcome,
+pub struct Done {
+    /// Its case id (row order of `cases.csv`).
+    pub case_id: u64,
+    /// Its outcome.
+    pub outcome: Outcome,
     /// The whole `cases.csv` row as written.
-    fields: Vec<String>,
+    pub fields: Vec<String>,
 }
 
 impl Done {
-    fn num(&self, col: usize) -> f64 {
+    /// Column `col` as a number (NaN when not one).
+    pub fn num(&self, col: usize) -> f64 {
         self.fields[col].parse().unwrap_or(f64::NAN)
     }
+}
+
+/// The base case with the values of slice `slice` of the `others` axes (grid order, the
+/// last axis fastest).
+fn slice_params(plan: &Plan, others: &[usize], slice: u64) -> Result<CaseParams, String> {
+    let mut p = plan.base.clone();
+    let mut rest = slice;
+    for &a in others.iter().rev() {
+        let len = plan.axes[a].axis.len();
+        params::set_param(
+            &mut p,
+            plan.axes[a].param,
+            plan.axes[a].axis.value(rest % len),
+        )?;
+        rest /= len;
+    }
+    Ok(p)
 }
 
 /// The parameters of point `pt`.
@@ -235,17 +278,7 @@ fn point_params(
     fine: &(Axis, Axis),
     pt: Point,
 ) -> Result<CaseParams, String> {
-    let mut p = plan.base.clone();
-    let mut rest = pt.slice;
-    for &a in r.others.iter().rev() {
-        let len = plan.axes[a].axis.len();
-        params::set_param(
-            &mut p,
-            plan.axes[a].param,
-            plan.axes[a].axis.value(rest % len),
-        )?;
-        rest /= len;
-    }
+    let mut p = slice_params(plan, &r.others, pt.slice)?;
     params::set_param(&mut p, plan.axes[r.axes.0].param, fine.0.value(pt.i as u64))?;
     params::set_param(&mut p, plan.axes[r.axes.1].param, fine.1.value(pt.j as u64))?;
     Ok(p)
@@ -464,7 +497,9 @@ mod tests {
     fn refine_into(text: &str, out: &Path) -> (Plan, RefineSummary) {
         let path = Path::new("e.toml");
         let plan = super::super::file::parse(path, text).unwrap();
-        let r = parse(&plan, path, text).unwrap().expect("a [refine] table");
+        let Some(Table::Map(r)) = parse(&plan, path, text).unwrap() else {
+            panic!("a 2-D [refine] table")
+        };
         let opts = RefineOptions {
             out: out.to_path_buf(),
             sweep_file: "e.toml".into(),

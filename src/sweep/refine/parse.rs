@@ -1,7 +1,8 @@
 //! Reading and checking the `[refine]` table ([`parse`]): every error names the file, the
 //! key, its line and what is allowed, and comes before anything is written.
 
-use super::{Criterion, MAX_FINE_POINTS, Refine, TEXT_COLUMNS};
+use super::bisect::{Lines, levels_for};
+use super::{Bisect, Criterion, MAX_FINE_POINTS, Refine, TEXT_COLUMNS, Table};
 use crate::error::Error;
 use crate::sweep::columns;
 use crate::sweep::plan::{Axis, Combine, Plan};
@@ -21,11 +22,14 @@ struct Doc {
 struct RawRefine {
     #[serde(default)]
     axes: Option<Vec<String>>,
-    levels: u32,
     #[serde(default)]
-    min_level: u32,
+    levels: Option<u32>,
+    #[serde(default)]
+    min_level: Option<u32>,
     #[serde(default)]
     budget: Option<u64>,
+    #[serde(default)]
+    rel_tol: Option<f64>,
     on: Vec<Spanned<RawCriterion>>,
 }
 
@@ -55,10 +59,13 @@ impl Ctx<'_> {
     }
 }
 
+/// Default `rel_tol` of a 1-D refinement.
+pub const DEFAULT_REL_TOL: f64 = 1e-3;
+
 /// Reads and checks the `[refine]` table of sweep-file `text` (already parsed into `plan`);
-/// `None` when there is none. Every error names the file, the key, its line and what is
-/// allowed.
-pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Refine>, Error> {
+/// `None` when there is none: a map refinement (two axes) or a bisection (one axis). Every
+/// error names the file, the key, its line and what is allowed.
+pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Table>, Error> {
     let cx = Ctx { path, text };
     let doc: Doc = toml::from_str(text).map_err(|e| {
         let l = e.span().map(|s| cx.line_of(s.start)).unwrap_or(0);
@@ -79,8 +86,36 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Refine>, Err
         ));
     }
     let pair = axis_names(plan, r, &cx, line)?;
-    let (idx, n0) = range_axes(plan, &pair, &cx, line)?;
-    let fine = fine_grid(r.levels, &pair, n0, &cx, line)?;
+    if pair.len() == 1 {
+        return parse_line(plan, r, &pair[0], &cx, line).map(|b| Some(Table::Line(b)));
+    }
+    parse_map(plan, r, &pair, &cx, line).map(|m| Some(Table::Map(m)))
+}
+
+/// A 2-D `[refine]` (axes `pair`).
+fn parse_map(
+    plan: &Plan,
+    r: &RawRefine,
+    pair: &[String],
+    cx: &Ctx,
+    line: usize,
+) -> Result<Refine, Error> {
+    if r.rel_tol.is_some() {
+        return Err(cx.err(
+            line,
+            "rel_tol: only for a 1-D refinement (axes = [\"P\"], bisection); a map refinement takes levels".into(),
+        ));
+    }
+    let Some(levels) = r.levels else {
+        return Err(cx.err(
+            line,
+            "levels: missing; a map refinement needs levels = L (each level halves the cell size)"
+                .into(),
+        ));
+    };
+    let min_level = r.min_level.unwrap_or(0);
+    let (idx, n0) = range_axes(plan, pair, cx, line)?;
+    let fine = fine_grid(levels, pair, n0, cx, line)?;
     let others: Vec<usize> = (0..plan.axes.len()).filter(|a| !idx.contains(a)).collect();
     let slices: u64 = others.iter().map(|&a| plan.axes[a].axis.len()).product();
     let fine_points = (fine[0] as u64)
@@ -90,25 +125,22 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Refine>, Err
         return Err(cx.err(
             line,
             format!(
-                "levels = {}: the finest grid ({} x {} points, {slices} slices) is over {MAX_FINE_POINTS} points, the most the map file holds; use fewer levels or level-0 points",
-                r.levels, fine[0], fine[1]
+                "levels = {levels}: the finest grid ({} x {} points, {slices} slices) is over {MAX_FINE_POINTS} points, the most the map file holds; use fewer levels or level-0 points",
+                fine[0], fine[1]
             ),
         ));
     }
-    if r.min_level > r.levels {
+    if min_level > levels {
         return Err(cx.err(
             line,
-            format!(
-                "min_level = {}: must be <= levels ({})",
-                r.min_level, r.levels
-            ),
+            format!("min_level = {min_level}: must be <= levels ({levels})"),
         ));
     }
-    let on = criteria(plan, &r.on, &cx, line)?;
+    let on = criteria(plan, &r.on, cx, line)?;
     let mut refine = Refine {
         axes: (idx[0], idx[1]),
-        levels: r.levels,
-        min_level: r.min_level,
+        levels,
+        min_level,
         budget: 0,
         on,
         n0: (n0[0], n0[1]),
@@ -116,9 +148,88 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Refine>, Err
         others,
         slices,
     };
-    refine.budget = r.budget.unwrap_or(refine.dense_at(r.levels));
-    check_budget(&refine, &cx, line)?;
-    Ok(Some(refine))
+    refine.budget = r.budget.unwrap_or(refine.dense_at(levels));
+    check_budget(&refine, cx, line)?;
+    Ok(refine)
+}
+
+/// A 1-D `[refine]` (bisection along axis `name`).
+fn parse_line(
+    plan: &Plan,
+    r: &RawRefine,
+    name: &str,
+    cx: &Ctx,
+    line: usize,
+) -> Result<Bisect, Error> {
+    for (given, key) in [
+        (r.levels.is_some(), "levels"),
+        (r.min_level.is_some(), "min_level"),
+    ] {
+        if given {
+            return Err(cx.err(
+                line,
+                format!(
+                    "{key}: only for a map refinement (two axes); a 1-D refinement (axes = [\"{name}\"]) bisects to rel_tol"
+                ),
+            ));
+        }
+    }
+    let rel_tol = r.rel_tol.unwrap_or(DEFAULT_REL_TOL);
+    if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 1.0) {
+        return Err(cx.err(
+            line,
+            format!("rel_tol = {rel_tol}: must be a number in (0, 1), e.g. 1e-3"),
+        ));
+    }
+    let (axis, n0) = range_axis(plan, name, cx, line)?;
+    let a = &plan.axes[axis].axis;
+    let (lo, hi) = (
+        a.value(0).num().expect("range"),
+        a.value(n0 - 1).num().expect("range"),
+    );
+    if lo.min(hi) <= 0.0 && lo.max(hi) >= 0.0 {
+        return Err(cx.err(
+            line,
+            format!(
+                "axes: \"{name}\" runs from {lo} to {hi}: a 1-D refinement's axis must not contain 0 (rel_tol is relative to |value|)"
+            ),
+        ));
+    }
+    let Some(levels) = levels_for(a, rel_tol) else {
+        return Err(cx.err(
+            line,
+            format!(
+                "rel_tol = {rel_tol}: \"{name}\" ({n0} points) would need more than u32 finest-grid indices; raise rel_tol"
+            ),
+        ));
+    };
+    let others: Vec<usize> = (0..plan.axes.len()).filter(|&x| x != axis).collect();
+    let lines: u64 = others.iter().map(|&x| plan.axes[x].axis.len()).product();
+    let mut l = Lines {
+        on: criteria(plan, &r.on, cx, line)?,
+        n0,
+        levels,
+        axis: a.clone(),
+        rel_tol,
+        lines,
+        budget: 0,
+    };
+    l.budget = r.budget.unwrap_or(l.max_cases());
+    if l.budget < n0 * lines {
+        return Err(cx.err(
+            line,
+            format!(
+                "budget = {}: below the {} level-0 cases ({n0} points on {lines} lines); raise budget",
+                l.budget,
+                n0 * lines
+            ),
+        ));
+    }
+    Ok(Bisect {
+        axis,
+        others,
+        lines: l,
+    })
 }
 
 /// The names of the refine axes: `axes`, or the first map's pair.
@@ -139,11 +250,11 @@ fn axis_names(plan: &Plan, r: &RawRefine, cx: &Ctx, line: usize) -> Result<Vec<S
             }
         },
     };
-    if pair.len() != 2 {
+    if pair.is_empty() || pair.len() > 2 {
         return Err(cx.err(
             line,
             format!(
-                "axes = {pair:?}: give two range axes of the grid (1-D bisection is not implemented); axes are: {}",
+                "axes = {pair:?}: give two range axes of the grid (a map refinement) or one (a 1-D bisection); axes are: {}",
                 axis_list(plan)
             ),
         ));
@@ -168,39 +279,42 @@ fn range_axes(
     cx: &Ctx,
     line: usize,
 ) -> Result<([usize; 2], [u64; 2]), Error> {
-    let names = axis_list(plan);
     let mut idx = [0usize; 2];
     let mut n0 = [0u64; 2];
     for (k, name) in pair.iter().enumerate() {
-        let Some(a) = plan.axis_of(name) else {
-            return Err(cx.err(
-                line,
-                format!("axes: \"{name}\" is not an axis of this sweep; axes are: {names}"),
-            ));
-        };
-        match plan.axes[a].axis {
-            Axis::Range { steps, .. } if steps >= 2 => n0[k] = steps,
-            Axis::Range { .. } => {
-                return Err(cx.err(
-                    line,
-                    format!("axes: \"{name}\" has one point; a refine axis needs range.steps >= 2"),
-                ));
-            }
-            _ => {
-                return Err(cx.err(
-                    line,
-                    format!(
-                        "axes: \"{name}\" is not a range axis (values or random); refine axes need range = {{ start, stop, steps }}"
-                    ),
-                ));
-            }
-        }
-        idx[k] = a;
+        (idx[k], n0[k]) = range_axis(plan, name, cx, line)?;
     }
     if idx[0] == idx[1] {
         return Err(cx.err(line, format!("axes: \"{}\" named twice", pair[0])));
     }
     Ok((idx, n0))
+}
+
+/// The plan index and level-0 point count of refine axis `name`: a range axis of the grid
+/// with `steps >= 2`.
+fn range_axis(plan: &Plan, name: &str, cx: &Ctx, line: usize) -> Result<(usize, u64), Error> {
+    let Some(a) = plan.axis_of(name) else {
+        return Err(cx.err(
+            line,
+            format!(
+                "axes: \"{name}\" is not an axis of this sweep; axes are: {}",
+                axis_list(plan)
+            ),
+        ));
+    };
+    match plan.axes[a].axis {
+        Axis::Range { steps, .. } if steps >= 2 => Ok((a, steps)),
+        Axis::Range { .. } => Err(cx.err(
+            line,
+            format!("axes: \"{name}\" has one point; a refine axis needs range.steps >= 2"),
+        )),
+        _ => Err(cx.err(
+            line,
+            format!(
+                "axes: \"{name}\" is not a range axis (values or random); refine axes need range = {{ start, stop, steps }}"
+            ),
+        )),
+    }
 }
 
 /// Finest-grid points per refine axis, `(n0 − 1)·2^levels + 1`, which must fit in u32.
@@ -278,8 +392,6 @@ pub(super) fn numeric_columns() -> Vec<&'static str> {
 
 /// One criterion of `on` (at line `cl`).
 fn criterion(plan: &Plan, c: &RawCriterion, cx: &Ctx, cl: usize) -> Result<Criterion, Error> {
-    let header = columns::header();
-    let numeric = numeric_columns();
     match c {
         RawCriterion::Name(n) if n == "outcome" => Ok(Criterion::Outcome),
         RawCriterion::Name(n) => Err(cx.err(
@@ -289,45 +401,46 @@ fn criterion(plan: &Plan, c: &RawCriterion, cx: &Ctx, cl: usize) -> Result<Crite
             ),
         )),
         RawCriterion::Threshold { metric, threshold } => {
-            let Some(col) = header.iter().position(|h| h == metric) else {
-                return Err(cx.err(
-                    cl,
-                    format!(
-                        "on: metric = \"{metric}\": not a cases.csv column; numeric columns are: {}",
-                        numeric.join(", ")
-                    ),
-                ));
-            };
-            if !numeric.contains(&metric.as_str()) {
-                return Err(cx.err(
-                    cl,
-                    format!(
-                        "on: metric = \"{metric}\": a text column takes no threshold (use \"outcome\" for the outcome); numeric columns are: {}",
-                        numeric.join(", ")
-                    ),
-                ));
-            }
-            if crate::analysis::linear::LINEAR_NAMES.contains(&metric.as_str()) && !plan.linear {
-                return Err(cx.err(
-                    cl,
-                    format!(
-                        "on: metric = \"{metric}\": a linear-analysis column, but the sweep sets linear = false (the column would be NaN); set linear = true"
-                    ),
-                ));
-            }
-            if !threshold.is_finite() {
-                return Err(cx.err(
-                    cl,
-                    format!("on: metric = \"{metric}\": threshold must be finite"),
-                ));
-            }
-            Ok(Criterion::Threshold {
-                metric: metric.clone(),
-                col,
-                threshold: *threshold,
-            })
+            threshold_criterion(metric, *threshold, plan.linear)
+                .map_err(|why| cx.err(cl, format!("on: metric = \"{metric}\": {why}")))
         }
     }
+}
+
+/// The criterion `metric` crosses `threshold`: a numeric `cases.csv` column (a linear-analysis
+/// one only when `linear`), a finite threshold. The error says what is wrong and allowed.
+pub fn threshold_criterion(
+    metric: &str,
+    threshold: f64,
+    linear: bool,
+) -> Result<Criterion, String> {
+    let numeric = numeric_columns();
+    let Some(col) = columns::header().iter().position(|h| *h == metric) else {
+        return Err(format!(
+            "not a cases.csv column; numeric columns are: {}",
+            numeric.join(", ")
+        ));
+    };
+    if !numeric.contains(&metric) {
+        return Err(format!(
+            "a text column takes no threshold (use \"outcome\" for the outcome); numeric columns are: {}",
+            numeric.join(", ")
+        ));
+    }
+    if crate::analysis::linear::LINEAR_NAMES.contains(&metric) && !linear {
+        return Err(
+            "a linear-analysis column, but the sweep sets linear = false (the column would be NaN); set linear = true"
+                .into(),
+        );
+    }
+    if !threshold.is_finite() {
+        return Err("threshold must be finite".into());
+    }
+    Ok(Criterion::Threshold {
+        metric: metric.to_string(),
+        col,
+        threshold,
+    })
 }
 
 /// The budget must cover the dense grid down to `min_level` (run whatever the corners say)

@@ -1,0 +1,307 @@
+//! A sweep whose `[refine]` table names one axis: the batched bisection of
+//! [`super::bisect`] on every line (one line per value of the other axes), written to an
+//! output folder: `cases.csv` (every case run, with [`COLUMNS_1D`]), `boundary_<axis>.csv`
+//! (the brackets) and `summary.json` (with `bisect`).
+
+use super::batch::Batches;
+use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
+use super::{Point, RefineOptions};
+use crate::backend::Backend;
+use crate::case::{Case, CaseParams};
+use crate::error::Error;
+use crate::sweep::columns;
+use crate::sweep::engine::{Summary, Timing};
+use crate::sweep::params;
+use crate::sweep::plan::{Axis, Plan};
+use serde::{Deserialize, Serialize};
+
+/// A checked 1-D `[refine]` table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bisect {
+    /// The refine axis (plan index).
+    pub axis: usize,
+    /// The other axes (plan indices): one line per point of their grid.
+    pub others: Vec<usize>,
+    /// The lines, criteria, levels and budget.
+    pub lines: Lines,
+}
+
+/// The `bisect` object of `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BisectReport {
+    /// The refine axis.
+    pub axis: String,
+    /// Relative bracket width reached by a converged bracket.
+    pub rel_tol: f64,
+    /// Budget (cases).
+    pub budget: u64,
+    /// Criteria.
+    pub on: Vec<String>,
+    /// Level-0 points per line.
+    pub level0_points: u64,
+    /// Finest level L.
+    pub levels: u32,
+    /// Finest-grid points per line.
+    pub finest_points: u64,
+    /// Lines (points of the other axes' grid).
+    pub lines: u64,
+    /// Cases per batch (one backend run each): batch 0 the level-0 points, batch k the
+    /// midpoints of level k.
+    pub batches: Vec<u64>,
+    /// Cases run in all.
+    pub cases_run: u64,
+    /// Brackets found (lines × criteria × crossings).
+    pub brackets: u64,
+    /// Brackets that reached `rel_tol`.
+    pub converged: u64,
+    /// Whether a batch was left out because it would pass the budget.
+    pub budget_exhausted: bool,
+    /// The boundary file.
+    pub boundary: String,
+}
+
+/// `summary.json` of a 1-D refined sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BisectSummary {
+    /// The sweep summary (`n_cases`: cases run; no maps).
+    #[serde(flatten)]
+    pub summary: Summary,
+    /// The bisection.
+    pub bisect: BisectReport,
+}
+
+/// The header of a 1-D refined `cases.csv`.
+pub fn header() -> Vec<&'static str> {
+    let mut h = columns::header();
+    h.extend(COLUMNS_1D);
+    h
+}
+
+/// The case of point `pt` (line `pt.slice`, finest index `pt.i`).
+fn resolve(plan: &Plan, b: &Bisect, fine: &Axis, pt: Point) -> Result<(CaseParams, Case), Error> {
+    let name = plan.axes[b.axis].param;
+    let describe = || {
+        format!(
+            "line {}, {name} = {}",
+            pt.slice,
+            crate::util::fmt_f64(fine.value(pt.i as u64).num().expect("range"))
+        )
+    };
+    let mut p = super::slice_params(plan, &b.others, pt.slice).map_err(|m| Error::SweepFile {
+        path: plan.path.clone(),
+        msg: format!("[refine] point ({}): {m}", describe()),
+    })?;
+    params::set_param(&mut p, name, fine.value(pt.i as u64)).map_err(|m| Error::SweepFile {
+        path: plan.path.clone(),
+        msg: format!("[refine] point ({}): {m}", describe()),
+    })?;
+    let c = p.resolve().map_err(|e| Error::SweepFile {
+        path: plan.path.clone(),
+        msg: format!(
+            "[refine] point ({}) of the finest grid: {e}; every finest-grid point must be a valid case",
+            describe()
+        ),
+    })?;
+    Ok((p, c))
+}
+
+/// The most finest points [`validate_line`] resolves one by one; a longer line has its
+/// level-0 points and their finest neighbours resolved.
+pub const VALIDATE_ALL_MAX: u64 = 1 << 20;
+
+/// Resolves the points of every line before anything is written: every finest point when
+/// there are at most [`VALIDATE_ALL_MAX`] in all, else the level-0 points and the finest
+/// points next to them (the parameter ranges are intervals, so the ends of every level-0
+/// cell decide).
+pub fn validate_line(plan: &Plan, b: &Bisect) -> Result<(), Error> {
+    use rayon::prelude::*;
+    let l = &b.lines;
+    let fine = l.fine_axis();
+    let n = l.fine_points();
+    let big = 1u64 << l.levels;
+    let idx: Vec<u64> = if n * l.lines <= VALIDATE_ALL_MAX {
+        (0..n).collect()
+    } else {
+        (0..l.n0)
+            .flat_map(|a| {
+                [
+                    a * big,
+                    (a * big).saturating_sub(1),
+                    (a * big + 1).min(n - 1),
+                ]
+            })
+            .collect()
+    };
+    (0..l.lines).into_par_iter().try_for_each(|s| {
+        idx.iter().try_for_each(|&i| {
+            resolve(
+                plan,
+                b,
+                &fine,
+                Point {
+                    slice: s,
+                    i: i as u32,
+                    j: 0,
+                },
+            )
+            .map(|_| ())
+        })
+    })
+}
+
+/// Runs the bisection of `plan` by `b` into `opts.out` (missing or empty; checked before
+/// anything is written) and writes `boundary_<axis>.csv` and `summary.json`.
+pub fn run_line(
+    plan: &Plan,
+    b: &Bisect,
+    backend: &dyn Backend,
+    opts: &RefineOptions,
+) -> Result<BisectSummary, Error> {
+    let start = std::time::Instant::now();
+    let out = &opts.out;
+    super::grid::prepare_folder(out, &opts.sweep_text, &|| validate_line(plan, b))?;
+    let l = &b.lines;
+    let fine = l.fine_axis();
+    let resolve = |pt: Point| resolve(plan, b, &fine, pt);
+    let extra = |pt: Point| {
+        vec![
+            (
+                COLUMNS_1D[0],
+                bisect::line_level(l.levels, pt.i).to_string(),
+            ),
+            (COLUMNS_1D[1], pt.i.to_string()),
+        ]
+    };
+    let mut batches = Batches::create(
+        out,
+        &header().join(","),
+        backend.info().threads,
+        plan.linear,
+        &resolve,
+        &extra,
+    )?;
+    let run = bisect::bisect_lines(l, &mut batches, backend, opts.chunk, opts.quiet)?;
+    batches.close();
+    let name = plan.axes[b.axis].param;
+    let file = format!("boundary_{name}.csv");
+    crate::output::write_atomic(
+        out.join(&file),
+        boundary_csv(plan, b, &run, &batches).as_bytes(),
+    )?;
+    let summary = summary(plan, b, backend, opts, &batches, run, file, start);
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
+    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())?;
+    Ok(summary)
+}
+
+/// `boundary_<axis>.csv`: the other axes' values, then [`bisect::boundary_header`].
+fn boundary_csv(plan: &Plan, b: &Bisect, run: &Bisection, batches: &Batches) -> String {
+    let hdr = columns::header();
+    let other_cols: Vec<usize> = b
+        .others
+        .iter()
+        .map(|&a| {
+            hdr.iter()
+                .position(|h| *h == plan.axes[a].param)
+                .expect("axis column")
+        })
+        .collect();
+    let mut text = String::new();
+    for &a in &b.others {
+        text.push_str(plan.axes[a].param);
+        text.push(',');
+    }
+    let name = plan.axes[b.axis].param;
+    text.push_str(&bisect::boundary_header(name));
+    text.push('\n');
+    let prefix = |line: u64| -> String {
+        let d = &batches.done[&Point {
+            slice: line,
+            i: 0,
+            j: 0,
+        }];
+        other_cols
+            .iter()
+            .map(|&c| format!("{},", d.fields[c]))
+            .collect()
+    };
+    let spec = params::spec(name).expect("axis param");
+    let show = |x: f64| spec.text(crate::sweep::params::Value::Num(x));
+    text.push_str(&bisect::boundary_rows(
+        &b.lines,
+        run,
+        &batches.done,
+        &prefix,
+        &show,
+    ));
+    text
+}
+
+/// `summary.json` of a 1-D refined run.
+#[allow(clippy::too_many_arguments)]
+fn summary(
+    plan: &Plan,
+    b: &Bisect,
+    backend: &dyn Backend,
+    opts: &RefineOptions,
+    batches: &Batches,
+    run: Bisection,
+    file: String,
+    start: std::time::Instant,
+) -> BisectSummary {
+    let cases_run = batches.next_id;
+    let wall = start.elapsed().as_secs_f64();
+    let info = backend.info();
+    let l = &b.lines;
+    BisectSummary {
+        summary: Summary {
+            mixed: None,
+            name: plan.name.clone(),
+            sweep_file: opts.sweep_file.clone(),
+            scenario: plan.scenario.name().to_string(),
+            combine: "grid".into(),
+            fingerprint: batches.hash.hex(),
+            n_cases: cases_run,
+            shard: None,
+            first_case: 0,
+            end_case: cases_run,
+            case_steps: batches.steps,
+            counts: batches.counts.clone(),
+            maps: Vec::new(),
+            backend: info.backend.clone(),
+            precision: info.precision.clone(),
+            adapter: info.adapter.clone(),
+            device_type: info.device_type.clone(),
+            threads: info.threads,
+            rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
+            timing: Timing {
+                wall_s: wall,
+                cases_run,
+                case_steps_run: batches.steps,
+                case_steps_per_s: if wall > 0.0 {
+                    batches.steps as f64 / wall
+                } else {
+                    0.0
+                },
+                ..Timing::default()
+            },
+        },
+        bisect: BisectReport {
+            axis: plan.axes[b.axis].param.to_string(),
+            rel_tol: l.rel_tol,
+            budget: l.budget,
+            on: l.on.iter().map(|c| c.name().to_string()).collect(),
+            level0_points: l.n0,
+            levels: l.levels,
+            finest_points: l.fine_points(),
+            lines: l.lines,
+            batches: run.batches,
+            cases_run,
+            brackets: run.brackets.len() as u64,
+            converged: run.brackets.iter().filter(|k| k.converged).count() as u64,
+            budget_exhausted: run.exhausted,
+            boundary: file,
+        },
+    }
+}
