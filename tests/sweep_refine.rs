@@ -445,3 +445,113 @@ fn boundary_command_refuses_bad_input() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// JA 100 N step, short runs: a 9 x 9 P x D grid refined by 3 levels on the outcome (about a
+/// second on two cores), and a 1-D bisection along P on 9 D lines.
+const JA: &str = "name = \"ja\"\nlinear = false\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\n\
+[base]\nmaterial = \"ja\"\nforce_n = 100.0\nt_end_s = 0.05\ndt_s = 2e-5\n\
+[[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 4000.0, stop = 24000.0, steps = 9 }\n\
+[[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 20.0, stop = 200.0, steps = 9 }\n";
+
+/// Every file of `a` equals `b`'s byte for byte, `summary.json` except its `timing`.
+fn same_folder(a: &Path, b: &Path) {
+    let mut names: Vec<String> = std::fs::read_dir(b)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    names.sort();
+    for n in &names {
+        let (x, y) = (
+            std::fs::read(a.join(n)).unwrap(),
+            std::fs::read(b.join(n)).unwrap(),
+        );
+        if n == "summary.json" {
+            let mut x: serde_json::Value = serde_json::from_slice(&x).unwrap();
+            let mut y: serde_json::Value = serde_json::from_slice(&y).unwrap();
+            x.as_object_mut().unwrap().remove("timing");
+            y.as_object_mut().unwrap().remove("timing");
+            assert_eq!(x, y, "summary.json differs beyond timing");
+        } else {
+            assert!(x == y, "{n} differs ({} vs {} bytes)", x.len(), y.len());
+        }
+    }
+    println!("{} files identical: {names:?}", names.len());
+}
+
+/// Item 4 of issue 11: a refined sweep (map and 1-D) SIGKILLed at random moments and
+/// `--resume`d ends byte-identical to an uninterrupted run (summary.json but its timing);
+/// without `--resume` a started folder is refused, and a changed sweep file cannot resume.
+#[test]
+fn refined_sweeps_killed_and_resumed_are_byte_identical() {
+    let dir = tmp("resume");
+    let map = format!("{JA}[refine]\nlevels = 3\non = [\"outcome\"]\n");
+    let line =
+        JA.to_string() + "[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 1e-3\non = [\"outcome\"]\n";
+    std::fs::write(dir.join("m.toml"), &map).unwrap();
+    std::fs::write(dir.join("l.toml"), &line).unwrap();
+    let mut seed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos() as u64
+        | 1;
+    println!("seed {seed}");
+    for (file, kills) in [("m.toml", 4), ("l.toml", 2)] {
+        let full = format!("{file}.full");
+        let o = rotorsweep(&["sweep", file, "--out", &full], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let k = format!("{file}.k");
+        for n in 0..kills {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let wait = std::time::Duration::from_millis(100 + seed % 600);
+            let mut child = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+                .args([
+                    "sweep",
+                    file,
+                    "--out",
+                    &k,
+                    "--resume",
+                    "--backend",
+                    "cpu",
+                    "--quiet",
+                ])
+                .current_dir(&dir)
+                .spawn()
+                .unwrap();
+            std::thread::sleep(wait);
+            let ended = child.try_wait().unwrap().is_some();
+            child.kill().unwrap();
+            child.wait().unwrap();
+            let rows = std::fs::read_to_string(dir.join(&k).join("cases.csv"))
+                .map(|s| s.lines().count().saturating_sub(1))
+                .unwrap_or(0);
+            println!(
+                "{file}: kill {n} after {} ms: {rows} rows on disk{}",
+                wait.as_millis(),
+                if ended { " (it had finished)" } else { "" }
+            );
+        }
+        let o = rotorsweep(&["sweep", file, "--out", &k], &dir);
+        if dir.join(&k).join("state.json").exists() {
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "a started folder without --resume"
+            );
+            assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+        }
+        let o = rotorsweep(&["sweep", file, "--out", &k, "--resume"], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        same_folder(&dir.join(&k), &dir.join(&full));
+    }
+    // a changed sweep file cannot resume the folder
+    std::fs::write(dir.join("m.toml"), map.replace("levels = 3", "levels = 2")).unwrap();
+    let o = rotorsweep(&["sweep", "m.toml", "--out", "m.toml.k", "--resume"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("changed file: exit {:?}: {}", o.status.code(), err.trim());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("fingerprint mismatch"));
+    let _ = std::fs::remove_dir_all(&dir);
+}

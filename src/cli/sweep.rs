@@ -192,8 +192,9 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
 fn refined_flags(args: &SweepArgs) -> Result<(), Error> {
     for (given, flag) in [
         (args.shard.is_some(), "--shard"),
-        (args.resume, "--resume"),
         (args.check, "--check"),
+        (args.repair, "--repair"),
+        (args.allow_mixed, "--allow-mixed"),
     ] {
         if given {
             return Err(Error::Input(format!(
@@ -232,6 +233,7 @@ fn refined_options(
             .unwrap_or(if gpu { GPU_CHUNK } else { DEFAULT_CHUNK as u64 }) as usize,
         quiet: args.quiet,
         picture: true,
+        resume: args.resume,
     }
 }
 

@@ -9,9 +9,9 @@ use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::sweep::columns::{self, join};
-use crate::sweep::engine::{Counts, Fnv};
-use std::collections::BTreeMap;
-use std::io::Write;
+use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, check_rows, sum_line};
+use std::collections::{BTreeMap, VecDeque};
+use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// Resolves a point to its case.
@@ -34,6 +34,15 @@ pub struct Batches<'a> {
     pub next_id: u64,
     file: Option<std::io::BufWriter<std::fs::File>>,
     cases_path: PathBuf,
+    /// `cases.sum`: a row's checksum, appended after its chunk's rows are flushed.
+    sums: Option<std::io::BufWriter<std::fs::File>>,
+    /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
+    /// refinement asks for, in order).
+    replay: VecDeque<String>,
+    /// Cases computed by this invocation (not replayed).
+    pub cases_run: u64,
+    /// Case-steps computed by this invocation.
+    pub steps_run: u64,
     /// FNV-1a 64 of the header and every row.
     pub hash: Fnv,
     /// Cases per outcome.
@@ -44,22 +53,44 @@ pub struct Batches<'a> {
 }
 
 impl<'a> Batches<'a> {
-    /// Creates `cases.csv` in `out` with `header`; the linear columns run on `threads`.
-    pub fn create(
+    /// Opens `cases.csv` and `cases.sum` in `out` (locked by the caller): created with
+    /// `header` for a fresh run; for a resumed one every row on disk is checked against its
+    /// checksum (a damaged row is refused, nothing changed), a partial tail is cut off and
+    /// the whole rows are kept to be replayed. The linear columns run on `threads`.
+    pub fn open(
         out: &Path,
         header: &str,
+        resumed: bool,
         threads: usize,
         linear: bool,
         resolve: &'a Resolve<'a>,
         extra: &'a Extra<'a>,
     ) -> Result<Self, Error> {
         let cases_path = out.join("cases.csv");
-        let mut f = std::fs::File::create(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
-        writeln!(f, "{header}").map_err(|e| Error::io(&cases_path, e))?;
+        let sums_path = out.join(SUMS_FILE);
+        let io = |p: &Path| {
+            let p = p.to_path_buf();
+            move |e| Error::io(&p, e)
+        };
         let mut b = Self::in_memory(threads, linear, resolve, extra)?;
         b.hash.write(header.as_bytes());
         b.hash.write(b"\n");
-        b.file = Some(std::io::BufWriter::new(f));
+        if !resumed || !cases_path.exists() {
+            let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
+            writeln!(f, "{header}").map_err(io(&cases_path))?;
+            std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+        } else {
+            b.replay = rows_on_disk(out, header)?;
+        }
+        let append = |p: &Path| {
+            std::fs::OpenOptions::new()
+                .append(true)
+                .open(p)
+                .map(std::io::BufWriter::new)
+                .map_err(io(p))
+        };
+        b.file = Some(append(&cases_path)?);
+        b.sums = Some(append(&sums_path)?);
         b.cases_path = cases_path;
         Ok(b)
     }
@@ -83,6 +114,10 @@ impl<'a> Batches<'a> {
             next_id: 0,
             file: None,
             cases_path: PathBuf::new(),
+            sums: None,
+            replay: VecDeque::new(),
+            cases_run: 0,
+            steps_run: 0,
             hash: Fnv::default(),
             counts: Counts::default(),
             steps: 0,
@@ -90,24 +125,41 @@ impl<'a> Batches<'a> {
         })
     }
 
-    /// Closes `cases.csv` (every row is flushed per chunk already).
-    pub fn close(&mut self) {
+    /// Closes `cases.csv` and `cases.sum` (every row is flushed per chunk already); a row
+    /// on disk that the refinement never asked for is an error.
+    pub fn close(&mut self) -> Result<(), Error> {
         self.file = None;
+        self.sums = None;
+        if !self.replay.is_empty() {
+            return Err(Error::Input(format!(
+                "{}: holds {} rows more than this refinement runs: not this sweep's folder; use another --out",
+                self.cases_path.display(),
+                self.replay.len()
+            )));
+        }
+        Ok(())
     }
 
-    /// Runs `points` (sorted, new) as one batch, in chunks of `chunk` cases.
+    /// Runs `points` (sorted, new) as one batch, in chunks of `chunk` cases; the first ones
+    /// come from the rows on disk of a resumed run.
     pub fn batch(
         &mut self,
         backend: &dyn Backend,
         points: &[Point],
         chunk: usize,
     ) -> Result<(), Error> {
-        for part in points.chunks(chunk.max(1)) {
+        let n = points.len().min(self.replay.len());
+        for &pt in &points[..n] {
+            self.replay_row(pt)?;
+        }
+        for part in points[n..].chunks(chunk.max(1)) {
             let mut ps = Vec::with_capacity(part.len());
             let mut cs = Vec::with_capacity(part.len());
             for &pt in part {
                 let (p, c) = (self.resolve)(pt)?;
                 self.steps += c.n_steps as u64;
+                self.steps_run += c.n_steps as u64;
+                self.cases_run += 1;
                 ps.push(p);
                 cs.push(c);
             }
@@ -121,18 +173,19 @@ impl<'a> Batches<'a> {
             }
             let linear = self.linear_columns(&cs);
             let mut text = String::with_capacity(part.len() * 500);
+            let mut sums = String::with_capacity(part.len() * 24);
             for (n, &pt) in part.iter().enumerate() {
                 let id = self.next_id;
-                self.next_id += 1;
                 let mut f = columns::row(id, &ps[n], &cs[n], &metrics[n], linear[n].as_ref());
                 f.extend((self.extra)(pt));
                 let line = join(&f);
                 text.push_str(&line);
                 text.push('\n');
+                sums.push_str(&sum_line(id, &line));
                 let fields: Vec<String> = f.into_iter().map(|(_, v)| v).collect();
                 self.record(pt, id, &line, fields)?;
             }
-            self.append(&text)?;
+            self.append(&text, &sums)?;
         }
         Ok(())
     }
@@ -149,6 +202,29 @@ impl<'a> Batches<'a> {
         } else {
             vec![None; cs.len()]
         }
+    }
+
+    /// Takes the next row on disk as point `pt`'s, after checking that it is (its case id
+    /// and appended columns).
+    fn replay_row(&mut self, pt: Point) -> Result<(), Error> {
+        let line = self.replay.pop_front().expect("a row to replay");
+        let id = self.next_id;
+        let tail: Vec<String> = (self.extra)(pt).into_iter().map(|(_, v)| v).collect();
+        let fields: Vec<String> = line.split(',').map(String::from).collect();
+        let ok = fields.first().map(String::as_str) == Some(id.to_string().as_str())
+            && fields.len() >= tail.len()
+            && fields[fields.len() - tail.len()..] == tail[..];
+        if !ok {
+            return Err(Error::Input(format!(
+                "{}: row {} is not case {id} of this refinement (expected its columns {}); not this sweep's folder: use another --out",
+                self.cases_path.display(),
+                id + 1,
+                tail.join(",")
+            )));
+        }
+        let (_, c) = (self.resolve)(pt)?;
+        self.steps += c.n_steps as u64;
+        self.record(pt, id, &line, fields)
     }
 
     /// Records the row `line` (its `fields`) of point `pt`, case `id`.
@@ -179,17 +255,71 @@ impl<'a> Batches<'a> {
                 fields,
             },
         );
+        self.next_id += 1;
         Ok(())
     }
 
-    /// Appends rows `text` to `cases.csv` and flushes.
-    fn append(&mut self, text: &str) -> Result<(), Error> {
+    /// Appends rows `text` to `cases.csv` and flushes, then their checksums `sums` to
+    /// `cases.sum`: a row counts as done once its checksum is on disk.
+    fn append(&mut self, text: &str, sums: &str) -> Result<(), Error> {
         let path = &self.cases_path;
         let Some(f) = self.file.as_mut() else {
-            return Ok(()); // in memory, or closed
+            return Ok(()); // in memory
         };
         f.write_all(text.as_bytes())
             .map_err(|e| Error::io(path, e))?;
-        f.flush().map_err(|e| Error::io(path, e))
+        f.flush().map_err(|e| Error::io(path, e))?;
+        let sp = path.with_file_name(SUMS_FILE);
+        let s = self.sums.as_mut().expect("cases.sum open with cases.csv");
+        s.write_all(sums.as_bytes())
+            .map_err(|e| Error::io(&sp, e))?;
+        s.flush().map_err(|e| Error::io(&sp, e))
     }
+}
+
+/// The whole rows on disk of a resumed run's `cases.csv` that pass their checksum, after
+/// cutting both files back to them; a damaged row is refused with nothing changed.
+fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
+    let cases_path = out.join("cases.csv");
+    let sums_path = out.join(SUMS_FILE);
+    let chk = check_rows(out, header, 0)?;
+    if !chk.damaged.is_empty() {
+        return Err(Error::Input(format!(
+            "{}: {} rows fail their checksum in {SUMS_FILE} (edited or damaged), the first row {}; nothing was changed: delete the folder and run again (a refined sweep has no --repair)",
+            cases_path.display(),
+            chk.damaged.len(),
+            chk.damaged[0] + 1
+        )));
+    }
+    let cut = |p: &Path, len: u64| -> Result<(), Error> {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(p)
+            .map_err(|e| Error::io(p, e))?;
+        f.set_len(len).map_err(|e| Error::io(p, e))
+    };
+    cut(&cases_path, chk.csv_len)?;
+    if chk.sums_missing {
+        std::fs::File::create(&sums_path).map_err(|e| Error::io(&sums_path, e))?;
+    } else {
+        cut(&sums_path, chk.sum_len)?;
+    }
+    if chk.csv_len == 0 {
+        // killed before the header was complete
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&cases_path)
+            .map_err(|e| Error::io(&cases_path, e))?;
+        writeln!(f, "{header}").map_err(|e| Error::io(&cases_path, e))?;
+        return Ok(VecDeque::new());
+    }
+    let f = std::fs::File::open(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
+    let mut rows = VecDeque::new();
+    for (k, l) in std::io::BufReader::new(f).lines().enumerate() {
+        let l = l.map_err(|e| Error::io(&cases_path, e))?;
+        if k > 0 {
+            rows.push_back(l);
+        }
+    }
+    Ok(rows)
 }

@@ -9,7 +9,6 @@ use crate::backend::Backend;
 use crate::error::Error;
 use crate::sweep::plan::Plan;
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
 
 /// What the refinement of the cells left: the leaves and the numbers of `summary.json`.
 pub(super) struct Tree {
@@ -33,7 +32,17 @@ pub fn run(
 ) -> Result<RefineSummary, Error> {
     let start = std::time::Instant::now();
     let out = &opts.out;
-    prepare_folder(out, &opts.sweep_text, &|| super::validate(plan, r))?;
+    let header = super::header().join(",");
+    let st = super::folder::state(
+        &header,
+        &opts.sweep_text,
+        r.dense_at(r.levels),
+        &backend.info(),
+    );
+    let (_lock, resumed) =
+        super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
+            super::validate(plan, r)
+        })?;
     let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
     let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
     let extra = |pt: Point| {
@@ -43,16 +52,17 @@ pub fn run(
             (COLUMNS[2], pt.j.to_string()),
         ]
     };
-    let mut b = Batches::create(
+    let mut b = Batches::open(
         out,
-        &super::header().join(","),
+        &header,
+        resumed,
         backend.info().threads,
         plan.linear,
         &resolve,
         &extra,
     )?;
     let tree = refine_cells(r, &mut b, backend, opts)?;
-    b.close();
+    b.close()?;
     let per_level = per_level(r, &b.done, &tree);
     let src = Sources::new(r, &tree.leaves, &b.done);
     let stem = output::write_map(plan, r, &fine, &src, out)?;
@@ -77,30 +87,6 @@ pub fn run(
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
     crate::output::write_atomic(out.join("summary.json"), json.as_bytes())?;
     Ok(summary)
-}
-
-/// Refuses a folder that is not missing or empty, runs `validate` (resolving the points, so
-/// a bad case is refused before anything is written), then creates the folder and
-/// `sweep.toml`.
-pub(super) fn prepare_folder(
-    out: &Path,
-    sweep_text: &str,
-    validate: &dyn Fn() -> Result<(), Error>,
-) -> Result<(), Error> {
-    let empty = match std::fs::read_dir(out) {
-        Ok(mut it) => it.next().is_none(),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => true,
-        Err(e) => return Err(Error::io(out, e)),
-    };
-    if !empty {
-        return Err(Error::Input(format!(
-            "{}: output folder exists and is not empty; choose another --out (or delete it); a refined sweep cannot be resumed",
-            out.display()
-        )));
-    }
-    validate()?;
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
 }
 
 /// The level-0 grid of every slice, and its cells.

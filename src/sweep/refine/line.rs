@@ -159,8 +159,13 @@ pub fn run_line(
 ) -> Result<BisectSummary, Error> {
     let start = std::time::Instant::now();
     let out = &opts.out;
-    super::grid::prepare_folder(out, &opts.sweep_text, &|| validate_line(plan, b))?;
     let l = &b.lines;
+    let header = header().join(",");
+    let st = super::folder::state(&header, &opts.sweep_text, l.max_cases(), &backend.info());
+    let (_lock, resumed) =
+        super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
+            validate_line(plan, b)
+        })?;
     let fine = l.fine_axis();
     let resolve = |pt: Point| resolve(plan, b, &fine, pt);
     let extra = |pt: Point| {
@@ -172,16 +177,17 @@ pub fn run_line(
             (COLUMNS_1D[1], pt.i.to_string()),
         ]
     };
-    let mut batches = Batches::create(
+    let mut batches = Batches::open(
         out,
-        &header().join(","),
+        &header,
+        resumed,
         backend.info().threads,
         plan.linear,
         &resolve,
         &extra,
     )?;
     let run = bisect::bisect_lines(l, &mut batches, backend, opts.chunk, opts.quiet)?;
-    batches.close();
+    batches.close()?;
     let name = plan.axes[b.axis].param;
     let file = format!("boundary_{name}.csv");
     crate::output::write_atomic(
@@ -277,10 +283,10 @@ fn summary(
             git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
             timing: Timing {
                 wall_s: wall,
-                cases_run,
-                case_steps_run: batches.steps,
+                cases_run: batches.cases_run,
+                case_steps_run: batches.steps_run,
                 case_steps_per_s: if wall > 0.0 {
-                    batches.steps as f64 / wall
+                    batches.steps_run as f64 / wall
                 } else {
                     0.0
                 },

@@ -54,11 +54,13 @@
 //!
 //! A `[refine]` table on ONE axis is a 1-D bisection instead ([`bisect`], [`line`]).
 //!
-//! Not done (refused with exit 2): `--resume` and `--shard` of a refined sweep.
+//! Resumable ([`folder`]: lock, `state.json`, `cases.sum`, replay of the rows on disk).
+//! Not done (refused with exit 2): `--shard` of a refined sweep.
 
 mod batch;
 pub mod bisect;
 pub mod docs;
+mod folder;
 mod grid;
 pub mod line;
 mod output;
@@ -409,6 +411,8 @@ pub struct RefineOptions {
     pub quiet: bool,
     /// Draw the map picture (one slice only).
     pub picture: bool,
+    /// Finish a killed run in `out` (a missing or empty folder starts a fresh one).
+    pub resume: bool,
 }
 
 /// The level of a finest-grid point: the coarsest level whose grid holds it (0 for the
@@ -507,6 +511,7 @@ mod tests {
             chunk: 64,
             quiet: true,
             picture: false,
+            resume: false,
         };
         let s = run(&plan, &r, &Ellipse, &opts).unwrap();
         (plan, s)

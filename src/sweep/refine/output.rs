@@ -302,10 +302,10 @@ pub(super) fn summary(
             git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
             timing: Timing {
                 wall_s: wall,
-                cases_run,
-                case_steps_run: b.steps,
+                cases_run: b.cases_run,
+                case_steps_run: b.steps_run,
                 case_steps_per_s: if wall > 0.0 {
-                    b.steps as f64 / wall
+                    b.steps_run as f64 / wall
                 } else {
                     0.0
                 },

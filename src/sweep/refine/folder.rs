@@ -1,0 +1,110 @@
+//! The output folder of a refined sweep, with the engine's machinery (docs/RELIABILITY.md):
+//! the folder lock ([`DirLock`]), `state.json` ([`State`], written before the first case),
+//! `cases.sum` (a checksum per row, see [`super::batch::Batches::open`]). A killed run is
+//! finished by `--resume`: the refinement is a pure function of the sweep file, so the rows
+//! on disk are the first rows it asks for again; they are replayed (checked, not computed)
+//! and the run goes on from the first missing row, ending with a byte-identical folder.
+//!
+//! `state.json` of a refined sweep: `fingerprint` = FNV-1a 64 of the `cases.csv` header line
+//! and the sweep file's bytes (any change of the file refuses the resume), `n_cases` = the
+//! most cases the refinement can run (the dense finest grid, or every level's midpoints),
+//! `shard` null, `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
+//! resume on another backend, precision or adapter is refused).
+
+use crate::backend::BackendInfo;
+use crate::error::Error;
+use crate::output::{DirLock, LOCK_FILE, write_atomic};
+use crate::sweep::engine::{Fnv, RunPath, State, read_state};
+use std::path::Path;
+
+/// The state of a refined run of `sweep_text` with `header`, at most `n_cases` cases, on `info`.
+pub fn state(header: &str, sweep_text: &str, n_cases: u64, info: &BackendInfo) -> State {
+    let mut h = Fnv::default();
+    h.write(header.as_bytes());
+    h.write(b"\n");
+    h.write(sweep_text.as_bytes());
+    State {
+        fingerprint: h.hex(),
+        n_cases,
+        shard: None,
+        first_case: 0,
+        end_case: n_cases,
+        paths: vec![RunPath::of(info, 0)],
+    }
+}
+
+/// Whether `dir` is missing or holds nothing but a lock file and temporary files.
+fn is_empty(dir: &Path) -> Result<bool, Error> {
+    match std::fs::read_dir(dir) {
+        Ok(it) => {
+            for e in it {
+                let e = e.map_err(|e| Error::io(dir, e))?;
+                let name = e.file_name().to_string_lossy().into_owned();
+                let temp = name.starts_with('.') && name.contains(".tmp-");
+                if name != LOCK_FILE && !temp {
+                    return Ok(false);
+                }
+            }
+            Ok(true)
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
+        Err(e) => Err(Error::io(dir, e)),
+    }
+}
+
+/// Prepares `out` for a run in `state`: refuses a folder that is neither empty nor (with
+/// `resume`) a refined run of the same sweep on the same path, runs `validate` (before
+/// anything is written), takes the lock, and writes `state.json` then `sweep.toml` for a
+/// fresh run. Returns the lock (hold it to the end) and whether the run is resumed.
+pub fn prepare(
+    out: &Path,
+    sweep_text: &str,
+    st: &State,
+    resume: bool,
+    validate: &dyn Fn() -> Result<(), Error>,
+) -> Result<(DirLock, bool), Error> {
+    let has_state = out.join("state.json").exists();
+    if !has_state && !is_empty(out)? {
+        return Err(Error::Input(format!(
+            "{}: output folder exists and is not empty; choose another --out (or delete it)",
+            out.display()
+        )));
+    }
+    if has_state && !resume {
+        return Err(Error::Input(format!(
+            "{}: output folder holds a run; pass --resume to finish it, or choose another --out (or delete it)",
+            out.display()
+        )));
+    }
+    validate()?;
+    let lock = DirLock::acquire(out)?;
+    if !has_state {
+        let json = serde_json::to_string_pretty(st).expect("state serialises") + "\n";
+        write_atomic(out.join("state.json"), json.as_bytes())?;
+        write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+        return Ok((lock, false));
+    }
+    let old = read_state(out)?;
+    if old.fingerprint != st.fingerprint || old.n_cases != st.n_cases || old.shard != st.shard {
+        return Err(Error::Input(format!(
+            "{}: fingerprint mismatch: the folder holds sweep {}, the sweep file now gives {}; the sweep file changed, so the run cannot be resumed: use another --out",
+            out.display(),
+            old.fingerprint,
+            st.fingerprint
+        )));
+    }
+    if let (Some(p), Some(cur)) = (old.paths.first(), st.paths.first())
+        && !p.same_path(cur)
+    {
+        return Err(Error::Input(format!(
+            "{}: its rows ran on {}, this run is {}: results would mix paths; resume with the same --backend, --precision and --adapter",
+            out.display(),
+            p.describe(),
+            cur.describe()
+        )));
+    }
+    write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    // stale until rewritten at the end
+    let _ = std::fs::remove_file(out.join("summary.json"));
+    Ok((lock, true))
+}
