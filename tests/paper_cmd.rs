@@ -32,6 +32,7 @@ fn paper_writes_report_pictures_and_data() {
         "beta x P",
         "Fig. 4: von Mises stress against radius",
         "Campbell diagram of the design point",
+        "300 N touchdown boundary in P x D",
     ] {
         assert!(report.contains(must), "REPORT.md lacks {must:?}");
     }
@@ -47,6 +48,9 @@ fn paper_writes_report_pictures_and_data() {
         "fig14_unbalance.png",
         "paper_gains_16/map_p_a_per_m__d_as_per_m.png",
         "paper_beta_gains/map_beta__p_a_per_m.png",
+        "paper_boundary.png",
+        "paper_boundary/boundary_p_a_per_m__d_as_per_m__outcome.csv",
+        "paper_boundary_d111/boundary_p_a_per_m.csv",
         "paper_step/cases.csv",
         "loop.csv",
         "trace_step_ja_100n.csv",

@@ -8,6 +8,7 @@
 //! says, what rotorsweep measured, whether they agree and the picture that shows it; plus the
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
 
+pub mod boundary;
 pub mod figures;
 pub mod sections;
 pub mod shell;
@@ -151,9 +152,12 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
     let (rows, campbell_pictures) = sections::rotor_modes(&run, &bg)?;
     v.extend(rows);
     v.extend(tolerance::tolerance_rows(&run)?);
+    let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
+    v.extend(rows);
     run.say("pictures");
     let mut pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
     pictures.extend(campbell_pictures);
+    pictures.extend(boundary_pictures);
     let report = table::report(&v, &info, &pictures);
     write_atomic(out.join("REPORT.md"), report.as_bytes())?;
     Ok(PaperOutput {
