@@ -17,6 +17,15 @@ fn rotorsweep(args: &[&str], dir: &Path) -> Output {
         .expect("run rotorsweep")
 }
 
+/// `rotorsweep ARGS` without the backend flags (`plot`).
+fn plot(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rotorsweep")
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("rotorsweep-refine-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -553,5 +562,54 @@ fn refined_sweeps_killed_and_resumed_are_byte_identical() {
     println!("changed file: exit {:?}: {}", o.status.code(), err.trim());
     assert_eq!(o.status.code(), Some(2));
     assert!(err.contains("fingerprint mismatch"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `rotorsweep plot` of a refined folder redraws the run's own picture byte for byte (outcome,
+/// computed points, boundaries), refuses to replace it without --overwrite, and draws one
+/// picture per slice when the other axes give slices.
+#[test]
+fn plot_of_refined_folders_redraws_and_draws_slices() {
+    let dir = tmp("plot");
+    std::fs::write(dir.join("one.toml"), format!("{LINEAR}{REFINE}")).unwrap();
+    let sliced = LINEAR.replace(
+        "[[axis]]\nparam = \"p_a_per_m\"",
+        "[[axis]]\nparam = \"force_n\"\nvalues = [50.0, 300.0]\n[[axis]]\nparam = \"p_a_per_m\"",
+    );
+    std::fs::write(dir.join("two.toml"), format!("{sliced}{REFINE}")).unwrap();
+    for f in ["one", "two"] {
+        let o = rotorsweep(&["sweep", &format!("{f}.toml"), "--out", f], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let stem = "map_p_a_per_m__d_as_per_m";
+    let o = plot(&["plot", "one"], &dir);
+    assert_eq!(o.status.code(), Some(2), "replacing without --overwrite");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--overwrite"));
+    let o = plot(&["plot", "one", "--out", "redrawn"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for ext in ["png", "svg"] {
+        let (a, b) = (
+            std::fs::read(dir.join(format!("one/{stem}.{ext}"))).unwrap(),
+            std::fs::read(dir.join(format!("redrawn/{stem}.{ext}"))).unwrap(),
+        );
+        println!(
+            "{stem}.{ext}: run {} bytes, plot {} bytes, equal {}",
+            a.len(),
+            b.len(),
+            a == b
+        );
+        assert!(a == b, "plot's {ext} differs from the run's");
+    }
+    let o = plot(&["plot", "two"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    println!("{out}");
+    for s in 0..2 {
+        let p = dir.join(format!("two/{stem}__slice{s}.png"));
+        let n = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        assert!(n > 1000, "{} is {n} bytes", p.display());
+    }
+    let svg = std::fs::read_to_string(dir.join(format!("two/{stem}__slice1.svg"))).unwrap();
+    assert!(svg.contains("force_n = 300"), "slice values in the title");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -123,8 +123,11 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
                 args.path.display()
             )));
         }
-        let opts = plot_options(args)?;
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
+        if crate::sweep::refine::plot::is_refined(&args.path) {
+            return refined(args, &out);
+        }
+        let opts = plot_options(args)?;
         use crate::plot::sweep_dir::{DEFAULT_DESIGN_COLUMNS, DEFAULT_LEVELS, plot_sweep_dir_with};
         let columns: Vec<String> = if args.column.is_empty() {
             DEFAULT_DESIGN_COLUMNS
@@ -147,6 +150,27 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
         plot_sweep_dir_with(&args.path, &out, &opts, &columns, &levels, args.overwrite)?
     };
     for stem in stems {
+        println!("{}.png", stem.display());
+        println!("{}.svg", stem.display());
+    }
+    Ok(())
+}
+
+/// `plot` of a refined sweep folder ([`crate::sweep::refine::plot`]); the map flags do not
+/// apply.
+fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
+    if args.shade.is_some()
+        || args.scale.is_some()
+        || args.range.is_some()
+        || args.panels.is_some()
+        || args.metrics.is_some()
+    {
+        return Err(Error::Input(format!(
+            "--shade, --scale, --range, --panels and --metrics are for plain sweep folders; {} is a refined sweep (its picture shows the outcome, the computed points and the boundaries)",
+            args.path.display()
+        )));
+    }
+    for stem in crate::sweep::refine::plot::plot_folder(&args.path, out, args.overwrite)? {
         println!("{}.png", stem.display());
         println!("{}.svg", stem.display());
     }

@@ -68,7 +68,7 @@ pub fn run(
     let stem = output::write_map(plan, r, &fine, &src, out)?;
     let boundaries = output::write_boundaries(plan, r, &fine, &src, out)?;
     if opts.picture && r.slices == 1 {
-        output::picture(plan, r, &fine, &src, &out.join(&stem))?;
+        output::picture(plan, r, &fine, &|k| src.get(k), &out.join(&stem), "")?;
     }
     let summary = output::summary(
         plan,

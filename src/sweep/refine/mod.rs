@@ -65,6 +65,7 @@ mod grid;
 pub mod line;
 mod output;
 mod parse;
+pub mod plot;
 
 pub use batch::Batches;
 pub use grid::run;

@@ -332,14 +332,16 @@ pub(super) fn summary(
     }
 }
 
-/// The map picture of a one-slice refined sweep: outcome per finest point, the computed
+/// The map picture of one slice of a refined sweep (`src(i·f2 + j)`: the source of its finest
+/// point (i, j); `slice`: its other axes' values for the title, or empty): outcome per finest point, the computed
 /// points marked, each criterion's boundary drawn as a level line.
-pub fn picture(
+pub fn picture<'d>(
     plan: &Plan,
     r: &Refine,
     fine: &(Axis, Axis),
-    src: &Sources,
+    src: &dyn Fn(usize) -> (&'d Done, bool),
     stem: &Path,
+    slice: &str,
 ) -> Result<(), Error> {
     let (f1, f2) = (r.fine.0 as usize, r.fine.1 as usize);
     let vals = |a: &Axis, n: usize| -> Vec<f64> {
@@ -366,7 +368,7 @@ pub fn picture(
     };
     let grid = |g: &dyn Fn(&Done) -> f64| -> Vec<Vec<f64>> {
         (0..f2)
-            .map(|iy| (0..f1).map(|ix| g(src.get(idx(ix, iy)).0)).collect())
+            .map(|iy| (0..f1).map(|ix| g(src(idx(ix, iy)).0)).collect())
             .collect()
     };
     // One level line per criterion and level that the finest grid crosses.
@@ -390,7 +392,7 @@ pub fn picture(
     let mut marks = Vec::new();
     for iy in 0..f2 {
         for ix in 0..f1 {
-            if src.get(idx(ix, iy)).1 {
+            if src(idx(ix, iy)).1 {
                 marks.push((ix, iy));
             }
         }
@@ -399,11 +401,7 @@ pub fn picture(
         x_label,
         y_label,
         outcome: (0..f2)
-            .map(|iy| {
-                (0..f1)
-                    .map(|ix| Some(src.get(idx(ix, iy)).0.outcome))
-                    .collect()
-            })
+            .map(|iy| (0..f1).map(|ix| Some(src(idx(ix, iy)).0.outcome)).collect())
             .collect(),
         shade: None,
         shade_scale: Default::default(),
@@ -412,8 +410,9 @@ pub fn picture(
         ys,
     };
     let title = format!(
-        "{}: refined outcome, {} of {} points run (dots)",
+        "{}{}: refined outcome, {} of {} points run (dots)",
         plan.name,
+        slice,
         marks.len(),
         f1 * f2
     );

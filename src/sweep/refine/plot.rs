@@ -1,0 +1,158 @@
+//! `rotorsweep plot` of a refined map folder ([`plot_folder`]): the pictures the run draws,
+//! rebuilt from the folder's files (`sweep.toml`, `cases.csv`, the map at the finest
+//! resolution with its `source` and `source_case` columns), one picture per slice: the outcome
+//! per finest point, the computed points as dots, every criterion's boundaries as level lines.
+
+use super::{Done, Table};
+use crate::error::Error;
+use crate::metrics::Outcome;
+use crate::sweep::cases::Table as Csv;
+use crate::sweep::file;
+use std::path::{Path, PathBuf};
+
+/// Whether `dir` holds a refined sweep (its `sweep.toml` has a `[refine]` table).
+pub fn is_refined(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("sweep.toml"))
+        .ok()
+        .and_then(|t| toml::from_str::<toml::Value>(&t).ok())
+        .is_some_and(|v| v.get("refine").is_some())
+}
+
+/// Draws the pictures of the refined folder `dir` into `out` (refusing existing ones unless
+/// `overwrite`): `map_<p1>__<p2>` for one slice, `map_<p1>__<p2>__slice<k>` per slice k
+/// otherwise (the slice's values in the title). Returns the stems written.
+pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBuf>, Error> {
+    let path = dir.join("sweep.toml");
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+    let plan = file::parse(&path, &text)?;
+    let r = match super::parse(&plan, &path, &text)? {
+        Some(Table::Map(r)) => r,
+        Some(Table::Line(_)) => {
+            return Err(Error::Input(format!(
+                "{}: a 1-D refined sweep has no map to draw; its brackets are in boundary_<axis>.csv",
+                dir.display()
+            )));
+        }
+        None => {
+            return Err(Error::Input(format!(
+                "{}: not a refined sweep",
+                dir.display()
+            )));
+        }
+    };
+    if !dir.join("summary.json").exists() {
+        return Err(Error::Input(format!(
+            "{}: the run has not finished (no summary.json); finish it with --resume first",
+            dir.display()
+        )));
+    }
+    let done = read_cases(&dir.join("cases.csv"))?;
+    let (n1, n2) = (plan.axes[r.axes.0].param, plan.axes[r.axes.1].param);
+    let stem = format!("map_{n1}__{n2}");
+    let map = Csv::read(&dir.join(format!("{stem}.csv")))?;
+    let per_slice = r.fine.0 as usize * r.fine.1 as usize;
+    if map.len() != per_slice * r.slices as usize {
+        return Err(Error::Input(format!(
+            "{}: {} rows, expected {} (the finest grid times {} slices)",
+            dir.join(format!("{stem}.csv")).display(),
+            map.len(),
+            per_slice * r.slices as usize,
+            r.slices
+        )));
+    }
+    let mut src: Vec<(usize, bool)> = Vec::with_capacity(map.len());
+    for k in 0..map.len() {
+        let id = map.num(k, "source_case");
+        if !(id >= 0.0 && (id as usize) < done.len()) {
+            return Err(Error::Input(format!(
+                "{}: row {}: source_case {id} is not a case of cases.csv",
+                dir.display(),
+                k + 1
+            )));
+        }
+        src.push((id as usize, map.get(k, "source") == "computed"));
+    }
+    let stems: Vec<PathBuf> = (0..r.slices)
+        .map(|s| {
+            out.join(if r.slices == 1 {
+                stem.clone()
+            } else {
+                format!("{stem}__slice{s}")
+            })
+        })
+        .collect();
+    if !overwrite {
+        for st in &stems {
+            for ext in ["png", "svg"] {
+                let p = st.with_extension(ext);
+                if std::fs::symlink_metadata(&p).is_ok() {
+                    return Err(Error::Input(format!(
+                        "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
+                        p.display()
+                    )));
+                }
+            }
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    let fine = (r.fine_axis(&plan, 0), r.fine_axis(&plan, 1));
+    for (s, st) in stems.iter().enumerate() {
+        let base = s * per_slice;
+        let get = |k: usize| {
+            let (id, computed) = src[base + k];
+            (&done[id], computed)
+        };
+        let label: Vec<String> = r
+            .others
+            .iter()
+            .map(|&a| {
+                format!(
+                    "{} = {}",
+                    plan.axes[a].param,
+                    map.get(base, plan.axes[a].param)
+                )
+            })
+            .collect();
+        let slice = if label.is_empty() {
+            String::new()
+        } else {
+            format!(" ({})", label.join(", "))
+        };
+        super::output::picture(&plan, &r, &fine, &get, st, &slice)?;
+    }
+    Ok(stems)
+}
+
+/// The rows of a refined `cases.csv`, by case id (= row order).
+fn read_cases(path: &Path) -> Result<Vec<Done>, Error> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let mut lines = text.lines();
+    let head = lines.next().unwrap_or_default();
+    if head != super::header().join(",") {
+        return Err(Error::Input(format!(
+            "{}: its header is not a refined map's cases.csv (written by another rotorsweep version?)",
+            path.display()
+        )));
+    }
+    let oc = super::header()
+        .iter()
+        .position(|h| *h == "outcome")
+        .expect("outcome column");
+    lines
+        .enumerate()
+        .map(|(k, l)| {
+            let fields: Vec<String> = l.split(',').map(String::from).collect();
+            let outcome = fields
+                .get(oc)
+                .and_then(|o| Outcome::parse(o))
+                .ok_or_else(|| {
+                    Error::Input(format!("{}: row {}: no outcome", path.display(), k + 1))
+                })?;
+            Ok(Done {
+                case_id: k as u64,
+                outcome,
+                fields,
+            })
+        })
+        .collect()
+}
