@@ -50,7 +50,7 @@ fn paper_writes_report_pictures_and_data() {
         "paper_beta_gains/map_beta__p_a_per_m.png",
         "paper_boundary.png",
         "paper_boundary/boundary_p_a_per_m__d_as_per_m__outcome.csv",
-        "paper_boundary_d111/boundary_p_a_per_m.csv",
+        "paper_boundary_d111/cases.csv",
         "paper_step/cases.csv",
         "loop.csv",
         "trace_step_ja_100n.csv",
