@@ -13,15 +13,8 @@ import os
 import re
 import sys
 
-# Functions other helpers are splitting in parallel (issue 8). The lead removes
-# each entry once its split is merged; then this list must be empty.
-ALLOWED = {
-    "sweep::refine::run",
-    "sweep::refine::parse",
-    "sweep::merge::merge",
-    "cpu::step::step",
-    "gpu::ensemble::run_batch",
-}
+# Functions allowed over the limit (none: every split of issue 8 is merged).
+ALLOWED: set = set()
 
 FN_RE = re.compile(r"\bfn\s+([A-Za-z_][A-Za-z0-9_]*)")
 

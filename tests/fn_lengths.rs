@@ -4,24 +4,17 @@
 //! is textual: comments, string and char literals are blanked first so that braces in them
 //! do not count.
 //!
-//! [`ALLOWED`] lists the functions that other branches are splitting at the time of writing;
-//! each entry goes once its split is merged, and then the list must be empty.
+//! [`ALLOWED`] is empty: every split of issue 8 is merged. An entry is an exception that must
+//! say why in the commit that adds it.
 
 use std::path::Path;
 
 /// The longest a function in `src/` may be (lines).
 const LIMIT: usize = 120;
 
-/// TEMPORARY allow-list (issue 8): functions still over [`LIMIT`] that other helpers split in
-/// parallel. The lead removes each entry after merging that split; keep it in step with
-/// `ALLOWED` in scripts/fn-lengths.py.
-const ALLOWED: &[&str] = &[
-    "sweep::refine::run",
-    "sweep::refine::parse",
-    "sweep::merge::merge",
-    "cpu::step::step",
-    "gpu::ensemble::run_batch",
-];
+/// Functions allowed over [`LIMIT`] (none); keep in step with `ALLOWED` in
+/// scripts/fn-lengths.py.
+const ALLOWED: &[&str] = &[];
 
 /// `text` with comments and string/char literals replaced by spaces (newlines kept).
 fn strip(text: &str) -> Vec<char> {

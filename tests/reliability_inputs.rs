@@ -179,8 +179,8 @@ fn snap(p: &mut CaseParams) {
 
 /// The kernel inputs of a case (the f64 and f32 `GpuCase`) as name, f64 value, f32 value.
 fn kernel_inputs(c: &rotorsweep::case::Case) -> Vec<(&'static str, f64, f32)> {
-    let g64 = f64_layout::GpuCase::from_case(c, 0, 0, 0, (0, 0));
-    let g32 = f32_layout::GpuCase::from_case(c, 0, 0, 0, (0, 0));
+    let g64 = f64_layout::GpuCase::from_case(c, 0, 0, 0, (0, 0), 0);
+    let g32 = f32_layout::GpuCase::from_case(c, 0, 0, 0, (0, 0), 0);
     let (b64, b32) = (bytemuck::bytes_of(&g64), bytemuck::bytes_of(&g32));
     let (l64, l32) = (f64_layout::GpuCase::layout(), f32_layout::GpuCase::layout());
     let types = f32_layout::GpuCase::member_types();

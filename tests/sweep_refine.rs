@@ -17,6 +17,15 @@ fn rotorsweep(args: &[&str], dir: &Path) -> Output {
         .expect("run rotorsweep")
 }
 
+/// `rotorsweep ARGS` without the backend flags (`plot`).
+fn plot(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rotorsweep")
+}
+
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("rotorsweep-refine-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -211,9 +220,24 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             vec!["tau_d_s", "not an axis"],
         ),
         (
-            "one axis only",
+            "no axis",
+            format!("{LINEAR}[refine]\naxes = []\nlevels = 1\non = [\"outcome\"]\n"),
+            vec!["two range axes", "or one"],
+        ),
+        (
+            "levels on a 1-D refinement",
             format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nlevels = 1\non = [\"outcome\"]\n"),
-            vec!["two range axes"],
+            vec!["levels", "rel_tol"],
+        ),
+        (
+            "rel_tol on a map refinement",
+            format!("{LINEAR}[refine]\nlevels = 1\nrel_tol = 1e-3\non = [\"outcome\"]\n"),
+            vec!["rel_tol", "1-D"],
+        ),
+        (
+            "1-D rel_tol out of range",
+            format!("{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 0.0\non = [\"outcome\"]\n"),
+            vec!["rel_tol = 0", "(0, 1)"],
         ),
         (
             "levels beyond the budget",
@@ -247,5 +271,345 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
         }
         assert!(!dir.join("out").exists(), "{what}: output folder written");
     }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// 1-D refinement (`[refine]` on one axis): the linear stability limit P = k_x / k_i is
+/// bracketed on every D line to the relative width rel_tol, the bracket's ends are computed
+/// cases on either side, the midpoints of a level form one batch, and `rotorsweep boundary`
+/// on one line prints the same bracket.
+#[test]
+fn bisection_brackets_linear_limit_to_rel_tol() {
+    let dir = tmp("bisect");
+    let rel_tol = 1e-4;
+    let text = format!(
+        "{LINEAR}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = {rel_tol}\non = [{{ metric = \"max_re_eig_per_s\", threshold = 0.0 }}]\n"
+    );
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    let o = rotorsweep(&["sweep", "s.toml", "--out", "out"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut p = CaseParams::new(Scenario::Step);
+    p.material = MaterialKind::Linear;
+    let lin = analyse(&p.resolve().unwrap(), &IsoZones::default());
+    let pc = lin.k_x / lin.k_i;
+    let b = Table::read(&dir.join("out/boundary_p_a_per_m.csv")).unwrap();
+    assert_eq!(b.len(), 3, "one bracket per D line");
+    for k in 0..b.len() {
+        let (lo, hi) = (b.num(k, "p_a_per_m_lo"), b.num(k, "p_a_per_m_hi"));
+        let w = (hi - lo) / lo.min(hi);
+        println!(
+            "D = {}: P in [{lo}, {hi}], rel width {w:.3e} (rel_tol {rel_tol}), expected P = k_x/k_i = {pc:.4}; at ends {} / {}",
+            b.get(k, "d_as_per_m"),
+            b.get(k, "at_lo"),
+            b.get(k, "at_hi")
+        );
+        assert!(lo < pc && pc <= hi, "bracket misses P_c");
+        assert!(
+            w <= rel_tol && (hi - lo) / pc <= rel_tol,
+            "bracket too wide"
+        );
+        assert_eq!(b.get(k, "converged"), "true");
+        assert!(b.num(k, "at_lo") > 0.0 && b.num(k, "at_hi") < 0.0);
+    }
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("out/summary.json")).unwrap()).unwrap();
+    let batches: Vec<u64> = s["bisect"]["batches"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect();
+    println!("batches {batches:?}");
+    assert_eq!(batches[0], 15, "level 0: 5 points on 3 lines");
+    assert!(
+        batches[1..].iter().all(|&n| n == 3),
+        "one midpoint per line per batch"
+    );
+    let cases = Table::read(&dir.join("out/cases.csv")).unwrap();
+    assert_eq!(cases.len() as u64, batches.iter().sum::<u64>());
+    assert_eq!(s["n_cases"].as_u64().unwrap(), cases.len() as u64);
+    // the same line from the command line (D = 120)
+    let o = rotorsweep(
+        &[
+            "boundary",
+            "--axis",
+            "p_a_per_m",
+            "--from",
+            "500",
+            "--to",
+            "2500",
+            "--steps",
+            "5",
+            "--rel-tol",
+            "1e-4",
+            "--on",
+            "max_re_eig_per_s=0",
+            "--material",
+            "linear",
+            "--t-end",
+            "0.02",
+            "--d",
+            "120",
+        ],
+        &dir,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    let row = out.lines().nth(1).expect("a bracket row");
+    let f: Vec<&str> = row.split(',').collect();
+    println!("boundary: {row}");
+    assert_eq!(f[2], b.get(1, "p_a_per_m_lo"));
+    assert_eq!(f[3], b.get(1, "p_a_per_m_hi"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `rotorsweep boundary` refuses bad input with exit 2 and a message naming the flag.
+#[test]
+fn boundary_command_refuses_bad_input() {
+    let dir = tmp("bcli");
+    for (args, want) in [
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "max_curent_a=8",
+            ],
+            "max_curent_a",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "outcomes",
+            ],
+            "outcome or METRIC=THRESHOLD",
+        ),
+        (
+            vec![
+                "--axis", "material", "--from", "1", "--to", "2", "--on", "outcome",
+            ],
+            "--axis material",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "-1",
+                "--to",
+                "2",
+                "--on",
+                "outcome",
+            ],
+            "must not contain 0",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "10",
+                "--to",
+                "20",
+                "--on",
+                "outcome",
+                "--p",
+                "5",
+            ],
+            "--p",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "10",
+                "--to",
+                "20",
+                "--on",
+                "outcome",
+                "--rel-tol",
+                "2",
+            ],
+            "--rel-tol",
+        ),
+    ] {
+        let mut a = vec!["boundary"];
+        a.extend(args);
+        let o = rotorsweep(&a, &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("{a:?}: exit {:?}: {}", o.status.code(), err.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(err.contains(want), "message lacks {want:?}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// JA 100 N step, short runs: a 9 x 9 P x D grid refined by 3 levels on the outcome (about a
+/// second on two cores), and a 1-D bisection along P on 9 D lines.
+const JA: &str = "name = \"ja\"\nlinear = false\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\n\
+[base]\nmaterial = \"ja\"\nforce_n = 100.0\nt_end_s = 0.05\ndt_s = 2e-5\n\
+[[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 4000.0, stop = 24000.0, steps = 9 }\n\
+[[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 20.0, stop = 200.0, steps = 9 }\n";
+
+/// Every file of `a` equals `b`'s byte for byte, `summary.json` except its `timing`.
+fn same_folder(a: &Path, b: &Path) {
+    let mut names: Vec<String> = std::fs::read_dir(b)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !n.starts_with('.'))
+        .collect();
+    names.sort();
+    for n in &names {
+        let (x, y) = (
+            std::fs::read(a.join(n)).unwrap(),
+            std::fs::read(b.join(n)).unwrap(),
+        );
+        if n == "summary.json" {
+            let mut x: serde_json::Value = serde_json::from_slice(&x).unwrap();
+            let mut y: serde_json::Value = serde_json::from_slice(&y).unwrap();
+            x.as_object_mut().unwrap().remove("timing");
+            y.as_object_mut().unwrap().remove("timing");
+            assert_eq!(x, y, "summary.json differs beyond timing");
+        } else {
+            assert!(x == y, "{n} differs ({} vs {} bytes)", x.len(), y.len());
+        }
+    }
+    println!("{} files identical: {names:?}", names.len());
+}
+
+/// Item 4 of issue 11: a refined sweep (map and 1-D) SIGKILLed at random moments and
+/// `--resume`d ends byte-identical to an uninterrupted run (summary.json but its timing);
+/// without `--resume` a started folder is refused, and a changed sweep file cannot resume.
+#[test]
+fn refined_sweeps_killed_and_resumed_are_byte_identical() {
+    let dir = tmp("resume");
+    let map = format!("{JA}[refine]\nlevels = 3\non = [\"outcome\"]\n");
+    let line =
+        JA.to_string() + "[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 1e-3\non = [\"outcome\"]\n";
+    std::fs::write(dir.join("m.toml"), &map).unwrap();
+    std::fs::write(dir.join("l.toml"), &line).unwrap();
+    let mut seed = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_nanos() as u64
+        | 1;
+    println!("seed {seed}");
+    for (file, kills) in [("m.toml", 4), ("l.toml", 2)] {
+        let full = format!("{file}.full");
+        let o = rotorsweep(&["sweep", file, "--out", &full], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let k = format!("{file}.k");
+        for n in 0..kills {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let wait = std::time::Duration::from_millis(100 + seed % 600);
+            let mut child = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+                .args([
+                    "sweep",
+                    file,
+                    "--out",
+                    &k,
+                    "--resume",
+                    "--backend",
+                    "cpu",
+                    "--quiet",
+                ])
+                .current_dir(&dir)
+                .spawn()
+                .unwrap();
+            std::thread::sleep(wait);
+            let ended = child.try_wait().unwrap().is_some();
+            child.kill().unwrap();
+            child.wait().unwrap();
+            let rows = std::fs::read_to_string(dir.join(&k).join("cases.csv"))
+                .map(|s| s.lines().count().saturating_sub(1))
+                .unwrap_or(0);
+            println!(
+                "{file}: kill {n} after {} ms: {rows} rows on disk{}",
+                wait.as_millis(),
+                if ended { " (it had finished)" } else { "" }
+            );
+        }
+        let o = rotorsweep(&["sweep", file, "--out", &k], &dir);
+        if dir.join(&k).join("state.json").exists() {
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "a started folder without --resume"
+            );
+            assert!(String::from_utf8_lossy(&o.stderr).contains("--resume"));
+        }
+        let o = rotorsweep(&["sweep", file, "--out", &k, "--resume"], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        same_folder(&dir.join(&k), &dir.join(&full));
+    }
+    // a changed sweep file cannot resume the folder
+    std::fs::write(dir.join("m.toml"), map.replace("levels = 3", "levels = 2")).unwrap();
+    let o = rotorsweep(&["sweep", "m.toml", "--out", "m.toml.k", "--resume"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("changed file: exit {:?}: {}", o.status.code(), err.trim());
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("fingerprint mismatch"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `rotorsweep plot` of a refined folder redraws the run's own picture byte for byte (outcome,
+/// computed points, boundaries), refuses to replace it without --overwrite, and draws one
+/// picture per slice when the other axes give slices.
+#[test]
+fn plot_of_refined_folders_redraws_and_draws_slices() {
+    let dir = tmp("plot");
+    std::fs::write(dir.join("one.toml"), format!("{LINEAR}{REFINE}")).unwrap();
+    let sliced = LINEAR.replace(
+        "[[axis]]\nparam = \"p_a_per_m\"",
+        "[[axis]]\nparam = \"force_n\"\nvalues = [50.0, 300.0]\n[[axis]]\nparam = \"p_a_per_m\"",
+    );
+    std::fs::write(dir.join("two.toml"), format!("{sliced}{REFINE}")).unwrap();
+    for f in ["one", "two"] {
+        let o = rotorsweep(&["sweep", &format!("{f}.toml"), "--out", f], &dir);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let stem = "map_p_a_per_m__d_as_per_m";
+    let o = plot(&["plot", "one"], &dir);
+    assert_eq!(o.status.code(), Some(2), "replacing without --overwrite");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--overwrite"));
+    let o = plot(&["plot", "one", "--out", "redrawn"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for ext in ["png", "svg"] {
+        let (a, b) = (
+            std::fs::read(dir.join(format!("one/{stem}.{ext}"))).unwrap(),
+            std::fs::read(dir.join(format!("redrawn/{stem}.{ext}"))).unwrap(),
+        );
+        println!(
+            "{stem}.{ext}: run {} bytes, plot {} bytes, equal {}",
+            a.len(),
+            b.len(),
+            a == b
+        );
+        assert!(a == b, "plot's {ext} differs from the run's");
+    }
+    let o = plot(&["plot", "two"], &dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&o.stdout);
+    println!("{out}");
+    for s in 0..2 {
+        let p = dir.join(format!("two/{stem}__slice{s}.png"));
+        let n = std::fs::metadata(&p).map(|m| m.len()).unwrap_or(0);
+        assert!(n > 1000, "{} is {n} bytes", p.display());
+    }
+    let svg = std::fs::read_to_string(dir.join(format!("two/{stem}__slice1.svg"))).unwrap();
+    assert!(svg.contains("force_n = 300"), "slice values in the title");
     let _ = std::fs::remove_dir_all(&dir);
 }

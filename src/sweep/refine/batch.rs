@@ -1,0 +1,325 @@
+//! Running the points of one refinement batch through the backend and appending their
+//! `cases.csv` rows: shared by the 2-D refinement ([`super::grid`]) and the 1-D bisection
+//! ([`super::bisect`]).
+
+use super::{Done, Point};
+use crate::analysis::linear::{IsoZones, LinearResult, analyse};
+use crate::backend::Backend;
+use crate::case::{Case, CaseParams};
+use crate::error::Error;
+use crate::metrics::Outcome;
+use crate::sweep::columns::{self, join};
+use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, check_rows, sum_line};
+use std::collections::{BTreeMap, VecDeque};
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+/// Resolves a point to its case.
+pub type Resolve<'a> = dyn Fn(Point) -> Result<(CaseParams, Case), Error> + Sync + 'a;
+
+/// The columns a refinement appends to a point's row.
+pub type Extra<'a> = dyn Fn(Point) -> Vec<(&'static str, String)> + 'a;
+
+/// Every point run so far, and the open `cases.csv`.
+pub struct Batches<'a> {
+    /// Resolves a point.
+    pub resolve: &'a Resolve<'a>,
+    /// Appended columns of a point.
+    pub extra: &'a Extra<'a>,
+    /// Whether rows carry the linear-analysis columns.
+    pub linear: bool,
+    /// Every point run, with its row.
+    pub done: BTreeMap<Point, Done>,
+    /// The next case id (cases run so far).
+    pub next_id: u64,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+    cases_path: PathBuf,
+    /// `cases.sum`: a row's checksum, appended after its chunk's rows are flushed.
+    sums: Option<std::io::BufWriter<std::fs::File>>,
+    /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
+    /// refinement asks for, in order).
+    replay: VecDeque<String>,
+    /// Cases computed by this invocation (not replayed).
+    pub cases_run: u64,
+    /// Case-steps computed by this invocation.
+    pub steps_run: u64,
+    /// FNV-1a 64 of the header and every row.
+    pub hash: Fnv,
+    /// Cases per outcome.
+    pub counts: Counts,
+    /// Case-steps run.
+    pub steps: u64,
+    pool: rayon::ThreadPool,
+}
+
+impl<'a> Batches<'a> {
+    /// Opens `cases.csv` and `cases.sum` in `out` (locked by the caller): created with
+    /// `header` for a fresh run; for a resumed one every row on disk is checked against its
+    /// checksum (a damaged row is refused, nothing changed), a partial tail is cut off and
+    /// the whole rows are kept to be replayed. The linear columns run on `threads`.
+    pub fn open(
+        out: &Path,
+        header: &str,
+        resumed: bool,
+        threads: usize,
+        linear: bool,
+        resolve: &'a Resolve<'a>,
+        extra: &'a Extra<'a>,
+    ) -> Result<Self, Error> {
+        let cases_path = out.join("cases.csv");
+        let sums_path = out.join(SUMS_FILE);
+        let io = |p: &Path| {
+            let p = p.to_path_buf();
+            move |e| Error::io(&p, e)
+        };
+        let mut b = Self::in_memory(threads, linear, resolve, extra)?;
+        b.hash.write(header.as_bytes());
+        b.hash.write(b"\n");
+        if !resumed || !cases_path.exists() {
+            let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
+            writeln!(f, "{header}").map_err(io(&cases_path))?;
+            std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+        } else {
+            b.replay = rows_on_disk(out, header)?;
+        }
+        let append = |p: &Path| {
+            std::fs::OpenOptions::new()
+                .append(true)
+                .open(p)
+                .map(std::io::BufWriter::new)
+                .map_err(io(p))
+        };
+        b.file = Some(append(&cases_path)?);
+        b.sums = Some(append(&sums_path)?);
+        b.cases_path = cases_path;
+        Ok(b)
+    }
+
+    /// Keeps the rows in memory only (`rotorsweep boundary`): no `cases.csv`.
+    pub fn in_memory(
+        threads: usize,
+        linear: bool,
+        resolve: &'a Resolve<'a>,
+        extra: &'a Extra<'a>,
+    ) -> Result<Self, Error> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::Input(format!("thread pool: {e}")))?;
+        Ok(Batches {
+            resolve,
+            extra,
+            linear,
+            done: BTreeMap::new(),
+            next_id: 0,
+            file: None,
+            cases_path: PathBuf::new(),
+            sums: None,
+            replay: VecDeque::new(),
+            cases_run: 0,
+            steps_run: 0,
+            hash: Fnv::default(),
+            counts: Counts::default(),
+            steps: 0,
+            pool,
+        })
+    }
+
+    /// Closes `cases.csv` and `cases.sum` (every row is flushed per chunk already); a row
+    /// on disk that the refinement never asked for is an error.
+    pub fn close(&mut self) -> Result<(), Error> {
+        self.file = None;
+        self.sums = None;
+        if !self.replay.is_empty() {
+            return Err(Error::Input(format!(
+                "{}: holds {} rows more than this refinement runs: not this sweep's folder; use another --out",
+                self.cases_path.display(),
+                self.replay.len()
+            )));
+        }
+        Ok(())
+    }
+
+    /// Runs `points` (sorted, new) as one batch, in chunks of `chunk` cases; the first ones
+    /// come from the rows on disk of a resumed run.
+    pub fn batch(
+        &mut self,
+        backend: &dyn Backend,
+        points: &[Point],
+        chunk: usize,
+    ) -> Result<(), Error> {
+        let n = points.len().min(self.replay.len());
+        for &pt in &points[..n] {
+            self.replay_row(pt)?;
+        }
+        for part in points[n..].chunks(chunk.max(1)) {
+            let mut ps = Vec::with_capacity(part.len());
+            let mut cs = Vec::with_capacity(part.len());
+            for &pt in part {
+                let (p, c) = (self.resolve)(pt)?;
+                self.steps += c.n_steps as u64;
+                self.steps_run += c.n_steps as u64;
+                self.cases_run += 1;
+                ps.push(p);
+                cs.push(c);
+            }
+            let metrics = backend.run(&cs, &|_| {})?;
+            if metrics.len() != cs.len() {
+                return Err(Error::Gpu(format!(
+                    "backend returned {} results for {} cases",
+                    metrics.len(),
+                    cs.len()
+                )));
+            }
+            let linear = self.linear_columns(&cs);
+            let mut text = String::with_capacity(part.len() * 500);
+            let mut sums = String::with_capacity(part.len() * 24);
+            for (n, &pt) in part.iter().enumerate() {
+                let id = self.next_id;
+                let mut f = columns::row(id, &ps[n], &cs[n], &metrics[n], linear[n].as_ref());
+                f.extend((self.extra)(pt));
+                let line = join(&f);
+                text.push_str(&line);
+                text.push('\n');
+                sums.push_str(&sum_line(id, &line));
+                let fields: Vec<String> = f.into_iter().map(|(_, v)| v).collect();
+                self.record(pt, id, &line, fields)?;
+            }
+            self.append(&text, &sums)?;
+        }
+        Ok(())
+    }
+
+    /// The linear-analysis results of `cs` (None each when the sweep has `linear = false`).
+    fn linear_columns(&self, cs: &[Case]) -> Vec<Option<LinearResult>> {
+        if self.linear {
+            use rayon::prelude::*;
+            self.pool.install(|| {
+                cs.par_iter()
+                    .map(|c| Some(analyse(c, &IsoZones::default())))
+                    .collect()
+            })
+        } else {
+            vec![None; cs.len()]
+        }
+    }
+
+    /// Takes the next row on disk as point `pt`'s, after checking that it is (its case id
+    /// and appended columns).
+    fn replay_row(&mut self, pt: Point) -> Result<(), Error> {
+        let line = self.replay.pop_front().expect("a row to replay");
+        let id = self.next_id;
+        let tail: Vec<String> = (self.extra)(pt).into_iter().map(|(_, v)| v).collect();
+        let fields: Vec<String> = line.split(',').map(String::from).collect();
+        let ok = fields.first().map(String::as_str) == Some(id.to_string().as_str())
+            && fields.len() >= tail.len()
+            && fields[fields.len() - tail.len()..] == tail[..];
+        if !ok {
+            return Err(Error::Input(format!(
+                "{}: row {} is not case {id} of this refinement (expected its columns {}); not this sweep's folder: use another --out",
+                self.cases_path.display(),
+                id + 1,
+                tail.join(",")
+            )));
+        }
+        let (_, c) = (self.resolve)(pt)?;
+        self.steps += c.n_steps as u64;
+        self.record(pt, id, &line, fields)
+    }
+
+    /// Records the row `line` (its `fields`) of point `pt`, case `id`.
+    fn record(&mut self, pt: Point, id: u64, line: &str, fields: Vec<String>) -> Result<(), Error> {
+        let outcome_col = columns::header()
+            .iter()
+            .position(|h| *h == "outcome")
+            .expect("outcome column");
+        self.hash.write(line.as_bytes());
+        self.hash.write(b"\n");
+        let outcome = Outcome::parse(&fields[outcome_col]).ok_or_else(|| {
+            Error::Gpu(format!(
+                "case {id}: unknown outcome {}",
+                fields[outcome_col]
+            ))
+        })?;
+        match outcome {
+            Outcome::Stable => self.counts.stable += 1,
+            Outcome::Unsettled => self.counts.unsettled += 1,
+            Outcome::Diverged => self.counts.diverged += 1,
+            Outcome::Touchdown => self.counts.touchdown += 1,
+        }
+        self.done.insert(
+            pt,
+            Done {
+                case_id: id,
+                outcome,
+                fields,
+            },
+        );
+        self.next_id += 1;
+        Ok(())
+    }
+
+    /// Appends rows `text` to `cases.csv` and flushes, then their checksums `sums` to
+    /// `cases.sum`: a row counts as done once its checksum is on disk.
+    fn append(&mut self, text: &str, sums: &str) -> Result<(), Error> {
+        let path = &self.cases_path;
+        let Some(f) = self.file.as_mut() else {
+            return Ok(()); // in memory
+        };
+        f.write_all(text.as_bytes())
+            .map_err(|e| Error::io(path, e))?;
+        f.flush().map_err(|e| Error::io(path, e))?;
+        let sp = path.with_file_name(SUMS_FILE);
+        let s = self.sums.as_mut().expect("cases.sum open with cases.csv");
+        s.write_all(sums.as_bytes())
+            .map_err(|e| Error::io(&sp, e))?;
+        s.flush().map_err(|e| Error::io(&sp, e))
+    }
+}
+
+/// The whole rows on disk of a resumed run's `cases.csv` that pass their checksum, after
+/// cutting both files back to them; a damaged row is refused with nothing changed.
+fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
+    let cases_path = out.join("cases.csv");
+    let sums_path = out.join(SUMS_FILE);
+    let chk = check_rows(out, header, 0)?;
+    if !chk.damaged.is_empty() {
+        return Err(Error::Input(format!(
+            "{}: {} rows fail their checksum in {SUMS_FILE} (edited or damaged), the first row {}; nothing was changed: delete the folder and run again (a refined sweep has no --repair)",
+            cases_path.display(),
+            chk.damaged.len(),
+            chk.damaged[0] + 1
+        )));
+    }
+    let cut = |p: &Path, len: u64| -> Result<(), Error> {
+        let f = std::fs::OpenOptions::new()
+            .write(true)
+            .open(p)
+            .map_err(|e| Error::io(p, e))?;
+        f.set_len(len).map_err(|e| Error::io(p, e))
+    };
+    cut(&cases_path, chk.csv_len)?;
+    if chk.sums_missing {
+        std::fs::File::create(&sums_path).map_err(|e| Error::io(&sums_path, e))?;
+    } else {
+        cut(&sums_path, chk.sum_len)?;
+    }
+    if chk.csv_len == 0 {
+        // killed before the header was complete
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&cases_path)
+            .map_err(|e| Error::io(&cases_path, e))?;
+        writeln!(f, "{header}").map_err(|e| Error::io(&cases_path, e))?;
+        return Ok(VecDeque::new());
+    }
+    let f = std::fs::File::open(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
+    let mut rows = VecDeque::new();
+    for (k, l) in std::io::BufReader::new(f).lines().enumerate() {
+        let l = l.map_err(|e| Error::io(&cases_path, e))?;
+        if k > 0 {
+            rows.push_back(l);
+        }
+    }
+    Ok(rows)
+}
