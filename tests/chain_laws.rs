@@ -206,12 +206,12 @@ fn bad_chain_parameters_exit_2_naming_the_flag() {
     for (args, needle) in [
         (vec!["--delay", "1.5e-5"], "whole number"),
         (vec!["--delay", "6.5e-4"], "at most 64 steps"),
-        (vec!["--delay", "-1e-5"], ">= 0"),
-        (vec!["--sensor-cutoff", "-1"], ">= 0"),
+        (vec!["--delay", "-1e-5"], "in [0, 0.64]"),
+        (vec!["--sensor-cutoff", "-1"], "in [0, 1e8]"),
         (vec!["--sensor-cutoff", "1e5"], "2 pi f_s dt"),
-        (vec!["--amp-bandwidth", "-5"], ">= 0"),
-        (vec!["--v-dc", "-48"], ">= 0"),
-        (vec!["--l-coil", "0"], "> 0"),
+        (vec!["--amp-bandwidth", "-5"], "in [0, 1e9]"),
+        (vec!["--v-dc", "-48"], "in [0, 1e6]"),
+        (vec!["--l-coil", "0"], "in [1e-9, 1000]"),
     ] {
         let mut a = vec!["simulate", "--t-end", "0.02"];
         a.extend(&args);
