@@ -223,3 +223,35 @@ fn bad_chain_parameters_exit_2_naming_the_flag() {
         assert!(err.contains(needle), "{args:?}: says {needle}: {err}");
     }
 }
+
+/// The linear model's limit law (MODEL.md §3b, linear analysis): a lag whose pole runs away
+/// (f_a or f_s to 1 GHz / 100 MHz) leaves the ideal chain, so the largest real part of the
+/// closed-loop eigenvalues tends to the ideal model's. Before the chain's matrices were
+/// balanced, f_a = 1 GHz gave +1193 1/s for the ideal -13.17 1/s (an ill-conditioned QR solve).
+#[test]
+fn fast_lags_tend_to_the_ideal_eigenvalues() {
+    use rotorsweep::analysis::linear::{IsoZones, analyse};
+    let mut p = CaseParams::new(Scenario::Step);
+    p.dt_s = 1e-9;
+    p.t_end_s = Some(200.0 * p.dt_s);
+    p.t_step_s = 100.0 * p.dt_s;
+    let ideal = analyse(&p.resolve().unwrap(), &IsoZones::default()).max_re_eig_per_s;
+    for (name, f) in [
+        ("amp_bandwidth_hz", 1e6),
+        ("amp_bandwidth_hz", 1e9),
+        ("sensor_cutoff_hz", 1e6),
+        ("sensor_cutoff_hz", 1e8),
+    ] {
+        let mut q = p.clone();
+        if name == "amp_bandwidth_hz" {
+            q.amp_bandwidth_hz = f;
+        } else {
+            q.sensor_cutoff_hz = f;
+        }
+        let got = analyse(&q.resolve().unwrap(), &IsoZones::default()).max_re_eig_per_s;
+        // the lag's own phase at the rotor modes (~10 Hz) is below 1e-4 rad at 1 MHz
+        let rel = ((got - ideal) / ideal).abs();
+        println!("{name} = {f:e}: max Re {got:.9} 1/s, ideal {ideal:.9} 1/s, rel {rel:.1e}");
+        assert!(rel < 1e-3, "{name} = {f:e}: {got} vs ideal {ideal}");
+    }
+}

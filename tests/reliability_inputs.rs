@@ -126,7 +126,7 @@ fn inside(e: End, up: bool) -> Option<f64> {
 
 /// Companion settings an extreme value `x` of `name` needs to pass the rules between
 /// parameters (i_sat_a >= i0_a, clearance_m <= g0_m, t_step_s < t_end_s, whole numbers of
-/// dt_s, one ring hop per step); returns the value to set (`x` put on the time grid).
+/// dt_s, one ring hop per step, the chain's step rules); returns the value to set (`x` put on the time grid).
 fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
     match name {
         "i0_a" => p.i_sat_a = p.i_sat_a.max(x),
@@ -140,6 +140,16 @@ fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
             return (x / p.dt_s).floor().min(n_end - 1.0) * p.dt_s;
         }
         "rpm" => p.dt_s = p.dt_s.min(1.0 / x),
+        // 2 pi f_s dt <= 2.5 (the filter's RK4 step), n_d = delay_s / dt_s <= 64 (MODEL.md §3b)
+        "sensor_cutoff_hz" | "delay_s" => {
+            p.dt_s = if name == "delay_s" {
+                1e-2
+            } else {
+                (2.5 / (2.0 * std::f64::consts::PI * x.max(1.0))).min(p.dt_s)
+            };
+            p.t_end_s = Some(200.0 * p.dt_s);
+            p.t_step_s = 100.0 * p.dt_s;
+        }
         "dt_s" => {
             p.t_step_s = 0.0;
             p.t_end_s = Some(x * 100.0);
@@ -156,7 +166,8 @@ fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
 
 /// Puts a random point of the box onto the rules between parameters: i0_a and i_sat_a, g0_m
 /// and clearance_m in order, t_end_s and t_step_s on the dt_s grid (at most 1e5 s and 2^31
-/// steps), rpm below one ring hop per step.
+/// steps), rpm below one ring hop per step, the delay on the dt_s grid and the sensor cutoff
+/// within the filter's step rule.
 fn snap(p: &mut CaseParams) {
     if p.i0_a > p.i_sat_a {
         std::mem::swap(&mut p.i0_a, &mut p.i_sat_a);
@@ -175,6 +186,11 @@ fn snap(p: &mut CaseParams) {
     p.t_step_s = (p.t_step_s / dt).floor().min(n_end - 1.0) * dt;
     let max_rpm = 0.9 * 60.0 / (p.n_cells as f64 * dt);
     p.rpm = p.rpm.map(|r| r.min(max_rpm));
+    // the chain's step rules (MODEL.md §3b): n_d whole and <= 64, 2 pi f_s dt <= 2.5
+    p.delay_s = (p.delay_s / dt).round().min(64.0) * dt;
+    p.sensor_cutoff_hz = p
+        .sensor_cutoff_hz
+        .min(2.5 / (2.0 * std::f64::consts::PI * dt));
 }
 
 /// The kernel inputs of a case (the f64 and f32 `GpuCase`) as name, f64 value, f32 value.

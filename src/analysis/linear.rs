@@ -608,6 +608,52 @@ pub fn eigenvalues(m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
         .map(|s| s.complex_eigenvalues().iter().copied().collect())
 }
 
+/// Most passes of [`balance`] (each pass scales every row/column pair once; a few suffice).
+const MAX_BALANCE_PASSES: usize = 100;
+
+/// `D^-1 m D` with `D` diagonal, powers of 2 (exact in floating point), chosen so that each
+/// state's row and column have about the same 1-norm (Parlett & Reinsch 1969, the balancing
+/// of LAPACK's `dgebal`): the same eigenvalues, found accurately by the QR iteration when the
+/// states span many decades. The chain of MODEL.md §3b needs it: a 1 GHz amplifier pole
+/// beside the 10 Hz rotor modes left the unbalanced solve with a max Re of +1193 1/s where the
+/// ideal chain's is -13.2 1/s.
+pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
+    let n = m.nrows();
+    for _ in 0..MAX_BALANCE_PASSES {
+        let mut changed = false;
+        for i in 0..n {
+            let c: f64 = (0..n).filter(|&k| k != i).map(|k| m[(k, i)].abs()).sum();
+            let r: f64 = (0..n).filter(|&k| k != i).map(|k| m[(i, k)].abs()).sum();
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let mut f = 1.0f64;
+            let (mut cs, mut rs) = (c, r);
+            while cs < rs / 2.0 {
+                f *= 2.0;
+                cs *= 2.0;
+                rs /= 2.0;
+            }
+            while cs > rs * 2.0 {
+                f /= 2.0;
+                cs /= 2.0;
+                rs *= 2.0;
+            }
+            if (cs + rs) < 0.95 * (c + r) {
+                changed = true;
+                for k in 0..n {
+                    m[(i, k)] /= f;
+                    m[(k, i)] *= f;
+                }
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    m
+}
+
 impl ModelResult {
     /// The result of a model whose eigenvalues could not be found: every number NaN.
     fn unsolved() -> Self {
@@ -629,10 +675,21 @@ impl ModelResult {
 }
 
 impl Model<'_> {
+    /// [`eigenvalues`] of `m`, a matrix of this model; [`balance`]d first when the sensor and
+    /// amplifier chain adds states (their poles sit decades above the rotor's). The ideal
+    /// model is solved as it is (its results stay bit for bit as before the chain).
+    fn eigenvalues(&self, m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+        if linear_chain::extended(self.case) {
+            eigenvalues(balance(m))
+        } else {
+            eigenvalues(m)
+        }
+    }
+
     /// Eigenvalues of `A` and of every `A_j`, damping, and the sensitivity peak; every number
     /// NaN when an eigenvalue solve fails ([`eigenvalues`]).
     pub fn solve(&self) -> ModelResult {
-        let Some(eig) = eigenvalues(self.a(None)) else {
+        let Some(eig) = self.eigenvalues(self.a(None)) else {
             return ModelResult::unsolved();
         };
         let mut max_re = f64::NEG_INFINITY;
@@ -652,7 +709,7 @@ impl Model<'_> {
         let (mut peak, mut peak_w) = (0.0f64, f64::NAN);
         let mut zeros = Vec::with_capacity(self.loops());
         for j in 0..self.loops() {
-            let Some(z) = eigenvalues(self.a(Some(j))) else {
+            let Some(z) = self.eigenvalues(self.a(Some(j))) else {
                 return ModelResult::unsolved();
             };
             let (p, w) = self.loop_peak(j, &eig, &z, (w_lo, w_hi));
