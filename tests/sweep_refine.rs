@@ -132,8 +132,11 @@ fn linear_limit_located_within_one_finest_cell() {
 #[test]
 fn refined_points_equal_dense_sweep_and_runs_repeat() {
     let dir = tmp("dense");
-    std::fs::write(dir.join("r.toml"), format!("{LINEAR}{REFINE}")).unwrap();
-    let dense = LINEAR
+    // with the speed range, so that the worst_* columns are compared too (a refined sweep
+    // once left them NaN)
+    let linear = format!("linear_speed_range = \"auto\"\n{LINEAR}");
+    std::fs::write(dir.join("r.toml"), format!("{linear}{REFINE}")).unwrap();
+    let dense = linear
         .replace("steps = 3 }", "steps = 17 }")
         .replace("steps = 5 }", "steps = 33 }");
     std::fs::write(dir.join("d.toml"), dense).unwrap();
@@ -181,8 +184,10 @@ fn refined_points_equal_dense_sweep_and_runs_repeat() {
             );
         }
     }
+    let worst = r.num(0, "worst_sensitivity_peak_db");
+    assert!(worst.is_finite(), "worst_* filled: {worst}");
     println!(
-        "{} refined cases equal their dense cases in all {width} columns",
+        "{} refined cases equal their dense cases in all {width} columns (worst_sensitivity_peak_db of case 0: {worst})",
         r.len()
     );
     let _ = std::fs::remove_dir_all(&dir);
@@ -203,6 +208,11 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             "threshold on a text column",
             format!("{LINEAR}[refine]\nlevels = 2\non = [{{ metric = \"iso_zone\", threshold = 1.0 }}]\n"),
             vec!["iso_zone", "text column"],
+        ),
+        (
+            "constraints with [refine]",
+            format!("{LINEAR}[[constraint]]\nmetric = \"max_current_a\"\nmax = 8.0\n[refine]\nlevels = 2\non = [\"outcome\"]\n"),
+            vec!["[refine]", "[[constraint]]", "tolerance study as its own sweep"],
         ),
         (
             "unknown criterion name",

@@ -3,7 +3,7 @@
 //! ([`super::bisect`]).
 
 use super::{Done, Point};
-use crate::analysis::linear::{IsoZones, LinearResult, analyse};
+use crate::analysis::linear::{IsoZones, LinearResult, SpeedRange, analyse_with};
 use crate::backend::Backend;
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
@@ -28,6 +28,8 @@ pub struct Batches<'a> {
     pub extra: &'a Extra<'a>,
     /// Whether rows carry the linear-analysis columns.
     pub linear: bool,
+    /// The sweep's `linear_speed_range` (fills the `worst_*` columns), as a dense sweep.
+    pub speed_range: Option<SpeedRange>,
     /// Every point run, with its row.
     pub done: BTreeMap<Point, Done>,
     /// The next case id (cases run so far).
@@ -95,6 +97,12 @@ impl<'a> Batches<'a> {
         Ok(b)
     }
 
+    /// With the linear columns over `range` (a sweep's `linear_speed_range`).
+    pub fn with_speed_range(mut self, range: Option<SpeedRange>) -> Self {
+        self.speed_range = range;
+        self
+    }
+
     /// Keeps the rows in memory only (`rotorsweep boundary`): no `cases.csv`.
     pub fn in_memory(
         threads: usize,
@@ -110,6 +118,7 @@ impl<'a> Batches<'a> {
             resolve,
             extra,
             linear,
+            speed_range: None,
             done: BTreeMap::new(),
             next_id: 0,
             file: None,
@@ -194,9 +203,10 @@ impl<'a> Batches<'a> {
     fn linear_columns(&self, cs: &[Case]) -> Vec<Option<LinearResult>> {
         if self.linear {
             use rayon::prelude::*;
+            let range = self.speed_range;
             self.pool.install(|| {
                 cs.par_iter()
-                    .map(|c| Some(analyse(c, &IsoZones::default())))
+                    .map(|c| Some(analyse_with(c, &IsoZones::default(), range.as_ref())))
                     .collect()
             })
         } else {

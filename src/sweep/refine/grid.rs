@@ -60,7 +60,8 @@ pub fn run(
         plan.linear,
         &resolve,
         &extra,
-    )?;
+    )?
+    .with_speed_range(plan.speed_range);
     let tree = refine_cells(r, &mut b, backend, opts)?;
     b.close()?;
     let per_level = per_level(r, &b.done, &tree);

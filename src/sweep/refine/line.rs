@@ -185,7 +185,8 @@ pub fn run_line(
         plan.linear,
         &resolve,
         &extra,
-    )?;
+    )?
+    .with_speed_range(plan.speed_range);
     let run = bisect::bisect_lines(l, &mut batches, backend, opts.chunk, opts.quiet)?;
     batches.close()?;
     let name = plan.axes[b.axis].param;

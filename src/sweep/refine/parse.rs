@@ -85,6 +85,19 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Table>, Erro
             ),
         ));
     }
+    for (given, what) in [
+        (plan.uncertain.is_some(), "an [uncertain] table"),
+        (!plan.constraints.is_empty(), "[[constraint]] tables"),
+    ] {
+        if given {
+            return Err(cx.err(
+                line,
+                format!(
+                    "does not take {what} (a refined sweep writes no designs table): run the tolerance study as its own sweep"
+                ),
+            ));
+        }
+    }
     let pair = axis_names(plan, r, &cx, line)?;
     if pair.len() == 1 {
         return parse_line(plan, r, &pair[0], &cx, line).map(|b| Some(Table::Line(b)));
