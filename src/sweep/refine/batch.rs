@@ -97,6 +97,52 @@ impl<'a> Batches<'a> {
         Ok(b)
     }
 
+    /// The `summary.json` part every refined sweep shares, after its last batch: the cases and
+    /// case-steps run, the outcome counts, the backend path and the timing of `wall` seconds.
+    pub fn summary(
+        &self,
+        plan: &crate::sweep::plan::Plan,
+        sweep_file: &str,
+        info: &crate::backend::BackendInfo,
+        wall: f64,
+        maps: Vec<String>,
+    ) -> crate::sweep::engine::Summary {
+        let cases_run = self.next_id;
+        crate::sweep::engine::Summary {
+            mixed: None,
+            name: plan.name.clone(),
+            sweep_file: sweep_file.to_string(),
+            scenario: plan.scenario.name().to_string(),
+            combine: "grid".into(),
+            fingerprint: self.hash.hex(),
+            n_cases: cases_run,
+            shard: None,
+            first_case: 0,
+            end_case: cases_run,
+            case_steps: self.steps,
+            counts: self.counts.clone(),
+            maps,
+            backend: info.backend.clone(),
+            precision: info.precision.clone(),
+            adapter: info.adapter.clone(),
+            device_type: info.device_type.clone(),
+            threads: info.threads,
+            rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
+            timing: crate::sweep::engine::Timing {
+                wall_s: wall,
+                cases_run: self.cases_run,
+                case_steps_run: self.steps_run,
+                case_steps_per_s: if wall > 0.0 {
+                    self.steps_run as f64 / wall
+                } else {
+                    0.0
+                },
+                ..Default::default()
+            },
+        }
+    }
+
     /// With the linear columns over `range` (a sweep's `linear_speed_range`).
     pub fn with_speed_range(mut self, range: Option<SpeedRange>) -> Self {
         self.speed_range = range;

@@ -10,7 +10,7 @@ use crate::backend::Backend;
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::sweep::columns;
-use crate::sweep::engine::{Summary, Timing};
+use crate::sweep::engine::Summary;
 use crate::sweep::params;
 use crate::sweep::plan::{Axis, Plan};
 use serde::{Deserialize, Serialize};
@@ -261,39 +261,7 @@ fn summary(
     let info = backend.info();
     let l = &b.lines;
     BisectSummary {
-        summary: Summary {
-            mixed: None,
-            name: plan.name.clone(),
-            sweep_file: opts.sweep_file.clone(),
-            scenario: plan.scenario.name().to_string(),
-            combine: "grid".into(),
-            fingerprint: batches.hash.hex(),
-            n_cases: cases_run,
-            shard: None,
-            first_case: 0,
-            end_case: cases_run,
-            case_steps: batches.steps,
-            counts: batches.counts.clone(),
-            maps: Vec::new(),
-            backend: info.backend.clone(),
-            precision: info.precision.clone(),
-            adapter: info.adapter.clone(),
-            device_type: info.device_type.clone(),
-            threads: info.threads,
-            rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
-            git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
-            timing: Timing {
-                wall_s: wall,
-                cases_run: batches.cases_run,
-                case_steps_run: batches.steps_run,
-                case_steps_per_s: if wall > 0.0 {
-                    batches.steps_run as f64 / wall
-                } else {
-                    0.0
-                },
-                ..Timing::default()
-            },
-        },
+        summary: batches.summary(plan, &opts.sweep_file, &info, wall, Vec::new()),
         bisect: BisectReport {
             axis: plan.axes[b.axis].param.to_string(),
             rel_tol: l.rel_tol,

@@ -9,7 +9,6 @@ use crate::backend::Backend;
 use crate::error::Error;
 use crate::metrics::METRIC_NAMES;
 use crate::output::write_atomic;
-use crate::sweep::engine::{Summary, Timing};
 use crate::sweep::params;
 use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
@@ -279,39 +278,13 @@ pub(super) fn summary(
     let dense = r.dense_at(r.levels);
     let (n1, n2) = (plan.axes[r.axes.0].param, plan.axes[r.axes.1].param);
     RefineSummary {
-        summary: Summary {
-            mixed: None,
-            name: plan.name.clone(),
-            sweep_file: opts.sweep_file.clone(),
-            scenario: plan.scenario.name().to_string(),
-            combine: "grid".into(),
-            fingerprint: b.hash.hex(),
-            n_cases: cases_run,
-            shard: None,
-            first_case: 0,
-            end_case: cases_run,
-            case_steps: b.steps,
-            counts: b.counts.clone(),
-            maps: vec![format!("{}.csv", o.stem)],
-            backend: info.backend.clone(),
-            precision: info.precision.clone(),
-            adapter: info.adapter.clone(),
-            device_type: info.device_type.clone(),
-            threads: info.threads,
-            rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
-            git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
-            timing: Timing {
-                wall_s: wall,
-                cases_run: b.cases_run,
-                case_steps_run: b.steps_run,
-                case_steps_per_s: if wall > 0.0 {
-                    b.steps_run as f64 / wall
-                } else {
-                    0.0
-                },
-                ..Timing::default()
-            },
-        },
+        summary: b.summary(
+            plan,
+            &opts.sweep_file,
+            &info,
+            wall,
+            vec![format!("{}.csv", o.stem)],
+        ),
         refine: RefineReport {
             axes: [n1.to_string(), n2.to_string()],
             levels: r.levels,
