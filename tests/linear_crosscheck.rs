@@ -5,15 +5,15 @@
 //! nor reaches the clearance within t_end = 1 s. Both numbers come from one `sweep` run's
 //! cases.csv (the linear columns are computed per row).
 
-use std::process::Command;
+mod common;
 
 const BAND_PER_S: f64 = 4.0;
 
 #[test]
 fn nonlinear_outcome_matches_linear_stability_outside_a_thin_band() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("xc.toml"),
+    let mut rd = common::cpu_sweep_cases(
+        dir.path(),
         r#"name = "xc"
 scenario = "step"
 combine = "grid"
@@ -28,23 +28,7 @@ range = { start = 4000.0, stop = 20000.0, steps = 9 }
 param = "d_as_per_m"
 range = { start = -30.0, stop = 60.0, steps = 19 }
 "#,
-    )
-    .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args([
-            "sweep",
-            "xc.toml",
-            "--backend",
-            "cpu",
-            "--out",
-            "out",
-            "--quiet",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut rd = csv::Reader::from_path(dir.path().join("out/cases.csv")).unwrap();
+    );
     let h = rd.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
     let (ci_out, ci_re) = (col("outcome"), col("max_re_eig_per_s"));

@@ -11,15 +11,15 @@
 
 use rotorsweep::analysis::linear::{IsoZones, analyse};
 use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
-use std::process::Command;
+mod common;
 
 const BAND_PER_S: f64 = 4.0;
 
 #[test]
 fn realistic_chain_bounds_the_gains_on_both_sides_in_both_models() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("xc.toml"),
+    let mut rd = common::cpu_sweep_cases(
+        dir.path(),
         r#"name = "xc_realistic"
 scenario = "step"
 combine = "grid"
@@ -38,23 +38,7 @@ values = [4000.0, 50000.0, 100000.0, 150000.0, 200000.0, 260000.0, 330000.0, 400
 param = "d_as_per_m"
 values = [-10.0, 20.0, 111.0, 300.0, 1000.0]
 "#,
-    )
-    .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args([
-            "sweep",
-            "xc.toml",
-            "--backend",
-            "cpu",
-            "--out",
-            "out",
-            "--quiet",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut rd = csv::Reader::from_path(dir.path().join("out/cases.csv")).unwrap();
+    );
     let h = rd.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
     let cols = [

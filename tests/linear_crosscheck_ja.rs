@@ -14,15 +14,15 @@
 
 use rotorsweep::analysis::linear::{IsoZones, analyse};
 use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
-use std::process::Command;
+mod common;
 
 const BAND_PER_S: f64 = 4.0;
 
 #[test]
 fn ja_nonlinear_outcome_matches_ja_small_signal_stability_outside_a_thin_band() {
     let dir = tempfile::tempdir().unwrap();
-    std::fs::write(
-        dir.path().join("xc.toml"),
+    let mut rd = common::cpu_sweep_cases(
+        dir.path(),
         r#"name = "xcja"
 scenario = "step"
 combine = "grid"
@@ -37,23 +37,7 @@ values = [300.0, 400.0, 650.0, 800.0, 1000.0, 1400.0, 3000.0, 12039.0]
 param = "d_as_per_m"
 values = [-40.0, -5.0, 5.0, 30.0, 111.0]
 "#,
-    )
-    .unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args([
-            "sweep",
-            "xc.toml",
-            "--backend",
-            "cpu",
-            "--out",
-            "out",
-            "--quiet",
-        ])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let mut rd = csv::Reader::from_path(dir.path().join("out/cases.csv")).unwrap();
+    );
     let h = rd.headers().unwrap().clone();
     let col = |n: &str| h.iter().position(|c| c == n).unwrap();
     let (ci_out, ci_re, ci_at) = (

@@ -92,3 +92,23 @@ pub fn png_info(path: &Path) -> (u32, u32, usize) {
         .collect();
     (info.width, info.height, colours.len())
 }
+
+/// Writes `text` as `xc.toml` in `dir`, runs it with `sweep --backend cpu` into `dir/out`
+/// (must succeed) and opens its `cases.csv`: the cross-check tests' one CPU sweep.
+pub fn cpu_sweep_cases(dir: &Path, text: &str) -> csv::Reader<std::fs::File> {
+    std::fs::write(dir.join("xc.toml"), text).unwrap();
+    let o = rotorsweep_in(
+        &[
+            "sweep",
+            "xc.toml",
+            "--backend",
+            "cpu",
+            "--out",
+            "out",
+            "--quiet",
+        ],
+        dir,
+    );
+    ok(&o, "sweep xc.toml");
+    csv::Reader::from_path(dir.join("out/cases.csv")).unwrap()
+}
