@@ -623,3 +623,125 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
     assert!(svg.contains("force_n = 300"), "slice values in the title");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Item 4 of issue 11 for the 1-D bisection: `--shard K/N` of a sweep with a 1-D `[refine]`
+/// owns a contiguous block of lines; `merge` of the 2 or 3 shards gives a folder byte-identical
+/// to the unsharded run (cases.csv, cases.sum, state.json, boundary_<axis>.csv; summary.json
+/// but its timing). A shard killed part-way resumes to the same folder; a resume as another
+/// shard, mismatched shards, a 2-D `[refine]` with `--shard` and more shards than lines are
+/// refused with exit 2.
+#[test]
+fn sharded_bisection_merges_byte_identical() {
+    let dir = tmp("shard");
+    // JA 100 N step, 9 D lines x 9 P points: the lines 20..87.5 have a touchdown boundary
+    // (of different depths), the others none, so the shards end at different batches
+    let text = format!(
+        "{JA}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 1e-3\non = [\"outcome\", {{ metric = \"max_current_a\", threshold = 8.0 }}]\n"
+    );
+    std::fs::write(dir.join("s.toml"), &text).unwrap();
+    let ok = |o: Output| assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ok(rotorsweep(&["sweep", "s.toml", "--out", "full"], &dir));
+    let full_rows = std::fs::read_to_string(dir.join("full/cases.csv")).unwrap();
+    for n in [2, 3] {
+        let mut names = Vec::new();
+        for k in 0..n {
+            let name = format!("sh{k}_{n}");
+            let shard = format!("{k}/{n}");
+            ok(rotorsweep(
+                &[
+                    "sweep", "s.toml", "--out", &name, "--shard", &shard, "--chunk", "4",
+                ],
+                &dir,
+            ));
+            let rows = std::fs::read_to_string(dir.join(&name).join("cases.csv")).unwrap();
+            println!(
+                "shard {shard}: {} of the {} rows",
+                rows.lines().count() - 1,
+                full_rows.lines().count() - 1
+            );
+            assert!(rows.len() < full_rows.len(), "a shard runs only its lines");
+            names.push(name);
+        }
+        // given in any order
+        names.reverse();
+        let merged = format!("merged_{n}");
+        let mut args = vec!["merge"];
+        args.extend(names.iter().map(String::as_str));
+        args.extend(["--out", &merged]);
+        ok(plot(&args, &dir));
+        println!("{n} shards merged:");
+        same_folder(&dir.join(&merged), &dir.join("full"));
+    }
+    // a shard killed part-way (rows cut to 7, no summary) resumes to the same folder
+    let cut = dir.join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    for f in ["sweep.toml", "state.json", "cases.csv", "cases.sum"] {
+        std::fs::copy(dir.join("sh1_3").join(f), cut.join(f)).unwrap();
+    }
+    for (f, keep) in [("cases.csv", 8), ("cases.sum", 7)] {
+        let t = std::fs::read_to_string(cut.join(f)).unwrap();
+        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
+        std::fs::write(cut.join(f), kept).unwrap();
+    }
+    let o = rotorsweep(
+        &[
+            "sweep", "s.toml", "--out", "cut", "--resume", "--shard", "2/3",
+        ],
+        &dir,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "resume as another shard: exit {:?}: {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("shard 1/3") && err.contains("same --shard"));
+    ok(rotorsweep(
+        &[
+            "sweep", "s.toml", "--out", "cut", "--resume", "--shard", "1/3",
+        ],
+        &dir,
+    ));
+    println!("shard 1/3 cut and resumed:");
+    same_folder(&cut, &dir.join("sh1_3"));
+    // refused merges: exit 2, a message naming why, no --out
+    let other = text.replace("rel_tol = 1e-3", "rel_tol = 2e-3");
+    std::fs::write(dir.join("o.toml"), &other).unwrap();
+    ok(rotorsweep(
+        &["sweep", "o.toml", "--out", "o1_2", "--shard", "1/2"],
+        &dir,
+    ));
+    for (dirs, want) in [
+        (&["sh0_2", "sh1_3"][..], "different splits"),
+        (&["sh0_3", "sh2_3"][..], "missing"),
+        (&["sh0_2", "sh0_2"][..], "given twice"),
+        (&["sh0_2", "o1_2"][..], "different sweeps"),
+        (&["full"][..], "not a shard"),
+    ] {
+        let mut args = vec!["merge"];
+        args.extend(dirs);
+        args.extend(["--out", "bad"]);
+        let o = plot(&args, &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("merge {dirs:?}: exit {:?}: {}", o.status.code(), err.trim());
+        assert_eq!(o.status.code(), Some(2));
+        assert!(err.contains(want), "message lacks {want:?}");
+        assert!(!dir.join("bad").exists());
+    }
+    // a 2-D [refine] and more shards than lines are refused with --shard
+    std::fs::write(dir.join("m.toml"), format!("{LINEAR}{REFINE}")).unwrap();
+    for (file, shard, want) in [("m.toml", "0/2", "1-D"), ("s.toml", "0/10", "9 lines")] {
+        let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!(
+            "{file} --shard {shard}: exit {:?}: {}",
+            o.status.code(),
+            err.trim()
+        );
+        assert_eq!(o.status.code(), Some(2));
+        assert!(err.contains(want), "message lacks {want:?}");
+        assert!(!dir.join("x").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

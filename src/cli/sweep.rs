@@ -211,10 +211,16 @@ fn print_check(
     }
 }
 
-/// Refuses the flags a refined sweep does not take, and a bad `--chunk`.
-fn refined_flags(args: &SweepArgs) -> Result<(), Error> {
+/// Refuses the flags a refined sweep does not take (`--shard` unless `shardable`: a 1-D
+/// `[refine]`), and a bad `--chunk`.
+fn refined_flags(args: &SweepArgs, shardable: bool) -> Result<(), Error> {
+    if args.shard.is_some() && !shardable {
+        return Err(Error::Input(format!(
+            "--shard: not possible for a 2-D [refine] (map refinement) ({}): a cell's refinement depends on the points its neighbours run on shared edges, so shards would have to talk (docs/REFINE.md); run it whole. A 1-D [refine] (one axis, a bisection per line) can be sharded",
+            args.file.display()
+        )));
+    }
     for (given, flag) in [
-        (args.shard.is_some(), "--shard"),
         (args.check, "--check"),
         (args.repair, "--repair"),
         (args.allow_mixed, "--allow-mixed"),
@@ -268,7 +274,8 @@ fn run_bisect(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args)?;
+    refined_flags(args, true)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let l = &b.lines;
     if args.dry_run {
         refine::validate_line(plan, b)?;
@@ -283,9 +290,10 @@ fn run_bisect(
         );
         return Ok(());
     }
+    refine::owned_lines(b, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
-    let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts)?;
+    let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts, shard)?;
     if !args.quiet {
         eprintln!(
             "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines, in {:.2} s",
@@ -309,7 +317,7 @@ fn run_refined(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args)?;
+    refined_flags(args, false)?;
     if args.dry_run {
         refine::validate(plan, r)?;
         print!(

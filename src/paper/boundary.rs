@@ -48,7 +48,9 @@ fn run_refined(run: &Run, (name, text): (&str, &str)) -> Result<PathBuf, Error> 
     };
     match refine::parse(&plan, &path, text)? {
         Some(refine::Table::Map(r)) => refine::run(&plan, &r, run.backend, &opts).map(|_| ()),
-        Some(refine::Table::Line(b)) => refine::run_line(&plan, &b, run.backend, &opts).map(|_| ()),
+        Some(refine::Table::Line(b)) => {
+            refine::run_line(&plan, &b, run.backend, &opts, None).map(|_| ())
+        }
         None => Err(Error::Input(format!("{name}: no [refine] table"))),
     }?;
     Ok(dir)

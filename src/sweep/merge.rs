@@ -11,8 +11,9 @@
 //! when complete, so a refused or failed merge leaves no `--out` behind.
 
 use super::cases::read_summary;
+use super::engine::Shard;
 use super::engine::{self, RunPath, SUMS_FILE, State, Summary, Timing, read_state};
-use super::{columns, file};
+use super::{columns, file, refine};
 use crate::backend::BackendInfo;
 use crate::error::Error;
 use crate::output::DirLock;
@@ -47,17 +48,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         .iter()
         .map(|d| DirLock::acquire_existing(d))
         .collect::<Result<Vec<_>, _>>()?;
-    let shards = read_shards(dirs)?;
-    let empty = match std::fs::read_dir(out) {
-        Ok(mut it) => it.next().is_none(),
-        Err(_) => true,
-    };
-    if !empty {
-        return Err(Error::Input(format!(
-            "{}: --out exists and is not empty; choose another",
-            out.display()
-        )));
+    if let Some(s) = merge_refined(dirs, out, allow_mixed)? {
+        return Ok(s);
     }
+    let shards = read_shards(dirs)?;
+    out_is_empty(out)?;
     let (s0, sum0, d0) = &shards[0];
     let sweep_text =
         std::fs::read_to_string(d0.join("sweep.toml")).map_err(io(&d0.join("sweep.toml")))?;
@@ -115,18 +110,229 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         &infos[0],
         summed_timing(&shards),
     )?;
-    // An empty --out folder is replaced; anything else that appeared meanwhile is refused.
+    put_in_place(&tmp_path, out)?;
+    tmp.0 = None;
+    Ok(summary)
+}
+
+/// Renames the finished merge folder `tmp_path` to `out`: an empty `out` is replaced, anything
+/// else that appeared meanwhile is refused.
+fn put_in_place(tmp_path: &Path, out: &Path) -> Result<(), Error> {
     if out.is_dir() {
         let _ = std::fs::remove_dir(out);
     }
-    std::fs::rename(&tmp_path, out).map_err(|e| {
+    std::fs::rename(tmp_path, out).map_err(|e| {
         Error::Input(format!(
             "{}: cannot put the merged folder in place ({e}); --out must not exist or be empty",
             out.display()
         ))
-    })?;
+    })
+}
+
+/// Refuses an `out` that exists and is not empty.
+fn out_is_empty(out: &Path) -> Result<(), Error> {
+    let empty = match std::fs::read_dir(out) {
+        Ok(mut it) => it.next().is_none(),
+        Err(_) => true,
+    };
+    if !empty {
+        return Err(Error::Input(format!(
+            "{}: --out exists and is not empty; choose another",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The merge of the shards of a refined sweep (a `[refine]` table in the first folder's
+/// `sweep.toml`), or `None` for a plain sweep. Only a 1-D `[refine]` has shards: shard K of N
+/// owns a contiguous block of lines ([`refine::owned_lines`]) and numbers its own rows, so the
+/// merge replays the unsharded bisection taking every row from the shard owning its line
+/// ([`refine::merge_line`]); refused unless the folders are the N finished shards `0/N` ..
+/// `N-1/N` of one sweep, run on one path, every row passing its checksum.
+fn merge_refined(
+    dirs: &[PathBuf],
+    out: &Path,
+    allow_mixed: bool,
+) -> Result<Option<Summary>, Error> {
+    let d0 = &dirs[0];
+    let toml = d0.join("sweep.toml");
+    let Ok(text) = std::fs::read_to_string(&toml) else {
+        return Ok(None); // the plain merge says what is missing
+    };
+    let plan = file::parse(&toml, &text)?;
+    let b = match refine::parse(&plan, &toml, &text)? {
+        None => return Ok(None),
+        Some(refine::Table::Map(_)) => {
+            return Err(Error::Input(format!(
+                "{}: a 2-D [refine] (map refinement) has no shards (--shard is refused for it); only a 1-D [refine] can be merged",
+                d0.display()
+            )));
+        }
+        Some(refine::Table::Line(b)) => b,
+    };
+    if allow_mixed {
+        return Err(Error::Input(
+            "merge --allow-mixed: not possible for a refined sweep (its state.json records one path); rerun the odd shard on the same path".into(),
+        ));
+    }
+    let shards = refined_shards(dirs, &b)?;
+    let header = refine::line::header().join(",");
+    let info = shard_info(&shards[0].1);
+    let want = refine_state(&header, &text, b.lines.max_cases(), &info);
+    let mut rows = refine::ShardRows {
+        dirs: Vec::new(),
+        ranges: Vec::new(),
+        rows: Vec::new(),
+    };
+    for (st, sum, d) in &shards {
+        same_refined_sweep(st, &want, d)?;
+        rows.dirs.push(d.to_path_buf());
+        rows.ranges
+            .push(refine::owned_lines(&b, Some(shard_of(st, d)?))?);
+        rows.rows.push(refined_rows(d, &header, sum.n_cases)?);
+    }
+    out_is_empty(out)?;
+    let (tmp_path, mut tmp) = temp_beside(out)?;
+    let _lock = DirLock::acquire(&tmp_path)?;
+    let timing = summed_timing(&shards);
+    let s = refine::merge_line(
+        &plan,
+        &b,
+        (&shards[0].1.sweep_file, &text),
+        &info,
+        rows,
+        &tmp_path,
+        timing,
+    )?;
+    put_in_place(&tmp_path, out)?;
     tmp.0 = None;
-    Ok(summary)
+    Ok(Some(s.summary))
+}
+
+/// The state a refined run of `text` writes (its fingerprint and path).
+fn refine_state(header: &str, text: &str, n: u64, info: &BackendInfo) -> State {
+    refine::folder_state(header, text, n, info)
+}
+
+/// The path recorded in a shard's summary.
+fn shard_info(s: &Summary) -> BackendInfo {
+    BackendInfo {
+        backend: s.backend.clone(),
+        precision: s.precision.clone(),
+        adapter: s.adapter.clone(),
+        device_type: s.device_type.clone(),
+        threads: s.threads,
+    }
+}
+
+/// The shard of a refined folder's state.
+fn shard_of(st: &State, d: &Path) -> Result<Shard, Error> {
+    let label = st.shard.as_deref().ok_or_else(|| {
+        Error::Input(format!(
+            "{}: a whole refined run, not a shard (state.json's shard is null); merge the folders of `--shard K/N` runs",
+            d.display()
+        ))
+    })?;
+    Shard::parse(label)
+}
+
+/// The shards in order 0..N: refused unless they are N distinct shards of one N.
+fn refined_shards<'a>(dirs: &'a [PathBuf], b: &refine::Bisect) -> Result<Vec<ShardDir<'a>>, Error> {
+    let mut shards: Vec<ShardDir> = Vec::new();
+    for d in dirs {
+        shards.push((read_state(d)?, read_summary(d)?, d));
+    }
+    let mut ks = Vec::new();
+    for (st, _, d) in &shards {
+        ks.push(shard_of(st, d)?);
+    }
+    let n = ks[0].n;
+    for (k, (_, _, d)) in ks.iter().zip(&shards) {
+        if k.n != n {
+            return Err(Error::Input(format!(
+                "{} is shard {} and {} shard {}: shards of different splits; merge the N shards of one --shard K/N split",
+                dirs[0].display(),
+                ks[0].label(),
+                d.display(),
+                k.label()
+            )));
+        }
+    }
+    let mut order: Vec<usize> = (0..shards.len()).collect();
+    order.sort_by_key(|&i| ks[i].k);
+    for (want, &i) in order.iter().enumerate() {
+        if ks[i].k != want as u64 {
+            return Err(Error::Input(format!(
+                "{}: shard {}, expected shard {want}/{n} next: a shard is missing or given twice",
+                shards[i].2.display(),
+                ks[i].label()
+            )));
+        }
+    }
+    if order.len() as u64 != n {
+        return Err(Error::Input(format!(
+            "{} shards given, the split has {n} ({} lines): a shard is missing",
+            order.len(),
+            b.lines.lines
+        )));
+    }
+    let mut sorted: Vec<Option<ShardDir>> = shards.into_iter().map(Some).collect();
+    Ok(order
+        .iter()
+        .map(|&i| sorted[i].take().expect("once"))
+        .collect())
+}
+
+/// Refuses a shard of another sweep (fingerprint) or run on another path than `want`'s.
+fn same_refined_sweep(st: &State, want: &State, d: &Path) -> Result<(), Error> {
+    if st.fingerprint != want.fingerprint || st.n_cases != want.n_cases {
+        return Err(Error::Input(format!(
+            "{}: holds sweep {}, the first shard's sweep.toml gives {}: shards of different sweeps; merge the shards of one sweep",
+            d.display(),
+            st.fingerprint,
+            want.fingerprint
+        )));
+    }
+    if let (Some(p), Some(w)) = (st.paths.first(), want.paths.first())
+        && !p.same_path(w)
+    {
+        return Err(Error::Input(format!(
+            "{}: ran on {}, the first shard on {}: results would mix paths; rerun that shard on the same path",
+            d.display(),
+            p.describe(),
+            w.describe()
+        )));
+    }
+    Ok(())
+}
+
+/// A finished shard's `cases.csv` rows (`n` of them, each passing its checksum).
+fn refined_rows(
+    d: &Path,
+    header: &str,
+    n: u64,
+) -> Result<std::collections::VecDeque<String>, Error> {
+    let c = engine::check_rows(d, header, 0)?;
+    if !c.damaged.is_empty() || c.csv_rows != n || c.sum_rows != n {
+        return Err(Error::Input(format!(
+            "{}: {} rows and {} checksums ({} failing), its summary.json says {n}: unfinished or damaged; finish it with --resume (a damaged refined folder must be run again)",
+            d.display(),
+            c.csv_rows,
+            c.sum_rows,
+            c.damaged.len()
+        )));
+    }
+    let p = d.join("cases.csv");
+    let f = std::fs::File::open(&p).map_err(io(&p))?;
+    let mut rows = std::collections::VecDeque::new();
+    for (k, l) in std::io::BufReader::new(f).lines().enumerate() {
+        let l = l.map_err(io(&p))?;
+        if k > 0 {
+            rows.push_back(l);
+        }
+    }
+    Ok(rows)
 }
 
 /// The shards' states and summaries in case order; refused unless they hold one sweep and

@@ -41,6 +41,8 @@ pub struct Batches<'a> {
     /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
     /// refinement asks for, in order).
     replay: VecDeque<String>,
+    /// `merge` of shards: every point's row comes from the shard owning its line.
+    shard_rows: Option<ShardRows>,
     /// Cases computed by this invocation (not replayed).
     pub cases_run: u64,
     /// Case-steps computed by this invocation.
@@ -171,6 +173,7 @@ impl<'a> Batches<'a> {
             cases_path: PathBuf::new(),
             sums: None,
             replay: VecDeque::new(),
+            shard_rows: None,
             cases_run: 0,
             steps_run: 0,
             hash: Fnv::default(),
@@ -192,7 +195,55 @@ impl<'a> Batches<'a> {
                 self.replay.len()
             )));
         }
+        if let Some(s) = &self.shard_rows
+            && let Some(k) = s.rows.iter().position(|r| !r.is_empty())
+        {
+            return Err(Error::Input(format!(
+                "{}: holds {} rows more than the bisection of its lines runs: not a shard of this sweep",
+                s.dirs[k].display(),
+                s.rows[k].len()
+            )));
+        }
         Ok(())
+    }
+
+    /// Takes every row from `shards` (`merge`): [`Self::batch`] then computes nothing.
+    pub fn with_shard_rows(mut self, shards: ShardRows) -> Self {
+        self.shard_rows = Some(shards);
+        self
+    }
+
+    /// `merge`: the rows of `points` taken from the shards owning their lines, in order,
+    /// each checked to be the point's (its appended columns), renumbered from `next_id`.
+    fn batch_from_shards(&mut self, points: &[Point]) -> Result<(), Error> {
+        let mut text = String::new();
+        let mut sums = String::new();
+        for &pt in points {
+            let s = self.shard_rows.as_mut().expect("merge mode");
+            let k = s.owner(pt.slice);
+            let tail: Vec<String> = (self.extra)(pt).into_iter().map(|(_, v)| v).collect();
+            let row = s.rows[k].pop_front();
+            let rest = row.as_deref().and_then(|r| r.split_once(',')).map(|r| r.1);
+            let Some(rest) = rest.filter(|r| r.ends_with(&format!(",{}", tail.join(",")))) else {
+                return Err(Error::Input(format!(
+                    "{}: its rows are not those of the bisection of lines {}..{} (expected a row with {} next): not a finished shard of this sweep",
+                    s.dirs[k].display(),
+                    s.ranges[k].start,
+                    s.ranges[k].end,
+                    tail.join(",")
+                )));
+            };
+            let id = self.next_id;
+            let line = format!("{id},{rest}");
+            text.push_str(&line);
+            text.push('\n');
+            sums.push_str(&sum_line(id, &line));
+            let (_, c) = (self.resolve)(pt)?;
+            self.steps += c.n_steps as u64;
+            let fields = line.split(',').map(String::from).collect();
+            self.record(pt, id, &line, fields)?;
+        }
+        self.append(&text, &sums)
     }
 
     /// Runs `points` (sorted, new) as one batch, in chunks of `chunk` cases; the first ones
@@ -203,6 +254,9 @@ impl<'a> Batches<'a> {
         points: &[Point],
         chunk: usize,
     ) -> Result<(), Error> {
+        if self.shard_rows.is_some() {
+            return self.batch_from_shards(points);
+        }
         let n = points.len().min(self.replay.len());
         for &pt in &points[..n] {
             self.replay_row(pt)?;
@@ -330,6 +384,27 @@ impl<'a> Batches<'a> {
         s.write_all(sums.as_bytes())
             .map_err(|e| Error::io(&sp, e))?;
         s.flush().map_err(|e| Error::io(&sp, e))
+    }
+}
+
+/// The rows of the shards of a 1-D refined sweep, for `merge`: shard k owns the lines
+/// `ranges[k]` and its rows are in its own run order.
+pub struct ShardRows {
+    /// The shard folders (messages).
+    pub dirs: Vec<PathBuf>,
+    /// The lines each owns.
+    pub ranges: Vec<std::ops::Range<u64>>,
+    /// Its `cases.csv` rows not yet taken.
+    pub rows: Vec<VecDeque<String>>,
+}
+
+impl ShardRows {
+    /// The shard owning `line`.
+    fn owner(&self, line: u64) -> usize {
+        self.ranges
+            .iter()
+            .position(|r| r.contains(&line))
+            .expect("the shards' lines tile the sweep's")
     }
 }
 

@@ -158,17 +158,22 @@ fn at(line: u64, i: u32) -> Point {
     }
 }
 
-/// Runs the level-0 points of every line, then one batch of midpoints per level until every
-/// bracket is closed.
+/// Runs the level-0 points of the lines `own` (all of `0..l.lines`, or a shard's block), then
+/// one batch of midpoints per level until every bracket of them is closed. Lines are
+/// independent: the points run for a block of lines are, batch by batch, those of the whole
+/// run restricted to the block, in the same order.
 pub fn bisect_lines(
     l: &Lines,
+    own: std::ops::Range<u64>,
     b: &mut Batches,
     backend: &dyn Backend,
     chunk: usize,
     quiet: bool,
 ) -> Result<Bisection, Error> {
     let big = 1u32 << l.levels;
-    let pts: Vec<Point> = (0..l.lines)
+    let n_lines = own.end - own.start;
+    let pts: Vec<Point> = own
+        .clone()
         .flat_map(|s| (0..l.n0 as u32).map(move |a| at(s, a * big)))
         .collect();
     b.batch(backend, &pts, chunk)?;
@@ -176,12 +181,12 @@ pub fn bisect_lines(
         eprintln!(
             "bisect batch 0 (level 0): {} cases on {} lines",
             pts.len(),
-            l.lines
+            n_lines
         );
     }
     let fine = l.fine_axis();
     let mut run = Bisection {
-        brackets: level0_brackets(l, &b.done),
+        brackets: level0_brackets(l, own, &b.done),
         batches: vec![pts.len() as u64],
         exhausted: false,
     };
@@ -246,10 +251,14 @@ pub fn bisect_lines(
 }
 
 /// The brackets of the level-0 points: neighbours whose classes differ.
-fn level0_brackets(l: &Lines, done: &BTreeMap<Point, Done>) -> Vec<Bracket> {
+fn level0_brackets(
+    l: &Lines,
+    own: std::ops::Range<u64>,
+    done: &BTreeMap<Point, Done>,
+) -> Vec<Bracket> {
     let big = 1u32 << l.levels;
     let mut out = Vec::new();
-    for line in 0..l.lines {
+    for line in own {
         for (c, crit) in l.on.iter().enumerate() {
             let mut crossing = 0;
             for a in 0..l.n0 as u32 - 1 {

@@ -8,7 +8,8 @@
 //! `state.json` of a refined sweep: `fingerprint` = FNV-1a 64 of the `cases.csv` header line
 //! and the sweep file's bytes (any change of the file refuses the resume), `n_cases` = the
 //! most cases the refinement can run (the dense finest grid, or every level's midpoints),
-//! `shard` null, `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
+//! `shard` null (`K/N` for shard K of N of a 1-D refinement: a resume must give the same
+//! `--shard`), `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
 //! resume on another backend, precision or adapter is refused).
 
 use crate::backend::BackendInfo;
@@ -85,6 +86,18 @@ pub fn prepare(
         return Ok((lock, false));
     }
     let old = read_state(out)?;
+    if old.fingerprint == st.fingerprint && old.shard != st.shard {
+        let name = |s: &Option<String>| {
+            s.as_deref()
+                .map_or("the whole run".into(), |k| format!("shard {k}"))
+        };
+        return Err(Error::Input(format!(
+            "{}: the folder holds {}, this run is {}; cannot resume: resume with the same --shard (or none)",
+            out.display(),
+            name(&old.shard),
+            name(&st.shard)
+        )));
+    }
     if old.fingerprint != st.fingerprint || old.n_cases != st.n_cases || old.shard != st.shard {
         return Err(Error::Input(format!(
             "{}: fingerprint mismatch: the folder holds sweep {}, the sweep file now gives {}; the sweep file changed, so the run cannot be resumed: use another --out",

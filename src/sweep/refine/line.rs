@@ -3,17 +3,19 @@
 //! output folder: `cases.csv` (every case run, with [`COLUMNS_1D`]), `boundary_<axis>.csv`
 //! (the brackets) and `summary.json` (with `bisect`).
 
-use super::batch::Batches;
+use super::batch::{Batches, ShardRows};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
 use super::{Point, RefineOptions};
-use crate::backend::Backend;
+use crate::backend::{Backend, BackendInfo};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
+use crate::metrics::Metrics;
 use crate::sweep::columns;
-use crate::sweep::engine::Summary;
+use crate::sweep::engine::{Shard, Summary, Timing};
 use crate::sweep::params;
 use crate::sweep::plan::{Axis, Plan};
 use serde::{Deserialize, Serialize};
+use std::ops::Range;
 
 /// A checked 1-D `[refine]` table.
 #[derive(Debug, Clone, PartialEq)]
@@ -149,34 +151,69 @@ pub fn validate_line(plan: &Plan, b: &Bisect) -> Result<(), Error> {
     })
 }
 
-/// Runs the bisection of `plan` by `b` into `opts.out` (missing or empty; checked before
-/// anything is written) and writes `boundary_<axis>.csv` and `summary.json`.
+/// The lines shard `shard` owns (contiguous blocks, [`Shard::range`] of the lines: shard K of
+/// N owns lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more
+/// shards than lines, and a `budget` below the most cases the bisection can run (a budget is
+/// global to the whole run; a shard cannot know what the others spent).
+pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error> {
+    let l = &b.lines;
+    let Some(s) = shard else {
+        return Ok(0..l.lines);
+    };
+    if s.n > l.lines {
+        return Err(Error::Input(format!(
+            "--shard {}: the sweep has {} lines (values of the axes other than the [refine] axis) and a shard owns whole lines; use N <= {}",
+            s.label(),
+            l.lines,
+            l.lines
+        )));
+    }
+    if l.budget < l.max_cases() {
+        return Err(Error::Input(format!(
+            "--shard {}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the bisection runs) to shard it",
+            s.label(),
+            l.budget,
+            l.max_cases()
+        )));
+    }
+    Ok(s.range(l.lines))
+}
+
+/// The columns appended to the row of point `pt`: its level and finest index.
+fn extra_columns(l: &Lines, pt: Point) -> Vec<(&'static str, String)> {
+    vec![
+        (
+            COLUMNS_1D[0],
+            bisect::line_level(l.levels, pt.i).to_string(),
+        ),
+        (COLUMNS_1D[1], pt.i.to_string()),
+    ]
+}
+
+/// Runs the bisection of `plan` by `b` (the lines of `shard`, or all) into `opts.out`
+/// (missing or empty; checked before anything is written) and writes `boundary_<axis>.csv`
+/// and `summary.json`. A shard's `cases.csv` numbers its own rows from 0; `merge` renumbers.
 pub fn run_line(
     plan: &Plan,
     b: &Bisect,
     backend: &dyn Backend,
     opts: &RefineOptions,
+    shard: Option<Shard>,
 ) -> Result<BisectSummary, Error> {
     let start = std::time::Instant::now();
+    let own = owned_lines(b, shard)?;
     let out = &opts.out;
     let l = &b.lines;
     let header = header().join(",");
-    let st = super::folder::state(&header, &opts.sweep_text, l.max_cases(), &backend.info());
+    let mut st = super::folder::state(&header, &opts.sweep_text, l.max_cases(), &backend.info());
+    st.shard = shard.map(|s| s.label());
     let (_lock, resumed) =
         super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
             validate_line(plan, b)
         })?;
     let fine = l.fine_axis();
     let resolve = |pt: Point| resolve(plan, b, &fine, pt);
-    let extra = |pt: Point| {
-        vec![
-            (
-                COLUMNS_1D[0],
-                bisect::line_level(l.levels, pt.i).to_string(),
-            ),
-            (COLUMNS_1D[1], pt.i.to_string()),
-        ]
-    };
+    let extra = |pt: Point| extra_columns(l, pt);
     let mut batches = Batches::open(
         out,
         &header,
@@ -187,18 +224,102 @@ pub fn run_line(
         &extra,
     )?
     .with_speed_range(plan.speed_range);
-    let run = bisect::bisect_lines(l, &mut batches, backend, opts.chunk, opts.quiet)?;
+    let run = bisect::bisect_lines(l, own, &mut batches, backend, opts.chunk, opts.quiet)?;
     batches.close()?;
+    let mut s = write_outputs(
+        plan,
+        b,
+        &backend.info(),
+        &opts.sweep_file,
+        out,
+        &batches,
+        run,
+    )?;
+    s.summary.shard = st.shard;
+    s.summary.timing.wall_s = start.elapsed().as_secs_f64();
+    s.summary.timing.case_steps_per_s = if s.summary.timing.wall_s > 0.0 {
+        s.summary.timing.case_steps_run as f64 / s.summary.timing.wall_s
+    } else {
+        0.0
+    };
+    write_summary(out, &s)?;
+    Ok(s)
+}
+
+/// `merge` of the shards of a 1-D refined sweep (their rows in `shards`, checked by the
+/// caller) into `out` (a fresh folder, locked): the unsharded run replayed, every row taken
+/// from the shard owning its line and renumbered, so `cases.csv`, `cases.sum`, `state.json`,
+/// `boundary_<axis>.csv` and `summary.json` (but `timing`, set to `timing`) are the
+/// unsharded run's. `info`: the path that ran the shards.
+pub fn merge_line(
+    plan: &Plan,
+    b: &Bisect,
+    sweep: (&str, &str),
+    info: &BackendInfo,
+    shards: ShardRows,
+    out: &std::path::Path,
+    timing: Timing,
+) -> Result<BisectSummary, Error> {
+    let (sweep_file, sweep_text) = sweep;
+    let l = &b.lines;
+    let header = header().join(",");
+    let st = super::folder::state(&header, sweep_text, l.max_cases(), info);
+    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
+    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
+    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    let fine = l.fine_axis();
+    let resolve = |pt: Point| resolve(plan, b, &fine, pt);
+    let extra = |pt: Point| extra_columns(l, pt);
+    let mut batches = Batches::open(out, &header, false, 1, plan.linear, &resolve, &extra)?
+        .with_speed_range(plan.speed_range)
+        .with_shard_rows(shards);
+    let none = NoBackend(info.clone());
+    let run = bisect::bisect_lines(l, 0..l.lines, &mut batches, &none, usize::MAX, true)?;
+    batches.close()?;
+    let mut s = write_outputs(plan, b, info, sweep_file, out, &batches, run)?;
+    s.summary.timing = timing;
+    write_summary(out, &s)?;
+    Ok(s)
+}
+
+/// The backend of `merge`: every row comes from a shard, none is computed.
+struct NoBackend(BackendInfo);
+
+impl Backend for NoBackend {
+    fn info(&self) -> BackendInfo {
+        self.0.clone()
+    }
+    fn run(&self, _: &[Case], _: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
+        Err(Error::Input(
+            "merge: a case missing from the shards would have to be computed".into(),
+        ))
+    }
+}
+
+/// Writes `boundary_<axis>.csv` after the last batch; returns the summary (its timing: the
+/// cases this invocation computed, wall time 0).
+fn write_outputs(
+    plan: &Plan,
+    b: &Bisect,
+    info: &BackendInfo,
+    sweep_file: &str,
+    out: &std::path::Path,
+    batches: &Batches,
+    run: Bisection,
+) -> Result<BisectSummary, Error> {
     let name = plan.axes[b.axis].param;
     let file = format!("boundary_{name}.csv");
     crate::output::write_atomic(
         out.join(&file),
-        boundary_csv(plan, b, &run, &batches).as_bytes(),
+        boundary_csv(plan, b, &run, batches).as_bytes(),
     )?;
-    let summary = summary(plan, b, backend, opts, &batches, run, file, start);
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
-    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())?;
-    Ok(summary)
+    Ok(summary(plan, b, info, sweep_file, batches, run, file))
+}
+
+/// Writes `summary.json` (last: it marks a finished run).
+fn write_summary(out: &std::path::Path, s: &BisectSummary) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
+    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())
 }
 
 /// `boundary_<axis>.csv`: the other axes' values, then [`bisect::boundary_header`].
@@ -245,23 +366,19 @@ fn boundary_csv(plan: &Plan, b: &Bisect, run: &Bisection, batches: &Batches) -> 
 }
 
 /// `summary.json` of a 1-D refined run.
-#[allow(clippy::too_many_arguments)]
 fn summary(
     plan: &Plan,
     b: &Bisect,
-    backend: &dyn Backend,
-    opts: &RefineOptions,
+    info: &BackendInfo,
+    sweep_file: &str,
     batches: &Batches,
     run: Bisection,
     file: String,
-    start: std::time::Instant,
 ) -> BisectSummary {
     let cases_run = batches.next_id;
-    let wall = start.elapsed().as_secs_f64();
-    let info = backend.info();
     let l = &b.lines;
     BisectSummary {
-        summary: batches.summary(plan, &opts.sweep_file, &info, wall, Vec::new()),
+        summary: batches.summary(plan, sweep_file, info, 0.0, Vec::new()),
         bisect: BisectReport {
             axis: plan.axes[b.axis].param.to_string(),
             rel_tol: l.rel_tol,

@@ -67,9 +67,12 @@ mod output;
 mod parse;
 pub mod plot;
 
-pub use batch::Batches;
+pub use batch::{Batches, ShardRows};
+pub use folder::state as folder_state;
 pub use grid::run;
-pub use line::{Bisect, BisectReport, BisectSummary, run_line, validate_line};
+pub use line::{
+    Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
+};
 pub use parse::{DEFAULT_REL_TOL, parse, threshold_criterion};
 
 /// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
