@@ -628,8 +628,8 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
 /// owns a contiguous block of lines; `merge` of the 2 or 3 shards gives a folder byte-identical
 /// to the unsharded run (cases.csv, cases.sum, state.json, boundary_<axis>.csv; summary.json
 /// but its timing). A shard killed part-way resumes to the same folder; a resume as another
-/// shard, mismatched shards, a 2-D `[refine]` with `--shard` and more shards than lines are
-/// refused with exit 2.
+/// shard, mismatched shards, and `--shard` of a 2-D `[refine]`, with more shards than lines or
+/// with a `budget` are refused with exit 2.
 #[test]
 fn sharded_bisection_merges_byte_identical() {
     let dir = tmp("shard");
@@ -729,9 +729,14 @@ fn sharded_bisection_merges_byte_identical() {
         assert!(err.contains(want), "message lacks {want:?}");
         assert!(!dir.join("bad").exists());
     }
-    // a 2-D [refine] and more shards than lines are refused with --shard
+    // a 2-D [refine], more shards than lines and a budget are refused with --shard
     std::fs::write(dir.join("m.toml"), format!("{LINEAR}{REFINE}")).unwrap();
-    for (file, shard, want) in [("m.toml", "0/2", "1-D"), ("s.toml", "0/10", "9 lines")] {
+    std::fs::write(dir.join("b.toml"), format!("{text}budget = 100\n")).unwrap();
+    for (file, shard, want) in [
+        ("m.toml", "0/2", "1-D"),
+        ("s.toml", "0/10", "9 lines"),
+        ("b.toml", "0/2", "budget = 100"),
+    ] {
         let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
         let err = String::from_utf8_lossy(&o.stderr);
         println!(

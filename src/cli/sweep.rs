@@ -26,7 +26,8 @@ pub struct SweepArgs {
     /// exit non-zero when the agreement bar (docs/VALIDATION.md) fails. Needs a GPU backend.
     #[arg(long)]
     pub check: bool,
-    /// Run only shard K of N (0-based, contiguous case ranges), e.g. 3/16.
+    /// Run only shard K of N (0-based, contiguous case ranges; a 1-D [refine]: contiguous
+    /// blocks of lines), e.g. 3/16.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Finish a killed run in --out (refused if the sweep file changed); a missing or empty
@@ -290,19 +291,26 @@ fn run_bisect(
         );
         return Ok(());
     }
-    refine::owned_lines(b, shard)?;
+    let own = refine::owned_lines(b, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
     let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts, shard)?;
     if !args.quiet {
         eprintln!(
-            "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines, in {:.2} s",
+            "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines{}, in {:.2} s",
             opts.out.display(),
             s.bisect.cases_run,
             s.bisect.converged,
             s.bisect.brackets,
             l.rel_tol,
-            l.lines,
+            own.end - own.start,
+            shard.map_or(String::new(), |k| format!(
+                " (shard {}: lines {}..{} of {})",
+                k.label(),
+                own.start,
+                own.end,
+                l.lines
+            )),
             s.summary.timing.wall_s
         );
     }

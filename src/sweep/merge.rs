@@ -7,6 +7,9 @@
 //! their checksums, the same path (backend, precision, adapter) ran every shard unless
 //! `--allow-mixed`, and their case ranges tile [0, n_cases) exactly.
 //!
+//! A 1-D refined sweep's shards (each a block of lines, its own row numbering) are merged by
+//! replaying the unsharded bisection ([`merge_refined`]); a map refinement has no shards.
+//!
 //! The merged folder is built in a temporary folder beside `--out` and renamed into place only
 //! when complete, so a refused or failed merge leaves no `--out` behind.
 

@@ -1,7 +1,8 @@
 //! A sweep whose `[refine]` table names one axis: the batched bisection of
 //! [`super::bisect`] on every line (one line per value of the other axes), written to an
 //! output folder: `cases.csv` (every case run, with [`COLUMNS_1D`]), `boundary_<axis>.csv`
-//! (the brackets) and `summary.json` (with `bisect`).
+//! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
+//! of lines ([`owned_lines`]) and [`merge_line`] joins the shards into the unsharded folder.
 
 use super::batch::{Batches, ShardRows};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};

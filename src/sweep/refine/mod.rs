@@ -55,7 +55,9 @@
 //! A `[refine]` table on ONE axis is a 1-D bisection instead ([`bisect`], [`line`]).
 //!
 //! Resumable ([`folder`]: lock, `state.json`, `cases.sum`, replay of the rows on disk).
-//! Not done (refused with exit 2): `--shard` of a refined sweep.
+//! `--shard` of a 1-D bisection: a shard owns a contiguous block of lines and `merge` replays
+//! the unsharded run from the shards' rows ([`line::merge_line`]). Not done (refused with
+//! exit 2): `--shard` of a map refinement (docs/REFINE.md says why).
 
 mod batch;
 pub mod bisect;
