@@ -26,7 +26,8 @@ pub struct SweepArgs {
     /// exit non-zero when the agreement bar (docs/VALIDATION.md) fails. Needs a GPU backend.
     #[arg(long)]
     pub check: bool,
-    /// Run only shard K of N (0-based, contiguous case ranges), e.g. 3/16.
+    /// Run only shard K of N (0-based, contiguous case ranges; a 1-D [refine]: contiguous
+    /// blocks of lines), e.g. 3/16.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Finish a killed run in --out (refused if the sweep file changed); a missing or empty
@@ -211,10 +212,16 @@ fn print_check(
     }
 }
 
-/// Refuses the flags a refined sweep does not take, and a bad `--chunk`.
-fn refined_flags(args: &SweepArgs) -> Result<(), Error> {
+/// Refuses the flags a refined sweep does not take (`--shard` unless `shardable`: a 1-D
+/// `[refine]`), and a bad `--chunk`.
+fn refined_flags(args: &SweepArgs, shardable: bool) -> Result<(), Error> {
+    if args.shard.is_some() && !shardable {
+        return Err(Error::Input(format!(
+            "--shard: not possible for a 2-D [refine] (map refinement) ({}): a cell's refinement depends on the points its neighbours run on shared edges, so shards would have to talk (docs/REFINE.md); run it whole. A 1-D [refine] (one axis, a bisection per line) can be sharded",
+            args.file.display()
+        )));
+    }
     for (given, flag) in [
-        (args.shard.is_some(), "--shard"),
         (args.check, "--check"),
         (args.repair, "--repair"),
         (args.allow_mixed, "--allow-mixed"),
@@ -268,7 +275,8 @@ fn run_bisect(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args)?;
+    refined_flags(args, true)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let l = &b.lines;
     if args.dry_run {
         refine::validate_line(plan, b)?;
@@ -283,18 +291,26 @@ fn run_bisect(
         );
         return Ok(());
     }
+    let own = refine::owned_lines(b, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
-    let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts)?;
+    let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts, shard)?;
     if !args.quiet {
         eprintln!(
-            "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines, in {:.2} s",
+            "{}: {} cases, {} of {} brackets converged to rel_tol {} on {} lines{}, in {:.2} s",
             opts.out.display(),
             s.bisect.cases_run,
             s.bisect.converged,
             s.bisect.brackets,
             l.rel_tol,
-            l.lines,
+            own.end - own.start,
+            shard.map_or(String::new(), |k| format!(
+                " (shard {}: lines {}..{} of {})",
+                k.label(),
+                own.start,
+                own.end,
+                l.lines
+            )),
             s.summary.timing.wall_s
         );
     }
@@ -309,7 +325,7 @@ fn run_refined(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args)?;
+    refined_flags(args, false)?;
     if args.dry_run {
         refine::validate(plan, r)?;
         print!(

@@ -55,7 +55,9 @@
 //! A `[refine]` table on ONE axis is a 1-D bisection instead ([`bisect`], [`line`]).
 //!
 //! Resumable ([`folder`]: lock, `state.json`, `cases.sum`, replay of the rows on disk).
-//! Not done (refused with exit 2): `--shard` of a refined sweep.
+//! `--shard` of a 1-D bisection: a shard owns a contiguous block of lines and `merge` replays
+//! the unsharded run from the shards' rows ([`line::merge_line`]). Not done (refused with
+//! exit 2): `--shard` of a map refinement (docs/REFINE.md says why).
 
 mod batch;
 pub mod bisect;
@@ -67,9 +69,12 @@ mod output;
 mod parse;
 pub mod plot;
 
-pub use batch::Batches;
+pub use batch::{Batches, ShardRows};
+pub use folder::state as folder_state;
 pub use grid::run;
-pub use line::{Bisect, BisectReport, BisectSummary, run_line, validate_line};
+pub use line::{
+    Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
+};
 pub use parse::{DEFAULT_REL_TOL, parse, threshold_criterion};
 
 /// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
