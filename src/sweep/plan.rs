@@ -85,6 +85,11 @@ impl Axis {
                 if k + 1 >= *steps {
                     return Value::Num(if *steps <= 1 { *start } else { *stop });
                 }
+                if k == 0 {
+                    // exp(ln(start)) is not always start (1e-8 came out 9.999999999999982e-9,
+                    // below a range's lower end): both ends are the written numbers.
+                    return Value::Num(*start);
+                }
                 let t = k as f64 / (*steps - 1) as f64;
                 let x = lerp(*start, *stop, t, *log);
                 if *log {
@@ -421,6 +426,23 @@ mod tests {
         println!("log midpoint {mid} (expected 10)");
         assert!((mid - 10.0).abs() < 1e-12);
         assert_eq!(l.value(2), Value::Num(100.0));
+        // Both ends of a log range are the written numbers, also where exp(ln(x)) != x
+        // (1e-8 came out 9.999999999999982e-9, 100 as 100.00000000000004).
+        for (start, stop) in [(1e-8, 1.0), (100.0, 0.001), (1e-7, 7.9e-4), (10000.0, 2.5)] {
+            let l = Axis::Range {
+                start,
+                stop,
+                steps: 3,
+                log: true,
+            };
+            println!(
+                "log range {start}..{stop}: ends {:?}, {:?}",
+                l.value(0),
+                l.value(2)
+            );
+            assert_eq!(l.value(0), Value::Num(start));
+            assert_eq!(l.value(2), Value::Num(stop));
+        }
     }
 
     /// Item 8 of issue 8: a range prints the decimals a person wrote (0.8, not
