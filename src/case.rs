@@ -342,6 +342,24 @@ impl CaseParams {
                 ),
             ));
         }
+        // an element is on when its value is > 0 in the kernel: a value that f32 rounds to 0
+        // (or to a subnormal) would switch it off on the f32 GPU path only
+        for (name, x) in [
+            ("sensor_cutoff_hz", self.sensor_cutoff_hz),
+            ("amp_bandwidth_hz", self.amp_bandwidth_hz),
+            ("v_dc_v", self.v_dc_v),
+        ] {
+            if x > 0.0 && x < f32::MIN_POSITIVE as f64 {
+                return Err(Error::param(
+                    name,
+                    params::short(x),
+                    format!(
+                        "0 (off) or >= {:e} (the f32 kernel's smallest normal number; below it the element would be off on the f32 GPU path only)",
+                        f32::MIN_POSITIVE
+                    ),
+                ));
+            }
+        }
         let l_coil = self
             .l_coil_h
             .unwrap_or_else(|| default_l_coil_h(magnet, self.mu_r));

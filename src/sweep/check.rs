@@ -64,11 +64,12 @@ pub fn compare(
     p: Precision,
 ) -> Vec<Row> {
     let mut rows = Vec::new();
-    let near_clearance = cpu
-        .peak_x_a_m
-        .max(cpu.peak_orbit_a_m)
-        .max(cpu.peak_orbit_b_m)
-        > 0.98 * case.clearance_m;
+    // a touchdown mismatch is excused only on a knife edge: both paths came within 2 % of
+    // the retainer (a CPU touchdown alone always reaches it, so the CPU's peak proves nothing)
+    let near = |m: &Metrics| {
+        m.peak_x_a_m.max(m.peak_orbit_a_m).max(m.peak_orbit_b_m) > 0.98 * case.clearance_m
+    };
+    let near_clearance = near(cpu) && near(gpu);
     let thr = case.unsettled_threshold_s();
     let near_settle = (cpu.settling_time_s - thr).abs() <= 0.02 * thr.abs();
     let outcome_ok =
@@ -162,4 +163,38 @@ pub fn run_check(
     }
     f.commit()?;
     Ok((n, failures, worst))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CaseParams, Scenario};
+
+    /// `--check` (f32) excuses an outcome mismatch at the retainer only when both paths came
+    /// within 2 % of the clearance: a CPU touchdown against an f32 run that stayed at half the
+    /// clearance is a failure (it once passed, because a CPU touchdown always reaches it).
+    #[test]
+    fn touchdown_mismatch_is_excused_only_on_a_knife_edge() {
+        let mut p = CaseParams::new(Scenario::Step);
+        p.p_a_per_m = 1000.0;
+        p.t_end_s = Some(0.05);
+        let case = p.resolve().unwrap();
+        let (cpu, _) = crate::cpu::run_case(&case);
+        assert_eq!(cpu.outcome, Outcome::Touchdown);
+        let mut far = cpu;
+        far.outcome = Outcome::Unsettled;
+        far.peak_x_a_m = 0.5 * case.clearance_m;
+        far.peak_orbit_a_m = far.peak_x_a_m;
+        far.peak_orbit_b_m = far.peak_x_a_m;
+        let mut edge = far;
+        edge.peak_x_a_m = 0.99 * case.clearance_m;
+        let fails = |g: &Metrics| compare(0, &case, g, &cpu, Precision::F32)[0].fails;
+        println!(
+            "cpu touchdown; gpu unsettled at 0.5 clearance: fails {}; at 0.99 clearance: fails {}",
+            fails(&far),
+            fails(&edge)
+        );
+        assert!(fails(&far), "a far miss must fail");
+        assert!(!fails(&edge), "a knife edge is excused in f32");
+    }
 }
