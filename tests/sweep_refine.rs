@@ -210,6 +210,11 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             vec!["iso_zone", "text column"],
         ),
         (
+            "unknown key in a criterion",
+            format!("{LINEAR}[refine]\nlevels = 2\non = [{{ metric = \"max_current_a\", threshold = 1.0, foo = 1 }}]\n"),
+            vec!["[refine]", "both keys, no others"],
+        ),
+        (
             "constraints with [refine]",
             format!("{LINEAR}[[constraint]]\nmetric = \"max_current_a\"\nmax = 8.0\n[refine]\nlevels = 2\non = [\"outcome\"]\n"),
             vec!["[refine]", "[[constraint]]", "tolerance study as its own sweep"],
@@ -390,6 +395,32 @@ fn boundary_command_refuses_bad_input() {
                 "max_curent_a=8",
             ],
             "max_curent_a",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "linearised_at=0",
+            ],
+            "a text column",
+        ),
+        (
+            vec![
+                "--axis",
+                "p_a_per_m",
+                "--from",
+                "1",
+                "--to",
+                "2",
+                "--on",
+                "worst_sensitivity_peak_db=9",
+            ],
+            "no linear_speed_range",
         ),
         (
             vec![

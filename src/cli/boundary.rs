@@ -60,7 +60,7 @@ pub fn parse_on(s: &str) -> Result<Criterion, Error> {
         .trim()
         .parse()
         .map_err(|_| bad(format!("threshold {t:?} is not a number")))?;
-    refine::threshold_criterion(metric.trim(), threshold, true).map_err(bad)
+    refine::threshold_criterion(metric.trim(), threshold, true, false).map_err(bad)
 }
 
 /// The line's axis, checked: a numeric parameter not also set by its own flag, finite ends

@@ -100,7 +100,15 @@ use std::path::PathBuf;
 pub const COLUMNS: [&str; 3] = ["level", "fine_i", "fine_j"];
 
 /// `cases.csv` columns that hold text, not numbers (no threshold on them).
-pub const TEXT_COLUMNS: [&str; 4] = ["scenario", "material", "outcome", "iso_zone"];
+pub const TEXT_COLUMNS: [&str; 7] = [
+    "scenario",
+    "material",
+    "outcome",
+    "saturated",
+    "iso_zone",
+    "linearised_at",
+    "worst_iso_zone",
+];
 
 /// The most finest-grid points over all slices (the map file has one row each).
 pub const MAX_FINE_POINTS: u64 = 1 << 24;

@@ -34,10 +34,21 @@ struct RawRefine {
 }
 
 #[derive(Debug, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "\"outcome\" or { metric = \"COLUMN\", threshold = X } (both keys, no others)"
+)]
 enum RawCriterion {
     Name(String),
-    Threshold { metric: String, threshold: f64 },
+    Threshold(ThresholdKeys),
+}
+
+/// `{ metric, threshold }`: both keys, no others.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThresholdKeys {
+    metric: String,
+    threshold: f64,
 }
 
 /// Where errors point: the sweep file and its text.
@@ -413,19 +424,20 @@ fn criterion(plan: &Plan, c: &RawCriterion, cx: &Ctx, cl: usize) -> Result<Crite
                 "on: \"{n}\": allowed are \"outcome\" or {{ metric = \"COLUMN\", threshold = X }} on a numeric cases.csv column"
             ),
         )),
-        RawCriterion::Threshold { metric, threshold } => {
-            threshold_criterion(metric, *threshold, plan.linear)
+        RawCriterion::Threshold(ThresholdKeys { metric, threshold }) => {
+            threshold_criterion(metric, *threshold, plan.linear, plan.speed_range.is_some())
                 .map_err(|why| cx.err(cl, format!("on: metric = \"{metric}\": {why}")))
         }
     }
 }
 
 /// The criterion `metric` crosses `threshold`: a numeric `cases.csv` column (a linear-analysis
-/// one only when `linear`), a finite threshold. The error says what is wrong and allowed.
+/// one only when `linear`, a `worst_*` one only with a `speed_range`), a finite threshold. The error says what is wrong and allowed.
 pub fn threshold_criterion(
     metric: &str,
     threshold: f64,
     linear: bool,
+    speed_range: bool,
 ) -> Result<Criterion, String> {
     let numeric = numeric_columns();
     let Some(col) = columns::header().iter().position(|h| *h == metric) else {
@@ -434,6 +446,12 @@ pub fn threshold_criterion(
             numeric.join(", ")
         ));
     };
+    if metric == "case_id" {
+        return Err(format!(
+            "the case number is no criterion; numeric columns are: {}",
+            numeric.join(", ")
+        ));
+    }
     if !numeric.contains(&metric) {
         return Err(format!(
             "a text column takes no threshold (use \"outcome\" for the outcome); numeric columns are: {}",
@@ -443,6 +461,12 @@ pub fn threshold_criterion(
     if crate::analysis::linear::LINEAR_NAMES.contains(&metric) && !linear {
         return Err(
             "a linear-analysis column, but the sweep sets linear = false (the column would be NaN); set linear = true"
+                .into(),
+        );
+    }
+    if metric.starts_with("worst_") && !speed_range {
+        return Err(
+            "a speed-range column, but the sweep has no linear_speed_range (the column would be NaN); set linear_speed_range"
                 .into(),
         );
     }
