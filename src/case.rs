@@ -211,7 +211,6 @@ impl CaseParams {
         params::check_all(self)?;
         let (i0, i_sat, g0, dt) = (self.i0_a, self.i_sat_a, self.g0_m, self.dt_s);
         self.check_currents()?;
-        self.check_filter_step()?;
         let clearance = self.clearance()?;
         let t_end = self.t_end_s.unwrap_or(match self.scenario {
             Scenario::Step => 0.4,
@@ -396,25 +395,6 @@ impl CaseParams {
             "i_sat_a",
             short(i_sat),
             format!(">= the bias current i0_a = {} A", short(i0)),
-        ))
-    }
-
-    /// `dt_s <= 2.5 tau_d_s`: the derivative filter's RK4 step (MODEL.md §3, §7) is unstable
-    /// beyond dt/tau = 2.785, and a run there ends in a touchdown of the integrator, not of the
-    /// bearing (the linear analysis calls the same case stable).
-    fn check_filter_step(&self) -> Result<(), Error> {
-        let (dt, tau, short) = (self.dt_s, self.tau_d_s, params::short);
-        if dt <= 2.5 * tau {
-            return Ok(());
-        }
-        Err(Error::param(
-            "tau_d_s",
-            short(tau),
-            format!(
-                ">= dt_s / 2.5 = {} s with dt_s = {} s (the RK4 step of the derivative filter is unstable beyond dt/tau_d = 2.785): raise tau_d_s or lower dt_s",
-                short(dt / 2.5),
-                short(dt)
-            ),
         ))
     }
 

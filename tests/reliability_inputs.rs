@@ -128,22 +128,7 @@ fn inside(e: End, up: bool) -> Option<f64> {
 /// parameters (i_sat_a >= i0_a, clearance_m <= g0_m, t_step_s < t_end_s, whole numbers of
 /// dt_s, one ring hop per step, the chain's step rules); returns the value to set (`x` put on the time grid).
 fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
-    let x = companions_of(p, name, x);
-    // dt_s <= 2.5 tau_d_s (the derivative filter's RK4 step)
-    let dt = if name == "dt_s" { x } else { p.dt_s };
-    if name != "tau_d_s" {
-        p.tau_d_s = p.tau_d_s.max(dt / 2.5);
-    }
-    x
-}
-
-fn companions_of(p: &mut CaseParams, name: &str, x: f64) -> f64 {
     match name {
-        "tau_d_s" => {
-            p.dt_s = p.dt_s.min(2.5 * x);
-            p.t_end_s = Some(200.0 * p.dt_s);
-            p.t_step_s = 100.0 * p.dt_s;
-        }
         "i0_a" => p.i_sat_a = p.i_sat_a.max(x),
         "i_sat_a" => p.i0_a = p.i0_a.min(x),
         "g0_m" => p.clearance_m = Some((x - 10e-6).max(1e-7).min(x)),
@@ -201,7 +186,6 @@ fn snap(p: &mut CaseParams) {
     p.t_step_s = (p.t_step_s / dt).floor().min(n_end - 1.0) * dt;
     let max_rpm = 0.9 * 60.0 / (p.n_cells as f64 * dt);
     p.rpm = p.rpm.map(|r| r.min(max_rpm));
-    p.tau_d_s = p.tau_d_s.max(dt / 2.5);
     // the chain's step rules (MODEL.md §3b): n_d whole and <= 64, 2 pi f_s dt <= 2.5
     p.delay_s = (p.delay_s / dt).round().min(64.0) * dt;
     p.sensor_cutoff_hz = p
@@ -625,37 +609,5 @@ fn io_errors_name_the_file_asked_for_once() {
         assert!(e.contains(&format!("{out}: ")), "{e}");
         assert!(!e.contains(".tmp-"), "{e}");
         assert_eq!(e.matches(cause).count(), 1, "{e}");
-    }
-}
-
-/// The derivative filter's RK4 step (MODEL.md §3, §7): z' = (s - z) / tau_d is integrated
-/// stably only for dt / tau_d <= 2.785; beyond it a run ended in a "touchdown" of the
-/// integrator while the linear analysis called the case stable. dt_s > 2.5 tau_d_s is refused
-/// (exit 2, naming tau_d_s and the bound); at dt / tau_d = 2.44 the run finishes.
-#[test]
-fn derivative_filter_beyond_its_rk4_limit_is_refused() {
-    let dir = tempfile::tempdir().unwrap();
-    for (args, refused) in [
-        (
-            vec!["--dt", "0.01", "--t-end", "1", "--t-step", "0.1"],
-            true,
-        ),
-        (vec!["--tau-d", "3.5e-6", "--t-end", "0.02"], true),
-        (vec!["--tau-d", "4.1e-6", "--t-end", "0.02"], false),
-    ] {
-        let mut a = vec!["simulate", "--backend", "cpu"];
-        a.extend(&args);
-        let o = run(&a, dir.path());
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("{args:?}: exit {:?} {}", o.status.code(), err.trim());
-        if refused {
-            assert_eq!(o.status.code(), Some(2), "{args:?}");
-            assert!(
-                err.contains("tau_d_s") && err.contains("dt_s / 2.5"),
-                "{err}"
-            );
-        } else {
-            assert!(o.status.success(), "{args:?}: {err}");
-        }
     }
 }

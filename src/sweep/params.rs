@@ -372,7 +372,7 @@ param_table! {
     },
     tau_d_s: f64 {
         flag: "--tau-d", value: "S", unit: "s",
-        doc: "Time constant of the derivative filter; dt_s <= 2.5 tau_d_s (its RK4 step is unstable beyond dt/tau_d = 2.785)", default: "3.3e-3 (Table 5)",
+        doc: "Time constant of the derivative filter", default: "3.3e-3 (Table 5)",
         limit: limit(End::Incl(1e-9), End::Incl(1e3), "the filter divides by it; from 1 ns (the shortest dt_s) to 1000 s (longer than any run)"),
         label: ("derivative filter τ_d (ms)", 1e3),
         resolved: |p, c| c.ctrl.tau_d_s,
