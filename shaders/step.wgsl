@@ -53,7 +53,7 @@ struct Amp {
 // One step of a coil current from i_old towards the clamped command i_cmd: amplifier lag,
 // slew limit, clamp to [0, i_sat], in that order (MODEL.md §3b). Only when an amplifier
 // element is on.
-fn amp_update(c: GpuCase, i_cmd: real, i_old: real) -> Amp {
+fn amp_update(c: GpuCase, i_cmd: real, i_old: real, i_sat: real) -> Amp {
     var i = i_cmd;
     if c.amp_w_rad_s > 0.0 {
         i = i_cmd + (i_old - i_cmd) * c.amp_decay;
@@ -68,7 +68,7 @@ fn amp_update(c: GpuCase, i_cmd: real, i_old: real) -> Amp {
             limited = true;
         }
     }
-    return Amp(clamp(i, 0.0, c.i_sat_a), limited);
+    return Amp(clamp(i, 0.0, i_sat), limited);
 }
 
 fn amp_on(c: GpuCase) -> bool {
@@ -241,8 +241,8 @@ fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4
         var i_plus = clamp(c.i0_a + i_c, 0.0, c.i_sat_a);
         var i_minus = clamp(c.i0_a - i_c, 0.0, c.i_sat_a);
         if amp {
-            let a = amp_update(c, i_plus, (*st).coil[2u * j]);
-            let b = amp_update(c, i_minus, (*st).coil[2u * j + 1u]);
+            let a = amp_update(c, i_plus, (*st).coil[2u * j], c.i_sat_a);
+            let b = amp_update(c, i_minus, (*st).coil[2u * j + 1u], c.i_sat_a);
             i_plus = a.i;
             i_minus = b.i;
             slew_limited = slew_limited || a.limited || b.limited;

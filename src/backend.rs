@@ -29,7 +29,7 @@ pub struct DeviceSizing {
     pub workgroup_size: u32,
     /// Cases per device batch (the largest batch run).
     pub batch: u64,
-    /// Device memory per case (bytes: parameters, state, rings and `x_A` history) of the
+    /// Device memory per case (bytes: parameters, state, rings, `x_A` history and delay line) of the
     /// largest case run.
     pub bytes_per_case: u64,
 }

@@ -616,7 +616,9 @@ const MAX_BALANCE_PASSES: usize = 100;
 /// of LAPACK's `dgebal`): the same eigenvalues, found accurately by the QR iteration when the
 /// states span many decades. The chain of MODEL.md §3b needs it: a 1 GHz amplifier pole
 /// beside the 10 Hz rotor modes left the unbalanced solve with a max Re of +1193 1/s where the
-/// ideal chain's is -13.2 1/s.
+/// ideal chain's is -13.2 1/s. (nalgebra's `balance_parlett_reinsch` does the same without a
+/// bound on its passes; this one stops after [`MAX_BALANCE_PASSES`], as every solve here is
+/// bounded, issue 16.)
 pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
     let n = m.nrows();
     for _ in 0..MAX_BALANCE_PASSES {

@@ -88,7 +88,6 @@ pub fn build(
     let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
     let re = |x: f64| Complex::new(x, 0.0);
     let nq = 2 * planes;
-    let loops = 2 * planes;
     let n = n_states(case, planes, delay);
     let mut a = DMatrix::<Complex<f64>>::zeros(n, n);
     // state layout: q, q', z, then per loop [s_m][v1, v2][i_d] from `base`
@@ -161,7 +160,6 @@ pub fn build(
             }
         }
     }
-    debug_assert!(loops == 2 * planes);
     if planes == 2 {
         a[(nq, nq + 2)] -= re(omega * r.ip_kgm2 / r.it_kgm2);
         a[(nq + 2, nq)] += re(omega * r.ip_kgm2 / r.it_kgm2);

@@ -88,6 +88,8 @@ pub struct StepTrace {
     /// Operating points of the magnets `[bearing][p]` after the step's solves.
     pub point: [[MaterialPoint; 4]; 2],
     /// The controller's input of the step (m): `s`, the low-passed `s_m` or the delayed value.
+    /// CPU only: the GPU trace row (`TRACE_WIDTH`) holds `s`, `f_amb` and `coil`, so the chain's
+    /// input is checked on the CPU (`tests/chain_laws.rs`) and GPU = CPU through the metrics.
     pub ctrl_in: [f64; 4],
 }
 
@@ -160,9 +162,10 @@ pub fn step<W: WorkCounter>(
     }
 
     // (2) sensors, checks, displacement metrics
-    let Some(s) = sense(case, st, n) else {
+    let s = case.rotor.sensors(&st.q);
+    if !sense(case, st, n, &s) {
         return false;
-    };
+    }
 
     // (3) controller input (delay line), currents, amplifiers and clamps; current metrics
     let (ctrl_in, held) = controller_input(case, st, &s, n);
@@ -198,10 +201,9 @@ pub fn step<W: WorkCounter>(
     true
 }
 
-/// Stage (2): the sensor displacements, the non-finite and touchdown checks and the
-/// displacement metrics. `None`: the case stopped here.
-fn sense(case: &Case, st: &mut CaseState, n: u32) -> Option<[f64; 4]> {
-    let s = case.rotor.sensors(&st.q);
+/// Stage (2): the non-finite and touchdown checks and the displacement metrics of the sensor
+/// displacements `s`. False: the case stopped here.
+fn sense(case: &Case, st: &mut CaseState, n: u32, s: &[f64; 4]) -> bool {
     let acc = &mut st.acc;
     let mut finite = true;
     for j in 0..4 {
@@ -213,7 +215,7 @@ fn sense(case: &Case, st: &mut CaseState, n: u32) -> Option<[f64; 4]> {
     }
     if !finite {
         acc.status = Status::NonFinite;
-        return None;
+        return false;
     }
     acc.steps += 1;
     let orbit_a = (s[0] * s[0] + s[2] * s[2]).sqrt();
@@ -233,9 +235,9 @@ fn sense(case: &Case, st: &mut CaseState, n: u32) -> Option<[f64; 4]> {
     let max_s = s[0].abs().max(s[1].abs()).max(s[2].abs()).max(s[3].abs());
     if max_s >= case.clearance_m {
         acc.status = Status::Touchdown;
-        return None;
+        return false;
     }
-    Some(s)
+    true
 }
 
 /// Stage (3), first part: what the controller sees at step `n` (MODEL.md §3b): `s`, or the

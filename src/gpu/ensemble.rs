@@ -259,17 +259,6 @@ impl CaseSize {
     }
 }
 
-impl Default for CaseSize {
-    /// The smallest case: the default ring of 4 elements, no history, no delay.
-    fn default() -> Self {
-        CaseSize {
-            n_cells: 4,
-            history_steps: 0,
-            n_delay: 0,
-        }
-    }
-}
-
 /// Device memory of one case, by buffer (bytes): the `cases`, `states`, `ring`, `history` and
 /// `delay` buffers of the kernel (the trace buffer holds one case's rows and is not per case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -315,8 +304,7 @@ pub fn largest_case(cases: &[Case]) -> CaseSize {
     cases
         .iter()
         .map(CaseSize::of)
-        .reduce(CaseSize::max)
-        .unwrap_or_default()
+        .fold(CaseSize::NONE, CaseSize::max)
 }
 
 /// Most cases of `size` in one batch of precision `p` on `ctx`: every buffer within the
@@ -425,8 +413,10 @@ fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }
 }
 
-/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-5), and their
-/// bind group (`_cases` and `_history` are only read by the kernel).
+/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-6), and their
+/// bind group. The host never reads or writes `_cases`, `_history` and `_delay` after the
+/// upload (the kernel reads the parameters and keeps the `x_A` history and the delay lines
+/// itself); they are held here with the others for the batch's lifetime.
 struct Buffers {
     _cases: wgpu::Buffer,
     states: wgpu::Buffer,
@@ -434,12 +424,13 @@ struct Buffers {
     trace: wgpu::Buffer,
     dispatch: wgpu::Buffer,
     _history: wgpu::Buffer,
+    _delay: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
-/// Creates the buffers of a batch: parameters with their ring, trace and history offsets,
-/// initial states, the zeroed rings (the virgin material state), trace and history; and each
-/// case's first ring element.
+/// Creates the buffers of a batch: parameters with their ring, trace, history and delay-line
+/// offsets, initial states, the zeroed rings (the virgin material state), trace, history and
+/// delay lines; and each case's first ring element.
 fn upload<L: Layout>(
     ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
@@ -538,6 +529,7 @@ fn upload<L: Layout>(
         trace,
         dispatch,
         _history: history,
+        _delay: delay,
         bind,
     };
     Ok((bufs, ring_offsets))

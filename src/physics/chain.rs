@@ -110,6 +110,7 @@ impl Chain {
     }
 
     /// Whether every element is off (the ideal chain of §3).
+    #[cfg(test)]
     pub fn is_ideal(&self) -> bool {
         self.sensor_w_rad_s == 0.0 && self.n_delay == 0 && !self.amp_on()
     }

@@ -403,7 +403,8 @@ pub struct Counts {
 }
 
 impl Counts {
-    fn add(&mut self, o: Outcome) {
+    /// Counts one case of outcome `o`.
+    pub(crate) fn add(&mut self, o: Outcome) {
         match o {
             Outcome::Stable => self.stable += 1,
             Outcome::Unsettled => self.unsettled += 1,

@@ -110,14 +110,6 @@ const fn limit(lo: End, hi: End, why: &'static str) -> Limit {
 const fn any(why: &'static str) -> Limit {
     limit(End::Free, End::Free, why)
 }
-#[allow(dead_code)] // kept for new entries
-const fn positive(why: &'static str) -> Limit {
-    limit(End::Excl(0.0), End::Free, why)
-}
-#[allow(dead_code)] // kept for new entries
-const fn non_negative(why: &'static str) -> Limit {
-    limit(End::Incl(0.0), End::Free, why)
-}
 
 impl Limit {
     /// The allowed values in words: `> 0`, `>= 1`, `in (0, 1)`, `a multiple of 4 in [4, 64]`.
@@ -835,8 +827,6 @@ mod tests {
         assert!(p.contains(-1.0) && !p.contains(f64::NAN) && !p.contains(f64::INFINITY));
         assert_eq!(spec("tau_d_s").unwrap().limit.allowed(), "in [1e-9, 1000]");
         assert_eq!(spec("mu_r").unwrap().limit.allowed(), "in [1, 1e6]");
-        assert_eq!(positive("").allowed(), "> 0");
-        assert_eq!(non_negative("").allowed(), ">= 0");
         assert_eq!(any("").allowed(), "a finite number");
         let big = limit(End::Incl(50e9), End::Incl(500e9), "");
         assert_eq!(big.allowed(), "in [5e10, 5e11]");

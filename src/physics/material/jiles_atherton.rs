@@ -129,10 +129,10 @@ impl JilesAtherton {
         let delta = if h_eff1 > h_eff0 { 1.0 } else { -1.0 };
         let n_sub = self.sub_steps(h_eff0, h_eff1);
         // (x / 1 is x: one sub-step needs no division)
-        let step = if n_sub == 1 {
-            h_eff1 - h_eff0
-        } else {
+        let step = if n_sub > 1 {
             (h_eff1 - h_eff0) / n_sub as f64
+        } else {
+            h_eff1 - h_eff0
         };
         let mut m = m0;
         let mut k4 = 0.0;

@@ -30,6 +30,8 @@ pub struct Batches<'a> {
     pub linear: bool,
     /// The sweep's `linear_speed_range` (fills the `worst_*` columns), as a dense sweep.
     pub speed_range: Option<SpeedRange>,
+    /// The index of `outcome` in [`columns::header`] (found once, not per row).
+    outcome_col: usize,
     /// Every point run, with its row.
     pub done: BTreeMap<Point, Done>,
     /// The next case id (cases run so far).
@@ -167,6 +169,10 @@ impl<'a> Batches<'a> {
             extra,
             linear,
             speed_range: None,
+            outcome_col: columns::header()
+                .iter()
+                .position(|h| *h == "outcome")
+                .expect("outcome column"),
             done: BTreeMap::new(),
             next_id: 0,
             file: None,
@@ -339,10 +345,7 @@ impl<'a> Batches<'a> {
 
     /// Records the row `line` (its `fields`) of point `pt`, case `id`.
     fn record(&mut self, pt: Point, id: u64, line: &str, fields: Vec<String>) -> Result<(), Error> {
-        let outcome_col = columns::header()
-            .iter()
-            .position(|h| *h == "outcome")
-            .expect("outcome column");
+        let outcome_col = self.outcome_col;
         self.hash.write(line.as_bytes());
         self.hash.write(b"\n");
         let outcome = Outcome::parse(&fields[outcome_col]).ok_or_else(|| {
@@ -351,12 +354,7 @@ impl<'a> Batches<'a> {
                 fields[outcome_col]
             ))
         })?;
-        match outcome {
-            Outcome::Stable => self.counts.stable += 1,
-            Outcome::Unsettled => self.counts.unsettled += 1,
-            Outcome::Diverged => self.counts.diverged += 1,
-            Outcome::Touchdown => self.counts.touchdown += 1,
-        }
+        self.counts.add(outcome);
         self.done.insert(
             pt,
             Done {
