@@ -14,6 +14,12 @@ use rotorsweep::case::{CaseParams, Scenario};
 use rotorsweep::cpu::{self, StepTrace};
 use rotorsweep::physics::chain::Chain;
 
+/// `x`, asserted finite: `f64::max` drops a NaN, so a NaN error would leave `worst` unchanged.
+fn finite(x: f64) -> f64 {
+    assert!(x.is_finite(), "non-finite error {x}");
+    x
+}
+
 fn step_case() -> CaseParams {
     let mut p = CaseParams::new(Scenario::Step);
     p.t_end_s = Some(0.03);
@@ -76,7 +82,7 @@ fn amplifier_step_is_exponential_then_slew_ramp() {
         assert!(!limited);
         i = next;
         let want = i_cmd + (i0 - i_cmd) * (-w * k as f64 * dt).exp();
-        worst = worst.max((i - want).abs());
+        worst = worst.max(finite((i - want).abs()));
     }
     println!("lag only: worst |i - exponential| {worst:.3e} A over 400 steps (bar 1e-12)");
     assert!(worst <= 1e-12);
@@ -128,7 +134,7 @@ fn coil_currents_never_exceed_the_slew_limit() {
         for j in 0..4 {
             for side in 0..2 {
                 let d = (r.coil[j][side] - prev[j][side]).abs();
-                worst = worst.max(d);
+                worst = worst.max(finite(d));
                 any |= d >= limit * (1.0 - 1e-12);
             }
         }
@@ -161,7 +167,7 @@ fn sensor_low_pass_follows_its_analytic_response() {
     let (mut s_m, mut worst, mut peak) = ([0.0f64; 4], 0.0f64, 0.0f64);
     for n in 0..rows.len() {
         for j in 0..4 {
-            worst = worst.max((rows[n].ctrl_in[j] - s_m[j]).abs());
+            worst = worst.max(finite((rows[n].ctrl_in[j] - s_m[j]).abs()));
             peak = peak.max(rows[n].s[j].abs());
         }
         if n + 1 < rows.len() {

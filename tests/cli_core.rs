@@ -247,4 +247,17 @@ fn no_error_lines_without_xdg_runtime_dir() {
         "error lines on a clean run: {err}"
     );
     assert_eq!(kv(&stdout(&o), "outcome"), "unsettled");
+    // the probe that printed the lines ran only where an adapter exists: under CI (lavapipe
+    // installed) the run must be the GPU's, or the test checked nothing
+    let out = stdout(&o);
+    println!(
+        "backend line: {:?}",
+        out.lines().find(|l| l.starts_with("backend="))
+    );
+    if std::env::var_os("CI").is_some() {
+        assert!(
+            out.lines().any(|l| l.starts_with("backend=gpu")),
+            "CI is set and --backend auto did not find the GPU adapter: {out}"
+        );
+    }
 }

@@ -59,18 +59,26 @@ fn gpu(ctx: &GpuContext, cases: &[Case], p: Precision) -> Vec<Metrics> {
 /// Worst relative GPU-CPU difference over the compared metrics of stable/unsettled cases;
 /// outcomes must agree.
 fn worst(cpu_m: &[Metrics], gpu_m: &[Metrics]) -> f64 {
-    let mut w = 0.0f64;
+    let (mut w, mut compared) = (0.0f64, 0);
+    assert_eq!(cpu_m.len(), gpu_m.len(), "one result per case");
     for (i, (a, b)) in cpu_m.iter().zip(gpu_m).enumerate() {
         assert_eq!(a.outcome, b.outcome, "case {i}: outcome");
         if matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
             for n in COMPARED {
                 let (x, y) = (a.get(n).unwrap(), b.get(n).unwrap());
-                if x.is_finite() && y.is_finite() {
+                assert_eq!(
+                    x.is_finite(),
+                    y.is_finite(),
+                    "case {i} {n}: cpu {x}, gpu {y}"
+                );
+                if x.is_finite() {
                     w = w.max(rel(x, y));
+                    compared += 1;
                 }
             }
         }
     }
+    assert!(compared > 0, "no finite metric was compared");
     w
 }
 

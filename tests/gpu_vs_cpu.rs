@@ -520,6 +520,7 @@ fn gpu_work_order_leaves_results_alone() {
     let (plain, _) = gpu_metrics(&ctx, &cases, Precision::F32, k);
     let backend = rotorsweep::gpu::GpuBackend::new(None, Precision::F32).unwrap();
     let sorted = backend.run(&cases, &|_| {}).unwrap();
+    assert_eq!(plain.len(), sorted.len(), "one result per case");
     for (i, (a, b)) in plain.iter().zip(&sorted).enumerate() {
         assert_eq!(format!("{a:?}"), format!("{b:?}"), "case {i}");
     }
@@ -586,6 +587,11 @@ fn gpu_matches_cpu_with_every_chain_element_on_and_off() {
     assert!(limited > 0, "no case reached its slew limit");
     for p in [Precision::F32, Precision::F64] {
         if p == Precision::F64 && !ctx.summary.f64 {
+            // as context(true): under CI an adapter without f64 is a failure, not a skip
+            assert!(
+                std::env::var("CI").is_err(),
+                "CI=true: the adapter has no f64"
+            );
             println!("f64: the adapter has no f64; skipped");
             continue;
         }

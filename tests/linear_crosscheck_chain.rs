@@ -6,8 +6,10 @@
 //! |max Re| < 4 1/s. "Unstable" in the nonlinear run: touchdown or diverged, or an orbit in
 //! the final 20 % of the run more than 5 % above the final mean displacement (an oscillation
 //! that grows from rounding-size excitation stays below the 5 µm settling band for 1 s, so
-//! the outcome alone would call it stable). Each point beyond the upper limit is stable in
-//! the ideal chain's linear model: the limit comes from the chain.
+//! the outcome alone would call it stable). The points counted as beyond the upper limit are
+//! by definition those the ideal chain's linear model calls stable and the chain's unstable;
+//! the test asserts that there are some (the upper limit exists) and that the nonlinear runs
+//! agree on them.
 
 use rotorsweep::analysis::linear::{IsoZones, analyse};
 use rotorsweep::case::{CaseParams, MaterialKind, Scenario};

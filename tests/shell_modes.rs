@@ -170,7 +170,8 @@ fn paper_rotor_numbers_of_model_section_10() {
     for (what, measured, expected) in checks {
         let r = rel(measured, expected);
         println!("{what}: measured {measured:.4}, expected {expected} (rel {r:.2e})");
-        if r > 1e-3 {
+        // a NaN measurement fails too (r > bar alone is false for NaN)
+        if r.is_nan() || r > 1e-3 {
             bad.push(what);
         }
     }
