@@ -23,17 +23,19 @@ fn langevin(x: real) -> vec2<real> {
             + y * (-3.332191318496952e-07 + y * (3.8263339078575285e-08 + y * (-4.332978728872515e-09 + y * dl)))))))));
         return vec2<real>(x * l, dl);
     } else if ax > 20.0 {
-        return vec2<real>(sign(x) - 1.0 / x, 1.0 / (x * x));
+        let r = 1.0 / x;
+        return vec2<real>(sign(x) - r, r * r);
     }
+    let r = 1.0 / x;
     let e = exp_real(-2.0 * ax);
-    let coth = sign(x) * (1.0 + e) / (1.0 - e);
-    let one_minus = 1.0 - e;
-    return vec2<real>(coth - 1.0 / x, 1.0 / (x * x) - 4.0 * e / (one_minus * one_minus));
+    let q = 1.0 / (1.0 - e);
+    let coth = sign(x) * (1.0 + e) * q;
+    return vec2<real>(coth - r, r * r - 4.0 * e * q * q);
 }
 
 // (M_an, dM_an/dH_eff) at H_eff, eq. (21): one Langevin evaluation; depends on H_eff only.
 fn ja_anhysteretic(ja: Ja, h_eff: real) -> vec2<real> {
-    let ld = langevin(h_eff / ja.a);
+    let ld = langevin(h_eff * (1.0 / ja.a));
     return vec2<real>(ja.ms * ld.x, ja.ms / ja.a * ld.y);
 }
 
@@ -42,11 +44,11 @@ fn ja_anhysteretic(ja: Ja, h_eff: real) -> vec2<real> {
 fn ja_slope(ja: Ja, an: vec2<real>, m: real, delta: real) -> real {
     let m_an = an.x;
     let dm_an = an.y;
-    let m_irr = (m - ja.c * m_an) / (1.0 - ja.c);
-    let diff = m_an - m_irr;
+    // (1 - c)(M_an - M_irr) = M_an - M, with the same sign (1 - c > 0)
+    let diff = m_an - m;
     // delta* = 0: the irreversible term is a signed zero (NaN for a non-finite diff)
     if diff * delta > 0.0 {
-        return ja.c * dm_an + (1.0 - ja.c) * diff / (ja.k * delta);
+        return ja.c * dm_an + diff * (delta / ja.k);
     }
     return ja.c * dm_an + 0.0 * diff;
 }

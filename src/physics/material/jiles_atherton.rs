@@ -10,6 +10,15 @@
 //! dM/dH = X / (1 - alpha X)
 //! ```
 //!
+//! As computed: `(1 - c)(M_an - M_irr) = M_an - M` (substitute `M_irr`), and `1 - c > 0`
+//! gives the two differences the same sign, so eq. (19) is evaluated as
+//!
+//! ```text
+//! X = c dM_an/dH_eff + delta* (M_an - M) (delta / k),   delta* = 1 if (M_an - M) delta > 0
+//! ```
+//!
+//! (no division on the RK4 stage chain: `delta / k` is `+-1/k`, the same for every stage).
+//!
 //! A material element's whole state is `(H, M)`. `M` is integrated in `H_eff` (where `X` stays
 //! below ~6.5 on the major loop, while `dM/dH` reaches ~260 near the coercive field) with
 //! classical RK4 sub-steps, always from a committed state in one direction:
@@ -63,10 +72,11 @@ pub struct Anhysteretic {
 }
 
 impl JilesAtherton {
-    /// `M_an` and its slope at `h_eff` (one Langevin evaluation).
+    /// `M_an` and its slope at `h_eff` (one Langevin evaluation). The argument is
+    /// `h_eff (1 / a)`: the reciprocal is the same for every evaluation of a case.
     #[inline]
     pub fn anhysteretic(&self, h_eff: f64) -> Anhysteretic {
-        let (l, dl) = langevin(h_eff / self.a);
+        let (l, dl) = langevin(h_eff * (1.0 / self.a));
         Anhysteretic {
             m_an: self.ms * l,
             dm_an: self.ms / self.a * dl,
@@ -76,15 +86,13 @@ impl JilesAtherton {
     /// `X = dM/dH_eff` at `M` moving in direction `delta` (+1 or -1), eq. (19), from the
     /// anhysteretic values `an` at the same `H_eff`.
     ///
-    /// With `delta* = 0` the irreversible term is `0 diff / (k delta)`, a signed zero (or NaN
-    /// for a non-finite `diff`), so that branch skips the division and adds `0 diff`: the
-    /// same value, bit for bit.
+    /// Evaluated in the module doc's form, `diff = M_an - M`. With `delta* = 0` the
+    /// irreversible term is `0 diff`, a signed zero (or NaN for a non-finite `diff`).
     #[inline]
     pub fn slope(&self, an: Anhysteretic, m: f64, delta: f64) -> f64 {
-        let m_irr = (m - self.c * an.m_an) / (1.0 - self.c);
-        let diff = an.m_an - m_irr;
+        let diff = an.m_an - m;
         if diff * delta > 0.0 {
-            self.c * an.dm_an + (1.0 - self.c) * diff / (self.k * delta)
+            self.c * an.dm_an + diff * (delta / self.k)
         } else {
             self.c * an.dm_an + 0.0 * diff
         }

@@ -14,7 +14,8 @@
 //! ```
 //!
 //! Above `|x| > 20`, `L' = 1/x^2` (sinh^2 overflows f32 near 44.7) and `coth(x) = sign(x)`.
-//! In between, `e = exp(-2|x|)`, `coth|x| = (1+e)/(1-e)`, `1/sinh^2 = 4e/(1-e)^2`.
+//! In between, `e = exp(-2|x|)`, `coth|x| = (1+e)/(1-e)`, `1/sinh^2 = 4e/(1-e)^2`, evaluated
+//! with two divisions: `r = 1/x` (`1/x^2 = r^2`) and `q = 1/(1-e)`.
 //!
 //! One refinement keeps MODEL.md's f64 bound (1e-13): just above 0.1 the closed forms lose
 //! about 300x to cancellation (measured 2.6e-13 at x = 0.102), so in f64 the range
@@ -48,15 +49,14 @@ macro_rules! langevin_impl {
                 }
                 (x * l, dl)
             } else if ax > 20.0 {
-                (x.signum() - 1.0 / x, 1.0 / (x * x))
+                let r = 1.0 / x;
+                (x.signum() - r, r * r)
             } else {
+                let r = 1.0 / x;
                 let e = (-2.0 * ax).exp();
-                let coth = x.signum() * (1.0 + e) / (1.0 - e);
-                let one_minus = 1.0 - e;
-                (
-                    coth - 1.0 / x,
-                    1.0 / (x * x) - 4.0 * e / (one_minus * one_minus),
-                )
+                let q = 1.0 / (1.0 - e);
+                let coth = x.signum() * (1.0 + e) * q;
+                (coth - r, r * r - 4.0 * e * q * q)
             }
         }
     };
