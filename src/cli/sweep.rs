@@ -26,8 +26,8 @@ pub struct SweepArgs {
     /// exit non-zero when the agreement bar (docs/VALIDATION.md) fails. Needs a GPU backend.
     #[arg(long)]
     pub check: bool,
-    /// Run only shard K of N (0-based, contiguous case ranges; a 1-D [refine]: contiguous
-    /// blocks of lines), e.g. 3/16.
+    /// Run only shard K of N (0-based, contiguous case ranges; a [refine]: contiguous
+    /// blocks of lines (1-D) or slices (map)), e.g. 3/16.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<String>,
     /// Finish a killed run in --out (refused if the sweep file changed); a missing or empty
@@ -212,15 +212,8 @@ fn print_check(
     }
 }
 
-/// Refuses the flags a refined sweep does not take (`--shard` unless `shardable`: a 1-D
-/// `[refine]`), and a bad `--chunk`.
-fn refined_flags(args: &SweepArgs, shardable: bool) -> Result<(), Error> {
-    if args.shard.is_some() && !shardable {
-        return Err(Error::Input(format!(
-            "--shard: not possible for a 2-D [refine] (map refinement) ({}): a cell's refinement depends on the points its neighbours run on shared edges, so shards would have to talk (docs/REFINE.md); run it whole. A 1-D [refine] (one axis, a bisection per line) can be sharded",
-            args.file.display()
-        )));
-    }
+/// Refuses the flags a refined sweep does not take, and a bad `--chunk`.
+fn refined_flags(args: &SweepArgs) -> Result<(), Error> {
     for (given, flag) in [
         (args.check, "--check"),
         (args.repair, "--repair"),
@@ -275,7 +268,7 @@ fn run_bisect(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args, true)?;
+    refined_flags(args)?;
     let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     let l = &b.lines;
     if args.dry_run {
@@ -325,7 +318,8 @@ fn run_refined(
     text: String,
 ) -> Result<(), Error> {
     use crate::sweep::refine;
-    refined_flags(args, false)?;
+    refined_flags(args)?;
+    let shard = args.shard.as_deref().map(Shard::parse).transpose()?;
     if args.dry_run {
         refine::validate(plan, r)?;
         print!(
@@ -340,10 +334,11 @@ fn run_refined(
         );
         return Ok(());
     }
+    let own = refine::owned_slices(r, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
     let out = opts.out.clone();
-    let s = refine::run(plan, r, chosen.backend.as_ref(), &opts)?;
+    let s = refine::run_shard(plan, r, chosen.backend.as_ref(), &opts, shard)?;
     if !args.quiet {
         eprintln!(
             "{}: {} cases ({:.1}% of the dense {} x {} grid{}) in {:.2} s",
@@ -352,10 +347,16 @@ fn run_refined(
             100.0 * s.refine.fraction_of_dense,
             r.fine.0,
             r.fine.1,
-            if r.slices > 1 {
-                format!(", {} slices", r.slices)
-            } else {
-                String::new()
+            match shard {
+                Some(k) => format!(
+                    ", shard {}: slices {}..{} of {}",
+                    k.label(),
+                    own.start,
+                    own.end,
+                    r.slices
+                ),
+                None if r.slices > 1 => format!(", {} slices", r.slices),
+                None => String::new(),
             },
             s.summary.timing.wall_s
         );

@@ -7,8 +7,8 @@
 //! their checksums, the same path (backend, precision, adapter) ran every shard unless
 //! `--allow-mixed`, and their case ranges tile [0, n_cases) exactly.
 //!
-//! A 1-D refined sweep's shards (each a block of lines, its own row numbering) are merged by
-//! replaying the unsharded bisection ([`merge_refined`]); a map refinement has no shards.
+//! A refined sweep's shards (each a block of lines of a 1-D bisection or of slices of a map,
+//! its own row numbering) are merged by replaying the unsharded refinement ([`merge_refined`]).
 //!
 //! The merged folder is built in a temporary folder beside `--out` and renamed into place only
 //! when complete, so a refused or failed merge leaves no `--out` behind.
@@ -148,11 +148,12 @@ fn out_is_empty(out: &Path) -> Result<(), Error> {
 }
 
 /// The merge of the shards of a refined sweep (a `[refine]` table in the first folder's
-/// `sweep.toml`), or `None` for a plain sweep. Only a 1-D `[refine]` has shards: shard K of N
-/// owns a contiguous block of lines ([`refine::owned_lines`]) and numbers its own rows, so the
-/// merge replays the unsharded bisection taking every row from the shard owning its line
-/// ([`refine::merge_line`]); refused unless the folders are the N finished shards `0/N` ..
-/// `N-1/N` of one sweep, run on one path, every row passing its checksum.
+/// `sweep.toml`), or `None` for a plain sweep. Shard K of N owns a contiguous block of whole
+/// lines (1-D, [`refine::owned_lines`]) or slices (map, [`refine::owned_slices`]) and numbers
+/// its own rows, so the merge replays the unsharded refinement taking every row from the
+/// shard owning its line or slice ([`refine::merge_line`], [`refine::merge_map`]); refused
+/// unless the folders are the N finished shards `0/N` .. `N-1/N` of one sweep, run on one
+/// path, every row passing its checksum.
 fn merge_refined(
     dirs: &[PathBuf],
     out: &Path,
@@ -164,26 +165,37 @@ fn merge_refined(
         return Ok(None); // the plain merge says what is missing
     };
     let plan = file::parse(&toml, &text)?;
-    let b = match refine::parse(&plan, &toml, &text)? {
-        None => return Ok(None),
-        Some(refine::Table::Map(_)) => {
-            return Err(Error::Input(format!(
-                "{}: a 2-D [refine] (map refinement) has no shards (--shard is refused for it); only a 1-D [refine] can be merged",
-                d0.display()
-            )));
-        }
-        Some(refine::Table::Line(b)) => b,
+    let Some(table) = refine::parse(&plan, &toml, &text)? else {
+        return Ok(None);
     };
     if allow_mixed {
         return Err(Error::Input(
             "merge --allow-mixed: not possible for a refined sweep (its state.json records one path); rerun the odd shard on the same path".into(),
         ));
     }
-    let shards = refined_shards(dirs, &b)?;
-    let header = refine::line::header().join(",");
+    let (header, units, unit, n_cases) = match &table {
+        refine::Table::Line(b) => (
+            refine::line::header().join(","),
+            b.lines.lines,
+            "line",
+            b.lines.max_cases(),
+        ),
+        refine::Table::Map(r) => (
+            refine::header().join(","),
+            r.slices,
+            "slice",
+            r.dense_at(r.levels),
+        ),
+    };
+    let owned = |k: Shard| match &table {
+        refine::Table::Line(b) => refine::owned_lines(b, Some(k)),
+        refine::Table::Map(r) => refine::owned_slices(r, Some(k)),
+    };
+    let shards = refined_shards(dirs, units, unit)?;
     let info = shard_info(&shards[0].1);
-    let want = refine_state(&header, &text, b.lines.max_cases(), &info);
+    let want = refine_state(&header, &text, n_cases, &info);
     let mut rows = refine::ShardRows {
+        unit,
         dirs: Vec::new(),
         ranges: Vec::new(),
         rows: Vec::new(),
@@ -191,26 +203,25 @@ fn merge_refined(
     for (st, sum, d) in &shards {
         same_refined_sweep(st, &want, d)?;
         rows.dirs.push(d.to_path_buf());
-        rows.ranges
-            .push(refine::owned_lines(&b, Some(shard_of(st, d)?))?);
+        rows.ranges.push(owned(shard_of(st, d)?)?);
         rows.rows.push(refined_rows(d, &header, sum.n_cases)?);
     }
     out_is_empty(out)?;
     let (tmp_path, mut tmp) = temp_beside(out)?;
     let _lock = DirLock::acquire(&tmp_path)?;
     let timing = summed_timing(&shards);
-    let s = refine::merge_line(
-        &plan,
-        &b,
-        (&shards[0].1.sweep_file, &text),
-        &info,
-        rows,
-        &tmp_path,
-        timing,
-    )?;
+    let sweep = (shards[0].1.sweep_file.as_str(), text.as_str());
+    let s = match &table {
+        refine::Table::Line(b) => {
+            refine::merge_line(&plan, b, sweep, &info, rows, &tmp_path, timing)?.summary
+        }
+        refine::Table::Map(r) => {
+            refine::merge_map(&plan, r, sweep, &info, rows, &tmp_path, timing)?.summary
+        }
+    };
     put_in_place(&tmp_path, out)?;
     tmp.0 = None;
-    Ok(Some(s.summary))
+    Ok(Some(s))
 }
 
 /// The state a refined run of `text` writes (its fingerprint and path).
@@ -240,8 +251,13 @@ fn shard_of(st: &State, d: &Path) -> Result<Shard, Error> {
     Shard::parse(label)
 }
 
-/// The shards in order 0..N: refused unless they are N distinct shards of one N.
-fn refined_shards<'a>(dirs: &'a [PathBuf], b: &refine::Bisect) -> Result<Vec<ShardDir<'a>>, Error> {
+/// The shards in order 0..N: refused unless they are N distinct shards of one N (of a sweep
+/// with `units` lines or slices, `unit` naming which).
+fn refined_shards<'a>(
+    dirs: &'a [PathBuf],
+    units: u64,
+    unit: &str,
+) -> Result<Vec<ShardDir<'a>>, Error> {
     let mut shards: Vec<ShardDir> = Vec::new();
     for d in dirs {
         shards.push((read_state(d)?, read_summary(d)?, d));
@@ -275,9 +291,8 @@ fn refined_shards<'a>(dirs: &'a [PathBuf], b: &refine::Bisect) -> Result<Vec<Sha
     }
     if order.len() as u64 != n {
         return Err(Error::Input(format!(
-            "{} shards given, the split has {n} ({} lines): a shard is missing",
-            order.len(),
-            b.lines.lines
+            "{} shards given, the split has {n} ({units} {unit}s): a shard is missing",
+            order.len()
         )));
     }
     let mut sorted: Vec<Option<ShardDir>> = shards.into_iter().map(Some).collect();

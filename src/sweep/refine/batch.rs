@@ -1,15 +1,16 @@
 //! Running the points of one refinement batch through the backend and appending their
 //! `cases.csv` rows: shared by the 2-D refinement ([`super::grid`]) and the 1-D bisection
-//! ([`super::bisect`]).
+//! ([`super::bisect`]); and the shards of both ([`Units`]: a shard owns a contiguous block
+//! of whole lines or slices; [`ShardRows`]: `merge` takes every row from its owner).
 
 use super::{Done, Point};
 use crate::analysis::linear::{IsoZones, LinearResult, SpeedRange, analyse_with};
-use crate::backend::Backend;
+use crate::backend::{Backend, BackendInfo};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
-use crate::metrics::Outcome;
+use crate::metrics::{Metrics, Outcome};
 use crate::sweep::columns::{self, join};
-use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, check_rows, sum_line};
+use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, Shard, check_rows, sum_line};
 use std::collections::{BTreeMap, VecDeque};
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
@@ -43,7 +44,7 @@ pub struct Batches<'a> {
     /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
     /// refinement asks for, in order).
     replay: VecDeque<String>,
-    /// `merge` of shards: every point's row comes from the shard owning its line.
+    /// `merge` of shards: every point's row comes from the shard owning its line or slice.
     shard_rows: Option<ShardRows>,
     /// Cases computed by this invocation (not replayed).
     pub cases_run: u64,
@@ -205,9 +206,10 @@ impl<'a> Batches<'a> {
             && let Some(k) = s.rows.iter().position(|r| !r.is_empty())
         {
             return Err(Error::Input(format!(
-                "{}: holds {} rows more than the bisection of its lines runs: not a shard of this sweep",
+                "{}: holds {} rows more than the refinement of its {}s runs: not a shard of this sweep",
                 s.dirs[k].display(),
-                s.rows[k].len()
+                s.rows[k].len(),
+                s.unit
             )));
         }
         Ok(())
@@ -219,7 +221,7 @@ impl<'a> Batches<'a> {
         self
     }
 
-    /// `merge`: the rows of `points` taken from the shards owning their lines, in order,
+    /// `merge`: the rows of `points` taken from the shards owning their lines or slices, in order,
     /// each checked to be the point's (its appended columns), renumbered from `next_id`.
     fn batch_from_shards(&mut self, points: &[Point]) -> Result<(), Error> {
         let mut text = String::new();
@@ -232,8 +234,9 @@ impl<'a> Batches<'a> {
             let rest = row.as_deref().and_then(|r| r.split_once(',')).map(|r| r.1);
             let Some(rest) = rest.filter(|r| r.ends_with(&format!(",{}", tail.join(",")))) else {
                 return Err(Error::Input(format!(
-                    "{}: its rows are not those of the bisection of lines {}..{} (expected a row with {} next): not a finished shard of this sweep",
+                    "{}: its rows are not those of the refinement of {}s {}..{} (expected a row with {} next): not a finished shard of this sweep",
                     s.dirs[k].display(),
+                    s.unit,
                     s.ranges[k].start,
                     s.ranges[k].end,
                     tail.join(",")
@@ -385,24 +388,93 @@ impl<'a> Batches<'a> {
     }
 }
 
-/// The rows of the shards of a 1-D refined sweep, for `merge`: shard k owns the lines
-/// `ranges[k]` and its rows are in its own run order.
+/// The rows of the shards of a refined sweep, for `merge`: shard k owns the lines (1-D) or
+/// slices (map) `ranges[k]` and its rows are in its own run order.
 pub struct ShardRows {
+    /// `line` or `slice` (messages).
+    pub unit: &'static str,
     /// The shard folders (messages).
     pub dirs: Vec<PathBuf>,
-    /// The lines each owns.
+    /// The lines or slices each owns.
     pub ranges: Vec<std::ops::Range<u64>>,
     /// Its `cases.csv` rows not yet taken.
     pub rows: Vec<VecDeque<String>>,
 }
 
 impl ShardRows {
-    /// The shard owning `line`.
-    fn owner(&self, line: u64) -> usize {
+    /// The shard owning line or slice `unit`.
+    fn owner(&self, unit: u64) -> usize {
         self.ranges
             .iter()
-            .position(|r| r.contains(&line))
-            .expect("the shards' lines tile the sweep's")
+            .position(|r| r.contains(&unit))
+            .expect("the shards' units tile the sweep's")
+    }
+}
+
+/// The independent units of a refinement that shards own whole: the lines of a 1-D bisection
+/// (a bracket looks only at points of its own line) or the slices of a map (a cell looks only
+/// at points of its own slice). Shard K of N owns the contiguous block
+/// `[K·count/N, (K+1)·count/N)` ([`Shard::range`]).
+pub struct Units {
+    /// How many.
+    pub count: u64,
+    /// `line` or `slice`.
+    pub unit: &'static str,
+    /// What they are (messages).
+    pub what: &'static str,
+    /// Why a shard owns whole units (messages; empty, or starting with a separator).
+    pub why: &'static str,
+    /// The `[refine]` budget.
+    pub budget: u64,
+    /// The most cases the unsharded refinement can run.
+    pub max_cases: u64,
+}
+
+impl Units {
+    /// The units `shard` owns, all without a shard. Refused: more shards than units, and a
+    /// `budget` below the most cases the refinement can run (a budget is global to the whole
+    /// run; a shard cannot know what the others spent).
+    pub fn owned(&self, shard: Option<Shard>) -> Result<std::ops::Range<u64>, Error> {
+        let Some(s) = shard else {
+            return Ok(0..self.count);
+        };
+        if s.n > self.count {
+            let plural = |n: u64| if n == 1 { "" } else { "s" };
+            return Err(Error::Input(format!(
+                "--shard {}: the sweep has {} {}{} ({}) and a shard owns whole {}s{}; use N <= {}",
+                s.label(),
+                self.count,
+                self.unit,
+                plural(self.count),
+                self.what,
+                self.unit,
+                self.why,
+                self.count
+            )));
+        }
+        if self.budget < self.max_cases {
+            return Err(Error::Input(format!(
+                "--shard {}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the refinement runs) to shard it",
+                s.label(),
+                self.budget,
+                self.max_cases
+            )));
+        }
+        Ok(s.range(self.count))
+    }
+}
+
+/// The backend of `merge`: every row comes from a shard, none is computed.
+pub struct NoBackend(pub BackendInfo);
+
+impl Backend for NoBackend {
+    fn info(&self) -> BackendInfo {
+        self.0.clone()
+    }
+    fn run(&self, _: &[Case], _: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
+        Err(Error::Input(
+            "merge: a case missing from the shards would have to be computed".into(),
+        ))
     }
 }
 

@@ -1,14 +1,18 @@
 //! The 2-D refinement of a map ([`run`]): the level-0 grid, then batches of the new points of
 //! every cell split, until no cell disagrees, the finest level is reached or the budget would
-//! be passed (see the module docs of [`super`] for the rules).
+//! be passed (see the module docs of [`super`] for the rules). `--shard K/N` runs a
+//! contiguous block of whole slices ([`owned_slices`], [`run_shard`]) and [`merge_map`] joins
+//! the shards into the unsharded folder.
 
-use super::batch::Batches;
+use super::batch::{Batches, NoBackend, ShardRows, Units};
 use super::output::{self, Sources};
 use super::{COLUMNS, Level, Point, Refine, RefineOptions, RefineSummary, Square};
-use crate::backend::Backend;
+use crate::backend::{Backend, BackendInfo};
 use crate::error::Error;
-use crate::sweep::plan::Plan;
+use crate::sweep::engine::{Shard, Timing};
+use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
+use std::ops::Range;
 
 /// What the refinement of the cells left: the leaves and the numbers of `summary.json`.
 pub(super) struct Tree {
@@ -30,28 +34,53 @@ pub fn run(
     backend: &dyn Backend,
     opts: &RefineOptions,
 ) -> Result<RefineSummary, Error> {
+    run_shard(plan, r, backend, opts, None)
+}
+
+/// The slices shard `shard` owns (contiguous blocks, [`Units::owned`]: shard K of N owns
+/// slices `[K·slices/N, (K+1)·slices/N)`), all slices without a shard. Refused: more shards
+/// than slices (a slice cannot be split: its cells depend on their neighbours' points), and
+/// a `budget` below the dense finest grid (a budget is global to the run).
+pub fn owned_slices(r: &Refine, shard: Option<Shard>) -> Result<Range<u64>, Error> {
+    Units {
+        count: r.slices,
+        unit: "slice",
+        what: "values of the axes other than the two [refine] axes",
+        why: ", not cells: a cell is split when a point its neighbours ran on their shared edge disagrees (hanging nodes, reopened cells), and such reopenings chain along a boundary across the whole slice, so one slice cannot be split among shards that do not talk; add a slice axis or run it whole",
+        budget: r.budget,
+        max_cases: r.dense_at(r.levels),
+    }
+    .owned(shard)
+}
+
+/// [`run`] of the slices of `shard` (all without one): its `cases.csv` numbers its own rows
+/// from 0, its map and boundaries hold its own slices; `state.json` records `shard` with the
+/// unsharded run's fingerprint and `n_cases`, so the folder resumes only as the same shard.
+pub fn run_shard(
+    plan: &Plan,
+    r: &Refine,
+    backend: &dyn Backend,
+    opts: &RefineOptions,
+    shard: Option<Shard>,
+) -> Result<RefineSummary, Error> {
     let start = std::time::Instant::now();
+    let own = owned_slices(r, shard)?;
     let out = &opts.out;
     let header = super::header().join(",");
-    let st = super::folder::state(
+    let mut st = super::folder::state(
         &header,
         &opts.sweep_text,
         r.dense_at(r.levels),
         &backend.info(),
     );
+    st.shard = shard.map(|s| s.label());
     let (_lock, resumed) =
         super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
             super::validate(plan, r)
         })?;
     let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
     let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
-    let extra = |pt: Point| {
-        vec![
-            (COLUMNS[0], super::point_level(r.levels, pt).to_string()),
-            (COLUMNS[1], pt.i.to_string()),
-            (COLUMNS[2], pt.j.to_string()),
-        ]
-    };
+    let extra = |pt: Point| extra_columns(r, pt);
     let mut b = Batches::open(
         out,
         &header,
@@ -62,40 +91,139 @@ pub fn run(
         &extra,
     )?
     .with_speed_range(plan.speed_range);
-    let tree = refine_cells(r, &mut b, backend, opts)?;
+    let tree = refine_cells(r, own.clone(), &mut b, backend, opts.chunk, opts.quiet)?;
     b.close()?;
+    let fin = Finish {
+        info: backend.info(),
+        sweep_file: &opts.sweep_file,
+        own,
+        picture: opts.picture,
+        shard: st.shard,
+    };
+    let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
+    let t = &mut s.summary.timing;
+    t.wall_s = start.elapsed().as_secs_f64();
+    t.case_steps_per_s = if t.wall_s > 0.0 {
+        t.case_steps_run as f64 / t.wall_s
+    } else {
+        0.0
+    };
+    write_summary(out, &s)?;
+    Ok(s)
+}
+
+/// `merge` of the shards of a map refinement (their rows in `shards`, checked by the caller)
+/// into `out` (a fresh folder, locked): the unsharded refinement replayed over all slices,
+/// every row taken from the shard owning its slice and renumbered, so `cases.csv`,
+/// `cases.sum`, `state.json`, the map, the boundaries and `summary.json` (but `timing`, set to
+/// `timing`) are the unsharded run's. `info`: the path that ran the shards.
+pub fn merge_map(
+    plan: &Plan,
+    r: &Refine,
+    sweep: (&str, &str),
+    info: &BackendInfo,
+    shards: ShardRows,
+    out: &std::path::Path,
+    timing: Timing,
+) -> Result<RefineSummary, Error> {
+    let (sweep_file, sweep_text) = sweep;
+    let header = super::header().join(",");
+    let st = super::folder::state(&header, sweep_text, r.dense_at(r.levels), info);
+    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
+    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
+    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
+    let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
+    let extra = |pt: Point| extra_columns(r, pt);
+    let mut b = Batches::open(out, &header, false, 1, plan.linear, &resolve, &extra)?
+        .with_speed_range(plan.speed_range)
+        .with_shard_rows(shards);
+    let none = NoBackend(info.clone());
+    let tree = refine_cells(r, 0..r.slices, &mut b, &none, usize::MAX, true)?;
+    b.close()?;
+    let fin = Finish {
+        info: info.clone(),
+        sweep_file,
+        own: 0..r.slices,
+        picture: true,
+        shard: None,
+    };
+    let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
+    s.summary.timing = timing;
+    write_summary(out, &s)?;
+    Ok(s)
+}
+
+/// The columns appended to the row of point `pt`: its level and finest indices.
+fn extra_columns(r: &Refine, pt: Point) -> Vec<(&'static str, String)> {
+    vec![
+        (COLUMNS[0], super::point_level(r.levels, pt).to_string()),
+        (COLUMNS[1], pt.i.to_string()),
+        (COLUMNS[2], pt.j.to_string()),
+    ]
+}
+
+/// What [`finish`] writes for.
+struct Finish<'a> {
+    /// The path that ran the rows.
+    info: BackendInfo,
+    /// The sweep file as given.
+    sweep_file: &'a str,
+    /// The slices run.
+    own: Range<u64>,
+    /// Draw the map picture (one slice only).
+    picture: bool,
+    /// `K/N` of a shard.
+    shard: Option<String>,
+}
+
+/// Writes the map, the boundaries and the picture of the slices `f.own` after the last batch;
+/// returns the summary (its timing: the cases this invocation computed, wall time 0).
+fn finish(
+    plan: &Plan,
+    r: &Refine,
+    fine: &(Axis, Axis),
+    out: &std::path::Path,
+    b: &Batches,
+    tree: Tree,
+    f: Finish,
+) -> Result<RefineSummary, Error> {
     let per_level = per_level(r, &b.done, &tree);
-    let src = Sources::new(r, &tree.leaves, &b.done);
-    let stem = output::write_map(plan, r, &fine, &src, out)?;
-    let boundaries = output::write_boundaries(plan, r, &fine, &src, out)?;
-    if opts.picture && r.slices == 1 {
-        output::picture(plan, r, &fine, &|k| src.get(k), &out.join(&stem), "")?;
+    let src = Sources::new(r, f.own.clone(), &tree.leaves, &b.done);
+    let stem = output::write_map(plan, r, fine, &src, out)?;
+    let boundaries = output::write_boundaries(plan, r, fine, &src, out)?;
+    if f.picture && r.slices == 1 {
+        output::picture(plan, r, fine, &|k| src.get(k), &out.join(&stem), "")?;
     }
-    let summary = output::summary(
+    let mut s = output::summary(
         plan,
         r,
-        backend,
-        opts,
-        &b,
+        (&f.info, f.sweep_file),
+        b,
         output::Outcomes {
             tree,
             per_level,
             boundaries,
             stem,
-            wall: start.elapsed().as_secs_f64(),
+            dense: r.dense_at(r.levels) / r.slices * (f.own.end - f.own.start),
         },
     );
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises") + "\n";
-    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())?;
-    Ok(summary)
+    s.summary.shard = f.shard;
+    Ok(s)
 }
 
-/// The level-0 grid of every slice, and its cells.
-fn level0(r: &Refine) -> (Vec<Point>, Vec<Square>) {
+/// Writes `summary.json` (last: it marks a finished run).
+fn write_summary(out: &std::path::Path, s: &RefineSummary) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
+    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())
+}
+
+/// The level-0 grid of the slices `own`, and its cells.
+fn level0(r: &Refine, own: Range<u64>) -> (Vec<Point>, Vec<Square>) {
     let big = 1u32 << r.levels;
     let mut pts = Vec::new();
     let mut active = Vec::new();
-    for s in 0..r.slices {
+    for s in own {
         for a in 0..r.n0.0 as u32 {
             for b in 0..r.n0.1 as u32 {
                 let p = Point {
@@ -118,17 +246,23 @@ fn level_of(r: &Refine, h: u32) -> u32 {
     r.levels - h.trailing_zeros()
 }
 
-/// Runs batch 0 (the level-0 grid), then one batch per round of splits.
+/// Runs batch 0 (the level-0 grid of the slices `own`), then one batch per round of splits.
+/// Slices are independent (a cell looks only at points of its own slice, and the edge points
+/// it checks are those at multiples of its slice's finest spacing, a multiple of `step`), so
+/// the points run for a block of slices are, batch by batch, those of the whole run
+/// restricted to the block, in the same order; a block's run ends when its slices stop.
 fn refine_cells(
     r: &Refine,
+    own: Range<u64>,
     b: &mut Batches,
     backend: &dyn Backend,
-    opts: &RefineOptions,
+    chunk: usize,
+    quiet: bool,
 ) -> Result<Tree, Error> {
     let big = 1u32 << r.levels;
-    let (pts, mut active) = level0(r);
-    b.batch(backend, &pts, opts.chunk)?;
-    if !opts.quiet {
+    let (pts, mut active) = level0(r, own);
+    b.batch(backend, &pts, chunk)?;
+    if !quiet {
         eprintln!(
             "refine batch 0 (level 0): {} cases ({} of budget {})",
             pts.len(),
@@ -152,7 +286,7 @@ fn refine_cells(
         let new = new_points(&split, &b.done);
         if b.next_id + new.len() as u64 > r.budget {
             t.exhausted = true;
-            if !opts.quiet {
+            if !quiet {
                 eprintln!(
                     "refine batch {}: {} new cases would pass budget {} ({} run); stopping",
                     t.batches.len(),
@@ -167,8 +301,8 @@ fn refine_cells(
         for &(h, _) in &split {
             t.split_per_level[level_of(r, h) as usize] += 1;
         }
-        b.batch(backend, &new, opts.chunk)?;
-        if !opts.quiet {
+        b.batch(backend, &new, chunk)?;
+        if !quiet {
             progress(r, &t, &new, b.next_id, split.len());
         }
         t.batches.push(new.len() as u64);

@@ -4,13 +4,12 @@
 //! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
 //! of lines ([`owned_lines`]) and [`merge_line`] joins the shards into the unsharded folder.
 
-use super::batch::{Batches, ShardRows};
+use super::batch::{Batches, NoBackend, ShardRows, Units};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
 use super::{Point, RefineOptions};
 use crate::backend::{Backend, BackendInfo};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
-use crate::metrics::Metrics;
 use crate::sweep::columns;
 use crate::sweep::engine::{Shard, Summary, Timing};
 use crate::sweep::params;
@@ -152,32 +151,20 @@ pub fn validate_line(plan: &Plan, b: &Bisect) -> Result<(), Error> {
     })
 }
 
-/// The lines shard `shard` owns (contiguous blocks, [`Shard::range`] of the lines: shard K of
-/// N owns lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more
-/// shards than lines, and a `budget` below the most cases the bisection can run (a budget is
-/// global to the whole run; a shard cannot know what the others spent).
+/// The lines shard `shard` owns (contiguous blocks, [`Units::owned`]: shard K of N owns
+/// lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more shards than
+/// lines, and a `budget` below the most cases the bisection can run.
 pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error> {
     let l = &b.lines;
-    let Some(s) = shard else {
-        return Ok(0..l.lines);
-    };
-    if s.n > l.lines {
-        return Err(Error::Input(format!(
-            "--shard {}: the sweep has {} lines (values of the axes other than the [refine] axis) and a shard owns whole lines; use N <= {}",
-            s.label(),
-            l.lines,
-            l.lines
-        )));
+    Units {
+        count: l.lines,
+        unit: "line",
+        what: "values of the axes other than the [refine] axis",
+        why: "",
+        budget: l.budget,
+        max_cases: l.max_cases(),
     }
-    if l.budget < l.max_cases() {
-        return Err(Error::Input(format!(
-            "--shard {}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the bisection runs) to shard it",
-            s.label(),
-            l.budget,
-            l.max_cases()
-        )));
-    }
-    Ok(s.range(l.lines))
+    .owned(shard)
 }
 
 /// The columns appended to the row of point `pt`: its level and finest index.
@@ -281,20 +268,6 @@ pub fn merge_line(
     s.summary.timing = timing;
     write_summary(out, &s)?;
     Ok(s)
-}
-
-/// The backend of `merge`: every row comes from a shard, none is computed.
-struct NoBackend(BackendInfo);
-
-impl Backend for NoBackend {
-    fn info(&self) -> BackendInfo {
-        self.0.clone()
-    }
-    fn run(&self, _: &[Case], _: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
-        Err(Error::Input(
-            "merge: a case missing from the shards would have to be computed".into(),
-        ))
-    }
 }
 
 /// Writes `boundary_<axis>.csv` after the last batch; returns the summary (its timing: the

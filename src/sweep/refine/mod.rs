@@ -55,9 +55,10 @@
 //! A `[refine]` table on ONE axis is a 1-D bisection instead ([`bisect`], [`line`]).
 //!
 //! Resumable ([`folder`]: lock, `state.json`, `cases.sum`, replay of the rows on disk).
-//! `--shard` of a 1-D bisection: a shard owns a contiguous block of lines and `merge` replays
-//! the unsharded run from the shards' rows ([`line::merge_line`]). Not done (refused with
-//! exit 2): `--shard` of a map refinement (docs/REFINE.md says why).
+//! `--shard K/N`: a shard owns a contiguous block of whole independent units ([`Units`]),
+//! the lines of a 1-D bisection or the slices of a map (a slice is not split: its cells
+//! depend on their neighbours' edge points, docs/REFINE.md), and `merge` replays the
+//! unsharded run from the shards' rows ([`line::merge_line`], [`merge_map`]).
 
 mod batch;
 pub mod bisect;
@@ -69,9 +70,9 @@ mod output;
 mod parse;
 pub mod plot;
 
-pub use batch::{Batches, ShardRows};
+pub use batch::{Batches, ShardRows, Units};
 pub use folder::state as folder_state;
-pub use grid::run;
+pub use grid::{merge_map, owned_slices, run, run_shard};
 pub use line::{
     Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
 };

@@ -4,8 +4,8 @@
 
 use super::batch::Batches;
 use super::grid::Tree;
-use super::{Criterion, Done, Level, Point, Refine, RefineOptions, RefineReport, RefineSummary};
-use crate::backend::Backend;
+use super::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
+use crate::backend::BackendInfo;
 use crate::error::Error;
 use crate::metrics::METRIC_NAMES;
 use crate::output::write_atomic;
@@ -14,25 +14,32 @@ use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Every finest point's source: computed, or inherited from the nearest corner (ties to the
-/// lower index) of the smallest leaf enclosing it.
+/// Every finest point's source in the slices `own`: computed, or inherited from the nearest
+/// corner (ties to the lower index) of the smallest leaf enclosing it. Points are numbered
+/// over all slices (slice, then i, then j, j fastest); only those of `own` are held.
 pub struct Sources<'d> {
     src: Vec<Option<(Point, bool)>>,
+    /// The index of the first point held (the first of slice `own.start`).
+    first: usize,
     done: &'d BTreeMap<Point, Done>,
 }
 
 #[allow(clippy::len_without_is_empty)]
 impl<'d> Sources<'d> {
-    /// The sources of every finest point of `r` from its `leaves` and the points `done`.
+    /// The sources of every finest point of the slices `own` of `r` from their `leaves` and
+    /// the points `done` (those of `own` only).
     pub fn new(
         r: &Refine,
+        own: std::ops::Range<u64>,
         leaves: &BTreeSet<super::Square>,
         done: &'d BTreeMap<Point, Done>,
     ) -> Self {
         let (f1, f2) = (r.fine.0 as usize, r.fine.1 as usize);
         let per_slice = f1 * f2;
-        let mut src: Vec<Option<(Point, bool)>> = vec![None; per_slice * r.slices as usize];
-        let at = |p: Point| p.slice as usize * per_slice + p.i as usize * f2 + p.j as usize;
+        let first = own.start as usize * per_slice;
+        let n = per_slice * (own.end - own.start) as usize;
+        let mut src: Vec<Option<(Point, bool)>> = vec![None; n];
+        let at = |p: Point| p.slice as usize * per_slice + p.i as usize * f2 + p.j as usize - first;
         // leaves in order of decreasing side, so smaller ones overwrite
         let mut leaves: Vec<super::Square> = leaves.iter().copied().collect();
         leaves.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
@@ -56,17 +63,17 @@ impl<'d> Sources<'d> {
         for p in done.keys() {
             src[at(*p)] = Some((*p, true));
         }
-        Sources { src, done }
+        Sources { src, first, done }
     }
 
-    /// Finest points in all (slice, then i, then j, j fastest).
-    pub fn len(&self) -> usize {
-        self.src.len()
+    /// The finest points held (numbered over all slices: slice, then i, then j, j fastest).
+    pub fn points(&self) -> std::ops::Range<usize> {
+        self.first..self.first + self.src.len()
     }
 
-    /// The source of finest point `k` and whether it was computed.
+    /// The source of finest point `k` (of [`Self::points`]) and whether it was computed.
     pub fn get(&self, k: usize) -> (&'d Done, bool) {
-        let (p, computed) = self.src[k].expect("every finest point lies in a leaf");
+        let (p, computed) = self.src[k - self.first].expect("every finest point lies in a leaf");
         (&self.done[&p], computed)
     }
 }
@@ -117,7 +124,7 @@ pub fn write_map(
         tail_cols.push(col(m)?);
     }
     let other_cols = other_cols(plan, r)?;
-    let mut csv = String::with_capacity(src.len() * 300);
+    let mut csv = String::with_capacity(src.points().len() * 300);
     for &a in &r.others {
         csv.push_str(plan.axes[a].param);
         csv.push(',');
@@ -136,7 +143,7 @@ pub fn write_map(
     let text2: Vec<String> = (0..f2 as u64)
         .map(|j| spec2.text(fine.1.value(j)))
         .collect();
-    for k in 0..src.len() {
+    for k in src.points() {
         let (d, computed) = src.get(k);
         let (i, j) = ((k % per_slice) / f2, k % f2);
         for &c in &other_cols {
@@ -184,8 +191,8 @@ pub fn unit(a: &Axis, t: f64) -> f64 {
     }
 }
 
-/// Writes `boundary_<p1>__<p2>__<criterion>.csv` per criterion: marching squares in
-/// finest-grid index space, mapped to axis units. Returns the file names.
+/// Writes `boundary_<p1>__<p2>__<criterion>.csv` per criterion (the slices `src` holds):
+/// marching squares in finest-grid index space, mapped to axis units. Returns the file names.
 pub fn write_boundaries(
     plan: &Plan,
     r: &Refine,
@@ -204,8 +211,9 @@ pub fn write_boundaries(
         }
         text.push_str(&format!("level,polyline,point,{n1},{n2}\n"));
         let mut k_line = 0usize;
-        for s in 0..r.slices as usize {
-            let (d0, _) = src.get(s * r.fine.0 as usize * r.fine.1 as usize);
+        let per_slice = r.fine.0 as usize * r.fine.1 as usize;
+        for s in src.points().step_by(per_slice).map(|k| k / per_slice) {
+            let (d0, _) = src.get(s * per_slice);
             let prefix: String = other_cols
                 .iter()
                 .map(|&c| format!("{},", d0.fields[c]))
@@ -260,31 +268,25 @@ pub(super) struct Outcomes {
     pub per_level: Vec<Level>,
     pub boundaries: Vec<String>,
     pub stem: String,
-    pub wall: f64,
+    /// Cases of the dense finest grid of the slices run.
+    pub dense: u64,
 }
 
-/// `summary.json` of a refined run.
+/// `summary.json` of a refined run on `info` of the sweep file `run.1` (its timing: the
+/// cases this invocation computed, wall time 0).
 pub(super) fn summary(
     plan: &Plan,
     r: &Refine,
-    backend: &dyn Backend,
-    opts: &RefineOptions,
+    run: (&BackendInfo, &str),
     b: &Batches,
     o: Outcomes,
 ) -> RefineSummary {
     let cases_run = b.next_id;
-    let wall = o.wall;
-    let info = backend.info();
-    let dense = r.dense_at(r.levels);
+    let (info, sweep_file) = run;
+    let dense = o.dense;
     let (n1, n2) = (plan.axes[r.axes.0].param, plan.axes[r.axes.1].param);
     RefineSummary {
-        summary: b.summary(
-            plan,
-            &opts.sweep_file,
-            &info,
-            wall,
-            vec![format!("{}.csv", o.stem)],
-        ),
+        summary: b.summary(plan, sweep_file, info, 0.0, vec![format!("{}.csv", o.stem)]),
         refine: RefineReport {
             axes: [n1.to_string(), n2.to_string()],
             levels: r.levels,
