@@ -659,8 +659,8 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
 /// owns a contiguous block of lines; `merge` of the 2 or 3 shards gives a folder byte-identical
 /// to the unsharded run (cases.csv, cases.sum, state.json, boundary_<axis>.csv; summary.json
 /// but its timing). A shard killed part-way resumes to the same folder; a resume as another
-/// shard, mismatched shards, and `--shard` of a 2-D `[refine]`, with more shards than lines or
-/// with a `budget` are refused with exit 2.
+/// shard, mismatched shards, and `--shard` with more shards than lines (or than the slices of
+/// a map) or with a `budget` are refused with exit 2.
 #[test]
 fn sharded_bisection_merges_byte_identical() {
     let dir = tmp("shard");
@@ -760,11 +760,12 @@ fn sharded_bisection_merges_byte_identical() {
         assert!(err.contains(want), "message lacks {want:?}");
         assert!(!dir.join("bad").exists());
     }
-    // a 2-D [refine], more shards than lines and a budget are refused with --shard
+    // more shards than slices of a one-slice map, more shards than lines and a budget are
+    // refused with --shard
     std::fs::write(dir.join("m.toml"), format!("{LINEAR}{REFINE}")).unwrap();
     std::fs::write(dir.join("b.toml"), format!("{text}budget = 100\n")).unwrap();
     for (file, shard, want) in [
-        ("m.toml", "0/2", "1-D"),
+        ("m.toml", "0/2", "has 1 slice ("),
         ("s.toml", "0/10", "9 lines"),
         ("b.toml", "0/2", "budget = 100"),
     ] {
@@ -777,6 +778,153 @@ fn sharded_bisection_merges_byte_identical() {
         );
         assert_eq!(o.status.code(), Some(2));
         assert!(err.contains(want), "message lacks {want:?}");
+        assert!(!dir.join("x").exists());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Item 4 of issue 11 for a map refinement: `--shard K/N` of a sweep with a 2-D `[refine]`
+/// owns a contiguous block of whole slices (docs/REFINE.md, "Shards of a map refinement");
+/// `merge` of the 2 or 3 shards (given in any order) is byte-identical to the unsharded run:
+/// cases.csv, cases.sum, state.json, sweep.toml, the map and both boundary files, and
+/// summary.json but its timing. The three slices (JA, 50 / 100 / 300 N steps) end at
+/// different batches (50 N: no boundary, batch 0; 300 N: cells reopened by hanging nodes,
+/// batch 5), so a shard's batches are not the whole run's. A shard cut part-way resumes to
+/// the same folder; a resume as another shard, a merge with a shard missing, a plot of a
+/// shard, more shards than slices and a budget are refused with exit 2 and nothing written.
+#[test]
+fn sharded_map_refinement_merges_byte_identical() {
+    let dir = tmp("shard2d");
+    let text = "name = \"ja3\"\nlinear = false\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\n\
+        [base]\nmaterial = \"ja\"\nt_end_s = 0.05\ndt_s = 2e-5\n\
+        [[axis]]\nparam = \"force_n\"\nvalues = [50.0, 100.0, 300.0]\n\
+        [[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 4000.0, stop = 24000.0, steps = 5 }\n\
+        [[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 20.0, stop = 200.0, steps = 5 }\n\
+        [refine]\nlevels = 3\non = [\"outcome\", { metric = \"max_current_a\", threshold = 8.0 }]\n";
+    std::fs::write(dir.join("m.toml"), text).unwrap();
+    let ok = |o: Output| assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    ok(rotorsweep(&["sweep", "m.toml", "--out", "full"], &dir));
+    let rows = |d: &str, f: &str| {
+        std::fs::read_to_string(dir.join(d).join(f))
+            .unwrap()
+            .lines()
+            .count()
+            - 1
+    };
+    let full_rows = rows("full", "cases.csv");
+    let per_slice = 33 * 33;
+    assert_eq!(rows("full", "map_p_a_per_m__d_as_per_m.csv"), 3 * per_slice);
+    for n in [2u64, 3] {
+        let mut names = Vec::new();
+        let mut sum = 0;
+        for k in 0..n {
+            let name = format!("sh{k}_{n}");
+            let shard = format!("{k}/{n}");
+            ok(rotorsweep(
+                &[
+                    "sweep", "m.toml", "--out", &name, "--shard", &shard, "--chunk", "7",
+                ],
+                &dir,
+            ));
+            // shard k of n owns slices [k·3/n, (k+1)·3/n)
+            let owned = ((k + 1) * 3 / n - k * 3 / n) as usize;
+            let (r, m) = (
+                rows(&name, "cases.csv"),
+                rows(&name, "map_p_a_per_m__d_as_per_m.csv"),
+            );
+            println!(
+                "shard {shard}: {owned} slices, {r} of the {full_rows} rows, map {m} rows (expected {})",
+                owned * per_slice
+            );
+            assert!(r < full_rows, "a shard runs only its slices");
+            assert_eq!(m, owned * per_slice, "a shard's map holds its own slices");
+            sum += r;
+            names.push(name);
+        }
+        assert_eq!(sum, full_rows, "the shards' rows add up to the whole run's");
+        names.reverse();
+        let merged = format!("merged_{n}");
+        let mut args = vec!["merge"];
+        args.extend(names.iter().map(String::as_str));
+        args.extend(["--out", &merged]);
+        ok(plot(&args, &dir));
+        println!("{n} shards merged:");
+        same_folder(&dir.join(&merged), &dir.join("full"));
+    }
+    // a shard's folder holds only its slices: plot refuses it
+    let o = plot(&["plot", "sh0_3", "--out", "pics"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "plot of a shard: exit {:?}: {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("shard 0/3") && err.contains("merge"));
+    // shard 1/2 (slices 1 and 2) cut part-way (100 rows, 99 checksums, no summary) resumes
+    // to the same folder; resuming it as shard 0/2 is refused
+    let cut = dir.join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    for f in ["sweep.toml", "state.json", "cases.csv", "cases.sum"] {
+        std::fs::copy(dir.join("sh1_2").join(f), cut.join(f)).unwrap();
+    }
+    for (f, keep) in [("cases.csv", 101), ("cases.sum", 99)] {
+        let t = std::fs::read_to_string(cut.join(f)).unwrap();
+        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
+        std::fs::write(cut.join(f), kept).unwrap();
+    }
+    let o = rotorsweep(
+        &[
+            "sweep", "m.toml", "--out", "cut", "--resume", "--shard", "0/2",
+        ],
+        &dir,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "resume as another shard: exit {:?}: {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("shard 1/2") && err.contains("same --shard"));
+    ok(rotorsweep(
+        &[
+            "sweep", "m.toml", "--out", "cut", "--resume", "--shard", "1/2",
+        ],
+        &dir,
+    ));
+    println!("shard 1/2 cut at row 100 and resumed:");
+    same_folder(&cut, &dir.join("sh1_2"));
+    // a shard missing from the merge is refused, nothing written
+    let o = plot(&["merge", "sh0_3", "sh1_3", "--out", "bad"], &dir);
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "merge of 2 of 3 shards: exit {:?}: {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("missing") && err.contains("3 slices"));
+    assert!(!dir.join("bad").exists());
+    // more shards than slices, and a budget, are refused before anything is written
+    std::fs::write(dir.join("b.toml"), format!("{text}budget = 1000\n")).unwrap();
+    for (file, shard, want) in [
+        ("m.toml", "0/4", "has 3 slices ("),
+        ("m.toml", "3/4", "not cells"),
+        ("b.toml", "0/2", "budget = 1000"),
+    ] {
+        let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!(
+            "{file} --shard {shard}: exit {:?}: {}",
+            o.status.code(),
+            err.trim()
+        );
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            err.contains(want) && err.contains("--shard"),
+            "message lacks {want:?}"
+        );
         assert!(!dir.join("x").exists());
     }
     let _ = std::fs::remove_dir_all(&dir);

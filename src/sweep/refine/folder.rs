@@ -8,8 +8,8 @@
 //! `state.json` of a refined sweep: `fingerprint` = FNV-1a 64 of the `cases.csv` header line
 //! and the sweep file's bytes (any change of the file refuses the resume), `n_cases` = the
 //! most cases the refinement can run (the dense finest grid, or every level's midpoints),
-//! `shard` null (`K/N` for shard K of N of a 1-D refinement: a resume must give the same
-//! `--shard`), `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
+//! `shard` null (`K/N` for shard K of N, a block of lines or slices: a resume must give the
+//! same `--shard`), `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
 //! resume on another backend, precision or adapter is refused).
 
 use crate::backend::BackendInfo;

@@ -46,7 +46,7 @@ pub fn owned_slices(r: &Refine, shard: Option<Shard>) -> Result<Range<u64>, Erro
         count: r.slices,
         unit: "slice",
         what: "values of the axes other than the two [refine] axes",
-        why: ", not cells: a cell is split when a point its neighbours ran on their shared edge disagrees (hanging nodes, reopened cells), and such reopenings chain along a boundary across the whole slice, so one slice cannot be split among shards that do not talk; add a slice axis or run it whole",
+        why: ", not cells (a cell is split when a point its neighbours ran on a shared edge disagrees: hanging nodes and reopened cells chain along a boundary across the whole slice, so one slice cannot be split among shards that do not talk; docs/REFINE.md says what to do with a single slice)",
         budget: r.budget,
         max_cases: r.dense_at(r.levels),
     }

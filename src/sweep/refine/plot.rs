@@ -46,6 +46,17 @@ pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBu
             dir.display()
         )));
     }
+    let state = dir.join("state.json").exists();
+    if let Some(k) = state
+        .then(|| crate::sweep::engine::read_state(dir))
+        .transpose()?
+        .and_then(|s| s.shard)
+    {
+        return Err(Error::Input(format!(
+            "{}: shard {k} of a refined sweep (its map holds only its own slices); merge the shards with `rotorsweep merge` and plot the merged folder",
+            dir.display()
+        )));
+    }
     let done = read_cases(&dir.join("cases.csv"))?;
     let (n1, n2) = (plan.axes[r.axes.0].param, plan.axes[r.axes.1].param);
     let stem = format!("map_{n1}__{n2}");
