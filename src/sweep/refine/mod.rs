@@ -391,7 +391,7 @@ pub struct RefineReport {
     pub batches: Vec<u64>,
     /// Cases run in all.
     pub cases_run: u64,
-    /// Cases of the dense finest grid (all slices).
+    /// Cases of the dense finest grid (all slices; a shard: its own slices).
     pub dense_cases: u64,
     /// cases_run / dense_cases.
     pub fraction_of_dense: f64,
