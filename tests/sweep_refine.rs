@@ -788,8 +788,8 @@ fn sharded_bisection_merges_byte_identical() {
 /// `merge` of the 2 or 3 shards (given in any order) is byte-identical to the unsharded run:
 /// cases.csv, cases.sum, state.json, sweep.toml, the map and both boundary files, and
 /// summary.json but its timing. The three slices (JA, 50 / 100 / 300 N steps) end at
-/// different batches (50 N: no boundary, batch 0; 300 N: cells reopened by hanging nodes,
-/// batch 5), so a shard's batches are not the whole run's. A shard cut part-way resumes to
+/// different batches (checked; 1, 4 and 6 batches at a07f6e1: 50 N has no boundary, 300 N
+/// cells reopened by hanging nodes), so a shard's batches are not the whole run's. A shard cut part-way resumes to
 /// the same folder; a resume as another shard, a merge with a shard missing, a plot of a
 /// shard, more shards than slices and a budget are refused with exit 2 and nothing written.
 #[test]
@@ -842,6 +842,23 @@ fn sharded_map_refinement_merges_byte_identical() {
             names.push(name);
         }
         assert_eq!(sum, full_rows, "the shards' rows add up to the whole run's");
+        if n == 3 {
+            // one slice each: they must stop at different batches for the test to have its
+            // subject (a shard's batches are not the whole run's)
+            let ends: Vec<usize> = names
+                .iter()
+                .map(|d| {
+                    let t = std::fs::read_to_string(dir.join(d).join("summary.json")).unwrap();
+                    let v: serde_json::Value = serde_json::from_str(&t).unwrap();
+                    v["refine"]["batches"].as_array().unwrap().len()
+                })
+                .collect();
+            println!("batches per slice: {ends:?}");
+            assert!(
+                ends[0] < ends[1] && ends[1] < ends[2],
+                "slices end at different batches"
+            );
+        }
         names.reverse();
         let merged = format!("merged_{n}");
         let mut args = vec!["merge"];
