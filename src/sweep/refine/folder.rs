@@ -121,3 +121,24 @@ pub fn prepare(
     let _ = std::fs::remove_file(out.join("summary.json"));
     Ok((lock, true))
 }
+
+/// The merged folder `out` of a refined sweep's shards: writes the unsharded run's
+/// `state.json` (`header`, `sweep_text`, `n_cases`, the path `info`) and `sweep.toml`.
+pub fn write_merged(
+    out: &Path,
+    header: &str,
+    sweep_text: &str,
+    n_cases: u64,
+    info: &BackendInfo,
+) -> Result<(), Error> {
+    let st = state(header, sweep_text, n_cases, info);
+    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
+    write_atomic(out.join("state.json"), json.as_bytes())?;
+    write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
+}
+
+/// Writes `summary.json` (last: it marks a finished run).
+pub fn write_summary(out: &Path, s: &impl serde::Serialize) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
+    write_atomic(out.join("summary.json"), json.as_bytes())
+}

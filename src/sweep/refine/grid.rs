@@ -108,7 +108,7 @@ pub fn run_shard(
     } else {
         0.0
     };
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
 }
 
@@ -128,10 +128,7 @@ pub fn merge_map(
 ) -> Result<RefineSummary, Error> {
     let (sweep_file, sweep_text) = sweep;
     let header = super::header().join(",");
-    let st = super::folder::state(&header, sweep_text, r.dense_at(r.levels), info);
-    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
-    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
-    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    super::folder::write_merged(out, &header, sweep_text, r.dense_at(r.levels), info)?;
     let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
     let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
     let extra = |pt: Point| extra_columns(r, pt);
@@ -150,7 +147,7 @@ pub fn merge_map(
     };
     let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
     s.summary.timing = timing;
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
 }
 
@@ -210,12 +207,6 @@ fn finish(
     );
     s.summary.shard = f.shard;
     Ok(s)
-}
-
-/// Writes `summary.json` (last: it marks a finished run).
-fn write_summary(out: &std::path::Path, s: &RefineSummary) -> Result<(), Error> {
-    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
-    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())
 }
 
 /// The level-0 grid of the slices `own`, and its cells.

@@ -230,7 +230,7 @@ pub fn run_line(
     } else {
         0.0
     };
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
 }
 
@@ -251,10 +251,7 @@ pub fn merge_line(
     let (sweep_file, sweep_text) = sweep;
     let l = &b.lines;
     let header = header().join(",");
-    let st = super::folder::state(&header, sweep_text, l.max_cases(), info);
-    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
-    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
-    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    super::folder::write_merged(out, &header, sweep_text, l.max_cases(), info)?;
     let fine = l.fine_axis();
     let resolve = |pt: Point| resolve(plan, b, &fine, pt);
     let extra = |pt: Point| extra_columns(l, pt);
@@ -266,7 +263,7 @@ pub fn merge_line(
     batches.close()?;
     let mut s = write_outputs(plan, b, info, sweep_file, out, &batches, run)?;
     s.summary.timing = timing;
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
 }
 
@@ -288,12 +285,6 @@ fn write_outputs(
         boundary_csv(plan, b, &run, batches).as_bytes(),
     )?;
     Ok(summary(plan, b, info, sweep_file, batches, run, file))
-}
-
-/// Writes `summary.json` (last: it marks a finished run).
-fn write_summary(out: &std::path::Path, s: &BisectSummary) -> Result<(), Error> {
-    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
-    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())
 }
 
 /// `boundary_<axis>.csv`: the other axes' values, then [`bisect::boundary_header`].
