@@ -8,8 +8,8 @@
 //! `state.json` of a refined sweep: `fingerprint` = FNV-1a 64 of the `cases.csv` header line
 //! and the sweep file's bytes (any change of the file refuses the resume), `n_cases` = the
 //! most cases the refinement can run (the dense finest grid, or every level's midpoints),
-//! `shard` null (`K/N` for shard K of N of a 1-D refinement: a resume must give the same
-//! `--shard`), `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
+//! `shard` null (`K/N` for shard K of N, a block of lines or slices: a resume must give the
+//! same `--shard`), `first_case` 0, `end_case` = `n_cases`, `paths` = the path that ran it (a
 //! resume on another backend, precision or adapter is refused).
 
 use crate::backend::BackendInfo;
@@ -120,4 +120,25 @@ pub fn prepare(
     // stale until rewritten at the end
     let _ = std::fs::remove_file(out.join("summary.json"));
     Ok((lock, true))
+}
+
+/// The merged folder `out` of a refined sweep's shards: writes the unsharded run's
+/// `state.json` (`header`, `sweep_text`, `n_cases`, the path `info`) and `sweep.toml`.
+pub fn write_merged(
+    out: &Path,
+    header: &str,
+    sweep_text: &str,
+    n_cases: u64,
+    info: &BackendInfo,
+) -> Result<(), Error> {
+    let st = state(header, sweep_text, n_cases, info);
+    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
+    write_atomic(out.join("state.json"), json.as_bytes())?;
+    write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
+}
+
+/// Writes `summary.json` (last: it marks a finished run).
+pub fn write_summary(out: &Path, s: &impl serde::Serialize) -> Result<(), Error> {
+    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
+    write_atomic(out.join("summary.json"), json.as_bytes())
 }

@@ -4,13 +4,12 @@
 //! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
 //! of lines ([`owned_lines`]) and [`merge_line`] joins the shards into the unsharded folder.
 
-use super::batch::{Batches, ShardRows};
+use super::batch::{Batches, NoBackend, ShardRows, Units};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
 use super::{Point, RefineOptions};
 use crate::backend::{Backend, BackendInfo};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
-use crate::metrics::Metrics;
 use crate::sweep::columns;
 use crate::sweep::engine::{Shard, Summary, Timing};
 use crate::sweep::params;
@@ -152,32 +151,20 @@ pub fn validate_line(plan: &Plan, b: &Bisect) -> Result<(), Error> {
     })
 }
 
-/// The lines shard `shard` owns (contiguous blocks, [`Shard::range`] of the lines: shard K of
-/// N owns lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more
-/// shards than lines, and a `budget` below the most cases the bisection can run (a budget is
-/// global to the whole run; a shard cannot know what the others spent).
+/// The lines shard `shard` owns (contiguous blocks, [`Units::owned`]: shard K of N owns
+/// lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more shards than
+/// lines, and a `budget` below the most cases the bisection can run.
 pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error> {
     let l = &b.lines;
-    let Some(s) = shard else {
-        return Ok(0..l.lines);
-    };
-    if s.n > l.lines {
-        return Err(Error::Input(format!(
-            "--shard {}: the sweep has {} lines (values of the axes other than the [refine] axis) and a shard owns whole lines; use N <= {}",
-            s.label(),
-            l.lines,
-            l.lines
-        )));
+    Units {
+        count: l.lines,
+        unit: "line",
+        what: "values of the axes other than the [refine] axis",
+        why: "",
+        budget: l.budget,
+        max_cases: l.max_cases(),
     }
-    if l.budget < l.max_cases() {
-        return Err(Error::Input(format!(
-            "--shard {}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the bisection runs) to shard it",
-            s.label(),
-            l.budget,
-            l.max_cases()
-        )));
-    }
-    Ok(s.range(l.lines))
+    .owned(shard)
 }
 
 /// The columns appended to the row of point `pt`: its level and finest index.
@@ -243,7 +230,7 @@ pub fn run_line(
     } else {
         0.0
     };
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
 }
 
@@ -264,10 +251,7 @@ pub fn merge_line(
     let (sweep_file, sweep_text) = sweep;
     let l = &b.lines;
     let header = header().join(",");
-    let st = super::folder::state(&header, sweep_text, l.max_cases(), info);
-    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
-    crate::output::write_atomic(out.join("state.json"), json.as_bytes())?;
-    crate::output::write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    super::folder::write_merged(out, &header, sweep_text, l.max_cases(), info)?;
     let fine = l.fine_axis();
     let resolve = |pt: Point| resolve(plan, b, &fine, pt);
     let extra = |pt: Point| extra_columns(l, pt);
@@ -279,22 +263,8 @@ pub fn merge_line(
     batches.close()?;
     let mut s = write_outputs(plan, b, info, sweep_file, out, &batches, run)?;
     s.summary.timing = timing;
-    write_summary(out, &s)?;
+    super::folder::write_summary(out, &s)?;
     Ok(s)
-}
-
-/// The backend of `merge`: every row comes from a shard, none is computed.
-struct NoBackend(BackendInfo);
-
-impl Backend for NoBackend {
-    fn info(&self) -> BackendInfo {
-        self.0.clone()
-    }
-    fn run(&self, _: &[Case], _: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
-        Err(Error::Input(
-            "merge: a case missing from the shards would have to be computed".into(),
-        ))
-    }
 }
 
 /// Writes `boundary_<axis>.csv` after the last batch; returns the summary (its timing: the
@@ -315,12 +285,6 @@ fn write_outputs(
         boundary_csv(plan, b, &run, batches).as_bytes(),
     )?;
     Ok(summary(plan, b, info, sweep_file, batches, run, file))
-}
-
-/// Writes `summary.json` (last: it marks a finished run).
-fn write_summary(out: &std::path::Path, s: &BisectSummary) -> Result<(), Error> {
-    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
-    crate::output::write_atomic(out.join("summary.json"), json.as_bytes())
 }
 
 /// `boundary_<axis>.csv`: the other axes' values, then [`bisect::boundary_header`].
