@@ -29,7 +29,7 @@
 
 use super::linear::Gains;
 use crate::case::Case;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// How the delay enters a model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,6 +82,28 @@ pub fn build(
     open: Option<usize>,
     delay: Delay,
 ) -> DMatrix<Complex<f64>> {
+    assemble(case, gains, omega, planes, open, delay).0
+}
+
+/// The actuator term of one loop in `A`: `A = A_j + b c^T`, with `b` the force's two rows
+/// (`lever k_i / m` in the q'' rows of its plane) and `c` the actuator current `i_act` as a
+/// combination of states.
+#[derive(Debug, Clone)]
+struct Actuator {
+    b: [(usize, Complex<f64>); 2],
+    c: Combo,
+}
+
+/// [`build`], and every loop's [`Actuator`] term (of the closed loops; the open loop's term is
+/// the one left out).
+fn assemble(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    open: Option<usize>,
+    delay: Delay,
+) -> (DMatrix<Complex<f64>>, Vec<Actuator>) {
     let ch = &case.chain;
     let r = &case.rotor;
     let (k_i, k_x) = (gains.k_i, gains.k_x);
@@ -90,6 +112,7 @@ pub fn build(
     let nq = 2 * planes;
     let n = n_states(case, planes, delay);
     let mut a = DMatrix::<Complex<f64>>::zeros(n, n);
+    let mut actuators = Vec::with_capacity(2 * planes);
     // state layout: q, q', z, then per loop [s_m][v1, v2][i_d] from `base`
     let k = per_loop(case, delay);
     let base = |j: usize| 3 * nq + k * j;
@@ -151,32 +174,105 @@ pub fn build(
                 i_c
             };
             let closed = open != Some(j);
-            for (row, lever) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)] {
+            let mut b = [(0, re(0.0)); 2];
+            for (t, (row, lever)) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)]
+                .into_iter()
+                .enumerate()
+            {
                 let m = mass(row);
                 add_row(&mut a, nq + row, &s, re(lever * k_x / m));
+                b[t] = (nq + row, re(lever * k_i / m));
                 if closed {
-                    add_row(&mut a, nq + row, &i_act, re(lever * k_i / m));
+                    add_row(&mut a, nq + row, &i_act, b[t].1);
                 }
             }
+            actuators.push(Actuator { b, c: i_act });
         }
     }
     if planes == 2 {
         a[(nq, nq + 2)] -= re(omega * r.ip_kgm2 / r.it_kgm2);
         a[(nq + 2, nq)] += re(omega * r.ip_kgm2 / r.it_kgm2);
     }
-    a
+    (a, actuators)
 }
 
 /// `|S_j(jw)|^2` with the delay exact: `|det(jw I - A_j) / det(jw I - A)|^2`.
+///
+/// `A_j = A - b c^T` (rank one: the loop's [`Actuator`] term), so with `M = jw I - A` the
+/// matrix determinant lemma gives `det(M + b c^T) / det(M) = 1 + c^T M^-1 b`: one LU of `M`
+/// and one solve instead of two determinants. A singular `M` (`jw` an eigenvalue) gives
+/// infinity.
 pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize, w: f64) -> f64 {
-    let det = |open: Option<usize>| {
-        let mut m = -build(case, gains, omega, planes, open, Delay::Exact(w));
-        for i in 0..m.nrows() {
-            m[(i, i)] += Complex::new(0.0, w);
-        }
-        m.lu().determinant()
+    let (a, actuators) = assemble(case, gains, omega, planes, None, Delay::Exact(w));
+    let mut m = -a;
+    for i in 0..m.nrows() {
+        m[(i, i)] += Complex::new(0.0, w);
+    }
+    let act = &actuators[j];
+    let mut b = DVector::<Complex<f64>>::zeros(m.nrows());
+    for &(row, v) in &act.b {
+        b[row] += v;
+    }
+    let Some(x) = solve_sparse(m, b) else {
+        return f64::INFINITY;
     };
-    (det(Some(j)) / det(None)).norm_sqr()
+    let s = act
+        .c
+        .iter()
+        .fold(Complex::new(1.0, 0.0), |s, &(i, v)| s + v * x[i]);
+    s.norm_sqr()
+}
+
+/// `M x = b` by Gaussian elimination with partial pivoting (largest `|re| + |im|` in the
+/// column), `None` when `M` is singular. The extended model is mostly zeros, so a row
+/// operation skips the columns where the pivot row is zero (column-major: the inner loop runs
+/// down a column).
+fn solve_sparse(
+    mut m: DMatrix<Complex<f64>>,
+    mut b: DVector<Complex<f64>>,
+) -> Option<DVector<Complex<f64>>> {
+    let n = m.nrows();
+    let zero = Complex::new(0.0, 0.0);
+    let mag = |z: Complex<f64>| z.re.abs() + z.im.abs();
+    for k in 0..n {
+        let p = (k..n).max_by(|&x, &y| mag(m[(x, k)]).total_cmp(&mag(m[(y, k)])))?;
+        if mag(m[(p, k)]) == 0.0 {
+            return None;
+        }
+        if p != k {
+            m.swap_rows(p, k);
+            b.swap_rows(p, k);
+        }
+        let inv = Complex::new(1.0, 0.0) / m[(k, k)];
+        let (left, right) = m.as_mut_slice().split_at_mut((k + 1) * n);
+        // the multipliers, below the pivot of column k
+        let f = &mut left[k * n + k + 1..];
+        for x in f.iter_mut() {
+            *x *= inv;
+        }
+        for col in right.chunks_exact_mut(n) {
+            let mkc = col[k];
+            if mkc != zero {
+                for (x, &fi) in col[k + 1..].iter_mut().zip(f.iter()) {
+                    *x -= fi * mkc;
+                }
+            }
+        }
+        let bk = b[k];
+        if bk != zero {
+            for (x, &fi) in b.as_mut_slice()[k + 1..].iter_mut().zip(f.iter()) {
+                *x -= fi * bk;
+            }
+        }
+    }
+    for k in (0..n).rev() {
+        let mut v = b[k];
+        for c in k + 1..n {
+            v -= m[(k, c)] * b[c];
+        }
+        b[k] = v / m[(k, k)];
+    }
+    Some(b)
 }
 
 /// The largest `|S_j(jw)|` over `[w_lo, w_hi]` and where (rad/s), the delay exact: sampled on
@@ -272,6 +368,72 @@ mod tests {
             "|S|^2 pole/zero vs determinant ratio: worst relative difference {worst:.3e} (bar 1e-5)"
         );
         assert!(worst < 1e-5);
+    }
+
+    /// The matrix determinant lemma of [`s2_exact`]: `1 + c^T M^-1 b` equals the ratio of the
+    /// two determinants `det(jw I - A_j) / det(jw I - A)` (nalgebra LU), with the delay exact,
+    /// spinning (2 planes, 4 loops, gyroscopic coupling) and at standstill, within 1e-12
+    /// relative in |S|^2 (two factorisations of matrices whose entries span 1 to 1e8).
+    #[test]
+    fn lemma_equals_determinant_ratio_with_exact_delay() {
+        let c = realistic(5e-5);
+        let g = small_signal_gains(&c);
+        let omega = 2.0 * PI * 200.0;
+        let mut worst: f64 = 0.0;
+        for (om, planes) in [(0.0, 1), (omega, 2)] {
+            for j in 0..2 * planes {
+                for f in [1.0, 9.6, 70.0, 300.0, 2000.0, 1e4] {
+                    let w = 2.0 * PI * f;
+                    let det = |open: Option<usize>| {
+                        let mut m = -build(&c, &g, om, planes, open, Delay::Exact(w));
+                        for i in 0..m.nrows() {
+                            m[(i, i)] += Complex::new(0.0, w);
+                        }
+                        m.lu().determinant()
+                    };
+                    let reference = (det(Some(j)) / det(None)).norm_sqr();
+                    let lemma = s2_exact(&c, &g, om, planes, j, w);
+                    worst = worst.max((lemma - reference).abs() / reference);
+                }
+            }
+        }
+        println!(
+            "|S|^2 lemma vs determinant ratio: worst relative difference {worst:.3e} (bar 1e-12)"
+        );
+        assert!(worst < 1e-12);
+    }
+
+    /// [`solve_sparse`] against nalgebra's LU on complex matrices with the extended model's
+    /// kind of sparsity (80% zeros, a non-zero diagonal) and a dense one: residual
+    /// `|M x - b| / (|M| |x|)` below 1e-14 and the two solutions within 1e-12; a singular
+    /// matrix gives `None`.
+    #[test]
+    fn sparse_solve_matches_lu() {
+        let mut rng = crate::util::SplitMix64::new(7);
+        let (mut worst, mut apart): (f64, f64) = (0.0, 0.0);
+        for (n, density) in [(12, 0.2), (20, 0.2), (24, 1.0)] {
+            let mut m = DMatrix::<Complex<f64>>::zeros(n, n);
+            for i in 0..n {
+                for k in 0..n {
+                    if i == k || rng.next_f64() < density {
+                        let scale = 10f64.powf(4.0 * rng.next_f64() - 2.0);
+                        m[(i, k)] =
+                            Complex::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * scale;
+                    }
+                }
+            }
+            let b = DVector::from_fn(n, |i, _| Complex::new(i as f64, 1.0));
+            let x = solve_sparse(m.clone(), b.clone()).unwrap();
+            let y = m.clone().lu().solve(&b).unwrap();
+            worst = worst.max((&m * &x - &b).norm() / (m.norm() * x.norm()));
+            apart = apart.max((&x - &y).norm() / y.norm());
+        }
+        println!(
+            "sparse solve: worst scaled residual {worst:.3e} (bar 1e-14), worst distance from LU {apart:.3e} (bar 1e-12)"
+        );
+        assert!(worst < 1e-14 && apart < 1e-12);
+        let singular = DMatrix::<Complex<f64>>::from_element(3, 3, Complex::new(1.0, 0.0));
+        assert!(solve_sparse(singular, DVector::from_element(3, Complex::new(1.0, 0.0))).is_none());
     }
 
     /// With every lag off the extended builder gives the ideal model's A (and A_j) of
