@@ -23,7 +23,9 @@
 //! loops closed) is at every frequency the ratio of determinants of
 //! [`super::linear`] (`S_j = det(jw I - A_j) / det(jw I - A)`, the matrix determinant lemma,
 //! which holds at each fixed w also with the complex delay factor), so the delay is exact in
-//! the frequency response. Its peak over the band is searched on the frequencies of
+//! the frequency response. At a fixed w the chain states are scalar factors, so the ratio is
+//! evaluated on the rotor's 2- or 4-coordinate dynamic stiffness ([`s2_exact`]), not on the
+//! extended matrix. Its peak over the band is searched on the frequencies of
 //! [`super::linear::peak_of`] (a log grid plus the half-power widths of the Pade model's
 //! poles and zeros) and refined by golden section around the largest samples.
 
@@ -82,28 +84,6 @@ pub fn build(
     open: Option<usize>,
     delay: Delay,
 ) -> DMatrix<Complex<f64>> {
-    assemble(case, gains, omega, planes, open, delay).0
-}
-
-/// The actuator term of one loop in `A`: `A = A_j + b c^T`, with `b` the force's two rows
-/// (`lever k_i / m` in the q'' rows of its plane) and `c` the actuator current `i_act` as a
-/// combination of states.
-#[derive(Debug, Clone)]
-struct Actuator {
-    b: [(usize, Complex<f64>); 2],
-    c: Combo,
-}
-
-/// [`build`], and every loop's [`Actuator`] term (of the closed loops; the open loop's term is
-/// the one left out).
-fn assemble(
-    case: &Case,
-    gains: &Gains,
-    omega: f64,
-    planes: usize,
-    open: Option<usize>,
-    delay: Delay,
-) -> (DMatrix<Complex<f64>>, Vec<Actuator>) {
     let ch = &case.chain;
     let r = &case.rotor;
     let (k_i, k_x) = (gains.k_i, gains.k_x);
@@ -112,7 +92,6 @@ fn assemble(
     let nq = 2 * planes;
     let n = n_states(case, planes, delay);
     let mut a = DMatrix::<Complex<f64>>::zeros(n, n);
-    let mut actuators = Vec::with_capacity(2 * planes);
     // state layout: q, q', z, then per loop [s_m][v1, v2][i_d] from `base`
     let k = per_loop(case, delay);
     let base = |j: usize| 3 * nq + k * j;
@@ -174,105 +153,110 @@ fn assemble(
                 i_c
             };
             let closed = open != Some(j);
-            let mut b = [(0, re(0.0)); 2];
-            for (t, (row, lever)) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)]
-                .into_iter()
-                .enumerate()
-            {
+            for (row, lever) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)] {
                 let m = mass(row);
                 add_row(&mut a, nq + row, &s, re(lever * k_x / m));
-                b[t] = (nq + row, re(lever * k_i / m));
                 if closed {
-                    add_row(&mut a, nq + row, &i_act, b[t].1);
+                    add_row(&mut a, nq + row, &i_act, re(lever * k_i / m));
                 }
             }
-            actuators.push(Actuator { b, c: i_act });
         }
     }
     if planes == 2 {
         a[(nq, nq + 2)] -= re(omega * r.ip_kgm2 / r.it_kgm2);
         a[(nq + 2, nq)] += re(omega * r.ip_kgm2 / r.it_kgm2);
     }
-    (a, actuators)
+    a
+}
+
+/// `i_act = C(jw) s`: one loop's sensor, delay, PD law with its filter and amplifier at `jw`
+/// (the chain states of [`build`] at a fixed frequency, the delay exact).
+fn loop_gain(case: &Case, w: f64) -> Complex<f64> {
+    let ch = &case.chain;
+    let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
+    let re = |x: f64| Complex::new(x, 0.0);
+    let jw = Complex::new(0.0, w);
+    // PD law: i_c = -(P + D/tau) u + (D/tau) z, z = u / (1 + jw tau)
+    let mut c = re(-(p + dg / tau)) + re(dg / tau) / (re(1.0) + jw * tau);
+    if ch.sensor_w_rad_s > 0.0 {
+        c *= re(ch.sensor_w_rad_s) / (jw + ch.sensor_w_rad_s);
+    }
+    if ch.n_delay > 0 {
+        c *= Complex::new(0.0, -w * ch.n_delay as f64 * case.dt_s).exp();
+    }
+    if ch.amp_w_rad_s > 0.0 {
+        c *= re(ch.amp_w_rad_s) / (jw + ch.amp_w_rad_s);
+    }
+    c
 }
 
 /// `|S_j(jw)|^2` with the delay exact: `|det(jw I - A_j) / det(jw I - A)|^2`.
 ///
-/// `A_j = A - b c^T` (rank one: the loop's [`Actuator`] term), so with `M = jw I - A` the
-/// matrix determinant lemma gives `det(M + b c^T) / det(M) = 1 + c^T M^-1 b`: one LU of `M`
-/// and one solve instead of two determinants. A singular `M` (`jw` an eigenvalue) gives
-/// infinity.
+/// At a fixed `w` every chain state of [`build`] is its input times a scalar, so loop `l`'s
+/// actuator current is `C(jw) s_l` ([`loop_gain`]) and the chain block, the same in `A` and
+/// `A_j`, cancels from the ratio. What is left is the rotor's dynamic stiffness on the `nq`
+/// coordinates `q` (tilt and translation per plane):
+///
+/// ```text
+/// Z = (jw)^2 I - jw G - sum_l beta_l (k_x + k_i C) sigma_l^T,   Z_j = Z + beta_j k_i C sigma_j^T
+/// S_j = det(Z_j) / det(Z) = 1 + k_i C sigma_j^T Z^-1 beta_j        (matrix determinant lemma)
+/// ```
+///
+/// with `sigma_l` the sensor row (`s_l = sigma_l^T q`), `beta_l` the force's column (`lever /
+/// mass` in the rows of its plane) and `G` the gyroscopic coupling. A singular `Z` (`jw` an
+/// eigenvalue) gives infinity.
 pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize, w: f64) -> f64 {
-    let (a, actuators) = assemble(case, gains, omega, planes, None, Delay::Exact(w));
-    let mut m = -a;
-    for i in 0..m.nrows() {
-        m[(i, i)] += Complex::new(0.0, w);
+    let r = &case.rotor;
+    let re = |x: f64| Complex::new(x, 0.0);
+    let jw = Complex::new(0.0, w);
+    let nq = 2 * planes;
+    let c = loop_gain(case, w);
+    let mass = |row: usize| {
+        if row.is_multiple_of(2) {
+            r.it_kgm2
+        } else {
+            r.m_kg
+        }
+    };
+    let pos = [r.a_m, r.b_m];
+    // loop l = 2 pl + b: sigma (column, weight) pairs and beta (row, lever / mass) pairs
+    let sigma = |l: usize| [(2 * (l / 2) + 1, 1.0), (2 * (l / 2), pos[l % 2])];
+    let beta = |l: usize| {
+        let pl = l / 2;
+        [
+            (2 * pl, pos[l % 2] / mass(2 * pl)),
+            (2 * pl + 1, 1.0 / mass(2 * pl + 1)),
+        ]
+    };
+    let mut z = DMatrix::<Complex<f64>>::zeros(nq, nq);
+    for i in 0..nq {
+        z[(i, i)] = jw * jw;
     }
-    let act = &actuators[j];
-    let mut b = DVector::<Complex<f64>>::zeros(m.nrows());
-    for &(row, v) in &act.b {
-        b[row] += v;
+    if planes == 2 {
+        // G: eta'' -= Omega I_p psi' / I_t, psi'' += Omega I_p eta' / I_t
+        let g = omega * r.ip_kgm2 / r.it_kgm2;
+        z[(0, 2)] += jw * g;
+        z[(2, 0)] -= jw * g;
     }
-    let Some(x) = solve_sparse(m, b) else {
+    let kappa = re(gains.k_x) + c * gains.k_i;
+    for l in 0..nq {
+        for (row, b) in beta(l) {
+            for (col, s) in sigma(l) {
+                z[(row, col)] -= kappa * (b * s);
+            }
+        }
+    }
+    let mut rhs = DVector::<Complex<f64>>::zeros(nq);
+    for (row, b) in beta(j) {
+        rhs[row] = re(b);
+    }
+    let Some(x) = z.lu().solve(&rhs) else {
         return f64::INFINITY;
     };
-    let s = act
-        .c
+    let s = sigma(j)
         .iter()
-        .fold(Complex::new(1.0, 0.0), |s, &(i, v)| s + v * x[i]);
-    s.norm_sqr()
-}
-
-/// `M x = b` by Gaussian elimination with partial pivoting (largest `|re| + |im|` in the
-/// column), `None` when `M` is singular. The extended model is mostly zeros, so a row
-/// operation skips the columns where the pivot row is zero (column-major: the inner loop runs
-/// down a column).
-fn solve_sparse(
-    mut m: DMatrix<Complex<f64>>,
-    mut b: DVector<Complex<f64>>,
-) -> Option<DVector<Complex<f64>>> {
-    let n = m.nrows();
-    let zero = Complex::new(0.0, 0.0);
-    let mag = |z: Complex<f64>| z.re.abs() + z.im.abs();
-    for k in 0..n {
-        let p = (k..n).max_by(|&x, &y| mag(m[(x, k)]).total_cmp(&mag(m[(y, k)])))?;
-        if mag(m[(p, k)]) == 0.0 {
-            return None;
-        }
-        if p != k {
-            m.swap_rows(p, k);
-            b.swap_rows(p, k);
-        }
-        let inv = Complex::new(1.0, 0.0) / m[(k, k)];
-        let (left, right) = m.as_mut_slice().split_at_mut((k + 1) * n);
-        // the multipliers, below the pivot of column k
-        let f = &mut left[k * n + k + 1..];
-        for x in f.iter_mut() {
-            *x *= inv;
-        }
-        for col in right.chunks_exact_mut(n) {
-            let mkc = col[k];
-            if mkc != zero {
-                for (x, &fi) in col[k + 1..].iter_mut().zip(f.iter()) {
-                    *x -= fi * mkc;
-                }
-            }
-        }
-        let bk = b[k];
-        if bk != zero {
-            for (x, &fi) in b.as_mut_slice()[k + 1..].iter_mut().zip(f.iter()) {
-                *x -= fi * bk;
-            }
-        }
-    }
-    for k in (0..n).rev() {
-        let mut v = b[k];
-        for c in k + 1..n {
-            v -= m[(k, c)] * b[c];
-        }
-        b[k] = v / m[(k, k)];
-    }
-    Some(b)
+        .fold(Complex::new(0.0, 0.0), |acc, &(col, v)| acc + x[col] * v);
+    (re(1.0) + c * gains.k_i * s).norm_sqr()
 }
 
 /// The largest `|S_j(jw)|` over `[w_lo, w_hi]` and where (rad/s), the delay exact: sampled on
@@ -370,70 +354,46 @@ mod tests {
         assert!(worst < 1e-5);
     }
 
-    /// The matrix determinant lemma of [`s2_exact`]: `1 + c^T M^-1 b` equals the ratio of the
-    /// two determinants `det(jw I - A_j) / det(jw I - A)` (nalgebra LU), with the delay exact,
+    /// The reduced form of [`s2_exact`] (dynamic stiffness and the determinant lemma) equals
+    /// the ratio of the state-space determinants `det(jw I - A_j) / det(jw I - A)` of
+    /// [`build`] (nalgebra LU), with the delay exact and each lag on or off,
     /// spinning (2 planes, 4 loops, gyroscopic coupling) and at standstill, within 1e-12
     /// relative in |S|^2 (two factorisations of matrices whose entries span 1 to 1e8).
     #[test]
-    fn lemma_equals_determinant_ratio_with_exact_delay() {
-        let c = realistic(5e-5);
-        let g = small_signal_gains(&c);
+    fn reduced_form_equals_state_space_determinant_ratio() {
         let omega = 2.0 * PI * 200.0;
         let mut worst: f64 = 0.0;
-        for (om, planes) in [(0.0, 1), (omega, 2)] {
-            for j in 0..2 * planes {
-                for f in [1.0, 9.6, 70.0, 300.0, 2000.0, 1e4] {
-                    let w = 2.0 * PI * f;
-                    let det = |open: Option<usize>| {
-                        let mut m = -build(&c, &g, om, planes, open, Delay::Exact(w));
-                        for i in 0..m.nrows() {
-                            m[(i, i)] += Complex::new(0.0, w);
-                        }
-                        m.lu().determinant()
-                    };
-                    let reference = (det(Some(j)) / det(None)).norm_sqr();
-                    let lemma = s2_exact(&c, &g, om, planes, j, w);
-                    worst = worst.max((lemma - reference).abs() / reference);
-                }
-            }
-        }
-        println!(
-            "|S|^2 lemma vs determinant ratio: worst relative difference {worst:.3e} (bar 1e-12)"
-        );
-        assert!(worst < 1e-12);
-    }
-
-    /// [`solve_sparse`] against nalgebra's LU on complex matrices with the extended model's
-    /// kind of sparsity (80% zeros, a non-zero diagonal) and a dense one: residual
-    /// `|M x - b| / (|M| |x|)` below 1e-14 and the two solutions within 1e-12; a singular
-    /// matrix gives `None`.
-    #[test]
-    fn sparse_solve_matches_lu() {
-        let mut rng = crate::util::SplitMix64::new(7);
-        let (mut worst, mut apart): (f64, f64) = (0.0, 0.0);
-        for (n, density) in [(12, 0.2), (20, 0.2), (24, 1.0)] {
-            let mut m = DMatrix::<Complex<f64>>::zeros(n, n);
-            for i in 0..n {
-                for k in 0..n {
-                    if i == k || rng.next_f64() < density {
-                        let scale = 10f64.powf(4.0 * rng.next_f64() - 2.0);
-                        m[(i, k)] =
-                            Complex::new(rng.next_f64() - 0.5, rng.next_f64() - 0.5) * scale;
+        // the realistic chain, the delay alone, delay and sensor, delay and amplifier
+        for (sensor, amp) in [(1e4, 1.5e3), (0.0, 0.0), (1e4, 0.0), (0.0, 1.5e3)] {
+            let mut p = CaseParams::new(Scenario::Step);
+            p.material = MaterialKind::Linear;
+            p.sensor_cutoff_hz = sensor;
+            p.delay_s = 5e-5;
+            p.amp_bandwidth_hz = amp;
+            let c = p.resolve().unwrap();
+            let g = small_signal_gains(&c);
+            for (om, planes) in [(0.0, 1), (omega, 2)] {
+                for j in 0..2 * planes {
+                    for f in [1.0, 9.6, 70.0, 300.0, 2000.0, 1e4] {
+                        let w = 2.0 * PI * f;
+                        let det = |open: Option<usize>| {
+                            let mut m = -build(&c, &g, om, planes, open, Delay::Exact(w));
+                            for i in 0..m.nrows() {
+                                m[(i, i)] += Complex::new(0.0, w);
+                            }
+                            m.lu().determinant()
+                        };
+                        let reference = (det(Some(j)) / det(None)).norm_sqr();
+                        let lemma = s2_exact(&c, &g, om, planes, j, w);
+                        worst = worst.max((lemma - reference).abs() / reference);
                     }
                 }
             }
-            let b = DVector::from_fn(n, |i, _| Complex::new(i as f64, 1.0));
-            let x = solve_sparse(m.clone(), b.clone()).unwrap();
-            let y = m.clone().lu().solve(&b).unwrap();
-            worst = worst.max((&m * &x - &b).norm() / (m.norm() * x.norm()));
-            apart = apart.max((&x - &y).norm() / y.norm());
         }
         println!(
-            "sparse solve: worst scaled residual {worst:.3e} (bar 1e-14), worst distance from LU {apart:.3e} (bar 1e-12)"
+            "|S|^2 reduced form vs state-space determinant ratio: worst relative difference {worst:.3e} (bar 1e-12)"
         );
-        assert!(worst < 1e-14 && apart < 1e-12);
-        let singular = DMatrix::<Complex<f64>>::from_element(3, 3, Complex::new(1.0, 0.0));
-        assert!(solve_sparse(singular, DVector::from_element(3, Complex::new(1.0, 0.0))).is_none());
+        assert!(worst < 1e-12);
     }
 
     /// With every lag off the extended builder gives the ideal model's A (and A_j) of
