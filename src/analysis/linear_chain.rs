@@ -23,13 +23,15 @@
 //! loops closed) is at every frequency the ratio of determinants of
 //! [`super::linear`] (`S_j = det(jw I - A_j) / det(jw I - A)`, the matrix determinant lemma,
 //! which holds at each fixed w also with the complex delay factor), so the delay is exact in
-//! the frequency response. Its peak over the band is searched on the frequencies of
+//! the frequency response. At a fixed w the chain states are scalar factors, so the ratio is
+//! evaluated on the rotor's 2- or 4-coordinate dynamic stiffness ([`s2_exact`]), not on the
+//! extended matrix. Its peak over the band is searched on the frequencies of
 //! [`super::linear::peak_of`] (a log grid plus the half-power widths of the Pade model's
 //! poles and zeros) and refined by golden section around the largest samples.
 
 use super::linear::Gains;
 use crate::case::Case;
-use nalgebra::{Complex, DMatrix};
+use nalgebra::{Complex, DMatrix, DVector};
 
 /// How the delay enters a model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,16 +169,94 @@ pub fn build(
     a
 }
 
+/// `i_act = C(jw) s`: one loop's sensor, delay, PD law with its filter and amplifier at `jw`
+/// (the chain states of [`build`] at a fixed frequency, the delay exact).
+fn loop_gain(case: &Case, w: f64) -> Complex<f64> {
+    let ch = &case.chain;
+    let (p, dg, tau) = (case.ctrl.p_a_per_m, case.ctrl.d_as_per_m, case.ctrl.tau_d_s);
+    let re = |x: f64| Complex::new(x, 0.0);
+    let jw = Complex::new(0.0, w);
+    // PD law: i_c = -(P + D/tau) u + (D/tau) z, z = u / (1 + jw tau)
+    let mut c = re(-(p + dg / tau)) + re(dg / tau) / (re(1.0) + jw * tau);
+    if ch.sensor_w_rad_s > 0.0 {
+        c *= re(ch.sensor_w_rad_s) / (jw + ch.sensor_w_rad_s);
+    }
+    if ch.n_delay > 0 {
+        c *= Complex::new(0.0, -w * ch.n_delay as f64 * case.dt_s).exp();
+    }
+    if ch.amp_w_rad_s > 0.0 {
+        c *= re(ch.amp_w_rad_s) / (jw + ch.amp_w_rad_s);
+    }
+    c
+}
+
 /// `|S_j(jw)|^2` with the delay exact: `|det(jw I - A_j) / det(jw I - A)|^2`.
+///
+/// At a fixed `w` every chain state of [`build`] is its input times a scalar, so loop `l`'s
+/// actuator current is `C(jw) s_l` ([`loop_gain`]) and the chain block, the same in `A` and
+/// `A_j`, cancels from the ratio. What is left is the rotor's dynamic stiffness on the `nq`
+/// coordinates `q` (tilt and translation per plane):
+///
+/// ```text
+/// Z = (jw)^2 I - jw G - sum_l beta_l (k_x + k_i C) sigma_l^T,   Z_j = Z + beta_j k_i C sigma_j^T
+/// S_j = det(Z_j) / det(Z) = 1 + k_i C sigma_j^T Z^-1 beta_j        (matrix determinant lemma)
+/// ```
+///
+/// with `sigma_l` the sensor row (`s_l = sigma_l^T q`), `beta_l` the force's column (`lever /
+/// mass` in the rows of its plane) and `G` the gyroscopic coupling. A singular `Z` (`jw` an
+/// eigenvalue) gives infinity.
 pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize, w: f64) -> f64 {
-    let det = |open: Option<usize>| {
-        let mut m = -build(case, gains, omega, planes, open, Delay::Exact(w));
-        for i in 0..m.nrows() {
-            m[(i, i)] += Complex::new(0.0, w);
+    let r = &case.rotor;
+    let re = |x: f64| Complex::new(x, 0.0);
+    let jw = Complex::new(0.0, w);
+    let nq = 2 * planes;
+    let c = loop_gain(case, w);
+    let mass = |row: usize| {
+        if row.is_multiple_of(2) {
+            r.it_kgm2
+        } else {
+            r.m_kg
         }
-        m.lu().determinant()
     };
-    (det(Some(j)) / det(None)).norm_sqr()
+    let pos = [r.a_m, r.b_m];
+    // loop l = 2 pl + b: sigma (column, weight) pairs and beta (row, lever / mass) pairs
+    let sigma = |l: usize| [(2 * (l / 2) + 1, 1.0), (2 * (l / 2), pos[l % 2])];
+    let beta = |l: usize| {
+        let pl = l / 2;
+        [
+            (2 * pl, pos[l % 2] / mass(2 * pl)),
+            (2 * pl + 1, 1.0 / mass(2 * pl + 1)),
+        ]
+    };
+    let mut z = DMatrix::<Complex<f64>>::zeros(nq, nq);
+    for i in 0..nq {
+        z[(i, i)] = jw * jw;
+    }
+    if planes == 2 {
+        // G: eta'' -= Omega I_p psi' / I_t, psi'' += Omega I_p eta' / I_t
+        let g = omega * r.ip_kgm2 / r.it_kgm2;
+        z[(0, 2)] += jw * g;
+        z[(2, 0)] -= jw * g;
+    }
+    let kappa = re(gains.k_x) + c * gains.k_i;
+    for l in 0..nq {
+        for (row, b) in beta(l) {
+            for (col, s) in sigma(l) {
+                z[(row, col)] -= kappa * (b * s);
+            }
+        }
+    }
+    let mut rhs = DVector::<Complex<f64>>::zeros(nq);
+    for (row, b) in beta(j) {
+        rhs[row] = re(b);
+    }
+    let Some(x) = z.lu().solve(&rhs) else {
+        return f64::INFINITY;
+    };
+    let s = sigma(j)
+        .iter()
+        .fold(Complex::new(0.0, 0.0), |acc, &(col, v)| acc + x[col] * v);
+    (re(1.0) + c * gains.k_i * s).norm_sqr()
 }
 
 /// The largest `|S_j(jw)|` over `[w_lo, w_hi]` and where (rad/s), the delay exact: sampled on
@@ -272,6 +352,48 @@ mod tests {
             "|S|^2 pole/zero vs determinant ratio: worst relative difference {worst:.3e} (bar 1e-5)"
         );
         assert!(worst < 1e-5);
+    }
+
+    /// The reduced form of [`s2_exact`] (dynamic stiffness and the determinant lemma) equals
+    /// the ratio of the state-space determinants `det(jw I - A_j) / det(jw I - A)` of
+    /// [`build`] (nalgebra LU), with the delay exact and each lag on or off,
+    /// spinning (2 planes, 4 loops, gyroscopic coupling) and at standstill, within 1e-12
+    /// relative in |S|^2 (two factorisations of matrices whose entries span 1 to 1e8).
+    #[test]
+    fn reduced_form_equals_state_space_determinant_ratio() {
+        let omega = 2.0 * PI * 200.0;
+        let mut worst: f64 = 0.0;
+        // the realistic chain, the delay alone, delay and sensor, delay and amplifier
+        for (sensor, amp) in [(1e4, 1.5e3), (0.0, 0.0), (1e4, 0.0), (0.0, 1.5e3)] {
+            let mut p = CaseParams::new(Scenario::Step);
+            p.material = MaterialKind::Linear;
+            p.sensor_cutoff_hz = sensor;
+            p.delay_s = 5e-5;
+            p.amp_bandwidth_hz = amp;
+            let c = p.resolve().unwrap();
+            let g = small_signal_gains(&c);
+            for (om, planes) in [(0.0, 1), (omega, 2)] {
+                for j in 0..2 * planes {
+                    for f in [1.0, 9.6, 70.0, 300.0, 2000.0, 1e4] {
+                        let w = 2.0 * PI * f;
+                        let det = |open: Option<usize>| {
+                            let mut m = -build(&c, &g, om, planes, open, Delay::Exact(w));
+                            for i in 0..m.nrows() {
+                                m[(i, i)] += Complex::new(0.0, w);
+                            }
+                            m.lu().determinant()
+                        };
+                        let reference = (det(Some(j)) / det(None)).norm_sqr();
+                        let lemma = s2_exact(&c, &g, om, planes, j, w);
+                        worst = worst.max((lemma - reference).abs() / reference);
+                    }
+                }
+            }
+        }
+        println!(
+            "|S|^2 reduced form vs state-space determinant ratio: worst relative difference {worst:.3e} (bar 1e-12)"
+        );
+        assert!(worst < 1e-12);
     }
 
     /// With every lag off the extended builder gives the ideal model's A (and A_j) of
