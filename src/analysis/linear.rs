@@ -418,13 +418,7 @@ impl<'a> Model<'a> {
         let mut a = DMatrix::<f64>::zeros(n, n);
         // q indices: plane 0: eta = 0, x = 1; plane 1: psi = 2, y = 3. loops: plane 0: x_A = 0,
         // x_B = 1; plane 1: y_A = 2, y_B = 3 (the order of MODEL.md §3).
-        let mass = |k: usize| {
-            if k.is_multiple_of(2) {
-                r.it_kgm2
-            } else {
-                r.m_kg
-            }
-        };
+        let mass = |k: usize| r.coordinate_mass(k);
         // B_T^T: sensor l of plane pl = q[2pl+1] + pos_l * q[2pl]
         let pos = [r.a_m, r.b_m];
         for k in 0..nq {

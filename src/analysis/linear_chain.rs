@@ -99,13 +99,7 @@ pub fn build(
     let pade = ch.n_delay > 0 && delay == Delay::Pade;
     let amp = ch.amp_w_rad_s > 0.0;
     let t_d = ch.n_delay as f64 * case.dt_s;
-    let mass = |row: usize| {
-        if row.is_multiple_of(2) {
-            r.it_kgm2
-        } else {
-            r.m_kg
-        }
-    };
+    let mass = |k: usize| r.coordinate_mass(k);
     let pos = [r.a_m, r.b_m];
     for i in 0..nq {
         a[(i, nq + i)] = re(1.0);
@@ -211,13 +205,7 @@ pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize,
     let jw = Complex::new(0.0, w);
     let nq = 2 * planes;
     let c = loop_gain(case, w);
-    let mass = |row: usize| {
-        if row.is_multiple_of(2) {
-            r.it_kgm2
-        } else {
-            r.m_kg
-        }
-    };
+    let mass = |k: usize| r.coordinate_mass(k);
     let pos = [r.a_m, r.b_m];
     // loop l = 2 pl + b: sigma (column, weight) pairs and beta (row, lever / mass) pairs
     let sigma = |l: usize| [(2 * (l / 2) + 1, 1.0), (2 * (l / 2), pos[l % 2])];

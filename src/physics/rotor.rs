@@ -61,6 +61,17 @@ impl Rotor {
         }
     }
 
+    /// The diagonal of the mass matrix `M` for coordinate `k` of `q = [eta, x, psi, y]`: `I_t`
+    /// for a tilt (even `k`), `m` for a translation (odd `k`).
+    #[inline]
+    pub fn coordinate_mass(&self, k: usize) -> f64 {
+        if k.is_multiple_of(2) {
+            self.it_kgm2
+        } else {
+            self.m_kg
+        }
+    }
+
     /// Sensor displacements `s = B_T^T q` = `[x_A, x_B, y_A, y_B]` (m).
     #[inline]
     pub fn sensors(&self, q: &[f64; 4]) -> [f64; 4] {
