@@ -661,6 +661,52 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
 /// but its timing). A shard killed part-way resumes to the same folder; a resume as another
 /// shard, mismatched shards, and `--shard` with more shards than lines (or than the slices of
 /// a map) or with a `budget` are refused with exit 2.
+/// Asserts that a run succeeded, showing its stderr if not.
+fn ok(o: Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// Copies shard folder `from` of sweep file `file` to `dir/cut` with `cases.csv` cut to `rows`
+/// rows and `cases.sum` to `sums` checksums (a kill part-way, no summary); resuming it as shard
+/// `other` is refused (exit 2), as shard `own` it finishes byte-identical to `from`.
+fn cut_shard_and_resume(
+    dir: &Path,
+    file: &str,
+    from: &str,
+    rows: (usize, usize),
+    shards: (&str, &str),
+) {
+    let ((n_rows, n_sums), (own, other)) = (rows, shards);
+    let cut = dir.join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    for f in ["sweep.toml", "state.json", "cases.csv", "cases.sum"] {
+        std::fs::copy(dir.join(from).join(f), cut.join(f)).unwrap();
+    }
+    for (f, keep) in [("cases.csv", n_rows + 1), ("cases.sum", n_sums)] {
+        let t = std::fs::read_to_string(cut.join(f)).unwrap();
+        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
+        std::fs::write(cut.join(f), kept).unwrap();
+    }
+    let o = rotorsweep(
+        &["sweep", file, "--out", "cut", "--resume", "--shard", other],
+        dir,
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "resume of shard {own} as {other}: exit {:?}: {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains(&format!("shard {own}")) && err.contains("same --shard"));
+    ok(rotorsweep(
+        &["sweep", file, "--out", "cut", "--resume", "--shard", own],
+        dir,
+    ));
+    println!("shard {own} cut at row {n_rows} and resumed:");
+    same_folder(&cut, &dir.join(from));
+}
+
 #[test]
 fn sharded_bisection_merges_byte_identical() {
     let dir = tmp("shard");
@@ -670,7 +716,6 @@ fn sharded_bisection_merges_byte_identical() {
         "{JA}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 1e-3\non = [\"outcome\", {{ metric = \"max_current_a\", threshold = 8.0 }}]\n"
     );
     std::fs::write(dir.join("s.toml"), &text).unwrap();
-    let ok = |o: Output| assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     ok(rotorsweep(&["sweep", "s.toml", "--out", "full"], &dir));
     let full_rows = std::fs::read_to_string(dir.join("full/cases.csv")).unwrap();
     for n in [2, 3] {
@@ -704,38 +749,7 @@ fn sharded_bisection_merges_byte_identical() {
         same_folder(&dir.join(&merged), &dir.join("full"));
     }
     // a shard killed part-way (rows cut to 7, no summary) resumes to the same folder
-    let cut = dir.join("cut");
-    std::fs::create_dir(&cut).unwrap();
-    for f in ["sweep.toml", "state.json", "cases.csv", "cases.sum"] {
-        std::fs::copy(dir.join("sh1_3").join(f), cut.join(f)).unwrap();
-    }
-    for (f, keep) in [("cases.csv", 8), ("cases.sum", 7)] {
-        let t = std::fs::read_to_string(cut.join(f)).unwrap();
-        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
-        std::fs::write(cut.join(f), kept).unwrap();
-    }
-    let o = rotorsweep(
-        &[
-            "sweep", "s.toml", "--out", "cut", "--resume", "--shard", "2/3",
-        ],
-        &dir,
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!(
-        "resume as another shard: exit {:?}: {}",
-        o.status.code(),
-        err.trim()
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("shard 1/3") && err.contains("same --shard"));
-    ok(rotorsweep(
-        &[
-            "sweep", "s.toml", "--out", "cut", "--resume", "--shard", "1/3",
-        ],
-        &dir,
-    ));
-    println!("shard 1/3 cut and resumed:");
-    same_folder(&cut, &dir.join("sh1_3"));
+    cut_shard_and_resume(&dir, "s.toml", "sh1_3", (7, 7), ("1/3", "2/3"));
     // refused merges: exit 2, a message naming why, no --out
     let other = text.replace("rel_tol = 1e-3", "rel_tol = 2e-3");
     std::fs::write(dir.join("o.toml"), &other).unwrap();
@@ -802,7 +816,6 @@ fn sharded_map_refinement_merges_byte_identical() {
         [[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 20.0, stop = 200.0, steps = 5 }\n\
         [refine]\nlevels = 3\non = [\"outcome\", { metric = \"max_current_a\", threshold = 8.0 }]\n";
     std::fs::write(dir.join("m.toml"), text).unwrap();
-    let ok = |o: Output| assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     ok(rotorsweep(&["sweep", "m.toml", "--out", "full"], &dir));
     let rows = |d: &str, f: &str| {
         std::fs::read_to_string(dir.join(d).join(f))
@@ -880,38 +893,7 @@ fn sharded_map_refinement_merges_byte_identical() {
     assert!(err.contains("shard 0/3") && err.contains("merge"));
     // shard 1/2 (slices 1 and 2) cut part-way (100 rows, 99 checksums, no summary) resumes
     // to the same folder; resuming it as shard 0/2 is refused
-    let cut = dir.join("cut");
-    std::fs::create_dir(&cut).unwrap();
-    for f in ["sweep.toml", "state.json", "cases.csv", "cases.sum"] {
-        std::fs::copy(dir.join("sh1_2").join(f), cut.join(f)).unwrap();
-    }
-    for (f, keep) in [("cases.csv", 101), ("cases.sum", 99)] {
-        let t = std::fs::read_to_string(cut.join(f)).unwrap();
-        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
-        std::fs::write(cut.join(f), kept).unwrap();
-    }
-    let o = rotorsweep(
-        &[
-            "sweep", "m.toml", "--out", "cut", "--resume", "--shard", "0/2",
-        ],
-        &dir,
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!(
-        "resume as another shard: exit {:?}: {}",
-        o.status.code(),
-        err.trim()
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("shard 1/2") && err.contains("same --shard"));
-    ok(rotorsweep(
-        &[
-            "sweep", "m.toml", "--out", "cut", "--resume", "--shard", "1/2",
-        ],
-        &dir,
-    ));
-    println!("shard 1/2 cut at row 100 and resumed:");
-    same_folder(&cut, &dir.join("sh1_2"));
+    cut_shard_and_resume(&dir, "m.toml", "sh1_2", (100, 99), ("1/2", "0/2"));
     // a shard missing from the merge is refused, nothing written
     let o = plot(&["merge", "sh0_3", "sh1_3", "--out", "bad"], &dir);
     let err = String::from_utf8_lossy(&o.stderr);
