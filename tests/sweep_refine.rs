@@ -666,6 +666,18 @@ fn ok(o: Output) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 }
 
+/// Asserts that run `what` was refused: exit 2, a message with every string of `want`, and
+/// nothing at `never`.
+fn refused(o: Output, what: &str, want: &[&str], never: &Path) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
+    assert_eq!(o.status.code(), Some(2));
+    for w in want {
+        assert!(err.contains(w), "message lacks {w:?}");
+    }
+    assert!(!never.exists(), "{} was written", never.display());
+}
+
 /// Copies shard folder `from` of sweep file `file` to `dir/cut` with `cases.csv` cut to `rows`
 /// rows and `cases.sum` to `sums` checksums (a kill part-way, no summary); resuming it as shard
 /// `other` is refused (exit 2), as shard `own` it finishes byte-identical to `from`.
@@ -768,11 +780,7 @@ fn sharded_bisection_merges_byte_identical() {
         args.extend(dirs);
         args.extend(["--out", "bad"]);
         let o = plot(&args, &dir);
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("merge {dirs:?}: exit {:?}: {}", o.status.code(), err.trim());
-        assert_eq!(o.status.code(), Some(2));
-        assert!(err.contains(want), "message lacks {want:?}");
-        assert!(!dir.join("bad").exists());
+        refused(o, &format!("merge {dirs:?}"), &[want], &dir.join("bad"));
     }
     // more shards than slices of a one-slice map, more shards than lines and a budget are
     // refused with --shard
@@ -784,15 +792,12 @@ fn sharded_bisection_merges_byte_identical() {
         ("b.toml", "0/2", "budget = 100"),
     ] {
         let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!(
-            "{file} --shard {shard}: exit {:?}: {}",
-            o.status.code(),
-            err.trim()
+        refused(
+            o,
+            &format!("{file} --shard {shard}"),
+            &[want],
+            &dir.join("x"),
         );
-        assert_eq!(o.status.code(), Some(2));
-        assert!(err.contains(want), "message lacks {want:?}");
-        assert!(!dir.join("x").exists());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -896,15 +901,8 @@ fn sharded_map_refinement_merges_byte_identical() {
     cut_shard_and_resume(&dir, "m.toml", "sh1_2", (100, 99), ("1/2", "0/2"));
     // a shard missing from the merge is refused, nothing written
     let o = plot(&["merge", "sh0_3", "sh1_3", "--out", "bad"], &dir);
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!(
-        "merge of 2 of 3 shards: exit {:?}: {}",
-        o.status.code(),
-        err.trim()
-    );
-    assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("missing") && err.contains("3 slices"));
-    assert!(!dir.join("bad").exists());
+    let bad = dir.join("bad");
+    refused(o, "merge of 2 of 3 shards", &["missing", "3 slices"], &bad);
     // more shards than slices, and a budget, are refused before anything is written
     std::fs::write(dir.join("b.toml"), format!("{text}budget = 1000\n")).unwrap();
     for (file, shard, want) in [
@@ -913,18 +911,12 @@ fn sharded_map_refinement_merges_byte_identical() {
         ("b.toml", "0/2", "budget = 1000"),
     ] {
         let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!(
-            "{file} --shard {shard}: exit {:?}: {}",
-            o.status.code(),
-            err.trim()
+        refused(
+            o,
+            &format!("{file} --shard {shard}"),
+            &[want, "--shard"],
+            &dir.join("x"),
         );
-        assert_eq!(o.status.code(), Some(2));
-        assert!(
-            err.contains(want) && err.contains("--shard"),
-            "message lacks {want:?}"
-        );
-        assert!(!dir.join("x").exists());
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
