@@ -949,7 +949,10 @@ struct RunCtx<'a> {
 /// locked is refused before touching it (not even a lock file is left in it); one with a lock
 /// file is judged under its lock, so that a second writer hears that the folder is in use. A
 /// folder that is not empty is refused unless `resume` and it holds a sweep's `state.json`.
-fn lock_folder(out: &Path, resume: bool) -> Result<(crate::output::DirLock, bool), Error> {
+pub(crate) fn lock_folder(
+    out: &Path,
+    resume: bool,
+) -> Result<(crate::output::DirLock, bool), Error> {
     let state_path = out.join("state.json");
     let not_sweep = || {
         Error::Input(format!(

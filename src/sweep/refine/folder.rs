@@ -14,8 +14,8 @@
 
 use crate::backend::BackendInfo;
 use crate::error::Error;
-use crate::output::{DirLock, LOCK_FILE, write_atomic};
-use crate::sweep::engine::{Fnv, RunPath, State, read_state};
+use crate::output::{DirLock, write_atomic};
+use crate::sweep::engine::{Fnv, RunPath, State, lock_folder, read_state};
 use std::path::Path;
 
 /// The state of a refined run of `sweep_text` with `header`, at most `n_cases` cases, on `info`.
@@ -34,29 +34,11 @@ pub fn state(header: &str, sweep_text: &str, n_cases: u64, info: &BackendInfo) -
     }
 }
 
-/// Whether `dir` is missing or holds nothing but a lock file and temporary files.
-fn is_empty(dir: &Path) -> Result<bool, Error> {
-    match std::fs::read_dir(dir) {
-        Ok(it) => {
-            for e in it {
-                let e = e.map_err(|e| Error::io(dir, e))?;
-                let name = e.file_name().to_string_lossy().into_owned();
-                let temp = name.starts_with('.') && name.contains(".tmp-");
-                if name != LOCK_FILE && !temp {
-                    return Ok(false);
-                }
-            }
-            Ok(true)
-        }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(true),
-        Err(e) => Err(Error::io(dir, e)),
-    }
-}
-
-/// Prepares `out` for a run in `state`: refuses a folder that is neither empty nor (with
-/// `resume`) a refined run of the same sweep on the same path, runs `validate` (before
-/// anything is written), takes the lock, and writes `state.json` then `sweep.toml` for a
-/// fresh run. Returns the lock (hold it to the end) and whether the run is resumed.
+/// Prepares `out` for a run in `state`: runs `validate` (before anything is written), locks
+/// the folder as the engine does ([`lock_folder`]: a folder that is neither empty nor, with
+/// `resume`, a sweep's is refused, judged under the lock when it has one), refuses a resume
+/// of another sweep, shard or path, and writes `state.json` then `sweep.toml` for a fresh
+/// run. Returns the lock (hold it to the end) and whether the run is resumed.
 pub fn prepare(
     out: &Path,
     sweep_text: &str,
@@ -64,22 +46,9 @@ pub fn prepare(
     resume: bool,
     validate: &dyn Fn() -> Result<(), Error>,
 ) -> Result<(DirLock, bool), Error> {
-    let has_state = out.join("state.json").exists();
-    if !has_state && !is_empty(out)? {
-        return Err(Error::Input(format!(
-            "{}: output folder exists and is not empty; choose another --out (or delete it)",
-            out.display()
-        )));
-    }
-    if has_state && !resume {
-        return Err(Error::Input(format!(
-            "{}: output folder holds a run; pass --resume to finish it, or choose another --out (or delete it)",
-            out.display()
-        )));
-    }
     validate()?;
-    let lock = DirLock::acquire(out)?;
-    if !has_state {
+    let (lock, fresh) = lock_folder(out, resume)?;
+    if fresh {
         let json = serde_json::to_string_pretty(st).expect("state serialises") + "\n";
         write_atomic(out.join("state.json"), json.as_bytes())?;
         write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
