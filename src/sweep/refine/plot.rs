@@ -5,8 +5,7 @@
 
 use super::{Done, Table};
 use crate::error::Error;
-use crate::metrics::Outcome;
-use crate::sweep::cases::Table as Csv;
+use crate::sweep::cases::{CasesReader, Table as Csv};
 use crate::sweep::file;
 use std::path::{Path, PathBuf};
 
@@ -134,36 +133,25 @@ pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBu
     Ok(stems)
 }
 
-/// The rows of a refined `cases.csv`, by case id (= row order).
+/// The rows of a refined `cases.csv`, by case id (= row order), read with the one
+/// `cases.csv` reader ([`CasesReader`]: field counts and case ids checked).
 fn read_cases(path: &Path) -> Result<Vec<Done>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut lines = text.lines();
-    let head = lines.next().unwrap_or_default();
-    if head != super::header().join(",") {
+    let mut rd = CasesReader::open(path)?;
+    if rd.header()?.line() != super::header().join(",") {
         return Err(Error::Input(format!(
             "{}: its header is not a refined map's cases.csv (written by another rotorsweep version?)",
             path.display()
         )));
     }
-    let oc = super::header()
-        .iter()
-        .position(|h| *h == "outcome")
-        .expect("outcome column");
-    lines
-        .enumerate()
-        .map(|(k, l)| {
-            let fields: Vec<String> = l.split(',').map(String::from).collect();
-            let outcome = fields
-                .get(oc)
-                .and_then(|o| Outcome::parse(o))
-                .ok_or_else(|| {
-                    Error::Input(format!("{}: row {}: no outcome", path.display(), k + 1))
-                })?;
-            Ok(Done {
-                case_id: k as u64,
-                outcome,
-                fields,
-            })
-        })
-        .collect()
+    let oc = rd.header()?.col("outcome")?;
+    let mut done = Vec::new();
+    rd.for_each_case(0, |h, case_id, row| {
+        done.push(Done {
+            case_id,
+            outcome: row.outcome(h, oc)?,
+            fields: row.fields().map(String::from).collect(),
+        });
+        Ok(())
+    })?;
+    Ok(done)
 }
