@@ -211,6 +211,7 @@ impl CaseParams {
         params::check_all(self)?;
         let (i0, i_sat, g0, dt) = (self.i0_a, self.i_sat_a, self.g0_m, self.dt_s);
         self.check_currents()?;
+        self.check_filter_step()?;
         let clearance = self.clearance()?;
         let t_end = self.t_end_s.unwrap_or(match self.scenario {
             Scenario::Step => 0.4,
@@ -398,6 +399,44 @@ impl CaseParams {
         ))
     }
 
+    /// `dt_s <= RK4_FILTER_LIMIT tau_d_s` (2.785): beyond it the RK4 step of the derivative
+    /// filter `z' = (s - z) / tau_d` (MODEL.md §3, §7) is unstable, and a run ends in a
+    /// touchdown or a non-finite state of the integrator, not of the bearing, while the linear
+    /// analysis calls the same case stable. The error names the one of the two that is not at
+    /// its default (`tau_d_s` when both are set): `--dt 0.01` blames `dt_s`, `--tau-d 2e-6`
+    /// blames `tau_d_s`; both messages give the other's value and the bound.
+    fn check_filter_step(&self) -> Result<(), Error> {
+        let (dt, tau, short) = (self.dt_s, self.tau_d_s, params::short);
+        if dt <= RK4_FILTER_LIMIT * tau {
+            return Ok(());
+        }
+        let why = format!(
+            "the derivative filter's RK4 step is stable only for dt_s / tau_d_s <= {RK4_FILTER_LIMIT}, here {}; beyond, a run ends in a touchdown or divergence of the integrator, not of the bearing",
+            short(bound_5(dt / tau, false))
+        );
+        let default_tau = PdController::default().tau_d_s;
+        if tau == default_tau && dt != CaseParams::new(self.scenario).dt_s {
+            return Err(Error::param(
+                "dt_s",
+                short(dt),
+                format!(
+                    "<= {RK4_FILTER_LIMIT} tau_d_s = {} s with tau_d_s = {} s ({why}): lower dt_s, or raise tau_d_s",
+                    short(bound_5(RK4_FILTER_LIMIT * tau, false)),
+                    short(tau)
+                ),
+            ));
+        }
+        Err(Error::param(
+            "tau_d_s",
+            short(tau),
+            format!(
+                ">= dt_s / {RK4_FILTER_LIMIT} = {} s with dt_s = {} s ({why}): raise tau_d_s, or lower dt_s",
+                short(bound_5(dt / RK4_FILTER_LIMIT, true)),
+                short(dt)
+            ),
+        ))
+    }
+
     /// The touchdown clearance: `clearance_m`, or its default `g0_m - 10 µm`; within
     /// `clearance_m`'s own range and `<= g0_m`. A failing default is reported on `g0_m`, the
     /// parameter that was set, with the fix (`clearance_m` was never given).
@@ -436,6 +475,30 @@ impl CaseParams {
                 ))
             }
         }
+    }
+}
+
+/// Largest `dt_s / tau_d_s` allowed (-): the derivative filter's explicit RK4 step (MODEL.md
+/// §7). On `z' = -z / tau_d` one RK4 step multiplies `z` by
+/// `R(h) = 1 - h + h^2/2 - h^3/6 + h^4/24`, `h = dt / tau_d`; `|R(h)| <= 1` for
+/// `0 <= h <= 2.78529356...` (the root of `R(h) = 1`, the end of RK4's stability interval on
+/// the negative real axis), and `R` grows without bound beyond it. 2.785 is that root rounded
+/// down. The filter is nearly decoupled from the slow bearing loop (its pole is at
+/// `-1 / tau_d`), so the closed loop's limit is the same: with the default gains, dt_s = 1e-5
+/// and tau_d_s = dt / 2.78 the run ends unsettled, with dt / 2.79 in a touchdown of the
+/// integrator. The sensor low-pass keeps its stricter rule (2 pi f_s dt <= 2.5).
+pub const RK4_FILTER_LIMIT: f64 = 2.785;
+
+/// `x` to 5 significant digits, rounded up (`up`) or down, so that the bound a message shows
+/// is itself allowed.
+fn bound_5(x: f64, up: bool) -> f64 {
+    let round = |x: f64| format!("{x:.4e}").parse::<f64>().unwrap_or(x);
+    let y = round(x);
+    if (up && y < x) || (!up && y > x) {
+        let unit = 10f64.powi(y.abs().log10().floor() as i32 - 4);
+        round(if up { y + unit } else { y - unit })
+    } else {
+        y
     }
 }
 
@@ -515,5 +578,76 @@ impl Case {
     /// The settling-time threshold beyond which a step case is `unsettled` (s).
     pub fn unsettled_threshold_s(&self) -> f64 {
         FINAL_FRACTION * self.t_end_s - self.t_step_s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// One RK4 step of z' = -z / tau multiplies z by R(h), h = dt / tau (MODEL.md §7).
+    fn rk4_factor(h: f64) -> f64 {
+        let z = -h;
+        1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0
+    }
+
+    /// RK4_FILTER_LIMIT is the end of RK4's stability interval on the negative real axis,
+    /// rounded down: |R(h)| <= 1 up to it, R(h) > 1 just past the exact root 2.7852935634.
+    #[test]
+    fn filter_limit_is_the_rk4_stability_end() {
+        let inside = rk4_factor(RK4_FILTER_LIMIT);
+        let past = rk4_factor(2.785_294);
+        println!(
+            "R({RK4_FILTER_LIMIT}) = {inside} (expected <= 1), R(2.785294) = {past} (expected > 1)"
+        );
+        assert!(inside.abs() <= 1.0 && past > 1.0);
+        // |R| <= 1 on the whole interval [0, limit]
+        let worst = (0..=10_000)
+            .map(|k| rk4_factor(RK4_FILTER_LIMIT * k as f64 / 10_000.0).abs())
+            .fold(0.0f64, f64::max);
+        println!("max |R(h)| on [0, {RK4_FILTER_LIMIT}] = {worst} (expected <= 1)");
+        assert!(worst <= 1.0);
+    }
+
+    /// dt_s > 2.785 tau_d_s is refused, naming the parameter that is not at its default
+    /// (tau_d_s when both are set) and the bound; at the bound the case resolves.
+    #[test]
+    fn filter_step_rule_names_the_parameter_set() {
+        let mut p = CaseParams::new(Scenario::Step);
+        p.dt_s = 0.01;
+        p.t_end_s = Some(1.0);
+        p.t_step_s = 0.1;
+        let e = p.resolve().unwrap_err().to_string();
+        println!("dt 0.01: {e}");
+        assert!(
+            e.starts_with("dt_s = 0.01: must be <= 2.785 tau_d_s = 0.0091905 s"),
+            "{e}"
+        );
+        assert!(e.contains("tau_d_s = 0.0033 s"), "{e}");
+        let mut p = CaseParams::new(Scenario::Step);
+        p.tau_d_s = 2e-6;
+        let e = p.resolve().unwrap_err().to_string();
+        println!("tau_d 2e-6: {e}");
+        assert!(
+            e.starts_with(
+                "tau_d_s = 2e-6: must be >= dt_s / 2.785 = 3.5907e-6 s with dt_s = 1e-5 s"
+            ),
+            "{e}"
+        );
+        p.tau_d_s = 1e-5 / RK4_FILTER_LIMIT;
+        assert!(p.resolve().is_ok(), "at the bound");
+        p.tau_d_s = 3.5907e-6;
+        assert!(p.resolve().is_ok(), "the bound as the message shows it");
+        let mut q = CaseParams::new(Scenario::Step);
+        (q.dt_s, q.t_end_s, q.t_step_s) = (0.0091905, Some(0.0091905 * 100.0), 0.0);
+        assert!(q.resolve().is_ok(), "the dt bound as the message shows it");
+        p.dt_s = 2e-5;
+        p.tau_d_s = 4e-6;
+        let e = p.resolve().unwrap_err().to_string();
+        println!("both set: {e}");
+        assert!(
+            e.starts_with("tau_d_s = 4e-6:") && e.contains("dt_s = 2e-5 s"),
+            "{e}"
+        );
     }
 }

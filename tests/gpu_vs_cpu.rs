@@ -61,15 +61,25 @@ fn random_cases(rng: &mut SplitMix64, n: usize, t_end: f64) -> Vec<Case> {
             p.n_cells = 4 * (1 + rng.below(4) as u32);
             p.unbalance_scale = rng.uniform(0.5, 200.0);
         }
-        if rng.below(8) == 0 {
-            // RK4 of the derivative filter is unstable for dt/tau_d > 2.8: a diverging case
-            p.tau_d_s = 2e-6;
-        }
-        if let Ok(c) = p.resolve() {
+        let diverging = rng.below(8) == 0;
+        if let Ok(mut c) = p.resolve() {
+            if diverging {
+                make_diverge(&mut c);
+            }
             out.push(c);
         }
     }
     out
+}
+
+/// Makes a resolved case diverge in the kernel: tau_d = 2e-6 s with dt = 1e-5 s, five times
+/// the derivative filter's RK4 limit (dt / tau_d <= 2.785, `case::RK4_FILTER_LIMIT`), so the
+/// filter state grows by R(5) = 13.7 a step until it is non-finite (MODEL.md §8:
+/// `diverged`). `CaseParams::resolve` refuses such a case, so it is set on the resolved case:
+/// these tests check how the kernel handles a non-finite state, not input checking.
+fn make_diverge(c: &mut Case) {
+    c.ctrl.tau_d_s = 2e-6;
+    assert!(c.dt_s > rotorsweep::case::RK4_FILTER_LIMIT * c.ctrl.tau_d_s);
 }
 
 /// The `--check` bar of `sweep` (src/sweep/check.rs) over every case: returns the worst
@@ -215,10 +225,11 @@ fn gpu_results_independent_of_batch_position_and_k() {
     println!("seed {}", rng.seed());
     let mut cases = random_cases(&mut rng, 12, 0.01);
     let mut bad = CaseParams::new(Scenario::Step);
-    bad.tau_d_s = 2e-6;
     bad.t_end_s = Some(0.01);
     bad.t_step_s = 0.002;
-    cases.insert(5, bad.resolve().unwrap());
+    let mut bad = bad.resolve().unwrap();
+    make_diverge(&mut bad);
+    cases.insert(5, bad);
     for p in [Precision::F32, Precision::F64] {
         if p == Precision::F64 && !ctx.summary.f64 {
             continue;

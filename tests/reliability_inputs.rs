@@ -5,7 +5,7 @@
 //! silently ignore are refused.
 
 use rotorsweep::analysis::{campbell, linear};
-use rotorsweep::case::{CaseParams, Scenario};
+use rotorsweep::case::{CaseParams, RK4_FILTER_LIMIT, Scenario};
 use rotorsweep::gpu::layout::{f32_layout, f64_layout};
 use rotorsweep::sweep::params::{End, Kind, PARAMS, Value, set_param};
 use std::path::Path;
@@ -126,9 +126,24 @@ fn inside(e: End, up: bool) -> Option<f64> {
 
 /// Companion settings an extreme value `x` of `name` needs to pass the rules between
 /// parameters (i_sat_a >= i0_a, clearance_m <= g0_m, t_step_s < t_end_s, whole numbers of
-/// dt_s, one ring hop per step, the chain's step rules); returns the value to set (`x` put on the time grid).
+/// dt_s, one ring hop per step, dt_s <= 2.785 tau_d_s, the chain's step rules); returns the value to set (`x` put on the time grid).
 fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
+    let x = companions_of(p, name, x);
+    // dt_s <= 2.785 tau_d_s (the derivative filter's RK4 step)
+    let dt = if name == "dt_s" { x } else { p.dt_s };
+    if name != "tau_d_s" {
+        p.tau_d_s = p.tau_d_s.max(dt / RK4_FILTER_LIMIT);
+    }
+    x
+}
+
+fn companions_of(p: &mut CaseParams, name: &str, x: f64) -> f64 {
     match name {
+        "tau_d_s" => {
+            p.dt_s = p.dt_s.min(RK4_FILTER_LIMIT * x);
+            p.t_end_s = Some(200.0 * p.dt_s);
+            p.t_step_s = 100.0 * p.dt_s;
+        }
         "i0_a" => p.i_sat_a = p.i_sat_a.max(x),
         "i_sat_a" => p.i0_a = p.i0_a.min(x),
         "g0_m" => p.clearance_m = Some((x - 10e-6).max(1e-7).min(x)),
@@ -166,7 +181,7 @@ fn companions(p: &mut CaseParams, name: &str, x: f64) -> f64 {
 
 /// Puts a random point of the box onto the rules between parameters: i0_a and i_sat_a, g0_m
 /// and clearance_m in order, t_end_s and t_step_s on the dt_s grid (at most 1e5 s and 2^31
-/// steps), rpm below one ring hop per step, the delay on the dt_s grid and the sensor cutoff
+/// steps), rpm below one ring hop per step, tau_d_s at least dt_s / 2.785, the delay on the dt_s grid and the sensor cutoff
 /// within the filter's step rule.
 fn snap(p: &mut CaseParams) {
     if p.i0_a > p.i_sat_a {
@@ -186,6 +201,7 @@ fn snap(p: &mut CaseParams) {
     p.t_step_s = (p.t_step_s / dt).floor().min(n_end - 1.0) * dt;
     let max_rpm = 0.9 * 60.0 / (p.n_cells as f64 * dt);
     p.rpm = p.rpm.map(|r| r.min(max_rpm));
+    p.tau_d_s = p.tau_d_s.max(dt / RK4_FILTER_LIMIT);
     // the chain's step rules (MODEL.md §3b): n_d whole and <= 64, 2 pi f_s dt <= 2.5
     p.delay_s = (p.delay_s / dt).round().min(64.0) * dt;
     p.sensor_cutoff_hz = p
@@ -610,4 +626,103 @@ fn io_errors_name_the_file_asked_for_once() {
         assert!(!e.contains(".tmp-"), "{e}");
         assert_eq!(e.matches(cause).count(), 1, "{e}");
     }
+}
+
+/// The derivative filter's RK4 step (MODEL.md §3, §7; `case::RK4_FILTER_LIMIT`): z' = (s - z)
+/// / tau_d is integrated stably only for dt / tau_d <= 2.785; beyond, a run ended in a
+/// touchdown of the integrator while the linear analysis called the case stable (`--dt 0.01`
+/// with the default tau_d). Refused in case resolution, so on every path (simulate, linear,
+/// campbell, boundary, sweep): exit 2, naming the parameter given (dt_s, or tau_d_s), the
+/// other one's value and the bound, nothing written. At dt / tau_d = 2.78 a run finishes.
+#[test]
+fn derivative_filter_beyond_its_rk4_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = run(
+        &[
+            "simulate", "--dt", "0.01", "--t-end", "1", "--t-step", "0.1",
+        ],
+        d,
+    );
+    refused(
+        &o,
+        "--dt 0.01",
+        &[
+            "dt_s (--dt) = 0.01",
+            "<= 2.785 tau_d_s = 0.0091905 s",
+            "tau_d_s = 0.0033 s",
+        ],
+        &[],
+    );
+    for cmd in ["simulate", "linear", "campbell"] {
+        let o = run(&[cmd, "--tau-d", "2e-6", "--t-end", "0.02"], d);
+        refused(
+            &o,
+            &format!("{cmd} --tau-d 2e-6"),
+            &[
+                "tau_d_s (--tau-d) = 2e-6",
+                ">= dt_s / 2.785 = 3.5907e-6 s",
+                "dt_s = 1e-5 s",
+            ],
+            &[],
+        );
+    }
+    let o = run(
+        &[
+            "boundary",
+            "--axis",
+            "tau_d_s",
+            "--from",
+            "2e-6",
+            "--to",
+            "1e-3",
+            "--on",
+            "outcome",
+            "--t-end",
+            "0.02",
+            "--backend",
+            "cpu",
+        ],
+        d,
+    );
+    refused(&o, "boundary from tau_d 2e-6", &["tau_d_s", "2.785"], &[]);
+    write(
+        d,
+        "tau.toml",
+        "name = \"s\"\n[base]\nt_end_s = 0.02\n[[axis]]\nparam = \"tau_d_s\"\nvalues = [3.3e-3, 2e-6]\n",
+    );
+    let o = run(&["sweep", "tau.toml", "--backend", "cpu", "--out", "o"], d);
+    let e = err(&o);
+    println!(
+        "sweep with tau_d_s = 2e-6: exit {:?}: {}",
+        o.status.code(),
+        e.trim()
+    );
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    for n in [
+        "tau.toml",
+        "line 4",
+        "case 1",
+        "tau_d_s = 2e-6",
+        "dt_s / 2.785",
+    ] {
+        assert!(e.contains(n), "message lacks {n:?}: {e}");
+    }
+    assert!(!d.join("o").exists(), "a refused sweep wrote");
+    // just inside the bound: dt / tau_d = 2.78, the run finishes
+    let tau = format!("{:e}", 1e-5 / 2.78);
+    let o = run(
+        &[
+            "simulate",
+            "--backend",
+            "cpu",
+            "--tau-d",
+            &tau,
+            "--t-end",
+            "0.02",
+        ],
+        d,
+    );
+    println!("--tau-d {tau}: exit {:?}", o.status.code());
+    assert!(o.status.success(), "{}", err(&o));
 }

@@ -432,8 +432,6 @@ const MIXED: &str = r#"
 name = "mixed"
 scenario = "step"
 combine = "zip"
-[base]
-t_end_s = 0.1
 [[axis]]
 param = "p_a_per_m"
 values = [24000.0, 24000.0, 100.0, 12039.0]
@@ -441,16 +439,29 @@ values = [24000.0, 24000.0, 100.0, 12039.0]
 param = "d_as_per_m"
 values = [200.0, 20.0, 111.0, 111.0]
 [[axis]]
-param = "tau_d_s"
-values = [3.3e-3, 3.3e-3, 3.3e-3, 1e-5]
+param = "ja_a_a_per_m"
+values = [9.94e4, 9.94e4, 9.94e4, 100.0]
 [[axis]]
-param = "dt_s"
-values = [1e-5, 1e-5, 1e-5, 1e-4]
+param = "ja_k_a_per_m"
+values = [5.16e4, 5.16e4, 5.16e4, 100.0]
+[[axis]]
+param = "ja_ms_a_per_m"
+values = [2.02e6, 2.02e6, 2.02e6, 1e7]
+[[axis]]
+param = "t_end_s"
+values = [0.1, 0.1, 0.1, 1e-3]
+[[axis]]
+param = "t_step_s"
+values = [0.01, 0.01, 0.01, 5e-4]
 "#;
 
 /// A batch mixing a stable case, an unsettled one (D too low), a touchdown (P = 100 A/m:
-/// below the negative stiffness) and a divergence (dt = 10 tau_d: RK4 unstable on the
-/// derivative filter, non-finite) runs to the end and reports each outcome on its own row.
+/// below the negative stiffness) and a divergence runs to the end and reports each outcome on
+/// its own row. The divergence is MODEL.md §8's "more than 1 % of the solves failed": a
+/// Jiles–Atherton rotor at the table's ends (a = k = 100 A/m, M_s = 1e7 A/m) whose loop is so
+/// steep that alpha X >> 1 and no f64 load-line solve converges (the f32 kernel's looser
+/// tolerance accepts them, so this is a CPU f64 case; the GPU tests make their divergence in
+/// the kernel). It runs all 100 steps; the touchdown stops early.
 #[test]
 fn mixed_outcomes_are_reported_not_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -465,14 +476,30 @@ fn mixed_outcomes_are_reported_not_errors() {
     println!("outcomes {got:?} (expected stable, unsettled, touchdown, diverged)");
     for x in &r {
         println!(
-            "  case {}: steps {} of {}, peak_x_a_m {}",
-            x["case_id"], x["steps"], x["n_steps"], x["peak_x_a_m"]
+            "  case {}: steps {} of {}, peak_x_a_m {}, solve_failures {}",
+            x["case_id"], x["steps"], x["n_steps"], x["peak_x_a_m"], x["solve_failures"]
         );
     }
     assert_eq!(got, ["stable", "unsettled", "touchdown", "diverged"]);
-    for x in &r[2..] {
-        let (s, n): (u64, u64) = (x["steps"].parse().unwrap(), x["n_steps"].parse().unwrap());
-        assert!(s < n, "a touchdown or divergence stops early");
+    let num =
+        |x: &std::collections::HashMap<String, String>, k: &str| -> u64 { x[k].parse().unwrap() };
+    assert!(
+        num(&r[2], "steps") < num(&r[2], "n_steps"),
+        "a touchdown stops early"
+    );
+    // one load-line solve per magnet (8) and step: more than 1 % of them failed
+    let (fails, steps) = (num(&r[3], "solve_failures"), num(&r[3], "steps"));
+    println!(
+        "diverged case: {fails} failed solves of {} (bar: > 1 %)",
+        8 * steps
+    );
+    assert!(
+        steps > 0 && fails * 100 > 8 * steps,
+        "{fails} of {}",
+        8 * steps
+    );
+    for x in &r[..2] {
+        assert_eq!(x["solve_failures"], "0");
     }
     let s = summary_sans_timing(&d.join("o"));
     println!("counts {}", s["counts"]);

@@ -17,7 +17,7 @@
 //! files keep their positions.
 //!
 //! Rules between parameters (i_sat_a >= i0_a, clearance_m <= g0_m, t_step_s < t_end_s, whole
-//! numbers of time steps, at most one ring hop per step) are checked by
+//! numbers of time steps, at most one ring hop per step, dt_s <= 2.785 tau_d_s) are checked by
 //! [`CaseParams::resolve`] after every entry's own range.
 
 use crate::case::{Case, CaseParams, MaterialKind};
@@ -364,7 +364,7 @@ param_table! {
     },
     tau_d_s: f64 {
         flag: "--tau-d", value: "S", unit: "s",
-        doc: "Time constant of the derivative filter", default: "3.3e-3 (Table 5)",
+        doc: "Time constant of the derivative filter; must be >= dt_s / 2.785 (the filter's RK4 step is unstable beyond dt_s / tau_d_s = 2.785)", default: "3.3e-3 (Table 5)",
         limit: limit(End::Incl(1e-9), End::Incl(1e3), "the filter divides by it; from 1 ns (the shortest dt_s) to 1000 s (longer than any run)"),
         label: ("derivative filter τ_d (ms)", 1e3),
         resolved: |p, c| c.ctrl.tau_d_s,
@@ -484,7 +484,7 @@ param_table! {
     },
     dt_s: f64 {
         flag: "--dt", value: "S", unit: "s",
-        doc: "Time step of the RK4 integration", default: "1e-5",
+        doc: "Time step of the RK4 integration; must be <= 2.785 tau_d_s (the derivative filter's RK4 stability limit)", default: "1e-5",
         limit: limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales, which a longer RK4 step cannot follow)"),
         label: ("time step dt (µs)", 1e6),
         resolved: |p, c| c.dt_s,
