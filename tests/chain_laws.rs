@@ -217,7 +217,8 @@ fn bad_chain_parameters_exit_2_naming_the_flag() {
         (vec!["--sensor-cutoff", "1e5"], "2 pi f_s dt"),
         (vec!["--amp-bandwidth", "-5"], "in [0, 1e9]"),
         (vec!["--v-dc", "-48"], "in [0, 1e6]"),
-        (vec!["--l-coil", "0"], "in [1e-9, 1000]"),
+        // --l-coil acts only with --v-dc > 0 (refused without it)
+        (vec!["--l-coil", "0", "--v-dc", "48"], "in [1e-9, 1000]"),
         (vec!["--sensor-cutoff", "1e-300"], "smallest normal"),
         (vec!["--v-dc", "1e-40"], "smallest normal"),
     ] {

@@ -422,8 +422,10 @@ fn messages_name_the_flag_given_in_short_form() {
 
 /// Item 8: inputs that the case would silently ignore are refused, naming the flag or key and
 /// the fix: `range steps = 1` with a different `stop`, `--mu-r` / `mu_r` with only
-/// Jiles–Atherton cases, `--t-step` / `--force` / `t_step_s` with the unbalance scenario
-/// (`--adapter` with the CPU backend: tests/reliability.rs). Their valid neighbours still run.
+/// Jiles–Atherton cases, `--t-step` / `--force` / `t_step_s` with the unbalance scenario,
+/// `--l-coil` / `l_coil_h` where no case has `v_dc_v > 0` (the slew limit is off, MODEL.md
+/// §3b); all from the table's `needs` (`--adapter` with the CPU backend:
+/// tests/reliability.rs). Their valid neighbours still run.
 #[test]
 fn ignored_inputs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
@@ -450,7 +452,29 @@ fn ignored_inputs_are_refused() {
     }
     let o = run(&["linear", "--mu-r", "20"], d);
     refused(&o, "linear --mu-r with ja", &["--mu-r"], &[]);
+    // the slew limit dI/dt <= V_dc / L_coil (MODEL.md §3b) is off with V_dc = 0
+    refused(
+        &sim(&["--l-coil", "5e-3"]),
+        "--l-coil without --v-dc",
+        &[
+            "--l-coil",
+            "--v-dc 0 (the default)",
+            "set --v-dc > 0",
+            "slew limit",
+        ],
+        &[],
+    );
+    refused(
+        &sim(&["--l-coil", "5e-3", "--v-dc", "0"]),
+        "--l-coil with --v-dc 0",
+        &["--l-coil", "--v-dc 0", "set --v-dc > 0"],
+        &[],
+    );
+    let o = run(&["linear", "--l-coil", "5e-3"], d);
+    refused(&o, "linear --l-coil without --v-dc", &["--l-coil"], &[]);
     for ok in [
+        &["--l-coil", "5e-3", "--v-dc", "48"][..],
+        &["--v-dc", "48"][..],
         &["--material", "linear", "--mu-r", "20"][..],
         &["--scenario", "unbalance", "--rpm", "6000"][..],
         &["--t-step", "0.005"][..],
@@ -521,7 +545,53 @@ fn ignored_inputs_are_refused() {
         ],
         &[],
     );
+    let o = sweep(
+        "lcoil.toml",
+        &format!(
+            "[base]\nl_coil_h = 5e-3\n{}",
+            axis("amp_bandwidth_hz", "values = [1e3]")
+        ),
+    );
+    refused(
+        &o,
+        "l_coil_h without v_dc_v",
+        &["lcoil.toml", "line 3", "[base] l_coil_h", "v_dc_v > 0"],
+        &[],
+    );
+    let o = sweep(
+        "lcoil_axis.toml",
+        &format!(
+            "[base]\nv_dc_v = 0.0\n{}",
+            axis("l_coil_h", "values = [5e-3, 1e-2]")
+        ),
+    );
+    refused(
+        &o,
+        "l_coil_h axis with v_dc_v = 0",
+        &[
+            "lcoil_axis.toml",
+            "line 4",
+            "[[axis]] l_coil_h",
+            "v_dc_v > 0",
+        ],
+        &[],
+    );
     for (name, body) in [
+        (
+            "lcoil_vdc.toml",
+            format!(
+                "{}{}",
+                axis("v_dc_v", "values = [0.0, 48.0]"),
+                axis("l_coil_h", "values = [5e-3, 1e-2]")
+            ),
+        ),
+        (
+            "lcoil_base.toml",
+            format!(
+                "[base]\nv_dc_v = 48.0\nl_coil_h = 5e-3\n{}",
+                axis("p_a_per_m", "values = [9000.0]")
+            ),
+        ),
         (
             "same.toml",
             axis(

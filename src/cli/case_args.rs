@@ -3,7 +3,7 @@
 //! ...), with the entry's unit, default and range as help. Every flag left out keeps the
 //! MODEL.md default; validation happens in [`crate::case::CaseParams::resolve`].
 
-use crate::case::{CaseParams, MaterialKind, Scenario};
+use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
 use crate::sweep::params::{PARAMS, ParamSpec};
 use clap::{Arg, ArgMatches, Command};
@@ -33,22 +33,14 @@ impl CaseArgs {
         Ok(p)
     }
 
-    /// A flag this case would ignore is refused rather than dropped (issue 16): `--t-step` and
-    /// `--force` with `--scenario unbalance` (the step never comes), `--mu-r` with Jiles–Atherton
-    /// material (only `--material linear` reads it; the linear analysis of a JA case uses its
-    /// own chords).
+    /// A flag this case would ignore is refused rather than dropped (issue 16): each table
+    /// entry's [`crate::sweep::params::Needs`] (`--t-step` and `--force` need `--scenario
+    /// step`, `--mu-r` needs `--material linear`, `--l-coil` needs `--v-dc > 0`).
     fn refuse_unused(&self, p: &CaseParams) -> Result<(), Error> {
         for (spec, _) in &self.given {
-            let why = match spec.name {
-                "t_step_s" | "force_n" if p.scenario == Scenario::Unbalance => {
-                    "sets the force step of --scenario step; an unbalance case never steps: drop it, or use --scenario step"
-                }
-                "mu_r" if p.material == MaterialKind::Ja => {
-                    "sets the permeability of --material linear only; this case is Jiles–Atherton (--material ja, the default), which never reads it: add --material linear, or drop it"
-                }
-                _ => continue,
-            };
-            return Err(Error::Input(format!("{} {why}", spec.flag)));
+            if let Some(e) = spec.needs.and_then(|n| n.refuse_flag(spec, p)) {
+                return Err(e);
+            }
         }
         Ok(())
     }
@@ -102,6 +94,7 @@ impl clap::Args for CaseArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sweep::params::When;
     use clap::{Args, FromArgMatches};
 
     /// Every table entry has its flag, and a value given there lands in that parameter.
@@ -114,10 +107,15 @@ mod tests {
             } else {
                 "8"
             };
-            // --mu-r is read by linear material only (a ja case refuses it)
+            // a flag that acts only under another setting gets it (a case without refuses it)
             let mut args = vec!["t", spec.flag, v];
-            if spec.name == "mu_r" {
-                args.extend(["--material", "linear"]);
+            match spec.needs.map(|n| n.when) {
+                Some(When::Material(m)) => args.extend(["--material", m.name()]),
+                Some(When::Scenario(s)) => args.extend(["--scenario", s.name()]),
+                Some(When::Positive(name)) => {
+                    args.extend([crate::sweep::params::flag_of(name).unwrap(), "1"])
+                }
+                None => {}
             }
             let m = cmd.clone().try_get_matches_from(args).unwrap();
             let p = CaseArgs::from_arg_matches(&m).unwrap().params().unwrap();

@@ -30,7 +30,7 @@
 
 use super::params::{self, ParamSpec, Value};
 use super::plan::{Axis, Combine, Plan, PlanAxis};
-use crate::case::{CaseParams, MaterialKind, Scenario};
+use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -539,9 +539,10 @@ impl Cx<'_> {
         })
     }
 
-    /// Refuses a parameter that no case of the sweep would use (issue 16): `t_step_s` and
-    /// `force_n` with `scenario = "unbalance"` (the step never comes), `mu_r` when no case has
-    /// `material = "linear"` (Jiles–Atherton cases and their linear analysis never read it).
+    /// Refuses a parameter that no case of the sweep would use (issue 16): each table entry's
+    /// [`params::Needs`], met by no case (`t_step_s` and `force_n` with `scenario =
+    /// "unbalance"`, `mu_r` when no case has `material = "linear"`, `l_coil_h` when no case
+    /// has `v_dc_v > 0`).
     fn unused(
         &self,
         scenario: Scenario,
@@ -559,24 +560,14 @@ impl Cx<'_> {
                     .into_iter()
                     .flat_map(|u| u.params.iter().map(|p| (p.param, p.line, "[uncertain]"))),
             );
-        let material_axis = axes.iter().find(|a| a.param == "material");
-        let any_linear = match material_axis {
-            Some(a) => {
-                (0..a.axis.len()).any(|k| a.axis.value(k) == Value::Material(MaterialKind::Linear))
-            }
-            None => base.material == MaterialKind::Linear,
-        };
         for (name, line, table) in given {
-            let why = match name {
-                "t_step_s" | "force_n" if scenario == Scenario::Unbalance => {
-                    "is the force step of scenario = \"step\"; an unbalance case never steps: remove it, or use scenario = \"step\""
-                }
-                "mu_r" if !any_linear => {
-                    "is the permeability of material = \"linear\" only, and every case here is \"ja\" (Jiles–Atherton, whose linear analysis uses its own chords): remove it, or add material = \"linear\" to [base] or a material axis"
-                }
-                _ => continue,
+            let Some(spec) = params::spec(name) else {
+                continue;
             };
-            return Err(self.err(line, format!("{table} {name} {why}")));
+            let Some(needs) = spec.needs else { continue };
+            if !some_case_meets(needs.when, scenario, base, axes, uncertain) {
+                return Err(self.err(line, needs.refuse_key(spec, table)));
+            }
         }
         Ok(())
     }
@@ -705,6 +696,36 @@ impl Cx<'_> {
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok((uncertain, constraints))
+    }
+}
+
+/// Whether some case of the sweep meets `when`: the sweep's scenario; a value of the axis on
+/// the parameter (or material), else its `[base]` value; a parameter drawn by `[uncertain]`
+/// may meet a `Positive` rule in any case, so it counts as met.
+fn some_case_meets(
+    when: params::When,
+    scenario: Scenario,
+    base: &CaseParams,
+    axes: &[PlanAxis],
+    uncertain: Option<&super::uncertain::Uncertain>,
+) -> bool {
+    let on = match when {
+        params::When::Scenario(s) => return scenario == s,
+        params::When::Material(_) => "material",
+        params::When::Positive(name) => name,
+    };
+    if uncertain.is_some_and(|u| u.params.iter().any(|p| p.param == on)) {
+        return true;
+    }
+    let meets = |v: Value| match when {
+        params::When::Material(m) => v == Value::Material(m),
+        _ => v.num().is_some_and(|x| x > 0.0),
+    };
+    match axes.iter().find(|a| a.param == on) {
+        Some(a) => (0..a.axis.len()).any(|k| meets(a.axis.value(k))),
+        None => params::spec(on)
+            .and_then(|s| (s.raw)(base))
+            .is_some_and(meets),
     }
 }
 

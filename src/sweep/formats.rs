@@ -446,10 +446,28 @@ fn params_section(s: &mut String) {
          g0_m - 10e-6 and stays fixed while `g0_m` varies; the default must itself be in \
          `clearance_m`'s range, so g0_m >= 1.01e-5 without an explicit `clearance_m`); \
          `t_step_s < t_end_s`; `t_end_s` and `t_step_s` whole numbers of `dt_s` (within 1e-6), \
-         at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1). \
-         A parameter no case would read is refused: `t_step_s` and `force_n` with \
-         `scenario = \"unbalance\"`, `mu_r` when no case has `material = \"linear\"`.\n\n",
+         at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1); \
+         `dt_s <= 2.785 tau_d_s` (the derivative filter's RK4 stability limit; the error names \
+         the one not at its default).\n\n",
     );
+    s.push_str(
+        "A parameter no case would read is refused (exit 2, naming the flag or the key and its \
+         line, and how to make it act), not ignored: a refusal rather than a warning, because \
+         each has a valid spelling that says what runs. The command line checks the case \
+         given, a sweep file every case (a value of an axis, else `[base]`; a parameter drawn \
+         by `[uncertain]` counts as possibly > 0):\n\n",
+    );
+    for p in PARAMS {
+        if let Some(n) = p.needs {
+            s.push_str(&format!(
+                "- `{}` acts only with `{}` ({})\n",
+                p.name,
+                cell(&n.when.key_words()),
+                cell(n.why)
+            ));
+        }
+    }
+    s.push('\n');
 }
 
 fn columns_section(s: &mut String) {

@@ -20,7 +20,7 @@
 //! numbers of time steps, at most one ring hop per step, dt_s <= 2.785 tau_d_s) are checked by
 //! [`CaseParams::resolve`] after every entry's own range.
 
-use crate::case::{Case, CaseParams, MaterialKind};
+use crate::case::{Case, CaseParams, MaterialKind, Scenario};
 use crate::error::Error;
 use crate::util::fmt_f64;
 
@@ -172,6 +172,140 @@ impl Limit {
     }
 }
 
+/// The setting under which a parameter has an effect ([`Needs`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum When {
+    /// The sweep's or command's scenario is this one.
+    Scenario(Scenario),
+    /// The case's material is this one.
+    Material(MaterialKind),
+    /// The named parameter is > 0 (an element that 0 switches off).
+    Positive(&'static str),
+}
+
+/// A parameter that has an effect only under a setting of another (issue 16: an input no case
+/// reads is refused, exit 2, not silently ignored; a refusal rather than a warning, because
+/// each has a valid spelling that says what runs, and a warning scrolls past in a sweep log).
+/// The command line ([`crate::cli::case_args`]) checks it on the case given, a sweep file
+/// ([`crate::sweep::file`]) on every case of the sweep.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Needs {
+    /// The setting it needs.
+    pub when: When,
+    /// What it does, completing "`flag` ..." (`sets the time of the force step`).
+    pub what: &'static str,
+    /// Why it does nothing otherwise.
+    pub why: &'static str,
+}
+
+impl When {
+    /// Whether the case `p` meets it.
+    pub fn holds(&self, p: &CaseParams) -> bool {
+        match *self {
+            When::Scenario(s) => p.scenario == s,
+            When::Material(m) => p.material == m,
+            When::Positive(name) => {
+                spec(name).and_then(|s| (s.raw)(p)).and_then(Value::num) > Some(0.0)
+            }
+        }
+    }
+
+    /// The setting in command-line words: `--scenario step`, `--v-dc > 0`.
+    pub fn flag_words(&self) -> String {
+        match *self {
+            When::Scenario(s) => format!("--scenario {}", s.name()),
+            When::Material(m) => format!("--material {}", m.name()),
+            When::Positive(name) => format!("{} > 0", flag_of(name).unwrap_or(name)),
+        }
+    }
+
+    /// The setting in sweep-file words: `scenario = "step"`, `v_dc_v > 0`.
+    pub fn key_words(&self) -> String {
+        match *self {
+            When::Scenario(s) => format!("scenario = \"{}\"", s.name()),
+            When::Material(m) => format!("material = \"{}\"", m.name()),
+            When::Positive(name) => format!("{name} > 0"),
+        }
+    }
+
+    /// What case `p` has instead, in command-line words: `--material ja (the default)`.
+    fn flag_state(&self, p: &CaseParams) -> String {
+        let default = CaseParams::new(p.scenario);
+        let (text, is_default) = match *self {
+            When::Scenario(_) => (format!("--scenario {}", p.scenario.name()), false),
+            When::Material(_) => (
+                format!("--material {}", p.material.name()),
+                p.material == default.material,
+            ),
+            When::Positive(name) => {
+                let s = spec(name).expect("a table entry");
+                let v = (s.raw)(p).and_then(Value::num);
+                (
+                    format!("{} {}", s.flag, v.map_or("unset".into(), short)),
+                    v == (s.raw)(&default).and_then(Value::num),
+                )
+            }
+        };
+        if is_default {
+            format!("{text} (the default)")
+        } else {
+            text
+        }
+    }
+
+    /// How to meet it on the command line.
+    fn flag_fix(&self) -> String {
+        match *self {
+            When::Scenario(_) => format!("use {}", self.flag_words()),
+            When::Material(_) => format!("add {}", self.flag_words()),
+            When::Positive(name) => format!("set {} > 0", flag_of(name).unwrap_or(name)),
+        }
+    }
+
+    /// How to meet it in a sweep file.
+    fn key_fix(&self) -> String {
+        match *self {
+            When::Scenario(_) => format!("use {}", self.key_words()),
+            When::Material(_) => format!("add {} to [base] or a material axis", self.key_words()),
+            When::Positive(name) => format!("set {name} > 0 in [base] or an axis"),
+        }
+    }
+}
+
+impl Needs {
+    /// The refusal of `spec`'s flag on the command line, when case `p` does not meet it:
+    /// `--t-step sets the time of the force step, which acts only with --scenario step (an
+    /// unbalance case never steps); this case has --scenario unbalance: use --scenario step,
+    /// or drop it`. `None` when it is met.
+    pub fn refuse_flag(&self, spec: &ParamSpec, p: &CaseParams) -> Option<Error> {
+        if self.when.holds(p) {
+            return None;
+        }
+        Some(Error::Input(format!(
+            "{} {}, which acts only with {} ({}); this case has {}: {}, or drop it",
+            spec.flag,
+            self.what,
+            self.when.flag_words(),
+            self.why,
+            self.when.flag_state(p),
+            self.when.flag_fix()
+        )))
+    }
+
+    /// The refusal of `spec` given as `table` (`[base]`, `[[axis]]`, `[uncertain]`) in a
+    /// sweep file none of whose cases meets it (the caller knows; the file names the line).
+    pub fn refuse_key(&self, spec: &ParamSpec, table: &str) -> String {
+        format!(
+            "{table} {} {}, which acts only with {} ({}), and no case of this sweep has it: {}, or remove it",
+            spec.name,
+            self.what,
+            self.when.key_words(),
+            self.why,
+            self.when.key_fix()
+        )
+    }
+}
+
 /// One case parameter: everything about it, in one place.
 #[derive(Debug, Clone, Copy)]
 pub struct ParamSpec {
@@ -191,6 +325,9 @@ pub struct ParamSpec {
     pub default: &'static str,
     /// Its own validity range.
     pub limit: Limit,
+    /// When it has an effect at all (`None`: always); set where no case meets it, it is
+    /// refused, not ignored.
+    pub needs: Option<Needs>,
     /// Axis label of pictures and the factor from the `cases.csv` value to the shown one.
     pub label: (&'static str, f64),
     /// The value as set (`None`: left to the derived default).
@@ -299,13 +436,23 @@ impl IntoValue for MaterialKind {
     }
 }
 
+/// An entry's optional `needs`: `None` when left out.
+macro_rules! needs {
+    () => {
+        None
+    };
+    ($n:expr) => {
+        Some($n)
+    };
+}
+
 /// Builds [`PARAMS`]: one entry per [`CaseParams`] field (the entry's name is the field's).
 macro_rules! param_table {
     ($(
         $field:ident : $ty:ty {
             flag: $flag:literal, value: $vn:literal, unit: $unit:literal,
             doc: $doc:literal, default: $default:literal,
-            limit: $limit:expr, label: ($label:literal, $scale:expr),
+            limit: $limit:expr, $(needs: $needs:expr,)? label: ($label:literal, $scale:expr),
             resolved: |$p:ident, $c:ident| $get:expr $(,)?
         }
     ),* $(,)?) => {
@@ -320,6 +467,7 @@ macro_rules! param_table {
                 doc: $doc,
                 default: $default,
                 limit: $limit,
+                needs: needs!($($needs)?),
                 label: ($label, $scale),
                 raw: {
                     fn raw(p: &CaseParams) -> Option<Value> {
@@ -389,6 +537,7 @@ param_table! {
         doc: "Step force along x at the centre of mass (step scenario only)",
         default: "100",
         limit: limit(End::Incl(-1e7), End::Incl(1e7), "any sign: the direction of the step; 10 MN is 10^5 times the paper's largest step"),
+        needs: Needs { when: When::Scenario(Scenario::Step), what: "sets the force of the step", why: "an unbalance case never steps" },
         label: ("step force (N)", 1.0),
         resolved: |p, c| c.force_n,
     },
@@ -397,6 +546,7 @@ param_table! {
         doc: "Time of the force step; must be < t_end_s and a whole number of dt_s",
         default: "0.010",
         limit: limit(End::Incl(0.0), End::Incl(1e5), "a time from the start of the run, at most the longest t_end_s"),
+        needs: Needs { when: When::Scenario(Scenario::Step), what: "sets the time of the force step", why: "an unbalance case never steps" },
         label: ("step time (s)", 1.0),
         resolved: |p, c| c.t_step_s,
     },
@@ -450,6 +600,7 @@ param_table! {
         doc: "Relative permeability of the linear material (B = mu0 mu_r H), in its time step and its linear analysis; ja cases never read it",
         default: "13",
         limit: limit(End::Incl(1.0), End::Incl(1e6), "the rotor is iron, not diamagnetic; 1e6 is about the most permeable alloy's"),
+        needs: Needs { when: When::Material(MaterialKind::Linear), what: "sets the permeability of the linear material", why: "a Jiles–Atherton case never reads it, nor does its linear analysis, which takes chords of its loop" },
         label: ("linear μ_r (-)", 1.0),
         resolved: |p, c| p.mu_r,
     },
@@ -599,6 +750,7 @@ param_table! {
         doc: "Coil inductance L_coil of the slew limit (MODEL.md §3b); used only with v_dc_v > 0",
         default: "mu0 N^2 A_p / (2 g0_m + l_r_m / mu_r) (17.5 mH with Table 3)",
         limit: limit(End::Incl(1e-9), End::Incl(1e3), "an inductance, 1 nH to 1 kH: the slew limit divides by it, and V_dc / L_coil stays finite in f32"),
+        needs: Needs { when: When::Positive("v_dc_v"), what: "sets the coil inductance of the slew limit", why: "with no supply voltage there is no slew limit, MODEL.md §3b" },
         label: ("coil inductance L_coil (mH)", 1e3),
         resolved: |p, c| c.chain.l_coil_h,
     },
@@ -811,6 +963,33 @@ mod tests {
                 None => {}
             }
         }
+    }
+
+    /// Every `needs` rule refers to a real setting: a `Positive` one to a numeric entry whose
+    /// range starts at 0 (0 switches the element off), never to the entry itself; and the
+    /// default case meets none of the Positive / Material rules (so the defaults of the
+    /// parameters that need them are never read by a default case: they would be refused).
+    #[test]
+    fn needs_rules_name_real_settings() {
+        let p = CaseParams::new(Scenario::Step);
+        let mut n = 0;
+        for s in PARAMS {
+            let Some(needs) = s.needs else { continue };
+            n += 1;
+            println!("{}: acts only with {}", s.name, needs.when.key_words());
+            match needs.when {
+                When::Positive(on) => {
+                    let t = spec(on).unwrap_or_else(|| panic!("{}: unknown {on}", s.name));
+                    assert_ne!(t.name, s.name);
+                    assert_eq!(t.kind, Kind::Number, "{on}");
+                    assert_eq!(t.limit.lo, End::Incl(0.0), "{on}: 0 must be allowed (off)");
+                    assert!(!needs.when.holds(&p), "{on} is off by default");
+                }
+                When::Material(m) => assert_ne!(p.material, m),
+                When::Scenario(_) => {}
+            }
+        }
+        assert_eq!(n, 4, "force_n, t_step_s, mu_r, l_coil_h");
     }
 
     /// Range words and checks: open and closed ends, multiples, finiteness.
