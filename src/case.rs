@@ -343,24 +343,6 @@ impl CaseParams {
                 ),
             ));
         }
-        // an element is on when its value is > 0 in the kernel: a value that f32 rounds to 0
-        // (or to a subnormal) would switch it off on the f32 GPU path only
-        for (name, x) in [
-            ("sensor_cutoff_hz", self.sensor_cutoff_hz),
-            ("amp_bandwidth_hz", self.amp_bandwidth_hz),
-            ("v_dc_v", self.v_dc_v),
-        ] {
-            if x > 0.0 && x < f32::MIN_POSITIVE as f64 {
-                return Err(Error::param(
-                    name,
-                    params::short(x),
-                    format!(
-                        "0 (off) or >= {:e} (the f32 kernel's smallest normal number; below it the element would be off on the f32 GPU path only)",
-                        f32::MIN_POSITIVE
-                    ),
-                ));
-            }
-        }
         let l_coil = self
             .l_coil_h
             .unwrap_or_else(|| default_l_coil_h(magnet, self.mu_r));
@@ -607,6 +589,27 @@ mod tests {
             .fold(0.0f64, f64::max);
         println!("max |R(h)| on [0, {RK4_FILTER_LIMIT}] = {worst} (expected <= 1)");
         assert!(worst <= 1.0);
+    }
+
+    /// The paper rotor's derived numbers do not depend on whether the compiler sees beta as a
+    /// constant: the case resolved with beta left to its default (0.9, a constant in
+    /// `resolve`) has the inertias of a design built from an opaque 0.9, bit for bit (a
+    /// constant-folded `powi(4)` once made ip_kgm2 1.2470444438876296 instead of ...291).
+    #[test]
+    fn paper_rotor_is_the_same_folded_or_not() {
+        let c = CaseParams::new(Scenario::Step).resolve().unwrap();
+        let opaque = FlywheelDesign::new(
+            std::hint::black_box(flywheel::PAPER_BETA),
+            std::hint::black_box(Some(flywheel::PAPER_HEIGHT_M)),
+        );
+        println!(
+            "ip_kgm2 resolved {:e}, opaque {:e}; m_kg {:e}, {:e}",
+            c.design.ip_kgm2, opaque.ip_kgm2, c.design.m_kg, opaque.m_kg
+        );
+        assert_eq!(c.design.ip_kgm2.to_bits(), opaque.ip_kgm2.to_bits());
+        assert_eq!(c.design.it_kgm2.to_bits(), opaque.it_kgm2.to_bits());
+        assert_eq!(c.design.m_kg.to_bits(), opaque.m_kg.to_bits());
+        assert_eq!(c.design.ip_kgm2, 1.2470444438876291);
     }
 
     /// dt_s > 2.785 tau_d_s is refused, naming the parameter that is not at its default

@@ -213,14 +213,15 @@ fn bad_chain_parameters_exit_2_naming_the_flag() {
         (vec!["--delay", "1.5e-5"], "whole number"),
         (vec!["--delay", "6.5e-4"], "at most 64 steps"),
         (vec!["--delay", "-1e-5"], "in [0, 0.64]"),
-        (vec!["--sensor-cutoff", "-1"], "in [0, 1e8]"),
+        (vec!["--sensor-cutoff", "-1"], "0 or in [1.2e-38, 1e8]"),
         (vec!["--sensor-cutoff", "1e5"], "2 pi f_s dt"),
-        (vec!["--amp-bandwidth", "-5"], "in [0, 1e9]"),
-        (vec!["--v-dc", "-48"], "in [0, 1e6]"),
+        (vec!["--amp-bandwidth", "-5"], "0 or in [1.2e-38, 1e9]"),
+        (vec!["--v-dc", "-48"], "0 or in [1.2e-38, 1e6]"),
         // --l-coil acts only with --v-dc > 0 (refused without it)
         (vec!["--l-coil", "0", "--v-dc", "48"], "in [1e-9, 1000]"),
         (vec!["--sensor-cutoff", "1e-300"], "smallest normal"),
         (vec!["--v-dc", "1e-40"], "smallest normal"),
+        (vec!["--amp-bandwidth", "1e-39"], "smallest normal"),
     ] {
         let mut a = vec!["simulate", "--t-end", "0.02"];
         a.extend(&args);

@@ -268,7 +268,9 @@ fn every_allowed_extreme_finishes_and_is_finite_in_f32() {
             spec.name,
             l.allowed()
         );
-        for x in [inside(l.lo, true), inside(l.hi, false)]
+        // "0 or in [lo, hi]": 0 (the element off) is an allowed end too
+        let zero = l.or_zero.then_some(0.0);
+        for x in [zero, inside(l.lo, true), inside(l.hi, false)]
             .into_iter()
             .flatten()
         {
@@ -323,8 +325,13 @@ fn every_allowed_extreme_finishes_and_is_finite_in_f32() {
     for _ in 0..2000 {
         let mut p = CaseParams::new(Scenario::Step);
         for spec in &numeric {
+            // "0 or in [lo, hi]" ranges are drawn from [0, hi], as before they had that form
             let (lo, hi) = (
-                inside(spec.limit.lo, true).unwrap(),
+                if spec.limit.or_zero {
+                    0.0
+                } else {
+                    inside(spec.limit.lo, true).unwrap()
+                },
                 inside(spec.limit.hi, false).unwrap(),
             );
             let u = next();

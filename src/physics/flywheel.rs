@@ -95,7 +95,7 @@ pub fn omega_max(beta: f64) -> f64 {
 /// Height (m) that stores `E_MAX_WH` at the maximum speed, eq. (8).
 pub fn height_for_energy(beta: f64) -> f64 {
     let e_j = E_MAX_WH * 3600.0;
-    4.0 * e_j * fbar_inner(beta) / (PI * R_O_M.powi(4) * (1.0 - beta.powi(4)) * sigma_lim_pa())
+    4.0 * e_j * fbar_inner(beta) / (PI * R_O_M.powi(4) * (1.0 - pow4(beta)) * sigma_lim_pa())
 }
 
 /// Converts rad/s to rpm.
@@ -137,13 +137,22 @@ pub struct FlywheelDesign {
     pub energy_density_wh_per_kg: f64,
 }
 
+/// `x^4` as `(x^2)^2`: two roundings whether or not the compiler sees `x` as a constant.
+/// `powi` has no fixed rounding: constant-folded (a call inlined with `beta = 0.9`) it rounded
+/// once, 0.9^4 = 0.6561, at run time twice, 0.6561000000000001, so `ip_kgm2` of the paper
+/// rotor changed in its last digit with the inlining of [`FlywheelDesign::new`].
+fn pow4(x: f64) -> f64 {
+    let x2 = x * x;
+    x2 * x2
+}
+
 impl FlywheelDesign {
     /// Sizes the flywheel for `beta` with height `h_m`, or the eq. (8) height when `None`.
     pub fn new(beta: f64, h_m: Option<f64>) -> Self {
         let h = h_m.unwrap_or_else(|| height_for_energy(beta));
         let ro2 = R_O_M * R_O_M;
         let m = PI * h * RHO_KG_M3 * ro2 * (1.0 - beta * beta);
-        let ip = 0.5 * PI * h * RHO_KG_M3 * ro2 * ro2 * (1.0 - beta.powi(4));
+        let ip = 0.5 * PI * h * RHO_KG_M3 * ro2 * ro2 * (1.0 - pow4(beta));
         let it = m * (ro2 * (1.0 + beta * beta) / 4.0 + h * h / 12.0);
         let k = ro2 * (1.0 + beta * beta) / (4.0 * fbar_inner(beta));
         let w_max = omega_max(beta);

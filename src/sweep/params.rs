@@ -95,6 +95,9 @@ pub struct Limit {
     pub hi: End,
     /// Whole multiples of this only (0: any value).
     pub multiple_of: u32,
+    /// 0 is allowed too, outside `[lo, hi]` ("0 or in [lo, hi]": 0 switches an element off,
+    /// and a value > 0 must be large enough to be on).
+    pub or_zero: bool,
     /// Why the limit is where it is (shown in errors and the reference page).
     pub why: &'static str,
 }
@@ -104,9 +107,22 @@ const fn limit(lo: End, hi: End, why: &'static str) -> Limit {
         lo,
         hi,
         multiple_of: 0,
+        or_zero: false,
         why,
     }
 }
+/// 0 (off) or in `[F32_NORMAL_MIN, hi]`: an element that a value > 0 switches on in the kernel.
+const fn off_or_normal(hi: f64, why: &'static str) -> Limit {
+    Limit {
+        or_zero: true,
+        ..limit(End::Incl(F32_NORMAL_MIN), End::Incl(hi), why)
+    }
+}
+
+/// Smallest value > 0 of a chain element (-): f32's smallest normal number (1.1755e-38)
+/// rounded up. An element is on when its value is > 0 in the kernel; a value that f32 rounds
+/// to 0 or to a subnormal would switch it off (or flush to 0) on the f32 GPU path only.
+pub const F32_NORMAL_MIN: f64 = 1.2e-38;
 const fn any(why: &'static str) -> Limit {
     limit(End::Free, End::Free, why)
 }
@@ -137,6 +153,8 @@ impl Limit {
         };
         if self.multiple_of > 0 {
             format!("a multiple of {} {range}", self.multiple_of)
+        } else if self.or_zero {
+            format!("0 or {range}")
         } else {
             range
         }
@@ -155,7 +173,7 @@ impl Limit {
             End::Excl(b) => x < b,
         };
         let multiple = self.multiple_of == 0 || (x / self.multiple_of as f64).fract() == 0.0;
-        x.is_finite() && lo && hi && multiple
+        (self.or_zero && x == 0.0) || (x.is_finite() && lo && hi && multiple)
     }
 
     /// `Ok` when `x` is allowed, else an [`Error::Param`] naming `name`, the range and why.
@@ -612,6 +630,7 @@ param_table! {
             lo: End::Incl(4.0),
             hi: End::Incl(crate::case::MAX_N_CELLS as f64),
             multiple_of: 4,
+            or_zero: false,
             why: "the 4 magnets of a bearing share the ring equally; 64 is the kernel's ring size",
         },
         label: ("material cells n_cells (-)", 1.0),
@@ -717,7 +736,7 @@ param_table! {
         flag: "--sensor-cutoff", value: "HZ", unit: "Hz",
         doc: "Cutoff f_s of the displacement sensors' first-order low-pass (MODEL.md §3b); 0: ideal sensor. 2 pi f_s dt must stay <= 2.5 (the RK4 step of the filter state)",
         default: "0 (none)",
-        limit: limit(End::Incl(0.0), End::Incl(1e8), "a frequency, 0 switches the low-pass off; at most 100 MHz, far above any displacement sensor (eddy-current probes: 10-100 kHz; the rule 2 pi f_s dt <= 2.5 is checked per case)"),
+        limit: off_or_normal(1e8, "a frequency, 0 switches the low-pass off; from 1.2e-38 (f32's smallest normal number: below, the f32 kernel would switch it off on the f32 GPU path only) to 100 MHz, far above any displacement sensor (eddy-current probes: 10-100 kHz; the rule 2 pi f_s dt <= 2.5 is checked per case)"),
         label: ("sensor cutoff f_s (kHz)", 1e-3),
         resolved: |p, c| c.chain.sensor_cutoff_hz,
     },
@@ -733,7 +752,7 @@ param_table! {
         flag: "--amp-bandwidth", value: "HZ", unit: "Hz",
         doc: "Bandwidth f_a of the current amplifiers' first-order lag (MODEL.md §3b, zero-order hold); 0: ideal current source",
         default: "0 (none)",
-        limit: limit(End::Incl(0.0), End::Incl(1e9), "a frequency, 0 switches the lag off; at most 1 GHz, where exp(-2 pi f_a dt) is already 0 at the smallest dt (an ideal source)"),
+        limit: off_or_normal(1e9, "a frequency, 0 switches the lag off; from 1.2e-38 (f32's smallest normal number: below, the f32 kernel would switch it off on the f32 GPU path only) to 1 GHz, where exp(-2 pi f_a dt) is already 0 at the smallest dt (an ideal source)"),
         label: ("amplifier bandwidth f_a (kHz)", 1e-3),
         resolved: |p, c| c.chain.amp_bandwidth_hz,
     },
@@ -741,7 +760,7 @@ param_table! {
         flag: "--v-dc", value: "V", unit: "V",
         doc: "Amplifier supply voltage V_dc: the coil currents slew at most V_dc / l_coil_h (MODEL.md §3b); 0: no slew limit",
         default: "0 (none)",
-        limit: limit(End::Incl(0.0), End::Incl(1e6), "a supply voltage, 0 switches the slew limit off; at most 1 MV, beyond any amplifier"),
+        limit: off_or_normal(1e6, "a supply voltage, 0 switches the slew limit off; from 1.2e-38 (f32's smallest normal number: below, the f32 kernel would switch it off on the f32 GPU path only) to 1 MV, beyond any amplifier"),
         label: ("supply voltage V_dc (V)", 1.0),
         resolved: |p, c| c.chain.v_dc_v,
     },
@@ -982,7 +1001,7 @@ mod tests {
                     let t = spec(on).unwrap_or_else(|| panic!("{}: unknown {on}", s.name));
                     assert_ne!(t.name, s.name);
                     assert_eq!(t.kind, Kind::Number, "{on}");
-                    assert_eq!(t.limit.lo, End::Incl(0.0), "{on}: 0 must be allowed (off)");
+                    assert!(t.limit.contains(0.0), "{on}: 0 must be allowed (off)");
                     assert!(!needs.when.holds(&p), "{on} is off by default");
                 }
                 When::Material(m) => assert_ne!(p.material, m),
@@ -1009,5 +1028,13 @@ mod tests {
         assert_eq!(any("").allowed(), "a finite number");
         let big = limit(End::Incl(50e9), End::Incl(500e9), "");
         assert_eq!(big.allowed(), "in [5e10, 5e11]");
+        // 0 (off) or a value f32 holds as a normal number
+        let f = spec("sensor_cutoff_hz").unwrap().limit;
+        assert_eq!(f.allowed(), "0 or in [1.2e-38, 1e8]");
+        assert!(f.contains(0.0) && f.contains(-0.0) && f.contains(1.2e-38) && f.contains(1e8));
+        assert!(!f.contains(1e-300) && !f.contains(1.1e-38) && !f.contains(-1.0));
+        assert!(!f.contains(f64::NAN) && !f.contains(1.1e8));
+        assert!(F32_NORMAL_MIN >= f32::MIN_POSITIVE as f64);
+        assert!((F32_NORMAL_MIN as f32).is_normal());
     }
 }
