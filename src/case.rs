@@ -444,12 +444,22 @@ impl CaseParams {
                 if own.is_some_and(|l| l.contains(c)) {
                     return Ok(c);
                 }
+                let ok = |g: f64| own.is_some_and(|l| l.contains(g - DEFAULT_CLEARANCE_MARGIN_M));
+                let (bound, edge) = min_g0(ok, lo);
+                let binary = if edge == g0 {
+                    format!(
+                        "; in binary floating point {} - 1e-5 is just below {}",
+                        short(g0),
+                        short(lo)
+                    )
+                } else {
+                    String::new()
+                };
                 Err(Error::param(
                     "g0_m",
                     short(g0),
                     format!(
-                        ">= {} m while clearance_m is left to its default g0_m - 10 µm (here {} m; the retainer needs a gap of at least {} m inside the air gap): raise g0_m, or give clearance_m in [{}, g0_m] m",
-                        short(((lo + DEFAULT_CLEARANCE_MARGIN_M) * 1e12).round() / 1e12),
+                        "{bound} m while clearance_m is left to its default g0_m - 10 µm (here {} m, below clearance_m's smallest value {} m{binary}): raise g0_m, or give clearance_m in [{}, g0_m] m",
                         short(c),
                         short(lo),
                         short(lo)
@@ -457,6 +467,33 @@ impl CaseParams {
                 ))
             }
         }
+    }
+}
+
+/// The smallest `g0_m` whose default clearance `g0_m - 10 µm` passes `ok`, in words, and the
+/// short decimal next to it: `(">= 2e-5", 2e-5)`, or `("> 1.01e-5", 1.01e-5)` where that
+/// decimal itself fails by the rounding of the subtraction (1.01e-5 - 1e-5 is
+/// 9.999999999999904e-8 in binary) and the next number up passes. `lo` is clearance_m's
+/// smallest value; the search moves a few ulps at most.
+fn min_g0(ok: impl Fn(f64) -> bool, lo: f64) -> (String, f64) {
+    let mut g = lo + DEFAULT_CLEARANCE_MARGIN_M;
+    for _ in 0..64 {
+        if ok(g) {
+            break;
+        }
+        g = g.next_up();
+    }
+    for _ in 0..64 {
+        if !ok(g.next_down()) {
+            break;
+        }
+        g = g.next_down();
+    }
+    let d = bound_5(g, false);
+    if d != g && d.next_up() == g {
+        (format!("> {}", params::short(d)), d)
+    } else {
+        (format!(">= {}", params::short(g)), g)
     }
 }
 
@@ -610,6 +647,26 @@ mod tests {
         assert_eq!(c.design.it_kgm2.to_bits(), opaque.it_kgm2.to_bits());
         assert_eq!(c.design.m_kg.to_bits(), opaque.m_kg.to_bits());
         assert_eq!(c.design.ip_kgm2, 1.2470444438876291);
+    }
+
+    /// The message for a g0_m whose default clearance is too small says the exact bound: at
+    /// g0_m = 1.01e-5 it once said "must be >= 1.01e-5" (1.01e-5 - 1e-5 rounds below 1e-7);
+    /// the number just above 1.01e-5 resolves, 1.01e-5 does not.
+    #[test]
+    fn g0_bound_in_the_message_is_exact() {
+        let mut p = CaseParams::new(Scenario::Step);
+        for (g0, want) in [
+            (1.01e-5, "g0_m = 1.01e-5: must be > 1.01e-5 m"),
+            (5e-6, "g0_m = 5e-6: must be > 1.01e-5 m"),
+        ] {
+            p.g0_m = g0;
+            let e = p.resolve().unwrap_err().to_string();
+            println!("g0 {g0:e}: {e}");
+            assert!(e.starts_with(want), "{e}");
+            assert_eq!(e.contains("in binary"), g0 == 1.01e-5, "{e}");
+        }
+        p.g0_m = 1.01e-5f64.next_up();
+        assert!(p.resolve().is_ok(), "the next number above 1.01e-5");
     }
 
     /// dt_s > 2.785 tau_d_s is refused, naming the parameter that is not at its default

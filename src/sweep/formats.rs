@@ -444,7 +444,7 @@ fn params_section(s: &mut String) {
         "\nRules between parameters: `i_sat_a >= i0_a` (the error names the one not at its \
          default); `clearance_m <= g0_m` (an explicit `clearance_m` wins over the default \
          g0_m - 10e-6 and stays fixed while `g0_m` varies; the default must itself be in \
-         `clearance_m`'s range, so g0_m >= 1.01e-5 without an explicit `clearance_m`); \
+         `clearance_m`'s range, so g0_m > 1.01e-5 without an explicit `clearance_m`); \
          `t_step_s < t_end_s`; `t_end_s` and `t_step_s` whole numbers of `dt_s` (within 1e-6), \
          at most 2^31 steps; at most one ring hop per step (n_cells rpm dt_s / 60 < 1); \
          `dt_s <= 2.785 tau_d_s` (the derivative filter's RK4 stability limit; the error names \
