@@ -235,6 +235,16 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
             vec!["tau_d_s", "not an axis"],
         ),
         (
+            "1-D refinement of a parameter on the time-step grid",
+            "name = \"b\"\n[[axis]]\nparam = \"delay_s\"\nrange = { start = 1e-5, stop = 5e-4, steps = 3 }\n[refine]\naxes = [\"delay_s\"]\non = [\"outcome\"]\n".to_string(),
+            vec!["[refine]", "delay_s takes discrete values only", "a whole number of dt_s", "grid axis"],
+        ),
+        (
+            "1-D refinement of the time step",
+            "name = \"b\"\n[[axis]]\nparam = \"dt_s\"\nrange = { start = 1e-6, stop = 1e-5, steps = 3 }\n[refine]\naxes = [\"dt_s\"]\non = [\"outcome\"]\n".to_string(),
+            vec!["dt_s takes discrete values only", "t_end_s, t_step_s and delay_s are whole numbers of it"],
+        ),
+        (
             "no axis",
             format!("{LINEAR}[refine]\naxes = []\nlevels = 1\non = [\"outcome\"]\n"),
             vec!["two range axes", "or one"],
@@ -383,6 +393,18 @@ fn bisection_brackets_linear_limit_to_rel_tol() {
 fn boundary_command_refuses_bad_input() {
     let dir = tmp("bcli");
     for (args, want) in [
+        (
+            vec![
+                "--axis", "delay_s", "--from", "1e-5", "--to", "5e-4", "--on", "outcome",
+            ],
+            "delay_s takes discrete values only (a whole number of dt_s)",
+        ),
+        (
+            vec![
+                "--axis", "t_end_s", "--from", "0.1", "--to", "0.2", "--on", "outcome",
+            ],
+            "t_end_s takes discrete values only",
+        ),
         (
             vec![
                 "--axis",

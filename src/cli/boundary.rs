@@ -74,6 +74,12 @@ fn line_axis(args: &BoundaryArgs) -> Result<(&'static params::ParamSpec, Axis), 
                 args.axis
             ))
         })?;
+    if let Some(why) = spec.limit.discrete() {
+        return Err(Error::Input(format!(
+            "--axis {}",
+            refine::not_bisectable(spec.name, &why)
+        )));
+    }
     if let Some((s, _)) = args.case.given.iter().find(|(s, _)| s.name == spec.name) {
         return Err(Error::Input(format!(
             "--axis {}: also set by its flag {}; give one of them",

@@ -98,6 +98,10 @@ pub struct Limit {
     /// 0 is allowed too, outside `[lo, hi]` ("0 or in [lo, hi]": 0 switches an element off,
     /// and a value > 0 must be large enough to be on).
     pub or_zero: bool,
+    /// Only values on the time-step grid are allowed (with the other parameters held): why.
+    /// Such a parameter (and one with `multiple_of`) takes discrete values, so a refinement or
+    /// `boundary` cannot bisect it (a midpoint is in general not allowed).
+    pub on_step_grid: Option<&'static str>,
     /// Why the limit is where it is (shown in errors and the reference page).
     pub why: &'static str,
 }
@@ -108,7 +112,16 @@ const fn limit(lo: End, hi: End, why: &'static str) -> Limit {
         hi,
         multiple_of: 0,
         or_zero: false,
+        on_step_grid: None,
         why,
+    }
+}
+
+/// `l`, allowed only on the time-step grid (`grid`: which rule, see [`Limit::on_step_grid`]).
+const fn step_grid(l: Limit, grid: &'static str) -> Limit {
+    Limit {
+        on_step_grid: Some(grid),
+        ..l
     }
 }
 /// 0 (off) or in `[F32_NORMAL_MIN, hi]`: an element that a value > 0 switches on in the kernel.
@@ -128,6 +141,18 @@ const fn any(why: &'static str) -> Limit {
 }
 
 impl Limit {
+    /// Why the parameter takes discrete values only (a step grid or whole multiples), if so:
+    /// such an axis cannot be bisected.
+    pub fn discrete(&self) -> Option<String> {
+        if let Some(g) = self.on_step_grid {
+            Some(g.to_string())
+        } else if self.multiple_of > 0 {
+            Some(format!("a multiple of {}", self.multiple_of))
+        } else {
+            None
+        }
+    }
+
     /// The allowed values in words: `> 0`, `>= 1`, `in (0, 1)`, `a multiple of 4 in [4, 64]`.
     pub fn allowed(&self) -> String {
         let f = short;
@@ -563,7 +588,7 @@ param_table! {
         flag: "--t-step", value: "S", unit: "s",
         doc: "Time of the force step; must be < t_end_s and a whole number of dt_s",
         default: "0.010",
-        limit: limit(End::Incl(0.0), End::Incl(1e5), "a time from the start of the run, at most the longest t_end_s"),
+        limit: step_grid(limit(End::Incl(0.0), End::Incl(1e5), "a time from the start of the run, at most the longest t_end_s"), "a whole number of dt_s"),
         needs: Needs { when: When::Scenario(Scenario::Step), what: "sets the time of the force step", why: "an unbalance case never steps" },
         label: ("step time (s)", 1.0),
         resolved: |p, c| c.t_step_s,
@@ -631,6 +656,7 @@ param_table! {
             hi: End::Incl(crate::case::MAX_N_CELLS as f64),
             multiple_of: 4,
             or_zero: false,
+            on_step_grid: None,
             why: "the 4 magnets of a bearing share the ring equally; 64 is the kernel's ring size",
         },
         label: ("material cells n_cells (-)", 1.0),
@@ -648,14 +674,14 @@ param_table! {
         flag: "--t-end", value: "S", unit: "s",
         doc: "Simulated time; a whole number of dt_s, at most 2^31 steps",
         default: "0.4 (step) or 0.5 (unbalance)",
-        limit: limit(End::Excl(0.0), End::Incl(1e5), "a run of at least one step, at most 1e5 s (about 28 hours)"),
+        limit: step_grid(limit(End::Excl(0.0), End::Incl(1e5), "a run of at least one step, at most 1e5 s (about 28 hours)"), "a whole number of dt_s"),
         label: ("t_end (s)", 1.0),
         resolved: |p, c| c.t_end_s,
     },
     dt_s: f64 {
         flag: "--dt", value: "S", unit: "s",
         doc: "Time step of the RK4 integration; must be <= 2.785 tau_d_s (the derivative filter's RK4 stability limit)", default: "1e-5",
-        limit: limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales, which a longer RK4 step cannot follow)"),
+        limit: step_grid(limit(End::Incl(1e-9), End::Incl(1e-2), "time runs forward; from 1 ns to 10 ms (the derivative filter and the bearing modes have ms time scales, which a longer RK4 step cannot follow)"), "t_end_s, t_step_s and delay_s are whole numbers of it"),
         label: ("time step dt (µs)", 1e6),
         resolved: |p, c| c.dt_s,
     },
@@ -744,7 +770,7 @@ param_table! {
         flag: "--delay", value: "S", unit: "s",
         doc: "Sensing/computation delay of the digital controller (MODEL.md §3b): a whole number n_d of steps dt_s (within 1e-6), n_d <= 64",
         default: "0 (none)",
-        limit: limit(End::Incl(0.0), End::Incl(0.64), "a delay, not a prediction; at most 64 steps of the largest dt_s (10 ms)"),
+        limit: step_grid(limit(End::Incl(0.0), End::Incl(0.64), "a delay, not a prediction; at most 64 steps of the largest dt_s (10 ms)"), "a whole number of dt_s"),
         label: ("delay t_delay (µs)", 1e6),
         resolved: |p, c| c.chain.delay_s,
     },

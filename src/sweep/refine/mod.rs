@@ -76,7 +76,7 @@ pub use grid::{merge_map, owned_slices, run, run_shard};
 pub use line::{
     Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
 };
-pub use parse::{DEFAULT_REL_TOL, parse, threshold_criterion};
+pub use parse::{DEFAULT_REL_TOL, not_bisectable, parse, threshold_criterion};
 
 /// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
 #[derive(Debug, Clone, PartialEq)]

@@ -177,6 +177,15 @@ fn parse_map(
     Ok(refine)
 }
 
+/// Why parameter `name` cannot be bisected: it takes discrete values only (`why`, from
+/// [`crate::sweep::params::Limit::discrete`]), and a bisection's midpoints are in general not
+/// among them. Shared with `rotorsweep boundary`.
+pub fn not_bisectable(name: &str, why: &str) -> String {
+    format!(
+        "{name} takes discrete values only ({why}), so its midpoints cannot be run: a bisection needs a continuous parameter; sweep {name} as a grid axis (its allowed values) and bisect another parameter on each of its values"
+    )
+}
+
 /// A 1-D `[refine]` (bisection along axis `name`).
 fn parse_line(
     plan: &Plan,
@@ -206,6 +215,9 @@ fn parse_line(
         ));
     }
     let (axis, n0) = range_axis(plan, name, cx, line)?;
+    if let Some(why) = crate::sweep::params::spec(name).and_then(|s| s.limit.discrete()) {
+        return Err(cx.err(line, not_bisectable(name, &why)));
+    }
     let a = &plan.axes[axis].axis;
     let (lo, hi) = (
         a.value(0).num().expect("range"),
