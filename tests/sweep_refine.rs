@@ -407,6 +407,12 @@ fn boundary_command_refuses_bad_input() {
         ),
         (
             vec![
+                "--axis", "l_coil_h", "--from", "1e-3", "--to", "1e-1", "--on", "outcome",
+            ],
+            "--axis l_coil_h: --l-coil sets the coil inductance of the slew limit, which acts only with --v-dc > 0",
+        ),
+        (
+            vec![
                 "--axis",
                 "p_a_per_m",
                 "--from",

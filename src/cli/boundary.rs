@@ -128,6 +128,10 @@ fn line_axis(args: &BoundaryArgs) -> Result<(&'static params::ParamSpec, Axis), 
 pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
     let base = args.case.params()?;
     let (spec, axis) = line_axis(args)?;
+    // an axis this case would ignore (`--l-coil` without `--v-dc > 0`) is refused like its flag
+    if let Some(e) = spec.needs.and_then(|n| n.refuse_flag(spec, &base)) {
+        return Err(Error::Input(format!("--axis {}: {e}", spec.name)));
+    }
     let on = args
         .on
         .iter()
