@@ -6,6 +6,8 @@
 // solves and forces, (5) generalised forces, (6) RK4 of (q, q', z, s_m) (MODEL.md §3b, §7).
 // A chain element that is off is skipped, so the ideal chain's arithmetic is §3's.
 // `settle_cases` then finds each step-scenario case's settling step in its x_A history.
+// `running` counts the cases still running after a slice (the host clears it before the last
+// slice of a submission and stops dispatching once it reads 0).
 
 @group(0) @binding(0) var<storage, read> cases: array<GpuCase>;
 @group(0) @binding(1) var<storage, read_write> states: array<GpuState>;
@@ -14,6 +16,7 @@
 @group(0) @binding(4) var<uniform> dispatch: GpuDispatch;
 @group(0) @binding(5) var<storage, read_write> history: array<real>;
 @group(0) @binding(6) var<storage, read_write> delay: array<real>;
+@group(0) @binding(7) var<storage, read_write> running: atomic<u32>;
 
 fn hop_due(n: u32, hop_r: u32) -> bool {
     return n >= 1u && n * hop_r < (n - 1u) * hop_r;
@@ -364,6 +367,10 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
         st.status = STATUS_LOOP_LIMIT;
     }
     states[i] = st;
+    // a case that the next slice would advance
+    if st.status == STATUS_RUNNING && st.n_next < c.n_steps {
+        atomicAdd(&running, 1u);
+    }
 }
 
 // The settling step (MODEL.md §8) of the cases whose band the host has set after the run

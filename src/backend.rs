@@ -32,15 +32,23 @@ pub struct DeviceSizing {
     /// Device memory per case (bytes: parameters, state, rings, `x_A` history and delay line) of the
     /// largest case run.
     pub bytes_per_case: u64,
+    /// Step-kernel slices (dispatches of `k_steps` steps) dispatched, summed over the batches:
+    /// a batch stops dispatching once none of its cases is still running.
+    pub slices_run: u64,
+    /// The slices the same batches would take if each ran to its longest case's last step
+    /// (`ceil(max n_steps / k_steps)` a batch, summed).
+    pub slices_planned: u64,
 }
 
 impl DeviceSizing {
-    /// The larger of each field (over the batches of a run).
-    pub fn max(self, o: DeviceSizing) -> DeviceSizing {
+    /// Two runs' sizing together: the larger of each size, the sums of the slice counts.
+    pub fn merge(self, o: DeviceSizing) -> DeviceSizing {
         DeviceSizing {
             workgroup_size: self.workgroup_size.max(o.workgroup_size),
             batch: self.batch.max(o.batch),
             bytes_per_case: self.bytes_per_case.max(o.bytes_per_case),
+            slices_run: self.slices_run + o.slices_run,
+            slices_planned: self.slices_planned + o.slices_planned,
         }
     }
 }

@@ -43,7 +43,8 @@ pub struct Kernels {
     pub step: wgpu::ComputePipeline,
     /// `settle_cases`: slices of the settling-step scan of the x_A history.
     pub settle: wgpu::ComputePipeline,
-    /// Bindings 0-5 of `shaders/step.wgsl` (cases, states, ring, trace, dispatch, history).
+    /// Bindings 0-7 of `shaders/step.wgsl` (cases, states, ring, trace, dispatch, history,
+    /// delay, running).
     pub layout: wgpu::BindGroupLayout,
 }
 
@@ -69,6 +70,7 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(4, wgpu::BufferBindingType::Uniform),
             entry(5, rw),
             entry(6, rw),
+            entry(7, rw),
         ],
     })
 }

@@ -6,6 +6,11 @@
 //! the run has ended the host sets each settling case's band from its final mean (in f64, as
 //! on the CPU) and `settle_cases` finds the last step outside it (see [`crate::metrics`]).
 //! Batches beyond the adapter's buffer or dispatch limits are split.
+//!
+//! Early stop: the step kernel counts the cases still running after a slice (`running`,
+//! binding 7); the host reads that count after each submission of slices and dispatches no
+//! more once it is 0 (every case touched down, diverged or reached its last step). The slices
+//! skipped would have left every state unchanged, so results are bitwise those of a full run.
 
 use super::context::GpuContext;
 use super::layout::{GpuDispatch, f32_layout, f64_layout};
@@ -203,7 +208,7 @@ pub struct BatchResult {
     /// The requested trace: rows of [`TRACE_WIDTH`] values (`s`, `f_amb`, coil currents), one per
     /// `every` steps from step 0, as far as the case ran.
     pub trace: Option<Trace>,
-    /// How the cases were laid out on the device.
+    /// How the cases were laid out on the device, and the step slices run.
     pub sizing: crate::backend::DeviceSizing,
 }
 
@@ -357,16 +362,19 @@ fn run_layout<L: Layout>(
     let cap = batch_capacity(ctx, p, size) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;
+    let (mut slices_run, mut slices_planned) = (0, 0);
     for (b, chunk) in cases.chunks(cap).enumerate() {
         let tr = trace.filter(|t| t.case / cap == b).map(|t| TraceRequest {
             case: t.case % cap,
             ..t
         });
-        let (r, t) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
+        let (r, t, (ran, planned)) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
         raw.extend(r);
         if t.is_some() {
             trace_out = t;
         }
+        slices_run += ran;
+        slices_planned += planned;
     }
     Ok(BatchResult {
         raw,
@@ -375,6 +383,8 @@ fn run_layout<L: Layout>(
             workgroup_size: ctx.occupancy.workgroup_size,
             batch: cap.min(cases.len()) as u64,
             bytes_per_case: case_bytes(p, size).total(),
+            slices_run,
+            slices_planned,
         },
     })
 }
@@ -413,7 +423,7 @@ fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }
 }
 
-/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-6), and their
+/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-7), and their
 /// bind group. The host never reads or writes `_cases`, `_history` and `_delay` after the
 /// upload (the kernel reads the parameters and keeps the `x_A` history and the delay lines
 /// itself); they are held here with the others for the batch's lifetime.
@@ -425,6 +435,10 @@ struct Buffers {
     dispatch: wgpu::Buffer,
     _history: wgpu::Buffer,
     _delay: wgpu::Buffer,
+    /// Cases still running after the last slice of a submission (binding 7, one `u32`).
+    running: wgpu::Buffer,
+    /// Where the host reads `running` back.
+    running_read: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
@@ -505,7 +519,22 @@ fn upload<L: Layout>(
     let history = zeroed("x_a history", history_total, wgpu::BufferUsages::STORAGE);
     // the delay lines (MODEL.md §3b), 4 n_d values a case, zero-initialised (no input yet)
     let delay = zeroed("delay lines", delay_total, wgpu::BufferUsages::STORAGE);
-    let order = [&cases, &states, &ring, &trace, &dispatch, &history, &delay];
+    let counter = |label, usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: 4,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let running = counter("running", storage);
+    let running_read = counter(
+        "running read-back",
+        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+    );
+    let order = [
+        &cases, &states, &ring, &trace, &dispatch, &history, &delay, &running,
+    ];
     let entries: Vec<wgpu::BindGroupEntry> = order
         .iter()
         .enumerate()
@@ -530,10 +559,16 @@ fn upload<L: Layout>(
         dispatch,
         _history: history,
         _delay: delay,
+        running,
+        running_read,
         bind,
     };
     Ok((bufs, ring_offsets))
 }
+
+/// The results of one batch: accumulators, the requested trace, and the step slices
+/// `(dispatched, planned)`.
+type BatchOut = (Vec<RawMetrics>, Option<Trace>, (u64, u64));
 
 fn run_batch<L: Layout>(
     ctx: &GpuContext,
@@ -541,14 +576,15 @@ fn run_batch<L: Layout>(
     p: Precision,
     k_steps: u32,
     trace: Option<TraceRequest>,
-) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
+) -> Result<BatchOut, Error> {
     let kernels = ctx.pipeline(p)?;
     let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace)?;
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
     // the one integration pass
     let run = (n_cases, max_steps);
-    advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
+    let slices_run = advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
+    let slices = (slices_run as u64, max_steps.div_ceil(k_steps) as u64);
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &raw, k_steps)?;
@@ -568,16 +604,8 @@ fn run_batch<L: Layout>(
         Some(t) => Some(read_trace::<L>(ctx, &bufs, t, raw[t.case].current_steps)?),
         None => None,
     };
-    settle::<L>(
-        ctx,
-        &kernels.settle,
-        &bufs,
-        cases,
-        run,
-        &mut states,
-        &mut raw,
-    )?;
-    Ok((raw, trace_out))
+    settle::<L>(ctx, &kernels.settle, &bufs, cases, &mut states, &mut raw)?;
+    Ok((raw, trace_out, slices))
 }
 
 /// The trace rows of the steps that completed all six stages (`ran` of them).
@@ -602,21 +630,22 @@ fn settle<L: Layout>(
     pipeline: &wgpu::ComputePipeline,
     bufs: &Buffers,
     cases: &[Case],
-    run: (u32, u32),
     states: &mut [L::State],
     raw: &mut [RawMetrics],
 ) -> Result<(), Error> {
-    let mut any = false;
+    // the scan covers the longest history of a case that settles (the others return at once)
+    let mut longest = None;
     for ((c, r), s) in cases.iter().zip(raw.iter()).zip(states.iter_mut()) {
         if r.needs_settling(c) {
             let (centre, band) = r.settling_band();
             L::set_band(s, centre, band);
-            any = true;
+            longest = longest.max(Some(history_len(c)));
         }
     }
-    if !any {
+    let Some(longest) = longest else {
         return Ok(());
-    }
+    };
+    let run = (cases.len() as u32, longest);
     ctx.queue
         .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
     let steps = SETTLE_STEPS_PER_DISPATCH;
@@ -647,9 +676,11 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
     Ok(())
 }
 
-/// Dispatches slices of `k_steps` until every case has run `max_steps` steps (or stopped).
-/// `scan` (the settling scan) sets each slice's `first_step` (`k_steps` apart), one slice per
-/// submission; the step kernel keeps its own position per case.
+/// Dispatches slices of `k_steps` until every case has run `max_steps` steps or stopped;
+/// returns the slices dispatched. `scan` (the settling scan) sets each slice's `first_step`
+/// (`k_steps` apart), one slice per submission, and runs them all; the step kernel keeps its
+/// own position per case and counts the cases still running after the last slice of each
+/// submission (`running`): at 0 no slice is left to do anything, and none is dispatched.
 fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -657,13 +688,13 @@ fn advance(
     (n_cases, max_steps): (u32, u32),
     k_steps: u32,
     scan: bool,
-) -> Result<(), Error> {
+) -> Result<u32, Error> {
     let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
     let slices = max_steps.div_ceil(k_steps);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     // several slices per submission keep the queue fed; waiting after each group bounds the
     // work in flight
-    let per_submit: u32 = if scan { 1 } else { 8 };
+    let per_submit: u32 = if scan { 1 } else { STEP_SLICES_PER_SUBMIT };
     let mut done = 0;
     while done < slices {
         if scan {
@@ -678,22 +709,60 @@ fn advance(
         }
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         let n = per_submit.min(slices - done);
-        for _ in 0..n {
+        for s in 0..n {
+            if !scan && s + 1 == n {
+                // the count of the submission's last slice is the one read back
+                enc.clear_buffer(&bufs.running, 0, None);
+            }
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bufs.bind, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
         }
-        ctx.queue.submit([enc.finish()]);
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
         done += n;
+        if scan {
+            ctx.queue.submit([enc.finish()]);
+            ctx.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+            continue;
+        }
+        enc.copy_buffer_to_buffer(&bufs.running, 0, &bufs.running_read, 0, 4);
+        ctx.queue.submit([enc.finish()]);
+        if read_count(ctx, &bufs.running_read)? == 0 {
+            break;
+        }
     }
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("dispatch: {e}")));
     }
-    Ok(())
+    Ok(done)
+}
+
+/// Step slices in one submission: enough to keep the queue fed, few enough that a batch whose
+/// cases have all stopped dispatches at most this many slices more (the `running` count is
+/// read after each submission).
+pub const STEP_SLICES_PER_SUBMIT: u32 = 8;
+
+/// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
+fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    buf.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+    rx.recv()
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?;
+    let view = buf
+        .get_mapped_range(..)
+        .map_err(|e| Error::Gpu(format!("mapped range: {e:?}")))?;
+    let n = bytemuck::pod_read_unaligned::<u32>(&view[..4]);
+    drop(view);
+    buf.unmap();
+    Ok(n)
 }
 
 fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {

@@ -23,7 +23,7 @@ pub struct GpuBackend {
     pub precision: Precision,
     /// Steps per dispatch.
     pub k_steps: u32,
-    /// The largest of what the batches run so far used.
+    /// The largest of what the batches run so far used, and their slice counts summed.
     used: std::sync::Mutex<DeviceSizing>,
 }
 
@@ -81,7 +81,7 @@ impl Backend for GpuBackend {
             .map(|(c, m)| finish(c, &m.expect("every case ran")))
             .collect();
         let mut used = self.used.lock().expect("sizing");
-        *used = used.max(r.sizing);
+        *used = used.merge(r.sizing);
         drop(used);
         progress(cases.len());
         Ok(out)

@@ -450,6 +450,13 @@ pub struct Timing {
     /// largest case (0 on the CPU).
     #[serde(default)]
     pub bytes_per_case: u64,
+    /// GPU: step-kernel slices run, summed over the batches (a batch stops once none of its
+    /// cases is still running; 0 on the CPU).
+    #[serde(default)]
+    pub gpu_slices_run: u64,
+    /// GPU: the slices the same batches take without that early stop (0 on the CPU).
+    #[serde(default)]
+    pub gpu_slices_planned: u64,
 }
 
 impl Timing {
@@ -460,6 +467,8 @@ impl Timing {
             workgroup_size: s.workgroup_size,
             gpu_batch: s.batch,
             bytes_per_case: s.bytes_per_case,
+            gpu_slices_run: s.slices_run,
+            gpu_slices_planned: s.slices_planned,
             ..Timing::default()
         }
     }

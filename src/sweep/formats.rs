@@ -286,7 +286,7 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
 ];
 
 /// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
-pub const SUMMARY_DOCS: [(&str, &str); 35] = [
+pub const SUMMARY_DOCS: [(&str, &str); 37] = [
     ("name", "Sweep name"),
     ("sweep_file", "The sweep file as given on the command line"),
     ("scenario", "`step` or `unbalance`"),
@@ -360,6 +360,14 @@ pub const SUMMARY_DOCS: [(&str, &str); 35] = [
     (
         "timing.bytes_per_case",
         "GPU: device memory per case in bytes (parameters, state, rings, x_A history) of the largest case; 0 on the CPU",
+    ),
+    (
+        "timing.gpu_slices_run",
+        "GPU: step-kernel slices (dispatches of --k-steps steps) run, summed over the batches; a batch stops once none of its cases is still running (touchdown, divergence, last step); 0 on the CPU",
+    ),
+    (
+        "timing.gpu_slices_planned",
+        "GPU: the slices the same batches take without that early stop (ceil(longest n_steps / k_steps) a batch, summed); 0 on the CPU",
     ),
 ];
 
