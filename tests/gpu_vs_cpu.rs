@@ -321,7 +321,7 @@ fn gpu_trace_matches_cpu_trace() {
 }
 
 /// Batches beyond the adapter's buffer limits are split: with the binding limit lowered to a
-/// few cases' state, the results are bitwise those of one batch (and a trace still maps to
+/// few cases' state (or one case's x_A history or the trace, whichever is largest), the results are bitwise those of one batch (and a trace still maps to
 /// its case).
 #[test]
 fn gpu_batches_split_at_buffer_limits() {
@@ -337,17 +337,21 @@ fn gpu_batches_split_at_buffer_limits() {
         &cases,
         Precision::F32,
         k,
-        Some(TraceRequest { case: 9, every: 7 }),
+        Some(TraceRequest { case: 9, every: 50 }),
     )
     .unwrap();
     let state_bytes = std::mem::size_of::<rotorsweep::gpu::layout::f32_layout::GpuState>() as u64;
-    ctx.limits.max_storage_buffer_binding_size = 3 * state_bytes;
+    // one case's buffers and the trace must still fit a binding (else the run is refused)
+    let history = ensemble::case_bytes(Precision::F32, ensemble::largest_case(&cases)).history;
+    let trace = cases[9].n_steps.div_ceil(50) as u64 * ensemble::TRACE_WIDTH as u64 * 4;
+    let limit = (3 * state_bytes).max(history).max(trace);
+    ctx.limits.max_storage_buffer_binding_size = limit;
     let split = ensemble::run(
         &ctx,
         &cases,
         Precision::F32,
         k,
-        Some(TraceRequest { case: 9, every: 7 }),
+        Some(TraceRequest { case: 9, every: 50 }),
     )
     .unwrap();
     for (i, (a, b)) in whole.raw.iter().zip(&split.raw).enumerate() {
@@ -358,10 +362,16 @@ fn gpu_batches_split_at_buffer_limits() {
         );
     }
     assert_eq!(whole.trace, split.trace, "trace of case 9");
+    assert!(
+        split.sizing.batch < cases.len() as u64,
+        "split into batches of {}",
+        split.sizing.batch
+    );
     println!(
-        "{} cases split at a binding limit of {} B (3 states; a step case's x_A history needs more, so those go one a batch): bitwise equal, trace of case 9 equal ({} rows)",
+        "{} cases split at a binding limit of {} B (3 states, or the longest x_A history or the trace if larger): batches of {}, bitwise equal, trace of case 9 equal ({} rows)",
         cases.len(),
-        3 * state_bytes,
+        limit,
+        split.sizing.batch,
         split.trace.as_ref().map_or(0, |t| t.len())
     );
 }

@@ -99,6 +99,10 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         return Ok(());
     }
     let chosen = args.backend.open("auto", args.quiet)?;
+    if let Some(g) = &chosen.gpu {
+        // before the output folder is made
+        g.refuse_unfit(validated.largest)?;
+    }
     let backend = chosen.backend;
     if args.check && chosen.gpu.is_none() {
         return Err(Error::Input(

@@ -316,15 +316,12 @@ pub fn largest_case(cases: &[Case]) -> CaseSize {
 /// adapter's `max_storage_buffer_binding_size` and `max_buffer_size`, all of them together
 /// within the occupancy's memory budget, the workgroups of one dispatch within
 /// `max_compute_workgroups_per_dimension`, the kernel's `u32` element offsets (ring, history,
-/// delay) within range. At least 1 (a single case beyond the limits fails at buffer creation
-/// with the adapter's own message).
+/// delay) within range. At least 1 (a single case beyond the limits is refused first by
+/// [`refuse_unfit`]).
 pub fn batch_capacity(ctx: &GpuContext, p: Precision, size: CaseSize) -> u64 {
     let bytes = case_bytes(p, size);
     let occ = &ctx.occupancy;
-    let max_binding = ctx
-        .limits
-        .max_storage_buffer_binding_size
-        .min(ctx.limits.max_buffer_size);
+    let max_binding = max_binding(ctx);
     let by_binding = [
         bytes.case,
         bytes.state,
@@ -351,6 +348,83 @@ pub fn batch_capacity(ctx: &GpuContext, p: Precision, size: CaseSize) -> u64 {
         .max(1)
 }
 
+/// The largest buffer binding the adapter allows (bytes).
+fn max_binding(ctx: &GpuContext) -> u64 {
+    ctx.limits
+        .max_storage_buffer_binding_size
+        .min(ctx.limits.max_buffer_size)
+}
+
+/// Refuses (bad input, exit 2) a case of `size` in precision `p` that no batch on `ctx` can
+/// hold: one of its buffers beyond the adapter's largest binding, or all of them together
+/// beyond the memory budget (`--gpu-memory-mb`); also a trace of `trace_rows` rows beyond
+/// the largest binding. Called before a sweep or `simulate` writes anything, and by [`run`].
+pub fn refuse_unfit(
+    ctx: &GpuContext,
+    p: Precision,
+    size: CaseSize,
+    trace_rows: u64,
+) -> Result<(), Error> {
+    let bytes = case_bytes(p, size);
+    let real = case_bytes(
+        p,
+        CaseSize {
+            history_steps: 1,
+            ..CaseSize::NONE
+        },
+    )
+    .history;
+    let max = max_binding(ctx);
+    let name = &ctx.summary.name;
+    let limit = format!(
+        "{name}'s largest buffer binding ({max} B: max_storage_buffer_binding_size {}, max_buffer_size {})",
+        ctx.limits.max_storage_buffer_binding_size, ctx.limits.max_buffer_size
+    );
+    let cpu = "or run on the CPU (--backend cpu)";
+    if bytes.history > max {
+        return Err(Error::Input(format!(
+            "GPU: a step case's x_A history of {} steps takes {} B ({real} B a step, {}), beyond {limit}: at most {} steps fit; use a shorter t_end_s or a larger dt_s, {cpu}",
+            size.history_steps,
+            bytes.history,
+            p.name(),
+            max / real
+        )));
+    }
+    for (what, b) in [
+        ("parameters", bytes.case),
+        ("state", bytes.state),
+        ("material rings", bytes.ring),
+        ("delay line", bytes.delay),
+    ] {
+        if b > max {
+            return Err(Error::Input(format!(
+                "GPU: a case's {what} take {b} B, beyond {limit}; {cpu}"
+            )));
+        }
+    }
+    let trace = trace_rows * TRACE_WIDTH as u64 * real;
+    if trace > max {
+        return Err(Error::Input(format!(
+            "GPU: the trace of {trace_rows} rows takes {trace} B ({} B a row), beyond {limit}: at most {} rows fit; use a larger --every or a shorter t_end_s, {cpu}",
+            TRACE_WIDTH as u64 * real,
+            max / (TRACE_WIDTH as u64 * real)
+        )));
+    }
+    let (total, budget) = (bytes.total(), ctx.occupancy.budget_bytes);
+    if total > budget {
+        return Err(Error::Input(format!(
+            "GPU: the memory budget of a batch (--gpu-memory-mb, here {} MiB = {budget} B) is below one case ({total} B: {} B of x_A history, {} B of rings, {} B of delay line, {} B of parameters and state); give at least --gpu-memory-mb {}, use a shorter t_end_s or a larger dt_s, {cpu}",
+            budget as f64 / (1u64 << 20) as f64,
+            bytes.history,
+            bytes.ring,
+            bytes.delay,
+            bytes.case + bytes.state,
+            total.div_ceil(1 << 20)
+        )));
+    }
+    Ok(())
+}
+
 fn run_layout<L: Layout>(
     ctx: &GpuContext,
     cases: &[Case],
@@ -359,6 +433,14 @@ fn run_layout<L: Layout>(
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
     let size = largest_case(cases);
+    let trace_rows = trace
+        .and_then(|t| {
+            cases
+                .get(t.case)
+                .map(|c| c.n_steps.div_ceil(t.every) as u64)
+        })
+        .unwrap_or(0);
+    refuse_unfit(ctx, p, size, trace_rows)?;
     let cap = batch_capacity(ctx, p, size) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;

@@ -47,6 +47,12 @@ impl GpuBackend {
         let cap = ensemble::batch_capacity(&self.ctx, self.precision, largest);
         cap.min(self.ctx.occupancy.max_batch).max(1)
     }
+
+    /// Refuses (exit 2) a sweep whose largest case no batch can hold
+    /// ([`ensemble::refuse_unfit`]): called before anything is written.
+    pub fn refuse_unfit(&self, largest: ensemble::CaseSize) -> Result<(), Error> {
+        ensemble::refuse_unfit(&self.ctx, self.precision, largest, 0)
+    }
 }
 
 impl Backend for GpuBackend {
