@@ -451,10 +451,11 @@ pub struct Timing {
     #[serde(default)]
     pub bytes_per_case: u64,
     /// GPU: step-kernel slices run, summed over the batches (a batch stops once none of its
-    /// cases is still running; 0 on the CPU).
+    /// cases is still running; 0 on the CPU and in a merged summary).
     #[serde(default)]
     pub gpu_slices_run: u64,
-    /// GPU: the slices the same batches take without that early stop (0 on the CPU).
+    /// GPU: the slices the same batches take without that early stop (0 on the CPU and in a
+    /// merged summary).
     #[serde(default)]
     pub gpu_slices_planned: u64,
 }

@@ -363,11 +363,11 @@ pub const SUMMARY_DOCS: [(&str, &str); 37] = [
     ),
     (
         "timing.gpu_slices_run",
-        "GPU: step-kernel slices (dispatches of --k-steps steps) run, summed over the batches; a batch stops once none of its cases is still running (touchdown, divergence, last step); 0 on the CPU",
+        "GPU: step-kernel slices (dispatches of --k-steps steps) run, summed over the batches; a batch stops once none of its cases is still running (touchdown, divergence, last step); 0 on the CPU and in a merged summary",
     ),
     (
         "timing.gpu_slices_planned",
-        "GPU: the slices the same batches take without that early stop (ceil(longest n_steps / k_steps) a batch, summed); 0 on the CPU",
+        "GPU: the slices the same batches take without that early stop (ceil(longest n_steps / k_steps) a batch, summed); 0 on the CPU and in a merged summary",
     ),
 ];
 
