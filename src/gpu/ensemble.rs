@@ -366,14 +366,10 @@ pub fn refuse_unfit(
     trace_rows: u64,
 ) -> Result<(), Error> {
     let bytes = case_bytes(p, size);
-    let real = case_bytes(
-        p,
-        CaseSize {
-            history_steps: 1,
-            ..CaseSize::NONE
-        },
-    )
-    .history;
+    let real = match p {
+        Precision::F32 => F32::REAL_BYTES,
+        Precision::F64 => F64::REAL_BYTES,
+    };
     let max = max_binding(ctx);
     let name = &ctx.summary.name;
     let limit = format!(
