@@ -7,7 +7,7 @@ mod common;
 
 use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
 use rotorsweep::cpu;
-use rotorsweep::gpu::ensemble::{self, STEP_SLICES_PER_SUBMIT};
+use rotorsweep::gpu::ensemble::{self, STEP_SLICES_PER_CHECK};
 use rotorsweep::gpu::{GpuContext, Precision};
 use rotorsweep::metrics::{Outcome, RawMetrics, Status, finish};
 use rotorsweep::sweep::check;
@@ -40,14 +40,14 @@ fn exact(m: &RawMetrics) -> String {
 }
 
 /// The slices a batch that stops at once after its last case stopped runs: that case's last
-/// step (index `steps - 1`) lies in slice `(steps - 1) / k`, and the count is read after
-/// each submission of [`STEP_SLICES_PER_SUBMIT`] slices.
+/// step (index `steps - 1`) lies in slice `(steps - 1) / k`, and the count is read every
+/// [`STEP_SLICES_PER_CHECK`] slices.
 fn expected_slices(raw: &[RawMetrics], k: u32, planned: u64) -> u64 {
     let last = raw.iter().map(|r| r.steps).max().unwrap() as u64;
     let slices = (last - 1) / k as u64 + 1;
     slices
-        .div_ceil(STEP_SLICES_PER_SUBMIT as u64)
-        .saturating_mul(STEP_SLICES_PER_SUBMIT as u64)
+        .div_ceil(STEP_SLICES_PER_CHECK as u64)
+        .saturating_mul(STEP_SLICES_PER_CHECK as u64)
         .min(planned)
 }
 
@@ -85,7 +85,7 @@ fn check_precision(ctx: &GpuContext, p: Precision) {
     );
     assert_eq!(
         e.slices_run, expect,
-        "stops after the submission of the last touchdown"
+        "stops at the first count read after the last touchdown"
     );
     assert!(
         e.slices_run < planned,
@@ -125,7 +125,7 @@ fn check_precision(ctx: &GpuContext, p: Precision) {
     }
 }
 
-/// f32: an all-touchdown batch stops after the submission in which its last case touched
+/// f32: an all-touchdown batch stops at the first count read after its last case touched
 /// down; its results are bitwise those of the same cases in a batch that runs every slice,
 /// and they pass the `--check` bar against the f64 CPU reference.
 #[test]

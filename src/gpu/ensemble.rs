@@ -8,8 +8,8 @@
 //! Batches beyond the adapter's buffer or dispatch limits are split.
 //!
 //! Early stop: the step kernel counts the cases still running after a slice (`running`,
-//! binding 7); the host reads that count after each submission of slices and dispatches no
-//! more once it is 0 (every case touched down, diverged or reached its last step). The slices
+//! binding 7); the host reads that count every [`STEP_SLICES_PER_CHECK`] slices and dispatches
+//! no more once it is 0 (every case touched down, diverged or reached its last step). The slices
 //! skipped would have left every state unchanged, so results are bitwise those of a full run.
 
 use super::context::GpuContext;
@@ -757,8 +757,9 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
 /// Dispatches slices of `k_steps` until every case has run `max_steps` steps or stopped;
 /// returns the slices dispatched. `scan` (the settling scan) sets each slice's `first_step`
 /// (`k_steps` apart), one slice per submission, and runs them all; the step kernel keeps its
-/// own position per case and counts the cases still running after the last slice of each
-/// submission (`running`): at 0 no slice is left to do anything, and none is dispatched.
+/// own position per case and counts the cases still running after the last slice of every
+/// [`STEP_SLICES_PER_CHECK`] (`running`): at 0 no slice is left to do anything, and none is
+/// dispatched.
 fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -787,8 +788,10 @@ fn advance(
         }
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         let n = per_submit.min(slices - done);
+        // the count is read after every STEP_SLICES_PER_CHECK slices
+        let check = !scan && (done + n) % STEP_SLICES_PER_CHECK == 0;
         for s in 0..n {
-            if !scan && s + 1 == n {
+            if check && s + 1 == n {
                 // the count of the submission's last slice is the one read back
                 enc.clear_buffer(&bufs.running, 0, None);
             }
@@ -798,7 +801,7 @@ fn advance(
             pass.dispatch_workgroups(groups, 1, 1);
         }
         done += n;
-        if scan {
+        if !check {
             ctx.queue.submit([enc.finish()]);
             ctx.device
                 .poll(wgpu::PollType::wait_indefinitely())
@@ -817,10 +820,15 @@ fn advance(
     Ok(done)
 }
 
-/// Step slices in one submission: enough to keep the queue fed, few enough that a batch whose
-/// cases have all stopped dispatches at most this many slices more (the `running` count is
-/// read after each submission).
+/// Step slices in one submission: enough to keep the queue fed; the host waits after each.
 pub const STEP_SLICES_PER_SUBMIT: u32 = 8;
+
+/// Step slices between two reads of the `running` count (a multiple of
+/// [`STEP_SLICES_PER_SUBMIT`]): a batch whose cases have all stopped dispatches fewer than this
+/// many slices more (about 0.1 ms each on lavapipe). Each read is a 4-byte copy and map; one
+/// every 32 slices keeps that off the run of a batch that never stops early
+/// (docs/PERFORMANCE-GPU.md).
+pub const STEP_SLICES_PER_CHECK: u32 = 4 * STEP_SLICES_PER_SUBMIT;
 
 /// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
 fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
