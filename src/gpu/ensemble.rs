@@ -6,6 +6,11 @@
 //! the run has ended the host sets each settling case's band from its final mean (in f64, as
 //! on the CPU) and `settle_cases` finds the last step outside it (see [`crate::metrics`]).
 //! Batches beyond the adapter's buffer or dispatch limits are split.
+//!
+//! Early stop: the step kernel counts the cases still running after a slice (`running`,
+//! binding 7); the host reads that count every [`STEP_SLICES_PER_CHECK`] slices and dispatches
+//! no more once it is 0 (every case touched down, diverged or reached its last step). The slices
+//! skipped would have left every state unchanged, so results are bitwise those of a full run.
 
 use super::context::GpuContext;
 use super::layout::{GpuDispatch, f32_layout, f64_layout};
@@ -203,7 +208,7 @@ pub struct BatchResult {
     /// The requested trace: rows of [`TRACE_WIDTH`] values (`s`, `f_amb`, coil currents), one per
     /// `every` steps from step 0, as far as the case ran.
     pub trace: Option<Trace>,
-    /// How the cases were laid out on the device.
+    /// How the cases were laid out on the device, and the step slices run.
     pub sizing: crate::backend::DeviceSizing,
 }
 
@@ -311,15 +316,12 @@ pub fn largest_case(cases: &[Case]) -> CaseSize {
 /// adapter's `max_storage_buffer_binding_size` and `max_buffer_size`, all of them together
 /// within the occupancy's memory budget, the workgroups of one dispatch within
 /// `max_compute_workgroups_per_dimension`, the kernel's `u32` element offsets (ring, history,
-/// delay) within range. At least 1 (a single case beyond the limits fails at buffer creation
-/// with the adapter's own message).
+/// delay) within range. At least 1 (a single case beyond the limits is refused first by
+/// [`refuse_unfit`]).
 pub fn batch_capacity(ctx: &GpuContext, p: Precision, size: CaseSize) -> u64 {
     let bytes = case_bytes(p, size);
     let occ = &ctx.occupancy;
-    let max_binding = ctx
-        .limits
-        .max_storage_buffer_binding_size
-        .min(ctx.limits.max_buffer_size);
+    let max_binding = max_binding(ctx);
     let by_binding = [
         bytes.case,
         bytes.state,
@@ -346,6 +348,79 @@ pub fn batch_capacity(ctx: &GpuContext, p: Precision, size: CaseSize) -> u64 {
         .max(1)
 }
 
+/// The largest buffer binding the adapter allows (bytes).
+fn max_binding(ctx: &GpuContext) -> u64 {
+    ctx.limits
+        .max_storage_buffer_binding_size
+        .min(ctx.limits.max_buffer_size)
+}
+
+/// Refuses (bad input, exit 2) a case of `size` in precision `p` that no batch on `ctx` can
+/// hold: one of its buffers beyond the adapter's largest binding, or all of them together
+/// beyond the memory budget (`--gpu-memory-mb`); also a trace of `trace_rows` rows beyond
+/// the largest binding. Called before a sweep or `simulate` writes anything, and by [`run`].
+pub fn refuse_unfit(
+    ctx: &GpuContext,
+    p: Precision,
+    size: CaseSize,
+    trace_rows: u64,
+) -> Result<(), Error> {
+    let bytes = case_bytes(p, size);
+    let real = match p {
+        Precision::F32 => F32::REAL_BYTES,
+        Precision::F64 => F64::REAL_BYTES,
+    };
+    let max = max_binding(ctx);
+    let name = &ctx.summary.name;
+    let limit = format!(
+        "{name}'s largest buffer binding ({max} B: max_storage_buffer_binding_size {}, max_buffer_size {})",
+        ctx.limits.max_storage_buffer_binding_size, ctx.limits.max_buffer_size
+    );
+    let cpu = "or run on the CPU (--backend cpu)";
+    if bytes.history > max {
+        return Err(Error::Input(format!(
+            "GPU: a step case's x_A history of {} steps takes {} B ({real} B a step, {}), beyond {limit}: at most {} steps fit; use a shorter t_end_s or a larger dt_s, {cpu}",
+            size.history_steps,
+            bytes.history,
+            p.name(),
+            max / real
+        )));
+    }
+    for (what, b) in [
+        ("parameters", bytes.case),
+        ("state", bytes.state),
+        ("material rings", bytes.ring),
+        ("delay line", bytes.delay),
+    ] {
+        if b > max {
+            return Err(Error::Input(format!(
+                "GPU: a case's {what} take {b} B, beyond {limit}; {cpu}"
+            )));
+        }
+    }
+    let trace = trace_rows * TRACE_WIDTH as u64 * real;
+    if trace > max {
+        return Err(Error::Input(format!(
+            "GPU: the trace of {trace_rows} rows takes {trace} B ({} B a row), beyond {limit}: at most {} rows fit; use a larger --every or a shorter t_end_s, {cpu}",
+            TRACE_WIDTH as u64 * real,
+            max / (TRACE_WIDTH as u64 * real)
+        )));
+    }
+    let (total, budget) = (bytes.total(), ctx.occupancy.budget_bytes);
+    if total > budget {
+        return Err(Error::Input(format!(
+            "GPU: the memory budget of a batch (--gpu-memory-mb, here {} MiB = {budget} B) is below one case ({total} B: {} B of x_A history, {} B of rings, {} B of delay line, {} B of parameters and state); give at least --gpu-memory-mb {}, use a shorter t_end_s or a larger dt_s, {cpu}",
+            budget as f64 / (1u64 << 20) as f64,
+            bytes.history,
+            bytes.ring,
+            bytes.delay,
+            bytes.case + bytes.state,
+            total.div_ceil(1 << 20)
+        )));
+    }
+    Ok(())
+}
+
 fn run_layout<L: Layout>(
     ctx: &GpuContext,
     cases: &[Case],
@@ -354,19 +429,30 @@ fn run_layout<L: Layout>(
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
     let size = largest_case(cases);
+    let trace_rows = trace
+        .and_then(|t| {
+            cases
+                .get(t.case)
+                .map(|c| c.n_steps.div_ceil(t.every) as u64)
+        })
+        .unwrap_or(0);
+    refuse_unfit(ctx, p, size, trace_rows)?;
     let cap = batch_capacity(ctx, p, size) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;
+    let (mut slices_run, mut slices_planned) = (0, 0);
     for (b, chunk) in cases.chunks(cap).enumerate() {
         let tr = trace.filter(|t| t.case / cap == b).map(|t| TraceRequest {
             case: t.case % cap,
             ..t
         });
-        let (r, t) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
+        let (r, t, (ran, planned)) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
         raw.extend(r);
         if t.is_some() {
             trace_out = t;
         }
+        slices_run += ran;
+        slices_planned += planned;
     }
     Ok(BatchResult {
         raw,
@@ -375,6 +461,8 @@ fn run_layout<L: Layout>(
             workgroup_size: ctx.occupancy.workgroup_size,
             batch: cap.min(cases.len()) as u64,
             bytes_per_case: case_bytes(p, size).total(),
+            slices_run,
+            slices_planned,
         },
     })
 }
@@ -413,7 +501,7 @@ fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }
 }
 
-/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-6), and their
+/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-7), and their
 /// bind group. The host never reads or writes `_cases`, `_history` and `_delay` after the
 /// upload (the kernel reads the parameters and keeps the `x_A` history and the delay lines
 /// itself); they are held here with the others for the batch's lifetime.
@@ -425,6 +513,10 @@ struct Buffers {
     dispatch: wgpu::Buffer,
     _history: wgpu::Buffer,
     _delay: wgpu::Buffer,
+    /// Cases still running after the last slice of a submission (binding 7, one `u32`).
+    running: wgpu::Buffer,
+    /// Where the host reads `running` back.
+    running_read: wgpu::Buffer,
     bind: wgpu::BindGroup,
 }
 
@@ -505,7 +597,22 @@ fn upload<L: Layout>(
     let history = zeroed("x_a history", history_total, wgpu::BufferUsages::STORAGE);
     // the delay lines (MODEL.md §3b), 4 n_d values a case, zero-initialised (no input yet)
     let delay = zeroed("delay lines", delay_total, wgpu::BufferUsages::STORAGE);
-    let order = [&cases, &states, &ring, &trace, &dispatch, &history, &delay];
+    let counter = |label, usage| {
+        dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: 4,
+            usage,
+            mapped_at_creation: false,
+        })
+    };
+    let running = counter("running", storage);
+    let running_read = counter(
+        "running read-back",
+        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+    );
+    let order = [
+        &cases, &states, &ring, &trace, &dispatch, &history, &delay, &running,
+    ];
     let entries: Vec<wgpu::BindGroupEntry> = order
         .iter()
         .enumerate()
@@ -530,10 +637,16 @@ fn upload<L: Layout>(
         dispatch,
         _history: history,
         _delay: delay,
+        running,
+        running_read,
         bind,
     };
     Ok((bufs, ring_offsets))
 }
+
+/// The results of one batch: accumulators, the requested trace, and the step slices
+/// `(dispatched, planned)`.
+type BatchOut = (Vec<RawMetrics>, Option<Trace>, (u64, u64));
 
 fn run_batch<L: Layout>(
     ctx: &GpuContext,
@@ -541,14 +654,15 @@ fn run_batch<L: Layout>(
     p: Precision,
     k_steps: u32,
     trace: Option<TraceRequest>,
-) -> Result<(Vec<RawMetrics>, Option<Trace>), Error> {
+) -> Result<BatchOut, Error> {
     let kernels = ctx.pipeline(p)?;
     let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace)?;
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
     // the one integration pass
     let run = (n_cases, max_steps);
-    advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
+    let slices_run = advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
+    let slices = (slices_run as u64, max_steps.div_ceil(k_steps) as u64);
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &raw, k_steps)?;
@@ -568,16 +682,8 @@ fn run_batch<L: Layout>(
         Some(t) => Some(read_trace::<L>(ctx, &bufs, t, raw[t.case].current_steps)?),
         None => None,
     };
-    settle::<L>(
-        ctx,
-        &kernels.settle,
-        &bufs,
-        cases,
-        run,
-        &mut states,
-        &mut raw,
-    )?;
-    Ok((raw, trace_out))
+    settle::<L>(ctx, &kernels.settle, &bufs, cases, &mut states, &mut raw)?;
+    Ok((raw, trace_out, slices))
 }
 
 /// The trace rows of the steps that completed all six stages (`ran` of them).
@@ -602,21 +708,22 @@ fn settle<L: Layout>(
     pipeline: &wgpu::ComputePipeline,
     bufs: &Buffers,
     cases: &[Case],
-    run: (u32, u32),
     states: &mut [L::State],
     raw: &mut [RawMetrics],
 ) -> Result<(), Error> {
-    let mut any = false;
+    // the scan covers the longest history of a case that settles (the others return at once)
+    let mut longest = None;
     for ((c, r), s) in cases.iter().zip(raw.iter()).zip(states.iter_mut()) {
         if r.needs_settling(c) {
             let (centre, band) = r.settling_band();
             L::set_band(s, centre, band);
-            any = true;
+            longest = longest.max(Some(history_len(c)));
         }
     }
-    if !any {
+    let Some(longest) = longest else {
         return Ok(());
-    }
+    };
+    let run = (cases.len() as u32, longest);
     ctx.queue
         .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
     let steps = SETTLE_STEPS_PER_DISPATCH;
@@ -647,9 +754,12 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
     Ok(())
 }
 
-/// Dispatches slices of `k_steps` until every case has run `max_steps` steps (or stopped).
-/// `scan` (the settling scan) sets each slice's `first_step` (`k_steps` apart), one slice per
-/// submission; the step kernel keeps its own position per case.
+/// Dispatches slices of `k_steps` until every case has run `max_steps` steps or stopped;
+/// returns the slices dispatched. `scan` (the settling scan) sets each slice's `first_step`
+/// (`k_steps` apart), one slice per submission, and runs them all; the step kernel keeps its
+/// own position per case and counts the cases still running after the last slice of every
+/// [`STEP_SLICES_PER_CHECK`] (`running`): at 0 no slice is left to do anything, and none is
+/// dispatched.
 fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -657,13 +767,13 @@ fn advance(
     (n_cases, max_steps): (u32, u32),
     k_steps: u32,
     scan: bool,
-) -> Result<(), Error> {
+) -> Result<u32, Error> {
     let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
     let slices = max_steps.div_ceil(k_steps);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     // several slices per submission keep the queue fed; waiting after each group bounds the
     // work in flight
-    let per_submit: u32 = if scan { 1 } else { 8 };
+    let per_submit: u32 = if scan { 1 } else { STEP_SLICES_PER_SUBMIT };
     let mut done = 0;
     while done < slices {
         if scan {
@@ -678,22 +788,67 @@ fn advance(
         }
         let mut enc = ctx.device.create_command_encoder(&Default::default());
         let n = per_submit.min(slices - done);
-        for _ in 0..n {
+        // the count is read after every STEP_SLICES_PER_CHECK slices
+        let check = !scan && (done + n) % STEP_SLICES_PER_CHECK == 0;
+        for s in 0..n {
+            if check && s + 1 == n {
+                // the count of the submission's last slice is the one read back
+                enc.clear_buffer(&bufs.running, 0, None);
+            }
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &bufs.bind, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
         }
-        ctx.queue.submit([enc.finish()]);
-        ctx.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
         done += n;
+        if !check {
+            ctx.queue.submit([enc.finish()]);
+            ctx.device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+            continue;
+        }
+        enc.copy_buffer_to_buffer(&bufs.running, 0, &bufs.running_read, 0, 4);
+        ctx.queue.submit([enc.finish()]);
+        if read_count(ctx, &bufs.running_read)? == 0 {
+            break;
+        }
     }
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("dispatch: {e}")));
     }
-    Ok(())
+    Ok(done)
+}
+
+/// Step slices in one submission: enough to keep the queue fed; the host waits after each.
+pub const STEP_SLICES_PER_SUBMIT: u32 = 8;
+
+/// Step slices between two reads of the `running` count (a multiple of
+/// [`STEP_SLICES_PER_SUBMIT`]): a batch whose cases have all stopped dispatches fewer than this
+/// many slices more (about 0.1 ms each on lavapipe). Each read is a 4-byte copy and map; one
+/// every 32 slices keeps that off the run of a batch that never stops early
+/// (docs/PERFORMANCE-GPU.md).
+pub const STEP_SLICES_PER_CHECK: u32 = 4 * STEP_SLICES_PER_SUBMIT;
+
+/// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
+fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
+    let (tx, rx) = std::sync::mpsc::channel();
+    buf.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+    rx.recv()
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?
+        .map_err(|e| Error::Gpu(format!("map: {e}")))?;
+    let view = buf
+        .get_mapped_range(..)
+        .map_err(|e| Error::Gpu(format!("mapped range: {e:?}")))?;
+    let n = bytemuck::pod_read_unaligned::<u32>(&view[..4]);
+    drop(view);
+    buf.unmap();
+    Ok(n)
 }
 
 fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {

@@ -23,7 +23,7 @@ pub struct GpuBackend {
     pub precision: Precision,
     /// Steps per dispatch.
     pub k_steps: u32,
-    /// The largest of what the batches run so far used.
+    /// The largest of what the batches run so far used, and their slice counts summed.
     used: std::sync::Mutex<DeviceSizing>,
 }
 
@@ -46,6 +46,12 @@ impl GpuBackend {
     pub fn auto_chunk(&self, largest: ensemble::CaseSize) -> u64 {
         let cap = ensemble::batch_capacity(&self.ctx, self.precision, largest);
         cap.min(self.ctx.occupancy.max_batch).max(1)
+    }
+
+    /// Refuses (exit 2) a sweep whose largest case no batch can hold
+    /// ([`ensemble::refuse_unfit`]): called before anything is written.
+    pub fn refuse_unfit(&self, largest: ensemble::CaseSize) -> Result<(), Error> {
+        ensemble::refuse_unfit(&self.ctx, self.precision, largest, 0)
     }
 }
 
@@ -81,7 +87,7 @@ impl Backend for GpuBackend {
             .map(|(c, m)| finish(c, &m.expect("every case ran")))
             .collect();
         let mut used = self.used.lock().expect("sizing");
-        *used = used.max(r.sizing);
+        *used = used.merge(r.sizing);
         drop(used);
         progress(cases.len());
         Ok(out)
