@@ -107,6 +107,24 @@ fn history_beyond_the_binding_is_refused_before_writing() {
     );
     refused(&o, &format!("sweep, t_end_s {t_end}"), &needles);
     assert!(!d.join("out").exists(), "sweep: the output folder was made");
+    // the same for refined sweeps: a 1-D bisection and a map refinement
+    for (name, refine) in [
+        ("line", "axes = [\"p_a_per_m\"]\non = [\"outcome\"]\n"),
+        ("map", "axes = [\"p_a_per_m\", \"d_as_per_m\"]\nlevels = 1\non = [\"outcome\"]\n"),
+    ] {
+        let text = format!(
+            "name = \"{name}\"\nlinear = false\n[base]\nmaterial = \"linear\"\nt_end_s = {t_end}\n[[axis]]\nparam = \"p_a_per_m\"\nrange = {{ start = 4000.0, stop = 24000.0, steps = 3 }}\n[[axis]]\nparam = \"d_as_per_m\"\nrange = {{ start = 40.0, stop = 200.0, steps = 3 }}\n[refine]\n{refine}"
+        );
+        std::fs::write(d.join(format!("{name}.toml")), text).unwrap();
+        let file = format!("{name}.toml");
+        let o = common::rotorsweep_in(&["sweep", &file, "--backend", "gpu", "--out", name], d);
+        refused(
+            &o,
+            &format!("refined sweep {name}, t_end_s {t_end}"),
+            &needles,
+        );
+        assert!(!d.join(name).exists(), "{name}: the output folder was made");
+    }
     let o = common::rotorsweep_in(
         &[
             "simulate",

@@ -264,6 +264,25 @@ fn refined_options(
     }
 }
 
+/// On a GPU, a refined sweep whose largest case cannot fit the adapter is refused before its
+/// folder is made, as a plain sweep is. The level-0 grid holds the largest case: a refined
+/// point lies between level-0 points, and a case's buffers grow with its steps, ring and delay,
+/// each largest at an end of its axis.
+fn refuse_unfit_refined(
+    chosen: &super::backend_args::Chosen,
+    plan: &crate::sweep::plan::Plan,
+) -> Result<(), Error> {
+    let Some(g) = &chosen.gpu else {
+        return Ok(());
+    };
+    let mut largest = crate::gpu::ensemble::CaseSize::NONE;
+    for i in 0..plan.n_cases {
+        let (_, c) = crate::sweep::engine::resolve_case(plan, i)?;
+        largest = largest.max(crate::gpu::ensemble::CaseSize::of(&c));
+    }
+    g.refuse_unfit(largest)
+}
+
 /// Runs a sweep file with a 1-D `[refine]` table ([`crate::sweep::refine::line`]).
 fn run_bisect(
     args: &SweepArgs,
@@ -290,6 +309,7 @@ fn run_bisect(
     }
     let own = refine::owned_lines(b, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
+    refuse_unfit_refined(&chosen, plan)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
     let s = refine::run_line(plan, b, chosen.backend.as_ref(), &opts, shard)?;
     if !args.quiet {
@@ -340,6 +360,7 @@ fn run_refined(
     }
     let own = refine::owned_slices(r, shard)?;
     let chosen = args.backend.open("auto", args.quiet)?;
+    refuse_unfit_refined(&chosen, plan)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
     let out = opts.out.clone();
     let s = refine::run_shard(plan, r, chosen.backend.as_ref(), &opts, shard)?;
