@@ -110,7 +110,10 @@ fn history_beyond_the_binding_is_refused_before_writing() {
     // the same for refined sweeps: a 1-D bisection and a map refinement
     for (name, refine) in [
         ("line", "axes = [\"p_a_per_m\"]\non = [\"outcome\"]\n"),
-        ("map", "axes = [\"p_a_per_m\", \"d_as_per_m\"]\nlevels = 1\non = [\"outcome\"]\n"),
+        (
+            "map",
+            "axes = [\"p_a_per_m\", \"d_as_per_m\"]\nlevels = 1\non = [\"outcome\"]\n",
+        ),
     ] {
         let text = format!(
             "name = \"{name}\"\nlinear = false\n[base]\nmaterial = \"linear\"\nt_end_s = {t_end}\n[[axis]]\nparam = \"p_a_per_m\"\nrange = {{ start = 4000.0, stop = 24000.0, steps = 3 }}\n[[axis]]\nparam = \"d_as_per_m\"\nrange = {{ start = 40.0, stop = 200.0, steps = 3 }}\n[refine]\n{refine}"

@@ -42,12 +42,10 @@ macro_rules! langevin_impl {
                 (l, dl)
             } else if ax < $long_series_below {
                 let y = x * x;
-                let (mut l, mut dl) = (LONG_L[10] as $t, LONG_DL[10] as $t);
-                for j in (0..10).rev() {
-                    l = LONG_L[j] as $t + y * l;
-                    dl = LONG_DL[j] as $t + y * dl;
-                }
-                (x * l, dl)
+                (
+                    x * estrin(&LONG_L, y as f64) as $t,
+                    estrin(&LONG_DL, y as f64) as $t,
+                )
             } else if ax > 20.0 {
                 let r = 1.0 / x;
                 (x.signum() - r, r * r)
@@ -60,6 +58,23 @@ macro_rules! langevin_impl {
             }
         }
     };
+}
+
+/// `sum c[j] y^j` (11 coefficients) by Estrin's scheme: pairs, then powers y^2, y^4, y^8, so
+/// the dependent chain is 5 multiply-adds deep instead of Horner's 10 (y^8 enters as y^4 y^4).
+#[inline(always)]
+fn estrin(c: &[f64; 11], y: f64) -> f64 {
+    let y2 = y * y;
+    let y4 = y2 * y2;
+    let p01 = c[0] + c[1] * y;
+    let p23 = c[2] + c[3] * y;
+    let p45 = c[4] + c[5] * y;
+    let p67 = c[6] + c[7] * y;
+    let p89 = c[8] + c[9] * y;
+    let p03 = p01 + p23 * y2;
+    let p47 = p45 + p67 * y2;
+    let p810 = p89 + c[10] * y2;
+    p03 + (p47 + p810 * y4) * y4
 }
 
 /// Short-series threshold in f64 (MODEL.md §5).
