@@ -830,8 +830,13 @@ pub const STEP_SLICES_PER_SUBMIT: u32 = 8;
 /// (docs/PERFORMANCE-GPU.md).
 pub const STEP_SLICES_PER_CHECK: u32 = 4 * STEP_SLICES_PER_SUBMIT;
 
-/// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
-fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
+/// Waits for the queue, maps `buf` (a `MAP_READ` buffer) and returns `read` of its bytes,
+/// unmapping it after.
+fn map_read<T>(
+    ctx: &GpuContext,
+    buf: &wgpu::Buffer,
+    read: impl FnOnce(&[u8]) -> T,
+) -> Result<T, Error> {
     let (tx, rx) = std::sync::mpsc::channel();
     buf.map_async(wgpu::MapMode::Read, .., move |r| {
         let _ = tx.send(r);
@@ -845,10 +850,15 @@ fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
     let view = buf
         .get_mapped_range(..)
         .map_err(|e| Error::Gpu(format!("mapped range: {e:?}")))?;
-    let n = bytemuck::pod_read_unaligned::<u32>(&view[..4]);
+    let out = read(&view);
     drop(view);
     buf.unmap();
-    Ok(n)
+    Ok(out)
+}
+
+/// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
+fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
+    map_read(ctx, buf, |b| bytemuck::pod_read_unaligned::<u32>(&b[..4]))
 }
 
 fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {
@@ -862,23 +872,7 @@ fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     enc.copy_buffer_to_buffer(src, 0, &staging, 0, size);
     ctx.queue.submit([enc.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    staging.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    ctx.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
-    rx.recv()
-        .map_err(|e| Error::Gpu(format!("map: {e}")))?
-        .map_err(|e| Error::Gpu(format!("map: {e}")))?;
-    let view = staging
-        .get_mapped_range(..)
-        .map_err(|e| Error::Gpu(format!("mapped range: {e:?}")))?;
-    let out = view.to_vec();
-    drop(view);
-    staging.unmap();
-    Ok(out)
+    map_read(ctx, &staging, <[u8]>::to_vec)
 }
 
 fn read_back<T: bytemuck::Pod>(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<T>, Error> {
