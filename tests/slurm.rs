@@ -260,6 +260,24 @@ fn submit_bad_flags_exit_2_naming_the_flag() {
         assert!(err.contains(want), "{extra:?}: expected {want:?} in {err}");
         assert!(!job.exists(), "{extra:?} wrote {}", job.display());
     }
+    // a refined sweep's shards own whole lines (docs/REFINE.md): 3 lines, 4 shards refused
+    let refined = t.path().join("line.toml");
+    std::fs::write(
+        &refined,
+        "name = \"line\"\n[base]\nmaterial = \"linear\"\nt_end_s = 0.02\n[[axis]]\nparam = \"d_as_per_m\"\nvalues = [60.0, 111.0, 160.0]\n[[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 2000.0, stop = 24000.0, steps = 5 }\n[refine]\naxes = [\"p_a_per_m\"]\non = [\"outcome\"]\n",
+    )
+    .unwrap();
+    let args = [refined.to_str().unwrap(), "--out", js, "--shards", "4"];
+    let o = submit_with(&path, &log, "", &args, t.path());
+    let err = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "refined, --shards 4: exit {:?}, {}",
+        o.status.code(),
+        err.trim()
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", show(&o));
+    assert!(err.contains("--shards 4: the sweep has 3 lines") && err.contains("use N <= 3"));
+    assert!(!job.exists());
     assert!(
         !log.exists(),
         "a refused submit called the scheduler: {}",

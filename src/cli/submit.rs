@@ -63,6 +63,11 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
         msg: format!("cannot read the sweep file: {e}"),
     })?;
     let plan = file::parse(&args.file, &text)?;
+    // a refined sweep's shards own whole lines or slices (docs/REFINE.md), not cases
+    if let Some(t) = crate::sweep::refine::parse(&plan, &args.file, &text)? {
+        t.shard_units()
+            .check_shards(args.shards, &format!("--shards {}", args.shards))?;
+    }
     if args.shards == 0 || args.shards > plan.n_cases {
         return Err(Error::Input(format!(
             "--shards {}: must be between 1 and the sweep's {} cases",

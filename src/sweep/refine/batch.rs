@@ -438,11 +438,17 @@ impl Units {
         let Some(s) = shard else {
             return Ok(0..self.count);
         };
-        if s.n > self.count {
+        self.check_shards(s.n, &format!("--shard {}", s.label()))?;
+        Ok(s.range(self.count))
+    }
+
+    /// Whether the run can be split into `n` shards (`flag`: how the caller names them, e.g.
+    /// `--shards 4` of `submit`): at most one shard per unit, and no budget.
+    pub fn check_shards(&self, n: u64, flag: &str) -> Result<(), Error> {
+        if n > self.count {
             let plural = |n: u64| if n == 1 { "" } else { "s" };
             return Err(Error::Input(format!(
-                "--shard {}: the sweep has {} {}{} ({}) and a shard owns whole {}s{}; use N <= {}",
-                s.label(),
+                "{flag}: the sweep has {} {}{} ({}) and a shard owns whole {}s{}; use N <= {}",
                 self.count,
                 self.unit,
                 plural(self.count),
@@ -454,13 +460,11 @@ impl Units {
         }
         if self.budget < self.max_cases {
             return Err(Error::Input(format!(
-                "--shard {}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the refinement runs) to shard it",
-                s.label(),
-                self.budget,
-                self.max_cases
+                "{flag}: [refine] budget = {} is global to the run and cannot be split among shards; leave budget out (or >= {}, the most cases the refinement runs) to shard it",
+                self.budget, self.max_cases
             )));
         }
-        Ok(s.range(self.count))
+        Ok(())
     }
 }
 

@@ -42,6 +42,11 @@ pub fn run(
 /// than slices (a slice cannot be split: its cells depend on their neighbours' points), and
 /// a `budget` below the dense finest grid (a budget is global to the run).
 pub fn owned_slices(r: &Refine, shard: Option<Shard>) -> Result<Range<u64>, Error> {
+    slice_units(r).owned(shard)
+}
+
+/// The slices of a map refinement as the [`Units`] shards own.
+pub fn slice_units(r: &Refine) -> Units {
     Units {
         count: r.slices,
         unit: "slice",
@@ -50,7 +55,6 @@ pub fn owned_slices(r: &Refine, shard: Option<Shard>) -> Result<Range<u64>, Erro
         budget: r.budget,
         max_cases: r.dense_at(r.levels),
     }
-    .owned(shard)
 }
 
 /// [`run`] of the slices of `shard` (all without one): its `cases.csv` numbers its own rows

@@ -155,6 +155,11 @@ pub fn validate_line(plan: &Plan, b: &Bisect) -> Result<(), Error> {
 /// lines `[K·lines/N, (K+1)·lines/N)`), all lines without a shard. Refused: more shards than
 /// lines, and a `budget` below the most cases the bisection can run.
 pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error> {
+    line_units(b).owned(shard)
+}
+
+/// The lines of a 1-D refinement as the [`Units`] shards own.
+pub fn line_units(b: &Bisect) -> Units {
     let l = &b.lines;
     Units {
         count: l.lines,
@@ -164,7 +169,6 @@ pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error
         budget: l.budget,
         max_cases: l.max_cases(),
     }
-    .owned(shard)
 }
 
 /// The columns appended to the row of point `pt`: its level and finest index.

@@ -87,6 +87,16 @@ pub enum Table {
     Line(Bisect),
 }
 
+impl Table {
+    /// What its shards own: slices of a map refinement, lines of a 1-D one.
+    pub fn shard_units(&self) -> Units {
+        match self {
+            Table::Map(r) => grid::slice_units(r),
+            Table::Line(b) => line::line_units(b),
+        }
+    }
+}
+
 use super::columns;
 use super::engine::Summary;
 use super::params::{self, Value};
