@@ -613,3 +613,121 @@ fn submit_on_a_real_slurm_equals_the_unsharded_run_also_after_a_cancelled_task()
     );
     println!("real-cluster test: {:.1} s", t0.elapsed().as_secs_f64());
 }
+
+/// A refined sweep through `submit` (fake scheduler): `submit.json` records the refinement's
+/// identity, the shards run as the array tasks would (`sweep --shard K/N --resume` into
+/// `shards/K`), `status` counts their rows as finished (not as case ranges, which a refined
+/// shard does not have), and `merge` of the shards equals the unsharded run (docs/REFINE.md).
+#[test]
+fn submitted_refined_sweep_status_counts_its_shards_rows() {
+    let t = tempfile::tempdir().unwrap();
+    let (fake, log) = fake_scheduler(t.path());
+    let path = format!("{}:/usr/bin:/bin", fake.display());
+    let f = t.path().join("line.toml");
+    std::fs::write(
+        &f,
+        "name = \"line\"\n[base]\nmaterial = \"linear\"\nt_end_s = 0.02\n[[axis]]\nparam = \"d_as_per_m\"\nvalues = [60.0, 111.0, 160.0]\n[[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 2000.0, stop = 24000.0, steps = 5 }\n[refine]\naxes = [\"p_a_per_m\"]\non = [\"outcome\"]\nrel_tol = 1e-2\n",
+    )
+    .unwrap();
+    let job = t.path().join("job");
+    let (fs, js) = (f.to_str().unwrap(), job.to_str().unwrap());
+    ok(
+        submit_with(
+            &path,
+            &log,
+            "",
+            &[fs, "--shards", "2", "--out", js],
+            t.path(),
+        ),
+        "submit of a refined sweep",
+    );
+    let sub: serde_json::Value = serde_json::from_str(&read(job.join("submit.json"))).unwrap();
+    assert_eq!(sub["refined"], serde_json::Value::Bool(true), "{sub}");
+    // shard 0 finished, shard 1 not started
+    let shard = |k: &str| job.join("shards").join(k);
+    let run = |args: &[&str]| bin().args(args).current_dir(t.path()).output().unwrap();
+    let s0 = shard("0");
+    ok(
+        run(&[
+            "sweep",
+            fs,
+            "--shard",
+            "0/2",
+            "--resume",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            s0.to_str().unwrap(),
+        ]),
+        "shard 0",
+    );
+    let status = ok(run(&["status", js]), "status, one shard finished");
+    println!("{status}");
+    let rows0 = read(s0.join("cases.csv")).lines().count() - 1;
+    assert!(
+        status.contains(&format!("shard 0: finished {rows0} cases")),
+        "{status}"
+    );
+    assert!(
+        status.contains("1 finished, 0 running, 1 missing, 0 other"),
+        "{status}"
+    );
+    let s1 = shard("1");
+    ok(
+        run(&[
+            "sweep",
+            fs,
+            "--shard",
+            "1/2",
+            "--resume",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            s1.to_str().unwrap(),
+        ]),
+        "shard 1",
+    );
+    let status = ok(run(&["status", js]), "status, both finished");
+    println!("{status}");
+    let rows1 = read(s1.join("cases.csv")).lines().count() - 1;
+    assert!(
+        status.contains("2 finished, 0 running, 0 missing, 0 other"),
+        "{status}"
+    );
+    assert!(
+        status.contains(&format!("cases done: {} of at most", rows0 + rows1)),
+        "{status}"
+    );
+    // the merge job's command, and the unsharded run
+    let merged = job.join("merged");
+    ok(
+        run(&[
+            "merge",
+            s0.to_str().unwrap(),
+            s1.to_str().unwrap(),
+            "--out",
+            merged.to_str().unwrap(),
+        ]),
+        "merge",
+    );
+    let full = t.path().join("full");
+    ok(
+        run(&[
+            "sweep",
+            fs,
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            full.to_str().unwrap(),
+        ]),
+        "unsharded",
+    );
+    assert_eq!(read(merged.join("cases.csv")), read(full.join("cases.csv")));
+    assert_eq!(
+        read(merged.join("boundary_p_a_per_m.csv")),
+        read(full.join("boundary_p_a_per_m.csv"))
+    );
+}

@@ -63,19 +63,32 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
         msg: format!("cannot read the sweep file: {e}"),
     })?;
     let plan = file::parse(&args.file, &text)?;
-    // a refined sweep's shards own whole lines or slices (docs/REFINE.md), not cases
-    if let Some(t) = crate::sweep::refine::parse(&plan, &args.file, &text)? {
-        t.shard_units()
-            .check_shards(args.shards, &format!("--shards {}", args.shards))?;
-    }
-    if args.shards == 0 || args.shards > plan.n_cases {
+    let refined = crate::sweep::refine::parse(&plan, &args.file, &text)?;
+    if args.shards == 0 || (refined.is_none() && args.shards > plan.n_cases) {
         return Err(Error::Input(format!(
             "--shards {}: must be between 1 and the sweep's {} cases",
             args.shards, plan.n_cases
         )));
     }
     // Every case is checked here, so a bad file fails before anything is submitted.
-    let validated = engine::validate(&plan, 0..plan.n_cases)?;
+    let (fingerprint, n_cases) = match &refined {
+        // a refined sweep's shards own whole lines or slices (docs/REFINE.md), not cases
+        Some(t) => {
+            t.shard_units()
+                .check_shards(args.shards, &format!("--shards {}", args.shards))?;
+            match t {
+                crate::sweep::refine::Table::Map(r) => crate::sweep::refine::validate(&plan, r)?,
+                crate::sweep::refine::Table::Line(b) => {
+                    crate::sweep::refine::validate_line(&plan, b)?
+                }
+            }
+            t.run_identity(&text)
+        }
+        None => (
+            engine::validate(&plan, 0..plan.n_cases)?.fingerprint,
+            plan.n_cases,
+        ),
+    };
     let (backend, precision) = shard_backend(args)?;
     check_job_flags(args)?;
     let dir = job_dir(args, &plan.name)?;
@@ -88,8 +101,9 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
         sweep_file,
         layout: Layout { dir },
         name: plan.name.clone(),
-        n_cases: plan.n_cases,
-        fingerprint: validated.fingerprint,
+        n_cases,
+        refined: refined.is_some(),
+        fingerprint,
         shards: args.shards,
         backend: backend.to_string(),
         sweep_flags: sweep_flags(args, precision),

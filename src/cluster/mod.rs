@@ -29,8 +29,13 @@ pub struct Submission {
     pub sweep_file: String,
     /// Fingerprint of the resolved cases at submit time (each shard's `state.json` must match).
     pub fingerprint: String,
-    /// Cases in the sweep.
+    /// Cases in the sweep (a refined sweep: the most its refinement can run).
     pub n_cases: u64,
+    /// A refined sweep (`[refine]`): its shards own whole lines or slices and run as many
+    /// cases as their refinement needs, each shard's `state.json` records the whole run's
+    /// fingerprint and case count (docs/REFINE.md). Absent (false) in older `submit.json`.
+    #[serde(default)]
+    pub refined: bool,
     /// Number of shards = array tasks 0..shards-1.
     pub shards: u64,
     /// Backend every shard runs on: `cpu` or `gpu`.

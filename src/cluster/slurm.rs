@@ -139,6 +139,8 @@ pub struct SubmitPlan {
     pub name: String,
     /// Cases in the sweep.
     pub n_cases: u64,
+    /// A refined sweep ([`Submission::refined`]).
+    pub refined: bool,
     /// Fingerprint of the resolved cases.
     pub fingerprint: String,
     /// Number of shards (array tasks).
@@ -434,6 +436,7 @@ pub fn submit(plan: &SubmitPlan) -> Result<Submission, Error> {
         sweep_file: plan.sweep_file.to_string_lossy().into_owned(),
         fingerprint: plan.fingerprint.clone(),
         n_cases: plan.n_cases,
+        refined: plan.refined,
         shards: plan.shards,
         backend: plan.backend.clone(),
         rotorsweep: plan.exe.to_string_lossy().into_owned(),

@@ -9,7 +9,9 @@
 //! - **other** when its `state.json` names another sweep or case range than `submit.json`.
 //!
 //! Cases done: a finished shard's range; a running shard's complete rows of `cases.csv`
-//! (lines ending in a newline, less the header), the rows `--resume` keeps.
+//! (lines ending in a newline, less the header), the rows `--resume` keeps. A refined sweep's
+//! shard (`submit.json` `refined`) runs as many cases as its refinement needs: its complete
+//! rows, finished or not, against at most the refinement's largest count.
 
 use super::{Layout, Submission, read_submission};
 use crate::error::Error;
@@ -131,6 +133,15 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
                     )),
                     0,
                 ),
+                // a refined sweep's shard: its whole run's range, any count of rows
+                Ok(_) if sub.refined => {
+                    let rows = complete_lines(&d.join("cases.csv"))?.saturating_sub(1);
+                    if d.join("summary.json").exists() {
+                        (ShardState::Finished, rows)
+                    } else {
+                        (ShardState::Running, rows)
+                    }
+                }
                 Ok(s) if s.first_case != range.start || s.end_case != range.end => (
                     ShardState::Other(format!(
                         "holds cases {}..{}, shard {k}/{} is {}..{}",
@@ -194,8 +205,15 @@ pub fn report(p: &Progress, dir: &Path) -> String {
         dir: dir.to_path_buf(),
     };
     let mut out = format!(
-        "sweep {}: {} cases in {} shards on {} (fingerprint {}; array job {}, merge job {})\n",
-        s.name, s.n_cases, s.shards, s.backend, s.fingerprint, s.array_job, s.merge_job
+        "sweep {}: {}{} cases in {} shards on {} (fingerprint {}; array job {}, merge job {})\n",
+        s.name,
+        if s.refined { "at most " } else { "" },
+        s.n_cases,
+        s.shards,
+        s.backend,
+        s.fingerprint,
+        s.array_job,
+        s.merge_job
     );
     for sh in &p.shards {
         if p.shards.len() > LIST_ALL_UP_TO && sh.state == ShardState::Finished {
@@ -207,12 +225,16 @@ pub fn report(p: &Progress, dir: &Path) -> String {
             ShardState::Missing => "  (not started)".into(),
             ShardState::Other(why) => format!("  ({why})"),
         };
+        let of = if s.refined {
+            String::new() // a refined shard runs what its refinement needs
+        } else {
+            format!("/{}", sh.range.end - sh.range.start)
+        };
         out.push_str(&format!(
-            "shard {}: {:<8} {}/{} cases{note}\n",
+            "shard {}: {:<8} {}{of} cases{note}\n",
             sh.k,
             sh.state.name(),
             sh.rows,
-            sh.range.end - sh.range.start
         ));
     }
     out.push_str(&format!(
@@ -223,7 +245,14 @@ pub fn report(p: &Progress, dir: &Path) -> String {
         p.count("other"),
         s.shards,
         p.cases_done(),
-        s.n_cases
+        if s.refined {
+            format!(
+                "at most {} (refined: the cases run depend on the refinement)",
+                s.n_cases
+            )
+        } else {
+            s.n_cases.to_string()
+        }
     ));
     if p.merged {
         out.push_str(&format!("merged: yes, {}\n", layout.merged().display()));

@@ -18,14 +18,20 @@ use crate::output::{DirLock, write_atomic};
 use crate::sweep::engine::{Fnv, RunPath, State, lock_folder, read_state};
 use std::path::Path;
 
-/// The state of a refined run of `sweep_text` with `header`, at most `n_cases` cases, on `info`.
-pub fn state(header: &str, sweep_text: &str, n_cases: u64, info: &BackendInfo) -> State {
+/// The fingerprint of a refined run of `sweep_text` with `header`: FNV-1a 64 of the header
+/// line and the sweep file's bytes.
+pub fn fingerprint(header: &str, sweep_text: &str) -> String {
     let mut h = Fnv::default();
     h.write(header.as_bytes());
     h.write(b"\n");
     h.write(sweep_text.as_bytes());
+    h.hex()
+}
+
+/// The state of a refined run of `sweep_text` with `header`, at most `n_cases` cases, on `info`.
+pub fn state(header: &str, sweep_text: &str, n_cases: u64, info: &BackendInfo) -> State {
     State {
-        fingerprint: h.hex(),
+        fingerprint: fingerprint(header, sweep_text),
         n_cases,
         shard: None,
         first_case: 0,

@@ -95,6 +95,17 @@ impl Table {
             Table::Line(b) => line::line_units(b),
         }
     }
+
+    /// The fingerprint and case count that every shard's `state.json` of this refinement of
+    /// `sweep_text` records ([`folder::state`]): the cases run are not known before, so the
+    /// count is the most the refinement can run.
+    pub fn run_identity(&self, sweep_text: &str) -> (String, u64) {
+        let (header, n) = match self {
+            Table::Map(r) => (header(), r.dense_at(r.levels)),
+            Table::Line(b) => (line::header(), b.lines.max_cases()),
+        };
+        (folder::fingerprint(&header.join(","), sweep_text), n)
+    }
 }
 
 use super::columns;
