@@ -461,6 +461,21 @@ pub struct Timing {
 }
 
 impl Timing {
+    /// `case_steps_run / wall_s`, 0 for no time.
+    pub fn rate(case_steps_run: u64, wall_s: f64) -> f64 {
+        if wall_s > 0.0 {
+            case_steps_run as f64 / wall_s
+        } else {
+            0.0
+        }
+    }
+
+    /// Sets `wall_s` and the rate it gives.
+    pub fn set_wall(&mut self, wall_s: f64) {
+        self.wall_s = wall_s;
+        self.case_steps_per_s = Timing::rate(self.case_steps_run, wall_s);
+    }
+
     /// The GPU fields of a backend's [`crate::backend::DeviceSizing`] (all 0 for none).
     pub fn from_sizing(s: Option<crate::backend::DeviceSizing>) -> Timing {
         let s = s.unwrap_or_default();
@@ -921,11 +936,7 @@ pub fn run_locked(
         wall_s: wall,
         cases_run: todo.end - todo.start,
         case_steps_run: steps_run,
-        case_steps_per_s: if wall > 0.0 {
-            steps_run as f64 / wall
-        } else {
-            0.0
-        },
+        case_steps_per_s: Timing::rate(steps_run, wall),
         chunk,
         integrate_s: split.integrate_s,
         columns_s: split.columns_s,

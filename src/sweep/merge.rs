@@ -526,10 +526,6 @@ fn summed_timing(shards: &[ShardDir]) -> Timing {
         timing.cases_run += s.timing.cases_run;
         timing.case_steps_run += s.timing.case_steps_run;
     }
-    timing.case_steps_per_s = if timing.wall_s > 0.0 {
-        timing.case_steps_run as f64 / timing.wall_s
-    } else {
-        0.0
-    };
+    timing.set_wall(timing.wall_s);
     timing
 }

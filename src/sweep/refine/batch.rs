@@ -138,11 +138,7 @@ impl<'a> Batches<'a> {
                 wall_s: wall,
                 cases_run: self.cases_run,
                 case_steps_run: self.steps_run,
-                case_steps_per_s: if wall > 0.0 {
-                    self.steps_run as f64 / wall
-                } else {
-                    0.0
-                },
+                case_steps_per_s: crate::sweep::engine::Timing::rate(self.steps_run, wall),
                 ..Default::default()
             },
         }

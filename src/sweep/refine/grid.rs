@@ -105,13 +105,7 @@ pub fn run_shard(
         shard: st.shard,
     };
     let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
-    let t = &mut s.summary.timing;
-    t.wall_s = start.elapsed().as_secs_f64();
-    t.case_steps_per_s = if t.wall_s > 0.0 {
-        t.case_steps_run as f64 / t.wall_s
-    } else {
-        0.0
-    };
+    s.summary.timing.set_wall(start.elapsed().as_secs_f64());
     super::folder::write_summary(out, &s)?;
     Ok(s)
 }

@@ -228,12 +228,7 @@ pub fn run_line(
         run,
     )?;
     s.summary.shard = st.shard;
-    s.summary.timing.wall_s = start.elapsed().as_secs_f64();
-    s.summary.timing.case_steps_per_s = if s.summary.timing.wall_s > 0.0 {
-        s.summary.timing.case_steps_run as f64 / s.summary.timing.wall_s
-    } else {
-        0.0
-    };
+    s.summary.timing.set_wall(start.elapsed().as_secs_f64());
     super::folder::write_summary(out, &s)?;
     Ok(s)
 }
