@@ -2,17 +2,11 @@
 // (`langevin`), `jiles_atherton.rs` (`anhysteretic`, `slope`, `sub_steps`, `integrate`) and `mod.rs`
 // (`bracket`, `solve_ja`, `solve_operating_point`). Equations: MODEL.md §4-5, paper eq. 17-21.
 
-// Coefficients of the long series (f64 only): 2^2n B_2n / (2n)! of x^(2n-1) in L, and
-// (2n-1) 2^2n B_2n / (2n)! of x^(2n-2) in L', n = 1..11.
-const LONG_L = array<real, 11>(0.3333333333333333, -0.022222222222222223, 0.0021164021164021165,
-    -0.00021164021164021165, 2.1377799155576935e-05, -2.1644042808063972e-06, 2.1925947851873778e-07,
-    -2.2214608789979678e-08, 2.2507846516808994e-09, -2.2805151204592183e-10, 2.3106432599002624e-11);
-const LONG_DL = array<real, 11>(0.3333333333333333, -0.06666666666666667, 0.010582010582010581,
-    -0.0014814814814814814, 0.0001924001924001924, -2.380844708887037e-05, 2.8503732207435913e-06,
-    -3.332191318496952e-07, 3.8263339078575285e-08, -4.332978728872515e-09, 4.852350845790551e-10);
+// LONG_L and LONG_DL, the long series' coefficients (f64 only), come from the header
+// (src/gpu/shader.rs, from langevin.rs's tables).
 
 // sum c[j] y^j by Estrin's scheme (pairs, then y^2 and y^4), as `estrin` in langevin.rs.
-fn estrin11(c: array<real, 11>, y: real) -> real {
+fn estrin(c: array<real, 11>, y: real) -> real {
     let y2 = y * y;
     let y4 = y2 * y2;
     let p01 = c[0] + c[1] * y;
@@ -37,7 +31,7 @@ fn langevin(x: real) -> vec2<real> {
         return vec2<real>(l, dl);
     } else if ax < LONG_SERIES_BELOW {
         let y = x * x;
-        return vec2<real>(x * estrin11(LONG_L, y), estrin11(LONG_DL, y));
+        return vec2<real>(x * estrin(LONG_L, y), estrin(LONG_DL, y));
     } else if ax > 20.0 {
         let r = 1.0 / x;
         return vec2<real>(sign(x) - r, r * r);
