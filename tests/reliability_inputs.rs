@@ -20,6 +20,13 @@ fn run(args: &[&str], dir: &Path) -> Output {
         .expect("run rotorsweep")
 }
 
+/// `simulate --t-end 0.02` with `extra` flags (a short case: these tests are about its input).
+fn simulate(extra: &[&str], dir: &Path) -> Output {
+    let mut a = vec!["simulate", "--t-end", "0.02"];
+    a.extend_from_slice(extra);
+    run(&a, dir)
+}
+
 fn err(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
@@ -370,11 +377,7 @@ fn every_allowed_extreme_finishes_and_is_finite_in_f32() {
 fn messages_name_the_flag_given_in_short_form() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let sim = |extra: &[&str]| {
-        let mut a = vec!["simulate", "--t-end", "0.02"];
-        a.extend_from_slice(extra);
-        run(&a, d)
-    };
+    let sim = |extra: &[&str]| simulate(extra, d);
     refused(
         &sim(&["--i0", "1e300"]),
         "--i0 1e300",
@@ -437,11 +440,7 @@ fn messages_name_the_flag_given_in_short_form() {
 fn ignored_inputs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let sim = |extra: &[&str]| {
-        let mut a = vec!["simulate", "--t-end", "0.02"];
-        a.extend_from_slice(extra);
-        run(&a, d)
-    };
+    let sim = |extra: &[&str]| simulate(extra, d);
     refused(
         &sim(&["--mu-r", "20"]),
         "--mu-r with ja",
