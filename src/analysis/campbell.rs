@@ -117,12 +117,13 @@ fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> 
     v
 }
 
-/// The modes of `case` at `rpm` (12 states, both planes, whatever the speed).
+/// The modes of `case` at `rpm` (both planes whatever the speed: 12 states, and the chain's
+/// when it has any, solved as the linear analysis solves them, [`Model::eigenvalues`]).
 pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
     let omega = rpm_to_rad_s(rpm);
     let model = Model::new(case, small_signal_gains(case), omega, 2);
     let a = model.a(None);
-    let Some(eig) = crate::analysis::linear::eigenvalues(a.clone()) else {
+    let Some(eig) = model.eigenvalues(a.clone()) else {
         return SpeedPoint {
             rpm,
             modes: Vec::new(),
@@ -298,6 +299,36 @@ mod tests {
         let mut p = CaseParams::new(Scenario::Step);
         p.material = material;
         p.resolve().unwrap()
+    }
+
+    /// With the sensor and amplifier chain (MODEL.md §3b) the Campbell modes are the linear
+    /// analysis's eigenvalues: the largest real part over the modes and real eigenvalues at the
+    /// case's own speed equals `max_re_eig_per_s` of [`crate::analysis::linear::analyse`]
+    /// (both balance the extended matrix; unbalanced, the QR iteration put spurious modes of
+    /// microhertz and the wrong real parts there), within 1e-9 relative.
+    #[test]
+    fn chain_modes_are_the_linear_analysis_eigenvalues() {
+        let mut p = CaseParams::new(Scenario::Unbalance);
+        p.material = MaterialKind::Linear;
+        p.sensor_cutoff_hz = 1e4;
+        p.delay_s = 5e-5;
+        p.amp_bandwidth_hz = 1.5e3;
+        let c = p.resolve().unwrap();
+        let rpm = crate::physics::flywheel::rad_s_to_rpm(c.omega);
+        let pt = modes_at(&c, rpm);
+        assert!(pt.solved);
+        let campbell = pt
+            .modes
+            .iter()
+            .map(|m| m.re_per_s)
+            .chain(pt.real_eig_per_s.iter().copied())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let linear = crate::analysis::linear::analyse(&c, &Default::default()).max_re_eig_per_s;
+        let rel = (campbell - linear).abs() / linear.abs();
+        println!(
+            "{rpm:.0} rpm, realistic chain: Campbell max Re {campbell:.9} 1/s, linear analysis {linear:.9} 1/s (relative {rel:.2e}, bar 1e-9)"
+        );
+        assert!(rel < 1e-9);
     }
 
     /// Gyroscopics of a rigid rotor (eq. 12): the forward conical (tilt) mode stiffens with

@@ -674,7 +674,7 @@ impl Model<'_> {
     /// [`eigenvalues`] of `m`, a matrix of this model; [`balance`]d first when the sensor and
     /// amplifier chain adds states (their poles sit decades above the rotor's). The ideal
     /// model is solved as it is (its results stay bit for bit as before the chain).
-    fn eigenvalues(&self, m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
+    pub fn eigenvalues(&self, m: DMatrix<f64>) -> Option<Vec<Complex<f64>>> {
         if linear_chain::extended(self.case) {
             eigenvalues(balance(m))
         } else {
