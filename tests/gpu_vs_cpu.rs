@@ -23,6 +23,7 @@ fn gpu_metrics(
     k: u32,
 ) -> (Vec<Metrics>, Vec<RawMetrics>) {
     let r = ensemble::run(ctx, cases, p, k, None).expect("gpu run");
+    assert_eq!(r.raw.len(), cases.len(), "GPU results: one per case");
     (
         cases
             .iter()
@@ -88,6 +89,7 @@ fn make_diverge(c: &mut Case) {
 fn compare(cpu: &[Metrics], gpu: &[Metrics], cases: &[Case], p: Precision) -> (f64, usize) {
     let mut worst = 0.0f64;
     let mut mismatched_outcomes = 0;
+    assert_eq!((cpu.len(), gpu.len()), (cases.len(), cases.len()), "results per case");
     for (i, ((a, b), c)) in cpu.iter().zip(gpu).zip(cases).enumerate() {
         for row in check::compare(i as u64, c, b, a, p) {
             assert!(

@@ -4,6 +4,8 @@
 //! key actually given, with the allowed range, in short number form. Inputs that a case would
 //! silently ignore are refused.
 
+mod common;
+
 use rotorsweep::analysis::{campbell, linear};
 use rotorsweep::case::{CaseParams, RK4_FILTER_LIMIT, Scenario};
 use rotorsweep::gpu::layout::{f32_layout, f64_layout};
@@ -233,6 +235,7 @@ fn kernel_inputs(c: &rotorsweep::case::Case) -> Vec<(&'static str, f64, f32)> {
         let y = f32::from_ne_bytes(b32[o32..o32 + 4].try_into().unwrap());
         v.push((*name, x, y));
     }
+    assert!(!v.is_empty(), "GpuCase has no f32 members: the layout's type names changed?");
     v
 }
 
@@ -632,9 +635,13 @@ fn ignored_inputs_are_refused() {
 /// the f32 kernel to the same outcomes as the f64 CPU path, with no inf in any column: an
 /// input the f32 kernel could not represent is refused by the table, and a state that
 /// overflows is reported as `diverged`, never silently inf. Needs a GPU adapter (lavapipe in
-/// CI): fails, not passes, without one.
+/// CI): with `CI` set a missing adapter fails the test, without it the test says so and skips
+/// (as every GPU test, tests/common).
 #[test]
 fn f32_gpu_path_at_the_range_ends_matches_the_cpu_outcomes() {
+    if common::gpu_context(false).is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let axis = |p: &str, v: &str| format!("[[axis]]\nparam = \"{p}\"\nvalues = [{v}]\n");
