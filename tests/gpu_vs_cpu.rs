@@ -89,7 +89,11 @@ fn make_diverge(c: &mut Case) {
 fn compare(cpu: &[Metrics], gpu: &[Metrics], cases: &[Case], p: Precision) -> (f64, usize) {
     let mut worst = 0.0f64;
     let mut mismatched_outcomes = 0;
-    assert_eq!((cpu.len(), gpu.len()), (cases.len(), cases.len()), "results per case");
+    assert_eq!(
+        (cpu.len(), gpu.len()),
+        (cases.len(), cases.len()),
+        "results per case"
+    );
     for (i, ((a, b), c)) in cpu.iter().zip(gpu).zip(cases).enumerate() {
         for row in check::compare(i as u64, c, b, a, p) {
             assert!(

@@ -235,7 +235,10 @@ fn kernel_inputs(c: &rotorsweep::case::Case) -> Vec<(&'static str, f64, f32)> {
         let y = f32::from_ne_bytes(b32[o32..o32 + 4].try_into().unwrap());
         v.push((*name, x, y));
     }
-    assert!(!v.is_empty(), "GpuCase has no f32 members: the layout's type names changed?");
+    assert!(
+        !v.is_empty(),
+        "GpuCase has no f32 members: the layout's type names changed?"
+    );
     v
 }
 

@@ -1163,7 +1163,7 @@ fn check_same_run(out: &Path, old: &State, state: &State) -> Result<(), Error> {
 
 /// Cuts `cases.csv` and `cases.sum` back to the rows `chk` found whole (a killed run's
 /// partial line and rows without their checksum go; a header cut short is written again).
-fn cut_to_checked(out: &Path, chk: &RowCheck, header: &str) -> Result<(), Error> {
+pub(crate) fn cut_to_checked(out: &Path, chk: &RowCheck, header: &str) -> Result<(), Error> {
     let cases_path = out.join("cases.csv");
     let f = std::fs::OpenOptions::new()
         .write(true)

@@ -10,7 +10,7 @@ use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::{Metrics, Outcome};
 use crate::sweep::columns::{self, join};
-use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, Shard, check_rows, sum_line};
+use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, Shard, check_rows, cut_to_checked, sum_line};
 use std::collections::{BTreeMap, VecDeque};
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
@@ -482,7 +482,6 @@ impl Backend for NoBackend {
 /// cutting both files back to them; a damaged row is refused with nothing changed.
 fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
     let cases_path = out.join("cases.csv");
-    let sums_path = out.join(SUMS_FILE);
     let chk = check_rows(out, header, 0)?;
     if !chk.damaged.is_empty() {
         return Err(Error::Input(format!(
@@ -492,27 +491,9 @@ fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
             chk.damaged[0] + 1
         )));
     }
-    let cut = |p: &Path, len: u64| -> Result<(), Error> {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(p)
-            .map_err(|e| Error::io(p, e))?;
-        f.set_len(len).map_err(|e| Error::io(p, e))
-    };
-    cut(&cases_path, chk.csv_len)?;
-    if chk.sums_missing {
-        std::fs::File::create(&sums_path).map_err(|e| Error::io(&sums_path, e))?;
-    } else {
-        cut(&sums_path, chk.sum_len)?;
-    }
+    cut_to_checked(out, &chk, header)?;
     if chk.csv_len == 0 {
-        // killed before the header was complete
-        let mut f = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&cases_path)
-            .map_err(|e| Error::io(&cases_path, e))?;
-        writeln!(f, "{header}").map_err(|e| Error::io(&cases_path, e))?;
-        return Ok(VecDeque::new());
+        return Ok(VecDeque::new()); // killed before the header was complete: written again
     }
     let f = std::fs::File::open(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
     let mut rows = VecDeque::new();
