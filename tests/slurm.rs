@@ -700,6 +700,18 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
         status.contains(&format!("cases done: {} of at most", rows0 + rows1)),
         "{status}"
     );
+    // a shard folder in the wrong place (shard 1's rows as shard 0) is not counted
+    let swapped = t.path().join("swapped");
+    std::fs::rename(&s0, &swapped).unwrap();
+    copy_dir(&s1, &s0);
+    let status = ok(run(&["status", js]), "status, shard 1 in place of 0");
+    println!("{status}");
+    assert!(
+        status.contains("shard 0: other") && status.contains("holds shard 1/2, this is shard 0/2"),
+        "{status}"
+    );
+    std::fs::remove_dir_all(&s0).unwrap();
+    std::fs::rename(&swapped, &s0).unwrap();
     // the merge job's command, and the unsharded run
     let merged = job.join("merged");
     ok(
@@ -730,4 +742,13 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
         read(merged.join("boundary_p_a_per_m.csv")),
         read(full.join("boundary_p_a_per_m.csv"))
     );
+}
+
+/// Copies the files of folder `from` into a new folder `to` (one level).
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
 }

@@ -133,7 +133,17 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
                     )),
                     0,
                 ),
-                // a refined sweep's shard: its whole run's range, any count of rows
+                // a refined sweep's shard: its whole run's range, any count of rows; which
+                // shard it is, its state.json says
+                Ok(s) if sub.refined && s.shard != Some(format!("{k}/{}", sub.shards)) => (
+                    ShardState::Other(format!(
+                        "holds {}, this is shard {k}/{}",
+                        s.shard
+                            .map_or("the whole run".into(), |l| format!("shard {l}")),
+                        sub.shards
+                    )),
+                    0,
+                ),
                 Ok(_) if sub.refined => {
                     let rows = complete_lines(&d.join("cases.csv"))?.saturating_sub(1);
                     if d.join("summary.json").exists() {
