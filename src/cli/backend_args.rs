@@ -74,9 +74,16 @@ pub fn max_threads() -> usize {
 }
 
 impl BackendArgs {
-    /// Opens the backend these flags ask for; `default` is used without `--backend`.
-    pub fn open(&self, default: &str, quiet: bool) -> Result<Chosen, Error> {
-        let kind = self.backend.as_deref().unwrap_or(default);
+    /// Checks these flags for backend `kind` (`cpu`, `gpu` or `auto`) without opening an
+    /// adapter: everything [`BackendArgs::open`] refuses before it looks for one. `submit`
+    /// runs it on the flags every array task will be given, so that a flag every task would
+    /// refuse is refused at submit time. Returns the precision asked for.
+    pub fn validate(&self, kind: &str) -> Result<Option<Precision>, Error> {
+        if !["cpu", "gpu", "auto"].contains(&kind) {
+            return Err(Error::Input(format!(
+                "--backend {kind}: must be gpu, cpu or auto"
+            )));
+        }
         let max = max_threads();
         if self.threads > max {
             return Err(Error::Input(format!(
@@ -103,6 +110,11 @@ impl BackendArgs {
             Some(p) => Some(Precision::parse(p)?),
             None => None,
         };
+        if kind == "cpu" && precision == Some(Precision::F32) {
+            return Err(Error::Input(
+                "--precision f32 with --backend cpu: the CPU reference path is f64 only".into(),
+            ));
+        }
         if self.k_steps == Some(0) {
             return Err(Error::Input(
                 "--k-steps 0: must be a positive number of steps".into(),
@@ -115,6 +127,13 @@ impl BackendArgs {
                 "--gpu-memory-mb {m}: must be 1 to {MAX_GPU_MEMORY_MB} MiB"
             )));
         }
+        Ok(precision)
+    }
+
+    /// Opens the backend these flags ask for; `default` is used without `--backend`.
+    pub fn open(&self, default: &str, quiet: bool) -> Result<Chosen, Error> {
+        let kind = self.backend.as_deref().unwrap_or(default);
+        let precision = self.validate(kind)?;
         let cpu = |threads: usize| -> Result<Chosen, Error> {
             if precision == Some(Precision::F32) {
                 return Err(Error::Input(

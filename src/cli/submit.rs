@@ -1,6 +1,7 @@
 //! `rotorsweep submit FILE --shards N`: the sweep as a Slurm job array plus a merge job
 //! (see [`crate::cluster`] for the job folder, [`crate::cluster::slurm`] for the scripts).
 
+use super::backend_args::BackendArgs;
 use crate::cluster::slurm::{self, SlurmOptions, SubmitPlan};
 use crate::cluster::{Layout, sh_quote};
 use crate::error::Error;
@@ -14,7 +15,7 @@ pub struct SubmitArgs {
     /// The sweep file (TOML; see sweeps/). The shards read it: leave it unchanged until the
     /// merge job has run.
     pub file: PathBuf,
-    /// Number of shards = array tasks (1 to the sweep's case count).
+    /// Number of shards = array tasks (1 to the sweep's case count, at most 100000).
     #[arg(long, value_name = "N")]
     pub shards: u64,
     /// Job folder (must not exist or be empty); default results/<name>/. The merged result is
@@ -48,9 +49,10 @@ pub struct SubmitArgs {
     /// GPU steps per dispatch, passed to every shard's `sweep`.
     #[arg(long, value_name = "K")]
     pub k_steps: Option<u32>,
-    /// Cases per chunk, passed to every shard's `sweep` (rows are written per chunk).
+    /// Cases per chunk, passed to every shard's `sweep` (rows are written per chunk), 1 to
+    /// 1048576.
     #[arg(long, value_name = "N")]
-    pub chunk: Option<usize>,
+    pub chunk: Option<u64>,
     /// Print the two scripts and the sbatch commands; write and submit nothing.
     #[arg(long)]
     pub dry_run: bool,
@@ -58,6 +60,9 @@ pub struct SubmitArgs {
 
 /// Checks the flags and the whole sweep file into a [`SubmitPlan`].
 pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
+    // the flags first (cheap): what every array task would refuse is refused here
+    let (backend, precision) = shard_backend(args)?;
+    check_job_flags(args)?;
     let text = std::fs::read_to_string(&args.file).map_err(|e| Error::SweepFile {
         path: args.file.clone(),
         msg: format!("cannot read the sweep file: {e}"),
@@ -70,6 +75,7 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
             args.shards, plan.n_cases
         )));
     }
+    crate::cluster::check_shards(args.shards, &format!("--shards {}", args.shards))?;
     // Every case is checked here, so a bad file fails before anything is submitted.
     let (fingerprint, n_cases) = match &refined {
         // a refined sweep's shards own whole lines or slices (docs/REFINE.md), not cases
@@ -89,8 +95,6 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
             plan.n_cases,
         ),
     };
-    let (backend, precision) = shard_backend(args)?;
-    check_job_flags(args)?;
     let dir = job_dir(args, &plan.name)?;
     let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
     let exe = std::env::current_exe()
@@ -156,6 +160,18 @@ fn shard_backend(args: &SubmitArgs) -> Result<(&'static str, Option<Precision>),
             ));
         }
     }
+    // exactly the backend flags each task's `sweep` gets, checked as it checks them (its
+    // --threads comes from Slurm's CPU count on the node, so it is not checked here)
+    BackendArgs {
+        backend: Some(backend.into()),
+        adapter: args.adapter.clone(),
+        precision: args.precision.clone(),
+        threads: 0,
+        k_steps: args.k_steps,
+        workgroup_size: None,
+        gpu_memory_mb: None,
+    }
+    .validate(backend)?;
     Ok((backend, precision))
 }
 
@@ -168,13 +184,8 @@ fn check_job_flags(args: &SubmitArgs) -> Result<(), Error> {
     if args.cpus_per_task == Some(0) {
         return Err(Error::Input("--cpus-per-task 0: must be at least 1".into()));
     }
-    if args.chunk == Some(0) {
-        return Err(Error::Input("--chunk 0: must be at least 1".into()));
-    }
-    if args.k_steps == Some(0) {
-        return Err(Error::Input(
-            "--k-steps 0: must be a positive number of steps".into(),
-        ));
+    if let Some(c) = args.chunk {
+        engine::check_chunk(c)?;
     }
     if let Some(p) = &args.partition {
         slurm::check_partition(p)?;

@@ -86,7 +86,25 @@ impl Layout {
     }
 }
 
-/// Reads `submit.json` of job folder `dir`.
+/// The most shards (array tasks) of one job: Slurm's own largest array is 4000001 tasks
+/// (`MaxArraySize`, default 1001), and `status` reads every shard's folder, some 3 µs a shard:
+/// 10^5 shards keep a `status` under a few seconds and its memory to some 10 MB (the old
+/// unbounded count made `"shards": 100000000` take 1 GB and minutes, and 2^64 - 1 panic).
+pub const MAX_SHARDS: u64 = 100_000;
+
+/// Refuses a shard count outside 1 to [`MAX_SHARDS`]; `what` names the input (`--shards N`, or
+/// the `submit.json` that says it).
+pub fn check_shards(shards: u64, what: &str) -> Result<(), Error> {
+    if !(1..=MAX_SHARDS).contains(&shards) {
+        return Err(Error::Input(format!(
+            "{what}: must be 1 to {MAX_SHARDS} shards (a Slurm array of at most that many tasks)"
+        )));
+    }
+    Ok(())
+}
+
+/// Reads `submit.json` of job folder `dir`, refusing a shard count that `submit` never writes
+/// (outside 1 to [`MAX_SHARDS`], or more shards than cases of a plain sweep).
 pub fn read_submission(dir: &Path) -> Result<Submission, Error> {
     let p = Layout {
         dir: dir.to_path_buf(),
@@ -98,12 +116,22 @@ pub fn read_submission(dir: &Path) -> Result<Submission, Error> {
             dir.display()
         ))
     })?;
-    serde_json::from_str(&text).map_err(|e| {
+    let sub: Submission = serde_json::from_str(&text).map_err(|e| {
         Error::Input(format!(
             "{}: not a rotorsweep submit.json: {e}",
             p.display()
         ))
-    })
+    })?;
+    let what = || format!("{}: \"shards\": {}", p.display(), sub.shards);
+    check_shards(sub.shards, &what())?;
+    if !sub.refined && sub.shards > sub.n_cases {
+        return Err(Error::Input(format!(
+            "{}: more shards than the sweep's {} cases (\"n_cases\"); submit never writes that: the file was edited or damaged",
+            what(),
+            sub.n_cases
+        )));
+    }
+    Ok(sub)
 }
 
 /// `s` as one word of a bash command line: unchanged when it holds only characters that need

@@ -27,8 +27,10 @@ pub struct SlurmOptions {
     pub extra: Vec<String>,
 }
 
-/// Options `submit` sets itself (or has its own flag for): refused in `--sbatch-arg`.
-/// (long name, short letter, what to use instead)
+/// Options `submit` sets itself (or has its own flag for), in the scripts or on the sbatch
+/// command line: refused in `--sbatch-arg`, and so is every abbreviation of one (sbatch reads
+/// long options with getopt_long, which takes any unambiguous prefix: `--arr=0-5` is
+/// `--array=0-5`). (long name, short letter, what to use instead)
 const MANAGED: &[(&str, Option<char>, &str)] = &[
     ("array", Some('a'), "submit sets it from --shards"),
     (
@@ -50,25 +52,80 @@ const MANAGED: &[(&str, Option<char>, &str)] = &[
     ("time", Some('t'), "use submit's --time"),
     ("cpus-per-task", Some('c'), "use submit's --cpus-per-task"),
     ("gpus-per-task", None, "use submit's --gpus-per-task"),
+    (
+        "job-name",
+        Some('J'),
+        "submit names the jobs rs-NAME and rs-NAME-merge",
+    ),
+    ("ntasks", Some('n'), "each array task runs one shard"),
+    (
+        "requeue",
+        None,
+        "submit sets it: a requeued task resumes its shard",
+    ),
+    (
+        "no-requeue",
+        None,
+        "submit sets --requeue: a requeued task resumes its shard",
+    ),
+    (
+        "kill-on-invalid-dep",
+        None,
+        "submit sets it on the merge job",
+    ),
 ];
 
+/// sbatch options that are a prefix of a [`MANAGED`] one but an option of their own (an exact
+/// name wins over an abbreviation in getopt_long): `--gpus` is not `--gpus-per-task`.
+const EXACT_OPTIONS: &[&str] = &["gpus"];
+
+/// sbatch's short options that take no argument: in `-vH` more options follow them.
+const SHORT_FLAGS: &str = "hHkOQsuvVW";
+
+/// The managed option one word of an `#SBATCH` line sets, if any: a long option that is a
+/// managed name or an abbreviation of one, or a group of short options holding a managed
+/// letter before the first one that takes an argument.
+fn managed_option(word: &str) -> Option<&'static (&'static str, Option<char>, &'static str)> {
+    if let Some(long) = word.strip_prefix("--") {
+        let name = long.split_once('=').map_or(long, |(n, _)| n);
+        if name.is_empty() || EXACT_OPTIONS.contains(&name) {
+            return None;
+        }
+        return MANAGED.iter().find(|(l, _, _)| l.starts_with(name));
+    }
+    for c in word.strip_prefix('-')?.chars() {
+        if let Some(m) = MANAGED.iter().find(|(_, s, _)| *s == Some(c)) {
+            return Some(m);
+        }
+        if !SHORT_FLAGS.contains(c) {
+            return None; // the rest of the word is this option's argument
+        }
+    }
+    None
+}
+
 /// Checks one `--sbatch-arg`: an option (starting with `-`), one line, not one that `submit`
-/// manages itself.
+/// manages itself nor an abbreviation of one ([`MANAGED`]), in any of its words (sbatch splits
+/// an `#SBATCH` line at blanks: `--qos=low --array=0-5` is two options).
 pub fn check_extra(arg: &str) -> Result<(), Error> {
     let bad = |why: &str| Err(Error::Input(format!("--sbatch-arg {arg:?}: {why}")));
-    if !arg.starts_with('-') || arg.len() < 2 {
+    if !arg.starts_with('-') || arg.len() < 2 || arg == "--" {
         return bad("must be an sbatch option such as --account=NAME or --qos=NAME");
     }
     if arg.chars().any(|c| c.is_control()) {
         return bad("must be one line (no control characters)");
     }
-    for (long, short, instead) in MANAGED {
-        let is_long = arg
-            .strip_prefix("--")
-            .is_some_and(|r| r == *long || r.starts_with(&format!("{long}=")));
-        let is_short = short.is_some_and(|s| !arg.starts_with("--") && arg[1..].starts_with(s));
-        if is_long || is_short {
-            return bad(&format!("--{long} is not allowed here: {instead}"));
+    for word in arg.split_whitespace().filter(|w| w.starts_with('-')) {
+        if let Some((long, _, instead)) = managed_option(word) {
+            let spelled = if word.starts_with("--") && !word[2..].starts_with(long) {
+                format!(
+                    " ({} abbreviates --{long})",
+                    word.split('=').next().unwrap_or(word)
+                )
+            } else {
+                String::new()
+            };
+            return bad(&format!("--{long} is not allowed here{spelled}: {instead}"));
         }
     }
     Ok(())
@@ -471,6 +528,20 @@ mod tests {
             "--time=5",
             "-p",
             "--hold",
+            "--arr=0-5",
+            "--arr",
+            "--dep=afterok:1",
+            "--job-name=x",
+            "-Jx",
+            "--out=x",
+            "--ch=/tmp",
+            "-vH",
+            "-va0-3",
+            "--qos=low --array=0-5",
+            "--no-requeue",
+            "--kill-on-inv=no",
+            "--ntasks=4",
+            "--gpus-per=2",
         ] {
             let e = check_extra(a).expect_err(a).to_string();
             assert!(e.contains("not allowed"), "{a}: {e}");
@@ -482,6 +553,12 @@ mod tests {
             "--constraint=a100",
             "--mem=4G",
             "--arrayish",
+            "--gpus=1",
+            "--time-min=10",
+            "--ntasks-per-node=1",
+            "-A phys",
+            "-vA phys",
+            "--comment=x",
         ] {
             assert!(check_extra(a).is_ok(), "{a}");
         }

@@ -42,6 +42,17 @@ pub const DEFAULT_CHUNK: usize = 256;
 /// (about 0.5 GB of rows in memory) is 64 times the GPU default.
 pub const MAX_CHUNK: u64 = 1 << 20;
 
+/// Refuses a `--chunk` outside 1 to [`MAX_CHUNK`] (shared by `sweep` and `submit`, which checks
+/// what its array tasks will be given).
+pub fn check_chunk(chunk: u64) -> Result<(), Error> {
+    if !(1..=MAX_CHUNK).contains(&chunk) {
+        return Err(Error::Input(format!(
+            "--chunk {chunk}: must be 1 to {MAX_CHUNK} cases"
+        )));
+    }
+    Ok(())
+}
+
 /// Name of the per-row checksum file beside `cases.csv`.
 pub const SUMS_FILE: &str = "cases.sum";
 
@@ -904,12 +915,7 @@ pub fn run_locked(
         paths: vec![RunPath::of(&ctx.info, range.start)],
     };
     let out = &opts.out;
-    if !(1..=MAX_CHUNK).contains(&opts.chunk) {
-        return Err(Error::Input(format!(
-            "--chunk {}: must be 1 to {MAX_CHUNK} cases",
-            opts.chunk
-        )));
-    }
+    check_chunk(opts.chunk)?;
     let (lock, fresh) = lock_folder(out, opts.resume)?;
     let (done, repair_steps) = if fresh {
         ctx.start_fresh(&state)?;
