@@ -4,8 +4,61 @@ use crate::error::Error;
 use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 
-/// A file written under a temporary name and renamed into place by [`AtomicFile::commit`];
-/// dropped without commit, the temporary file is removed.
+/// Prefix of every temporary file rotorsweep makes beside a file it writes
+/// (`.rotorsweep-tmp-<pid>-<n>`): short and fixed, so that the temporary name of any valid
+/// file name stays within the file-name limit (NAME_MAX, 255 bytes), and recognisable, so that a
+/// run can remove the ones a dead process left ([`remove_stale_temps`]).
+pub const TEMP_PREFIX: &str = ".rotorsweep-tmp-";
+
+static TEMP_COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// A temporary name beside `path` ([`TEMP_PREFIX`], this process's id, a counter).
+fn temp_beside(path: &Path) -> PathBuf {
+    let n = TEMP_COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    path.with_file_name(format!("{TEMP_PREFIX}{}-{n}", std::process::id()))
+}
+
+/// The process id in a temporary file name of rotorsweep: this version's
+/// `.rotorsweep-tmp-<pid>-<n>` or an older one's `.NAME.tmp-<pid>` (`.NAME.tmp-<pid>.png`).
+pub fn temp_pid(name: &str) -> Option<u32> {
+    let digits = |s: &str| s.parse::<u32>().ok();
+    if let Some(rest) = name.strip_prefix(TEMP_PREFIX) {
+        let (pid, n) = rest.split_once('-')?;
+        return digits(n).and(digits(pid));
+    }
+    let (_, pid) = name.strip_prefix('.')?.rsplit_once(".tmp-")?;
+    digits(pid.strip_suffix(".png").unwrap_or(pid))
+}
+
+/// Removes the temporary files in `dir` ([`temp_pid`]) whose process no longer runs on this
+/// host: a killed run's (SIGKILL, a full disk before this version cleaned up). Called by the
+/// writer holding the folder's lock; a live process's temporary file is left alone.
+pub fn remove_stale_temps(dir: &Path) {
+    let Ok(it) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in it.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temp_pid(&name) else {
+            continue;
+        };
+        // kill(pid, 0): ESRCH says no such process (EPERM: one of another user's, alive)
+        let alive = pid == std::process::id()
+            || pid == 0
+            || i32::try_from(pid).is_ok_and(|p| {
+                // SAFETY: signal 0 only checks that the process exists.
+                let sent = unsafe { libc::kill(p, 0) } == 0;
+                sent || std::io::Error::last_os_error().raw_os_error() != Some(libc::ESRCH)
+            });
+        if !alive && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// A file written under a temporary name beside it and renamed into place by
+/// [`AtomicFile::commit`]; dropped without commit, or when committing fails, the temporary file
+/// is removed. Every error names the file asked for, never the temporary name.
 pub struct AtomicFile {
     path: PathBuf,
     tmp: PathBuf,
@@ -13,21 +66,30 @@ pub struct AtomicFile {
 }
 
 impl AtomicFile {
-    /// Creates `path`'s temporary sibling.
+    /// Creates `path`'s temporary sibling (a new file: an existing name, or a symbolic link
+    /// placed there, is never opened).
     pub fn create(path: impl AsRef<Path>) -> Result<Self, Error> {
         let path = path.as_ref().to_path_buf();
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-        // named by the file asked for: its folder is what failed, not the temporary name
-        let file = std::fs::File::create(&tmp).map_err(|e| Error::io(&path, e))?;
-        Ok(AtomicFile {
-            path,
-            tmp,
-            file: Some(std::io::BufWriter::new(file)),
-        })
+        loop {
+            let tmp = temp_beside(&path);
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&tmp)
+            {
+                Ok(file) => {
+                    return Ok(AtomicFile {
+                        path,
+                        tmp,
+                        file: Some(std::io::BufWriter::new(file)),
+                    });
+                }
+                // a dead process's file of the same pid and counter: take the next name
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                // named by the file asked for: its folder is what failed, not the temporary name
+                Err(e) => return Err(Error::io(&path, e)),
+            }
+        }
     }
 
     /// The writer.
@@ -35,21 +97,46 @@ impl AtomicFile {
         self.file.as_mut().expect("AtomicFile used after commit")
     }
 
+    /// Flushes and syncs the temporary file; on failure removes it, naming the file asked for.
+    fn finish(&mut self) -> Result<(), Error> {
+        let mut f = self.file.take().expect("committed twice");
+        let r = f.flush().and_then(|()| f.get_ref().sync_all());
+        // what a failed flush left in the buffer is dropped, not written again
+        let (file, _) = f.into_parts();
+        drop(file);
+        r.map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            Error::io(&self.path, e)
+        })
+    }
+
     /// Flushes and renames into place.
     pub fn commit(mut self) -> Result<(), Error> {
-        let mut f = self.file.take().expect("committed twice");
-        f.flush().map_err(|e| Error::io(&self.tmp, e))?;
-        f.get_ref()
-            .sync_all()
-            .map_err(|e| Error::io(&self.tmp, e))?;
-        drop(f);
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| Error::io(&self.path, e))
+        self.finish()?;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            Error::io(&self.path, e)
+        })
+    }
+
+    /// Flushes and puts the file at its path only if nothing is there yet (a hard link, which
+    /// fails when the path exists, so two writers cannot both win); the temporary is removed.
+    pub fn commit_new(mut self) -> Result<(), Error> {
+        self.finish()?;
+        let linked = std::fs::hard_link(&self.tmp, &self.path);
+        let _ = std::fs::remove_file(&self.tmp);
+        match linked {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists(&self.path)),
+            Err(e) => Err(Error::io(&self.path, e)),
+        }
     }
 }
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.file.take().is_some() {
+        if let Some(f) = self.file.take() {
+            drop(f.into_parts());
             let _ = std::fs::remove_file(&self.tmp);
         }
     }
@@ -64,24 +151,53 @@ pub fn write_atomic(path: impl AsRef<Path>, contents: &[u8]) -> Result<(), Error
     f.commit()
 }
 
-impl AtomicFile {
-    /// Flushes and puts the file at its path only if nothing is there yet (a hard link, which
-    /// fails when the path exists, so two writers cannot both win); the temporary is removed.
-    pub fn commit_new(mut self) -> Result<(), Error> {
-        let mut f = self.file.take().expect("committed twice");
-        f.flush().map_err(|e| Error::io(&self.tmp, e))?;
-        f.get_ref()
-            .sync_all()
-            .map_err(|e| Error::io(&self.tmp, e))?;
-        drop(f);
-        let linked = std::fs::hard_link(&self.tmp, &self.path);
-        let _ = std::fs::remove_file(&self.tmp);
-        match linked {
-            Ok(()) => Ok(()),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => Err(exists(&self.path)),
-            Err(e) => Err(Error::io(&self.path, e)),
-        }
+/// Refuses `path` when it is a symbolic link (exit 2, naming it, where it points and whether
+/// that exists): rotorsweep neither writes through a link (into another place than the one
+/// named) nor replaces one.
+pub fn refuse_link(path: &Path) -> Result<(), Error> {
+    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    if !is_link {
+        return Ok(());
     }
+    let to = std::fs::read_link(path).map_or("?".into(), |t| t.display().to_string());
+    Err(Error::Input(if path.exists() {
+        format!(
+            "{}: is a symbolic link to {to}; refusing to write through it or replace it: give the real path, or remove the link",
+            path.display()
+        )
+    } else {
+        format!(
+            "{}: is a symbolic link to a missing file ({to}); refusing to follow it: choose another name, or remove the link",
+            path.display()
+        )
+    }))
+}
+
+/// Opens `path` with `opts` without following a symbolic link (`O_NOFOLLOW`): for the files a
+/// run writes in place inside its folder (the lock, `cases.csv`, `cases.sum`). A link there is
+/// refused ([`refuse_link`]) instead of changing the file it points to.
+pub fn open_no_follow(
+    path: &Path,
+    opts: &mut std::fs::OpenOptions,
+) -> Result<std::fs::File, Error> {
+    use std::os::unix::fs::OpenOptionsExt;
+    opts.custom_flags(libc::O_NOFOLLOW)
+        .open(path)
+        .map_err(|e| match refuse_link(path) {
+            Err(link) if e.raw_os_error() == Some(libc::ELOOP) => link,
+            _ => Error::io(path, e),
+        })
+}
+
+/// [`std::fs::File::create`] without following a symbolic link ([`open_no_follow`]).
+pub fn create_no_follow(path: &Path) -> Result<std::fs::File, Error> {
+    open_no_follow(
+        path,
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(true),
+    )
 }
 
 fn exists(path: &Path) -> Error {
@@ -93,9 +209,11 @@ fn exists(path: &Path) -> Error {
 
 /// Where a single-file writer (`simulate --out`, `loop --out`, `plot` pictures) may write
 /// `path`: never into a sweep output folder (one holding `state.json`), and over an existing
-/// file only with `overwrite`. Checked before the work starts; [`AtomicFile::commit_new`] checks
-/// again at the end.
+/// file only with `overwrite`; never over a symbolic link ([`refuse_link`]), dangling or not,
+/// with or without `overwrite`. Checked before the work starts; [`AtomicFile::commit_new`]
+/// checks again at the end.
 pub fn check_target(path: &Path, overwrite: bool) -> Result<(), Error> {
+    refuse_link(path)?;
     let parent = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
@@ -152,17 +270,24 @@ pub fn host_name() -> String {
 }
 
 impl DirLock {
-    /// Creates `dir` if missing and takes its lock, or says who holds it.
+    /// Creates `dir` if missing and takes its lock, or says who holds it. `dir` may be a
+    /// symbolic link to a folder (the run writes into that folder), not a dangling one.
     pub fn acquire(dir: &Path) -> Result<Self, Error> {
+        if !dir.exists() {
+            // a link to a missing folder: creating it said only "File exists"
+            refuse_link(dir)?;
+        }
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let mut file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| Error::io(&path, e))?;
+        // a link here would have the holder line written into the file it points to
+        let mut file = open_no_follow(
+            &path,
+            std::fs::OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false),
+        )?;
         match file.try_lock() {
             Ok(()) => {}
             Err(std::fs::TryLockError::WouldBlock) => {
@@ -189,10 +314,12 @@ impl DirLock {
     /// rotorsweep and is taken as idle.
     pub fn acquire_existing(dir: &Path) -> Result<Option<Self>, Error> {
         let path = dir.join(LOCK_FILE);
-        let file = match std::fs::File::open(&path) {
+        let file = match open_no_follow(&path, std::fs::OpenOptions::new().read(true)) {
             Ok(f) => f,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(Error::io(&path, e)),
+            Err(Error::Io { cause, .. }) if cause.kind() == std::io::ErrorKind::NotFound => {
+                return Ok(None);
+            }
+            Err(e) => return Err(e),
         };
         match file.try_lock_shared() {
             Ok(()) => Ok(Some(DirLock { _file: file })),

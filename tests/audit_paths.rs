@@ -1,8 +1,15 @@
 //! Issue 22 item 5, the hostile audit's failing inputs about paths and files, each against the
 //! real binary in a temporary folder (CPU backend): `submit` flags every array task refuses,
-//! `status` of an absurd shard count.
+//! `status` of an absurd shard count, the folder lock (and the other files written in place)
+//! followed through a symbolic link, a full disk (temporary files left, the wrong file named),
+//! raw picture-writer errors, valid long names refused, `--out` to a symbolic link.
+//!
+//! A full disk is simulated two ways: a file-size limit (RLIMIT_FSIZE with SIGXFSZ ignored, so
+//! a write past it fails with EFBIG; runs everywhere) and, when the test runs as root, a
+//! 200 KiB tmpfs (ENOSPC; said and skipped otherwise).
 
-use std::path::Path;
+use std::os::unix::process::CommandExt;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Instant;
 
@@ -16,6 +23,27 @@ fn run(args: &[&str], dir: &Path) -> Output {
         .current_dir(dir)
         .output()
         .expect("run rotorsweep")
+}
+
+/// `run` with every file it writes limited to `limit` bytes (a write past it fails, EFBIG).
+fn run_limited(args: &[&str], dir: &Path, limit: u64) -> Output {
+    let mut c = bin();
+    c.args(args).current_dir(dir);
+    // SAFETY: only async-signal-safe calls between fork and exec.
+    unsafe {
+        c.pre_exec(move || {
+            let lim = libc::rlimit {
+                rlim_cur: limit,
+                rlim_max: limit,
+            };
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            if libc::setrlimit(libc::RLIMIT_FSIZE, &lim) != 0 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
+    }
+    c.output().expect("run rotorsweep")
 }
 
 fn err(o: &Output) -> String {
@@ -60,10 +88,33 @@ fn names(dir: &Path) -> Vec<String> {
     v
 }
 
+/// Temporary files of any rotorsweep (this one's `.rotorsweep-tmp-*`, `.rotorsweep-merge-tmp-*`
+/// and an older one's `.NAME.tmp-PID`) in `dir`.
+fn temps(dir: &Path) -> Vec<String> {
+    names(dir)
+        .into_iter()
+        .filter(|n| n.contains("tmp-"))
+        .collect()
+}
+
 const TINY: &str = "name = \"tiny\"\nscenario = \"step\"\n[base]\nt_end_s = 0.02\n[[axis]]\nparam = \"p_a_per_m\"\nvalues = [12039.0, 24000.0]\n";
 
 fn tiny(dir: &Path) {
     std::fs::write(dir.join("tiny.toml"), TINY).unwrap();
+}
+
+fn sweep_tiny(dir: &Path, out: &str, extra: &[&str]) -> Output {
+    let mut a = vec![
+        "sweep",
+        "tiny.toml",
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--out",
+        out,
+    ];
+    a.extend_from_slice(extra);
+    run(&a, dir)
 }
 
 /// `submit --dry-run` of tiny.toml in 2 shards with `extra` (no scheduler on PATH: a refusal
@@ -150,6 +201,17 @@ fn submit_refuses_what_every_array_task_would_refuse() {
         fails(&o, 2, &format!("task {flags:?}"), &[want], &[]);
         assert!(!d.join("task").exists());
     }
+    // the job folder a dangling link: refused naming it (creating it said "File exists")
+    std::os::unix::fs::symlink("nowhere", d.join("job")).unwrap();
+    let o = submit_dry(d, &[]);
+    fails(
+        &o,
+        2,
+        "submit --out a dangling link",
+        &["job: is a symbolic link to a missing file (nowhere)"],
+        &[],
+    );
+    std::fs::remove_file(d.join("job")).unwrap();
     // accepted: the script's task runs
     let o = submit_dry(d, &["--backend", "cpu", "--chunk", "1048576"]);
     ok(&o, "submit --chunk 1048576");
@@ -316,4 +378,512 @@ fn status_and_submit_bound_the_shard_count() {
         &["--shards 100001: must be 1 to 100000 shards"],
         &[],
     );
+}
+
+/// `--resume` where `DIR/.rotorsweep.lock` was a symbolic link overwrote the file it points
+/// to with the holder line; a linked `cases.csv` was cut and appended to through the link.
+/// The lock is opened without following links (O_NOFOLLOW) and the files a run writes in place
+/// are refused when they are links: exit 2 naming the link, the other file unchanged.
+#[test]
+fn links_in_a_sweep_folder_are_never_written_through() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    ok(&sweep_tiny(d, "s", &[]), "sweep");
+    std::fs::write(d.join("victim.txt"), "precious\n").unwrap();
+    let victim = || std::fs::read_to_string(d.join("victim.txt")).unwrap();
+    // the lock a link to another file
+    std::fs::remove_file(d.join("s/.rotorsweep.lock")).unwrap();
+    std::os::unix::fs::symlink(d.join("victim.txt"), d.join("s/.rotorsweep.lock")).unwrap();
+    let o = sweep_tiny(d, "s", &["--resume"]);
+    fails(
+        &o,
+        2,
+        "resume, lock a link",
+        &["s/.rotorsweep.lock: is a symbolic link to", "victim.txt"],
+        &[],
+    );
+    assert_eq!(victim(), "precious\n");
+    // merge takes a shared lock of the same file: also refused
+    let o = run(&["merge", "s", "--out", "m"], d);
+    fails(
+        &o,
+        2,
+        "merge, lock a link",
+        &["s/.rotorsweep.lock: is a symbolic link"],
+        &[],
+    );
+    assert!(!d.join("m").exists());
+    // a dangling link as the lock of a fresh folder: its target is not created
+    std::fs::create_dir(d.join("f")).unwrap();
+    std::os::unix::fs::symlink(d.join("made.txt"), d.join("f/.rotorsweep.lock")).unwrap();
+    let o = sweep_tiny(d, "f", &[]);
+    fails(
+        &o,
+        2,
+        "fresh, lock a dangling link",
+        &["f/.rotorsweep.lock: is a symbolic link to a missing file"],
+        &[],
+    );
+    assert!(!d.join("made.txt").exists());
+    // cases.csv and cases.sum links: the run would cut and append to the linked files
+    for name in ["cases.csv", "cases.sum"] {
+        let s2 = d.join(format!("s2-{name}"));
+        ok(&sweep_tiny(d, s2.to_str().unwrap(), &[]), "sweep");
+        std::fs::remove_file(s2.join("summary.json")).unwrap();
+        let other = d.join(format!("other-{name}"));
+        std::fs::rename(s2.join(name), &other).unwrap();
+        std::os::unix::fs::symlink(&other, s2.join(name)).unwrap();
+        let before = std::fs::read(&other).unwrap();
+        let o = sweep_tiny(d, s2.to_str().unwrap(), &["--resume"]);
+        fails(
+            &o,
+            2,
+            &format!("resume, {name} a link"),
+            &[&format!("{name}: is a symbolic link to")],
+            &[],
+        );
+        assert_eq!(
+            std::fs::read(&other).unwrap(),
+            before,
+            "{name} target changed"
+        );
+    }
+}
+
+/// A run killed or failed while writing `sweep.toml` left `.sweep.toml.tmp-PID`, which even a
+/// later successful `--resume` kept. The writer holding the lock now removes the temporary
+/// files of processes that no longer run (a live one's, e.g. a `plot` drawing into the folder,
+/// stays).
+#[test]
+fn a_resume_removes_temporary_files_of_dead_processes() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    ok(&sweep_tiny(d, "s", &[]), "sweep");
+    let mut child = Command::new("true").spawn().unwrap();
+    let dead = child.id();
+    child.wait().unwrap();
+    let live = std::process::id();
+    for n in [
+        format!(".sweep.toml.tmp-{dead}"),
+        format!(".rotorsweep-tmp-{dead}-0"),
+        format!(".map_x.tmp-{dead}.png"),
+        format!(".rotorsweep-tmp-{live}-0"),
+    ] {
+        std::fs::write(d.join("s").join(n), "x").unwrap();
+    }
+    std::fs::remove_file(d.join("s/summary.json")).unwrap();
+    ok(&sweep_tiny(d, "s", &["--resume"]), "resume");
+    let left = temps(&d.join("s"));
+    println!("left after the resume: {left:?} (this test's pid {live}, dead pid {dead})");
+    assert_eq!(left, vec![format!(".rotorsweep-tmp-{live}-0")]);
+}
+
+/// A tmpfs of 200 KiB mounted on a fresh folder (the second field, removed after the unmount),
+/// filled to `free_pages` free 4 KiB pages; None (with a notice) when this test cannot mount
+/// (not root). Unmounted on drop.
+struct Tmpfs(PathBuf, #[allow(dead_code)] tempfile::TempDir);
+
+impl Tmpfs {
+    fn new() -> Option<Tmpfs> {
+        let t = tempfile::tempdir().unwrap();
+        let p = t.path().join("full");
+        std::fs::create_dir(&p).unwrap();
+        let st = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", "size=200k", "tmpfs"])
+            .arg(&p)
+            .output();
+        match st {
+            Ok(o) if o.status.success() => Some(Tmpfs(p, t)),
+            _ => {
+                eprintln!("SKIPPED the tmpfs part (cannot mount a tmpfs: not root?)");
+                None
+            }
+        }
+    }
+
+    fn fill(&self, free_pages: u64) {
+        for n in names(&self.0) {
+            let p = self.0.join(n);
+            let _ = std::fs::remove_dir_all(&p).or_else(|_| std::fs::remove_file(&p));
+        }
+        let _ = std::fs::write(
+            self.0.join("filler"),
+            vec![0u8; ((50 - free_pages) * 4096) as usize],
+        );
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+/// A full disk left `.sweep.toml.tmp-PID` (kept even by a later successful resume) and one
+/// error named that temporary file; `merge` out of space blamed its input shard's
+/// `cases.csv`. Every write error now removes the temporary file and names the output being
+/// written, and `merge` leaves nothing.
+#[test]
+fn a_full_disk_leaves_no_temporary_file_and_names_the_output() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    for k in 0..2 {
+        ok(
+            &sweep_tiny(d, &format!("sh{k}"), &["--shard", &format!("{k}/2")]),
+            "shard",
+        );
+    }
+    // file-size limits: the lock fits each; state.json (about 270 bytes) not in 64 or 200, the
+    // cases.csv header not in 300
+    for limit in [64u64, 200, 300] {
+        let out = d.join(format!("lim{limit}"));
+        let o = run_limited(
+            &[
+                "sweep",
+                "tiny.toml",
+                "--backend",
+                "cpu",
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            d,
+            limit,
+        );
+        let e = fails(
+            &o,
+            1,
+            &format!("sweep, files limited to {limit} bytes"),
+            &[&format!("lim{limit}/")],
+            &["tmp-"],
+        );
+        assert_eq!(e.matches("os error").count(), 1, "{e}");
+        assert!(temps(&out).is_empty(), "left {:?}", temps(&out));
+    }
+    let o = run_limited(&["merge", "sh0", "sh1", "--out", "m"], d, 300);
+    fails(
+        &o,
+        1,
+        "merge, files limited",
+        &["m/cases.csv: File too large"],
+        &["sh0", "sh1", "tmp-"],
+    );
+    assert!(
+        !d.join("m").exists() && temps(d).is_empty(),
+        "{:?}",
+        names(d)
+    );
+    let Some(fs) = Tmpfs::new() else {
+        return;
+    };
+    for free in [1, 2, 3] {
+        fs.fill(free);
+        let out = fs.0.join("s");
+        let o = run(
+            &[
+                "sweep",
+                "tiny.toml",
+                "--backend",
+                "cpu",
+                "--quiet",
+                "--out",
+                out.to_str().unwrap(),
+            ],
+            d,
+        );
+        fails(
+            &o,
+            1,
+            &format!("sweep, {free} free pages"),
+            &["full/s/", "No space left on device"],
+            &["tmp-"],
+        );
+        assert!(temps(&out).is_empty(), "left {:?}", temps(&out));
+        fs.fill(free);
+        let m = fs.0.join("m");
+        let o = run(&["merge", "sh0", "sh1", "--out", m.to_str().unwrap()], d);
+        fails(
+            &o,
+            1,
+            &format!("merge, {free} free pages"),
+            &["full/m", "No space left on device"],
+            &["sh0", "sh1", "tmp-"],
+        );
+        assert!(!m.exists() && temps(&fs.0).is_empty(), "{:?}", names(&fs.0));
+    }
+    // after a failed fresh run, a resume with space finishes and keeps no temporary file
+    fs.fill(2);
+    let out = fs.0.join("r");
+    let o = run(
+        &[
+            "sweep",
+            "tiny.toml",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        d,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", err(&o));
+    std::fs::remove_file(fs.0.join("filler")).unwrap();
+    let o = run(
+        &[
+            "sweep",
+            "tiny.toml",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--resume",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+        d,
+    );
+    ok(&o, "resume with space");
+    assert!(temps(&out).is_empty(), "left {:?}", temps(&out));
+}
+
+/// The picture writer printed `Drawing backend error: ImageError(IoError(Os { code: 2 ...`
+/// for a missing folder, a read-only one or a full disk. Now one I/O error (exit 1) names the
+/// picture and gives the operating system's words once, for every command that draws: `plot`
+/// of a trace and of a sweep folder, `design --picture`; nothing is left behind.
+#[test]
+fn picture_write_errors_name_the_picture_and_the_cause() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    std::fs::write(d.join("afile"), "x").unwrap();
+    let o = run(&["design", "--picture", "afile/fig4"], d);
+    fails(
+        &o,
+        1,
+        "design --picture afile/fig4",
+        &["afile/fig4.png: Not a directory (os error 20)"],
+        &["Drawing", "ImageError", "backend"],
+    );
+    let o = run(&["design", "--picture", "nodir/fig4"], d);
+    fails(
+        &o,
+        1,
+        "design --picture nodir/fig4",
+        &["nodir/fig4.png: No such file or directory (os error 2)"],
+        &["Drawing", "ImageError"],
+    );
+    ok(
+        &run(&["simulate", "--t-end", "0.02", "--out", "t.csv"], d),
+        "simulate",
+    );
+    ok(&sweep_tiny(d, "s", &[]), "sweep");
+    for (args, dir, want) in [
+        (
+            &["plot", "t.csv", "--out", "pt"][..],
+            "pt",
+            "pt/t.png: File too large",
+        ),
+        (&["plot", "s", "--out", "ps"][..], "ps", "ps/"),
+        (
+            &["design", "--picture", "fig4"][..],
+            ".",
+            "fig4.png: File too large",
+        ),
+    ] {
+        let o = run_limited(args, d, 1000);
+        let e = fails(
+            &o,
+            1,
+            &format!("{args:?}, files limited"),
+            &[want, ".png: File too large (os error 27)"],
+            &["Drawing", "ImageError", "tmp-"],
+        );
+        assert_eq!(e.matches("os error").count(), 1, "{e}");
+        assert!(
+            temps(&d.join(dir)).is_empty(),
+            "left {:?}",
+            temps(&d.join(dir))
+        );
+    }
+    if let Some(fs) = Tmpfs::new() {
+        let ro = fs.0.join("ro");
+        std::fs::create_dir(&ro).unwrap();
+        let st = Command::new("mount")
+            .args(["-o", "remount,ro"])
+            .arg(&fs.0)
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let o = run(&["plot", "t.csv", "--out", ro.to_str().unwrap()], d);
+        fails(
+            &o,
+            1,
+            "plot into a read-only folder",
+            &["ro/t.png: Read-only file system (os error 30)"],
+            &["Drawing", "ImageError"],
+        );
+    }
+}
+
+/// `simulate --out` of a 255-byte name and `merge --out` of 240 bytes failed: the temporary
+/// name (`.NAME.tmp-PID`, `.NAME.merge-tmp-PID`) grew past NAME_MAX. The temporary names are
+/// short and fixed now; every valid name is written, one byte more is the system's refusal.
+#[test]
+fn the_longest_valid_names_are_written() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    let n255 = format!("{}.csv", "a".repeat(251));
+    ok(
+        &run(&["simulate", "--t-end", "0.02", "--out", &n255], d),
+        "simulate --out 255 bytes",
+    );
+    ok(
+        &run(&["loop", "--out", &n255.replace('a', "l")], d),
+        "loop --out 255 bytes",
+    );
+    for k in 0..2 {
+        ok(
+            &sweep_tiny(d, &format!("sh{k}"), &["--shard", &format!("{k}/2")]),
+            "shard",
+        );
+    }
+    let m255 = "m".repeat(255);
+    ok(
+        &run(&["merge", "sh0", "sh1", "--out", &m255], d),
+        "merge --out 255 bytes",
+    );
+    ok(
+        &sweep_tiny(d, &"s".repeat(255), &[]),
+        "sweep --out 255 bytes",
+    );
+    let stem = "p".repeat(251);
+    ok(
+        &run(&["design", "--picture", &stem], d),
+        "design --picture 251 + .png",
+    );
+    assert!(d.join(&n255).is_file() && d.join(&m255).join("summary.json").is_file());
+    assert!(d.join(format!("{stem}.png")).is_file());
+    assert!(temps(d).is_empty(), "{:?}", temps(d));
+    println!("written: 255-byte simulate, loop, merge and sweep names, a 255-byte picture");
+    let n256 = format!("{}.csv", "a".repeat(252));
+    let o = run(&["simulate", "--t-end", "0.02", "--out", &n256], d);
+    fails(
+        &o,
+        1,
+        "simulate --out 256 bytes",
+        &["File name too long"],
+        &["tmp-"],
+    );
+}
+
+/// `--out` to a dangling symbolic link said `File exists` (sweep) or `the file exists`
+/// (simulate), and `simulate --overwrite` replaced the link. Every file writer now refuses a
+/// link at its `--out` (exit 2, naming it and where it points), with or without `--overwrite`,
+/// and writes nothing; `sweep --out` may be a link to an existing folder (written into),
+/// `merge --out` may not (the merged folder is renamed into place).
+#[test]
+fn out_to_a_symbolic_link_is_refused_naming_it() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    let link = |name: &str, to: &str| std::os::unix::fs::symlink(to, d.join(name)).unwrap();
+    link("dang.csv", "missing.csv");
+    std::fs::write(d.join("real.csv"), "keep\n").unwrap();
+    link("live.csv", "real.csv");
+    for extra in [&[][..], &["--overwrite"][..]] {
+        let mut a = vec!["simulate", "--t-end", "0.02", "--out", "dang.csv"];
+        a.extend_from_slice(extra);
+        fails(
+            &run(&a, d),
+            2,
+            &format!("simulate --out dang.csv {extra:?}"),
+            &[
+                "dang.csv: is a symbolic link to a missing file (missing.csv); refusing to follow it",
+            ],
+            &["File exists"],
+        );
+        let mut a = vec!["simulate", "--t-end", "0.02", "--out", "live.csv"];
+        a.extend_from_slice(extra);
+        fails(
+            &run(&a, d),
+            2,
+            &format!("simulate --out live.csv {extra:?}"),
+            &["live.csv: is a symbolic link to real.csv"],
+            &[],
+        );
+        let mut a = vec!["loop", "--out", "dang.csv"];
+        a.extend_from_slice(extra);
+        fails(
+            &run(&a, d),
+            2,
+            &format!("loop --out dang.csv {extra:?}"),
+            &["dang.csv: is a symbolic link to a missing file"],
+            &[],
+        );
+    }
+    assert!(!d.join("missing.csv").exists());
+    assert_eq!(
+        std::fs::read_to_string(d.join("real.csv")).unwrap(),
+        "keep\n"
+    );
+    assert!(
+        std::fs::symlink_metadata(d.join("dang.csv"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    link("dangdir", "missingdir");
+    let o = sweep_tiny(d, "dangdir", &[]);
+    fails(
+        &o,
+        2,
+        "sweep --out dangling link",
+        &["dangdir: is a symbolic link to a missing file (missingdir)"],
+        &["File exists"],
+    );
+    assert!(!d.join("missingdir").exists());
+    for k in 0..2 {
+        ok(
+            &sweep_tiny(d, &format!("sh{k}"), &["--shard", &format!("{k}/2")]),
+            "shard",
+        );
+    }
+    let o = run(&["merge", "sh0", "sh1", "--out", "dangdir"], d);
+    fails(
+        &o,
+        2,
+        "merge --out dangling link",
+        &["dangdir: is a symbolic link to a missing file"],
+        &[],
+    );
+    assert!(temps(d).is_empty(), "{:?}", temps(d));
+    std::fs::create_dir(d.join("realdir")).unwrap();
+    link("dirlink", "realdir");
+    ok(
+        &sweep_tiny(d, "dirlink", &[]),
+        "sweep --out a link to a folder",
+    );
+    assert!(d.join("realdir/summary.json").is_file());
+    // a picture at a link: refused, with or without --overwrite
+    ok(
+        &run(&["simulate", "--t-end", "0.02", "--out", "t.csv"], d),
+        "simulate",
+    );
+    std::fs::create_dir(d.join("pics")).unwrap();
+    std::os::unix::fs::symlink("nowhere.png", d.join("pics/t.png")).unwrap();
+    for extra in [&[][..], &["--overwrite"][..]] {
+        let mut a = vec!["plot", "t.csv", "--out", "pics"];
+        a.extend_from_slice(extra);
+        fails(
+            &run(&a, d),
+            2,
+            &format!("plot, t.png a link {extra:?}"),
+            &["pics/t.png: is a symbolic link to a missing file (nowhere.png)"],
+            &[],
+        );
+    }
+    assert!(!d.join("pics/nowhere.png").exists());
 }

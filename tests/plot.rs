@@ -40,10 +40,11 @@ fn check_picture(stem: &Path, texts: &[&str], min_colours: usize) {
         .filter_map(|e| e.ok())
         .map(|e| e.file_name().to_string_lossy().into_owned())
         .filter(|n| {
-            n.starts_with(&format!(
-                ".{}.tmp-",
-                stem.file_name().unwrap().to_string_lossy()
-            ))
+            n.starts_with(rotorsweep::output::TEMP_PREFIX)
+                || n.starts_with(&format!(
+                    ".{}.tmp-",
+                    stem.file_name().unwrap().to_string_lossy()
+                ))
         })
         .collect();
     assert!(left.is_empty(), "temporary files left: {left:?}");

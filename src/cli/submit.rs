@@ -226,6 +226,10 @@ fn job_dir(args: &SubmitArgs, name: &str) -> Result<PathBuf, Error> {
         .unwrap_or_else(|| PathBuf::from("results").join(name));
     let dir = std::path::absolute(&out).map_err(|e| Error::io(&out, e))?;
     slurm::check_dir(&dir)?;
+    if !dir.exists() {
+        // a link to a missing folder: creating the job folder would say only "File exists"
+        crate::output::refuse_link(&dir)?;
+    }
     if std::fs::read_dir(&dir).is_ok_and(|mut it| it.next().is_some()) {
         return Err(Error::Input(format!(
             "--out {}: exists and is not empty; choose another folder (or delete it)",

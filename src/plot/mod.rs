@@ -234,10 +234,12 @@ pub(crate) trait Figure {
 }
 
 /// Refuses to draw over the picture `<stem>.png` / `<stem>.svg` when either exists (the
-/// commands without `--overwrite`): an input error naming the file.
+/// commands without `--overwrite`): an input error naming the file (a symbolic link there,
+/// dangling or not, is named as one: [`crate::output::refuse_link`]).
 pub fn refuse_existing(stem: &Path) -> Result<(), Error> {
     for ext in ["png", "svg"] {
         let p = with_ext(stem, ext);
+        crate::output::refuse_link(&p)?;
         if std::fs::symlink_metadata(&p).is_ok() {
             return Err(Error::Input(format!(
                 "{}: the picture exists; pass --overwrite to replace it, or choose another --out",
@@ -248,42 +250,49 @@ pub fn refuse_existing(stem: &Path) -> Result<(), Error> {
     Ok(())
 }
 
-/// Renders `fig` to `<stem>.png` and `<stem>.svg`, both or neither.
+/// Renders `fig` to `<stem>.png` and `<stem>.svg`, both or neither. Both are rendered in
+/// memory (the PNG encoded as plotters' bitmap backend encodes it, byte for byte) and written
+/// with [`crate::output::AtomicFile`], so a missing or read-only folder or a full disk is one
+/// I/O error naming the picture and the operating system's cause, and leaves no temporary file;
+/// a symbolic link at either name is refused.
 pub(crate) fn write_figure(stem: &Path, fig: &impl Figure) -> Result<(), Error> {
+    use image::ImageEncoder;
+    use std::io::Write;
     register_font()?;
     let png = with_ext(stem, "png");
     let svg = with_ext(stem, "svg");
-    let name = stem
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    // The bitmap encoder picks the format from the extension, so the temporary name ends .png.
-    let tmp_png = stem.with_file_name(format!(".{name}.tmp-{}.png", std::process::id()));
+    for p in [&png, &svg] {
+        crate::output::refuse_link(p)?;
+    }
     let fail = |path: &Path, e: Box<dyn std::error::Error>| {
         Error::Plot(format!("{}: {e}", path.display()))
     };
-    let result = (|| {
-        {
-            let root = BitMapBackend::new(&tmp_png, fig.size()).into_drawing_area();
-            fig.draw(&root).map_err(|e| fail(&png, e))?;
-            root.present().map_err(|e| fail(&png, e.into()))?;
-        }
-        let mut text = String::new();
-        {
-            let root = SVGBackend::with_string(&mut text, fig.size()).into_drawing_area();
-            fig.draw(&root).map_err(|e| fail(&svg, e))?;
-            root.present().map_err(|e| fail(&svg, e.into()))?;
-        }
-        crate::output::write_atomic(&svg, text.as_bytes())?;
-        std::fs::rename(&tmp_png, &png).map_err(|e| {
-            let _ = std::fs::remove_file(&svg);
-            Error::io(&png, e)
-        })
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp_png);
+    let (w, h) = fig.size();
+    let mut rgb = vec![0u8; 3 * w as usize * h as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+        fig.draw(&root).map_err(|e| fail(&png, e))?;
+        root.present().map_err(|e| fail(&png, e.into()))?;
     }
-    result
+    let mut png_bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut png_bytes)
+        .write_image(&rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| fail(&png, e.into()))?;
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
+        fig.draw(&root).map_err(|e| fail(&svg, e))?;
+        root.present().map_err(|e| fail(&svg, e.into()))?;
+    }
+    let mut png_file = crate::output::AtomicFile::create(&png)?;
+    png_file
+        .writer()
+        .write_all(&png_bytes)
+        .map_err(|e| Error::io(&png, e))?;
+    crate::output::write_atomic(&svg, text.as_bytes())?;
+    png_file.commit().inspect_err(|_| {
+        let _ = std::fs::remove_file(&svg);
+    })
 }
 
 /// The series palette (Okabe & Ito, colour-blind safe).

@@ -586,7 +586,7 @@ fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
             for e in it {
                 let e = e.map_err(io(dir))?;
                 let name = e.file_name().to_string_lossy().into_owned();
-                let temp = name.starts_with('.') && name.contains(".tmp-");
+                let temp = crate::output::temp_pid(&name).is_some();
                 if name != crate::output::LOCK_FILE && !temp {
                     return Ok(false);
                 }
@@ -1003,6 +1003,12 @@ pub(crate) fn lock_folder(
     if !fresh && !resume {
         return Err(not_empty(out));
     }
+    // the files a run writes in place (truncates, appends to): a link would have it change
+    // the file the link points to (the lock file is opened without following one)
+    for name in ["cases.csv", SUMS_FILE] {
+        crate::output::refuse_link(&out.join(name))?;
+    }
+    crate::output::remove_stale_temps(out);
     Ok((lock, fresh))
 }
 
@@ -1015,7 +1021,7 @@ fn not_empty(out: &Path) -> Error {
 
 /// Creates `path` holding the header line `header`.
 fn write_header(path: &Path, header: &str) -> Result<(), Error> {
-    let mut f = std::fs::File::create(path).map_err(io(path))?;
+    let mut f = crate::output::create_no_follow(path)?;
     writeln!(f, "{header}").map_err(io(path))
 }
 
@@ -1028,7 +1034,7 @@ impl RunCtx<'_> {
         write_atomic(out.join("sweep.toml"), self.opts.sweep_text.as_bytes())?;
         write_header(&out.join("cases.csv"), &self.header)?;
         let sums_path = out.join(SUMS_FILE);
-        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+        crate::output::create_no_follow(&sums_path)?;
         Ok(())
     }
 
@@ -1171,10 +1177,7 @@ fn check_same_run(out: &Path, old: &State, state: &State) -> Result<(), Error> {
 /// partial line and rows without their checksum go; a header cut short is written again).
 pub(crate) fn cut_to_checked(out: &Path, chk: &RowCheck, header: &str) -> Result<(), Error> {
     let cases_path = out.join("cases.csv");
-    let f = std::fs::OpenOptions::new()
-        .write(true)
-        .open(&cases_path)
-        .map_err(io(&cases_path))?;
+    let f = crate::output::open_no_follow(&cases_path, std::fs::OpenOptions::new().write(true))?;
     f.set_len(chk.csv_len).map_err(io(&cases_path))?;
     if chk.csv_len == 0 {
         // killed before the header was complete
@@ -1183,12 +1186,9 @@ pub(crate) fn cut_to_checked(out: &Path, chk: &RowCheck, header: &str) -> Result
     }
     let sums_path = out.join(SUMS_FILE);
     if chk.sums_missing {
-        std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+        crate::output::create_no_follow(&sums_path)?;
     } else {
-        let f = std::fs::OpenOptions::new()
-            .write(true)
-            .open(&sums_path)
-            .map_err(io(&sums_path))?;
+        let f = crate::output::open_no_follow(&sums_path, std::fs::OpenOptions::new().write(true))?;
         f.set_len(chk.sum_len).map_err(io(&sums_path))?;
     }
     Ok(())
@@ -1287,11 +1287,8 @@ impl Appender {
     /// Opens the files of `out`, which hold `on_disk` rows.
     fn open(out: &Path, on_disk: u64) -> Result<Self, Error> {
         let open_append = |p: &Path| {
-            std::fs::OpenOptions::new()
-                .append(true)
-                .open(p)
+            crate::output::open_no_follow(p, std::fs::OpenOptions::new().append(true))
                 .map(std::io::BufWriter::new)
-                .map_err(io(p))
         };
         let cases_path = out.join("cases.csv");
         let sums_path = out.join(SUMS_FILE);

@@ -91,9 +91,6 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
 
     // Build the merged folder beside --out, then rename it into place.
     let (tmp_path, mut tmp) = temp_beside(out)?;
-    let _lock = DirLock::acquire(&tmp_path)?;
-    write_rows(&shards, &tmp_path, &header)?;
-    crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
     let state = State {
         fingerprint: s0.fingerprint.clone(),
         n_cases: s0.n_cases,
@@ -102,17 +99,23 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         end_case: s0.n_cases,
         paths,
     };
-    let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
-    crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
-    let summary = engine::finish(
-        &plan,
-        &state,
-        validated.case_steps,
-        &tmp_path,
-        &sum0.sweep_file,
-        &infos[0],
-        summed_timing(&shards),
-    )?;
+    let summary = (|| {
+        let _lock = DirLock::acquire(&tmp_path)?;
+        write_rows(&shards, &tmp_path, &header)?;
+        crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
+        let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
+        crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
+        engine::finish(
+            &plan,
+            &state,
+            validated.case_steps,
+            &tmp_path,
+            &sum0.sweep_file,
+            &infos[0],
+            summed_timing(&shards),
+        )
+    })()
+    .map_err(as_out(&tmp_path, out))?;
     put_in_place(&tmp_path, out)?;
     tmp.0 = None;
     Ok(summary)
@@ -134,6 +137,8 @@ fn put_in_place(tmp_path: &Path, out: &Path) -> Result<(), Error> {
 
 /// Refuses an `out` that exists and is not empty.
 fn out_is_empty(out: &Path) -> Result<(), Error> {
+    // the merged folder is renamed into place: that would replace a link, not fill its folder
+    crate::output::refuse_link(out)?;
     let empty = match std::fs::read_dir(out) {
         Ok(mut it) => it.next().is_none(),
         Err(_) => true,
@@ -208,17 +213,20 @@ fn merge_refined(
     }
     out_is_empty(out)?;
     let (tmp_path, mut tmp) = temp_beside(out)?;
-    let _lock = DirLock::acquire(&tmp_path)?;
     let timing = summed_timing(&shards);
     let sweep = (shards[0].1.sweep_file.as_str(), text.as_str());
-    let s = match &table {
-        refine::Table::Line(b) => {
-            refine::merge_line(&plan, b, sweep, &info, rows, &tmp_path, timing)?.summary
-        }
-        refine::Table::Map(r) => {
-            refine::merge_map(&plan, r, sweep, &info, rows, &tmp_path, timing)?.summary
-        }
-    };
+    let s = (|| {
+        let _lock = DirLock::acquire(&tmp_path)?;
+        Ok(match &table {
+            refine::Table::Line(b) => {
+                refine::merge_line(&plan, b, sweep, &info, rows, &tmp_path, timing)?.summary
+            }
+            refine::Table::Map(r) => {
+                refine::merge_map(&plan, r, sweep, &info, rows, &tmp_path, timing)?.summary
+            }
+        })
+    })()
+    .map_err(as_out(&tmp_path, out))?;
     put_in_place(&tmp_path, out)?;
     tmp.0 = None;
     Ok(Some(s))
@@ -472,21 +480,40 @@ fn check_shard_rows(shards: &[ShardDir], header: &str) -> Result<(), Error> {
     Ok(())
 }
 
+/// Prefix of the temporary merge folder beside `--out` (`.rotorsweep-merge-tmp-<pid>`): short
+/// and fixed, so that any valid `--out` name has a valid temporary sibling.
+pub const MERGE_TEMP_PREFIX: &str = ".rotorsweep-merge-tmp-";
+
+/// An error of writing into the temporary merge folder `tmp`, named by the file of `out` it
+/// becomes (the user asked for `out`; the temporary name would only confuse).
+fn as_out<'a>(tmp: &'a Path, out: &'a Path) -> impl Fn(Error) -> Error + 'a {
+    move |e| match e {
+        Error::Io { path, cause } => match path.strip_prefix(tmp) {
+            Ok(rel) if rel.as_os_str().is_empty() => Error::io(out, cause),
+            Ok(rel) => Error::io(out.join(rel), cause),
+            Err(_) => Error::Io { path, cause },
+        },
+        e => e,
+    }
+}
+
 /// A fresh temporary folder beside `out` (removed on drop unless disarmed).
 fn temp_beside(out: &Path) -> Result<(PathBuf, TempDir), Error> {
-    let name = out
-        .file_name()
-        .ok_or_else(|| Error::Input(format!("--out {}: needs a folder name", out.display())))?
-        .to_string_lossy()
-        .into_owned();
+    if out.file_name().is_none() {
+        return Err(Error::Input(format!(
+            "--out {}: needs a folder name",
+            out.display()
+        )));
+    }
     let parent = match out.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
     std::fs::create_dir_all(&parent).map_err(io(&parent))?;
-    let tmp_path = parent.join(format!(".{name}.merge-tmp-{}", std::process::id()));
+    let tmp_path = parent.join(format!("{MERGE_TEMP_PREFIX}{}", std::process::id()));
+    // a dead merge's of the same pid (a live one's would be this process)
     let _ = std::fs::remove_dir_all(&tmp_path);
-    std::fs::create_dir(&tmp_path).map_err(io(&tmp_path))?;
+    std::fs::create_dir(&tmp_path).map_err(|e| Error::io(out, e))?;
     let tmp = TempDir(Some(tmp_path.clone()));
     Ok((tmp_path, tmp))
 }
@@ -506,16 +533,36 @@ fn write_rows(shards: &[ShardDir], dir: &Path, header: &str) -> Result<(), Error
         let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(io(&p))?);
         let mut line = String::new();
         r.read_line(&mut line).map_err(io(&p))?;
-        std::io::copy(&mut r, &mut w).map_err(io(&p))?;
+        copy_named(&mut r, &p, &mut w, &cases_path)?;
         let p = d.join(SUMS_FILE);
         let mut r = std::fs::File::open(&p).map_err(io(&p))?;
-        std::io::copy(&mut r, &mut ws).map_err(io(&p))?;
+        copy_named(&mut r, &p, &mut ws, &sums_path)?;
     }
     for (mut f, p) in [(w, &cases_path), (ws, &sums_path)] {
         f.flush().map_err(io(p))?;
         f.get_ref().sync_all().map_err(io(p))?;
     }
     Ok(())
+}
+
+/// Copies `r` (the file `rp`) to the end of `w` (the file `wp`): an error names the file that
+/// failed, the input read or the output written (a full disk is the output's).
+fn copy_named(
+    r: &mut impl std::io::Read,
+    rp: &Path,
+    w: &mut impl Write,
+    wp: &Path,
+) -> Result<(), Error> {
+    let mut buf = vec![0u8; 1 << 16];
+    loop {
+        let n = match r.read(&mut buf) {
+            Ok(0) => return Ok(()),
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(Error::io(rp, e)),
+        };
+        w.write_all(&buf[..n]).map_err(io(wp))?;
+    }
 }
 
 /// The shards' timings summed.

@@ -83,18 +83,15 @@ impl<'a> Batches<'a> {
         b.hash.write(header.as_bytes());
         b.hash.write(b"\n");
         if !resumed || !cases_path.exists() {
-            let mut f = std::fs::File::create(&cases_path).map_err(io(&cases_path))?;
+            let mut f = crate::output::create_no_follow(&cases_path)?;
             writeln!(f, "{header}").map_err(io(&cases_path))?;
-            std::fs::File::create(&sums_path).map_err(io(&sums_path))?;
+            crate::output::create_no_follow(&sums_path)?;
         } else {
             b.replay = rows_on_disk(out, header)?;
         }
         let append = |p: &Path| {
-            std::fs::OpenOptions::new()
-                .append(true)
-                .open(p)
+            crate::output::open_no_follow(p, std::fs::OpenOptions::new().append(true))
                 .map(std::io::BufWriter::new)
-                .map_err(io(p))
         };
         b.file = Some(append(&cases_path)?);
         b.sums = Some(append(&sums_path)?);
