@@ -474,6 +474,23 @@ fn a_resume_removes_temporary_files_of_dead_processes() {
         std::fs::write(d.join("s").join(n), "x").unwrap();
     }
     std::fs::remove_file(d.join("s/summary.json")).unwrap();
+    // a refused resume (another sweep file) changes nothing, not even those
+    std::fs::write(d.join("other.toml"), TINY.replace("24000.0", "23000.0")).unwrap();
+    let o = run(
+        &[
+            "sweep",
+            "other.toml",
+            "--backend",
+            "cpu",
+            "--quiet",
+            "--out",
+            "s",
+            "--resume",
+        ],
+        d,
+    );
+    fails(&o, 2, "resume of another sweep", &["fingerprint"], &[]);
+    assert_eq!(temps(&d.join("s")).len(), 4, "{:?}", temps(&d.join("s")));
     ok(&sweep_tiny(d, "s", &["--resume"]), "resume");
     let left = temps(&d.join("s"));
     println!("left after the resume: {left:?} (this test's pid {live}, dead pid {dead})");

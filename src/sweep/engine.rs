@@ -923,6 +923,8 @@ pub fn run_locked(
     } else {
         ctx.resume(&mut state)?
     };
+    // accepted: a killed run's temporary files go (a refused run changes nothing)
+    crate::output::remove_stale_temps(out);
     // A rerun summary/maps would be stale until rewritten at the end.
     let _ = std::fs::remove_file(out.join("summary.json"));
 
@@ -1008,7 +1010,6 @@ pub(crate) fn lock_folder(
     for name in ["cases.csv", SUMS_FILE] {
         crate::output::refuse_link(&out.join(name))?;
     }
-    crate::output::remove_stale_temps(out);
     Ok((lock, fresh))
 }
 

@@ -55,6 +55,7 @@ pub fn prepare(
     validate()?;
     let (lock, fresh) = lock_folder(out, resume)?;
     if fresh {
+        crate::output::remove_stale_temps(out);
         let json = serde_json::to_string_pretty(st).expect("state serialises") + "\n";
         write_atomic(out.join("state.json"), json.as_bytes())?;
         write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
@@ -91,6 +92,8 @@ pub fn prepare(
             cur.describe()
         )));
     }
+    // accepted: a killed run's temporary files go (a refused resume changes nothing)
+    crate::output::remove_stale_temps(out);
     write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
     // stale until rewritten at the end
     let _ = std::fs::remove_file(out.join("summary.json"));
