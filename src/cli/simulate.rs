@@ -32,6 +32,9 @@ pub struct SimulateArgs {
 
 /// Runs `simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
+    crate::interrupt::context(Some(
+        "simulate stopped before its first step; nothing written".into(),
+    ));
     let case = args.case.params()?.resolve()?;
     if args.every == 0 {
         return Err(Error::Input(
@@ -46,6 +49,8 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         return run_gpu(args, &case, g);
     }
     let start = std::time::Instant::now();
+    // from here a signal is the run's to handle: the temporary trace file goes first
+    crate::interrupt::polled(true);
     let mut file = match &args.out {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
@@ -55,7 +60,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         None => None,
     };
     let mut io_err: Option<std::io::Error> = None;
-    let (metrics, _raw) = if let Some(f) = file.as_mut() {
+    let progress = StepProgress::new(case.n_steps);
+    let watch = |n: u32| progress.at(n) && crate::interrupt::requested().is_none();
+    let run = if let Some(f) = file.as_mut() {
         let every = args.every;
         let dt = case.dt_s;
         let mut cb = |n: u32, tr: &StepTrace| {
@@ -70,9 +77,20 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
                 io_err = Some(e);
             }
         };
-        cpu::run_case_traced(&case, Some(&mut cb))
+        cpu::run_case_watched(&case, Some(&mut cb), watch)
     } else {
-        cpu::run_case(&case)
+        cpu::run_case_watched(&case, None, watch)
+    };
+    let stopped_at = progress.finish();
+    let Some((metrics, _raw)) = run.filter(|_| crate::interrupt::requested().is_none()) else {
+        // the temporary trace file is removed before the process ends
+        drop(file);
+        crate::interrupt::exit_interrupted(&format!(
+            "simulate stopped at step {stopped_at} of {} (t = {:.3} s of {} s); nothing written",
+            case.n_steps,
+            stopped_at as f64 * case.dt_s,
+            case.t_end_s
+        ));
     };
     if let (Some(e), Some(p)) = (io_err, &args.out) {
         return Err(Error::io(p, e));
@@ -80,6 +98,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     if let Some(f) = file {
         crate::output::commit(f, args.overwrite)?;
     }
+    crate::interrupt::polled(false);
     print_metrics(
         &metrics,
         start.elapsed().as_secs_f64(),
@@ -114,13 +133,22 @@ fn run_gpu(
         case: 0,
         every: args.every,
     });
+    // the kernel cannot be asked to stop: a signal ends the process, and nothing is open yet
+    crate::interrupt::context(Some(format!(
+        "simulate stopped during the GPU run of {} steps; nothing written",
+        case.n_steps
+    )));
+    let spinner = gpu_spinner(case.n_steps);
     let r = ensemble::run(
         &g.ctx,
         std::slice::from_ref(case),
         g.precision,
         g.k_steps,
         trace_req,
-    )?;
+    );
+    spinner.finish_and_clear();
+    let r = r?;
+    crate::interrupt::polled(true);
     let metrics = crate::metrics::finish(case, &r.raw[0]);
     if let (Some(path), Some(rows)) = (&args.out, &r.trace) {
         let mut f = AtomicFile::create(path)?;
@@ -130,8 +158,94 @@ fn run_gpu(
             let t = (k as u64 * args.every as u64) as f64 * case.dt_s;
             writeln!(f.writer(), "{}", trace::row(t, row)).map_err(io)?;
         }
+        if crate::interrupt::requested().is_some() {
+            drop(f);
+            crate::interrupt::exit_interrupted(&format!(
+                "simulate stopped while writing {}; nothing written",
+                path.display()
+            ));
+        }
         crate::output::commit(f, args.overwrite)?;
     }
+    crate::interrupt::polled(false);
     print_metrics(&metrics, start.elapsed().as_secs_f64(), &g.info());
     Ok(())
+}
+
+/// Seconds a single case runs before its progress bar appears.
+const PROGRESS_AFTER_S: f64 = 1.0;
+
+/// The progress bar of one long case on the CPU: steps done, rate, ETA, on stderr when it is a
+/// terminal and the case has run for [`PROGRESS_AFTER_S`] (a short case shows nothing).
+struct StepProgress {
+    n_steps: u32,
+    start: std::time::Instant,
+    last: std::cell::Cell<u32>,
+    bar: std::cell::OnceCell<indicatif::ProgressBar>,
+    terminal: bool,
+}
+
+impl StepProgress {
+    fn new(n_steps: u32) -> Self {
+        use std::io::IsTerminal;
+        StepProgress {
+            n_steps,
+            start: std::time::Instant::now(),
+            last: std::cell::Cell::new(0),
+            bar: std::cell::OnceCell::new(),
+            terminal: std::io::stderr().is_terminal(),
+        }
+    }
+
+    /// Step `n` is about to run; always `true` (the watcher's "go on").
+    fn at(&self, n: u32) -> bool {
+        self.last.set(n);
+        if !self.terminal {
+            return true;
+        }
+        if let Some(b) = self.bar.get() {
+            b.set_position(n as u64);
+        } else if self.start.elapsed().as_secs_f64() >= PROGRESS_AFTER_S {
+            let b =
+                indicatif::ProgressBar::new(self.n_steps as u64).with_elapsed(self.start.elapsed());
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40.cyan/blue} {pos}/{len} steps  {per_sec}  elapsed {elapsed}  ETA {eta}  (Ctrl-C stops, writing nothing)",
+                )
+                .expect("valid template"),
+            );
+            b.set_position(n as u64);
+            // the rate and ETA from here on, not from a jump to step n
+            b.reset_eta();
+            let _ = self.bar.set(b);
+        }
+        true
+    }
+
+    /// Clears the bar; returns the last step reached.
+    fn finish(&self) -> u32 {
+        if let Some(b) = self.bar.get() {
+            b.finish_and_clear();
+        }
+        self.last.get()
+    }
+}
+
+/// `simulate --backend gpu`: the kernel reports no progress, so a spinner with the elapsed time
+/// (stderr, when it is a terminal).
+fn gpu_spinner(n_steps: u32) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let s = indicatif::ProgressBar::new_spinner();
+    s.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} GPU: {msg}, elapsed {elapsed}  (Ctrl-C stops, writing nothing)",
+        )
+        .expect("valid template"),
+    );
+    s.set_message(format!("{n_steps} steps"));
+    s.enable_steady_tick(std::time::Duration::from_millis(200));
+    s
 }

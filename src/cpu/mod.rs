@@ -20,9 +20,24 @@ pub type StepObserver<'a> = &'a mut dyn FnMut(u32, &StepTrace);
 /// that reached its end gets its settling step from its `x_A` history (one pass).
 pub fn run_steps<W: WorkCounter>(
     case: &Case,
-    mut on_step: Option<StepObserver<'_>>,
+    on_step: Option<StepObserver<'_>>,
     work: &mut W,
 ) -> RawMetrics {
+    run_steps_watched(case, on_step, work, |_| true).expect("never stopped")
+}
+
+/// Steps between two calls of a [`run_steps_watched`] watcher.
+pub const WATCH_EVERY: u32 = 4096;
+
+/// [`run_steps`] calling `watch(n)` before steps n = 0, [`WATCH_EVERY`], 2 [`WATCH_EVERY`], ...;
+/// `false` stops the case there (`None`: no metrics). The watcher only observes: a case it
+/// does not stop gives exactly [`run_steps`]'s metrics (`simulate`'s progress bar and Ctrl-C).
+pub fn run_steps_watched<W: WorkCounter>(
+    case: &Case,
+    mut on_step: Option<StepObserver<'_>>,
+    work: &mut W,
+    mut watch: impl FnMut(u32) -> bool,
+) -> Option<RawMetrics> {
     let mut st = CaseState::new(case);
     if keeps_x_a_history(case) {
         st.x_a_history.reserve_exact(case.n_steps as usize);
@@ -30,6 +45,9 @@ pub fn run_steps<W: WorkCounter>(
     let mut tr = StepTrace::default();
     let n_steps = case.n_steps;
     for n in 0..n_steps {
+        if n.is_multiple_of(WATCH_EVERY) && !watch(n) {
+            return None;
+        }
         let want = on_step.is_some();
         if !step(
             case,
@@ -53,7 +71,7 @@ pub fn run_steps<W: WorkCounter>(
         st.acc.settle_band = band;
         st.acc.last_exceed_step = last_exceed_step(&st.x_a_history, centre, band);
     }
-    st.acc
+    Some(st.acc)
 }
 
 /// Runs one case to its metrics.
@@ -65,6 +83,16 @@ pub fn run_case(case: &Case) -> (Metrics, RawMetrics) {
 pub fn run_case_traced(case: &Case, on_step: Option<StepObserver<'_>>) -> (Metrics, RawMetrics) {
     let raw = run_steps(case, on_step, &mut NoWork);
     (finish(case, &raw), raw)
+}
+
+/// [`run_case_traced`] with a [`run_steps_watched`] watcher: `None` when it stopped the case.
+pub fn run_case_watched(
+    case: &Case,
+    on_step: Option<StepObserver<'_>>,
+    watch: impl FnMut(u32) -> bool,
+) -> Option<(Metrics, RawMetrics)> {
+    let raw = run_steps_watched(case, on_step, &mut NoWork, watch)?;
+    Some((finish(case, &raw), raw))
 }
 
 /// [`run_case`] adding the work of its solves to `work` (for `bench`'s FLOP model).
