@@ -1,0 +1,268 @@
+//! `campbell --out DIR` (issue 22 items 3 and 5) run as a user would: a folder that is not
+//! empty is refused unless `--overwrite` (the old main replaced `campbell.csv` in it, exit 0),
+//! a sweep folder always; a run that fails midway (a file-size limit standing in for a full
+//! disk) leaves nothing, not even an empty folder, and names the output, not a temporary
+//! name; flags that do nothing for a Campbell diagram and speed ranges that give no speeds or
+//! negative ones are refused, exit 2, naming the input.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn rotorsweep(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rotorsweep")
+}
+
+fn err(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit 2 with every one of `needles` in the message; returns it.
+fn refused(o: &Output, what: &str, needles: &[&str]) -> String {
+    let e = err(o);
+    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
+    assert_eq!(o.status.code(), Some(2), "{what}: {e}");
+    for n in needles {
+        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
+    }
+    e
+}
+
+/// The names in `dir`, sorted.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+const FAST: [&str; 4] = ["--material", "linear", "--rpm-range", "0:6000:1000"];
+
+fn campbell(extra: &[&str], dir: &Path) -> Output {
+    let mut a = vec!["campbell"];
+    a.extend(FAST);
+    a.extend(extra);
+    rotorsweep(&a, dir)
+}
+
+/// A folder that is not empty: refused, exit 2, nothing in it changed (the old main wrote its
+/// five files next to `keep.txt`, exit 0); `--overwrite` replaces the Campbell files and keeps
+/// the rest; a finished sweep folder is refused with or without `--overwrite`.
+#[test]
+fn out_folder_with_files_is_refused_unless_overwrite_and_a_sweep_folder_always() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("c")).unwrap();
+    std::fs::write(d.join("c/keep.txt"), "mine").unwrap();
+    std::fs::write(d.join("c/campbell.csv"), "old").unwrap();
+    let o = campbell(&["--out", "c"], d);
+    refused(
+        &o,
+        "campbell into a folder with files",
+        &["--out c", "not empty", "--overwrite"],
+    );
+    assert_eq!(names(&d.join("c")), ["campbell.csv", "keep.txt"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("c/campbell.csv")).unwrap(),
+        "old"
+    );
+    let o = campbell(&["--out", "c", "--overwrite"], d);
+    assert!(o.status.success(), "{}", err(&o));
+    let csv = std::fs::read_to_string(d.join("c/campbell.csv")).unwrap();
+    assert!(csv.starts_with("rpm,") && csv.lines().count() > 7, "{csv}");
+    assert_eq!(
+        std::fs::read_to_string(d.join("c/keep.txt")).unwrap(),
+        "mine"
+    );
+    println!("after --overwrite: {:?}", names(&d.join("c")));
+    // the same diagram as into a fresh folder, byte for byte
+    let o = campbell(&["--out", "fresh"], d);
+    assert!(o.status.success(), "{}", err(&o));
+    for f in ["campbell.csv", "critical_speeds.csv", "shell_modes.csv"] {
+        assert_eq!(
+            std::fs::read(d.join("c").join(f)).unwrap(),
+            std::fs::read(d.join("fresh").join(f)).unwrap(),
+            "{f}"
+        );
+    }
+    assert!(
+        !names(d).iter().any(|n| n.contains(".tmp-")),
+        "{:?}",
+        names(d)
+    );
+
+    std::fs::write(
+        d.join("tiny.toml"),
+        "name = \"tiny\"\n[base]\nt_end_s = 0.02\n[[axis]]\nparam = \"p_a_per_m\"\nvalues = [12039.0, 14000.0]\n",
+    )
+    .unwrap();
+    let o = rotorsweep(
+        &[
+            "sweep",
+            "tiny.toml",
+            "--out",
+            "s",
+            "--backend",
+            "cpu",
+            "--quiet",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let before = names(&d.join("s"));
+    for extra in [&[][..], &["--overwrite"][..]] {
+        let mut a = vec!["--out", "s"];
+        a.extend(extra);
+        let o = campbell(&a, d);
+        refused(
+            &o,
+            &format!("campbell into a sweep folder {extra:?}"),
+            &["--out s", "state.json"],
+        );
+        assert_eq!(names(&d.join("s")), before);
+    }
+}
+
+/// A failed write (the file-size limit RLIMIT_FSIZE of 4 kB, as a full disk: every picture is
+/// larger) leaves no folder behind, not even the folders above `--out` that the run created,
+/// and the error names the output, not the temporary folder. The old main left an empty
+/// `campbell` folder (measured on a 64 kB tmpfs: `c/` empty, exit 1).
+#[test]
+fn a_failed_write_leaves_nothing_and_names_the_output() {
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for out in ["c", "a/b/c"] {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_rotorsweep"));
+        cmd.arg("campbell").args(FAST).args(["--out", out]);
+        cmd.current_dir(d);
+        // SAFETY: between fork and exec only async-signal-safe calls (setrlimit, signal).
+        unsafe {
+            cmd.pre_exec(|| {
+                let lim = libc::rlimit {
+                    rlim_cur: 4096,
+                    rlim_max: 4096,
+                };
+                libc::setrlimit(libc::RLIMIT_FSIZE, &lim);
+                // a write past the limit then fails with EFBIG instead of killing the process
+                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+                Ok(())
+            });
+        }
+        let o = cmd.output().unwrap();
+        let e = err(&o);
+        println!(
+            "--out {out} with a 4 kB file limit: exit {:?}: {}",
+            o.status.code(),
+            e.trim()
+        );
+        assert!(!o.status.success());
+        assert!(e.contains(&format!("{out}/")), "{e}");
+        assert!(!e.contains(".tmp-"), "{e}");
+        assert_eq!(names(d), Vec::<String>::new(), "left behind");
+    }
+}
+
+/// Flags that change nothing in the diagram (each measured: campbell.csv and shell_modes.csv
+/// byte-identical with and without it on the old main, which accepted them, exit 0): refused,
+/// exit 2, naming the flag and why; nothing written.
+#[test]
+fn flags_that_do_nothing_for_campbell_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (flag, value, why) in [
+        ("--rpm", "5000", "--rpm-range"),
+        ("--t-end", "1", "time-domain"),
+        ("--force", "300", "time-domain"),
+        ("--scenario", "unbalance", "every time-domain scenario"),
+        ("--t-step", "0.02", "time-domain"),
+        ("--clearance", "5e-4", "time-domain"),
+        ("--unbalance-scale", "2", "time-domain"),
+        ("--balance-grade", "2.5", "time-domain"),
+        ("--n-cells", "16", "time-domain"),
+    ] {
+        let o = campbell(&[flag, value, "--out", "c"], d);
+        refused(
+            &o,
+            &format!("campbell {flag} {value}"),
+            &[&format!("{flag} {value}"), "does nothing for campbell", why],
+        );
+    }
+    // a value still counts first: a bad one is named as by every command
+    let o = campbell(&["--t-end", "-1", "--out", "c"], d);
+    refused(&o, "campbell --t-end -1", &["--t-end"]);
+    assert_eq!(names(d), Vec::<String>::new());
+}
+
+/// `--rpm-range 0:100:1e-300` wrapped the count of speeds to 0 and wrote a header-only CSV
+/// (exit 0); `-100:100:10` was read as the flag `-1` ("unexpected argument"). Both refused,
+/// exit 2, naming `--rpm-range` and the reason; nothing written.
+#[test]
+fn rpm_ranges_without_speeds_or_with_negative_ones_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (range, needles) in [
+        (
+            "0:100:1e-300",
+            &[
+                "--rpm-range \"0:100:1e-300\"",
+                "speeds",
+                "STEP must be at least",
+            ][..],
+        ),
+        ("0:100:1e-3", &["1.0000e5 speeds", "at most 10000"][..]),
+        (
+            "-100:100:10",
+            &[
+                "--rpm-range \"-100:100:10\"",
+                "negative speed: LO = -100 rpm",
+            ][..],
+        ),
+        ("0:-5:1", &["negative speed: HI = -5 rpm"][..]),
+        ("0:inf:1", &["finite"][..]),
+    ] {
+        let o = rotorsweep(
+            &[
+                "campbell",
+                "--material",
+                "linear",
+                "--rpm-range",
+                range,
+                "--out",
+                "c",
+            ],
+            d,
+        );
+        let e = refused(&o, &format!("--rpm-range {range}"), needles);
+        assert!(!e.contains("unexpected argument"), "{e}");
+    }
+    assert_eq!(names(d), Vec::<String>::new());
+    // the largest range allowed still runs: 10000 speeds
+    let o = rotorsweep(
+        &[
+            "campbell",
+            "--material",
+            "linear",
+            "--rpm-range",
+            "0:9999:1",
+            "--out",
+            "c",
+        ],
+        d,
+    );
+    assert!(o.status.success(), "{}", err(&o));
+    let rows: std::collections::BTreeSet<String> =
+        std::fs::read_to_string(d.join("c/campbell.csv"))
+            .unwrap()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_string())
+            .collect();
+    println!("0:9999:1: {} speeds", rows.len());
+    assert_eq!(rows.len(), 10000);
+}
