@@ -1,21 +1,54 @@
 //! `rotorsweep paper` (issue 5): on the CPU it writes REPORT.md with one verdict row per paper
 //! number or statement, the CSVs and the pictures; an existing non-empty --out is refused.
+//! Issue 22 item 3: a run that fails midway leaves only `OUT.partial`, and `--resume` finishes
+//! it to the REPORT.md of an uninterrupted run.
 
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::{Mutex, OnceLock};
+
+fn paper(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .arg("paper")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// One uninterrupted `paper --backend cpu` run into `<tmp>/p`, shared by the tests of this file
+/// (a run takes a minute or two); the last test that uses it removes it.
+static REFERENCE: OnceLock<(PathBuf, String)> = OnceLock::new();
+static USERS_LEFT: Mutex<usize> = Mutex::new(2);
+
+fn reference() -> &'static (PathBuf, String) {
+    REFERENCE.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap().keep();
+        let t = std::time::Instant::now();
+        let o = paper(&["--out", "p", "--backend", "cpu", "--quiet"], &dir);
+        let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+        println!("{stdout}(took {:.1} s)", t.elapsed().as_secs_f64());
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (dir, stdout)
+    })
+}
+
+/// Called by each user of [`reference`] when done with it.
+fn release_reference() {
+    let mut n = USERS_LEFT.lock().unwrap_or_else(|e| e.into_inner());
+    *n -= 1;
+    if *n == 0
+        && let Some((dir, _)) = REFERENCE.get()
+    {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
 
 #[test]
 fn paper_writes_report_pictures_and_data() {
+    let (root, _) = reference();
     let dir = tempfile::tempdir().unwrap();
-    let t = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(["paper", "--out", "p", "--backend", "cpu", "--quiet"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    println!("{stdout}(took {:.1} s)", t.elapsed().as_secs_f64());
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let p = dir.path().join("p");
+    let p = root.join("p");
     let report = std::fs::read_to_string(p.join("REPORT.md")).unwrap();
     let rows = report
         .lines()
@@ -69,12 +102,12 @@ fn paper_writes_report_pictures_and_data() {
         let line = report.lines().find(|l| l.contains(row)).unwrap();
         assert!(line.contains("| yes |"), "{line}");
     }
+    // the finished folder holds no trace of its working name
+    assert!(!root.join("p.partial").exists());
     // refusing a non-empty folder: exit 2, nothing changed
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(["paper", "--out", "p", "--backend", "cpu"])
-        .current_dir(dir.path())
-        .output()
-        .unwrap();
+    std::fs::create_dir(dir.path().join("p")).unwrap();
+    std::fs::write(dir.path().join("p/keep.txt"), "mine").unwrap();
+    let o = paper(&["--out", "p", "--backend", "cpu"], dir.path());
     assert_eq!(
         o.status.code(),
         Some(2),
@@ -82,4 +115,122 @@ fn paper_writes_report_pictures_and_data() {
         String::from_utf8_lossy(&o.stderr)
     );
     assert!(String::from_utf8_lossy(&o.stderr).contains("--out"));
+    assert_eq!(std::fs::read_dir(dir.path().join("p")).unwrap().count(), 1);
+    assert!(!dir.path().join("p.partial").exists());
+    release_reference();
+}
+
+/// Waits until `path` exists (panics naming it after `limit_s`, or when `child` ended).
+fn wait_for(path: &Path, child: &mut std::process::Child, limit_s: f64) {
+    let t = std::time::Instant::now();
+    while !path.exists() {
+        if let Ok(Some(s)) = child.try_wait() {
+            panic!("paper ended ({s:?}) before {} appeared", path.display());
+        }
+        assert!(
+            t.elapsed().as_secs_f64() < limit_s,
+            "{} never appeared",
+            path.display()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// A `paper` run killed (SIGKILL) while its second sweep runs leaves `q.partial` and no `q`;
+/// a second `paper` on the same --out while the first runs is refused (exit 2, in use); after
+/// the kill a rerun without --resume is refused, naming `q.partial` and --resume (the old main
+/// left a `q` without REPORT.md and refused every rerun until it was deleted by hand); the
+/// rerun with --resume finishes, and its REPORT.md equals the uninterrupted run's byte for byte
+/// (REPORT.md has no timing lines: verdicts, the path, the version, the pictures), as do the
+/// finished sweep's cases.csv and the resumed one's.
+#[test]
+fn a_killed_paper_run_resumes_to_the_same_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        .args(["paper", "--out", "q", "--backend", "cpu", "--quiet"])
+        .current_dir(d)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    wait_for(
+        &d.join("q.partial/paper_unbalance/state.json"),
+        &mut child,
+        600.0,
+    );
+    for extra in [&[][..], &["--resume"][..]] {
+        let mut a = vec!["--out", "q", "--backend", "cpu", "--quiet"];
+        a.extend(extra);
+        let o = paper(&a, d);
+        let e = String::from_utf8_lossy(&o.stderr);
+        println!(
+            "a second paper {extra:?} while the first runs: exit {:?}: {}",
+            o.status.code(),
+            e.trim()
+        );
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains("q.partial: in use by another rotorsweep (pid "),
+            "{e}"
+        );
+    }
+    child.kill().unwrap();
+    let killed = child.wait_with_output().unwrap();
+    println!("killed: {:?}", killed.status);
+    assert!(!d.join("q").exists(), "a half folder q was left");
+    assert!(!d.join("q.partial/REPORT.md").exists());
+    let o = paper(&["--out", "q", "--backend", "cpu", "--quiet"], d);
+    let e = String::from_utf8_lossy(&o.stderr);
+    println!(
+        "rerun without --resume: exit {:?}: {}",
+        o.status.code(),
+        e.trim()
+    );
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("q.partial: holds an unfinished run") && e.contains("--resume"),
+        "{e}"
+    );
+    let t = std::time::Instant::now();
+    let o = paper(
+        &["--out", "q", "--backend", "cpu", "--quiet", "--resume"],
+        d,
+    );
+    println!(
+        "--resume: exit {:?} in {:.1} s: {}",
+        o.status.code(),
+        t.elapsed().as_secs_f64(),
+        String::from_utf8_lossy(&o.stdout).trim()
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!d.join("q.partial").exists());
+    let (root, stdout) = reference();
+    let want = std::fs::read(root.join("p/REPORT.md")).unwrap();
+    let got = std::fs::read(d.join("q/REPORT.md")).unwrap();
+    println!(
+        "REPORT.md: {} bytes uninterrupted, {} resumed",
+        want.len(),
+        got.len()
+    );
+    assert!(got == want, "REPORT.md of the resumed run differs");
+    for f in [
+        "paper_step/cases.csv",
+        "paper_unbalance/cases.csv",
+        "paper_boundary/cases.csv",
+    ] {
+        assert!(
+            std::fs::read(root.join("p").join(f)).unwrap()
+                == std::fs::read(d.join("q").join(f)).unwrap(),
+            "{f} differs"
+        );
+    }
+    // the same verdict lines on stdout, apart from the folder and the wall time
+    let lines = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| !l.starts_with("wall_s=") && !l.starts_with("report="))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(lines(stdout), lines(&String::from_utf8_lossy(&o.stdout)));
+    release_reference();
 }

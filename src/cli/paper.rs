@@ -7,9 +7,15 @@ use std::path::PathBuf;
 /// Flags of `paper`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct PaperArgs {
-    /// Output folder (must not exist or be empty).
+    /// Output folder (must not exist or be empty). The run writes into DIR.partial beside it
+    /// and renames that to DIR when everything is written; a failed or stopped run leaves
+    /// DIR.partial, which --resume finishes.
     #[arg(long, value_name = "DIR", default_value = "results/paper")]
     pub out: PathBuf,
+    /// Finish the run left in DIR.partial: its finished sweeps are reused (each checked
+    /// against its fingerprint and path, as `sweep --resume` does), the rest is recomputed.
+    #[arg(long)]
+    pub resume: bool,
     #[command(flatten)]
     pub backend: BackendArgs,
     /// No progress lines on stderr.
@@ -21,7 +27,7 @@ pub struct PaperArgs {
 pub fn run(args: &PaperArgs) -> Result<(), Error> {
     let t = std::time::Instant::now();
     let chosen = args.backend.open("auto", args.quiet)?;
-    let out = crate::paper::run(&args.out, chosen.backend.as_ref(), args.quiet)?;
+    let out = crate::paper::run(&args.out, chosen.backend.as_ref(), args.quiet, args.resume)?;
     let judged: Vec<_> = out.verdicts.iter().filter(|v| v.agrees.is_some()).collect();
     let agreed = judged.iter().filter(|v| v.agrees == Some(true)).count();
     println!("report={}", args.out.join("REPORT.md").display());

@@ -44,7 +44,7 @@ fn run_refined(run: &Run, (name, text): (&str, &str)) -> Result<PathBuf, Error> 
         chunk: 4096,
         quiet: run.quiet,
         picture: false,
-        resume: false,
+        resume: run.resume,
     };
     match refine::parse(&plan, &path, text)? {
         Some(refine::Table::Map(r)) => refine::run(&plan, &r, run.backend, &opts).map(|_| ()),

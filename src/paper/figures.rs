@@ -167,10 +167,12 @@ fn fig03_design(path: &Path, designs: &[FlywheelDesign]) -> Result<(), Error> {
     )
 }
 
-/// Draws every figure into `out`; returns the file names written (relative to `out`).
+/// Draws every figure into `out` (replacing the sweep folders' pictures of an earlier try
+/// with `resume`); returns the file names written (relative to `out`).
 #[allow(clippy::too_many_arguments)]
 pub fn render(
     out: &Path,
+    resume: bool,
     designs: &[FlywheelDesign],
     lp: &MajorLoop,
     steps: &[Trace],
@@ -201,7 +203,7 @@ pub fn render(
     fig14_unbalance(&emit("fig14_unbalance"), unb)?;
     // stability maps of the built-in sweeps, in their folders
     for dir in ["paper_gains_16", "paper_beta_gains"] {
-        for p in plot_sweep_dir(&out.join(dir), &out.join(dir), false)? {
+        for p in plot_sweep_dir(&out.join(dir), &out.join(dir), resume)? {
             if let Ok(rel) = p.strip_prefix(out) {
                 names.push(rel.display().to_string());
             }

@@ -55,30 +55,26 @@ pub struct Verdict {
     pub picture: String,
 }
 
-/// Runs a built-in sweep into `out/<name>` and reads its cases.csv back.
-fn run_sweep(
-    name: &str,
-    text: &str,
-    out: &Path,
-    backend: &dyn Backend,
-    quiet: bool,
-) -> Result<Table, Error> {
+/// Runs a built-in sweep into `out/<name>` and reads its cases.csv back; with `--resume` a
+/// sweep found there is finished (or, complete, reused) by the engine's `--resume`, which
+/// refuses one of another sweep (fingerprint) or path.
+fn run_sweep(name: &str, text: &str, run: &sections::Run) -> Result<Table, Error> {
     let path = PathBuf::from(format!("sweeps/{name}.toml"));
     let plan = file::parse(&path, text)?;
     let validated = engine::validate(&plan, 0..plan.n_cases)?;
-    let dir = out.join(name);
+    let dir = run.out.join(name);
     let opts = engine::RunOptions {
         out: dir.clone(),
         sweep_file: format!("built-in {}", path.display()),
         sweep_text: text.to_string(),
         shard: None,
-        resume: false,
+        resume: run.resume,
         chunk: 4096,
-        quiet,
+        quiet: run.quiet,
         repair: false,
         allow_mixed: false,
     };
-    engine::run(&plan, &validated, backend, &opts)?;
+    engine::run(&plan, &validated, run.backend, &opts)?;
     Table::read(&dir.join("cases.csv"))
 }
 
@@ -120,24 +116,39 @@ pub struct PaperOutput {
     pub pictures: Vec<String>,
 }
 
-/// Runs everything into `out` (which must not exist or be empty).
-pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput, Error> {
-    if out.exists()
-        && std::fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(true)
-    {
-        return Err(Error::Input(format!(
-            "--out {}: the folder exists and is not empty; remove it or choose another --out",
-            out.display()
-        )));
-    }
-    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+/// Runs everything into `out` (which must not exist or be empty): into its sibling
+/// `<out>.partial` ([`partial_path`]), locked for the whole run, which is renamed to `out`
+/// when REPORT.md is written. A failed or killed run leaves `<out>.partial`, and only it;
+/// `resume` continues there (see [`Work::take`]).
+pub fn run(
+    out: &Path,
+    backend: &dyn Backend,
+    quiet: bool,
+    resume: bool,
+) -> Result<PaperOutput, Error> {
+    refuse_filled(out)?;
+    let work = Work::take(out, resume, &backend.info())?;
+    crate::interrupt::context(Some(work.kept_note()));
+    let produced = fill(&work.dir, backend, quiet, work.resumed)
+        .inspect_err(|_| eprintln!("paper: stopped; {}", work.kept_note()))?;
+    work.publish()?;
+    crate::interrupt::context(None);
+    Ok(produced)
+}
+
+/// Runs every section into `out`, REPORT.md last.
+fn fill(
+    out: &Path,
+    backend: &dyn Backend,
+    quiet: bool,
+    resume: bool,
+) -> Result<PaperOutput, Error> {
     let info = backend.info();
     let run = sections::Run {
         out,
         backend,
         quiet,
+        resume,
     };
     run.say("design");
     let (mut v, designs) = sections::design(out)?;
@@ -157,7 +168,9 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
     let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
     v.extend(rows);
     run.say("pictures");
-    let mut pictures = figures::render(out, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg)?;
+    let mut pictures = figures::render(
+        out, resume, &designs, &lp, &traces, &tr_unb, &steps, &gains, &bg,
+    )?;
     pictures.extend(campbell_pictures);
     pictures.extend(boundary_pictures);
     let report = table::report(&v, &info, &pictures);
@@ -166,4 +179,131 @@ pub fn run(out: &Path, backend: &dyn Backend, quiet: bool) -> Result<PaperOutput
         verdicts: v,
         pictures,
     })
+}
+
+/// `--out` must be missing or empty (checked again when the finished run is renamed to it).
+fn refuse_filled(out: &Path) -> Result<(), Error> {
+    let filled = match std::fs::read_dir(out) {
+        Ok(mut d) => d.next().is_some(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
+        Err(_) => out.exists(),
+    };
+    if filled {
+        return Err(Error::Input(format!(
+            "--out {}: the folder exists and is not empty; remove it or choose another --out",
+            out.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The folder a run of `paper --out OUT` writes into: `OUT.partial`, beside `OUT`.
+pub fn partial_path(out: &Path) -> Result<PathBuf, Error> {
+    match out.file_name().filter(|n| *n != "." && *n != "..") {
+        Some(n) => {
+            let mut name = n.to_os_string();
+            name.push(".partial");
+            Ok(out.with_file_name(name))
+        }
+        None => Err(Error::Input(format!(
+            "--out {}: give a folder name",
+            out.display()
+        ))),
+    }
+}
+
+/// The working folder `<out>.partial` of a run, locked.
+struct Work {
+    out: PathBuf,
+    dir: PathBuf,
+    /// An earlier try's folder is continued.
+    resumed: bool,
+    _lock: crate::output::DirLock,
+}
+
+impl Work {
+    /// Locks `<out>.partial` (a second `paper` on the same `--out` is refused, naming the
+    /// holder). A folder that holds an earlier try is continued with `resume` and refused
+    /// without; one that no rotorsweep has locked is refused either way (not ours). With
+    /// `resume`, a sweep of the earlier try that ran on another path (`info`) is refused
+    /// before anything changes.
+    fn take(out: &Path, resume: bool, info: &crate::backend::BackendInfo) -> Result<Self, Error> {
+        let dir = partial_path(out)?;
+        let lock_file = dir.join(crate::output::LOCK_FILE);
+        if !lock_file.exists() && !engine::dir_is_empty(&dir)? {
+            return Err(Error::Input(format!(
+                "{}: exists and was not written by rotorsweep paper (no {}); `paper --out {}` writes there until it finishes: move it away",
+                dir.display(),
+                crate::output::LOCK_FILE,
+                out.display()
+            )));
+        }
+        let lock = crate::output::DirLock::acquire(&dir)?;
+        let earlier = !engine::dir_is_empty(&dir)?;
+        if earlier && !resume {
+            return Err(Error::Input(format!(
+                "{}: holds an unfinished run of `paper --out {}` (it failed or was stopped); rerun with --resume to finish it (its finished sweeps are reused), or delete it to start over",
+                dir.display(),
+                out.display()
+            )));
+        }
+        if earlier {
+            same_path(&dir, info)?;
+        }
+        Ok(Work {
+            out: out.to_path_buf(),
+            dir,
+            resumed: earlier,
+            _lock: lock,
+        })
+    }
+
+    /// What a failed or stopped run leaves, and how to continue.
+    fn kept_note(&self) -> String {
+        format!(
+            "{} keeps what was done; rerun the same command with --resume to finish it (its finished sweeps are reused), or delete it to start over",
+            self.dir.display()
+        )
+    }
+
+    /// Renames the finished folder to `out`; refused (the folder kept) if `out` was filled
+    /// meanwhile.
+    fn publish(&self) -> Result<(), Error> {
+        match std::fs::rename(&self.dir, &self.out) {
+            Ok(()) => Ok(()),
+            Err(e) if matches!(e.raw_os_error(), Some(libc::ENOTEMPTY | libc::EEXIST)) => {
+                Err(Error::Input(format!(
+                    "--out {}: filled by another process while this run went on; the finished run is in {}",
+                    self.out.display(),
+                    self.dir.display()
+                )))
+            }
+            Err(e) => Err(Error::io(&self.out, e)),
+        }
+    }
+}
+
+/// Every sweep folder in `dir` (one level down, holding state.json) ran on `info`'s path.
+fn same_path(dir: &Path, info: &crate::backend::BackendInfo) -> Result<(), Error> {
+    let now = engine::RunPath::of(info, 0);
+    let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
+    for e in entries {
+        let sub = e.map_err(|e| Error::io(dir, e))?.path();
+        if !sub.join("state.json").is_file() {
+            continue;
+        }
+        let state = engine::read_state(&sub)?;
+        if let Some(p) = state.paths.first()
+            && !p.same_path(&now)
+        {
+            return Err(Error::Input(format!(
+                "{}: its rows ran on {}, this run is {}; resume with the same --backend, --precision and --adapter, or delete {} to start over",
+                sub.display(),
+                p.describe(),
+                now.describe(),
+                dir.display()
+            )));
+        }
+    }
+    Ok(())
 }

@@ -94,9 +94,9 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         info.backend, info.precision
     ));
     let (name, text) = SWEEP;
-    let table = super::run_sweep(name, text, run.out, run.backend, run.quiet)?;
+    let table = super::run_sweep(name, text, run)?;
     let dir = run.out.join(name);
-    let pictures = plot_sweep_dir(&dir, &dir, false)?;
+    let pictures = plot_sweep_dir(&dir, &dir, run.resume)?;
     let plan = file::parse(std::path::Path::new("sweeps/realistic_gains.toml"), text)?;
     let (mut params, mut ideal_cases) = (Vec::new(), Vec::<Case>::new());
     for i in 0..plan.n_cases {

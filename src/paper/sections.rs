@@ -21,6 +21,9 @@ pub struct Run<'a> {
     pub backend: &'a dyn Backend,
     /// No progress lines.
     pub quiet: bool,
+    /// `--resume`: finish the sweeps found in `out` (each checked against its fingerprint) and
+    /// replace the files and pictures an earlier try wrote.
+    pub resume: bool,
 }
 
 impl Run<'_> {
@@ -34,7 +37,7 @@ impl Run<'_> {
     /// Runs built-in sweep `k` of [`super::SWEEPS`] into `out/<name>` and reads it back.
     pub fn sweep(&self, k: usize) -> Result<Table, Error> {
         let (name, text) = super::SWEEPS[k];
-        super::run_sweep(name, text, self.out, self.backend, self.quiet)
+        super::run_sweep(name, text, self)
     }
 }
 

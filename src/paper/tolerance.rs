@@ -27,7 +27,7 @@ pub fn tolerance_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         info.backend, info.precision
     ));
     let (name, text) = SWEEP;
-    super::run_sweep(name, text, run.out, run.backend, run.quiet)?;
+    super::run_sweep(name, text, run)?;
     let designs = Table::read(&run.out.join(name).join("designs.csv"))?;
     let mut parts = Vec::new();
     for r in 0..designs.len() {

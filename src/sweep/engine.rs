@@ -569,7 +569,7 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
 
 /// Whether `dir` is missing or holds nothing but its lock file and temporary files of a run
 /// killed before it wrote `state.json` (see [`crate::output::AtomicFile`]).
-fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
+pub(crate) fn dir_is_empty(dir: &Path) -> Result<bool, Error> {
     match std::fs::read_dir(dir) {
         Ok(it) => {
             for e in it {
