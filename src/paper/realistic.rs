@@ -142,7 +142,7 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         margin_text(real_margin),
     );
     Ok(vec![Verdict {
-        source: "Beyond the paper: sensor low-pass 10 kHz, delay 50 µs, amplifiers 1.5 kHz on 48 V (MODEL.md §3b)".into(),
+        source: "Beyond the paper: sensor low-pass 10 kHz, delay 50 µs, amplifiers 1.5 kHz on 48 V (docs/MODEL.md §3b)".into(),
         paper: "(ideal chain: no upper limit on the gains)".into(),
         measured,
         agrees: None,

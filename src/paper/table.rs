@@ -13,8 +13,8 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
     s.push_str("# rotorsweep reproduces the seed paper\n\n");
     s.push_str(
         "Paper: *Analysis of a Shaftless Semi-Hard Magnetic Material Flywheel on Radial Hysteresis \
-         Self-Bearing Drives* (the seed). Model: MODEL.md, which fixes the paper's open choices and \
-         corrects its misprints. Written by `rotorsweep paper`.\n\n",
+         Self-Bearing Drives* (the seed). Model: docs/MODEL.md of the rotorsweep repository, which \
+         fixes the paper's open choices and corrects its misprints. Written by `rotorsweep paper`.\n\n",
     );
     s.push_str(&format!(
         "Sweeps ran on: {} {} ({}, {}); traces and the linear analysis on the CPU (f64). \
@@ -58,7 +58,7 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
     s.push_str(
         "## Notes\n\n- eq. (10) with h = 0.6 m gives 10.04 Wh/kg; the paper's 9.8 Wh/kg is 600 Wh divided \
          by 61.2 kg (the kinetic energy at 18,000 rpm with h = 0.6 m is 614.7 Wh). Both are reported.\n\
-         - I_t uses the corrected eq. (9) of MODEL.md §1 (the printed one gives 1.08 kg m^2).\n\
+         - I_t uses the corrected eq. (9) of docs/MODEL.md §1 (the printed one gives 1.08 kg m^2).\n\
          - Folders: `paper_step/`, `paper_unbalance/`, `paper_gains_16/`, `paper_beta_gains/` hold each \
          sweep's `cases.csv`, `summary.json` and maps; `trace_*.csv` the traced cases.\n",
     );
