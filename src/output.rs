@@ -173,6 +173,15 @@ pub fn refuse_link(path: &Path) -> Result<(), Error> {
     }))
 }
 
+/// Refuses `path` when it is a dangling symbolic link (exit 2, naming it): creating a folder
+/// there would say only "File exists". A link to an existing folder is written through.
+pub fn refuse_dangling_link(path: &Path) -> Result<(), Error> {
+    if path.exists() {
+        return Ok(());
+    }
+    refuse_link(path)
+}
+
 /// Opens `path` with `opts` without following a symbolic link (`O_NOFOLLOW`): for the files a
 /// run writes in place inside its folder (the lock, `cases.csv`, `cases.sum`). A link there is
 /// refused ([`refuse_link`]) instead of changing the file it points to.
@@ -273,10 +282,8 @@ impl DirLock {
     /// Creates `dir` if missing and takes its lock, or says who holds it. `dir` may be a
     /// symbolic link to a folder (the run writes into that folder), not a dangling one.
     pub fn acquire(dir: &Path) -> Result<Self, Error> {
-        if !dir.exists() {
-            // a link to a missing folder: creating it said only "File exists"
-            refuse_link(dir)?;
-        }
+        // a link to a missing folder: creating it said only "File exists"
+        refuse_dangling_link(dir)?;
         std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         let path = dir.join(LOCK_FILE);
         // a link here would have the holder line written into the file it points to

@@ -904,3 +904,56 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
     }
     assert!(!d.join("pics/nowhere.png").exists());
 }
+
+/// The folder writers of other commands (`campbell --out`, `plot --out`, `paper --out`) meet a
+/// dangling link with the same refusal as `sweep` (they said only "File exists"), and
+/// `campbell`'s temporary folder has a short name, so a 255-byte `--out` is written.
+#[test]
+fn folder_writers_refuse_a_dangling_out_and_take_the_longest_name() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path();
+    tiny(d);
+    std::os::unix::fs::symlink("missingdir", d.join("dangdir")).unwrap();
+    let campbell = [
+        "campbell",
+        "--material",
+        "linear",
+        "--rpm-range",
+        "0:1000:500",
+    ];
+    let mut a = campbell.to_vec();
+    a.extend(["--out", "dangdir"]);
+    fails(
+        &run(&a, d),
+        2,
+        "campbell --out dangling link",
+        &["dangdir: is a symbolic link to a missing file (missingdir)"],
+        &["File exists"],
+    );
+    fails(
+        &run(&["paper", "--out", "dangdir", "--backend", "cpu"], d),
+        2,
+        "paper --out dangling link",
+        &["dangdir: is a symbolic link to a missing file (missingdir)"],
+        &["File exists", "not empty"],
+    );
+    ok(
+        &run(&["simulate", "--t-end", "0.02", "--out", "tr.csv"], d),
+        "simulate for plot",
+    );
+    fails(
+        &run(&["plot", "tr.csv", "--out", "dangdir"], d),
+        2,
+        "plot --out dangling link",
+        &["dangdir: is a symbolic link to a missing file (missingdir)"],
+        &["File exists"],
+    );
+    assert!(!d.join("missingdir").exists());
+    let long = "c".repeat(255);
+    let mut a = campbell.to_vec();
+    a.extend(["--out", &long]);
+    ok(&run(&a, d), "campbell --out 255 bytes");
+    assert!(d.join(&long).join("campbell.csv").is_file());
+    assert!(temps(d).is_empty(), "{:?}", temps(d));
+    println!("refused: campbell, paper, plot --out to a dangling link; written: 255-byte campbell");
+}

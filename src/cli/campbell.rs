@@ -181,7 +181,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
 }
 
 /// Where `campbell` writes: the files go into a temporary sibling folder of `--out`
-/// (`.NAME.tmp-PID`), which is renamed into place when every file is complete; a failed run
+/// (`.rotorsweep-tmp-PID-campbell`), which is renamed into place when every file is complete; a failed run
 /// (a full disk, say) removes it and every folder it created, and its error names the file
 /// asked for. With `--overwrite` into a folder that is not empty, the finished files are
 /// moved in one by one, under the folder's lock.
@@ -200,8 +200,7 @@ impl Target {
     /// Refuses a sweep folder, a file, and (without `overwrite`) a folder that is not empty;
     /// creates the missing folders above `out`.
     fn check(out: &Path, overwrite: bool) -> Result<Self, Error> {
-        let name = out
-            .file_name()
+        out.file_name()
             .filter(|n| !n.is_empty() && *n != "." && *n != "..")
             .ok_or_else(|| {
                 Error::Input(format!(
@@ -216,6 +215,7 @@ impl Target {
                 out.display()
             )));
         }
+        crate::output::refuse_dangling_link(out)?;
         let meta = std::fs::symlink_metadata(out).ok();
         if meta.as_ref().is_some_and(|m| !m.is_dir()) && !out.is_dir() {
             return Err(Error::Input(format!(
@@ -240,9 +240,10 @@ impl Target {
         };
         let created = first_missing(&parent);
         std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
+        // short, whatever the length of NAME (a 255-byte name is valid)
         let tmp = parent.join(format!(
-            ".{}.tmp-{}",
-            name.to_string_lossy(),
+            "{}{}-campbell",
+            crate::output::TEMP_PREFIX,
             std::process::id()
         ));
         // a link to a folder is written through, not replaced by a folder

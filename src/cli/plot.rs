@@ -194,6 +194,7 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
         .unwrap_or_else(|| "trace".into());
     let dir = match &args.out {
         Some(d) => {
+            crate::output::refuse_dangling_link(d)?;
             std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
             d.clone()
         }

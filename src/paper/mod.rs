@@ -183,6 +183,14 @@ fn fill(
 
 /// `--out` must be missing or empty (checked again when the finished run is renamed to it).
 fn refuse_filled(out: &Path) -> Result<(), Error> {
+    // the finished run is renamed to `out`, which a link (dangling or not) cannot take
+    crate::output::refuse_link(out)?;
+    if out.exists() && !out.is_dir() {
+        return Err(Error::Input(format!(
+            "--out {}: exists and is not a folder; give a folder name",
+            out.display()
+        )));
+    }
     let filled = match std::fs::read_dir(out) {
         Ok(mut d) => d.next().is_some(),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => false,
