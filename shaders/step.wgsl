@@ -7,7 +7,9 @@
 // A chain element that is off is skipped, so the ideal chain's arithmetic is §3's.
 // `settle_cases` then finds each step-scenario case's settling step in its x_A history.
 // `running` counts the cases still running after a slice (the host clears it before the last
-// slice of a submission and stops dispatching once it reads 0).
+// slice of a submission and stops dispatching once it reads 0). `cut` counts the invocations
+// that an adapter's loop limit cut short (the host clears it at each saved state and reruns
+// the slices since then with fewer steps when it reads more than 0; src/gpu/ensemble.rs).
 
 @group(0) @binding(0) var<storage, read> cases: array<GpuCase>;
 @group(0) @binding(1) var<storage, read_write> states: array<GpuState>;
@@ -17,6 +19,7 @@
 @group(0) @binding(5) var<storage, read_write> history: array<real>;
 @group(0) @binding(6) var<storage, read_write> delay: array<real>;
 @group(0) @binding(7) var<storage, read_write> running: atomic<u32>;
+@group(0) @binding(8) var<storage, read_write> cut: atomic<u32>;
 
 fn hop_due(n: u32, hop_r: u32) -> bool {
     return n >= 1u && n * hop_r < (n - 1u) * hop_r;
@@ -365,6 +368,7 @@ fn step_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if !left_normally {
         st.status = STATUS_LOOP_LIMIT;
+        atomicAdd(&cut, 1u);
     }
     states[i] = st;
     // a case that the next slice would advance
@@ -406,6 +410,7 @@ fn settle_cases(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     if !left_normally {
         states[i].status = STATUS_LOOP_LIMIT;
+        atomicAdd(&cut, 1u);
     }
     states[i].last_exceed_step = last;
 }

@@ -20,6 +20,11 @@ pub struct BackendInfo {
     pub device_type: String,
     /// Worker threads (CPU path), 0 for the GPU.
     pub threads: usize,
+    /// How the command line chose this path (`--backend cpu`, `--backend gpu`, or `auto: `
+    /// with the reason), recorded as `summary.json` `backend_choice`; `None` where no command
+    /// line chose it (a merged summary, a library caller).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub choice: Option<String>,
 }
 
 /// How a device backend laid out the cases it ran (recorded in `summary.json` `timing`).
@@ -38,6 +43,14 @@ pub struct DeviceSizing {
     /// The slices the same batches would take if each ran to its longest case's last step
     /// (`ceil(max n_steps / k_steps)` a batch, summed).
     pub slices_planned: u64,
+    /// Steps per dispatch the last batch ended with: the requested `k_steps`, or less where
+    /// the adapter's loop limit cut slices short (0: no batch ran).
+    pub k_steps: u32,
+    /// Step slices dispatched again, from the saved state with half the steps, after the
+    /// adapter's loop limit cut one short (not in `slices_run`).
+    pub slices_rerun: u64,
+    /// Settling scans run again with half the history steps per dispatch, the same way.
+    pub settle_reruns: u64,
 }
 
 impl DeviceSizing {
@@ -49,6 +62,12 @@ impl DeviceSizing {
             bytes_per_case: self.bytes_per_case.max(o.bytes_per_case),
             slices_run: self.slices_run + o.slices_run,
             slices_planned: self.slices_planned + o.slices_planned,
+            k_steps: match (self.k_steps, o.k_steps) {
+                (0, k) | (k, 0) => k,
+                (a, b) => a.min(b),
+            },
+            slices_rerun: self.slices_rerun + o.slices_rerun,
+            settle_reruns: self.settle_reruns + o.settle_reruns,
         }
     }
 }
@@ -92,6 +111,7 @@ impl Backend for CpuBackend {
             adapter: format!("rayon ({} threads)", self.threads),
             device_type: "host".into(),
             threads: self.threads,
+            choice: None,
         }
     }
 

@@ -227,37 +227,48 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert!(!dir.path().join("l.csv").exists());
 }
 
-/// Issue 8 item 7: a clean run without `XDG_RUNTIME_DIR` prints no `error:` line (the Vulkan
-/// loader's window-system probe complained twice before any output). `--backend auto` probes
-/// the adapters, which is what printed the lines.
+/// Issue 8 item 7, issue 22 item 6: a clean run without `XDG_RUNTIME_DIR` prints no `error:`
+/// line (Mesa's device-select Vulkan layer asked the window system for the default GPU, and
+/// libwayland complained, for every GPU context: `GpuContext::new` now switches that layer off
+/// where the variable is unset). `--backend gpu` opens an instance, which is what printed the
+/// lines; `--backend auto` probes the adapters too.
 #[test]
 fn no_error_lines_without_xdg_runtime_dir() {
     let dir = tempfile::tempdir().unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(["simulate", "--backend", "auto", "--t-end", "0.02"])
-        .env_remove("XDG_RUNTIME_DIR")
-        .current_dir(dir.path())
-        .output()
-        .expect("run rotorsweep");
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!("stderr without XDG_RUNTIME_DIR: {err:?}");
-    assert!(o.status.success(), "simulate failed: {err}");
-    assert!(
-        !err.lines().any(|l| l.contains("error")),
-        "error lines on a clean run: {err}"
-    );
-    assert_eq!(kv(&stdout(&o), "outcome"), "unsettled");
-    // the probe that printed the lines ran only where an adapter exists: under CI (lavapipe
-    // installed) the run must be the GPU's, or the test checked nothing
-    let out = stdout(&o);
-    println!(
-        "backend line: {:?}",
-        out.lines().find(|l| l.starts_with("backend="))
-    );
-    if std::env::var_os("CI").is_some() {
+    for backend in ["auto", "gpu"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+            .args(["simulate", "--backend", backend, "--t-end", "0.02"])
+            .env_remove("XDG_RUNTIME_DIR")
+            .env_remove("NODEVICE_SELECT")
+            .current_dir(dir.path())
+            .output()
+            .expect("run rotorsweep");
+        let err = String::from_utf8_lossy(&o.stderr);
+        println!("--backend {backend}: stderr without XDG_RUNTIME_DIR: {err:?}");
+        if backend == "gpu" && !o.status.success() && std::env::var_os("CI").is_none() {
+            println!("SKIPPED --backend gpu (no GPU adapter, CI unset): {err}");
+            continue;
+        }
         assert!(
-            out.lines().any(|l| l.starts_with("backend=gpu")),
-            "CI is set and --backend auto did not find the GPU adapter: {out}"
+            o.status.success(),
+            "simulate --backend {backend} failed: {err}"
         );
+        assert!(
+            !err.lines().any(|l| l.contains("error")),
+            "error lines on a clean run (--backend {backend}): {err}"
+        );
+        assert_eq!(kv(&stdout(&o), "outcome"), "unsettled");
+        let out = stdout(&o);
+        println!(
+            "backend line: {:?}",
+            out.lines().find(|l| l.starts_with("backend="))
+        );
+        // under CI (lavapipe installed) the gpu run must be the GPU's, or it checked nothing
+        if backend == "gpu" {
+            assert!(
+                out.lines().any(|l| l.starts_with("backend=gpu")),
+                "--backend gpu did not run on the GPU: {out}"
+            );
+        }
     }
 }

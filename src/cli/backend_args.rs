@@ -9,7 +9,9 @@ use crate::gpu::{GpuBackend, Precision};
 /// Flags that choose a backend.
 #[derive(Debug, Clone, clap::Args)]
 pub struct BackendArgs {
-    /// gpu, cpu, or auto (GPU when an adapter exists, else CPU with a notice).
+    /// gpu, cpu, or auto: a hardware GPU adapter when there is one, else the CPU (a software
+    /// adapter such as lavapipe is slower than the CPU path; --backend gpu still runs on it).
+    /// auto says on stderr and in summary.json which it chose and why.
     #[arg(long)]
     pub backend: Option<String>,
     /// Pick the GPU adapter whose name contains this (case-insensitive).
@@ -21,7 +23,8 @@ pub struct BackendArgs {
     /// CPU worker threads (0: one per core; at most 4 per core).
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
-    /// GPU steps per dispatch (default: 1000 on GPUs, 32 on software adapters).
+    /// GPU steps per dispatch (default: 1000 on GPUs, 32 on software adapters; at most
+    /// 100000). A slice that an adapter's loop limit cuts short is rerun with half as many.
     #[arg(long, value_name = "K")]
     pub k_steps: Option<u32>,
     /// GPU invocations per workgroup (default: 64 on GPUs, 8 on software adapters; at most the
@@ -36,12 +39,13 @@ pub struct BackendArgs {
 
 /// A backend and a line saying which.
 pub struct Chosen {
-    /// The backend.
+    /// The backend (its `info().choice` says how it was chosen).
     pub backend: Box<dyn Backend>,
     /// The GPU backend itself, when the GPU was chosen (for traces).
     pub gpu: Option<std::sync::Arc<GpuBackend>>,
 }
 
+/// The GPU backend, shared with [`Chosen::gpu`].
 struct Shared(std::sync::Arc<GpuBackend>);
 
 impl Backend for Shared {
@@ -60,8 +64,50 @@ impl Backend for Shared {
     }
 }
 
+/// A chosen backend and how it was chosen (its `info().choice`).
+struct Labelled {
+    inner: Box<dyn Backend>,
+    choice: String,
+}
+
+impl Backend for Labelled {
+    fn info(&self) -> crate::backend::BackendInfo {
+        crate::backend::BackendInfo {
+            choice: Some(self.choice.clone()),
+            ..self.inner.info()
+        }
+    }
+    fn run(
+        &self,
+        cases: &[crate::case::Case],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<crate::metrics::Metrics>, Error> {
+        self.inner.run(cases, progress)
+    }
+    fn sizing(&self) -> Option<crate::backend::DeviceSizing> {
+        self.inner.sizing()
+    }
+}
+
+impl Chosen {
+    /// `self` with `choice` recorded in its backend's info.
+    fn labelled(self, choice: String) -> Chosen {
+        Chosen {
+            backend: Box::new(Labelled {
+                inner: self.backend,
+                choice,
+            }),
+            gpu: self.gpu,
+        }
+    }
+}
+
 /// The largest `--gpu-memory-mb` (1 TiB).
 pub const MAX_GPU_MEMORY_MB: u64 = 1 << 20;
+
+/// The largest `--k-steps`: 1000 steps per dispatch already keep a GPU busy, and a dispatch of
+/// many more runs for seconds (beyond a desktop driver's watchdog) without being faster.
+pub const MAX_K_STEPS: u32 = 100_000;
 
 /// `--threads` may be at most this many times the cores this process may use: more threads than
 /// cores only add switching (the integration is compute-bound), and a typo such as 100000
@@ -103,10 +149,12 @@ impl BackendArgs {
             Some(p) => Some(Precision::parse(p)?),
             None => None,
         };
-        if self.k_steps == Some(0) {
-            return Err(Error::Input(
-                "--k-steps 0: must be a positive number of steps".into(),
-            ));
+        if let Some(k) = self.k_steps
+            && !(1..=MAX_K_STEPS).contains(&k)
+        {
+            return Err(Error::Input(format!(
+                "--k-steps {k}: must be 1 to {MAX_K_STEPS} steps per dispatch"
+            )));
         }
         if let Some(m) = self.gpu_memory_mb
             && !(1..=MAX_GPU_MEMORY_MB).contains(&m)
@@ -144,27 +192,82 @@ impl BackendArgs {
                 gpu: Some(g),
             })
         };
-        match kind {
-            "cpu" => cpu(self.threads),
-            "gpu" => gpu(),
-            "auto" => match gpu() {
-                Ok(c) => Ok(c),
-                Err(Error::NoAdapter(why)) => {
-                    if !quiet {
-                        eprintln!("notice: --backend auto: {why}; running on the CPU (f64)");
-                    }
-                    if precision == Some(Precision::F32) {
-                        return Err(Error::NoAdapter(format!(
-                            "--precision f32 needs a GPU adapter: {why}"
-                        )));
-                    }
-                    cpu(self.threads)
+        let chosen = match kind {
+            "cpu" => cpu(self.threads)?,
+            "gpu" => gpu()?,
+            "auto" => return self.auto(precision, gpu, || cpu(self.threads), quiet),
+            other => {
+                return Err(Error::Input(format!(
+                    "--backend {other}: must be gpu, cpu or auto"
+                )));
+            }
+        };
+        let choice = match self.backend {
+            Some(_) => format!("--backend {kind}"),
+            None => format!("{kind}, the command's default"),
+        };
+        Ok(chosen.labelled(choice))
+    }
+
+    /// `--backend auto`: a hardware GPU adapter when there is one; else the CPU path, which is
+    /// faster than a software adapter (lavapipe), unless a flag asks for the GPU path
+    /// (`--precision f32`, `--adapter`, `--k-steps`, `--workgroup-size`, `--gpu-memory-mb`).
+    /// Says which it chose and why on stderr (unless `quiet`) and in `info().choice`.
+    fn auto(
+        &self,
+        precision: Option<Precision>,
+        gpu: impl FnOnce() -> Result<Chosen, Error>,
+        cpu: impl FnOnce() -> Result<Chosen, Error>,
+        quiet: bool,
+    ) -> Result<Chosen, Error> {
+        let (chosen, why) = match gpu() {
+            Ok(c) => {
+                let s = &c.gpu.as_ref().expect("the GPU was opened").ctx.summary;
+                let (name, kind) = (&s.name, &s.device_type);
+                if kind != "Cpu" {
+                    let why =
+                        format!("auto: GPU on {name}, a hardware adapter (device type {kind})");
+                    (c, why)
+                } else if let Some(flag) = self.gpu_flag(precision) {
+                    let why = format!(
+                        "auto: GPU on {name}, a software adapter (device type Cpu), because {flag} asks for the GPU path"
+                    );
+                    (c, why)
+                } else {
+                    let why = format!(
+                        "auto: CPU f64, because the best GPU adapter found, {name}, is a software adapter (device type Cpu), slower than the CPU path; --backend gpu runs on it"
+                    );
+                    drop(c);
+                    (cpu()?, why)
                 }
-                Err(e) => Err(e),
-            },
-            other => Err(Error::Input(format!(
-                "--backend {other}: must be gpu, cpu or auto"
-            ))),
+            }
+            Err(Error::NoAdapter(why)) => {
+                if precision == Some(Precision::F32) {
+                    return Err(Error::NoAdapter(format!(
+                        "--precision f32 needs a GPU adapter: {why}"
+                    )));
+                }
+                (cpu()?, format!("auto: CPU f64, because {why}"))
+            }
+            Err(e) => return Err(e),
+        };
+        if !quiet {
+            eprintln!("notice: --backend {why}");
         }
+        Ok(chosen.labelled(why))
+    }
+
+    /// The first flag given that sets the GPU path only.
+    fn gpu_flag(&self, precision: Option<Precision>) -> Option<&'static str> {
+        [
+            ("--precision f32", precision == Some(Precision::F32)),
+            ("--adapter", self.adapter.is_some()),
+            ("--k-steps", self.k_steps.is_some()),
+            ("--workgroup-size", self.workgroup_size.is_some()),
+            ("--gpu-memory-mb", self.gpu_memory_mb.is_some()),
+        ]
+        .into_iter()
+        .find(|(_, given)| *given)
+        .map(|(flag, _)| flag)
     }
 }

@@ -4,6 +4,7 @@ use super::ensemble::{Occupancy, max_workgroup_size};
 use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT, WORKGROUP_SIZE_OVERRIDE};
 use crate::error::Error;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// What was picked.
 #[derive(Debug, Clone)]
@@ -31,7 +32,45 @@ pub struct GpuContext {
     /// Workgroup size and batch sizing, chosen from the adapter ([`Occupancy::for_adapter`]);
     /// may be changed before a run (`--workgroup-size`, `--gpu-memory-mb`).
     pub occupancy: Occupancy,
+    /// Steps per dispatch that the adapter's loop limit let through, learnt by the runs so far
+    /// (see [`LoopFit`]).
+    pub loop_fit: LoopFit,
     pipelines: std::sync::Mutex<Vec<(PipelineKey, Arc<Kernels>)>>,
+}
+
+/// What a context has learnt about its adapter's loop limit (lavapipe leaves every loop of an
+/// invocation after about 65535 iterations): a slice cut short is rerun from its saved state
+/// with half the steps, and the size that fitted is where the later batches of this context
+/// start (docs/RELIABILITY.md, guarantee 13).
+#[derive(Debug)]
+pub struct LoopFit {
+    /// The most steps per dispatch of the step kernel: `u32::MAX` until a slice is cut short,
+    /// then the halved size that ran.
+    pub step: AtomicU32,
+    /// History steps per dispatch of the settling scan (starts at
+    /// [`super::ensemble::SETTLE_STEPS_PER_DISPATCH`], halved like `step`).
+    pub settle: AtomicU32,
+}
+
+impl Default for LoopFit {
+    fn default() -> Self {
+        LoopFit {
+            step: AtomicU32::new(u32::MAX),
+            settle: AtomicU32::new(super::ensemble::SETTLE_STEPS_PER_DISPATCH),
+        }
+    }
+}
+
+impl LoopFit {
+    /// `k` steps per dispatch within what fitted so far.
+    pub fn step_k(&self, k: u32) -> u32 {
+        k.min(self.step.load(Ordering::Relaxed)).max(1)
+    }
+
+    /// Settling-scan steps per dispatch.
+    pub fn settle_k(&self) -> u32 {
+        self.settle.load(Ordering::Relaxed).max(1)
+    }
 }
 
 /// A compiled kernel's precision and workgroup size.
@@ -43,8 +82,8 @@ pub struct Kernels {
     pub step: wgpu::ComputePipeline,
     /// `settle_cases`: slices of the settling-step scan of the x_A history.
     pub settle: wgpu::ComputePipeline,
-    /// Bindings 0-7 of `shaders/step.wgsl` (cases, states, ring, trace, dispatch, history,
-    /// delay, running).
+    /// Bindings 0-8 of `shaders/step.wgsl` (cases, states, ring, trace, dispatch, history,
+    /// delay, running, cut).
     pub layout: wgpu::BindGroupLayout,
 }
 
@@ -71,8 +110,29 @@ fn bind_group_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
             entry(5, rw),
             entry(6, rw),
             entry(7, rw),
+            entry(8, rw),
         ],
     })
+}
+
+/// Mesa's device-select layer (the implicit Vulkan layer `VK_LAYER_MESA_device_select`, part
+/// of mesa-vulkan-drivers) asks the window system for the default GPU once an instance enables
+/// the surface extensions, which wgpu always does; without `XDG_RUNTIME_DIR` (a headless shell,
+/// a test run) libwayland then prints `error: XDG_RUNTIME_DIR is invalid or not set in the
+/// environment.` for every instance. The layer only reorders adapters, and
+/// [`GpuContext::new`] ranks them itself; so where neither `XDG_RUNTIME_DIR` nor
+/// `NODEVICE_SELECT` is set, this sets `NODEVICE_SELECT=1` (the layer's own off switch) once,
+/// before the first instance is created (docs/RELIABILITY.md, guarantee 14).
+fn quiet_device_select() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let unset = |v| std::env::var_os(v).is_none();
+        if unset("XDG_RUNTIME_DIR") && unset("NODEVICE_SELECT") {
+            // SAFETY: the first GPU context, before any Vulkan instance (the one reader of
+            // the variable) exists; other contexts wait for this `Once`.
+            unsafe { std::env::set_var("NODEVICE_SELECT", "1") };
+        }
+    });
 }
 
 fn describe(a: &wgpu::Adapter) -> AdapterSummary {
@@ -90,7 +150,12 @@ impl GpuContext {
     /// offers `SHADER_F64` when `need_f64`. Prefers discrete, then integrated GPUs, then the
     /// rest (lavapipe reports `Cpu`).
     pub fn new(name_filter: Option<&str>, need_f64: bool) -> Result<Self, Error> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
+        quiet_device_select();
+        // only the backends whose adapters are used (no GL/EGL set-up)
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends: wgpu::Backends::PRIMARY,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::PRIMARY));
         let all: Vec<String> = adapters.iter().map(|a| describe(a).name).collect();
         let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
@@ -150,6 +215,7 @@ impl GpuContext {
             summary,
             limits,
             occupancy,
+            loop_fit: LoopFit::default(),
             pipelines: std::sync::Mutex::new(Vec::new()),
         })
     }
@@ -157,7 +223,8 @@ impl GpuContext {
     /// Steps per dispatch for this adapter. Mesa's software rasteriser (lavapipe) caps the loop
     /// iterations of one shader invocation at 65535 over all its loops together and then
     /// silently leaves every loop; one step takes ~60 back-edges, so slices there are short.
-    /// The kernel detects a slice cut short and the host refuses its results.
+    /// The kernel detects a slice cut short and the host reruns it with fewer steps
+    /// ([`LoopFit`]).
     pub fn default_k_steps(&self) -> u32 {
         if self.summary.device_type == "Cpu" {
             32

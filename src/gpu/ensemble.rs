@@ -11,6 +11,12 @@
 //! binding 7); the host reads that count every [`STEP_SLICES_PER_CHECK`] slices and dispatches
 //! no more once it is 0 (every case touched down, diverged or reached its last step). The slices
 //! skipped would have left every state unchanged, so results are bitwise those of a full run.
+//!
+//! Loop limit: each check starts by saving the step state (states, rings, delay lines) on the
+//! device; a check in which an adapter's loop limit cut an invocation short (`cut`, binding 8)
+//! is undone and run again with half the steps per dispatch (`advance`), the settling scan
+//! likewise (`settle`), so results are bitwise those of an uncut run (docs/RELIABILITY.md,
+//! guarantee 13).
 
 use super::context::GpuContext;
 use super::layout::{GpuDispatch, f32_layout, f64_layout};
@@ -19,6 +25,7 @@ use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::{RawMetrics, keeps_x_a_history};
 use crate::physics::rotation::element_under;
+use std::sync::atomic::Ordering;
 use wgpu::util::DeviceExt;
 
 /// Invocations per workgroup on a GPU unless the adapter allows fewer: the default of the
@@ -265,7 +272,8 @@ impl CaseSize {
 }
 
 /// Device memory of one case, by buffer (bytes): the `cases`, `states`, `ring`, `history` and
-/// `delay` buffers of the kernel (the trace buffer holds one case's rows and is not per case).
+/// `delay` buffers of the kernel and the saved copy of `states`, `ring` and `delay` (the trace
+/// buffer holds one case's rows and is not per case).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct CaseBytes {
     /// `GpuCase` (parameters).
@@ -278,24 +286,31 @@ pub struct CaseBytes {
     pub history: u64,
     /// The delay line, `4 n_d` `real`s (MODEL.md §3b; 0 without a delay).
     pub delay: u64,
+    /// The copy of state, rings and delay line saved at each check, from which slices that a
+    /// loop limit cut short are rerun (`state + ring + delay`).
+    pub saved: u64,
 }
 
 impl CaseBytes {
     /// All buffers together.
     pub fn total(&self) -> u64 {
-        self.case + self.state + self.ring + self.history + self.delay
+        self.case + self.state + self.ring + self.history + self.delay + self.saved
     }
 }
 
 /// The device memory of a case of `size` in precision `p`.
 pub fn case_bytes(p: Precision, size: CaseSize) -> CaseBytes {
     fn of<L: Layout>(z: CaseSize) -> CaseBytes {
+        let state = std::mem::size_of::<L::State>() as u64;
+        let ring = 2 * z.n_cells as u64 * 2 * L::REAL_BYTES;
+        let delay = 4 * z.n_delay as u64 * L::REAL_BYTES;
         CaseBytes {
             case: std::mem::size_of::<L::Case>() as u64,
-            state: std::mem::size_of::<L::State>() as u64,
-            ring: 2 * z.n_cells as u64 * 2 * L::REAL_BYTES,
+            state,
+            ring,
             history: z.history_steps as u64 * L::REAL_BYTES,
-            delay: 4 * z.n_delay as u64 * L::REAL_BYTES,
+            delay,
+            saved: state + ring + delay,
         }
     }
     match p {
@@ -409,12 +424,13 @@ pub fn refuse_unfit(
     let (total, budget) = (bytes.total(), ctx.occupancy.budget_bytes);
     if total > budget {
         return Err(Error::Input(format!(
-            "GPU: the memory budget of a batch (--gpu-memory-mb, here {} MiB = {budget} B) is below one case ({total} B: {} B of x_A history, {} B of rings, {} B of delay line, {} B of parameters and state); give at least --gpu-memory-mb {}, use a shorter t_end_s or a larger dt_s, {cpu}",
+            "GPU: the memory budget of a batch (--gpu-memory-mb, here {} MiB = {budget} B) is below one case ({total} B: {} B of x_A history, {} B of rings, {} B of delay line, {} B of parameters and state, {} B saved for reruns); give at least --gpu-memory-mb {}, use a shorter t_end_s or a larger dt_s, {cpu}",
             budget as f64 / (1u64 << 20) as f64,
             bytes.history,
             bytes.ring,
             bytes.delay,
             bytes.case + bytes.state,
+            bytes.saved,
             total.div_ceil(1 << 20)
         )));
     }
@@ -440,30 +456,32 @@ fn run_layout<L: Layout>(
     let cap = batch_capacity(ctx, p, size) as usize;
     let mut raw = Vec::with_capacity(cases.len());
     let mut trace_out = None;
-    let (mut slices_run, mut slices_planned) = (0, 0);
+    let mut sizing = crate::backend::DeviceSizing {
+        workgroup_size: ctx.occupancy.workgroup_size,
+        batch: cap.min(cases.len()) as u64,
+        bytes_per_case: case_bytes(p, size).total(),
+        ..Default::default()
+    };
     for (b, chunk) in cases.chunks(cap).enumerate() {
         let tr = trace.filter(|t| t.case / cap == b).map(|t| TraceRequest {
             case: t.case % cap,
             ..t
         });
-        let (r, t, (ran, planned)) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
+        let (r, t, s) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
         raw.extend(r);
         if t.is_some() {
             trace_out = t;
         }
-        slices_run += ran;
-        slices_planned += planned;
+        sizing.slices_run += s.run;
+        sizing.slices_planned += s.planned;
+        sizing.slices_rerun += s.rerun;
+        sizing.settle_reruns += s.settle_reruns;
+        sizing.k_steps = s.k;
     }
     Ok(BatchResult {
         raw,
         trace: trace_out,
-        sizing: crate::backend::DeviceSizing {
-            workgroup_size: ctx.occupancy.workgroup_size,
-            batch: cap.min(cases.len()) as u64,
-            bytes_per_case: case_bytes(p, size).total(),
-            slices_run,
-            slices_planned,
-        },
+        sizing,
     })
 }
 
@@ -501,10 +519,10 @@ fn history_len(c: &Case) -> u32 {
     if keeps_x_a_history(c) { c.n_steps } else { 0 }
 }
 
-/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-7), and their
-/// bind group. The host never reads or writes `_cases`, `_history` and `_delay` after the
-/// upload (the kernel reads the parameters and keeps the `x_A` history and the delay lines
-/// itself); they are held here with the others for the batch's lifetime.
+/// The buffers of one batch, in binding order (`shaders/step.wgsl` bindings 0-8), and their
+/// bind group. The host never reads or writes `_cases` and `_history` after the upload (the
+/// kernel reads the parameters and keeps the `x_A` history itself); they are held here with
+/// the others for the batch's lifetime.
 struct Buffers {
     _cases: wgpu::Buffer,
     states: wgpu::Buffer,
@@ -512,17 +530,123 @@ struct Buffers {
     trace: wgpu::Buffer,
     dispatch: wgpu::Buffer,
     _history: wgpu::Buffer,
-    _delay: wgpu::Buffer,
-    /// Cases still running after the last slice of a submission (binding 7, one `u32`).
-    running: wgpu::Buffer,
-    /// Where the host reads `running` back.
-    running_read: wgpu::Buffer,
+    delay: wgpu::Buffer,
+    /// Cases still running after the last slice of a check (binding 7) and invocations cut
+    /// short by a loop limit since the last saved state (binding 8, `cut`), one `u32` each;
+    /// where the host reads both back; the saved state.
+    counters: Counters,
     bind: wgpu::BindGroup,
+}
+
+/// The two counters of the kernel, where the host reads them, and the state saved at each
+/// check to rerun the slices after it (docs/RELIABILITY.md, guarantee 13).
+struct Counters {
+    running: wgpu::Buffer,
+    cut: wgpu::Buffer,
+    /// `running` then `cut` (8 bytes, `MAP_READ`).
+    read: wgpu::Buffer,
+    /// Copies of `states`, `ring` and `delay`: everything a step slice changes that a rerun
+    /// starts from (the `x_A` history and trace rows are written at step-indexed positions and
+    /// rewritten alike by the rerun).
+    saved: [wgpu::Buffer; 3],
+}
+
+impl Counters {
+    fn new(
+        dev: &wgpu::Device,
+        states: &wgpu::Buffer,
+        ring: &wgpu::Buffer,
+        delay: &wgpu::Buffer,
+    ) -> Self {
+        let buffer = |label, size, usage| {
+            dev.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        let storage = wgpu::BufferUsages::STORAGE
+            | wgpu::BufferUsages::COPY_SRC
+            | wgpu::BufferUsages::COPY_DST;
+        let copy = wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST;
+        Counters {
+            running: buffer("running", 4, storage),
+            cut: buffer("cut", 4, storage),
+            read: buffer(
+                "counters read-back",
+                8,
+                wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            ),
+            saved: [
+                buffer("saved states", states.size(), copy),
+                buffer("saved ring", ring.size(), copy),
+                buffer("saved delay lines", delay.size(), copy),
+            ],
+        }
+    }
+}
+
+impl Buffers {
+    /// The buffers a step slice changes, each with its saved copy.
+    fn saved_pairs(&self) -> [(&wgpu::Buffer, &wgpu::Buffer); 3] {
+        let s = &self.counters.saved;
+        [
+            (&self.states, &s[0]),
+            (&self.ring, &s[1]),
+            (&self.delay, &s[2]),
+        ]
+    }
+
+    /// Records the copy of the step state into the saved buffers (`restore: false`) or back.
+    fn copy_state(&self, enc: &mut wgpu::CommandEncoder, restore: bool) {
+        for (live, saved) in self.saved_pairs() {
+            let (from, to) = if restore {
+                (saved, live)
+            } else {
+                (live, saved)
+            };
+            enc.copy_buffer_to_buffer(from, 0, to, 0, live.size());
+        }
+    }
+
+    /// Sets the steps per dispatch (and the settling scan's first step) of the next slices.
+    fn set_dispatch(&self, ctx: &GpuContext, n_cases: u32, k_steps: u32, first_step: u32) {
+        let d = GpuDispatch {
+            n_cases,
+            k_steps,
+            first_step,
+            _pad1: 0,
+        };
+        ctx.queue
+            .write_buffer(&self.dispatch, 0, bytemuck::bytes_of(&d));
+    }
+}
+
+/// The bind group of `buffers` (bindings 0-8, in order).
+fn bind_group(
+    dev: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    buffers: [&wgpu::Buffer; 9],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = buffers
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+    dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("ensemble"),
+        layout,
+        entries: &entries,
+    })
 }
 
 /// Creates the buffers of a batch: parameters with their ring, trace, history and delay-line
 /// offsets, initial states, the zeroed rings (the virgin material state), trace, history and
-/// delay lines; and each case's first ring element.
+/// delay lines, the counters and the saved state; and each case's first ring element.
 fn upload<L: Layout>(
     ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
@@ -596,36 +720,23 @@ fn upload<L: Layout>(
     let dispatch = init("dispatch", bytemuck::bytes_of(&dispatch), uniform);
     let history = zeroed("x_a history", history_total, wgpu::BufferUsages::STORAGE);
     // the delay lines (MODEL.md §3b), 4 n_d values a case, zero-initialised (no input yet)
-    let delay = zeroed("delay lines", delay_total, wgpu::BufferUsages::STORAGE);
-    let counter = |label, usage| {
-        dev.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size: 4,
-            usage,
-            mapped_at_creation: false,
-        })
-    };
-    let running = counter("running", storage);
-    let running_read = counter(
-        "running read-back",
-        wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-    );
-    let order = [
-        &cases, &states, &ring, &trace, &dispatch, &history, &delay, &running,
-    ];
-    let entries: Vec<wgpu::BindGroupEntry> = order
-        .iter()
-        .enumerate()
-        .map(|(i, b)| wgpu::BindGroupEntry {
-            binding: i as u32,
-            resource: b.as_entire_binding(),
-        })
-        .collect();
-    let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("ensemble"),
+    let delay = zeroed("delay lines", delay_total, storage);
+    let counters = Counters::new(dev, &states, &ring, &delay);
+    let bind = bind_group(
+        dev,
         layout,
-        entries: &entries,
-    });
+        [
+            &cases,
+            &states,
+            &ring,
+            &trace,
+            &dispatch,
+            &history,
+            &delay,
+            &counters.running,
+            &counters.cut,
+        ],
+    );
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("buffer set-up: {e}")));
     }
@@ -636,17 +747,30 @@ fn upload<L: Layout>(
         trace,
         dispatch,
         _history: history,
-        _delay: delay,
-        running,
-        running_read,
+        delay,
+        counters,
         bind,
     };
     Ok((bufs, ring_offsets))
 }
 
-/// The results of one batch: accumulators, the requested trace, and the step slices
-/// `(dispatched, planned)`.
-type BatchOut = (Vec<RawMetrics>, Option<Trace>, (u64, u64));
+/// How the step slices of a batch went.
+#[derive(Debug, Clone, Copy, Default)]
+struct Slices {
+    /// Steps per dispatch at the end (after any halving).
+    k: u32,
+    /// Step slices whose results were kept.
+    run: u64,
+    /// The slices the batch takes without its early stop.
+    planned: u64,
+    /// Step slices dispatched again after a loop limit cut one short.
+    rerun: u64,
+    /// Settling scans run again after a loop limit cut one short.
+    settle_reruns: u64,
+}
+
+/// The results of one batch: accumulators, the requested trace, and its step slices.
+type BatchOut = (Vec<RawMetrics>, Option<Trace>, Slices);
 
 fn run_batch<L: Layout>(
     ctx: &GpuContext,
@@ -656,16 +780,17 @@ fn run_batch<L: Layout>(
     trace: Option<TraceRequest>,
 ) -> Result<BatchOut, Error> {
     let kernels = ctx.pipeline(p)?;
+    // a batch starts from the size that fitted the adapter's loop limit so far
+    let k_steps = ctx.loop_fit.step_k(k_steps);
     let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace)?;
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
     // the one integration pass
     let run = (n_cases, max_steps);
-    let slices_run = advance(ctx, &kernels.step, &bufs, run, k_steps, false)?;
-    let slices = (slices_run as u64, max_steps.div_ceil(k_steps) as u64);
+    let mut slices = advance(ctx, &kernels.step, &bufs, run, k_steps)?;
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
-    refuse_cut_short(ctx, &raw, k_steps)?;
+    refuse_cut_short(ctx, &raw, slices.k)?;
     // Fig. 13: the final material state of bearing A's +x and -x magnets
     let ring = L::widen(&read_bytes(ctx, &bufs.ring)?);
     for (i, (r, c)) in raw.iter_mut().zip(cases).enumerate() {
@@ -682,7 +807,7 @@ fn run_batch<L: Layout>(
         Some(t) => Some(read_trace::<L>(ctx, &bufs, t, raw[t.case].current_steps)?),
         None => None,
     };
-    settle::<L>(ctx, &kernels.settle, &bufs, cases, &mut states, &mut raw)?;
+    slices.settle_reruns = settle::<L>(ctx, &kernels.settle, &bufs, cases, &mut states, &mut raw)?;
     Ok((raw, trace_out, slices))
 }
 
@@ -702,7 +827,8 @@ fn read_trace<L: Layout>(
 
 /// The settling step of the cases that need it, from their x_A history: the host sets each
 /// one's band from its final mean (f64, as on the CPU), `settle_cases` finds the last step
-/// outside it.
+/// outside it. A scan that a loop limit cut short runs again from the same states with half
+/// the history steps per dispatch (kept in `ctx.loop_fit`); returns the scans run again.
 fn settle<L: Layout>(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
@@ -710,7 +836,7 @@ fn settle<L: Layout>(
     cases: &[Case],
     states: &mut [L::State],
     raw: &mut [RawMetrics],
-) -> Result<(), Error> {
+) -> Result<u64, Error> {
     // the scan covers the longest history of a case that settles (the others return at once)
     let mut longest = None;
     for ((c, r), s) in cases.iter().zip(raw.iter()).zip(states.iter_mut()) {
@@ -721,13 +847,23 @@ fn settle<L: Layout>(
         }
     }
     let Some(longest) = longest else {
-        return Ok(());
+        return Ok(0);
     };
     let run = (cases.len() as u32, longest);
-    ctx.queue
-        .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
-    let steps = SETTLE_STEPS_PER_DISPATCH;
-    advance(ctx, pipeline, bufs, run, steps, true)?;
+    let mut steps = ctx.loop_fit.settle_k();
+    let mut reruns = 0;
+    loop {
+        // the scan's input: the states with their bands (a rerun starts from the same)
+        ctx.queue
+            .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
+        let cut = scan(ctx, pipeline, bufs, run, steps)?;
+        if cut == 0 {
+            break;
+        }
+        reruns += 1;
+        steps = halve(ctx, cut, steps, SETTLE_UNIT)?;
+        ctx.loop_fit.settle.fetch_min(steps, Ordering::Relaxed);
+    }
     let settled: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let settled_raw: Vec<RawMetrics> = settled.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &settled_raw, steps)?;
@@ -736,10 +872,11 @@ fn settle<L: Layout>(
         r.settle_center = s.settle_center;
         r.settle_band = s.settle_band;
     }
-    Ok(())
+    Ok(reruns)
 }
 
-/// Refuses results of a slice that the adapter cut short (see `GpuContext::default_k_steps`).
+/// Refuses results that the adapter cut short after all (the reruns of [`advance`] and
+/// [`settle`] leave none: a guard).
 fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Result<(), Error> {
     let cut = raw
         .iter()
@@ -754,70 +891,175 @@ fn refuse_cut_short(ctx: &GpuContext, raw: &[RawMetrics], k_steps: u32) -> Resul
     Ok(())
 }
 
-/// Dispatches slices of `k_steps` until every case has run `max_steps` steps or stopped;
-/// returns the slices dispatched. `scan` (the settling scan) sets each slice's `first_step`
-/// (`k_steps` apart), one slice per submission, and runs them all; the step kernel keeps its
-/// own position per case and counts the cases still running after the last slice of every
-/// [`STEP_SLICES_PER_CHECK`] (`running`): at 0 no slice is left to do anything, and none is
-/// dispatched.
+/// What [`halve`] halves: the step kernel's steps per dispatch, or the settling scan's.
+struct Unit {
+    one: &'static str,
+    many: &'static str,
+}
+
+const STEP_UNIT: Unit = Unit {
+    one: "step per dispatch",
+    many: "steps per dispatch",
+};
+
+const SETTLE_UNIT: Unit = Unit {
+    one: "history step per settling-scan dispatch",
+    many: "history steps per settling-scan dispatch",
+};
+
+/// The size to rerun with after `cut` invocations were cut short at `k` (of `unit`): half of
+/// `k`, said on stderr; at 1 an error (a single step does not fit the adapter's loop limit).
+fn halve(ctx: &GpuContext, cut: u32, k: u32, unit: Unit) -> Result<u32, Error> {
+    let name = &ctx.summary.name;
+    if k <= 1 {
+        return Err(Error::Gpu(format!(
+            "{cut} case(s) were cut short by {name}'s loop limit even at 1 {}: one step of such a case takes more loop iterations than the adapter allows; run them on the CPU (--backend cpu)",
+            unit.one
+        )));
+    }
+    let half = k / 2;
+    eprintln!(
+        "notice: GPU: {cut} case(s) cut short by {name}'s loop limit at {k} {}; rerun from the saved state at {half} (results are those of an uncut run)",
+        unit.many
+    );
+    Ok(half)
+}
+
+/// Dispatches slices of `k_steps` until every case has run `max_steps` steps or stopped, in
+/// checks of [`STEP_SLICES_PER_CHECK`] slices: each saves the step state first and reads the
+/// two counters after its last slice. A check in which the adapter's loop limit cut a case
+/// short is undone (the saved state restored) and run again with half the steps per dispatch
+/// (a single step cut short is an error); the size that ran is kept in `ctx.loop_fit`. After a
+/// check that leaves no case running no slice is dispatched (none would change anything).
 fn advance(
     ctx: &GpuContext,
     pipeline: &wgpu::ComputePipeline,
     bufs: &Buffers,
     (n_cases, max_steps): (u32, u32),
     k_steps: u32,
-    scan: bool,
-) -> Result<u32, Error> {
+) -> Result<Slices, Error> {
     let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
-    let slices = max_steps.div_ceil(k_steps);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
-    // several slices per submission keep the queue fed; waiting after each group bounds the
-    // work in flight
-    let per_submit: u32 = if scan { 1 } else { STEP_SLICES_PER_SUBMIT };
-    let mut done = 0;
-    while done < slices {
-        if scan {
-            let d = GpuDispatch {
-                n_cases,
-                k_steps,
-                first_step: done * k_steps,
-                _pad1: 0,
-            };
-            ctx.queue
-                .write_buffer(&bufs.dispatch, 0, bytemuck::bytes_of(&d));
-        }
-        let mut enc = ctx.device.create_command_encoder(&Default::default());
-        let n = per_submit.min(slices - done);
-        // the count is read after every STEP_SLICES_PER_CHECK slices
-        let check = !scan && (done + n) % STEP_SLICES_PER_CHECK == 0;
-        for s in 0..n {
-            if check && s + 1 == n {
-                // the count of the submission's last slice is the one read back
-                enc.clear_buffer(&bufs.running, 0, None);
-            }
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bufs.bind, &[]);
-            pass.dispatch_workgroups(groups, 1, 1);
-        }
-        done += n;
-        if !check {
+    let mut s = Slices {
+        k: k_steps,
+        ..Slices::default()
+    };
+    let (max, mut covered) = (max_steps as u64, 0u64);
+    while covered < max {
+        let n = (max - covered)
+            .div_ceil(s.k as u64)
+            .min(STEP_SLICES_PER_CHECK as u64) as u32;
+        let (running, cut) = check_slices(ctx, pipeline, bufs, groups, n)?;
+        if cut > 0 {
+            s.rerun += n as u64;
+            s.k = halve(ctx, cut, s.k, STEP_UNIT)?;
+            ctx.loop_fit.step.fetch_min(s.k, Ordering::Relaxed);
+            let mut enc = ctx.device.create_command_encoder(&Default::default());
+            bufs.copy_state(&mut enc, true);
             ctx.queue.submit([enc.finish()]);
-            ctx.device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .map_err(|e| Error::Gpu(format!("poll: {e}")))?;
+            bufs.set_dispatch(ctx, n_cases, s.k, 0);
             continue;
         }
-        enc.copy_buffer_to_buffer(&bufs.running, 0, &bufs.running_read, 0, 4);
-        ctx.queue.submit([enc.finish()]);
-        if read_count(ctx, &bufs.running_read)? == 0 {
+        s.run += n as u64;
+        covered += n as u64 * s.k as u64;
+        if running == 0 {
             break;
         }
     }
     if let Some(e) = pollster::block_on(scope.pop()) {
         return Err(Error::Gpu(format!("dispatch: {e}")));
     }
-    Ok(done)
+    s.planned = s.run + max.saturating_sub(covered).div_ceil(s.k as u64);
+    Ok(s)
+}
+
+/// One check of `n` step slices in `groups` workgroups: saves the step state, dispatches the
+/// slices (a submission of up to [`STEP_SLICES_PER_SUBMIT`], the host waiting after each) and
+/// returns the cases still running after the last slice and the invocations cut short in any.
+fn check_slices(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    bufs: &Buffers,
+    groups: u32,
+    n: u32,
+) -> Result<(u32, u32), Error> {
+    let c = &bufs.counters;
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    bufs.copy_state(&mut enc, false);
+    enc.clear_buffer(&c.cut, 0, None);
+    let mut left = n;
+    loop {
+        let m = left.min(STEP_SLICES_PER_SUBMIT);
+        for s in 0..m {
+            if m == left && s + 1 == m {
+                // the count of the check's last slice is the one read back
+                enc.clear_buffer(&c.running, 0, None);
+            }
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bufs.bind, &[]);
+            pass.dispatch_workgroups(groups, 1, 1);
+        }
+        left -= m;
+        if left == 0 {
+            break;
+        }
+        // several slices per submission keep the queue fed; waiting after each bounds the
+        // work in flight
+        ctx.queue.submit([enc.finish()]);
+        wait(ctx)?;
+        enc = ctx.device.create_command_encoder(&Default::default());
+    }
+    enc.copy_buffer_to_buffer(&c.running, 0, &c.read, 0, 4);
+    enc.copy_buffer_to_buffer(&c.cut, 0, &c.read, 4, 4);
+    ctx.queue.submit([enc.finish()]);
+    read_counts(ctx, &c.read)
+}
+
+/// The settling scan over history steps `0..max_steps` in slices of `k_steps`, one slice per
+/// submission (each sets its `first_step`); returns the invocations cut short.
+fn scan(
+    ctx: &GpuContext,
+    pipeline: &wgpu::ComputePipeline,
+    bufs: &Buffers,
+    (n_cases, max_steps): (u32, u32),
+    k_steps: u32,
+) -> Result<u32, Error> {
+    let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
+    let c = &bufs.counters;
+    let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.clear_buffer(&c.cut, 0, None);
+    ctx.queue.submit([enc.finish()]);
+    let slices = max_steps.div_ceil(k_steps);
+    for i in 0..slices {
+        bufs.set_dispatch(ctx, n_cases, k_steps, i * k_steps);
+        let mut enc = ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, &bufs.bind, &[]);
+            pass.dispatch_workgroups(groups, 1, 1);
+        }
+        ctx.queue.submit([enc.finish()]);
+        wait(ctx)?;
+    }
+    let mut enc = ctx.device.create_command_encoder(&Default::default());
+    enc.copy_buffer_to_buffer(&c.cut, 0, &c.read, 4, 4);
+    ctx.queue.submit([enc.finish()]);
+    let (_, cut) = read_counts(ctx, &c.read)?;
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        return Err(Error::Gpu(format!("dispatch: {e}")));
+    }
+    Ok(cut)
+}
+
+/// Waits until the queue is idle.
+fn wait(ctx: &GpuContext) -> Result<(), Error> {
+    ctx.device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .map(|_| ())
+        .map_err(|e| Error::Gpu(format!("poll: {e}")))
 }
 
 /// Step slices in one submission: enough to keep the queue fed; the host waits after each.
@@ -856,9 +1098,15 @@ fn map_read<T>(
     Ok(out)
 }
 
-/// Waits for the queue and reads the `u32` in `buf` (a 4-byte `MAP_READ` buffer).
-fn read_count(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<u32, Error> {
-    map_read(ctx, buf, |b| bytemuck::pod_read_unaligned::<u32>(&b[..4]))
+/// Waits for the queue and reads the two `u32`s in `buf` (an 8-byte `MAP_READ` buffer): the
+/// `running` and `cut` counters.
+fn read_counts(ctx: &GpuContext, buf: &wgpu::Buffer) -> Result<(u32, u32), Error> {
+    map_read(ctx, buf, |b| {
+        (
+            bytemuck::pod_read_unaligned::<u32>(&b[..4]),
+            bytemuck::pod_read_unaligned::<u32>(&b[4..8]),
+        )
+    })
 }
 
 fn read_bytes(ctx: &GpuContext, src: &wgpu::Buffer) -> Result<Vec<u8>, Error> {

@@ -63,6 +63,7 @@ impl Backend for GpuBackend {
             adapter: self.ctx.summary.name.clone(),
             device_type: self.ctx.summary.device_type.clone(),
             threads: 0,
+            choice: None,
         }
     }
 

@@ -458,6 +458,17 @@ pub struct Timing {
     /// merged summary).
     #[serde(default)]
     pub gpu_slices_planned: u64,
+    /// GPU: steps per dispatch the run ended with (fewer than `--k-steps` where the adapter's
+    /// loop limit cut slices short; 0 on the CPU and in a merged summary).
+    #[serde(default)]
+    pub gpu_k_steps: u32,
+    /// GPU: step slices run again from their saved state with half the steps after a loop
+    /// limit cut one short (0 on the CPU and in a merged summary).
+    #[serde(default)]
+    pub gpu_slices_rerun: u64,
+    /// GPU: settling scans run again the same way.
+    #[serde(default)]
+    pub gpu_settle_reruns: u64,
 }
 
 impl Timing {
@@ -485,6 +496,9 @@ impl Timing {
             bytes_per_case: s.bytes_per_case,
             gpu_slices_run: s.slices_run,
             gpu_slices_planned: s.slices_planned,
+            gpu_k_steps: s.k_steps,
+            gpu_slices_rerun: s.slices_rerun,
+            gpu_settle_reruns: s.settle_reruns,
             ..Timing::default()
         }
     }
@@ -527,6 +541,11 @@ pub struct Summary {
     pub device_type: String,
     /// Worker threads (CPU).
     pub threads: usize,
+    /// How the path was chosen: `--backend cpu`, `--backend gpu`, or `auto: ` with what
+    /// `--backend auto` chose and why; null where no command line chose it (a library
+    /// caller), absent in summaries of older versions.
+    #[serde(default)]
+    pub backend_choice: Option<String>,
     /// rotorsweep version.
     pub rotorsweep_version: String,
     /// Git revision of the build.
@@ -1442,6 +1461,7 @@ pub fn finish(
         adapter: info.adapter.clone(),
         device_type: info.device_type.clone(),
         threads: info.threads,
+        backend_choice: info.choice.clone(),
         rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
         git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
         mixed: path_ranges(&state.paths, state.first_case, state.end_case),

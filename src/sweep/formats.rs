@@ -286,7 +286,7 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
 ];
 
 /// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
-pub const SUMMARY_DOCS: [(&str, &str); 37] = [
+pub const SUMMARY_DOCS: [(&str, &str); 41] = [
     ("name", "Sweep name"),
     ("sweep_file", "The sweep file as given on the command line"),
     ("scenario", "`step` or `unbalance`"),
@@ -314,6 +314,10 @@ pub const SUMMARY_DOCS: [(&str, &str); 37] = [
     ("adapter", "GPU adapter or CPU description"),
     ("device_type", "Adapter device type; `host` for the CPU"),
     ("threads", "Worker threads (CPU)"),
+    (
+        "backend_choice",
+        "How the path was chosen: `--backend cpu`, `--backend gpu`, `cpu, the command's default`, or `auto: ` and what `--backend auto` chose and why (a hardware GPU adapter; else the CPU, as a software adapter such as lavapipe is slower, unless a GPU-only flag was given); the first shard's in a merged summary; null where no command line chose it (a library caller); absent in older summaries",
+    ),
     ("rotorsweep_version", "rotorsweep version"),
     ("git_revision", "Git revision of the build"),
     (
@@ -359,7 +363,7 @@ pub const SUMMARY_DOCS: [(&str, &str); 37] = [
     ),
     (
         "timing.bytes_per_case",
-        "GPU: device memory per case in bytes (parameters, state, rings, x_A history) of the largest case; 0 on the CPU",
+        "GPU: device memory per case in bytes (parameters, state, rings, x_A history, delay line, and the copy of state, rings and delay line saved for reruns) of the largest case; 0 on the CPU",
     ),
     (
         "timing.gpu_slices_run",
@@ -368,6 +372,18 @@ pub const SUMMARY_DOCS: [(&str, &str); 37] = [
     (
         "timing.gpu_slices_planned",
         "GPU: the slices the same batches take without that early stop (ceil(longest n_steps / k_steps) a batch, summed); 0 on the CPU and in a merged summary",
+    ),
+    (
+        "timing.gpu_k_steps",
+        "GPU: steps per dispatch the run ended with: --k-steps (or the adapter's default), or less where the adapter's loop limit cut slices short and they were rerun with half the steps; 0 on the CPU and in a merged summary",
+    ),
+    (
+        "timing.gpu_slices_rerun",
+        "GPU: step slices run again from their saved state with half the steps per dispatch because the adapter's loop limit cut a case short (not in gpu_slices_run; results are those of an uncut run); 0 on the CPU and in a merged summary",
+    ),
+    (
+        "timing.gpu_settle_reruns",
+        "GPU: settling scans run again with half the history steps per dispatch, the same way; 0 on the CPU and in a merged summary",
     ),
 ];
 

@@ -77,6 +77,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             adapter: s.adapter.clone(),
             device_type: s.device_type.clone(),
             threads: s.threads,
+            choice: s.backend_choice.clone(),
         })
         .collect();
     let paths = merged_paths(&shards, &infos, allow_mixed)?;
@@ -237,6 +238,7 @@ fn shard_info(s: &Summary) -> BackendInfo {
         adapter: s.adapter.clone(),
         device_type: s.device_type.clone(),
         threads: s.threads,
+        choice: s.backend_choice.clone(),
     }
 }
 

@@ -132,6 +132,7 @@ impl<'a> Batches<'a> {
             adapter: info.adapter.clone(),
             device_type: info.device_type.clone(),
             threads: info.threads,
+            backend_choice: info.choice.clone(),
             rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
             git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
             timing: crate::sweep::engine::Timing {

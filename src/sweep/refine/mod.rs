@@ -488,6 +488,7 @@ mod tests {
                 adapter: "ellipse".into(),
                 device_type: "host".into(),
                 threads: 1,
+                choice: None,
             }
         }
         fn run(&self, cases: &[Case], _: &(dyn Fn(usize) + Sync)) -> Result<Vec<Metrics>, Error> {
