@@ -130,6 +130,13 @@ pub fn read(path: &Path) -> Result<TraceTable, Error> {
         if it.next().is_some() {
             return Err(bad("too many values"));
         }
+        // a NaN or repeated time drew an empty picture with exit 0 (issue 22)
+        if !t.is_finite() || tr.t.last().is_some_and(|&prev| t <= prev) {
+            return Err(bad(&format!(
+                "t_s = {}: the times must be finite numbers, increasing down the rows",
+                line.split(',').next().unwrap_or("").trim()
+            )));
+        }
         tr.t.push(t);
         tr.rows.push(row);
     }

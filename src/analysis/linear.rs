@@ -159,8 +159,9 @@ pub struct SpeedRange {
 }
 
 impl SpeedRange {
-    /// Parses `auto` (the default range), `LO:HI` or `LO:HI:N` (rpm, 0 <= LO < HI, N >= 2
-    /// speeds, at most 10,000); the error says why, the caller names the flag or key.
+    /// Parses `auto` (the default range), `LO:HI` or `LO:HI:N` (rpm, 0 <= LO < HI <= 1e6, the
+    /// limit of the `rpm` parameter; N >= 2 speeds, at most 10,000); the error says why, the
+    /// caller names the flag or key.
     pub fn parse(s: &str) -> Result<SpeedRange, String> {
         if s == "auto" {
             return Ok(SpeedRange::default());
@@ -177,6 +178,18 @@ impl SpeedRange {
         let (lo, hi) = (num(parts[0])?, num(parts[1])?);
         if !(lo.is_finite() && hi.is_finite() && lo >= 0.0 && hi > lo) {
             return Err("need 0 <= LO < HI".into());
+        }
+        // the speeds of `--rpm` (its table limit): beyond, the worst case came from speeds no
+        // rotor of the sizing reaches (1e300 gave an infinite peak "at 1e300 rpm")
+        let rpm = crate::sweep::params::spec("rpm").expect("a table entry");
+        if let Some(end) = [hi, lo].into_iter().find(|&x| !rpm.limit.contains(x)) {
+            return Err(format!(
+                "{} = {} rpm is outside the range of the rpm parameter, {} ({})",
+                if end == hi { "HI" } else { "LO" },
+                crate::sweep::params::short(end),
+                rpm.limit.allowed(),
+                rpm.limit.why
+            ));
         }
         let n = match parts.get(2) {
             Some(t) => t

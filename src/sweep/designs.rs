@@ -143,11 +143,37 @@ pub fn metric_names() -> Vec<&'static str> {
         .collect()
 }
 
-/// Checks one `[[constraint]]` table at `line`; `linear` is the sweep's `linear` setting.
+/// Whether the column `name` of a constraint holds values in this sweep: a linear column
+/// needs `linear`, a `worst_*` column `linear_speed_range` (issue 22: NaN in every row made
+/// every case infeasible). The error says what to set.
+fn column_filled(name: &str, linear: bool, speed_range: bool) -> Result<(), String> {
+    let what = "[[constraint]]";
+    if !linear && (LINEAR_NAMES.contains(&name) || name == "iso_zone") {
+        return Err(format!(
+            "{what}: {name} is a linear-analysis column and this sweep sets linear = false"
+        ));
+    }
+    if !speed_range && name.starts_with("worst_") {
+        let own = &name["worst_".len()..];
+        return Err(format!(
+            "{what} metric = \"{name}\": a speed-range column, and this sweep has no linear_speed_range (the column would be NaN in every case, so no case could be feasible); set linear_speed_range = \"auto\" (or \"LO:HI\"){}",
+            if LINEAR_NAMES.contains(&own) {
+                format!(", or constrain {own} (at the case's own speed)")
+            } else {
+                String::new()
+            }
+        ));
+    }
+    Ok(())
+}
+
+/// Checks one `[[constraint]]` table at `line`; `linear` is the sweep's `linear` setting,
+/// `speed_range` whether it sets `linear_speed_range`.
 pub fn parse_constraint<E>(
     r: &RawConstraint,
     line: usize,
     linear: bool,
+    speed_range: bool,
     err: &dyn Fn(usize, String) -> E,
 ) -> Result<Constraint, E> {
     let what = "[[constraint]]";
@@ -167,18 +193,8 @@ pub fn parse_constraint<E>(
             ),
         ));
     }
-    let needs_linear = |name: &str| -> Result<(), E> {
-        if !linear && (LINEAR_NAMES.contains(&name) || name == "iso_zone") {
-            Err(err(
-                line,
-                format!(
-                    "{what}: {name} is a linear-analysis column and this sweep sets linear = false"
-                ),
-            ))
-        } else {
-            Ok(())
-        }
-    };
+    let needs_linear =
+        |name: &str| column_filled(name, linear, speed_range).map_err(|m| err(line, m));
     if let Some(m) = &r.metric {
         let names = metric_names();
         let Some(&metric) = names.iter().find(|n| *n == m) else {

@@ -201,6 +201,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     let samples = uncertain.as_ref().map_or(1, |u| u.samples);
     let n_cases = cx.case_count(&axes, combine, samples)?;
     let (pictures, scatters) = cx.pictures(&raw, &axes, combine, scenario, uncertain.as_ref())?;
+    cx.pictured_columns(&pictures, linear, speed_range.is_some())?;
     let maps = pictures.maps.iter().map(|m| m.axes).collect();
     Ok(Plan {
         path: path.to_path_buf(),
@@ -630,6 +631,45 @@ impl Cx<'_> {
         .map_err(|(l, m)| self.err(l, m))
     }
 
+    /// Refuses a map's `shade` or a line plot's metric that is NaN in every row: a linear
+    /// column with `linear = false`, a `worst_*` column without `linear_speed_range` (issue
+    /// 22: an empty picture with exit 0). The line is the first that names the column.
+    fn pictured_columns(
+        &self,
+        pictures: &super::maps_spec::Pictures,
+        linear: bool,
+        speed_range: bool,
+    ) -> Result<(), Error> {
+        let names = crate::analysis::linear::LINEAR_NAMES;
+        let shades = pictures
+            .maps
+            .iter()
+            .filter_map(|m| m.shading.column.as_deref().map(|c| ("maps", "shade", c)));
+        let metrics = pictures
+            .lines
+            .iter()
+            .flat_map(|l| l.metrics.iter().map(|c| ("lines", "metrics", c.as_str())));
+        for (table, key, col) in shades.chain(metrics) {
+            let why = if !linear && names.contains(&col) {
+                "a linear-analysis column, and this sweep sets linear = false"
+            } else if !speed_range && col.starts_with("worst_") {
+                "a speed-range column, and this sweep has no linear_speed_range (set it, e.g. \"auto\")"
+            } else {
+                continue;
+            };
+            let quoted = format!("\"{col}\"");
+            let line = self
+                .text
+                .find(&quoted)
+                .map_or(0, |at| line_of(self.text, at));
+            return Err(self.err(
+                line,
+                format!("{table} {key} {quoted}: {why}; the column would be NaN in every row, the picture empty"),
+            ));
+        }
+        Ok(())
+    }
+
     /// `linear_speed_range`: the speed range of the linear analysis (needs `linear`).
     fn speed_range(
         &self,
@@ -652,7 +692,7 @@ impl Cx<'_> {
                 self.err(
                     l,
                     format!(
-                        "linear_speed_range = {:?}: {why}; allowed: \"auto\", \"LO:HI\" or \"LO:HI:N\" (rpm, 0 <= LO < HI, N >= 2 speeds)",
+                        "linear_speed_range = {:?}: {why}; allowed: \"auto\", \"LO:HI\" or \"LO:HI:N\" (rpm, 0 <= LO < HI <= 1e6, N >= 2 speeds)",
                         v.get_ref()
                     ),
                 )
@@ -692,7 +732,13 @@ impl Cx<'_> {
             .constraint
             .iter()
             .map(|c| {
-                super::designs::parse_constraint(c.get_ref(), self.line(c.span()), linear, &err)
+                super::designs::parse_constraint(
+                    c.get_ref(),
+                    self.line(c.span()),
+                    linear,
+                    raw.linear_speed_range.is_some(),
+                    &err,
+                )
             })
             .collect::<Result<Vec<_>, _>>()?;
         Ok((uncertain, constraints))

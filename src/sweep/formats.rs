@@ -57,7 +57,7 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
         "linear_speed_range",
         "string",
         "none",
-        "The linear analysis also over a speed range, filling the `worst_*` columns: `\"auto\"` (the rotor's minimum speed at 89 % depth of discharge to its maximum speed, 25 speeds, the worst refined), `\"LO:HI\"` or `\"LO:HI:N\"` (rpm, 0 <= LO < HI, 2 <= N <= 10000); needs `linear`",
+        "The linear analysis also over a speed range, filling the `worst_*` columns: `\"auto\"` (the rotor's minimum speed at 89 % depth of discharge to its maximum speed, 25 speeds, the worst refined), `\"LO:HI\"` or `\"LO:HI:N\"` (rpm, 0 <= LO < HI <= 1e6, the range of `rpm`; 2 <= N <= 10000); needs `linear`",
     ),
 ];
 

@@ -59,29 +59,19 @@ pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBu
     let done = read_cases(&dir.join("cases.csv"))?;
     let (n1, n2) = (plan.axes[r.axes.0].param, plan.axes[r.axes.1].param);
     let stem = format!("map_{n1}__{n2}");
-    let map = Csv::read(&dir.join(format!("{stem}.csv")))?;
+    let map_path = dir.join(format!("{stem}.csv"));
+    let map = Csv::read(&map_path)?;
     let per_slice = r.fine.0 as usize * r.fine.1 as usize;
     if map.len() != per_slice * r.slices as usize {
         return Err(Error::Input(format!(
             "{}: {} rows, expected {} (the finest grid times {} slices)",
-            dir.join(format!("{stem}.csv")).display(),
+            map_path.display(),
             map.len(),
             per_slice * r.slices as usize,
             r.slices
         )));
     }
-    let mut src: Vec<(usize, bool)> = Vec::with_capacity(map.len());
-    for k in 0..map.len() {
-        let id = map.num(k, "source_case");
-        if !(id >= 0.0 && (id as usize) < done.len()) {
-            return Err(Error::Input(format!(
-                "{}: row {}: source_case {id} is not a case of cases.csv",
-                dir.display(),
-                k + 1
-            )));
-        }
-        src.push((id as usize, map.get(k, "source") == "computed"));
-    }
+    let src = sources(&map, &map_path, done.len())?;
     let stems: Vec<PathBuf> = (0..r.slices)
         .map(|s| {
             out.join(if r.slices == 1 {
@@ -131,6 +121,38 @@ pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBu
         super::output::picture(&plan, &r, &fine, &get, st, &slice)?;
     }
     Ok(stems)
+}
+
+/// Each finest point's `(source_case, computed)` from the map CSV at `path`: `source_case` a
+/// case id of `cases.csv` (`n_done` rows), `source` computed or inherited; anything else is
+/// refused, naming the file and row.
+fn sources(map: &Csv, map_path: &Path, n_done: usize) -> Result<Vec<(usize, bool)>, Error> {
+    let mut src: Vec<(usize, bool)> = Vec::with_capacity(map.len());
+    for k in 0..map.len() {
+        let id = map.num(k, "source_case");
+        if !(id >= 0.0 && id.fract() == 0.0 && (id as usize) < n_done) {
+            return Err(Error::Input(format!(
+                "{}: row {}: source_case {} is not a case of cases.csv",
+                map_path.display(),
+                k + 1,
+                map.get(k, "source_case")
+            )));
+        }
+        // anything else was drawn as inherited (source=imagined, exit 0: issue 22)
+        let computed = match map.get(k, "source") {
+            "computed" => true,
+            "inherited" => false,
+            other => {
+                return Err(Error::Input(format!(
+                    "{}: row {}: source = {other:?}: allowed are computed or inherited (the file is damaged or not written by rotorsweep)",
+                    map_path.display(),
+                    k + 1
+                )));
+            }
+        };
+        src.push((id as usize, computed));
+    }
+    Ok(src)
 }
 
 /// The rows of a refined `cases.csv`, by case id (= row order), read with the one
