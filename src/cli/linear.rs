@@ -5,7 +5,7 @@ use super::case_args::CaseArgs;
 use crate::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
 use crate::error::Error;
 use crate::util::fmt_f64;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Flags of `linear`.
 #[derive(Debug, Clone, clap::Args)]
@@ -15,20 +15,111 @@ pub struct LinearArgs {
     /// Also evaluate the spinning rotor over a speed range and print the worst case
     /// (worst_* lines): `auto` (the default when the flag has no value: the rotor's minimum
     /// speed at 89 % depth of discharge to its maximum speed, 25 speeds), `LO:HI` or `LO:HI:N`
-    /// (rpm, N >= 2 speeds).
+    /// (rpm, 0 <= LO < HI <= 1e6, N >= 2 speeds).
     #[arg(long, value_name = "LO:HI[:N]", num_args = 0..=1, default_missing_value = "auto")]
     pub speed_range: Option<String>,
     /// Write the sensitivity |S(jw)| of every loop with the ISO 14839-3 zone limits:
     /// STEM.png, STEM.svg and STEM.csv.
     #[arg(long, value_name = "STEM")]
     pub bode: Option<PathBuf>,
+    /// Replace existing --bode files (STEM.png, STEM.svg, STEM.csv; never inside a sweep
+    /// output folder). Not called --force: that is the step force of a case.
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+/// The case flags `linear` never reads, each with why: the linearised loop is the small-signal
+/// model around the bias at one speed, without time, forcing or large-signal limits. Given,
+/// each is refused (issue 22: they were accepted and did nothing).
+pub const IGNORED: [(&str, &str); 11] = [
+    (
+        "force_n",
+        "the step force drives the time simulation; the linear loop does not depend on a load",
+    ),
+    ("t_step_s", "the linear analysis has no time axis"),
+    ("t_end_s", "the linear analysis has no time axis"),
+    (
+        "clearance_m",
+        "the touchdown clearance is a limit of the time simulation",
+    ),
+    (
+        "unbalance_scale",
+        "unbalance forces drive the time simulation; the linear loop's eigenvalues and sensitivity do not depend on them",
+    ),
+    (
+        "balance_grade_mm_s",
+        "unbalance forces drive the time simulation; the linear loop's eigenvalues and sensitivity do not depend on them",
+    ),
+    (
+        "n_cells",
+        "the ring elements are the time step's memory of the rotor material; the linear loop linearises the material at the bias",
+    ),
+    (
+        "i_sat_a",
+        "the amplifier clamp is a large-signal limit; the linear loop is small-signal around the bias",
+    ),
+    (
+        "v_dc_v",
+        "the slew limit is a large-signal limit; the linear loop is small-signal around the bias",
+    ),
+    (
+        "l_coil_h",
+        "the slew limit is a large-signal limit; the linear loop is small-signal around the bias",
+    ),
+    (
+        "youngs_modulus_pa",
+        "it sets the shell modes of a sweep's rows and `campbell`, not the rigid-rotor loop",
+    ),
+];
+
+/// Refuses a case flag of [`IGNORED`]: `--force: does nothing in linear (...); drop it`.
+fn refuse_ignored(args: &LinearArgs) -> Result<(), Error> {
+    for (spec, _) in &args.case.given {
+        if let Some((_, why)) = IGNORED.iter().find(|(n, _)| *n == spec.name) {
+            return Err(Error::Input(format!(
+                "{}: does nothing in `linear` ({why}); drop it (it acts in `simulate` and sweeps)",
+                spec.flag
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The three files of `--bode STEM`, checked before anything is computed: STEM names a file
+/// prefix (not `.`, `..`, a folder or a path ending in `/`, which wrote `..png` and `s/.png`),
+/// and none of the files exists unless `overwrite` (issue 22: they were replaced silently).
+fn bode_paths(stem: &Path, overwrite: bool) -> Result<(), Error> {
+    let text = stem.as_os_str().to_string_lossy();
+    let last = stem.file_name().map(|n| n.to_string_lossy().into_owned());
+    if text.ends_with('/') || last.is_none() || matches!(last.as_deref(), Some("." | "..")) {
+        return Err(Error::Input(format!(
+            "--bode {text}: must be a file-name prefix (STEM.png, STEM.svg and STEM.csv are written), not a folder; e.g. --bode {}sensitivity",
+            if text.ends_with('/') {
+                text.to_string()
+            } else {
+                format!("{text}/")
+            }
+        )));
+    }
+    if stem.is_dir() {
+        return Err(Error::Input(format!(
+            "--bode {text}: is a folder; give a file-name prefix, e.g. --bode {text}/sensitivity (STEM.png, STEM.svg and STEM.csv are written)"
+        )));
+    }
+    for ext in ["png", "svg", "csv"] {
+        let mut p = stem.as_os_str().to_owned();
+        p.push(".");
+        p.push(ext);
+        crate::output::check_target(Path::new(&p), overwrite)?;
+    }
+    Ok(())
 }
 
 /// Parses `--speed-range`: `auto`, `LO:HI` or `LO:HI:N` ([`SpeedRange::parse`]).
 pub fn parse_speed_range(s: &str) -> Result<SpeedRange, Error> {
     SpeedRange::parse(s).map_err(|why| {
         Error::Input(format!(
-            "--speed-range {s:?}: {why}; allowed: auto, LO:HI or LO:HI:N (rpm, 0 <= LO < HI, N >= 2 speeds)"
+            "--speed-range {s:?}: {why}; allowed: auto, LO:HI or LO:HI:N (rpm, 0 <= LO < HI <= 1e6, N >= 2 speeds)"
         ))
     })
 }
@@ -36,6 +127,14 @@ pub fn parse_speed_range(s: &str) -> Result<SpeedRange, Error> {
 /// Runs `linear`.
 pub fn run(args: &LinearArgs) -> Result<(), Error> {
     let case = args.case.params()?.resolve()?;
+    refuse_ignored(args)?;
+    if let Some(stem) = &args.bode {
+        bode_paths(stem, args.overwrite)?;
+    } else if args.overwrite {
+        return Err(Error::Input(
+            "--overwrite: replaces existing --bode files, and no --bode is given; drop it".into(),
+        ));
+    }
     let range = args
         .speed_range
         .as_deref()
@@ -70,4 +169,54 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
     }
     print!("{out}");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::{CaseParams, Scenario};
+    use crate::sweep::params::{Value, set_param};
+
+    /// Each flag of [`IGNORED`] changes no number of the analysis (at standstill, spinning,
+    /// and over the speed range), so refusing it loses nothing.
+    #[test]
+    fn ignored_flags_change_nothing() {
+        let values = [
+            ("force_n", 5.0),
+            ("t_step_s", 0.02),
+            ("t_end_s", 1.0),
+            ("clearance_m", 5e-4),
+            ("unbalance_scale", 3.0),
+            ("balance_grade_mm_s", 40.0),
+            ("n_cells", 8.0),
+            ("i_sat_a", 20.0),
+            ("v_dc_v", 48.0),
+            ("l_coil_h", 5e-3),
+            ("youngs_modulus_pa", 1e11),
+        ];
+        let names: Vec<&str> = values.iter().map(|v| v.0).collect();
+        assert_eq!(names, IGNORED.map(|i| i.0), "one test value per entry");
+        let range = SpeedRange::default();
+        for scenario in [Scenario::Step, Scenario::Unbalance] {
+            let base = CaseParams::new(scenario);
+            let want = analyse_with(&base.resolve().unwrap(), &IsoZones::default(), Some(&range));
+            for (name, v) in values {
+                if scenario == Scenario::Unbalance && matches!(name, "force_n" | "t_step_s") {
+                    continue; // refused for unbalance cases anyway
+                }
+                let mut p = base.clone();
+                set_param(&mut p, name, Value::Num(v)).unwrap();
+                if name == "l_coil_h" {
+                    set_param(&mut p, "v_dc_v", Value::Num(48.0)).unwrap();
+                }
+                let got = analyse_with(&p.resolve().unwrap(), &IsoZones::default(), Some(&range));
+                println!(
+                    "{scenario:?} {name} = {v}: peak {} dB, worst {:?}",
+                    got.sensitivity_peak_db,
+                    got.worst.as_ref().map(|w| w.sensitivity_peak_db)
+                );
+                assert_eq!(format!("{got:?}"), format!("{want:?}"), "{name}");
+            }
+        }
+    }
 }

@@ -115,6 +115,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
                 args.path.display()
             )));
         }
+        design_flags(args, "a trace file")?;
         vec![plot_trace(args)?]
     } else {
         if args.clearance.is_some() {
@@ -128,26 +129,20 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
             return refined(args, &out);
         }
         let opts = plot_options(args)?;
-        use crate::plot::sweep_dir::{DEFAULT_DESIGN_COLUMNS, DEFAULT_LEVELS, plot_sweep_dir_with};
-        let columns: Vec<String> = if args.column.is_empty() {
-            DEFAULT_DESIGN_COLUMNS
-                .iter()
-                .map(|s| s.to_string())
-                .collect()
-        } else {
-            args.column.clone()
-        };
-        let levels = if args.levels.is_empty() {
-            DEFAULT_LEVELS.to_vec()
-        } else {
-            args.levels.clone()
-        };
-        if let Some(l) = levels.iter().find(|l| !l.is_finite()) {
+        if let Some(l) = args.levels.iter().find(|l| !l.is_finite()) {
             return Err(Error::Input(format!(
-                "--levels {l}: must be finite numbers"
+                "--levels {}: must be finite numbers",
+                crate::util::fmt_f64(*l)
             )));
         }
-        plot_sweep_dir_with(&args.path, &out, &opts, &columns, &levels, args.overwrite)?
+        crate::plot::sweep_dir::plot_sweep_dir_with(
+            &args.path,
+            &out,
+            &opts,
+            &args.column,
+            &args.levels,
+            args.overwrite,
+        )?
     };
     for stem in stems {
         println!("{}.png", stem.display());
@@ -159,6 +154,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
 /// `plot` of a refined sweep folder ([`crate::sweep::refine::plot`]); the map flags do not
 /// apply.
 fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
+    design_flags(args, "a refined sweep (no designs.csv)")?;
     if args.shade.is_some()
         || args.scale.is_some()
         || args.range.is_some()
@@ -177,13 +173,28 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// Refuses `--column` and `--levels` (the design maps of a tolerance study's sweep folder) for
+/// a path that has no design maps, `what` it is: they would do nothing (issue 22).
+fn design_flags(args: &PlotArgs, what: &str) -> Result<(), Error> {
+    let flag = match (args.column.first(), args.levels.first()) {
+        (Some(c), _) => format!("--column {c}"),
+        (None, Some(l)) => format!("--levels {}", crate::sweep::params::short(*l)),
+        (None, None) => return Ok(()),
+    };
+    Err(Error::Input(format!(
+        "{flag}: draws the design maps of a tolerance study's sweep folder, and {} is {what}: it would do nothing; drop it",
+        args.path.display()
+    )))
+}
+
 fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     let clearance = args
         .clearance
         .unwrap_or(Electromagnet::default().g0_m - 10e-6);
     if !(clearance.is_finite() && clearance > 0.0 && clearance < 0.1) {
         return Err(Error::Input(format!(
-            "--clearance {clearance}: must be a length in (0, 0.1) m"
+            "--clearance {}: must be a length in (0, 0.1) m",
+            crate::sweep::params::short(clearance)
         )));
     }
     let tr = crate::trace::read(&args.path)?;
@@ -193,10 +204,7 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "trace".into());
     let dir = match &args.out {
-        Some(d) => {
-            std::fs::create_dir_all(d).map_err(|e| Error::io(d, e))?;
-            d.clone()
-        }
+        Some(d) => d.clone(),
         None => args
             .path
             .parent()
@@ -206,6 +214,10 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     let stem = dir.join(&name);
     if !args.overwrite {
         crate::plot::refuse_existing(&stem)?;
+    }
+    // only once the trace and the names are good: a refusal makes no folder
+    if args.out.is_some() {
+        std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     }
     let title = format!("Trace {name}");
     crate::plot::trace_picture(&stem, &title, &tr, clearance)?;

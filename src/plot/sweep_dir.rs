@@ -718,22 +718,13 @@ fn title(plan: &Plan, shown: &[usize]) -> String {
 /// contours at [`DEFAULT_LEVELS`]; returns the stems written. Nothing is written when `dir`
 /// is bad input, nor when a picture exists and `overwrite` is false.
 pub fn plot_sweep_dir(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBuf>, Error> {
-    let cols: Vec<String> = DEFAULT_DESIGN_COLUMNS
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    plot_sweep_dir_with(
-        dir,
-        out,
-        &PlotOptions::default(),
-        &cols,
-        &DEFAULT_LEVELS,
-        overwrite,
-    )
+    plot_sweep_dir_with(dir, out, &PlotOptions::default(), &[], &[], overwrite)
 }
 
 /// [`plot_sweep_dir`] with the `plot` flags `opts` and the `designs.csv` columns and contour
-/// levels of the design maps.
+/// levels of the design maps (`--column`, `--levels`; empty: the defaults). Columns or levels
+/// given for a folder without design maps (not a tolerance study, or one without maps) are
+/// refused, naming the flag: they would do nothing.
 pub fn plot_sweep_dir_with(
     dir: &Path,
     out: &Path,
@@ -743,9 +734,37 @@ pub fn plot_sweep_dir_with(
     overwrite: bool,
 ) -> Result<Vec<PathBuf>, Error> {
     let folder = Finished::open(dir)?;
-    let designs = if folder.plan.uncertain.is_some() && !folder.plan.maps.is_empty() {
-        design_maps(dir, &folder.plan, columns, levels)?
+    let plan = &folder.plan;
+    let designs = if plan.uncertain.is_some() && !plan.maps.is_empty() {
+        let given = !columns.is_empty();
+        let cols: Vec<String> = if given {
+            columns.to_vec()
+        } else {
+            DEFAULT_DESIGN_COLUMNS.map(String::from).to_vec()
+        };
+        let levels = if levels.is_empty() {
+            &DEFAULT_LEVELS[..]
+        } else {
+            levels
+        };
+        design_maps(dir, plan, &cols, given, levels)?
     } else {
+        let why = if plan.uncertain.is_none() {
+            "is not a tolerance study (no [uncertain] table, so no designs.csv)"
+        } else {
+            "is a tolerance study without maps (no map pair to draw designs.csv over)"
+        };
+        let flag = match (columns.first(), levels.first()) {
+            (Some(c), _) => Some(format!("--column {c}")),
+            (None, Some(l)) => Some(format!("--levels {}", crate::util::fmt_f64(*l))),
+            (None, None) => None,
+        };
+        if let Some(flag) = flag {
+            return Err(Error::Input(format!(
+                "{flag}: draws the design maps of a tolerance study, and {} {why}: it would do nothing; drop it",
+                dir.display()
+            )));
+        }
         Vec::new()
     };
     let pictures = sweep_pictures(dir, opts)?;
@@ -807,16 +826,26 @@ pub fn design_maps(
     dir: &Path,
     plan: &Plan,
     columns: &[String],
+    given: bool,
     levels: &[f64],
 ) -> Result<Vec<SweepMap>, Error> {
     let path = dir.join("designs.csv");
     let t = Table::read(&path)?;
     for c in columns {
         if t.header().find(c).is_none() || c == "design_id" {
-            return Err(Error::Input(format!(
-                "--column {c}: not a designs.csv column; allowed are {}",
-                t.header().names()[1..].join(", ")
-            )));
+            // the default columns missing: the file is at fault, not a flag (issue 22)
+            return Err(Error::Input(if given {
+                format!(
+                    "--column {c}: not a designs.csv column; allowed are {}",
+                    t.header().names().get(1..).unwrap_or_default().join(", ")
+                )
+            } else {
+                format!(
+                    "{}: has no column {c} (every tolerance study's designs.csv has {}); the file is damaged or not written by rotorsweep: rerun the sweep, or restore designs.csv",
+                    path.display(),
+                    DEFAULT_DESIGN_COLUMNS.join(" and ")
+                )
+            }));
         }
     }
     if t.len() as u64 != plan.n_designs() {

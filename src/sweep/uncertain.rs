@@ -356,6 +356,13 @@ fn corners_count<E>(
             "[uncertain] samples: not used with method = \"corners\" (it runs the nominal and the 2^k corners); remove it".into(),
         ));
     }
+    // it was accepted and did nothing (issue 22)
+    if let Some((_, l)) = seed {
+        return Err(err(
+            l,
+            "[uncertain] seed: not used with method = \"corners\" (its samples are the nominal and the 2^k corners, nothing is drawn); remove it".into(),
+        ));
+    }
     if let Some(p) = list
         .iter()
         .find(|p| !matches!(p.dist, Dist::Uniform { .. }))
@@ -378,7 +385,7 @@ fn corners_count<E>(
             ),
         ));
     }
-    Ok(((1u64 << list.len()) + 1, seed.map_or(0, |s| s.0)))
+    Ok(((1u64 << list.len()) + 1, 0))
 }
 
 /// `random` and `lhs`: `samples = N` (>= 1) and `seed` are required.
