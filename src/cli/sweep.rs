@@ -93,6 +93,23 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         )));
     }
     let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
+    // a grid is checked per axis value and per combination of the values a rule reads
+    // together, so its first bad case is refused at once, not after resolving every case
+    let factored = plan.factored();
+    if let Some(i) = factored.as_ref().and_then(|f| f.first_invalid) {
+        engine::resolve_case(&plan, i)?;
+    }
+    if args.dry_run
+        && plan.n_cases > DRY_RUN_FINGERPRINT_MAX
+        && let Some(f) = factored.filter(|f| f.first_invalid.is_none())
+    {
+        print!("{}", factored_dry_run_text(&plan, &f, range, shard));
+        eprintln!(
+            "fingerprint: not computed for {} cases (more than {DRY_RUN_FINGERPRINT_MAX}: it hashes every resolved case); the run computes it and writes it to state.json",
+            plan.n_cases
+        );
+        return Ok(());
+    }
     let validated = engine::validate(&plan, range.clone())?;
     if args.dry_run {
         print!("{}", dry_run_text(&plan, &validated, shard));
@@ -189,6 +206,37 @@ fn dry_run_text(
         ));
     }
     s.push_str(&format!("fingerprint={}\n", validated.fingerprint));
+    s
+}
+
+/// The most cases whose fingerprint `--dry-run` computes (it resolves and hashes every case,
+/// about 3.5 µs each on 2 cores: 10^6 cases take some 4 s, the 10^8 of the case limit 6 min).
+pub const DRY_RUN_FINGERPRINT_MAX: u64 = 1_000_000;
+
+/// [`dry_run_text`] of a larger grid, from its [`crate::sweep::plan::Factored`] check: the
+/// same lines without the fingerprint.
+fn factored_dry_run_text(
+    plan: &crate::sweep::plan::Plan,
+    f: &crate::sweep::plan::Factored,
+    range: std::ops::Range<u64>,
+    shard: Option<Shard>,
+) -> String {
+    let all = f.case_steps(plan, 0..plan.n_cases);
+    let inside = if shard.is_some() {
+        f.case_steps(plan, range.clone())
+    } else {
+        all
+    };
+    let mut s = format!("cases={}\ncase_steps={inside}\n", range.end - range.start);
+    if let Some(sh) = shard {
+        s.push_str(&format!(
+            "shard={}\nfirst_case={}\nend_case={}\nsweep_cases={}\nsweep_case_steps={all}\n",
+            sh.label(),
+            range.start,
+            range.end,
+            plan.n_cases,
+        ));
+    }
     s
 }
 

@@ -351,9 +351,160 @@ impl Plan {
         Ok(p)
     }
 
+    /// The `[uncertain]` parameter (its index) whose draw alone makes case `i` invalid while
+    /// its design point resolves: a rule between a drawn and a fixed parameter is the draw's
+    /// fault. `None` when the design point itself fails, or no single draw does.
+    pub fn culprit_draw(&self, i: u64) -> Option<usize> {
+        let u = self.uncertain.as_ref()?;
+        let mut p = self.base.clone();
+        for a in 0..self.axes.len() {
+            set_param(&mut p, self.axes[a].param, self.axis_value(i, a)).ok()?;
+        }
+        let design = p.resolve().ok()?;
+        let s = self.design_sample(i).1;
+        (0..u.params.len()).find(|&j| {
+            let up = &u.params[j];
+            let spec = super::params::spec(up.param).expect("checked by the parser");
+            let mut q = p.clone();
+            set_param(&mut q, up.param, u.value(j, s, (spec.get)(&p, &design))).is_err()
+                || q.resolve().is_err()
+        })
+    }
+
     /// The axis sweeping `name`, if any.
     pub fn axis_of(&self, name: &str) -> Option<usize> {
         self.axes.iter().position(|a| a.param == name)
+    }
+}
+
+/// The parameters that a rule of [`CaseParams::resolve`] reads together with another one
+/// (`i_sat_a >= i0_a`, `dt_s <= 2.785 tau_d_s`, `clearance_m <= g0_m` and its default from
+/// `g0_m`, `t_end_s`, `t_step_s` and `delay_s` whole numbers of `dt_s`, `t_step_s < t_end_s`,
+/// the ring hops of `n_cells` at `rpm` (its default from `beta` and `height_m`) per `dt_s`,
+/// `2 pi sensor_cutoff_hz dt_s <= 2.5`). Every other parameter is checked by its own range
+/// alone, so [`Plan::factored`] checks its values one by one. A rule added to `resolve` must
+/// add its parameters here (the test `factored_check_finds_the_walks_first_bad_case`
+/// compares with the walk over every case).
+pub const CROSS_RULE: [&str; 14] = [
+    "i0_a",
+    "i_sat_a",
+    "dt_s",
+    "tau_d_s",
+    "clearance_m",
+    "g0_m",
+    "t_end_s",
+    "t_step_s",
+    "beta",
+    "height_m",
+    "rpm",
+    "n_cells",
+    "delay_s",
+    "sensor_cutoff_hz",
+];
+
+/// The most combinations of the [`CROSS_RULE`] axes that [`Plan::factored`] resolves.
+pub const MAX_FACTORED: u64 = 1_000_000;
+
+/// What [`Plan::factored`] found without resolving every case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Factored {
+    /// The first invalid case, if any (resolve it for the message).
+    pub first_invalid: Option<u64>,
+    /// The axes of [`CROSS_RULE`] parameters.
+    cross: Vec<usize>,
+    /// Steps of every combination of the `cross` axes (last fastest); empty when
+    /// `first_invalid` is set.
+    steps: Vec<u32>,
+}
+
+impl Plan {
+    /// Checks a grid sweep without resolving every case (issue 22: a 10^4 x 10^4 `--dry-run`
+    /// ran over 60 s): each value of an axis whose parameter is in no rule with another
+    /// ([`CROSS_RULE`]) on its own, and every combination of the other axes' values (the
+    /// rest at their first value), each in case order, so the first invalid case is the one
+    /// the walk over every case finds. `None` for zip, lhs or `[uncertain]` sweeps, or more
+    /// than [`MAX_FACTORED`] combinations: walk every case then.
+    pub fn factored(&self) -> Option<Factored> {
+        if self.combine != Combine::Grid || self.uncertain.is_some() {
+            return None;
+        }
+        let n = self.axes.len();
+        let len: Vec<u64> = self.axes.iter().map(|a| a.axis.len()).collect();
+        let stride: Vec<u64> = (0..n).map(|a| len[a + 1..].iter().product()).collect();
+        let (cross, free): (Vec<usize>, Vec<usize>) =
+            (0..n).partition(|&a| CROSS_RULE.contains(&self.axes[a].param));
+        let combos = cross
+            .iter()
+            .try_fold(1u64, |m, &a| m.checked_mul(len[a]))
+            .filter(|&m| m <= MAX_FACTORED)?;
+        let mut first: Option<u64> = None;
+        let mut at_start = self.base.clone();
+        for &a in &free {
+            let spec = super::params::spec(self.axes[a].param).expect("a table entry");
+            let bad = (0..len[a]).find(|&k| {
+                let mut p = self.base.clone();
+                set_param(&mut p, spec.name, self.axes[a].axis.value(k)).is_err()
+                    || spec.check(&p).is_err()
+            });
+            if let Some(k) = bad {
+                first = Some(first.map_or(k * stride[a], |f| f.min(k * stride[a])));
+            }
+            let _ = set_param(&mut at_start, spec.name, self.axes[a].axis.value(0));
+        }
+        let mut steps = Vec::with_capacity(combos as usize);
+        let mut idx = vec![0u64; cross.len()];
+        for _ in 0..combos {
+            let i: u64 = cross.iter().zip(&idx).map(|(&a, &k)| k * stride[a]).sum();
+            if first.is_some_and(|f| i > f) {
+                break;
+            }
+            let mut p = at_start.clone();
+            let set = cross.iter().zip(&idx).try_for_each(|(&a, &k)| {
+                set_param(&mut p, self.axes[a].param, self.axes[a].axis.value(k))
+            });
+            match set.ok().and_then(|_| p.resolve().ok()) {
+                Some(c) => steps.push(c.n_steps),
+                None => {
+                    first = Some(first.map_or(i, |f| f.min(i)));
+                    break;
+                }
+            }
+            // odometer, the last axis fastest: combinations in case order
+            for (j, &a) in cross.iter().enumerate().rev() {
+                idx[j] += 1;
+                if idx[j] < len[a] {
+                    break;
+                }
+                idx[j] = 0;
+            }
+        }
+        if first.is_some() {
+            steps.clear();
+        }
+        Some(Factored {
+            first_invalid: first,
+            cross,
+            steps,
+        })
+    }
+}
+
+impl Factored {
+    /// The case-steps of cases `range` of `plan` (valid: `first_invalid` is None).
+    pub fn case_steps(&self, plan: &Plan, range: std::ops::Range<u64>) -> u64 {
+        let per_combo = |i: u64| {
+            let mut c = 0u64;
+            for &a in &self.cross {
+                c = c * plan.axes[a].axis.len() + plan.axis_index(i, a);
+            }
+            self.steps[c as usize] as u64
+        };
+        if range == (0..plan.n_cases) {
+            // each combination of the cross axes stands for the same number of cases
+            let each = plan.n_cases / self.steps.len().max(1) as u64;
+            return self.steps.iter().map(|&s| s as u64 * each).sum();
+        }
+        range.map(per_combo).sum()
     }
 }
 
@@ -388,6 +539,7 @@ pub fn permute(i: u64, n: u64, key: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     /// The on-demand random axis value k is the k-th draw of SplitMix64(seed).
     #[test]
@@ -491,6 +643,61 @@ mod tests {
         assert_eq!(got, [1e-3, 2e-3, 3e-3, 4e-3, 5e-3]);
         assert_eq!(decimal_grid_point(-1.5, 2.5, 1, 4), Some(-0.5));
         assert_eq!(decimal_grid_point(0.0, 1.0, 1, 3), None);
+    }
+
+    /// [`Plan::factored`] finds the first bad case the walk over every case finds, and the
+    /// same case-steps, on grids mixing rule axes (dt, tau_d, t_end, t_step, i0, n_cells, rpm,
+    /// delay, g0, clearance) and free axes (P, D, force), with bad values in every position.
+    #[test]
+    fn factored_check_finds_the_walks_first_bad_case() {
+        let axes = [
+            "param = \"p_a_per_m\"\nvalues = [8000.0, 2e9, 12000.0]",
+            "param = \"dt_s\"\nvalues = [1e-5, 2e-5, 3e-5]",
+            "param = \"tau_d_s\"\nvalues = [3.3e-3, 5e-6]",
+            "param = \"t_end_s\"\nvalues = [0.02, 0.02000001, 0.04]",
+            "param = \"d_as_per_m\"\nrange = { start = 20.0, stop = 2e7, steps = 3 }",
+            "param = \"i0_a\"\nvalues = [2.5, 12.0]",
+            "param = \"t_step_s\"\nvalues = [0.01, 0.03]",
+            "param = \"n_cells\"\nvalues = [4, 64]",
+            "param = \"force_n\"\nvalues = [100.0, -1e8]",
+            "param = \"delay_s\"\nvalues = [0.0, 1.5e-5]",
+            "param = \"g0_m\"\nvalues = [8e-4, 1e-6]",
+        ];
+        let walk =
+            |p: &Plan| (0..p.n_cases).find(|&i| crate::sweep::engine::resolve_case(p, i).is_err());
+        let mut checked = 0;
+        // every ordered pair and triple of axes (a bad value may sit on either)
+        for a in 0..axes.len() {
+            for b in 0..axes.len() {
+                for c in [None, Some((a + b + 1) % axes.len())] {
+                    let mut pick = vec![a, b];
+                    pick.extend(c);
+                    pick.dedup();
+                    if pick.len() != pick.iter().collect::<std::collections::BTreeSet<_>>().len() {
+                        continue;
+                    }
+                    let mut text = String::from("name = \"f\"\n");
+                    if !pick.iter().any(|&k| axes[k].contains("t_end_s")) {
+                        text.push_str("[base]\nt_end_s = 0.04\n");
+                    }
+                    for &k in &pick {
+                        text.push_str(&format!("[[axis]]\n{}\n", axes[k]));
+                    }
+                    let plan = crate::sweep::file::parse(Path::new("f.toml"), &text).unwrap();
+                    let f = plan.factored().expect("a grid");
+                    let want = walk(&plan);
+                    assert_eq!(f.first_invalid, want, "{text}");
+                    if want.is_none() {
+                        let v = crate::sweep::engine::validate(&plan, 1..plan.n_cases).unwrap();
+                        assert_eq!(f.case_steps(&plan, 0..plan.n_cases), v.case_steps, "{text}");
+                        assert_eq!(f.case_steps(&plan, 1..plan.n_cases), v.range_case_steps);
+                    }
+                    checked += 1;
+                }
+            }
+        }
+        println!("{checked} grids: factored check = walk");
+        assert!(checked > 100);
     }
 
     /// The Feistel permutation is a bijection of [0, n) for awkward n.
