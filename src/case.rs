@@ -221,7 +221,7 @@ impl CaseParams {
         if n_steps == 0 || n_steps > u32::MAX as u64 / 2 {
             return Err(Error::param(
                 "t_end_s",
-                t_end,
+                params::short(t_end),
                 "between one step and 2^31 steps of dt",
             ));
         }
@@ -230,8 +230,8 @@ impl CaseParams {
             if t_step >= t_end {
                 return Err(Error::param(
                     "t_step_s",
-                    t_step,
-                    format!("< t_end_s = {t_end} s"),
+                    params::short(t_step),
+                    format!("< t_end_s = {} s", params::short(t_end)),
                 ));
             }
             steps_in("t_step_s", t_step, dt)? as u32
@@ -326,9 +326,10 @@ impl CaseParams {
         if n_delay > MAX_DELAY_STEPS as u64 {
             return Err(Error::param(
                 "delay_s",
-                self.delay_s,
+                params::short(self.delay_s),
                 format!(
-                    "at most {MAX_DELAY_STEPS} steps of dt = {dt} s (the delay line's size; this is {n_delay} steps)"
+                    "at most {MAX_DELAY_STEPS} steps of dt = {} s (the delay line's size; this is {n_delay} steps)",
+                    params::short(dt)
                 ),
             ));
         }
@@ -336,10 +337,11 @@ impl CaseParams {
         if w_dt > 2.5 {
             return Err(Error::param(
                 "sensor_cutoff_hz",
-                self.sensor_cutoff_hz,
+                params::short(self.sensor_cutoff_hz),
                 format!(
-                    "<= {:.6e} Hz with dt = {dt} s (2 pi f_s dt <= 2.5 keeps the RK4 step of the filter stable)",
-                    2.5 / (2.0 * std::f64::consts::PI * dt)
+                    "<= {:.6e} Hz with dt = {} s (2 pi f_s dt <= 2.5 keeps the RK4 step of the filter stable)",
+                    2.5 / (2.0 * std::f64::consts::PI * dt),
+                    params::short(dt)
                 ),
             ));
         }
@@ -531,9 +533,11 @@ fn steps_in(name: &'static str, t: f64, dt: f64) -> Result<u64, Error> {
     if (ratio - n).abs() > 1e-6 {
         return Err(Error::param(
             name,
-            t,
+            params::short(t),
             format!(
-                "a whole number of time steps dt = {dt} s (t/dt = {ratio}, not within 1e-6 of an integer)"
+                "a whole number of time steps dt = {} s (t/dt = {}, not within 1e-6 of an integer)",
+                params::short(dt),
+                params::short(ratio)
             ),
         ));
     }

@@ -88,19 +88,21 @@ fn line_axis(args: &BoundaryArgs) -> Result<(&'static params::ParamSpec, Axis), 
         )));
     }
     let (a, b) = (args.from, args.to);
+    // numbers in messages in short form (Display wrote 1e-300 as 300 digits)
+    let (sa, sb) = (params::short(a), params::short(b));
     if !(a.is_finite() && b.is_finite()) || a == b {
         return Err(Error::Input(format!(
-            "--from {a} --to {b}: must be two different finite numbers"
+            "--from {sa} --to {sb}: must be two different finite numbers"
         )));
     }
     if a.min(b) <= 0.0 && a.max(b) >= 0.0 {
         return Err(Error::Input(format!(
-            "--from {a} --to {b}: the line must not contain 0 (--rel-tol is relative to |value|)"
+            "--from {sa} --to {sb}: the line must not contain 0 (--rel-tol is relative to |value|)"
         )));
     }
     if args.log && a.min(b) <= 0.0 {
         return Err(Error::Input(format!(
-            "--log: needs positive --from and --to (got {a}, {b})"
+            "--log: needs positive --from and --to (got {sa}, {sb})"
         )));
     }
     if !(2..=10000).contains(&args.steps) {
@@ -112,7 +114,7 @@ fn line_axis(args: &BoundaryArgs) -> Result<(&'static params::ParamSpec, Axis), 
     if !(args.rel_tol.is_finite() && args.rel_tol > 0.0 && args.rel_tol < 1.0) {
         return Err(Error::Input(format!(
             "--rel-tol {}: must be a number in (0, 1), e.g. 1e-3",
-            args.rel_tol
+            params::short(args.rel_tol)
         )));
     }
     let axis = Axis::Range {
@@ -122,6 +124,39 @@ fn line_axis(args: &BoundaryArgs) -> Result<(&'static params::ParamSpec, Axis), 
         log: args.log,
     };
     Ok((spec, axis))
+}
+
+/// The refusal of level-0 point `k` (value `x`) of the line, whose case failed with `e`: it
+/// names the end the user gave (`--from` when the first point fails, else `--to`, the end the
+/// line ran too far towards), not a flag of the axis parameter that was never given (issue
+/// 22: `--axis p_a_per_m --to 2e9` blamed `--p = 1.000002e9`).
+fn blame_end(args: &BoundaryArgs, spec: &params::ParamSpec, k: u64, x: Value, e: Error) -> Error {
+    let on_axis = matches!(&e, Error::Param { name, .. } if *name == spec.name);
+    let detail = match e {
+        Error::Param {
+            name,
+            value,
+            allowed,
+        } if on_axis => format!("{name} = {value}: must be {allowed}"),
+        other => super::name_flags(other).to_string(),
+    };
+    let (from, to) = (params::short(args.from), params::short(args.to));
+    // the point's value, unless the message already starts with it
+    let here = if on_axis {
+        String::new()
+    } else {
+        let v = x.num().map_or_else(|| spec.text(x), params::short);
+        format!(" ({} = {v})", spec.name)
+    };
+    Error::Input(if k == 0 {
+        format!("--from {from}: the line's first point{here}: {detail}")
+    } else {
+        format!(
+            "--to {to}: level-0 point {} of {}{here} of the line from --from {from}: {detail}; end the line before it",
+            k + 1,
+            args.steps
+        )
+    })
 }
 
 /// Runs `boundary`.
@@ -140,7 +175,8 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
     let levels = bisect::levels_for(&axis, args.rel_tol).ok_or_else(|| {
         Error::Input(format!(
             "--rel-tol {}: {} steps would need more than u32 finest-grid indices; raise --rel-tol",
-            args.rel_tol, args.steps
+            params::short(args.rel_tol),
+            args.steps
         ))
     })?;
     let linear = on.iter().any(|c| {
@@ -167,14 +203,13 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
         let c = p.resolve()?;
         Ok((p, c))
     };
-    // a bad case at a level-0 point is refused before any case runs
+    // a bad case at a level-0 point is refused before any case runs, blaming the end given
     let big = 1u64 << levels;
     for k in 0..args.steps {
-        resolve(Point {
-            slice: 0,
-            i: (k * big) as u32,
-            j: 0,
-        })?;
+        let i = (k * big) as u32;
+        if let Err(e) = resolve(Point { slice: 0, i, j: 0 }) {
+            return Err(blame_end(args, spec, k, fine.value(i as u64), e));
+        }
     }
     let extra = |_: Point| Vec::new();
     let chosen = args.backend.open("cpu", args.quiet)?;
@@ -197,7 +232,7 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
             "{}: {} brackets ({converged} converged to rel_tol {}) from {} cases in {} batches{}",
             spec.name,
             run.brackets.len(),
-            args.rel_tol,
+            params::short(args.rel_tol),
             b.next_id,
             run.batches.len(),
             if run.brackets.is_empty() {

@@ -182,15 +182,19 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
             } => (*name, format!("{name} = {value}: must be {allowed}")),
             other => ("", other.to_string()),
         };
-        let uncertain = plan
-            .uncertain
-            .as_ref()
-            .and_then(|u| u.params.iter().find(|up| up.param == name));
+        // a rule broken by a draw names the draw, not the other side of the rule (issue 22: a
+        // dt_s draw was blamed on [base] t_end_s)
+        let uncertain = plan.uncertain.as_ref().and_then(|u| {
+            u.params
+                .iter()
+                .find(|up| up.param == name)
+                .or_else(|| plan.culprit_draw(i).map(|j| &u.params[j]))
+        });
         let place = if let Some(up) = uncertain {
             let (d, s) = plan.design_sample(i);
             format!(
-                "line {}: [uncertain] {name} (design {d}, sample {s}; truncate or narrow the distribution)",
-                up.line
+                "line {}: [uncertain] {} (design {d}, sample {s}; truncate or narrow the distribution)",
+                up.line, up.param
             )
         } else if let Some(a) = plan.axis_of(name) {
             format!("line {}: [[axis]] param = \"{name}\"", plan.axes[a].line)

@@ -211,7 +211,10 @@ fn parse_line(
     if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 1.0) {
         return Err(cx.err(
             line,
-            format!("rel_tol = {rel_tol}: must be a number in (0, 1), e.g. 1e-3"),
+            format!(
+                "rel_tol = {}: must be a number in (0, 1), e.g. 1e-3",
+                crate::sweep::params::short(rel_tol)
+            ),
         ));
     }
     let (axis, n0) = range_axis(plan, name, cx, line)?;
@@ -227,7 +230,9 @@ fn parse_line(
         return Err(cx.err(
             line,
             format!(
-                "axes: \"{name}\" runs from {lo} to {hi}: a 1-D refinement's axis must not contain 0 (rel_tol is relative to |value|)"
+                "axes: \"{name}\" runs from {} to {}: a 1-D refinement's axis must not contain 0 (rel_tol is relative to |value|)",
+                crate::sweep::params::short(lo),
+                crate::sweep::params::short(hi)
             ),
         ));
     }
@@ -235,7 +240,8 @@ fn parse_line(
         return Err(cx.err(
             line,
             format!(
-                "rel_tol = {rel_tol}: \"{name}\" ({n0} points) would need more than u32 finest-grid indices; raise rel_tol"
+                "rel_tol = {}: \"{name}\" ({n0} points) would need more than u32 finest-grid indices; raise rel_tol",
+                crate::sweep::params::short(rel_tol)
             ),
         ));
     };
