@@ -233,6 +233,18 @@ fn plot_refuses_design_map_flags_where_there_are_no_design_maps() {
             &[],
         );
     }
+    // neighbours: --metrics without a line plot, --shade of a column NaN in every row
+    for (flags, want) in [
+        (&["--metrics", "max_current_a"][..], "no line plot"),
+        (
+            &["--shade", "worst_sensitivity_peak_db"][..],
+            "NaN in every row",
+        ),
+    ] {
+        let mut a = vec!["plot", "plain", "--out", "pics"];
+        a.extend_from_slice(flags);
+        refused(&run(&a, d), &format!("{a:?}"), &[flags[0], want], &[]);
+    }
     assert_eq!(
         (listing(d), listing(&d.join("plain"))),
         before,

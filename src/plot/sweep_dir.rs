@@ -768,6 +768,7 @@ pub fn plot_sweep_dir_with(
         Vec::new()
     };
     let pictures = sweep_pictures(dir, opts)?;
+    idle_flags(dir, plan, opts, &pictures)?;
     let scatters = scatters(&folder)?;
     if !overwrite {
         let stems = pictures
@@ -801,6 +802,62 @@ pub fn plot_sweep_dir_with(
         written.push(stem);
     }
     Ok(written)
+}
+
+/// Refuses `plot` flags that would do nothing or draw an empty picture for the folder `dir`
+/// of `plan` with these `pictures` (issue 22): `--shade`, `--scale`, `--range`, `--panels`
+/// without a map, `--metrics` without a line plot, and a `--shade` or `--metrics` column that is NaN
+/// in every row ([`crate::sweep::maps_spec::unfilled_column`]).
+fn idle_flags(
+    dir: &Path,
+    plan: &Plan,
+    opts: &PlotOptions,
+    pictures: &[SweepPicture],
+) -> Result<(), Error> {
+    let maps = pictures
+        .iter()
+        .any(|p| !matches!(p, SweepPicture::Lines { .. }));
+    let lines = pictures
+        .iter()
+        .any(|p| matches!(p, SweepPicture::Lines { .. }));
+    let map_flag = [
+        (opts.shade.is_some(), "--shade"),
+        (opts.scale.is_some(), "--scale"),
+        (opts.range.is_some(), "--range"),
+        (opts.panels.is_some(), "--panels"),
+    ]
+    .into_iter()
+    .find(|f| f.0);
+    let idle = match (map_flag, opts.metrics.is_some()) {
+        (Some((_, flag)), _) if !maps => Some((flag, "sets the shading of the maps", "no map")),
+        (_, true) if !lines => Some((
+            "--metrics",
+            "sets the metrics of the line plots",
+            "no line plot",
+        )),
+        _ => None,
+    };
+    if let Some((flag, what, none)) = idle {
+        return Err(Error::Input(format!(
+            "{flag} {what}, and {} has {none}: it would do nothing; drop it",
+            dir.display()
+        )));
+    }
+    let speed_range = plan.speed_range.is_some();
+    let cols = opts
+        .shade
+        .iter()
+        .map(|c| ("--shade", c))
+        .chain(opts.metrics.iter().flatten().map(|c| ("--metrics", c)));
+    for (flag, col) in cols {
+        if let Some(why) = crate::sweep::maps_spec::unfilled_column(col, plan.linear, speed_range) {
+            return Err(Error::Input(format!(
+                "{flag} {col}: {why}; the column is NaN in every row of {}, the picture would be empty",
+                dir.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The `designs.csv` columns mapped by default.

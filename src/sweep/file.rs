@@ -640,7 +640,6 @@ impl Cx<'_> {
         linear: bool,
         speed_range: bool,
     ) -> Result<(), Error> {
-        let names = crate::analysis::linear::LINEAR_NAMES;
         let shades = pictures
             .maps
             .iter()
@@ -650,11 +649,7 @@ impl Cx<'_> {
             .iter()
             .flat_map(|l| l.metrics.iter().map(|c| ("lines", "metrics", c.as_str())));
         for (table, key, col) in shades.chain(metrics) {
-            let why = if !linear && names.contains(&col) {
-                "a linear-analysis column, and this sweep sets linear = false"
-            } else if !speed_range && col.starts_with("worst_") {
-                "a speed-range column, and this sweep has no linear_speed_range (set it, e.g. \"auto\")"
-            } else {
+            let Some(why) = super::maps_spec::unfilled_column(col, linear, speed_range) else {
                 continue;
             };
             let quoted = format!("\"{col}\"");

@@ -131,6 +131,21 @@ pub fn check_column(name: &str) -> Result<(), String> {
     }
 }
 
+/// Why numeric column `col` is NaN in every row of a sweep with these settings, if it is: a
+/// linear-analysis column with `linear = false`, a `worst_*` column without
+/// `linear_speed_range` (a picture of it is empty).
+pub fn unfilled_column(col: &str, linear: bool, speed_range: bool) -> Option<&'static str> {
+    if !linear && crate::analysis::linear::LINEAR_NAMES.contains(&col) {
+        Some("a linear-analysis column, and this sweep sets linear = false")
+    } else if !speed_range && col.starts_with("worst_") {
+        Some(
+            "a speed-range column, and this sweep has no linear_speed_range (set it, e.g. \"auto\")",
+        )
+    } else {
+        None
+    }
+}
+
 /// Checks a colour range `[lo, hi]` for `scale`.
 pub fn check_range(lo: f64, hi: f64, scale: ColourScale) -> Result<(), String> {
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
