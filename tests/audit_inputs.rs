@@ -433,6 +433,13 @@ fn bode_refuses_existing_files_and_folder_stems() {
             &[],
         );
     }
+    // the picture writer's raw error for a missing folder (ImageError(IoError(...)))
+    refused(
+        &run(&["linear", "--bode", "nodir/s"], d),
+        "--bode nodir/s",
+        &["--bode nodir/s", "the folder nodir does not exist"],
+        &["ImageError"],
+    );
     assert_eq!(listing(d), before, "nothing written by a refusal");
     assert!(listing(&d.join("s")).is_empty(), "nothing written in s/");
     let o = run(&["linear", "--overwrite"], d);

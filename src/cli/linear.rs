@@ -101,6 +101,14 @@ fn bode_paths(stem: &Path, overwrite: bool) -> Result<(), Error> {
             }
         )));
     }
+    if let Some(dir) = stem.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        return Err(Error::Input(format!(
+            "--bode {text}: the folder {} does not exist; make it first, or give another STEM",
+            dir.display()
+        )));
+    }
     if stem.is_dir() {
         return Err(Error::Input(format!(
             "--bode {text}: is a folder; give a file-name prefix, e.g. --bode {text}/sensitivity (STEM.png, STEM.svg and STEM.csv are written)"
