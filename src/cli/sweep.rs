@@ -93,14 +93,16 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
         )));
     }
     let range = shard.map_or(0..plan.n_cases, |s| s.range(plan.n_cases));
-    // a grid is checked per axis value and per combination of the values a rule reads
+    // a big grid is checked per axis value and per combination of the values a rule reads
     // together, so its first bad case is refused at once, not after resolving every case
-    let factored = plan.factored();
+    // (smaller sweeps are walked case by case at once, as before)
+    let factored = (plan.n_cases > DRY_RUN_FINGERPRINT_MAX)
+        .then(|| plan.factored())
+        .flatten();
     if let Some(i) = factored.as_ref().and_then(|f| f.first_invalid) {
         engine::resolve_case(&plan, i)?;
     }
     if args.dry_run
-        && plan.n_cases > DRY_RUN_FINGERPRINT_MAX
         && let Some(f) = factored.filter(|f| f.first_invalid.is_none())
     {
         print!("{}", factored_dry_run_text(&plan, &f, range, shard));
