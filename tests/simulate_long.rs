@@ -172,13 +172,15 @@ fn a_long_case_shows_progress_on_a_terminal_only() {
         assert!(o.status.success(), "{args}: {o:?}");
         String::from_utf8_lossy(&o.stdout).into_owned()
     };
-    let long = "simulate --scenario unbalance --t-end 8 --dt 1e-5";
+    // 2.4e6 steps: about 4 s on a quiet 2-core machine, well past the bar's 1 s delay (8 s of
+    // simulated time, 1.3 s, was too close to it)
+    let long = "simulate --scenario unbalance --t-end 24 --dt 1e-5";
     let t = Instant::now();
     let shown = on_tty(long);
     let took = t.elapsed().as_secs_f64();
     let bar_lines = shown
         .lines()
-        .filter(|l| l.contains("/800000 steps"))
+        .filter(|l| l.contains("/2400000 steps"))
         .count();
     println!("{long}: {took:.1} s on a terminal, bar text seen {bar_lines} times");
     assert!(
@@ -186,7 +188,7 @@ fn a_long_case_shows_progress_on_a_terminal_only() {
         "the case ran only {took} s: too short to show the bar"
     );
     assert!(
-        shown.contains("/800000 steps") && shown.contains("ETA"),
+        shown.contains("/2400000 steps") && shown.contains("ETA"),
         "{shown}"
     );
     let short = on_tty("simulate --t-end 0.02");

@@ -611,8 +611,11 @@ fn refined_sweeps_killed_and_resumed_are_byte_identical() {
                 if ended { " (it had finished)" } else { "" }
             );
         }
+        // whether the kills left a started folder, seen before the rerun (which may itself
+        // start and finish a folder that the kills left without state.json)
+        let started = dir.join(&k).join("state.json").exists();
         let o = rotorsweep(&["sweep", file, "--out", &k], &dir);
-        if dir.join(&k).join("state.json").exists() {
+        if started {
             assert_eq!(
                 o.status.code(),
                 Some(2),
