@@ -200,7 +200,8 @@ fn flags_that_do_nothing_for_campbell_are_refused() {
 }
 
 /// `--rpm-range 0:100:1e-300` wrapped the count of speeds to 0 and wrote a header-only CSV
-/// (exit 0); `-100:100:10` was read as the flag `-1` ("unexpected argument"). Both refused,
+/// (exit 0); `-100:100:10` was read as the flag `-1` ("unexpected argument"); `0:1e300:1e298`
+/// drew speeds beyond the `rpm` parameter's 1e6. Each refused,
 /// exit 2, naming `--rpm-range` and the reason; nothing written.
 #[test]
 fn rpm_ranges_without_speeds_or_with_negative_ones_are_refused() {
@@ -225,6 +226,11 @@ fn rpm_ranges_without_speeds_or_with_negative_ones_are_refused() {
         ),
         ("0:-5:1", &["negative speed: HI = -5 rpm"][..]),
         ("0:inf:1", &["finite"][..]),
+        // speeds beyond the rpm parameter's range (it drew 0:1e300:1e298, exit 0)
+        (
+            "0:1e300:1e298",
+            &["HI = 1e300 rpm is outside the range of the rpm parameter"][..],
+        ),
     ] {
         let o = rotorsweep(
             &[

@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 pub struct CampbellArgs {
     #[command(flatten)]
     pub case: CaseArgs,
-    /// Speeds LO:HI:STEP (rpm, 0 <= LO < HI, STEP > 0, at most 10,000 speeds); default
+    /// Speeds LO:HI:STEP (rpm, 0 <= LO < HI <= 1e6, STEP > 0, at most 10,000 speeds); default
     /// 0:MAX:250 with MAX the rotor's maximum speed.
     #[arg(long, value_name = "LO:HI:STEP", allow_hyphen_values = true)]
     pub rpm_range: Option<String>,
@@ -86,7 +86,7 @@ pub const MAX_SPEEDS: usize = 10_000;
 pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
     let bad = |why: String| {
         Error::Input(format!(
-            "--rpm-range {s:?}: {why}; allowed: LO:HI:STEP in rpm with 0 <= LO < HI, STEP > 0, at most 10000 speeds"
+            "--rpm-range {s:?}: {why}; allowed: LO:HI:STEP in rpm with 0 <= LO < HI <= 1e6, STEP > 0, at most 10000 speeds"
         ))
     };
     let parts: Vec<&str> = s.split(':').collect();
@@ -114,6 +114,17 @@ pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
     }
     if !(hi > lo && step > 0.0) {
         return Err(bad("need LO < HI and STEP > 0".into()));
+    }
+    // the speeds of `--rpm` (its table limit), as `linear --speed-range`: 0:1e300:1e298 drew
+    // a diagram of speeds no rotor of the sizing reaches
+    let rpm = crate::sweep::params::spec("rpm").expect("a table entry");
+    if !rpm.limit.contains(hi) {
+        return Err(bad(format!(
+            "HI = {} rpm is outside the range of the rpm parameter, {} ({})",
+            parts[1].trim(),
+            rpm.limit.allowed(),
+            rpm.limit.why
+        )));
     }
     // counted in f64 first: a tiny STEP must not wrap the count (1e-300 gave no speeds at all)
     let count = ((hi - lo) / step * (1.0 + 1e-12)).floor() + 1.0;
