@@ -5,6 +5,7 @@
 //! given, with nothing written.
 
 mod common;
+use common::names;
 
 use std::path::Path;
 use std::process::Output;
@@ -35,16 +36,6 @@ fn refused(o: &Output, what: &str, needles: &[&str], not: &[&str]) -> String {
 
 fn write(dir: &Path, name: &str, text: &str) {
     std::fs::write(dir.join(name), text).unwrap();
-}
-
-/// The files in `dir` (sorted names), to show nothing was written.
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// A `[[constraint]]` on a `worst_*` column without `linear_speed_range` made every case
@@ -157,10 +148,10 @@ fn plot_of_a_trace_with_bad_times_is_refused() {
             text.push_str(&format!("{t},{zeros}\n"));
         }
         write(d, name, &text);
-        let before = listing(d);
+        let before = names(d);
         let o = run(&["plot", name], d);
         refused(&o, name, &[name, line, shown, "increasing"], &[]);
-        assert_eq!(listing(d), before, "{name}: nothing written");
+        assert_eq!(names(d), before, "{name}: nothing written");
     }
     let mut good = format!("{}\n", rotorsweep::trace::COLUMNS);
     for t in ["0", "1e-5", "2e-5"] {
@@ -211,7 +202,7 @@ fn plot_refuses_design_map_flags_where_there_are_no_design_maps() {
         &format!("{}\n0,{zeros}\n1e-5,{zeros}\n", rotorsweep::trace::COLUMNS),
     );
     plain_folder(d, "plain");
-    let before = (listing(d), listing(&d.join("plain")));
+    let before = (names(d), names(&d.join("plain")));
     for (path, flags, want) in [
         ("t.csv", &["--levels", "0.3"][..], "--levels 0.3"),
         (
@@ -246,7 +237,7 @@ fn plot_refuses_design_map_flags_where_there_are_no_design_maps() {
         refused(&run(&a, d), &format!("{a:?}"), &[flags[0], want], &[]);
     }
     assert_eq!(
-        (listing(d), listing(&d.join("plain"))),
+        (names(d), names(&d.join("plain"))),
         before,
         "nothing written"
     );
@@ -301,7 +292,7 @@ fn refined_map_with_an_unknown_source_is_refused() {
         lines[row] = f.join(",");
         std::fs::write(&map, lines.join("\n") + "\n").unwrap();
     };
-    let before = listing(&d.join("r"));
+    let before = names(&d.join("r"));
     edit(2, sc, "imagined");
     let o = run(&["plot", "r", "--out", "p"], d);
     refused(
@@ -327,11 +318,7 @@ fn refined_map_with_an_unknown_source_is_refused() {
         &[],
     );
     assert!(!d.join("p").exists(), "no picture folder made");
-    assert_eq!(
-        listing(&d.join("r")),
-        before,
-        "nothing written in the folder"
-    );
+    assert_eq!(names(&d.join("r")), before, "nothing written in the folder");
     let o = run(&["plot", "r", "--out", "p"], d);
     assert!(o.status.success(), "the intact map plots: {}", err(&o));
 }
@@ -415,7 +402,7 @@ fn bode_refuses_existing_files_and_folder_stems() {
     assert!(o.status.success(), "{}", err(&o));
     let csv = std::fs::read(d.join("b.csv")).unwrap();
     std::fs::write(d.join("b.csv"), "mine\n").unwrap();
-    let before = listing(d);
+    let before = names(d);
     let o = run(&["linear", "--bode", "b"], d);
     refused(
         &o,
@@ -440,8 +427,8 @@ fn bode_refuses_existing_files_and_folder_stems() {
         &["--bode nodir/s", "the folder nodir does not exist"],
         &["ImageError"],
     );
-    assert_eq!(listing(d), before, "nothing written by a refusal");
-    assert!(listing(&d.join("s")).is_empty(), "nothing written in s/");
+    assert_eq!(names(d), before, "nothing written by a refusal");
+    assert!(names(&d.join("s")).is_empty(), "nothing written in s/");
     let o = run(&["linear", "--overwrite"], d);
     refused(
         &o,

@@ -13,6 +13,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Instant;
 
+mod common;
+use common::names;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
 }
@@ -76,16 +79,6 @@ fn fails(o: &Output, code: i32, what: &str, needles: &[&str], not: &[&str]) -> S
         assert!(!e.contains(n), "{what}: message has {n:?}: {e}");
     }
     e
-}
-
-/// The names in `dir` (sorted).
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// Temporary files of any rotorsweep (this one's `.rotorsweep-tmp-*`, `.rotorsweep-merge-tmp-*`

@@ -8,6 +8,9 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+mod common;
+use common::names;
+
 fn rotorsweep(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
         .args(args)
@@ -29,16 +32,6 @@ fn refused(o: &Output, what: &str, needles: &[&str]) -> String {
         assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
     }
     e
-}
-
-/// The names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 const FAST: [&str; 4] = ["--material", "linear", "--rpm-range", "0:6000:1000"];

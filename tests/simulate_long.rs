@@ -5,6 +5,7 @@
 //! sweep does), and no `--out` file, temporary or final. CPU and GPU paths.
 
 mod common;
+use common::names;
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
@@ -18,15 +19,6 @@ fn spawn(args: &[&str], dir: &Path) -> Child {
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn rotorsweep")
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// Waits until `ready()` or `limit`, then sends SIGINT; returns (exit code, stderr).

@@ -112,3 +112,13 @@ pub fn cpu_sweep_cases(dir: &Path, text: &str) -> csv::Reader<std::fs::File> {
     ok(&o, "sweep xc.toml");
     csv::Reader::from_path(dir.join("out/cases.csv")).unwrap()
 }
+
+/// The names in `dir`, sorted (to show what a run left, or that it wrote nothing).
+pub fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
