@@ -3,6 +3,7 @@
 
 use rotorsweep::gpu::ensemble;
 use rotorsweep::gpu::layout::{GpuDispatch, f32_layout, f64_layout};
+use rotorsweep::gpu::limits;
 use rotorsweep::gpu::shader::{self, Precision, validate};
 
 fn wgsl_layout(module: &naga::Module, name: &str) -> (Vec<(String, usize)>, usize) {
@@ -217,7 +218,7 @@ fn shared_constants_come_from_rust() {
         let line = format!(
             "override {}: u32 = {}u;",
             shader::WORKGROUP_SIZE_OVERRIDE,
-            ensemble::WORKGROUP_SIZE
+            limits::WORKGROUP_SIZE
         );
         assert!(header.contains(&line), "header lacks {line}");
         let m = validate(p).unwrap();
@@ -229,7 +230,7 @@ fn shared_constants_come_from_rust() {
         let init = o.init.expect("a default");
         assert!(matches!(
             m.global_expressions[init],
-            naga::Expression::Literal(naga::Literal::U32(v)) if v == ensemble::WORKGROUP_SIZE
+            naga::Expression::Literal(naga::Literal::U32(v)) if v == limits::WORKGROUP_SIZE
         ));
         for ep in &m.entry_points {
             let x = ep.workgroup_size_overrides.and_then(|w| w[0]);
@@ -247,7 +248,7 @@ fn shared_constants_come_from_rust() {
                 p.name(),
                 ep.name,
                 shader::WORKGROUP_SIZE_OVERRIDE,
-                ensemble::WORKGROUP_SIZE
+                limits::WORKGROUP_SIZE
             );
         }
     }

@@ -360,7 +360,8 @@ fn gpu_batches_split_at_buffer_limits() {
     let state_bytes = std::mem::size_of::<rotorsweep::gpu::layout::f32_layout::GpuState>() as u64;
     // one case's buffers and the trace must still fit a binding (else the run is refused)
     let history = ensemble::case_bytes(Precision::F32, ensemble::largest_case(&cases)).history;
-    let trace = cases[9].n_steps.div_ceil(50) as u64 * ensemble::TRACE_WIDTH as u64 * 4;
+    let trace =
+        cases[9].n_steps.div_ceil(50) as u64 * rotorsweep::gpu::limits::TRACE_WIDTH as u64 * 4;
     let limit = (3 * state_bytes).max(history).max(trace);
     ctx.limits.max_storage_buffer_binding_size = limit;
     let split = ensemble::run(
@@ -499,7 +500,7 @@ fn gpu_sweep_is_independent_of_chunk_and_workgroup_size() {
             ),
         }
     }
-    let too_big = (rotorsweep::gpu::ensemble::max_workgroup_size(&ctx.limits) + 1).to_string();
+    let too_big = (rotorsweep::gpu::limits::max_workgroup_size(&ctx.limits) + 1).to_string();
     for bad in ["0", too_big.as_str()] {
         let o = common::rotorsweep_in(
             &[

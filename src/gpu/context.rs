@@ -1,6 +1,6 @@
 //! Adapter and device set-up, and the kernel's compute pipelines (one per precision).
 
-use super::ensemble::{Occupancy, max_workgroup_size};
+use super::limits::{Occupancy, SETTLE_STEPS_PER_DISPATCH, max_workgroup_size};
 use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT, WORKGROUP_SIZE_OVERRIDE};
 use crate::error::Error;
 use std::sync::Arc;
@@ -48,7 +48,7 @@ pub struct LoopFit {
     /// then the halved size that ran.
     pub step: AtomicU32,
     /// History steps per dispatch of the settling scan (starts at
-    /// [`super::ensemble::SETTLE_STEPS_PER_DISPATCH`], halved like `step`).
+    /// [`SETTLE_STEPS_PER_DISPATCH`], halved like `step`).
     pub settle: AtomicU32,
 }
 
@@ -56,7 +56,7 @@ impl Default for LoopFit {
     fn default() -> Self {
         LoopFit {
             step: AtomicU32::new(u32::MAX),
-            settle: AtomicU32::new(super::ensemble::SETTLE_STEPS_PER_DISPATCH),
+            settle: AtomicU32::new(SETTLE_STEPS_PER_DISPATCH),
         }
     }
 }

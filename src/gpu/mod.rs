@@ -6,6 +6,7 @@
 pub mod context;
 pub mod ensemble;
 pub mod layout;
+pub mod limits;
 pub mod shader;
 
 use crate::backend::{Backend, BackendInfo, DeviceSizing};

@@ -8,7 +8,7 @@
 //! GLSL.std.450 has none. Constants shared with the CPU path are printed from the Rust
 //! values (shortest round-trip), so both paths use the same numbers.
 
-use crate::gpu::ensemble::{TRACE_WIDTH, WORKGROUP_SIZE};
+use crate::gpu::limits::{TRACE_WIDTH, WORKGROUP_SIZE};
 use crate::metrics::Status;
 use crate::physics::material::jiles_atherton::MAX_SUB_STEPS;
 use crate::physics::material::langevin::{
@@ -147,7 +147,7 @@ pub fn header(p: Precision) -> String {
 
 /// The name of the kernel's pipeline-overridable workgroup size (`@workgroup_size` of both
 /// entry points): the header declares it `override` with default
-/// [`crate::gpu::ensemble::WORKGROUP_SIZE`], and the pipeline sets it per adapter.
+/// [`crate::gpu::limits::WORKGROUP_SIZE`], and the pipeline sets it per adapter.
 pub const WORKGROUP_SIZE_OVERRIDE: &str = "WORKGROUP_SIZE";
 
 /// The integer constants the kernel shares with the host, written once in Rust and emitted into
