@@ -72,6 +72,7 @@
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
 //! speed of the worst peak).
 
+pub use super::gains::{AT_JA_BIAS, AT_MU_R, Gains};
 use super::linear_chain::{self, Delay};
 use crate::case::Case;
 use crate::physics::flywheel::rad_s_to_rpm;
@@ -129,23 +130,8 @@ pub const ROOT_OFFSETS: [f64; 11] = [-4.0, -2.0, -1.0, -0.5, -0.25, 0.0, 0.25, 0
 pub const JA_DELTA_I_A: f64 = 0.01;
 /// Gap perturbation of the Jiles–Atherton small-signal chord (m).
 pub const JA_DELTA_S_M: f64 = 1e-6;
-/// `linearised_at` of linear material: the closed form in `mu_r`.
-pub const AT_MU_R: &str = "mu_r";
-/// `linearised_at` of Jiles–Atherton material: chords about the bias state from virgin.
-pub const AT_JA_BIAS: &str = "ja_bias";
 /// Names of the control loops, in the order of MODEL.md §3.
 pub const LOOP_NAMES: [&str; 4] = ["x_A", "x_B", "y_A", "y_B"];
-
-/// Small-signal bearing gains of one axis.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Gains {
-    /// Force/current gain `k_i` (N/A).
-    pub k_i: f64,
-    /// Negative stiffness `k_x` (N/m).
-    pub k_x: f64,
-    /// Where they were taken: [`AT_MU_R`] or [`AT_JA_BIAS`].
-    pub linearised_at: &'static str,
-}
 
 /// The speed range of [`analyse_with`]: `n` evenly spaced speeds from `lo_rpm` to `hi_rpm`.
 #[derive(Debug, Clone, Copy, PartialEq)]

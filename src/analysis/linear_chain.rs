@@ -29,7 +29,7 @@
 //! [`super::linear::peak_of`] (a log grid plus the half-power widths of the Pade model's
 //! poles and zeros) and refined by golden section around the largest samples.
 
-use super::linear::Gains;
+use super::gains::Gains;
 use crate::case::Case;
 use nalgebra::{Complex, DMatrix, DVector};
 

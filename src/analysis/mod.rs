@@ -1,5 +1,6 @@
 //! Analyses of a case beside its time simulation.
 
 pub mod campbell;
+pub mod gains;
 pub mod linear;
 pub mod linear_chain;
