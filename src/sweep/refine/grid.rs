@@ -6,25 +6,14 @@
 
 use super::batch::{Batches, NoBackend, ShardRows, Units};
 use super::output::{self, Sources};
-use super::{COLUMNS, Level, Point, Refine, RefineOptions, RefineSummary, Square};
+use super::tree::{Tree, level_of, per_level};
+use super::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
 use crate::backend::{Backend, BackendInfo};
 use crate::error::Error;
 use crate::sweep::engine::{Shard, Timing};
 use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
-
-/// What the refinement of the cells left: the leaves and the numbers of `summary.json`.
-pub(super) struct Tree {
-    /// Cells not split: (side h, lower corner).
-    pub leaves: BTreeSet<Square>,
-    /// Cases per batch, in order.
-    pub batches: Vec<u64>,
-    /// Cells split per level.
-    pub split_per_level: Vec<u64>,
-    /// A batch was not run because it would pass the budget.
-    pub exhausted: bool,
-}
 
 /// Runs the refinement of `plan` by `r` into `opts.out` (missing or empty; checked before
 /// anything is written) and writes the map, the boundaries, the picture and `summary.json`.
@@ -230,11 +219,6 @@ fn level0(r: &Refine, own: Range<u64>) -> (Vec<Point>, Vec<Square>) {
     (pts, active)
 }
 
-/// The level of a cell of side `h`.
-fn level_of(r: &Refine, h: u32) -> u32 {
-    r.levels - h.trailing_zeros()
-}
-
 /// Runs batch 0 (the level-0 grid of the slices `own`), then one batch per round of splits.
 /// Slices are independent (a cell looks only at points of its own slice, and the edge points
 /// it checks are those at multiples of its slice's finest spacing, a multiple of `step`), so
@@ -421,23 +405,4 @@ fn disagree(r: &Refine, done: &BTreeMap<Point, super::Done>, c: Point, h: u32, s
         let c0 = crit.class(first);
         pts.iter().any(|p| crit.class(p) != c0)
     })
-}
-
-/// Cases, cells split and cells kept per level.
-fn per_level(r: &Refine, done: &BTreeMap<Point, super::Done>, t: &Tree) -> Vec<Level> {
-    let mut per_level: Vec<Level> = (0..=r.levels)
-        .map(|l| Level {
-            level: l,
-            cases: 0,
-            cells_split: t.split_per_level[l as usize],
-            cells_kept: 0,
-        })
-        .collect();
-    for p in done.keys() {
-        per_level[super::point_level(r.levels, *p) as usize].cases += 1;
-    }
-    for &(h, _) in &t.leaves {
-        per_level[level_of(r, h) as usize].cells_kept += 1;
-    }
-    per_level
 }

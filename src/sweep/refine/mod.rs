@@ -69,6 +69,7 @@ pub mod line;
 mod output;
 mod parse;
 pub mod plot;
+mod tree;
 
 pub use batch::{Batches, ShardRows, Units};
 pub use folder::state as folder_state;

@@ -3,7 +3,7 @@
 //! picture and `summary.json`.
 
 use super::batch::Batches;
-use super::grid::Tree;
+use super::tree::Tree;
 use super::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
 use crate::backend::BackendInfo;
 use crate::error::Error;
