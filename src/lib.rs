@@ -13,6 +13,7 @@ pub mod backend;
 pub mod case;
 pub mod cli;
 pub mod cluster;
+pub mod contour;
 pub mod cpu;
 pub mod error;
 pub mod gpu;

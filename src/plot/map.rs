@@ -1,10 +1,10 @@
 //! [`stability_map`]: outcome cells, a shaded metric with a colour bar, and level lines.
 
-use super::contour::{marching_squares, smooth_field};
 use super::{
     CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, ShadeScale, TickAxis, dashes,
     linear_ticks, log_ticks, pattern, short_label, tick_format, write_figure,
 };
+use crate::contour::{marching_squares, smooth_field};
 use crate::error::Error;
 use plotters::coord::Shift;
 use plotters::prelude::*;

@@ -4,7 +4,7 @@
 //!
 //! - [`line_panels`]: a grid of x-y panels (time responses, loops, sweeps of one parameter).
 //! - [`stability_map`]: outcome of every cell of a two-axis grid, stable cells shaded by a
-//!   metric, and level lines ([`contour::marching_squares`]) such as the linear stability
+//!   metric, and level lines ([`crate::contour::marching_squares`]) such as the linear stability
 //!   boundary and the ISO 14839-3 zone limits.
 //! - [`stability_panels`]: small multiples of maps, one per value of a third axis, with
 //!   shared axes and one shared colour bar.
@@ -18,7 +18,6 @@
 
 pub mod bode;
 pub mod campbell;
-pub mod contour;
 mod lines;
 mod map;
 mod map_panels;

@@ -43,7 +43,7 @@
 //!   `cases.csv`, the columns of the threshold criteria that are not metrics, then `source` (`computed`, or `inherited`: from the nearest corner of the
 //!   smallest cell, a leaf, that encloses it; ties go to the lower index) and `source_case`;
 //! - `boundary_<p1>__<p2>__<criterion>.csv`: per slice, the marching-squares polylines
-//!   ([`crate::plot::contour::marching_squares`]) on the finest grid (computed and inherited
+//!   ([`crate::contour::marching_squares`]) on the finest grid (computed and inherited
 //!   values) of the column at `level` = its threshold, or for `outcome` of the outcome's
 //!   rank (stable 0, unsettled 1, diverged 2, touchdown 3) at levels 0.5, 1.5 and 2.5, in
 //!   axis units: `level,polyline,point,p1,p2` (the other axes' values first with slices);

@@ -6,6 +6,7 @@ use super::batch::Batches;
 use super::tree::Tree;
 use super::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
 use crate::backend::BackendInfo;
+use crate::contour::marching_squares;
 use crate::error::Error;
 use crate::metrics::METRIC_NAMES;
 use crate::output::write_atomic;
@@ -255,7 +256,7 @@ fn slice_lines(r: &Refine, crit: &Criterion, src: &Sources, s: usize) -> Vec<Vec
                     .collect()
             })
             .collect();
-        for line in crate::plot::contour::marching_squares(&xs, &ys, &values, level) {
+        for line in marching_squares(&xs, &ys, &values, level) {
             out.push(line.into_iter().map(|(x, y)| (x, y, level)).collect());
         }
     }
@@ -307,6 +308,15 @@ pub(super) fn summary(
     }
 }
 
+/// A picture axis's label and the factor its values are drawn with, from the parameter table
+/// (`PARAMS`'s `label`); a name not in it is drawn as itself, unscaled.
+fn axis_label(name: &str) -> (String, f64) {
+    match params::spec(name) {
+        Some(s) => (s.label.0.to_string(), s.label.1),
+        None => (name.to_string(), 1.0),
+    }
+}
+
 /// The map picture of one slice of a refined sweep (`src(i·f2 + j)`: the source of its finest
 /// point (i, j); `slice`: its other axes' values for the title, or empty): outcome per finest point, the computed
 /// points marked, each criterion's boundary drawn as a level line.
@@ -324,8 +334,8 @@ pub fn picture<'d>(
             .map(|k| a.value(k).num().expect("numeric range"))
             .collect()
     };
-    let (x_label, xf) = crate::plot::sweep_dir::param_label(plan.axes[r.axes.0].param);
-    let (y_label, yf) = crate::plot::sweep_dir::param_label(plan.axes[r.axes.1].param);
+    let (x_label, xf) = axis_label(plan.axes[r.axes.0].param);
+    let (y_label, yf) = axis_label(plan.axes[r.axes.1].param);
     let scale = |v: Vec<f64>, f: f64| -> Vec<f64> { v.into_iter().map(|x| x * f).collect() };
     let (mut xs, mut ys) = (scale(vals(&fine.0, f1), xf), scale(vals(&fine.1, f2), yf));
     // Pictures want increasing axes: a decreasing range is drawn reversed.
@@ -355,7 +365,7 @@ pub fn picture<'d>(
             (0..f2).map(|k| k as f64).collect(),
         );
         for (level, name) in c.levels() {
-            if !crate::plot::contour::marching_squares(&u, &v, &values, level).is_empty() {
+            if !marching_squares(&u, &v, &values, level).is_empty() {
                 contours.push(crate::plot::Contour {
                     label: format!("refined boundary {name}"),
                     values: values.clone(),
