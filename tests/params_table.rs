@@ -1,11 +1,11 @@
-//! The parameter table (src/sweep/params.rs, issue 8): every entry goes sweep file -> case ->
+//! The parameter table (src/case/params.rs, issue 8): every entry goes sweep file -> case ->
 //! `cases.csv` -> the one reader and back, through `[[axis]]` and through `[base]`; an explicit
 //! `clearance_m` stays fixed while `g0_m` varies.
 
 use rotorsweep::backend::CpuBackend;
+use rotorsweep::case::params::{CASE_BLOCK, PARAMS, Value};
 use rotorsweep::sweep::cases::CasesReader;
 use rotorsweep::sweep::columns::{appended_fields, case_fields};
-use rotorsweep::sweep::params::{CASE_BLOCK, PARAMS, Value};
 use rotorsweep::sweep::{engine, file};
 use std::path::Path;
 
@@ -51,10 +51,10 @@ fn samples(name: &str) -> [&'static str; 2] {
     }
 }
 
-fn toml_value(spec: &rotorsweep::sweep::params::ParamSpec, text: &str) -> Value {
+fn toml_value(spec: &rotorsweep::case::params::ParamSpec, text: &str) -> Value {
     let v: toml::Value =
         toml::from_str::<toml::Table>(&format!("x = {text}")).unwrap()["x"].clone();
-    rotorsweep::sweep::params::from_toml(spec, &v).unwrap()
+    rotorsweep::case::params::from_toml(spec, &v).unwrap()
 }
 
 /// Runs `text` on the CPU into `dir` and checks every parameter of every row: the plan's case

@@ -7,9 +7,9 @@
 mod common;
 
 use rotorsweep::analysis::{campbell, linear};
+use rotorsweep::case::params::{End, Kind, PARAMS, Value, set_param};
 use rotorsweep::case::{CaseParams, RK4_FILTER_LIMIT, Scenario};
 use rotorsweep::gpu::layout::{f32_layout, f64_layout};
-use rotorsweep::sweep::params::{End, Kind, PARAMS, Value, set_param};
 use std::path::Path;
 use std::process::{Command, Output};
 use std::time::Instant;

@@ -181,12 +181,12 @@ impl SpeedRange {
         }
         // the speeds of `--rpm` (its table limit): beyond, the worst case came from speeds no
         // rotor of the sizing reaches (1e300 gave an infinite peak "at 1e300 rpm")
-        let rpm = crate::sweep::params::spec("rpm").expect("a table entry");
+        let rpm = crate::case::params::spec("rpm").expect("a table entry");
         if let Some(end) = [hi, lo].into_iter().find(|&x| !rpm.limit.contains(x)) {
             return Err(format!(
                 "{} = {} rpm is outside the range of the rpm parameter, {} ({})",
                 if end == hi { "HI" } else { "LO" },
-                crate::sweep::params::short(end),
+                crate::case::params::short(end),
                 rpm.limit.allowed(),
                 rpm.limit.why
             ));

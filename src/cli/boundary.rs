@@ -4,8 +4,8 @@
 
 use super::backend_args::BackendArgs;
 use super::case_args::CaseArgs;
+use crate::case::params::{self, Value};
 use crate::error::Error;
-use crate::sweep::params::{self, Value};
 use crate::sweep::plan::Axis;
 use crate::sweep::refine::bisect::{self, Lines};
 use crate::sweep::refine::{self, Batches, Criterion, Point};

@@ -117,7 +117,7 @@ pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
     }
     // the speeds of `--rpm` (its table limit), as `linear --speed-range`: 0:1e300:1e298 drew
     // a diagram of speeds no rotor of the sizing reaches
-    let rpm = crate::sweep::params::spec("rpm").expect("a table entry");
+    let rpm = crate::case::params::spec("rpm").expect("a table entry");
     if !rpm.limit.contains(hi) {
         return Err(bad(format!(
             "HI = {} rpm is outside the range of the rpm parameter, {} ({})",

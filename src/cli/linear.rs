@@ -182,8 +182,8 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::case::params::{Value, set_param};
     use crate::case::{CaseParams, Scenario};
-    use crate::sweep::params::{Value, set_param};
 
     /// Each flag of [`IGNORED`] changes no number of the analysis (at standstill, spinning,
     /// and over the speed range), so refusing it loses nothing.

@@ -86,7 +86,7 @@ pub fn name_flags(e: crate::Error) -> crate::Error {
             name,
             value,
             allowed,
-        } => match crate::sweep::params::flag_of(name) {
+        } => match crate::case::params::flag_of(name) {
             Some(flag) => {
                 crate::Error::Input(format!("{name} ({flag}) = {value}: must be {allowed}"))
             }

@@ -178,7 +178,7 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
 fn design_flags(args: &PlotArgs, what: &str) -> Result<(), Error> {
     let flag = match (args.column.first(), args.levels.first()) {
         (Some(c), _) => format!("--column {c}"),
-        (None, Some(l)) => format!("--levels {}", crate::sweep::params::short(*l)),
+        (None, Some(l)) => format!("--levels {}", crate::case::params::short(*l)),
         (None, None) => return Ok(()),
     };
     Err(Error::Input(format!(
@@ -194,7 +194,7 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     if !(clearance.is_finite() && clearance > 0.0 && clearance < 0.1) {
         return Err(Error::Input(format!(
             "--clearance {}: must be a length in (0, 0.1) m",
-            crate::sweep::params::short(clearance)
+            crate::case::params::short(clearance)
         )));
     }
     let tr = crate::trace::read(&args.path)?;

@@ -19,13 +19,13 @@ use super::{
     Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
     stability_map, stability_panels,
 };
+use crate::case::params::{self, Value};
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::sweep::cases::Finished;
 use crate::sweep::cases::Table;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
 use crate::sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
-use crate::sweep::params::{self, Value};
 use crate::sweep::plan::Plan;
 use std::path::{Path, PathBuf};
 

@@ -11,7 +11,7 @@
 //! before it and reports it ([`CasesReader::partial_tail`]).
 
 use super::engine::Summary;
-use super::params::{ParamSpec, Value};
+use crate::case::params::{ParamSpec, Value};
 use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
 use crate::metrics::Outcome;
@@ -103,7 +103,7 @@ impl<'a> Row<'a> {
     pub fn case_params(&self, header: &Header) -> Result<CaseParams, Error> {
         let scenario = Scenario::parse(self.get(header.col("scenario")?))?;
         let mut p = CaseParams::new(scenario);
-        for spec in super::params::PARAMS {
+        for spec in crate::case::params::PARAMS {
             let v = self.param(header, spec)?;
             (spec.set)(&mut p, v).map_err(Error::Input)?;
         }

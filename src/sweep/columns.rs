@@ -10,9 +10,9 @@
 //! their positions, and last the columns of a tolerance study ([`plan_names`]: `design_id`, `sample_id`, `feasible`). No wall time: the
 //! file is reproducible byte for byte.
 
-use super::params::{CASE_BLOCK, PARAMS, ParamSpec, SHELL_BLOCK};
 use super::plan::Plan;
 use crate::analysis::linear::{LINEAR_NAMES, LinearResult, missing_value};
+use crate::case::params::{CASE_BLOCK, PARAMS, ParamSpec, SHELL_BLOCK};
 use crate::case::{Case, CaseParams, Scenario};
 use crate::metrics::{METRIC_BLOCK, METRIC_NAMES, Metrics};
 use crate::physics::flywheel::rad_s_to_rpm;

@@ -31,9 +31,9 @@
 //! (1 + z^2 / n), p = k / n.
 
 use super::cases::{CasesReader, Header};
-use super::params::{self, Value};
 use super::plan::Plan;
 use crate::analysis::linear::LINEAR_NAMES;
+use crate::case::params::{self, Value};
 use crate::error::Error;
 use crate::metrics::{METRIC_NAMES, Outcome};
 use crate::util::fmt_f64;

@@ -145,12 +145,12 @@ pub fn resolve_case(plan: &Plan, i: u64) -> Result<(crate::case::CaseParams, Cas
             .iter()
             .enumerate()
             .map(|(a, ax)| {
-                let whole = super::params::spec(ax.param)
-                    .is_some_and(|s| s.kind == super::params::Kind::Whole);
+                let whole = crate::case::params::spec(ax.param)
+                    .is_some_and(|s| s.kind == crate::case::params::Kind::Whole);
                 let v = match plan.axis_value(i, a) {
-                    super::params::Value::Num(x) if whole => format!("{x}"),
-                    super::params::Value::Num(x) => crate::util::fmt_f64(x),
-                    super::params::Value::Material(m) => format!("\"{}\"", m.name()),
+                    crate::case::params::Value::Num(x) if whole => format!("{x}"),
+                    crate::case::params::Value::Num(x) => crate::util::fmt_f64(x),
+                    crate::case::params::Value::Material(m) => format!("\"{}\"", m.name()),
                 };
                 format!("{} = {v}", ax.param)
             })

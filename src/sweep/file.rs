@@ -28,8 +28,8 @@
 //! max = 8.0
 //! ```
 
-use super::params::{self, ParamSpec, Value};
 use super::plan::{Axis, Combine, Plan, PlanAxis};
+use crate::case::params::{self, ParamSpec, Value};
 use crate::case::{CaseParams, Scenario};
 use crate::error::Error;
 use serde::Deserialize;
@@ -773,7 +773,7 @@ fn some_case_meets(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sweep::params::Value;
+    use crate::case::params::Value;
 
     fn plan(text: &str) -> Plan {
         parse(Path::new("t.toml"), text).unwrap()

@@ -1,12 +1,12 @@
 //! The reference page of every user-facing format, docs/FORMATS.md, generated from the
-//! parameter table ([`super::params::PARAMS`]) and the column lists ([`super::columns`]):
+//! parameter table ([`crate::case::params::PARAMS`]) and the column lists ([`super::columns`]):
 //! [`reference_page`]. The test `tests/formats_page.rs` regenerates it and fails when the
 //! committed page differs (`UPDATE_FORMATS=1` rewrites it), and checks that every `cases.csv`
 //! column and `summary.json` key of a real run is described here.
 
 use super::columns;
 use super::file::TOP_LEVEL;
-use super::params::{CASE_BLOCK, Kind, PARAMS};
+use crate::case::params::{CASE_BLOCK, Kind, PARAMS};
 
 /// Top-level sweep-file keys: (key, type, default, meaning).
 pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
@@ -397,7 +397,7 @@ pub fn reference_page() -> String {
     let mut s = String::new();
     s.push_str("# rotorsweep formats: sweep files, `cases.csv`, `summary.json`\n\n");
     s.push_str(
-        "Generated from the parameter table (`src/sweep/params.rs`) and the column lists \
+        "Generated from the parameter table (`src/case/params.rs`) and the column lists \
          (`src/sweep/columns.rs`, `src/sweep/formats.rs`) by `UPDATE_FORMATS=1 cargo test \
          --release --test formats_page`; the same test fails when this page is out of date. \
          Do not edit by hand.\n\n",
@@ -517,7 +517,7 @@ fn columns_section(s: &mut String) {
          parameters from `{}` on and the metric `{}` (the sensor and amplifier chain, issue 14, \
          MODEL.md §3b) come after the shell columns for the same reason.\n\n",
         PARAMS[CASE_BLOCK].name,
-        PARAMS[super::params::SHELL_BLOCK].name,
+        PARAMS[crate::case::params::SHELL_BLOCK].name,
         crate::metrics::METRIC_NAMES[crate::metrics::METRIC_BLOCK],
     ));
     s.push_str(
@@ -536,7 +536,7 @@ pub fn column_doc(name: &str) -> Option<(String, String)> {
         "scenario" => return Some(("-".into(), "`step` or `unbalance`".into())),
         _ => {}
     }
-    if let Some(p) = super::params::spec(name) {
+    if let Some(p) = crate::case::params::spec(name) {
         return Some((p.unit.into(), format!("Parameter (resolved): {}", p.doc)));
     }
     DERIVED_DOCS

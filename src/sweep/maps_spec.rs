@@ -151,15 +151,15 @@ pub fn check_range(lo: f64, hi: f64, scale: ColourScale) -> Result<(), String> {
     if !(lo.is_finite() && hi.is_finite() && lo < hi) {
         return Err(format!(
             "[{}, {}]: must be two finite numbers with lo < hi",
-            super::params::short(lo),
-            super::params::short(hi)
+            crate::case::params::short(lo),
+            crate::case::params::short(hi)
         ));
     }
     if scale == ColourScale::Log && lo <= 0.0 {
         return Err(format!(
             "[{}, {}]: a log scale needs lo > 0",
-            super::params::short(lo),
-            super::params::short(hi)
+            crate::case::params::short(lo),
+            crate::case::params::short(hi)
         ));
     }
     Ok(())

@@ -16,7 +16,6 @@ pub mod formats;
 pub mod map;
 pub mod maps_spec;
 pub mod merge;
-pub mod params;
 pub mod plan;
 pub mod refine;
 pub mod uncertain;

@@ -19,8 +19,8 @@
 //! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
 
 use super::designs::Constraint;
-use super::params::{Value, set_param};
 use super::uncertain::Uncertain;
+use crate::case::params::{Value, set_param};
 use crate::case::{CaseParams, Scenario};
 use crate::util::SplitMix64;
 use std::path::PathBuf;
@@ -340,7 +340,7 @@ impl Plan {
                 .params
                 .iter()
                 .map(|up| {
-                    let spec = super::params::spec(up.param).expect("checked by the parser");
+                    let spec = crate::case::params::spec(up.param).expect("checked by the parser");
                     (spec.get)(&p, &design)
                 })
                 .collect();
@@ -364,7 +364,7 @@ impl Plan {
         let s = self.design_sample(i).1;
         (0..u.params.len()).find(|&j| {
             let up = &u.params[j];
-            let spec = super::params::spec(up.param).expect("checked by the parser");
+            let spec = crate::case::params::spec(up.param).expect("checked by the parser");
             let mut q = p.clone();
             set_param(&mut q, up.param, u.value(j, s, (spec.get)(&p, &design))).is_err()
                 || q.resolve().is_err()
@@ -440,7 +440,7 @@ impl Plan {
         let mut first: Option<u64> = None;
         let mut at_start = self.base.clone();
         for &a in &free {
-            let spec = super::params::spec(self.axes[a].param).expect("a table entry");
+            let spec = crate::case::params::spec(self.axes[a].param).expect("a table entry");
             let bad = (0..len[a]).find(|&k| {
                 let mut p = self.base.clone();
                 set_param(&mut p, spec.name, self.axes[a].axis.value(k)).is_err()

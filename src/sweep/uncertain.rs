@@ -33,8 +33,8 @@
 //! random numbers), so two designs are compared on the same draws. Nothing depends on thread
 //! count, chunk size or shards: a case is a function of its index.
 
-use super::params::{self, Kind, Value};
 use super::plan::{mix, permute};
+use crate::case::params::{self, Kind, Value};
 use std::collections::BTreeMap;
 
 /// The most uniform parameters `corners` enumerates (2^12 + 1 = 4097 samples per design).

@@ -8,11 +8,11 @@ use super::batch::{Batches, NoBackend, ShardRows, Units};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
 use super::{Point, RefineOptions};
 use crate::backend::{Backend, BackendInfo};
+use crate::case::params;
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::sweep::columns;
 use crate::sweep::engine::{Shard, Summary, Timing};
-use crate::sweep::params;
 use crate::sweep::plan::{Axis, Plan};
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -318,7 +318,7 @@ fn boundary_csv(plan: &Plan, b: &Bisect, run: &Bisection, batches: &Batches) -> 
             .collect()
     };
     let spec = params::spec(name).expect("axis param");
-    let show = |x: f64| spec.text(crate::sweep::params::Value::Num(x));
+    let show = |x: f64| spec.text(crate::case::params::Value::Num(x));
     text.push_str(&bisect::boundary_rows(
         &b.lines,
         run,

@@ -110,8 +110,8 @@ impl Table {
 
 use super::columns;
 use super::engine::Summary;
-use super::params::{self, Value};
 use super::plan::{Axis, Plan};
+use crate::case::params::{self, Value};
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::Outcome;

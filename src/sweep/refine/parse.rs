@@ -178,7 +178,7 @@ fn parse_map(
 }
 
 /// Why parameter `name` cannot be bisected: it takes discrete values only (`why`, from
-/// [`crate::sweep::params::Limit::discrete`]), and a bisection's midpoints are in general not
+/// [`crate::case::params::Limit::discrete`]), and a bisection's midpoints are in general not
 /// among them. Shared with `rotorsweep boundary`.
 pub fn not_bisectable(name: &str, why: &str) -> String {
     format!(
@@ -213,12 +213,12 @@ fn parse_line(
             line,
             format!(
                 "rel_tol = {}: must be a number in (0, 1), e.g. 1e-3",
-                crate::sweep::params::short(rel_tol)
+                crate::case::params::short(rel_tol)
             ),
         ));
     }
     let (axis, n0) = range_axis(plan, name, cx, line)?;
-    if let Some(why) = crate::sweep::params::spec(name).and_then(|s| s.limit.discrete()) {
+    if let Some(why) = crate::case::params::spec(name).and_then(|s| s.limit.discrete()) {
         return Err(cx.err(line, not_bisectable(name, &why)));
     }
     let a = &plan.axes[axis].axis;
@@ -231,8 +231,8 @@ fn parse_line(
             line,
             format!(
                 "axes: \"{name}\" runs from {} to {}: a 1-D refinement's axis must not contain 0 (rel_tol is relative to |value|)",
-                crate::sweep::params::short(lo),
-                crate::sweep::params::short(hi)
+                crate::case::params::short(lo),
+                crate::case::params::short(hi)
             ),
         ));
     }
@@ -241,7 +241,7 @@ fn parse_line(
             line,
             format!(
                 "rel_tol = {}: \"{name}\" ({n0} points) would need more than u32 finest-grid indices; raise rel_tol",
-                crate::sweep::params::short(rel_tol)
+                crate::case::params::short(rel_tol)
             ),
         ));
     };

@@ -2,7 +2,7 @@
 //! everything else about it comes from that entry:
 //!
 //! - its name: the `[base]` key and `[[axis]] param` of sweep files and the `cases.csv` column;
-//! - its command-line flag and help (`simulate`, `linear`: [`crate::cli::case_args`]);
+//! - its command-line flag and help (`simulate`, `linear`), which the command line reads;
 //! - its kind (number, whole number, material name), unit, default and doc line (the reference
 //!   page docs/FORMATS.md is generated from them: `rotorsweep formats`);
 //! - its setter and its raw getter on [`CaseParams`] (the field of the same name), and the
@@ -20,7 +20,7 @@
 //! numbers of time steps, at most one ring hop per step, dt_s <= 2.785 tau_d_s) are checked by
 //! [`CaseParams::resolve`] after every entry's own range.
 
-use crate::case::{Case, CaseParams, MaterialKind, Scenario};
+use super::{Case, CaseParams, MaterialKind, Scenario};
 use crate::error::Error;
 use crate::util::fmt_f64;
 
@@ -229,8 +229,8 @@ pub enum When {
 /// A parameter that has an effect only under a setting of another (issue 16: an input no case
 /// reads is refused, exit 2, not silently ignored; a refusal rather than a warning, because
 /// each has a valid spelling that says what runs, and a warning scrolls past in a sweep log).
-/// The command line ([`crate::cli::case_args`]) checks it on the case given, a sweep file
-/// ([`crate::sweep::file`]) on every case of the sweep.
+/// The command line checks it on the case given, a sweep file on every case of the sweep (the
+/// table sits below both and names neither).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Needs {
     /// The setting it needs.
@@ -653,7 +653,7 @@ param_table! {
         default: "4",
         limit: Limit {
             lo: End::Incl(4.0),
-            hi: End::Incl(crate::case::MAX_N_CELLS as f64),
+            hi: End::Incl(super::MAX_N_CELLS as f64),
             multiple_of: 4,
             or_zero: false,
             on_step_grid: None,

@@ -1,12 +1,14 @@
 //! One simulation case: the parameters a user sets ([`CaseParams`], defaults = MODEL.md) and
 //! the validated, derived numbers the step function needs ([`Case`]).
 //!
-//! Every user-settable parameter is one entry of the table [`crate::sweep::params::PARAMS`]:
+//! Every user-settable parameter is one entry of the table [`params::PARAMS`]:
 //! its name is the field name here, the sweep-file key and the `cases.csv` column, and the
 //! table holds its flag, unit, default and validity range. [`CaseParams::resolve`] checks
 //! every entry's own range, then the rules between parameters, and derives the [`Case`].
 //! Errors name the parameter and what is allowed ([`Error::Param`]); the command line adds the
 //! flag.
+
+pub mod params;
 
 use crate::error::Error;
 use crate::physics::chain::{Chain, MAX_DELAY_STEPS, default_l_coil_h};
@@ -16,7 +18,6 @@ use crate::physics::flywheel::{self, FlywheelDesign};
 use crate::physics::material::{JilesAtherton, Material};
 use crate::physics::rotation::{self, PhaseIncrements};
 use crate::physics::rotor::{DEFAULT_BALANCE_GRADE_MM_S, Rotor};
-use crate::sweep::params;
 
 /// Largest ring size per bearing (elements); n_cells must be a multiple of 4 up to this.
 pub const MAX_N_CELLS: u32 = 64;
