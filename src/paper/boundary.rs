@@ -183,8 +183,8 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
         .flat_map(|ix| (0..ny).map(move |iy| (ix, iy)))
         .filter(|&(ix, iy)| map.get(at(ix, iy), "source") == "computed")
         .collect();
-    let (x_label, xf) = crate::plot::sweep_dir::param_label("p_a_per_m");
-    let (y_label, yf) = crate::plot::sweep_dir::param_label("d_as_per_m");
+    let (x_label, xf) = crate::case::params::label("p_a_per_m");
+    let (y_label, yf) = crate::case::params::label("d_as_per_m");
     let data = crate::plot::MapData {
         x_label,
         y_label,

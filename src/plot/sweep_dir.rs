@@ -19,13 +19,13 @@ use super::{
     Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
     stability_map, stability_panels,
 };
+use crate::case::params::{self, Value};
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::sweep::cases::Finished;
 use crate::sweep::cases::Table;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
 use crate::sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
-use crate::sweep::params::{self, Value};
 use crate::sweep::plan::Plan;
 use std::path::{Path, PathBuf};
 
@@ -34,15 +34,6 @@ use std::path::{Path, PathBuf};
 pub fn iso_14839_3_limits_db() -> [(&'static str, f64); 3] {
     let z = crate::analysis::linear::IsoZones::default();
     [("A/B", z.a_b_db), ("B/C", z.b_c_db), ("C/D", z.c_d_db)]
-}
-
-/// Axis label (with unit) and the factor from the `cases.csv` value to the shown value: the
-/// parameter table's `label` ([`params::PARAMS`]).
-pub fn param_label(name: &str) -> (String, f64) {
-    match params::spec(name) {
-        Some(s) => (s.label.0.to_string(), s.label.1),
-        None => (name.to_string(), 1.0),
-    }
 }
 
 /// One map of a sweep folder, ready for [`stability_map`].
@@ -111,7 +102,7 @@ pub struct PlotOptions {
 /// else the unit its name ends in.
 pub fn column_label(name: &str) -> (String, f64) {
     if params::spec(name).is_some() {
-        return param_label(name);
+        return params::label(name);
     }
     let known: &[(&str, &str)] = &[
         ("peak_x_a_m", "peak x_A"),
@@ -163,7 +154,7 @@ struct PlotAxis {
 /// as value.
 fn plot_axis(plan: &Plan, a: usize) -> PlotAxis {
     let ax = &plan.axes[a];
-    let (mut label, scale) = param_label(ax.param);
+    let (mut label, scale) = params::label(ax.param);
     let n = ax.axis.len();
     let raw: Vec<Value> = (0..n).map(|k| ax.axis.value(k)).collect();
     let vals: Vec<f64> = if raw.iter().all(|v| v.num().is_some()) {
@@ -1029,7 +1020,7 @@ pub fn scatters(folder: &Finished) -> Result<Vec<(String, String, Panel)>, Error
         .iter()
         .zip(pts)
         .map(|(&(p1, p2), by_outcome)| {
-            let ((lx, sx), (ly, sy)) = (param_label(p1), param_label(p2));
+            let ((lx, sx), (ly, sy)) = (params::label(p1), params::label(p2));
             let series = by_outcome
                 .into_iter()
                 .zip(OUTCOMES)

@@ -6,11 +6,11 @@ use super::batch::Batches;
 use super::tree::Tree;
 use super::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
 use crate::backend::BackendInfo;
+use crate::case::params;
 use crate::contour::marching_squares;
 use crate::error::Error;
 use crate::metrics::METRIC_NAMES;
 use crate::output::write_atomic;
-use crate::sweep::params;
 use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -308,15 +308,6 @@ pub(super) fn summary(
     }
 }
 
-/// A picture axis's label and the factor its values are drawn with, from the parameter table
-/// (`PARAMS`'s `label`); a name not in it is drawn as itself, unscaled.
-fn axis_label(name: &str) -> (String, f64) {
-    match params::spec(name) {
-        Some(s) => (s.label.0.to_string(), s.label.1),
-        None => (name.to_string(), 1.0),
-    }
-}
-
 /// The map picture of one slice of a refined sweep (`src(i·f2 + j)`: the source of its finest
 /// point (i, j); `slice`: its other axes' values for the title, or empty): outcome per finest point, the computed
 /// points marked, each criterion's boundary drawn as a level line.
@@ -334,8 +325,8 @@ pub fn picture<'d>(
             .map(|k| a.value(k).num().expect("numeric range"))
             .collect()
     };
-    let (x_label, xf) = axis_label(plan.axes[r.axes.0].param);
-    let (y_label, yf) = axis_label(plan.axes[r.axes.1].param);
+    let (x_label, xf) = params::label(plan.axes[r.axes.0].param);
+    let (y_label, yf) = params::label(plan.axes[r.axes.1].param);
     let scale = |v: Vec<f64>, f: f64| -> Vec<f64> { v.into_iter().map(|x| x * f).collect() };
     let (mut xs, mut ys) = (scale(vals(&fine.0, f1), xf), scale(vals(&fine.1, f2), yf));
     // Pictures want increasing axes: a decreasing range is drawn reversed.
