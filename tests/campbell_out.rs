@@ -9,15 +9,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 mod common;
-use common::names;
-
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
+use common::{names, rotorsweep_in as rotorsweep};
 
 fn err(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
