@@ -9,8 +9,18 @@
 //! `x_A` of every step in a per-case history (CPU: the case's own buffer; GPU: a storage buffer,
 //! `history_offset` in `GpuCase`), and when the case has ended [`last_exceed_step`] finds the
 //! last step outside the band around the final mean (MODEL.md §8). One integration pass.
+//!
+//! Every metric's name, unit, doc, picture label, scenarios and read-out are one row of the
+//! table [`METRICS`] (`metrics/table.rs`); everything that lists metrics reads it.
 
-use crate::case::{Case, Scenario};
+mod table;
+
+pub use table::{
+    CHECKED_NAMES, Defined, METRIC_BLOCK, METRIC_NAMES, METRICS, MetricSpec, N_CHECKED, N_METRICS,
+    Read, spec,
+};
+
+use crate::case::Case;
 use crate::physics::material::{MaterialPoint, SOLVE_TOL_F64, solve_operating_point};
 
 /// How a case ended.
@@ -207,9 +217,10 @@ impl RawMetrics {
         (0.02 * f.abs()).max(5e-6)
     }
 
-    /// Whether the settling time is measured: step scenario, the run reached its end.
+    /// Whether the settling time is measured: a scenario that settles (the step), the run
+    /// reached its end.
     pub fn needs_settling(&self, case: &Case) -> bool {
-        case.scenario == Scenario::Step && self.status == Status::Running && self.final_count > 0
+        case.scenario.spec().settles && self.status == Status::Running && self.final_count > 0
     }
 
     /// The settling band `(centre, half-width)` of a case that [`RawMetrics::needs_settling`].
@@ -219,9 +230,10 @@ impl RawMetrics {
     }
 }
 
-/// Whether a case keeps its per-step `x_A` history (the step scenario: its settling time).
+/// Whether a case keeps its per-step `x_A` history: its scenario measures the settling time
+/// ([`crate::case::ScenarioSpec::settles`]).
 pub fn keeps_x_a_history(case: &Case) -> bool {
-    case.scenario == Scenario::Step
+    case.scenario.spec().settles
 }
 
 /// The last step `n` of `x_a_history` with `|x_A(n) - centre| > band`, or -1 (MODEL.md §8).
@@ -284,103 +296,31 @@ pub struct Metrics {
     pub slew_limited_fraction: f64,
 }
 
-/// Number of [`METRIC_NAMES`] written right after `outcome` in `cases.csv`; later metrics
-/// (issue 14) come after every other column of a plain sweep, so older columns keep their
-/// positions.
-pub const METRIC_BLOCK: usize = 19;
-
-/// Names of the metric columns, in output order (after `outcome`).
-pub const METRIC_NAMES: [&str; 20] = [
-    "peak_x_a_m",
-    "final_x_a_m",
-    "peak_orbit_a_m",
-    "peak_orbit_b_m",
-    "final_orbit_a_m",
-    "final_orbit_b_m",
-    "max_current_a",
-    "saturated",
-    "saturated_fraction",
-    "rms_control_current_a",
-    "settling_time_s",
-    "overshoot_ratio",
-    "solve_failures",
-    "steps",
-    "fig13_total_force_n",
-    "fig13_residual_force_n",
-    "fig13_current_force_n",
-    "fig13_current_a",
-    "fig13_peak_current_a",
-    "slew_limited_fraction",
-];
-
 impl Metrics {
-    /// Metric values as strings, in [`METRIC_NAMES`] order.
-    pub fn values(&self) -> [String; 20] {
-        use crate::util::fmt_f64 as f;
-        [
-            f(self.peak_x_a_m),
-            f(self.final_x_a_m),
-            f(self.peak_orbit_a_m),
-            f(self.peak_orbit_b_m),
-            f(self.final_orbit_a_m),
-            f(self.final_orbit_b_m),
-            f(self.max_current_a),
-            self.saturated.to_string(),
-            f(self.saturated_fraction),
-            f(self.rms_control_current_a),
-            f(self.settling_time_s),
-            f(self.overshoot_ratio),
-            self.solve_failures.to_string(),
-            self.steps.to_string(),
-            f(self.fig13_total_force_n),
-            f(self.fig13_residual_force_n),
-            f(self.fig13_current_force_n),
-            f(self.fig13_current_a),
-            f(self.fig13_peak_current_a),
-            f(self.slew_limited_fraction),
-        ]
+    /// Metric values as `cases.csv` writes them, in [`METRICS`] order.
+    pub fn values(&self) -> [String; N_METRICS] {
+        std::array::from_fn(|k| METRICS[k].text(self))
     }
 
-    /// A numeric metric by name (for maps and checks); `None` for unknown names.
+    /// A numeric metric by name (a flag as 0 or 1; for maps and checks); `None` for unknown
+    /// names.
     pub fn get(&self, name: &str) -> Option<f64> {
-        Some(match name {
-            "peak_x_a_m" => self.peak_x_a_m,
-            "final_x_a_m" => self.final_x_a_m,
-            "peak_orbit_a_m" => self.peak_orbit_a_m,
-            "peak_orbit_b_m" => self.peak_orbit_b_m,
-            "final_orbit_a_m" => self.final_orbit_a_m,
-            "final_orbit_b_m" => self.final_orbit_b_m,
-            "max_current_a" => self.max_current_a,
-            "saturated" => self.saturated as u8 as f64,
-            "saturated_fraction" => self.saturated_fraction,
-            "rms_control_current_a" => self.rms_control_current_a,
-            "settling_time_s" => self.settling_time_s,
-            "overshoot_ratio" => self.overshoot_ratio,
-            "solve_failures" => self.solve_failures as f64,
-            "steps" => self.steps as f64,
-            "fig13_total_force_n" => self.fig13_total_force_n,
-            "fig13_residual_force_n" => self.fig13_residual_force_n,
-            "fig13_current_force_n" => self.fig13_current_force_n,
-            "fig13_current_a" => self.fig13_current_a,
-            "fig13_peak_current_a" => self.fig13_peak_current_a,
-            "slew_limited_fraction" => self.slew_limited_fraction,
-            _ => return None,
-        })
+        spec(name).map(|s| s.number(self))
     }
 }
 
 /// Turns the accumulators of a finished case into metrics and its outcome (MODEL.md §8).
 pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
     let final_x_a = raw.final_x_a();
-    let is_step = case.scenario == Scenario::Step;
-    let settling_time_s = if !is_step || raw.status != Status::Running || raw.final_count == 0 {
+    let settles = case.scenario.spec().settles;
+    let settling_time_s = if !settles || raw.status != Status::Running || raw.final_count == 0 {
         f64::NAN
     } else if raw.last_exceed_step < 0 {
         0.0
     } else {
         (raw.last_exceed_step as f64 * case.dt_s - case.t_step_s).max(0.0)
     };
-    let overshoot_ratio = if is_step {
+    let overshoot_ratio = if settles {
         (raw.peak_x_a - final_x_a.abs()) / final_x_a.abs()
     } else {
         f64::NAN
@@ -403,7 +343,7 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
         || raw.solve_failures as f64 > 0.01 * raw.solves as f64
     {
         Outcome::Diverged
-    } else if is_step && settling_time_s > case.unsettled_threshold_s() {
+    } else if settles && settling_time_s > case.unsettled_threshold_s() {
         Outcome::Unsettled
     } else {
         Outcome::Stable

@@ -6,10 +6,13 @@
 //! table holds its flag, unit, default and validity range. [`CaseParams::resolve`] checks
 //! every entry's own range, then the rules between parameters, and derives the [`Case`].
 //! Errors name the parameter and what is allowed ([`Error::Param`]); the command line adds the
-//! flag.
+//! flag. Every scenario is one row of the table [`SCENARIOS`] (`scenario.rs`).
 
 pub mod params;
 mod resolve;
+mod scenario;
+
+pub use scenario::{SCENARIOS, Scenario, ScenarioSpec, Speed};
 
 use crate::error::Error;
 use crate::physics::chain::Chain;
@@ -28,34 +31,6 @@ pub const DEFAULT_T_STEP_S: f64 = 0.010;
 pub const PAPER_RPM: f64 = 18_000.0;
 /// Fraction of the run after which steps count as "final" (MODEL.md §8).
 pub const FINAL_FRACTION: f64 = 0.8;
-
-/// What happens to the rotor (paper Sec. 5).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Scenario {
-    /// Force step along x at the centre of mass (Sec. 5.1).
-    Step,
-    /// Unbalance response of the spinning rotor (Sec. 5.2).
-    Unbalance,
-}
-
-impl Scenario {
-    /// Parses `step` or `unbalance`.
-    pub fn parse(s: &str) -> Result<Self, Error> {
-        match s {
-            "step" => Ok(Scenario::Step),
-            "unbalance" => Ok(Scenario::Unbalance),
-            _ => Err(Error::param("scenario", s, "step or unbalance")),
-        }
-    }
-    /// The name used on the command line and in files.
-    pub fn name(self) -> &'static str {
-        match self {
-            Scenario::Step => "step",
-            Scenario::Unbalance => "unbalance",
-        }
-    }
-}
 
 /// Rotor material choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

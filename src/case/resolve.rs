@@ -5,8 +5,7 @@
 
 use super::params;
 use super::{
-    Case, CaseParams, DEFAULT_CLEARANCE_MARGIN_M, FINAL_FRACTION, MaterialKind, PAPER_RPM,
-    RK4_FILTER_LIMIT, Scenario,
+    Case, CaseParams, DEFAULT_CLEARANCE_MARGIN_M, FINAL_FRACTION, MaterialKind, RK4_FILTER_LIMIT,
 };
 use crate::error::Error;
 use crate::physics::chain::{Chain, MAX_DELAY_STEPS, default_l_coil_h};
@@ -26,10 +25,8 @@ impl CaseParams {
         self.check_currents()?;
         self.check_filter_step()?;
         let clearance = self.clearance()?;
-        let t_end = self.t_end_s.unwrap_or(match self.scenario {
-            Scenario::Step => 0.4,
-            Scenario::Unbalance => 0.5,
-        });
+        let scenario = self.scenario.spec();
+        let t_end = self.t_end_s.unwrap_or(scenario.t_end_s);
         let n_steps = steps_in("t_end_s", t_end, dt)?;
         if n_steps == 0 || n_steps > u32::MAX as u64 / 2 {
             return Err(Error::param(
@@ -39,7 +36,7 @@ impl CaseParams {
             ));
         }
         let t_step = self.t_step_s;
-        let n_step = if self.scenario == Scenario::Step {
+        let n_step = if scenario.force_step {
             if t_step >= t_end {
                 return Err(Error::param(
                     "t_step_s",
@@ -63,11 +60,7 @@ impl CaseParams {
         let rotor = Rotor::from_design(&design, self.balance_grade_mm_s);
         let rpm = match self.rpm {
             Some(r) => r,
-            None => match (self.scenario, self.beta) {
-                (Scenario::Step, _) => 0.0,
-                (Scenario::Unbalance, None) => PAPER_RPM,
-                (Scenario::Unbalance, Some(_)) => flywheel::rad_s_to_rpm(design.omega_max),
-            },
+            None => scenario.speed.default_rpm(self.beta.is_some(), &design),
         };
         let omega = flywheel::rpm_to_rad_s(rpm);
         let phase = rotation::phase_increments(self.n_cells, omega, dt).map_err(|hops| {

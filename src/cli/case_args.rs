@@ -20,7 +20,10 @@ pub struct CaseArgs {
 impl CaseArgs {
     /// The case parameters these flags describe (not yet validated).
     pub fn params(&self) -> Result<CaseParams, Error> {
-        let scenario = Scenario::parse(self.scenario.as_deref().unwrap_or("step"))?;
+        let scenario = match self.scenario.as_deref() {
+            Some(s) => Scenario::parse(s)?,
+            None => Scenario::default(),
+        };
         let mut p = CaseParams::new(scenario);
         for (spec, text) in &self.given {
             let v = spec.parse_text(text)?;
@@ -75,7 +78,11 @@ impl clap::Args for CaseArgs {
             Arg::new("scenario")
                 .long("scenario")
                 .value_name("NAME")
-                .help("Scenario: step (force step at standstill) or unbalance (spinning rotor); default step"),
+                .help(format!(
+                    "Scenario: {}; default {}",
+                    Scenario::names(|r| format!("{} ({})", r.name, r.doc)),
+                    Scenario::default().name()
+                )),
         );
         cmd.args(PARAMS.iter().map(|spec| {
             Arg::new(spec.name)

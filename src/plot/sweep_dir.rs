@@ -98,22 +98,16 @@ pub struct PlotOptions {
 }
 
 /// Label (with the shown unit) and the factor from the `cases.csv` value to the shown value
-/// of a numeric column: a parameter's from the parameter table, lengths in mm, times in ms,
-/// else the unit its name ends in.
+/// of a numeric column: a parameter's from the parameter table, a metric's from the metric
+/// table; for the other columns lengths in mm, times in ms, else the unit its name ends in.
 pub fn column_label(name: &str) -> (String, f64) {
     if params::spec(name).is_some() {
         return params::label(name);
     }
+    if let Some(m) = crate::metrics::spec(name) {
+        return (m.label.0.to_string(), m.label.1);
+    }
     let known: &[(&str, &str)] = &[
-        ("peak_x_a_m", "peak x_A"),
-        ("final_x_a_m", "final x_A"),
-        ("peak_orbit_a_m", "peak orbit A"),
-        ("peak_orbit_b_m", "peak orbit B"),
-        ("final_orbit_a_m", "final orbit A"),
-        ("final_orbit_b_m", "final orbit B"),
-        ("max_current_a", "max coil current"),
-        ("rms_control_current_a", "RMS control current"),
-        ("settling_time_s", "settling time"),
         ("sensitivity_peak_db", "peak sensitivity"),
         ("max_re_eig_per_s", "max Re(eig)"),
     ];

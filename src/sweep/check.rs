@@ -1,9 +1,10 @@
 //! `sweep --check`: the GPU results of a finished sweep against the f64 CPU reference, case by
 //! case, with the agreement bar of docs/VALIDATION.md.
 //!
-//! f32 bar: for every case stable or unsettled on both paths, `peak_x_a_m`, `peak_orbit_a_m`,
-//! `peak_orbit_b_m`, `final_orbit_a_m`, `final_orbit_b_m` and `max_current_a` agree within
-//! 2e-3 relative or 2e-8 m / 2e-4 A absolute; outcomes agree except for cases whose largest
+//! f32 bar: for every case stable or unsettled on both paths, the metrics with a bar in the
+//! metric table ([`crate::metrics::MetricSpec::check_abs`]: `peak_x_a_m`, `peak_orbit_a_m`,
+//! `peak_orbit_b_m`, `final_orbit_a_m`, `final_orbit_b_m` and `max_current_a`) agree within
+//! 2e-3 relative or their absolute bar (2e-8 m / 2e-4 A); outcomes agree except for cases whose largest
 //! axis displacement comes within 2% of the clearance or whose settling time lies within 2% of
 //! the unsettled threshold. f64 bar: 1e-9 relative, outcomes identical.
 
@@ -12,22 +13,16 @@ use super::plan::Plan;
 use crate::backend::{Backend, CpuBackend};
 use crate::error::Error;
 use crate::gpu::Precision;
-use crate::metrics::{Metrics, Outcome};
+use crate::metrics::{CHECKED_NAMES, METRICS, Metrics, N_CHECKED, Outcome};
 use crate::output::AtomicFile;
 use crate::util::fmt_f64;
 use std::io::Write;
 use std::ops::Range;
 use std::path::Path;
 
-/// The compared metrics.
-pub const COMPARED: [&str; 6] = [
-    "peak_x_a_m",
-    "peak_orbit_a_m",
-    "peak_orbit_b_m",
-    "final_orbit_a_m",
-    "final_orbit_b_m",
-    "max_current_a",
-];
+/// The compared metrics: those with an f32 bar in the metric table
+/// ([`crate::metrics::MetricSpec::check_abs`]), in table order.
+pub const COMPARED: [&str; N_CHECKED] = CHECKED_NAMES;
 
 /// One disagreement measure.
 #[derive(Debug, Clone)]
@@ -83,25 +78,21 @@ pub fn compare(
         fails: !outcome_ok,
     });
     let both_ok = |o: Outcome| matches!(o, Outcome::Stable | Outcome::Unsettled);
-    for name in COMPARED {
-        let (g, c) = (
-            gpu.get(name).unwrap_or(f64::NAN),
-            cpu.get(name).unwrap_or(f64::NAN),
-        );
+    for (m, abs) in METRICS.iter().filter_map(|m| Some((m, m.check_abs?))) {
+        let (g, c) = (m.number(gpu), m.number(cpu));
         let r = rel(g, c);
         let judged = both_ok(gpu.outcome) && both_ok(cpu.outcome);
         let fails = judged
             && match p {
                 Precision::F64 => r.is_nan() || r > 1e-9,
                 Precision::F32 => {
-                    let abs = if name == "max_current_a" { 2e-4 } else { 2e-8 };
                     let within = r <= 2e-3 || (g - c).abs() <= abs;
                     !within
                 }
             };
         rows.push(Row {
             case_id,
-            metric: name,
+            metric: m.name,
             gpu: fmt_f64(g),
             cpu: fmt_f64(c),
             rel: r,

@@ -281,16 +281,17 @@ impl Cx<'_> {
         Ok(name)
     }
 
-    /// `scenario` (default step).
+    /// `scenario` (default [`Scenario::default`], step).
     fn scenario(&self, raw: &RawSweep) -> Result<Scenario, Error> {
         match &raw.scenario {
-            None => Ok(Scenario::Step),
+            None => Ok(Scenario::default()),
             Some(s) => Scenario::parse(s.get_ref()).map_err(|_| {
                 self.err(
                     self.line(s.span()),
                     format!(
-                        "scenario = \"{}\": unknown scenario; allowed are \"step\" or \"unbalance\"",
-                        s.get_ref()
+                        "scenario = \"{}\": unknown scenario; allowed are {}",
+                        s.get_ref(),
+                        Scenario::names(|r| format!("\"{}\"", r.name))
                     ),
                 )
             }),

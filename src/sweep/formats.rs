@@ -7,8 +7,10 @@
 use super::columns;
 use super::file::TOP_LEVEL;
 use crate::case::params::{CASE_BLOCK, Kind, PARAMS};
+use crate::metrics::{METRIC_BLOCK, METRIC_NAMES};
 
-/// Top-level sweep-file keys: (key, type, default, meaning).
+/// Top-level sweep-file keys: (key, type, default, meaning); [`fill`] writes the scenario
+/// facts in.
 pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
     (
         "name",
@@ -20,8 +22,8 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
     (
         "scenario",
         "string",
-        "`\"step\"`",
-        "`\"step\"` (force step at standstill, paper Sec. 5.1) or `\"unbalance\"` (spinning rotor, Sec. 5.2)",
+        "{default_scenario}",
+        "{scenario_docs}",
     ),
     (
         "combine",
@@ -39,7 +41,7 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
         "maps",
         "array of pairs of strings or tables",
         "`[]`",
-        "Stability maps: a pair `[\"p1\", \"p2\"]` of two axes of a grid writes `map_<p1>__<p2>.csv`; or a table `{ axes = [\"p1\", \"p2\"], shade, scale, range, panels }` (grid axes only): `shade` a numeric `cases.csv` column (default `peak_x_a_m` for step, `final_orbit_b_m` for unbalance), `scale` `\"linear\"` (default) or `\"log\"`, `range = [lo, hi]` in the column's unit (default the 2nd-98th percentile of the stable cells; lo > 0 on a log scale), `panels` a third axis drawn as small multiples (at most 24 values); docs/PICTURES.md. A pair of a zip or lhs sweep, or one naming an `[uncertain]` parameter, is a scatter picture of the cases",
+        "Stability maps: a pair `[\"p1\", \"p2\"]` of two axes of a grid writes `map_<p1>__<p2>.csv`; or a table `{ axes = [\"p1\", \"p2\"], shade, scale, range, panels }` (grid axes only): `shade` a numeric `cases.csv` column (default {shades}), `scale` `\"linear\"` (default) or `\"log\"`, `range = [lo, hi]` in the column's unit (default the 2nd-98th percentile of the stable cells; lo > 0 on a log scale), `panels` a third axis drawn as small multiples (at most 24 values); docs/PICTURES.md. A pair of a zip or lhs sweep, or one naming an `[uncertain]` parameter, is a scatter picture of the cases",
     ),
     (
         "lines",
@@ -102,100 +104,13 @@ pub const DERIVED_DOCS: [(&str, &str, &str); 9] = [
     ("n_steps", "-", "Time steps N = t_end_s / dt_s"),
 ];
 
-/// The result columns: (name, unit, meaning), MODEL.md §8 and issue 5.
-pub const RESULT_DOCS: [(&str, &str, &str); 26] = [
+/// The result columns other than the metrics (whose rows are [`crate::metrics::METRICS`]):
+/// (name, unit, meaning), MODEL.md §8 and issue 5.
+pub const RESULT_DOCS: [(&str, &str, &str); 6] = [
     (
         "outcome",
         "-",
         "`touchdown` (an orbit reached clearance_m), `diverged` (a non-finite value, or more than 1% of the solves unconverged), `unsettled` (step scenario: settling_time_s > 0.8 t_end_s - t_step_s), else `stable`",
-    ),
-    ("peak_x_a_m", "m", "max |x_A|"),
-    (
-        "final_x_a_m",
-        "m",
-        "Mean of x_A over the final steps (n >= ceil(0.8 N))",
-    ),
-    (
-        "peak_orbit_a_m",
-        "m",
-        "max orbit radius sqrt(x^2 + y^2) at bearing A",
-    ),
-    ("peak_orbit_b_m", "m", "max orbit radius at bearing B"),
-    (
-        "final_orbit_a_m",
-        "m",
-        "max orbit radius at A over the final steps",
-    ),
-    (
-        "final_orbit_b_m",
-        "m",
-        "max orbit radius at B over the final steps",
-    ),
-    ("max_current_a", "A", "Largest coil current"),
-    (
-        "saturated",
-        "-",
-        "`true` when any coil current reached i_sat_a",
-    ),
-    (
-        "saturated_fraction",
-        "-",
-        "Fraction of steps with any coil at i_sat_a",
-    ),
-    (
-        "rms_control_current_a",
-        "A",
-        "RMS over steps and the four loops of the control current (i_plus - i_minus)/2",
-    ),
-    (
-        "settling_time_s",
-        "s",
-        "Step scenario: time of the last step with |x_A - final_x_a_m| > max(5e-6 m, 0.02 |final_x_a_m|), minus t_step_s (0 if none); NaN otherwise",
-    ),
-    (
-        "overshoot_ratio",
-        "-",
-        "Step scenario: (peak_x_a_m - |final_x_a_m|) / |final_x_a_m|; NaN otherwise",
-    ),
-    (
-        "solve_failures",
-        "-",
-        "Unconverged load-line solves (MODEL.md §4)",
-    ),
-    (
-        "steps",
-        "-",
-        "Steps simulated (fewer than n_steps when the case stopped early)",
-    ),
-    (
-        "fig13_total_force_n",
-        "N",
-        "Fig. 13: mean pull over the final steps of bearing A's x-axis magnet with the larger mean pull",
-    ),
-    (
-        "fig13_residual_force_n",
-        "N",
-        "Fig. 13: that magnet's pull at its final material state with its coil current set to zero",
-    ),
-    (
-        "fig13_current_force_n",
-        "N",
-        "Fig. 13: total minus residual",
-    ),
-    (
-        "fig13_current_a",
-        "A",
-        "Fig. 13: that coil's mean current over the final steps",
-    ),
-    (
-        "fig13_peak_current_a",
-        "A",
-        "Fig. 13: that coil's largest current in the run",
-    ),
-    (
-        "slew_limited_fraction",
-        "-",
-        "Fraction of steps with any coil at its slew limit dt v_dc_v / l_coil_h (MODEL.md §3b); 0 without a slew limit. Written after the shell columns",
     ),
     (
         "max_re_eig_per_s",
@@ -285,11 +200,12 @@ pub const LATER_DOCS: [(&str, &str, &str); 11] = [
     ),
 ];
 
-/// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects.
+/// `summary.json` keys: (key, meaning); `counts.*` and `timing.*` are nested objects; [`fill`]
+/// writes the scenario facts in.
 pub const SUMMARY_DOCS: [(&str, &str); 41] = [
     ("name", "Sweep name"),
     ("sweep_file", "The sweep file as given on the command line"),
-    ("scenario", "`step` or `unbalance`"),
+    ("scenario", "{scenario_names}"),
     ("combine", "`grid`, `zip` or `lhs`"),
     (
         "fingerprint",
@@ -387,6 +303,34 @@ pub const SUMMARY_DOCS: [(&str, &str); 41] = [
     ),
 ];
 
+/// `text` with the facts of the scenario table ([`crate::case::SCENARIOS`]) written in for
+/// `{default_scenario}`, `{scenario_docs}`, `{scenario_names}` and `{shades}`.
+pub fn fill(text: &str) -> String {
+    use crate::case::{SCENARIOS, Scenario};
+    text.replace(
+        "{default_scenario}",
+        &format!("`\"{}\"`", Scenario::default().name()),
+    )
+    .replace(
+        "{scenario_docs}",
+        &Scenario::names(|r| format!("`\"{}\"` ({}, {})", r.name, r.doc, r.source)),
+    )
+    .replace("{scenario_names}", &scenario_names())
+    .replace(
+        "{shades}",
+        &SCENARIOS
+            .iter()
+            .map(|r| format!("`{}` for {}", r.shade, r.name))
+            .collect::<Vec<_>>()
+            .join(", "),
+    )
+}
+
+/// The scenario names as docs/FORMATS.md lists them: `` `step` or `unbalance` ``.
+fn scenario_names() -> String {
+    crate::case::Scenario::names(|r| format!("`{}`", r.name))
+}
+
 /// A Markdown table cell: no `|`, no line breaks.
 fn cell(s: &str) -> String {
     s.replace('|', "\\|").replace('\n', " ")
@@ -422,7 +366,11 @@ fn sweep_file_section(s: &mut String) {
             .iter()
             .find(|x| x.0 == k)
             .expect("every top-level key documented");
-        s.push_str(&format!("| `{k}` | {t} | {d} | {} |\n", cell(m)));
+        s.push_str(&format!(
+            "| `{k}` | {t} | {} | {} |\n",
+            fill(d),
+            cell(&fill(m))
+        ));
     }
     s.push_str(
         "\n`[base]`: any case parameter below, as `name = value`; the others keep their \
@@ -518,26 +466,31 @@ fn columns_section(s: &mut String) {
          MODEL.md §3b) come after the shell columns for the same reason.\n\n",
         PARAMS[CASE_BLOCK].name,
         PARAMS[crate::case::params::SHELL_BLOCK].name,
-        crate::metrics::METRIC_NAMES[crate::metrics::METRIC_BLOCK],
+        METRIC_NAMES[METRIC_BLOCK],
     ));
-    s.push_str(
+    s.push_str(&format!(
         "`map_<p1>__<p2>.csv`: one row per (p1, p2) grid cell, p1 slowest: `p1,p2,outcome,` \
-         and the metric columns `peak_x_a_m` .. `slew_limited_fraction` of the worst case over \
+         and the metric columns `{}` .. `{}` of the worst case over \
          the other axes (highest outcome touchdown > diverged > unsettled > stable, then the \
          largest max(peak_orbit_a_m, peak_orbit_b_m), NaN largest, then the first case), as \
          written in `cases.csv`.\n\n",
-    );
+        METRIC_NAMES[0],
+        METRIC_NAMES[METRIC_NAMES.len() - 1],
+    ));
 }
 
 /// (unit, meaning) of `cases.csv` column `name`.
 pub fn column_doc(name: &str) -> Option<(String, String)> {
     match name {
         "case_id" => return Some(("-".into(), "Case index, 0-based, in case order".into())),
-        "scenario" => return Some(("-".into(), "`step` or `unbalance`".into())),
+        "scenario" => return Some(("-".into(), scenario_names())),
         _ => {}
     }
     if let Some(p) = crate::case::params::spec(name) {
         return Some((p.unit.into(), format!("Parameter (resolved): {}", p.doc)));
+    }
+    if let Some(m) = crate::metrics::spec(name) {
+        return Some((m.unit.into(), m.doc.into()));
     }
     DERIVED_DOCS
         .iter()
@@ -555,7 +508,7 @@ fn summary_section(s: &mut String) {
     );
     s.push_str("| key | meaning |\n| --- | --- |\n");
     for (k, m) in SUMMARY_DOCS {
-        s.push_str(&format!("| `{k}` | {} |\n", cell(m)));
+        s.push_str(&format!("| `{k}` | {} |\n", cell(&fill(m))));
     }
     s.push_str(
         "\n`state.json` (written before the first case; what `--resume` and `merge` check): \

@@ -36,8 +36,9 @@ pub const AUTO_PANELS: u64 = 12;
 /// Most metrics of one line plot (one panel each).
 pub const MAX_METRICS: usize = 6;
 
-/// `cases.csv` columns that hold no number.
-const NOT_NUMERIC: [&str; 5] = ["scenario", "material", "outcome", "saturated", "iso_zone"];
+/// `cases.csv` columns other than metrics that hold no number (a metric's own row says
+/// whether it does, [`crate::metrics::MetricSpec::is_numeric`]).
+const NOT_NUMERIC: [&str; 4] = ["scenario", "material", "outcome", "iso_zone"];
 
 /// The colour scale of a map's shading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -111,11 +112,13 @@ pub struct Pictures {
     pub lines: Vec<LineSpec>,
 }
 
-/// The numeric `cases.csv` columns: every column but [`NOT_NUMERIC`].
+/// The numeric `cases.csv` columns: every column but [`NOT_NUMERIC`] and the metrics that are
+/// flags.
 pub fn numeric_columns() -> Vec<&'static str> {
     super::columns::header()
         .into_iter()
         .filter(|c| !NOT_NUMERIC.contains(c))
+        .filter(|c| crate::metrics::spec(c).is_none_or(|m| m.is_numeric()))
         .collect()
 }
 
@@ -165,22 +168,21 @@ pub fn check_range(lo: f64, hi: f64, scale: ColourScale) -> Result<(), String> {
     Ok(())
 }
 
-/// The map shading of a scenario without `shade`: `peak_x_a_m` (step), `final_orbit_b_m`
-/// (unbalance).
+/// The map shading of a scenario without `shade`: its row's
+/// [`crate::case::ScenarioSpec::shade`] (`peak_x_a_m` for step, `final_orbit_b_m` for
+/// unbalance).
 pub fn default_shade(s: Scenario) -> &'static str {
-    match s {
-        Scenario::Step => "peak_x_a_m",
-        Scenario::Unbalance => "final_orbit_b_m",
-    }
+    s.spec().shade
 }
 
-/// The metrics of a line plot without `metrics`.
+/// The metrics of a line plot without `metrics`: its row's
+/// [`crate::case::ScenarioSpec::line_metrics`].
 pub fn default_metrics(s: Scenario) -> Vec<String> {
-    let m: &[&str] = match s {
-        Scenario::Step => &["peak_x_a_m", "settling_time_s", "max_current_a"],
-        Scenario::Unbalance => &["final_orbit_b_m", "peak_orbit_a_m", "max_current_a"],
-    };
-    m.iter().map(|s| s.to_string()).collect()
+    s.spec()
+        .line_metrics
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
 }
 
 /// An error at a line: (1-based line, message).

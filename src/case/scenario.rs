@@ -1,0 +1,175 @@
+//! The one scenario table [`SCENARIOS`]: per scenario (paper Sec. 5) its name, doc, what the
+//! step receives, which metrics it defines and the default pictures. [`Scenario`] is only the
+//! handle of a row; the validation ([`super::CaseParams::resolve`]), the metrics
+//! ([`crate::metrics::finish`]), both paths (the x_A history), the sweep file, the command
+//! line, docs/FORMATS.md and the pictures read the row instead of matching on the handle.
+//!
+//! What ends a case is the same in every scenario today and lives in both twins (stage (2):
+//! a sensor displacement at the clearance or a non-finite state stops the case; else the last
+//! step): the kernel receives no scenario code, only the numbers the row derives in
+//! [`super::Case`] (`n_step`, `omega`, the history length).
+
+use crate::error::Error;
+use crate::physics::flywheel::{self, FlywheelDesign};
+
+/// What happens to the rotor (paper Sec. 5): the handle of a [`SCENARIOS`] row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scenario {
+    /// Force step along x at the centre of mass (Sec. 5.1); the default.
+    #[default]
+    Step,
+    /// Unbalance response of the spinning rotor (Sec. 5.2).
+    Unbalance,
+}
+
+/// The default spin speed of a scenario (when `rpm` is not set).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Speed {
+    /// 0 rpm.
+    Rest,
+    /// [`super::PAPER_RPM`] for the paper rotor; the rotor's maximum speed (eq. 8) when
+    /// `beta` is set or swept.
+    Spinning,
+}
+
+impl Speed {
+    /// The default speed (rpm) of a rotor `design`; `beta_set`: `beta` was set or swept.
+    pub fn default_rpm(self, beta_set: bool, design: &FlywheelDesign) -> f64 {
+        match (self, beta_set) {
+            (Speed::Rest, _) => 0.0,
+            (Speed::Spinning, false) => super::PAPER_RPM,
+            (Speed::Spinning, true) => flywheel::rad_s_to_rpm(design.omega_max),
+        }
+    }
+}
+
+/// One scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ScenarioSpec {
+    /// Its handle.
+    pub id: Scenario,
+    /// The name on the command line (`--scenario`), in sweep files, `cases.csv` and
+    /// `summary.json`.
+    pub name: &'static str,
+    /// What happens, a few words (`--help`, docs/FORMATS.md).
+    pub doc: &'static str,
+    /// Where the paper describes it (docs/FORMATS.md).
+    pub source: &'static str,
+    /// Default simulated time (s), when `t_end_s` is not set.
+    pub t_end_s: f64,
+    /// Default spin speed, when `rpm` is not set (the step receives it as `omega`).
+    pub speed: Speed,
+    /// Whether the step receives the force step: `force_n` from step `n_step` = `t_step_s /
+    /// dt_s` on (else `n_step` = u32::MAX, never).
+    pub force_step: bool,
+    /// Whether the case measures its settling: both paths keep the x_A history of every step,
+    /// [`crate::metrics::finish`] fills the metrics defined only here (`settling_time_s`,
+    /// `overshoot_ratio`, see [`crate::metrics::METRICS`]) and a late settling ends it
+    /// `unsettled`.
+    pub settles: bool,
+    /// The metric a map shades without `shade`.
+    pub shade: &'static str,
+    /// The metrics of a line plot without `metrics`.
+    pub line_metrics: &'static [&'static str],
+}
+
+/// Every scenario, in the order of [`Scenario`]'s variants.
+pub const SCENARIOS: &[ScenarioSpec] = &[
+    ScenarioSpec {
+        id: Scenario::Step,
+        name: "step",
+        doc: "force step at standstill",
+        source: "paper Sec. 5.1",
+        t_end_s: 0.4,
+        speed: Speed::Rest,
+        force_step: true,
+        settles: true,
+        shade: "peak_x_a_m",
+        line_metrics: &["peak_x_a_m", "settling_time_s", "max_current_a"],
+    },
+    ScenarioSpec {
+        id: Scenario::Unbalance,
+        name: "unbalance",
+        doc: "spinning rotor",
+        source: "Sec. 5.2",
+        t_end_s: 0.5,
+        speed: Speed::Spinning,
+        force_step: false,
+        settles: false,
+        shade: "final_orbit_b_m",
+        line_metrics: &["final_orbit_b_m", "peak_orbit_a_m", "max_current_a"],
+    },
+];
+
+impl Scenario {
+    /// Its row of [`SCENARIOS`].
+    pub fn spec(self) -> &'static ScenarioSpec {
+        &SCENARIOS[self as usize]
+    }
+
+    /// The name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        self.spec().name
+    }
+
+    /// Parses a scenario name; the error lists the names.
+    pub fn parse(s: &str) -> Result<Self, Error> {
+        SCENARIOS
+            .iter()
+            .find(|r| r.name == s)
+            .map(|r| r.id)
+            .ok_or_else(|| Error::param("scenario", s, Scenario::names(|r| r.name.into())))
+    }
+
+    /// Every scenario written by `f` and joined as "a, b or c".
+    pub fn names(f: impl Fn(&ScenarioSpec) -> String) -> String {
+        let all: Vec<String> = SCENARIOS.iter().map(f).collect();
+        match all.split_last() {
+            Some((last, [])) => last.clone(),
+            Some((last, rest)) => format!("{} or {last}", rest.join(", ")),
+            None => String::new(),
+        }
+    }
+
+    /// The metrics this scenario defines (the others are NaN in its cases).
+    pub fn metrics(self) -> impl Iterator<Item = &'static crate::metrics::MetricSpec> {
+        crate::metrics::METRICS
+            .iter()
+            .filter(move |m| m.defined.holds(self))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows are in variant order, names unique and parse back, and the picture defaults name
+    /// numeric metrics the scenario defines; `settles` is what `settling_time_s` says.
+    #[test]
+    fn rows_are_consistent() {
+        for (k, r) in SCENARIOS.iter().enumerate() {
+            assert_eq!(r.id as usize, k, "{}", r.name);
+            assert_eq!(Scenario::parse(r.name).unwrap(), r.id);
+            let defined: Vec<&str> = r.id.metrics().map(|m| m.name).collect();
+            for m in std::iter::once(&r.shade).chain(r.line_metrics) {
+                let spec = crate::metrics::spec(m).expect("a metric");
+                assert!(spec.is_numeric() && defined.contains(m), "{}: {m}", r.name);
+            }
+            assert_eq!(
+                r.settles,
+                defined.contains(&"settling_time_s"),
+                "{}",
+                r.name
+            );
+            assert!(r.settles == defined.contains(&"overshoot_ratio"));
+            assert!(
+                !r.settles || r.force_step,
+                "settling is measured after a step"
+            );
+        }
+        let e = Scenario::parse("spin").unwrap_err().to_string();
+        println!("{e}");
+        assert!(e.contains("step or unbalance"), "{e}");
+    }
+}

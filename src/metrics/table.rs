@@ -1,0 +1,364 @@
+//! The one metric table [`METRICS`]: per metric of MODEL.md §8 its name (the `cases.csv` column
+//! and the map-file column), unit, doc line (docs/FORMATS.md), picture label, the scenarios
+//! that define it, its `sweep --check` bar and how it is read from the finished [`Metrics`].
+//!
+//! `cases.csv`, the map files, `simulate`'s output, docs/FORMATS.md, `sweep --check`, the
+//! numeric-column list of the pictures and their axis labels all read this table, so adding a
+//! metric is one row here (at the END, see [`METRIC_BLOCK`]), its field in [`Metrics`] set by
+//! [`super::finish`], and the accumulator of both twins.
+
+use super::Metrics;
+use crate::case::Scenario;
+
+/// How a metric is read from the finished [`Metrics`], and so how `cases.csv` writes it.
+#[derive(Debug, Clone, Copy)]
+pub enum Read {
+    /// A real number: shortest round-trip form, `NaN` where not defined.
+    Real(fn(&Metrics) -> f64),
+    /// A whole count.
+    Count(fn(&Metrics) -> u32),
+    /// `true` or `false`: not a number (no picture shades or plots it).
+    Flag(fn(&Metrics) -> bool),
+}
+
+/// The scenarios in which a metric is defined; in the others [`super::finish`] makes it NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Defined {
+    /// Every scenario.
+    Always,
+    /// These scenarios only.
+    In(&'static [Scenario]),
+}
+
+impl Defined {
+    /// Whether the metric is defined in scenario `s`.
+    pub fn holds(&self, s: Scenario) -> bool {
+        match self {
+            Defined::Always => true,
+            Defined::In(list) => list.contains(&s),
+        }
+    }
+}
+
+/// One metric.
+#[derive(Debug, Clone, Copy)]
+pub struct MetricSpec {
+    /// The `cases.csv` column (and the [`Metrics`] field).
+    pub name: &'static str,
+    /// Unit as docs/FORMATS.md shows it (`-` for none).
+    pub unit: &'static str,
+    /// Meaning, one line of docs/FORMATS.md.
+    pub doc: &'static str,
+    /// Picture label with the shown unit, and the factor from the `cases.csv` value to the
+    /// shown one (lengths in mm, times in ms).
+    pub label: (&'static str, f64),
+    /// The scenarios that define it.
+    pub defined: Defined,
+    /// `sweep --check` with f32: the absolute difference (in the metric's unit) that passes
+    /// beside 2e-3 relative (docs/VALIDATION.md); `None`: not compared.
+    pub check_abs: Option<f64>,
+    /// How it is read.
+    pub read: Read,
+}
+
+impl MetricSpec {
+    /// Its value in `m` as a number (a flag as 0 or 1).
+    pub fn number(&self, m: &Metrics) -> f64 {
+        match self.read {
+            Read::Real(f) => f(m),
+            Read::Count(f) => f(m) as f64,
+            Read::Flag(f) => f(m) as u8 as f64,
+        }
+    }
+
+    /// Its value in `m` as `cases.csv` writes it.
+    pub fn text(&self, m: &Metrics) -> String {
+        match self.read {
+            Read::Real(f) => crate::util::fmt_f64(f(m)),
+            Read::Count(f) => f(m).to_string(),
+            Read::Flag(f) => f(m).to_string(),
+        }
+    }
+
+    /// Whether it holds a number (a picture may shade or plot it).
+    pub fn is_numeric(&self) -> bool {
+        !matches!(self.read, Read::Flag(_))
+    }
+}
+
+/// The step scenario only (the settling measures of a force step).
+const STEP_ONLY: Defined = Defined::In(&[Scenario::Step]);
+
+/// Every metric, in `cases.csv` order (after `outcome`; rows from [`METRIC_BLOCK`] on come
+/// after every other column of a plain sweep).
+pub const METRICS: &[MetricSpec] = &[
+    MetricSpec {
+        name: "peak_x_a_m",
+        unit: "m",
+        doc: "max |x_A|",
+        label: ("peak x_A (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: Some(2e-8),
+        read: Read::Real(|m| m.peak_x_a_m),
+    },
+    MetricSpec {
+        name: "final_x_a_m",
+        unit: "m",
+        doc: "Mean of x_A over the final steps (n >= ceil(0.8 N))",
+        label: ("final x_A (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.final_x_a_m),
+    },
+    MetricSpec {
+        name: "peak_orbit_a_m",
+        unit: "m",
+        doc: "max orbit radius sqrt(x^2 + y^2) at bearing A",
+        label: ("peak orbit A (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: Some(2e-8),
+        read: Read::Real(|m| m.peak_orbit_a_m),
+    },
+    MetricSpec {
+        name: "peak_orbit_b_m",
+        unit: "m",
+        doc: "max orbit radius at bearing B",
+        label: ("peak orbit B (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: Some(2e-8),
+        read: Read::Real(|m| m.peak_orbit_b_m),
+    },
+    MetricSpec {
+        name: "final_orbit_a_m",
+        unit: "m",
+        doc: "max orbit radius at A over the final steps",
+        label: ("final orbit A (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: Some(2e-8),
+        read: Read::Real(|m| m.final_orbit_a_m),
+    },
+    MetricSpec {
+        name: "final_orbit_b_m",
+        unit: "m",
+        doc: "max orbit radius at B over the final steps",
+        label: ("final orbit B (mm)", 1e3),
+        defined: Defined::Always,
+        check_abs: Some(2e-8),
+        read: Read::Real(|m| m.final_orbit_b_m),
+    },
+    MetricSpec {
+        name: "max_current_a",
+        unit: "A",
+        doc: "Largest coil current",
+        label: ("max coil current (A)", 1.0),
+        defined: Defined::Always,
+        check_abs: Some(2e-4),
+        read: Read::Real(|m| m.max_current_a),
+    },
+    MetricSpec {
+        name: "saturated",
+        unit: "-",
+        doc: "`true` when any coil current reached i_sat_a",
+        label: ("saturated", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Flag(|m| m.saturated),
+    },
+    MetricSpec {
+        name: "saturated_fraction",
+        unit: "-",
+        doc: "Fraction of steps with any coil at i_sat_a",
+        label: ("saturated_fraction", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.saturated_fraction),
+    },
+    MetricSpec {
+        name: "rms_control_current_a",
+        unit: "A",
+        doc: "RMS over steps and the four loops of the control current (i_plus - i_minus)/2",
+        label: ("RMS control current (A)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.rms_control_current_a),
+    },
+    MetricSpec {
+        name: "settling_time_s",
+        unit: "s",
+        doc: "Step scenario: time of the last step with |x_A - final_x_a_m| > max(5e-6 m, 0.02 |final_x_a_m|), minus t_step_s (0 if none); NaN otherwise",
+        label: ("settling time (ms)", 1e3),
+        defined: STEP_ONLY,
+        check_abs: None,
+        read: Read::Real(|m| m.settling_time_s),
+    },
+    MetricSpec {
+        name: "overshoot_ratio",
+        unit: "-",
+        doc: "Step scenario: (peak_x_a_m - |final_x_a_m|) / |final_x_a_m|; NaN otherwise",
+        label: ("overshoot_ratio", 1.0),
+        defined: STEP_ONLY,
+        check_abs: None,
+        read: Read::Real(|m| m.overshoot_ratio),
+    },
+    MetricSpec {
+        name: "solve_failures",
+        unit: "-",
+        doc: "Unconverged load-line solves (MODEL.md §4)",
+        label: ("solve_failures", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Count(|m| m.solve_failures),
+    },
+    MetricSpec {
+        name: "steps",
+        unit: "-",
+        doc: "Steps simulated (fewer than n_steps when the case stopped early)",
+        label: ("steps", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Count(|m| m.steps),
+    },
+    MetricSpec {
+        name: "fig13_total_force_n",
+        unit: "N",
+        doc: "Fig. 13: mean pull over the final steps of bearing A's x-axis magnet with the larger mean pull",
+        label: ("fig13_total_force_n (N)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.fig13_total_force_n),
+    },
+    MetricSpec {
+        name: "fig13_residual_force_n",
+        unit: "N",
+        doc: "Fig. 13: that magnet's pull at its final material state with its coil current set to zero",
+        label: ("fig13_residual_force_n (N)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.fig13_residual_force_n),
+    },
+    MetricSpec {
+        name: "fig13_current_force_n",
+        unit: "N",
+        doc: "Fig. 13: total minus residual",
+        label: ("fig13_current_force_n (N)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.fig13_current_force_n),
+    },
+    MetricSpec {
+        name: "fig13_current_a",
+        unit: "A",
+        doc: "Fig. 13: that coil's mean current over the final steps",
+        label: ("fig13_current_a (A)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.fig13_current_a),
+    },
+    MetricSpec {
+        name: "fig13_peak_current_a",
+        unit: "A",
+        doc: "Fig. 13: that coil's largest current in the run",
+        label: ("fig13_peak_current_a (A)", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.fig13_peak_current_a),
+    },
+    MetricSpec {
+        name: "slew_limited_fraction",
+        unit: "-",
+        doc: "Fraction of steps with any coil at its slew limit dt v_dc_v / l_coil_h (MODEL.md §3b); 0 without a slew limit. Written after the shell columns",
+        label: ("slew_limited_fraction", 1.0),
+        defined: Defined::Always,
+        check_abs: None,
+        read: Read::Real(|m| m.slew_limited_fraction),
+    },
+];
+
+/// Number of metrics.
+pub const N_METRICS: usize = METRICS.len();
+
+/// Number of [`METRICS`] rows written right after `outcome` in `cases.csv`; later rows (from
+/// issue 14 on) come after every other column of a plain sweep, so older columns keep their
+/// positions.
+pub const METRIC_BLOCK: usize = 19;
+const _: () = assert!(
+    METRIC_BLOCK <= N_METRICS,
+    "METRIC_BLOCK lies inside the table"
+);
+
+/// Names of the metric columns, in table order.
+pub const METRIC_NAMES: [&str; N_METRICS] = {
+    let mut out = [""; N_METRICS];
+    let mut k = 0;
+    while k < N_METRICS {
+        out[k] = METRICS[k].name;
+        k += 1;
+    }
+    out
+};
+
+/// Number of metrics with a `sweep --check` bar.
+pub const N_CHECKED: usize = {
+    let (mut n, mut k) = (0, 0);
+    while k < N_METRICS {
+        if METRICS[k].check_abs.is_some() {
+            n += 1;
+        }
+        k += 1;
+    }
+    n
+};
+
+/// The metrics `sweep --check` compares (those with a [`MetricSpec::check_abs`]), in table
+/// order.
+pub const CHECKED_NAMES: [&str; N_CHECKED] = {
+    let mut out = [""; N_CHECKED];
+    let (mut n, mut k) = (0, 0);
+    while k < N_METRICS {
+        if METRICS[k].check_abs.is_some() {
+            out[n] = METRICS[k].name;
+            n += 1;
+        }
+        k += 1;
+    }
+    out
+};
+
+/// The row of metric `name`.
+pub fn spec(name: &str) -> Option<&'static MetricSpec> {
+    METRICS.iter().find(|m| m.name == name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Names are unique, units are what the name ends in, and the checked names are the
+    /// rows with a bar.
+    #[test]
+    fn rows_are_consistent() {
+        for (k, m) in METRICS.iter().enumerate() {
+            assert_eq!(spec(m.name).map(|s| s.name), Some(m.name), "row {k}");
+            assert!(
+                METRICS[..k].iter().all(|o| o.name != m.name),
+                "{} twice",
+                m.name
+            );
+            assert!(!m.doc.is_empty() && !m.label.0.is_empty(), "{}", m.name);
+            let suffix = match m.unit {
+                "m" => Some("_m"),
+                "s" => Some("_s"),
+                "A" => Some("_a"),
+                "N" => Some("_n"),
+                _ => None,
+            };
+            if let Some(s) = suffix {
+                assert!(m.name.ends_with(s), "{} in {}", m.name, m.unit);
+            }
+        }
+        assert_eq!(
+            CHECKED_NAMES.len(),
+            METRICS.iter().filter(|m| m.check_abs.is_some()).count()
+        );
+    }
+}
