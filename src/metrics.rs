@@ -17,7 +17,7 @@ mod table;
 
 pub use table::{
     CHECKED_NAMES, Defined, METRIC_BLOCK, METRIC_NAMES, METRICS, MetricSpec, N_CHECKED, N_METRICS,
-    Read, spec,
+    Read, defined_in, spec,
 };
 
 use crate::case::Case;

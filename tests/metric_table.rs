@@ -5,7 +5,7 @@
 
 use rotorsweep::case::params::PARAMS;
 use rotorsweep::case::{CaseParams, SCENARIOS, Scenario};
-use rotorsweep::metrics::{METRIC_BLOCK, METRICS, Read};
+use rotorsweep::metrics::{METRIC_BLOCK, METRICS, Read, defined_in};
 use rotorsweep::plot::sweep_dir::column_label;
 use rotorsweep::sweep::{check, columns, formats, maps_spec};
 
@@ -125,8 +125,9 @@ fn pictures_and_check_read_the_table() {
 }
 
 /// Each scenario defines exactly the metrics the table says (a real metric defined there is a
-/// number in a short run that reaches its end, one not defined is NaN); its step inputs and picture defaults
-/// are its row's.
+/// number in a short run that reaches its end, one not defined is NaN); its step inputs and
+/// picture defaults are its row's, the defaults name numeric metrics it defines, and it
+/// `settles` exactly when it defines the settling metrics.
 #[test]
 fn scenarios_define_what_the_tables_say() {
     for s in SCENARIOS {
@@ -154,10 +155,27 @@ fn scenarios_define_what_the_tables_say() {
         assert_eq!(default_t_end, s.t_end_s);
         assert_eq!(maps_spec::default_shade(s.id), s.shade);
         assert_eq!(maps_spec::default_metrics(s.id), s.line_metrics);
+        let defined: Vec<&str> = defined_in(s.id).map(|m| m.name).collect();
+        for m in std::iter::once(&s.shade).chain(s.line_metrics) {
+            let row = rotorsweep::metrics::spec(m).expect("a metric");
+            assert!(row.is_numeric() && defined.contains(m), "{}: {m}", s.name);
+        }
+        assert_eq!(
+            s.settles,
+            defined.contains(&"settling_time_s"),
+            "{}",
+            s.name
+        );
+        assert_eq!(
+            s.settles,
+            defined.contains(&"overshoot_ratio"),
+            "{}",
+            s.name
+        );
         println!(
             "{}: {} metrics defined, t_end {} s, rpm {}",
             s.name,
-            s.id.metrics().count(),
+            defined.len(),
             s.t_end_s,
             case.rpm
         );

@@ -1,7 +1,7 @@
 //! The one scenario table [`SCENARIOS`]: per scenario (paper Sec. 5) its name, doc, what the
 //! step receives, which metrics it defines and the default pictures. [`Scenario`] is only the
 //! handle of a row; the validation ([`super::CaseParams::resolve`]), the metrics
-//! ([`crate::metrics::finish`]), both paths (the x_A history), the sweep file, the command
+//! (`metrics::finish`), both paths (the x_A history), the sweep file, the command
 //! line, docs/FORMATS.md and the pictures read the row instead of matching on the handle.
 //!
 //! What ends a case is the same in every scenario today and lives in both twins (stage (2):
@@ -64,8 +64,8 @@ pub struct ScenarioSpec {
     /// dt_s` on (else `n_step` = u32::MAX, never).
     pub force_step: bool,
     /// Whether the case measures its settling: both paths keep the x_A history of every step,
-    /// [`crate::metrics::finish`] fills the metrics defined only here (`settling_time_s`,
-    /// `overshoot_ratio`, see [`crate::metrics::METRICS`]) and a late settling ends it
+    /// `metrics::finish` fills the metrics defined only here (`settling_time_s`,
+    /// `overshoot_ratio`: their rows of the metric table say so) and a late settling ends it
     /// `unsettled`.
     pub settles: bool,
     /// The metric a map shades without `shade`.
@@ -131,38 +131,19 @@ impl Scenario {
             None => String::new(),
         }
     }
-
-    /// The metrics this scenario defines (the others are NaN in its cases).
-    pub fn metrics(self) -> impl Iterator<Item = &'static crate::metrics::MetricSpec> {
-        crate::metrics::METRICS
-            .iter()
-            .filter(move |m| m.defined.holds(self))
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// Rows are in variant order, names unique and parse back, and the picture defaults name
-    /// numeric metrics the scenario defines; `settles` is what `settling_time_s` says.
+    /// Rows are in variant order, names unique and parse back; the error lists the names.
+    /// (The picture defaults and `settles` against the metric table: tests/metric_table.rs.)
     #[test]
     fn rows_are_consistent() {
         for (k, r) in SCENARIOS.iter().enumerate() {
             assert_eq!(r.id as usize, k, "{}", r.name);
             assert_eq!(Scenario::parse(r.name).unwrap(), r.id);
-            let defined: Vec<&str> = r.id.metrics().map(|m| m.name).collect();
-            for m in std::iter::once(&r.shade).chain(r.line_metrics) {
-                let spec = crate::metrics::spec(m).expect("a metric");
-                assert!(spec.is_numeric() && defined.contains(m), "{}: {m}", r.name);
-            }
-            assert_eq!(
-                r.settles,
-                defined.contains(&"settling_time_s"),
-                "{}",
-                r.name
-            );
-            assert!(r.settles == defined.contains(&"overshoot_ratio"));
             assert!(
                 !r.settles || r.force_step,
                 "settling is measured after a step"

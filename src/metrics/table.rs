@@ -329,6 +329,11 @@ pub fn spec(name: &str) -> Option<&'static MetricSpec> {
     METRICS.iter().find(|m| m.name == name)
 }
 
+/// The metrics scenario `s` defines (the others are NaN in its cases), in table order.
+pub fn defined_in(s: Scenario) -> impl Iterator<Item = &'static MetricSpec> {
+    METRICS.iter().filter(move |m| m.defined.holds(s))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
