@@ -503,7 +503,7 @@ max = 6.0
         "designs.csv only with [uncertain]"
     );
     let cases = rows(&read(d.join("o/cases.csv")));
-    let maps = rotorsweep::plot::sweep_dir::sweep_maps(&d.join("o")).unwrap();
+    let maps = rotorsweep::pictures::sweep_dir::sweep_maps(&d.join("o")).unwrap();
     let c = maps[0]
         .data
         .contours

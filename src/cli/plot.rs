@@ -1,10 +1,10 @@
 //! `rotorsweep plot PATH`: the pictures of a finished sweep folder (see
-//! [`crate::plot::sweep_dir`]), or of one trace CSV written by `simulate --out` (see
+//! [`crate::pictures::sweep_dir`]), or of one trace CSV written by `simulate --out` (see
 //! [`crate::plot::trace_picture`]).
 
 use crate::error::Error;
 use crate::physics::electromagnet::Electromagnet;
-use crate::plot::sweep_dir::PlotOptions;
+use crate::pictures::sweep_dir::PlotOptions;
 use crate::sweep::maps_spec::{self, ColourScale};
 use std::path::PathBuf;
 
@@ -125,7 +125,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
             )));
         }
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
-        if crate::sweep::refine::plot::is_refined(&args.path) {
+        if crate::sweep::refine::picture::is_refined(&args.path) {
             return refined(args, &out);
         }
         let opts = plot_options(args)?;
@@ -135,7 +135,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
                 crate::util::fmt_f64(*l)
             )));
         }
-        crate::plot::sweep_dir::plot_sweep_dir_with(
+        crate::pictures::sweep_dir::plot_sweep_dir_with(
             &args.path,
             &out,
             &opts,
@@ -151,7 +151,7 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// `plot` of a refined sweep folder ([`crate::sweep::refine::plot`]); the map flags do not
+/// `plot` of a refined sweep folder ([`crate::pictures::refined`]); the map flags do not
 /// apply.
 fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
     design_flags(args, "a refined sweep (no designs.csv)")?;
@@ -166,7 +166,7 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
             args.path.display()
         )));
     }
-    for stem in crate::sweep::refine::plot::plot_folder(&args.path, out, args.overwrite)? {
+    for stem in crate::pictures::refined::plot_folder(&args.path, out, args.overwrite)? {
         println!("{}.png", stem.display());
         println!("{}.svg", stem.display());
     }

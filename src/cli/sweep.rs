@@ -413,7 +413,11 @@ fn run_refined(
     refuse_unfit_refined(&chosen, plan)?;
     let opts = refined_options(args, plan, chosen.gpu.is_some(), text);
     let out = opts.out.clone();
-    let s = refine::run_shard(plan, r, chosen.backend.as_ref(), &opts, shard)?;
+    let run = refine::run_shard(plan, r, chosen.backend.as_ref(), &opts, shard)?;
+    if let Some(m) = &run.picture {
+        crate::pictures::refined::draw(&out, m)?;
+    }
+    let s = run.summary;
     if !args.quiet {
         eprintln!(
             "{}: {} cases ({:.1}% of the dense {} x {} grid{}) in {:.2} s",
@@ -442,6 +446,7 @@ fn run_refined(
 /// Runs `merge`.
 pub fn run_merge(args: &MergeArgs) -> Result<(), Error> {
     let s = merge::merge(&args.dirs, &args.out, args.allow_mixed)?;
+    crate::pictures::refined::after_merge(&args.out)?;
     eprintln!(
         "{}: merged {} shards, {} cases",
         args.out.display(),

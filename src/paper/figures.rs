@@ -6,7 +6,7 @@ use crate::error::Error;
 use crate::physics::flywheel::FlywheelDesign;
 use crate::physics::material::major_loop::MajorLoop;
 use crate::physics::shell;
-use crate::plot::sweep_dir::plot_sweep_dir;
+use crate::pictures::sweep_dir::plot_sweep_dir;
 use crate::plot::{Panel, Series, Style, line_panels};
 use crate::trace::Trace;
 use std::path::Path;

@@ -15,7 +15,7 @@ use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::Outcome;
 use crate::physics::controller::PdController;
-use crate::plot::sweep_dir::plot_sweep_dir;
+use crate::pictures::sweep_dir::plot_sweep_dir;
 use crate::sweep::{engine, file};
 
 /// The built-in realistic gain map: (name, file text).

@@ -8,8 +8,6 @@
 //!   boundary and the ISO 14839-3 zone limits.
 //! - [`stability_panels`]: small multiples of maps, one per value of a third axis, with
 //!   shared axes and one shared colour bar.
-//! - [`sweep_dir`]: the maps, small multiples and line plots of a finished sweep folder
-//!   (`rotorsweep plot DIR`).
 //! - [`trace_picture`]: orbits, displacements, forces and currents of one trace
 //!   (`rotorsweep plot TRACE.csv`).
 //!
@@ -21,7 +19,6 @@ pub mod campbell;
 mod lines;
 mod map;
 mod map_panels;
-pub mod sweep_dir;
 mod trace;
 
 pub use lines::line_panels;
@@ -30,7 +27,6 @@ pub use map_panels::stability_panels;
 pub use trace::trace_picture;
 
 use crate::error::Error;
-use crate::metrics::Outcome;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -158,58 +154,7 @@ pub struct Panel {
     pub equal_axes: bool,
 }
 
-/// A cell's outcome in a [`MapData`]; the [`Outcome`] names of `cases.csv`.
-pub type CellOutcome = Outcome;
-
-/// A level line of a map: where `values` (same grid as the map, `[iy][ix]`) crosses `level`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Contour {
-    /// Legend text, e.g. "linear boundary max Re(eig) = 0".
-    pub label: String,
-    /// The field, `values[iy][ix]` at `(xs[ix], ys[iy])`; NaN where unknown.
-    pub values: Vec<Vec<f64>>,
-    /// The level.
-    pub level: f64,
-}
-
-/// The data of one stability map.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MapData {
-    /// x-axis label with unit.
-    pub x_label: String,
-    /// y-axis label with unit.
-    pub y_label: String,
-    /// Grid values along x, sorted, unique. Log-spaced values (all positive, spanning more
-    /// than a decade, equal ratios) are drawn on a log axis.
-    pub xs: Vec<f64>,
-    /// Grid values along y, sorted, unique.
-    pub ys: Vec<f64>,
-    /// Outcome per cell, `outcome[iy][ix]`; `None` where no case ran.
-    pub outcome: Vec<Vec<Option<CellOutcome>>>,
-    /// A metric shading the stable cells: (label with unit, `values[iy][ix]`).
-    pub shade: Option<(String, Vec<Vec<f64>>)>,
-    /// The shade's colour scale and range.
-    pub shade_scale: ShadeScale,
-    /// Level lines drawn over the cells.
-    pub contours: Vec<Contour>,
-}
-
-/// The colour scale of a map's shade: linear or log, over a given range or (default) the
-/// [`ShadeScale::PERCENTILES`] of the stable cells' values (nearest rank), so that a few
-/// extreme cells do not wash out the rest; cells beyond the range take the end colours, and
-/// the colour bar says when the range leaves cells out.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ShadeScale {
-    /// Colours linear in log10 of the value (values <= 0 take the low end).
-    pub log: bool,
-    /// The colour range (shown units); `None`: the percentiles.
-    pub range: Option<(f64, f64)>,
-}
-
-impl ShadeScale {
-    /// The default range: these percentiles of the stable cells.
-    pub const PERCENTILES: (f64, f64) = crate::sweep::maps_spec::PERCENTILES;
-}
+pub use crate::map_data::{CellOutcome, Contour, MapData, ShadeScale};
 
 /// `stem` + `.ext` (the stem may hold dots, so no `with_extension`).
 fn with_ext(stem: &Path, ext: &str) -> PathBuf {

@@ -10,7 +10,7 @@
 //! multiples (p3, p1, p2) and the points of line plots (by, axis).
 //!
 //! `map_<p1>__<p2>.csv` ([`MapAcc::csv`]) is the long form `p1,p2,outcome,<metrics>`, p1
-//! varying slowest; `rotorsweep plot` draws the same cells ([`crate::plot::sweep_dir`]).
+//! varying slowest; `rotorsweep plot` draws the same cells (`pictures::sweep_dir`).
 
 use super::cases::{Header, Row};
 use super::plan::Plan;

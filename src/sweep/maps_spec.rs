@@ -28,7 +28,7 @@ use crate::case::Scenario;
 use toml::Spanned;
 
 /// The colour range of a map without `range`: these percentiles of its stable cells.
-pub const PERCENTILES: (f64, f64) = (2.0, 98.0);
+pub const PERCENTILES: (f64, f64) = crate::map_data::ShadeScale::PERCENTILES;
 /// Most panels of one small-multiples picture.
 pub const MAX_PANELS: u64 = 24;
 /// Most values of the one other axis that gives small multiples without `panels`.

@@ -10,19 +10,31 @@ use super::tree::{Tree, level_of, per_level};
 use super::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
 use crate::backend::{Backend, BackendInfo};
 use crate::error::Error;
+use crate::map_data::MarkedMap;
 use crate::sweep::engine::{Shard, Timing};
 use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
 
+/// What a map refinement returns: its summary and, with `opts.picture` and one slice, the
+/// data of the map picture (`<out>/map_<p1>__<p2>`), which the caller draws.
+#[derive(Debug, Clone)]
+pub struct MapRun {
+    /// What `summary.json` holds.
+    pub summary: RefineSummary,
+    /// The map picture of the one slice, when asked for.
+    pub picture: Option<MarkedMap>,
+}
+
 /// Runs the refinement of `plan` by `r` into `opts.out` (missing or empty; checked before
-/// anything is written) and writes the map, the boundaries, the picture and `summary.json`.
+/// anything is written) and writes the map, the boundaries and `summary.json`; returns the
+/// picture's data with them.
 pub fn run(
     plan: &Plan,
     r: &Refine,
     backend: &dyn Backend,
     opts: &RefineOptions,
-) -> Result<RefineSummary, Error> {
+) -> Result<MapRun, Error> {
     run_shard(plan, r, backend, opts, None)
 }
 
@@ -55,7 +67,7 @@ pub fn run_shard(
     backend: &dyn Backend,
     opts: &RefineOptions,
     shard: Option<Shard>,
-) -> Result<RefineSummary, Error> {
+) -> Result<MapRun, Error> {
     let start = std::time::Instant::now();
     let own = owned_slices(r, shard)?;
     let out = &opts.out;
@@ -93,17 +105,21 @@ pub fn run_shard(
         picture: opts.picture,
         shard: st.shard,
     };
-    let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
+    let (mut s, picture) = finish(plan, r, &fine, out, &b, tree, fin)?;
     s.summary.timing.set_wall(start.elapsed().as_secs_f64());
     super::folder::write_summary(out, &s)?;
-    Ok(s)
+    Ok(MapRun {
+        summary: s,
+        picture,
+    })
 }
 
 /// `merge` of the shards of a map refinement (their rows in `shards`, checked by the caller)
 /// into `out` (a fresh folder, locked): the unsharded refinement replayed over all slices,
 /// every row taken from the shard owning its slice and renumbered, so `cases.csv`,
 /// `cases.sum`, `state.json`, the map, the boundaries and `summary.json` (but `timing`, set to
-/// `timing`) are the unsharded run's. `info`: the path that ran the shards.
+/// `timing`) are the unsharded run's. `info`: the path that ran the shards. The picture is
+/// the caller's to draw (from the merged folder).
 pub fn merge_map(
     plan: &Plan,
     r: &Refine,
@@ -129,10 +145,10 @@ pub fn merge_map(
         info: info.clone(),
         sweep_file,
         own: 0..r.slices,
-        picture: true,
+        picture: false,
         shard: None,
     };
-    let mut s = finish(plan, r, &fine, out, &b, tree, fin)?;
+    let (mut s, _) = finish(plan, r, &fine, out, &b, tree, fin)?;
     s.summary.timing = timing;
     super::folder::write_summary(out, &s)?;
     Ok(s)
@@ -155,14 +171,15 @@ struct Finish<'a> {
     sweep_file: &'a str,
     /// The slices run.
     own: Range<u64>,
-    /// Draw the map picture (one slice only).
+    /// Build the map picture's data (one slice only).
     picture: bool,
     /// `K/N` of a shard.
     shard: Option<String>,
 }
 
-/// Writes the map, the boundaries and the picture of the slices `f.own` after the last batch;
-/// returns the summary (its timing: the cases this invocation computed, wall time 0).
+/// Writes the map and the boundaries of the slices `f.own` after the last batch; returns the
+/// summary (its timing: the cases this invocation computed, wall time 0) and, with
+/// `f.picture` and one slice, the map picture's data.
 fn finish(
     plan: &Plan,
     r: &Refine,
@@ -171,14 +188,13 @@ fn finish(
     b: &Batches,
     tree: Tree,
     f: Finish,
-) -> Result<RefineSummary, Error> {
+) -> Result<(RefineSummary, Option<MarkedMap>), Error> {
     let per_level = per_level(r, &b.done, &tree);
     let src = Sources::new(r, f.own.clone(), &tree.leaves, &b.done);
     let stem = output::write_map(plan, r, fine, &src, out)?;
     let boundaries = output::write_boundaries(plan, r, fine, &src, out)?;
-    if f.picture && r.slices == 1 {
-        output::picture(plan, r, fine, &|k| src.get(k), &out.join(&stem), "")?;
-    }
+    let picture = (f.picture && r.slices == 1)
+        .then(|| output::picture(plan, r, fine, &|k| src.get(k), stem.clone(), ""));
     let mut s = output::summary(
         plan,
         r,
@@ -193,7 +209,7 @@ fn finish(
         },
     );
     s.summary.shard = f.shard;
-    Ok(s)
+    Ok((s, picture))
 }
 
 /// The level-0 grid of the slices `own`, and its cells.

@@ -68,12 +68,12 @@ mod grid;
 pub mod line;
 mod output;
 mod parse;
-pub mod plot;
+pub mod picture;
 mod tree;
 
 pub use batch::{Batches, ShardRows, Units};
 pub use folder::state as folder_state;
-pub use grid::{merge_map, owned_slices, run, run_shard};
+pub use grid::{MapRun, merge_map, owned_slices, run, run_shard};
 pub use line::{
     Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
 };
@@ -446,7 +446,7 @@ pub struct RefineOptions {
     pub chunk: usize,
     /// No progress lines.
     pub quiet: bool,
-    /// Draw the map picture (one slice only).
+    /// Return the map picture's data for the caller to draw (one slice only).
     pub picture: bool,
     /// Finish a killed run in `out` (a missing or empty folder starts a fresh one).
     pub resume: bool,
@@ -552,7 +552,7 @@ mod tests {
             picture: false,
             resume: false,
         };
-        let s = run(&plan, &r, &Ellipse, &opts).unwrap();
+        let s = run(&plan, &r, &Ellipse, &opts).unwrap().summary;
         (plan, s)
     }
 

@@ -9,6 +9,7 @@ use crate::backend::BackendInfo;
 use crate::case::params;
 use crate::contour::marching_squares;
 use crate::error::Error;
+use crate::map_data::{Contour, MapData, MarkedMap};
 use crate::metrics::METRIC_NAMES;
 use crate::output::write_atomic;
 use crate::sweep::plan::{Axis, Plan};
@@ -308,17 +309,18 @@ pub(super) fn summary(
     }
 }
 
-/// The map picture of one slice of a refined sweep (`src(i·f2 + j)`: the source of its finest
-/// point (i, j); `slice`: its other axes' values for the title, or empty): outcome per finest point, the computed
-/// points marked, each criterion's boundary drawn as a level line.
+/// The map picture of one slice of a refined sweep, as data (`src(i·f2 + j)`: the source of
+/// its finest point (i, j); `slice`: its other axes' values for the title, or empty; `stem`:
+/// its file stem): outcome per finest point, the computed points marked, each criterion's
+/// boundary as a level line. The pictures layer draws it.
 pub fn picture<'d>(
     plan: &Plan,
     r: &Refine,
     fine: &(Axis, Axis),
     src: &dyn Fn(usize) -> (&'d Done, bool),
-    stem: &Path,
+    stem: String,
     slice: &str,
-) -> Result<(), Error> {
+) -> MarkedMap {
     let (f1, f2) = (r.fine.0 as usize, r.fine.1 as usize);
     let vals = |a: &Axis, n: usize| -> Vec<f64> {
         (0..n as u64)
@@ -357,7 +359,7 @@ pub fn picture<'d>(
         );
         for (level, name) in c.levels() {
             if !marching_squares(&u, &v, &values, level).is_empty() {
-                contours.push(crate::plot::Contour {
+                contours.push(Contour {
                     label: format!("refined boundary {name}"),
                     values: values.clone(),
                     level,
@@ -373,7 +375,7 @@ pub fn picture<'d>(
             }
         }
     }
-    let data = crate::plot::MapData {
+    let data = MapData {
         x_label,
         y_label,
         outcome: (0..f2)
@@ -392,6 +394,10 @@ pub fn picture<'d>(
         marks.len(),
         f1 * f2
     );
-    crate::plot::stability_map_marked(stem, &title, &data, &marks)?;
-    Ok(())
+    MarkedMap {
+        stem,
+        title,
+        data,
+        marks,
+    }
 }

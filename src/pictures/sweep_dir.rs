@@ -15,13 +15,13 @@
 //! `[[constraint]]` tables draws the feasible region over its outcome maps: the level line 0.5
 //! of a field that is 1 where every case of the cell is feasible and 0 elsewhere.
 
-use super::{
-    Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
-    stability_map, stability_panels,
-};
 use crate::case::params::{self, Value};
 use crate::error::Error;
 use crate::metrics::Outcome;
+use crate::plot::{
+    Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
+    stability_map, stability_panels,
+};
 use crate::sweep::cases::Finished;
 use crate::sweep::cases::Table;
 use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
@@ -768,7 +768,7 @@ pub fn plot_sweep_dir_with(
             .chain(scatters.iter().map(|s| s.0.as_str()))
             .chain(designs.iter().map(|m| m.stem.as_str()));
         for stem in stems {
-            super::refuse_existing(&out.join(stem))?;
+            crate::plot::refuse_existing(&out.join(stem))?;
         }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
