@@ -4,7 +4,7 @@
 //! reduced into stability maps ([`map`]; the picture keys in [`maps_spec`]), and sharded runs joined back ([`merge`]).
 //! Tolerance studies: `[uncertain]` samples per design
 //! point ([`uncertain`]), `[[constraint]]` feasibility and `designs.csv` ([`designs`]); a `[refine]` table refines a map
-//! adaptively ([`refine`]).
+//! adaptively ([`refine`]). [`run`] runs a sweep file, whichever of the three it is ([`runner`]).
 
 pub mod cases;
 pub mod check;
@@ -18,4 +18,7 @@ pub mod maps_spec;
 pub mod merge;
 pub mod plan;
 pub mod refine;
+pub mod runner;
 pub mod uncertain;
+
+pub use runner::{CheckReport, Opened, SweepOptions, SweepRun, run};

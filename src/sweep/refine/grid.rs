@@ -4,14 +4,16 @@
 //! contiguous block of whole slices ([`owned_slices`], [`run_shard`]) and [`merge_map`] joins
 //! the shards into the unsharded folder.
 
-use super::batch::{Batches, NoBackend, ShardRows, Units};
+use super::batch::{Batches, ShardRows, Units};
+use super::mode::{self, Mode, Written};
 use super::output::{self, Sources};
 use super::tree::{Tree, level_of, per_level};
 use super::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
 use crate::backend::{Backend, BackendInfo};
+use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::map_data::MarkedMap;
-use crate::sweep::engine::{Shard, Timing};
+use crate::sweep::engine::{Shard, Summary, Timing};
 use crate::sweep::plan::{Axis, Plan};
 use std::collections::{BTreeMap, BTreeSet};
 use std::ops::Range;
@@ -68,50 +70,8 @@ pub fn run_shard(
     opts: &RefineOptions,
     shard: Option<Shard>,
 ) -> Result<MapRun, Error> {
-    let start = std::time::Instant::now();
-    let own = owned_slices(r, shard)?;
-    let out = &opts.out;
-    let header = super::header().join(",");
-    let mut st = super::folder::state(
-        &header,
-        &opts.sweep_text,
-        r.dense_at(r.levels),
-        &backend.info(),
-    );
-    st.shard = shard.map(|s| s.label());
-    let (_lock, resumed) =
-        super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
-            super::validate(plan, r)
-        })?;
-    let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
-    let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
-    let extra = |pt: Point| extra_columns(r, pt);
-    let mut b = Batches::open(
-        out,
-        &header,
-        resumed,
-        backend.info().threads,
-        plan.linear,
-        &resolve,
-        &extra,
-    )?
-    .with_speed_range(plan.speed_range);
-    let tree = refine_cells(r, own.clone(), &mut b, backend, opts.chunk, opts.quiet)?;
-    b.close()?;
-    let fin = Finish {
-        info: backend.info(),
-        sweep_file: &opts.sweep_file,
-        own,
-        picture: opts.picture,
-        shard: st.shard,
-    };
-    let (mut s, picture) = finish(plan, r, &fine, out, &b, tree, fin)?;
-    s.summary.timing.set_wall(start.elapsed().as_secs_f64());
-    super::folder::write_summary(out, &s)?;
-    Ok(MapRun {
-        summary: s,
-        picture,
-    })
+    let (summary, picture) = mode::run(&MapMode::new(plan, r), backend, opts, shard)?;
+    Ok(MapRun { summary, picture })
 }
 
 /// `merge` of the shards of a map refinement (their rows in `shards`, checked by the caller)
@@ -129,29 +89,69 @@ pub fn merge_map(
     out: &std::path::Path,
     timing: Timing,
 ) -> Result<RefineSummary, Error> {
-    let (sweep_file, sweep_text) = sweep;
-    let header = super::header().join(",");
-    super::folder::write_merged(out, &header, sweep_text, r.dense_at(r.levels), info)?;
-    let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
-    let resolve = |pt: Point| super::resolve_point(plan, r, &fine, pt);
-    let extra = |pt: Point| extra_columns(r, pt);
-    let mut b = Batches::open(out, &header, false, 1, plan.linear, &resolve, &extra)?
-        .with_speed_range(plan.speed_range)
-        .with_shard_rows(shards);
-    let none = NoBackend(info.clone());
-    let tree = refine_cells(r, 0..r.slices, &mut b, &none, usize::MAX, true)?;
-    b.close()?;
-    let fin = Finish {
-        info: info.clone(),
-        sweep_file,
-        own: 0..r.slices,
-        picture: false,
-        shard: None,
-    };
-    let (mut s, _) = finish(plan, r, &fine, out, &b, tree, fin)?;
-    s.summary.timing = timing;
-    super::folder::write_summary(out, &s)?;
-    Ok(s)
+    mode::merge(&MapMode::new(plan, r), sweep, info, shards, out, timing)
+}
+
+/// The map refinement as a [`Mode`].
+struct MapMode<'a> {
+    plan: &'a Plan,
+    r: &'a Refine,
+    /// The two refine axes at the finest level.
+    fine: (Axis, Axis),
+}
+
+impl<'a> MapMode<'a> {
+    fn new(plan: &'a Plan, r: &'a Refine) -> Self {
+        let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
+        MapMode { plan, r, fine }
+    }
+}
+
+impl Mode for MapMode<'_> {
+    type Found = Tree;
+    type Summary = RefineSummary;
+    fn plan(&self) -> &Plan {
+        self.plan
+    }
+    fn header(&self) -> Vec<&'static str> {
+        super::header()
+    }
+    fn max_cases(&self) -> u64 {
+        self.r.dense_at(self.r.levels)
+    }
+    fn units(&self) -> Units {
+        slice_units(self.r)
+    }
+    fn validate(&self) -> Result<(), Error> {
+        super::validate(self.plan, self.r)
+    }
+    fn resolve(&self, pt: Point) -> Result<(CaseParams, Case), Error> {
+        super::resolve_point(self.plan, self.r, &self.fine, pt)
+    }
+    fn extra(&self, pt: Point) -> Vec<(&'static str, String)> {
+        extra_columns(self.r, pt)
+    }
+    fn refine(
+        &self,
+        own: Range<u64>,
+        b: &mut Batches,
+        backend: &dyn Backend,
+        chunk: usize,
+        quiet: bool,
+    ) -> Result<Tree, Error> {
+        refine_cells(self.r, own, b, backend, chunk, quiet)
+    }
+    fn write(
+        &self,
+        w: Written,
+        b: &Batches,
+        tree: Tree,
+    ) -> Result<(RefineSummary, Option<MarkedMap>), Error> {
+        finish(self.plan, self.r, &self.fine, b, tree, w)
+    }
+    fn base(s: &mut RefineSummary) -> &mut Summary {
+        &mut s.summary
+    }
 }
 
 /// The columns appended to the row of point `pt`: its level and finest indices.
@@ -163,52 +163,36 @@ fn extra_columns(r: &Refine, pt: Point) -> Vec<(&'static str, String)> {
     ]
 }
 
-/// What [`finish`] writes for.
-struct Finish<'a> {
-    /// The path that ran the rows.
-    info: BackendInfo,
-    /// The sweep file as given.
-    sweep_file: &'a str,
-    /// The slices run.
-    own: Range<u64>,
-    /// Build the map picture's data (one slice only).
-    picture: bool,
-    /// `K/N` of a shard.
-    shard: Option<String>,
-}
-
-/// Writes the map and the boundaries of the slices `f.own` after the last batch; returns the
+/// Writes the map and the boundaries of the slices `w.own` after the last batch; returns the
 /// summary (its timing: the cases this invocation computed, wall time 0) and, with
-/// `f.picture` and one slice, the map picture's data.
+/// `w.picture` and one slice, the map picture's data.
 fn finish(
     plan: &Plan,
     r: &Refine,
     fine: &(Axis, Axis),
-    out: &std::path::Path,
     b: &Batches,
     tree: Tree,
-    f: Finish,
+    w: Written,
 ) -> Result<(RefineSummary, Option<MarkedMap>), Error> {
     let per_level = per_level(r, &b.done, &tree);
-    let src = Sources::new(r, f.own.clone(), &tree.leaves, &b.done);
-    let stem = output::write_map(plan, r, fine, &src, out)?;
-    let boundaries = output::write_boundaries(plan, r, fine, &src, out)?;
-    let picture = (f.picture && r.slices == 1)
+    let src = Sources::new(r, w.own.clone(), &tree.leaves, &b.done);
+    let stem = output::write_map(plan, r, fine, &src, w.out)?;
+    let boundaries = output::write_boundaries(plan, r, fine, &src, w.out)?;
+    let picture = (w.picture && r.slices == 1)
         .then(|| output::picture(plan, r, fine, &|k| src.get(k), stem.clone(), ""));
-    let mut s = output::summary(
+    let s = output::summary(
         plan,
         r,
-        (&f.info, f.sweep_file),
+        (&w.info, w.sweep_file),
         b,
         output::Outcomes {
             tree,
             per_level,
             boundaries,
             stem,
-            dense: r.dense_at(r.levels) / r.slices * (f.own.end - f.own.start),
+            dense: r.dense_at(r.levels) / r.slices * (w.own.end - w.own.start),
         },
     );
-    s.summary.shard = f.shard;
     Ok((s, picture))
 }
 

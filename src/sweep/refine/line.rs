@@ -4,13 +4,15 @@
 //! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
 //! of lines ([`owned_lines`]) and [`merge_line`] joins the shards into the unsharded folder.
 
-use super::batch::{Batches, NoBackend, ShardRows, Units};
+use super::batch::{Batches, ShardRows, Units};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
+use super::mode::{self, Mode, Written};
 use super::{Point, RefineOptions};
 use crate::backend::{Backend, BackendInfo};
 use crate::case::params;
 use crate::case::{Case, CaseParams};
 use crate::error::Error;
+use crate::map_data::MarkedMap;
 use crate::sweep::columns;
 use crate::sweep::engine::{Shard, Summary, Timing};
 use crate::sweep::plan::{Axis, Plan};
@@ -192,45 +194,7 @@ pub fn run_line(
     opts: &RefineOptions,
     shard: Option<Shard>,
 ) -> Result<BisectSummary, Error> {
-    let start = std::time::Instant::now();
-    let own = owned_lines(b, shard)?;
-    let out = &opts.out;
-    let l = &b.lines;
-    let header = header().join(",");
-    let mut st = super::folder::state(&header, &opts.sweep_text, l.max_cases(), &backend.info());
-    st.shard = shard.map(|s| s.label());
-    let (_lock, resumed) =
-        super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| {
-            validate_line(plan, b)
-        })?;
-    let fine = l.fine_axis();
-    let resolve = |pt: Point| resolve(plan, b, &fine, pt);
-    let extra = |pt: Point| extra_columns(l, pt);
-    let mut batches = Batches::open(
-        out,
-        &header,
-        resumed,
-        backend.info().threads,
-        plan.linear,
-        &resolve,
-        &extra,
-    )?
-    .with_speed_range(plan.speed_range);
-    let run = bisect::bisect_lines(l, own, &mut batches, backend, opts.chunk, opts.quiet)?;
-    batches.close()?;
-    let mut s = write_outputs(
-        plan,
-        b,
-        &backend.info(),
-        &opts.sweep_file,
-        out,
-        &batches,
-        run,
-    )?;
-    s.summary.shard = st.shard;
-    s.summary.timing.set_wall(start.elapsed().as_secs_f64());
-    super::folder::write_summary(out, &s)?;
-    Ok(s)
+    mode::run(&LineMode::new(plan, b), backend, opts, shard).map(|(s, _)| s)
 }
 
 /// `merge` of the shards of a 1-D refined sweep (their rows in `shards`, checked by the
@@ -247,43 +211,79 @@ pub fn merge_line(
     out: &std::path::Path,
     timing: Timing,
 ) -> Result<BisectSummary, Error> {
-    let (sweep_file, sweep_text) = sweep;
-    let l = &b.lines;
-    let header = header().join(",");
-    super::folder::write_merged(out, &header, sweep_text, l.max_cases(), info)?;
-    let fine = l.fine_axis();
-    let resolve = |pt: Point| resolve(plan, b, &fine, pt);
-    let extra = |pt: Point| extra_columns(l, pt);
-    let mut batches = Batches::open(out, &header, false, 1, plan.linear, &resolve, &extra)?
-        .with_speed_range(plan.speed_range)
-        .with_shard_rows(shards);
-    let none = NoBackend(info.clone());
-    let run = bisect::bisect_lines(l, 0..l.lines, &mut batches, &none, usize::MAX, true)?;
-    batches.close()?;
-    let mut s = write_outputs(plan, b, info, sweep_file, out, &batches, run)?;
-    s.summary.timing = timing;
-    super::folder::write_summary(out, &s)?;
-    Ok(s)
+    mode::merge(&LineMode::new(plan, b), sweep, info, shards, out, timing)
 }
 
-/// Writes `boundary_<axis>.csv` after the last batch; returns the summary (its timing: the
-/// cases this invocation computed, wall time 0).
-fn write_outputs(
-    plan: &Plan,
-    b: &Bisect,
-    info: &BackendInfo,
-    sweep_file: &str,
-    out: &std::path::Path,
-    batches: &Batches,
-    run: Bisection,
-) -> Result<BisectSummary, Error> {
-    let name = plan.axes[b.axis].param;
-    let file = format!("boundary_{name}.csv");
-    crate::output::write_atomic(
-        out.join(&file),
-        boundary_csv(plan, b, &run, batches).as_bytes(),
-    )?;
-    Ok(summary(plan, b, info, sweep_file, batches, run, file))
+/// The 1-D bisection as a [`Mode`].
+struct LineMode<'a> {
+    plan: &'a Plan,
+    b: &'a Bisect,
+    /// The refine axis at the finest level.
+    fine: Axis,
+}
+
+impl<'a> LineMode<'a> {
+    fn new(plan: &'a Plan, b: &'a Bisect) -> Self {
+        LineMode {
+            plan,
+            b,
+            fine: b.lines.fine_axis(),
+        }
+    }
+}
+
+impl Mode for LineMode<'_> {
+    type Found = Bisection;
+    type Summary = BisectSummary;
+    fn plan(&self) -> &Plan {
+        self.plan
+    }
+    fn header(&self) -> Vec<&'static str> {
+        header()
+    }
+    fn max_cases(&self) -> u64 {
+        self.b.lines.max_cases()
+    }
+    fn units(&self) -> Units {
+        line_units(self.b)
+    }
+    fn validate(&self) -> Result<(), Error> {
+        validate_line(self.plan, self.b)
+    }
+    fn resolve(&self, pt: Point) -> Result<(CaseParams, Case), Error> {
+        resolve(self.plan, self.b, &self.fine, pt)
+    }
+    fn extra(&self, pt: Point) -> Vec<(&'static str, String)> {
+        extra_columns(&self.b.lines, pt)
+    }
+    fn refine(
+        &self,
+        own: Range<u64>,
+        b: &mut Batches,
+        backend: &dyn Backend,
+        chunk: usize,
+        quiet: bool,
+    ) -> Result<Bisection, Error> {
+        bisect::bisect_lines(&self.b.lines, own, b, backend, chunk, quiet)
+    }
+    fn write(
+        &self,
+        w: Written,
+        batches: &Batches,
+        run: Bisection,
+    ) -> Result<(BisectSummary, Option<MarkedMap>), Error> {
+        let (plan, b) = (self.plan, self.b);
+        let file = format!("boundary_{}.csv", plan.axes[b.axis].param);
+        crate::output::write_atomic(
+            w.out.join(&file),
+            boundary_csv(plan, b, &run, batches).as_bytes(),
+        )?;
+        let s = summary(plan, b, &w.info, w.sweep_file, batches, run, file);
+        Ok((s, None))
+    }
+    fn base(s: &mut BisectSummary) -> &mut Summary {
+        &mut s.summary
+    }
 }
 
 /// `boundary_<axis>.csv`: the other axes' values, then [`bisect::boundary_header`].

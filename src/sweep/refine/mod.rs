@@ -66,6 +66,7 @@ pub mod docs;
 mod folder;
 mod grid;
 pub mod line;
+mod mode;
 mod output;
 mod parse;
 pub mod picture;
