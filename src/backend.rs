@@ -133,3 +133,50 @@ impl Backend for CpuBackend {
         }))
     }
 }
+
+/// A shared backend runs as the backend it shares (a GPU backend kept for traces as well).
+impl<B: Backend + ?Sized> Backend for std::sync::Arc<B>
+where
+    std::sync::Arc<B>: Send + Sync,
+{
+    fn info(&self) -> BackendInfo {
+        (**self).info()
+    }
+    fn run(
+        &self,
+        cases: &[Case],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<Metrics>, Error> {
+        (**self).run(cases, progress)
+    }
+    fn sizing(&self) -> Option<DeviceSizing> {
+        (**self).sizing()
+    }
+}
+
+/// A chosen backend and how it was chosen: `choice` goes into its `info().choice`.
+pub struct Labelled {
+    /// The backend.
+    pub inner: Box<dyn Backend>,
+    /// How it was chosen (e.g. "--backend cpu").
+    pub choice: String,
+}
+
+impl Backend for Labelled {
+    fn info(&self) -> BackendInfo {
+        BackendInfo {
+            choice: Some(self.choice.clone()),
+            ..self.inner.info()
+        }
+    }
+    fn run(
+        &self,
+        cases: &[Case],
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<Metrics>, Error> {
+        self.inner.run(cases, progress)
+    }
+    fn sizing(&self) -> Option<DeviceSizing> {
+        self.inner.sizing()
+    }
+}

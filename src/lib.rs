@@ -25,6 +25,7 @@ pub mod paper;
 pub mod physics;
 pub mod pictures;
 pub mod plot;
+pub mod staged;
 pub mod sweep;
 pub mod trace;
 pub mod util;

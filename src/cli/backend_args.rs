@@ -45,55 +45,11 @@ pub struct Chosen {
     pub gpu: Option<std::sync::Arc<GpuBackend>>,
 }
 
-/// The GPU backend, shared with [`Chosen::gpu`].
-struct Shared(std::sync::Arc<GpuBackend>);
-
-impl Backend for Shared {
-    fn info(&self) -> crate::backend::BackendInfo {
-        self.0.info()
-    }
-    fn run(
-        &self,
-        cases: &[crate::case::Case],
-        progress: &(dyn Fn(usize) + Sync),
-    ) -> Result<Vec<crate::metrics::Metrics>, Error> {
-        self.0.run(cases, progress)
-    }
-    fn sizing(&self) -> Option<crate::backend::DeviceSizing> {
-        self.0.sizing()
-    }
-}
-
-/// A chosen backend and how it was chosen (its `info().choice`).
-struct Labelled {
-    inner: Box<dyn Backend>,
-    choice: String,
-}
-
-impl Backend for Labelled {
-    fn info(&self) -> crate::backend::BackendInfo {
-        crate::backend::BackendInfo {
-            choice: Some(self.choice.clone()),
-            ..self.inner.info()
-        }
-    }
-    fn run(
-        &self,
-        cases: &[crate::case::Case],
-        progress: &(dyn Fn(usize) + Sync),
-    ) -> Result<Vec<crate::metrics::Metrics>, Error> {
-        self.inner.run(cases, progress)
-    }
-    fn sizing(&self) -> Option<crate::backend::DeviceSizing> {
-        self.inner.sizing()
-    }
-}
-
 impl Chosen {
     /// `self` with `choice` recorded in its backend's info.
     fn labelled(self, choice: String) -> Chosen {
         Chosen {
-            backend: Box::new(Labelled {
+            backend: Box::new(crate::backend::Labelled {
                 inner: self.backend,
                 choice,
             }),
@@ -207,7 +163,7 @@ impl BackendArgs {
             }
             let g = std::sync::Arc::new(g);
             Ok(Chosen {
-                backend: Box::new(Shared(g.clone())),
+                backend: Box::new(g.clone()),
                 gpu: Some(g),
             })
         };

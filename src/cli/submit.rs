@@ -6,7 +6,7 @@ use crate::cluster::slurm::{self, SlurmOptions, SubmitPlan};
 use crate::cluster::{Layout, sh_quote};
 use crate::error::Error;
 use crate::gpu::Precision;
-use crate::sweep::{engine, file};
+use crate::sweep::engine;
 use std::path::PathBuf;
 
 /// Flags of `submit`.
@@ -63,38 +63,8 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
     // the flags first (cheap): what every array task would refuse is refused here
     let (backend, precision) = shard_backend(args)?;
     check_job_flags(args)?;
-    let text = std::fs::read_to_string(&args.file).map_err(|e| Error::SweepFile {
-        path: args.file.clone(),
-        msg: format!("cannot read the sweep file: {e}"),
-    })?;
-    let plan = file::parse(&args.file, &text)?;
-    let refined = crate::sweep::refine::parse(&plan, &args.file, &text)?;
-    if args.shards == 0 || (refined.is_none() && args.shards > plan.n_cases) {
-        return Err(Error::Input(format!(
-            "--shards {}: must be between 1 and the sweep's {} cases",
-            args.shards, plan.n_cases
-        )));
-    }
-    crate::cluster::check_shards(args.shards, &format!("--shards {}", args.shards))?;
-    // Every case is checked here, so a bad file fails before anything is submitted.
-    let (fingerprint, n_cases) = match &refined {
-        // a refined sweep's shards own whole lines or slices (docs/REFINE.md), not cases
-        Some(t) => {
-            t.shard_units()
-                .check_shards(args.shards, &format!("--shards {}", args.shards))?;
-            match t {
-                crate::sweep::refine::Table::Map(r) => crate::sweep::refine::validate(&plan, r)?,
-                crate::sweep::refine::Table::Line(b) => {
-                    crate::sweep::refine::validate_line(&plan, b)?
-                }
-            }
-            t.run_identity(&text)
-        }
-        None => (
-            engine::validate(&plan, 0..plan.n_cases)?.fingerprint,
-            plan.n_cases,
-        ),
-    };
+    let job = crate::cluster::job_sweep::sweep_for_shards(&args.file, args.shards)?;
+    let plan = &job.plan;
     let dir = job_dir(args, &plan.name)?;
     let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
     let exe = std::env::current_exe()
@@ -105,9 +75,9 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
         sweep_file,
         layout: Layout { dir },
         name: plan.name.clone(),
-        n_cases,
-        refined: refined.is_some(),
-        fingerprint,
+        n_cases: job.n_cases,
+        refined: job.refined,
+        fingerprint: job.fingerprint,
         shards: args.shards,
         backend: backend.to_string(),
         sweep_flags: sweep_flags(args, precision),

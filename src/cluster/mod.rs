@@ -14,6 +14,7 @@
 //!   `summary.json` except `timing`);
 //! - `logs/`: `shard-K.<job>.out` per task attempt, `merge.<job>.out`.
 
+pub mod job_sweep;
 pub mod slurm;
 pub mod status;
 
