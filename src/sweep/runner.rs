@@ -204,10 +204,7 @@ fn run_plain(plan: &Plan, opts: &SweepOptions) -> Result<SweepRun, Error> {
     }
     let validated = engine::validate(plan, range.clone())?;
     if opts.dry_run {
-        return Ok(SweepRun::DryRun {
-            text: dry_run_text(plan, &validated, shard),
-            note: None,
-        });
+        return Ok(dry(dry_run_text(plan, &validated, shard)));
     }
     let chosen = (opts.open)()?;
     if let Some(g) = &chosen.gpu {
@@ -308,8 +305,8 @@ fn factored_dry_run_text(
     s
 }
 
-/// Refuses the options a refined sweep does not take, and a bad `chunk`.
-fn refined_flags(opts: &SweepOptions) -> Result<(), Error> {
+/// Refuses the options a refined sweep does not take, and a bad `chunk`; returns the shard.
+fn refined_flags(opts: &SweepOptions) -> Result<Option<Shard>, Error> {
     for (given, flag) in [
         (opts.check, "--check"),
         (opts.repair, "--repair"),
@@ -322,7 +319,13 @@ fn refined_flags(opts: &SweepOptions) -> Result<(), Error> {
             )));
         }
     }
-    check_chunk(opts.chunk)
+    check_chunk(opts.chunk)?;
+    opts.shard.as_deref().map(Shard::parse).transpose()
+}
+
+/// A dry run that prints `text`.
+fn dry(text: String) -> SweepRun {
+    SweepRun::DryRun { text, note: None }
 }
 
 /// The options of a refined run on `gpu` or not (the map picture's data asked for).
@@ -340,11 +343,12 @@ fn refined_options(plan: &Plan, opts: &SweepOptions, gpu: bool) -> RefineOptions
     }
 }
 
-/// Opens the backend for a refined sweep. On a GPU, a refined sweep whose largest case cannot
-/// fit the adapter is refused before its folder is made, as a plain sweep is. The level-0 grid
-/// holds the largest case: a refined point lies between level-0 points, and a case's buffers
-/// grow with its steps, ring and delay, each largest at an end of its axis.
-fn open_refined(plan: &Plan, opts: &SweepOptions) -> Result<Opened, Error> {
+/// Opens the backend for a refined sweep, with the run's options. On a GPU, a refined sweep
+/// whose largest case cannot fit the adapter is refused before its folder is made, as a plain
+/// sweep is. The level-0 grid holds the largest case: a refined point lies between level-0
+/// points, and a case's buffers grow with its steps, ring and delay, each largest at an end of
+/// its axis.
+fn open_refined(plan: &Plan, opts: &SweepOptions) -> Result<(Opened, RefineOptions), Error> {
     let chosen = (opts.open)()?;
     if let Some(g) = &chosen.gpu {
         let mut largest = crate::gpu::ensemble::CaseSize::NONE;
@@ -354,37 +358,34 @@ fn open_refined(plan: &Plan, opts: &SweepOptions) -> Result<Opened, Error> {
         }
         g.refuse_unfit(largest)?;
     }
-    Ok(chosen)
+    let ro = refined_options(plan, opts, chosen.gpu.is_some());
+    Ok((chosen, ro))
 }
 
 /// A sweep with a 1-D `[refine]` table ([`refine::line`]).
 fn run_line(plan: &Plan, b: Bisect, opts: &SweepOptions) -> Result<SweepRun, Error> {
-    refined_flags(opts)?;
-    let shard = opts.shard.as_deref().map(Shard::parse).transpose()?;
+    let shard = refined_flags(opts)?;
     let l = &b.lines;
     if opts.dry_run {
         refine::validate_line(plan, &b)?;
-        return Ok(SweepRun::DryRun {
-            text: format!(
-                "level0_cases={}\nmax_cases={}\nbudget={}\nlevels={}\nfinest_points={}\nlines={}\n",
-                l.n0 * l.lines,
-                l.max_cases(),
-                l.budget,
-                l.levels,
-                l.fine_points(),
-                l.lines
-            ),
-            note: None,
-        });
+        return Ok(dry(format!(
+            "level0_cases={}\nmax_cases={}\nbudget={}\nlevels={}\nfinest_points={}\nlines={}\n",
+            l.n0 * l.lines,
+            l.max_cases(),
+            l.budget,
+            l.levels,
+            l.fine_points(),
+            l.lines
+        )));
     }
     let own = refine::owned_lines(&b, shard)?;
-    let chosen = open_refined(plan, opts)?;
-    let ro = refined_options(plan, opts, chosen.gpu.is_some());
-    let s = refine::run_line(plan, &b, chosen.backend.as_ref(), &ro, shard)?;
+    let (chosen, ro) = open_refined(plan, opts)?;
+    let summary = refine::run_line(plan, &b, chosen.backend.as_ref(), &ro, shard)?.into();
+    let (out, b) = (ro.out, Box::new(b));
     Ok(SweepRun::Line {
-        out: ro.out,
-        summary: Box::new(s),
-        b: Box::new(b),
+        out,
+        summary,
+        b,
         own,
         shard,
     })
@@ -392,32 +393,28 @@ fn run_line(plan: &Plan, b: Bisect, opts: &SweepOptions) -> Result<SweepRun, Err
 
 /// A sweep with a 2-D `[refine]` table ([`refine`]).
 fn run_map(plan: &Plan, r: Refine, opts: &SweepOptions) -> Result<SweepRun, Error> {
-    refined_flags(opts)?;
-    let shard = opts.shard.as_deref().map(Shard::parse).transpose()?;
+    let shard = refined_flags(opts)?;
     if opts.dry_run {
         refine::validate(plan, &r)?;
-        return Ok(SweepRun::DryRun {
-            text: format!(
-                "level0_cases={}\nmin_level_cases={}\ndense_cases={}\nbudget={}\nfinest_grid={}x{}\nslices={}\n",
-                r.dense_at(0),
-                r.dense_at(r.min_level),
-                r.dense_at(r.levels),
-                r.budget,
-                r.fine.0,
-                r.fine.1,
-                r.slices
-            ),
-            note: None,
-        });
+        return Ok(dry(format!(
+            "level0_cases={}\nmin_level_cases={}\ndense_cases={}\nbudget={}\nfinest_grid={}x{}\nslices={}\n",
+            r.dense_at(0),
+            r.dense_at(r.min_level),
+            r.dense_at(r.levels),
+            r.budget,
+            r.fine.0,
+            r.fine.1,
+            r.slices
+        )));
     }
     let own = refine::owned_slices(&r, shard)?;
-    let chosen = open_refined(plan, opts)?;
-    let ro = refined_options(plan, opts, chosen.gpu.is_some());
-    let run = refine::run_shard(plan, &r, chosen.backend.as_ref(), &ro, shard)?;
+    let (chosen, ro) = open_refined(plan, opts)?;
+    let run = refine::run_shard(plan, &r, chosen.backend.as_ref(), &ro, shard)?.into();
+    let r = Box::new(r);
     Ok(SweepRun::Map {
         out: ro.out,
-        run: Box::new(run),
-        r: Box::new(r),
+        run,
+        r,
         own,
         shard,
     })
