@@ -15,7 +15,8 @@
 
 use super::{Layout, Submission, read_submission};
 use crate::error::Error;
-use crate::sweep::engine::{Shard, read_state};
+use crate::sweep::engine::Shard;
+use crate::sweep::folder::{CASES_FILE, STATE_FILE, SUMMARY_FILE, read_state};
 use std::io::Read;
 use std::ops::Range;
 use std::path::Path;
@@ -121,7 +122,7 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
     for k in 0..sub.shards {
         let range = Shard { k, n: sub.shards }.range(sub.n_cases);
         let d = layout.shard(k);
-        let (state, rows) = if !d.join("state.json").exists() {
+        let (state, rows) = if !d.join(STATE_FILE).exists() {
             (ShardState::Missing, 0)
         } else {
             match read_state(&d) {
@@ -145,8 +146,8 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
                     0,
                 ),
                 Ok(_) if sub.refined => {
-                    let rows = complete_lines(&d.join("cases.csv"))?.saturating_sub(1);
-                    if d.join("summary.json").exists() {
+                    let rows = complete_lines(&d.join(CASES_FILE))?.saturating_sub(1);
+                    if d.join(SUMMARY_FILE).exists() {
                         (ShardState::Finished, rows)
                     } else {
                         (ShardState::Running, rows)
@@ -159,11 +160,11 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
                     )),
                     0,
                 ),
-                Ok(_) if d.join("summary.json").exists() => {
+                Ok(_) if d.join(SUMMARY_FILE).exists() => {
                     (ShardState::Finished, range.end - range.start)
                 }
                 Ok(_) => {
-                    let lines = complete_lines(&d.join("cases.csv"))?;
+                    let lines = complete_lines(&d.join(CASES_FILE))?;
                     (
                         ShardState::Running,
                         lines.saturating_sub(1).min(range.end - range.start),
@@ -178,7 +179,7 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
             rows,
         });
     }
-    let merged = layout.merged().join("summary.json").exists();
+    let merged = layout.merged().join(SUMMARY_FILE).exists();
     Ok(Progress {
         submission: sub,
         shards,

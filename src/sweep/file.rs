@@ -98,7 +98,7 @@ pub struct RawSweep {
     pub uncertain: Option<Spanned<BTreeMap<String, Spanned<toml::Value>>>>,
     /// Constraints of a feasible case ([`super::designs`]).
     #[serde(default)]
-    pub constraint: Vec<Spanned<super::designs::RawConstraint>>,
+    pub constraint: Vec<Spanned<super::constraint::RawConstraint>>,
     /// Adaptive refinement, checked by [`super::refine::parse`].
     #[serde(default)]
     pub refine: Option<toml::Value>,
@@ -703,7 +703,7 @@ impl Cx<'_> {
     ) -> Result<
         (
             Option<super::uncertain::Uncertain>,
-            Vec<super::designs::Constraint>,
+            Vec<super::constraint::Constraint>,
         ),
         Error,
     > {
@@ -727,7 +727,7 @@ impl Cx<'_> {
             .constraint
             .iter()
             .map(|c| {
-                super::designs::parse_constraint(
+                super::constraint::parse_constraint(
                     c.get_ref(),
                     self.line(c.span()),
                     linear,

@@ -12,7 +12,7 @@
 //! `map_<p1>__<p2>.csv` ([`MapAcc::csv`]) is the long form `p1,p2,outcome,<metrics>`, p1
 //! varying slowest; `rotorsweep plot` draws the same cells ([`crate::plot::sweep_dir`]).
 
-use super::cases::{Header, Row};
+use super::folder::{Header, Row};
 use super::plan::Plan;
 use crate::error::Error;
 use crate::metrics::{METRIC_NAMES, Outcome};

@@ -13,14 +13,15 @@
 //! The merged folder is built in a temporary folder beside `--out` and renamed into place only
 //! when complete, so a refused or failed merge leaves no `--out` behind.
 
-use super::cases::read_summary;
-use super::engine::Shard;
-use super::engine::{self, RunPath, SUMS_FILE, State, Summary, Timing, read_state};
+use super::engine::{self, Shard};
+use super::folder::{
+    CASES_FILE, CasesWriter, RunPath, SUMS_FILE, SWEEP_FILE, State, Summary, Timing, check_rows,
+    data_lines, read_state, read_summary, write_state, write_sweep_file,
+};
 use super::{columns, file, refine};
 use crate::backend::BackendInfo;
 use crate::error::Error;
 use crate::output::DirLock;
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 fn io(path: &Path) -> impl Fn(std::io::Error) -> Error + '_ {
@@ -57,9 +58,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
     let shards = read_shards(dirs)?;
     out_is_empty(out)?;
     let (s0, sum0, d0) = &shards[0];
-    let sweep_text =
-        std::fs::read_to_string(d0.join("sweep.toml")).map_err(io(&d0.join("sweep.toml")))?;
-    let plan = file::parse(&d0.join("sweep.toml"), &sweep_text)?;
+    let toml = d0.join(SWEEP_FILE);
+    let sweep_text = std::fs::read_to_string(&toml).map_err(io(&toml))?;
+    let plan = file::parse(&toml, &sweep_text)?;
     let validated = engine::validate(&plan, 0..plan.n_cases)?;
     if validated.fingerprint != s0.fingerprint {
         return Err(Error::Input(format!(
@@ -69,17 +70,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             s0.fingerprint
         )));
     }
-    let infos: Vec<BackendInfo> = shards
-        .iter()
-        .map(|(_, s, _)| BackendInfo {
-            backend: s.backend.clone(),
-            precision: s.precision.clone(),
-            adapter: s.adapter.clone(),
-            device_type: s.device_type.clone(),
-            threads: s.threads,
-            choice: s.backend_choice.clone(),
-        })
-        .collect();
+    let infos: Vec<BackendInfo> = shards.iter().map(|(_, s, _)| s.backend_info()).collect();
     let paths = merged_paths(&shards, &infos, allow_mixed)?;
     if infos.iter().any(|i| i.threads != infos[0].threads) {
         eprintln!(
@@ -102,10 +93,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
     };
     let summary = (|| {
         let _lock = DirLock::acquire(&tmp_path)?;
-        write_rows(&shards, &tmp_path, &header)?;
-        crate::output::write_atomic(tmp_path.join("sweep.toml"), sweep_text.as_bytes())?;
-        let json = serde_json::to_string_pretty(&state).expect("state serialises") + "\n";
-        crate::output::write_atomic(tmp_path.join("state.json"), json.as_bytes())?;
+        let parts: Vec<&Path> = shards.iter().map(|(_, _, d)| d.as_path()).collect();
+        CasesWriter::concat(&tmp_path, &header, &parts)?;
+        write_sweep_file(&tmp_path, &sweep_text)?;
+        write_state(&tmp_path, &state)?;
         engine::finish(
             &plan,
             &state,
@@ -166,7 +157,7 @@ fn merge_refined(
     allow_mixed: bool,
 ) -> Result<Option<Summary>, Error> {
     let d0 = &dirs[0];
-    let toml = d0.join("sweep.toml");
+    let toml = d0.join(SWEEP_FILE);
     let Ok(text) = std::fs::read_to_string(&toml) else {
         return Ok(None); // the plain merge says what is missing
     };
@@ -198,7 +189,7 @@ fn merge_refined(
         refine::Table::Map(r) => refine::owned_slices(r, Some(k)),
     };
     let shards = refined_shards(dirs, units, unit)?;
-    let info = shard_info(&shards[0].1);
+    let info = shards[0].1.backend_info();
     let want = refine_state(&header, &text, n_cases, &info);
     let mut rows = refine::ShardRows {
         unit,
@@ -236,18 +227,6 @@ fn merge_refined(
 /// The state a refined run of `text` writes (its fingerprint and path).
 fn refine_state(header: &str, text: &str, n: u64, info: &BackendInfo) -> State {
     refine::folder_state(header, text, n, info)
-}
-
-/// The path recorded in a shard's summary.
-fn shard_info(s: &Summary) -> BackendInfo {
-    BackendInfo {
-        backend: s.backend.clone(),
-        precision: s.precision.clone(),
-        adapter: s.adapter.clone(),
-        device_type: s.device_type.clone(),
-        threads: s.threads,
-        choice: s.backend_choice.clone(),
-    }
 }
 
 /// The shard of a refined folder's state.
@@ -341,7 +320,7 @@ fn refined_rows(
     header: &str,
     n: u64,
 ) -> Result<std::collections::VecDeque<String>, Error> {
-    let c = engine::check_rows(d, header, 0)?;
+    let c = check_rows(d, header, 0)?;
     if !c.damaged.is_empty() || c.csv_rows != n || c.sum_rows != n {
         return Err(Error::Input(format!(
             "{}: {} rows and {} checksums ({} failing), its summary.json says {n}: unfinished or damaged; finish it with --resume (a damaged refined folder must be run again)",
@@ -351,16 +330,7 @@ fn refined_rows(
             c.damaged.len()
         )));
     }
-    let p = d.join("cases.csv");
-    let f = std::fs::File::open(&p).map_err(io(&p))?;
-    let mut rows = std::collections::VecDeque::new();
-    for (k, l) in std::io::BufReader::new(f).lines().enumerate() {
-        let l = l.map_err(io(&p))?;
-        if k > 0 {
-            rows.push_back(l);
-        }
-    }
-    Ok(rows)
+    data_lines(&d.join(CASES_FILE))
 }
 
 /// The shards' states and summaries in case order; refused unless they hold one sweep and
@@ -446,7 +416,7 @@ fn merged_paths(
 /// Refuses a shard with a row that fails its checksum, or with too few or too many rows.
 fn check_shard_rows(shards: &[ShardDir], header: &str) -> Result<(), Error> {
     for (s, _, d) in shards {
-        let c = engine::check_rows(d, header, s.first_case)?;
+        let c = check_rows(d, header, s.first_case)?;
         let len = s.end_case - s.first_case;
         let bad = if !c.damaged.is_empty() {
             let first = c.damaged[0];
@@ -518,53 +488,6 @@ fn temp_beside(out: &Path) -> Result<(PathBuf, TempDir), Error> {
     std::fs::create_dir(&tmp_path).map_err(|e| Error::io(out, e))?;
     let tmp = TempDir(Some(tmp_path.clone()));
     Ok((tmp_path, tmp))
-}
-
-/// Writes `cases.csv` (`header`, then every shard's rows in order) and `cases.sum` into
-/// `dir`, synced.
-fn write_rows(shards: &[ShardDir], dir: &Path, header: &str) -> Result<(), Error> {
-    let cases_path = dir.join("cases.csv");
-    let sums_path = dir.join(SUMS_FILE);
-    let mut w =
-        std::io::BufWriter::new(std::fs::File::create(&cases_path).map_err(io(&cases_path))?);
-    let mut ws =
-        std::io::BufWriter::new(std::fs::File::create(&sums_path).map_err(io(&sums_path))?);
-    writeln!(w, "{header}").map_err(io(&cases_path))?;
-    for (_, _, d) in shards {
-        let p = d.join("cases.csv");
-        let mut r = std::io::BufReader::new(std::fs::File::open(&p).map_err(io(&p))?);
-        let mut line = String::new();
-        r.read_line(&mut line).map_err(io(&p))?;
-        copy_named(&mut r, &p, &mut w, &cases_path)?;
-        let p = d.join(SUMS_FILE);
-        let mut r = std::fs::File::open(&p).map_err(io(&p))?;
-        copy_named(&mut r, &p, &mut ws, &sums_path)?;
-    }
-    for (mut f, p) in [(w, &cases_path), (ws, &sums_path)] {
-        f.flush().map_err(io(p))?;
-        f.get_ref().sync_all().map_err(io(p))?;
-    }
-    Ok(())
-}
-
-/// Copies `r` (the file `rp`) to the end of `w` (the file `wp`): an error names the file that
-/// failed, the input read or the output written (a full disk is the output's).
-fn copy_named(
-    r: &mut impl std::io::Read,
-    rp: &Path,
-    w: &mut impl Write,
-    wp: &Path,
-) -> Result<(), Error> {
-    let mut buf = vec![0u8; 1 << 16];
-    loop {
-        let n = match r.read(&mut buf) {
-            Ok(0) => return Ok(()),
-            Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(Error::io(rp, e)),
-        };
-        w.write_all(&buf[..n]).map_err(io(wp))?;
-    }
 }
 
 /// The shards' timings summed.

@@ -18,8 +18,8 @@
 //! Random axes (`random = { min, max, n, seed }`) take value k = the k-th draw of
 //! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
 
-use super::designs::Constraint;
-use super::uncertain::Uncertain;
+use super::constraint::Constraint;
+use super::uncertain::{Uncertain, mix, permute};
 use crate::case::params::{Value, set_param};
 use crate::case::{CaseParams, Scenario};
 use crate::util::SplitMix64;
@@ -260,7 +260,7 @@ pub struct Plan {
     /// `[uncertain]` parameter): pairs of parameter names.
     pub scatters: Vec<(&'static str, &'static str)>,
     /// The pictures: every map's shading and panels, and the line plots.
-    pub pictures: super::maps_spec::Pictures,
+    pub pictures: super::pictures::Pictures,
     /// Number of cases.
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).
@@ -508,38 +508,9 @@ impl Factored {
     }
 }
 
-/// SplitMix64's finaliser: a well-mixed 64-bit hash.
-pub fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
-
-/// A keyed bijection of [0, n): a 4-round Feistel network on the smallest even bit width
-/// covering n, cycle-walking until the image falls inside [0, n).
-pub fn permute(i: u64, n: u64, key: u64) -> u64 {
-    debug_assert!(i < n);
-    let bits = (64 - (n.max(2) - 1).leading_zeros()).max(2);
-    let half = bits.div_ceil(2);
-    let mask = (1u64 << half) - 1;
-    let mut x = i;
-    loop {
-        let (mut l, mut r) = (x >> half, x & mask);
-        for round in 0..4u64 {
-            let f = mix(r ^ mix(key.wrapping_add(round))) & mask;
-            (l, r) = (r, l ^ f);
-        }
-        x = (l << half) | r;
-        if x < n {
-            return x;
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::Path;
 
     /// The on-demand random axis value k is the k-th draw of SplitMix64(seed).
     #[test]
@@ -643,73 +614,5 @@ mod tests {
         assert_eq!(got, [1e-3, 2e-3, 3e-3, 4e-3, 5e-3]);
         assert_eq!(decimal_grid_point(-1.5, 2.5, 1, 4), Some(-0.5));
         assert_eq!(decimal_grid_point(0.0, 1.0, 1, 3), None);
-    }
-
-    /// [`Plan::factored`] finds the first bad case the walk over every case finds, and the
-    /// same case-steps, on grids mixing rule axes (dt, tau_d, t_end, t_step, i0, n_cells, rpm,
-    /// delay, g0, clearance) and free axes (P, D, force), with bad values in every position.
-    #[test]
-    fn factored_check_finds_the_walks_first_bad_case() {
-        let axes = [
-            "param = \"p_a_per_m\"\nvalues = [8000.0, 2e9, 12000.0]",
-            "param = \"dt_s\"\nvalues = [1e-5, 2e-5, 3e-5]",
-            "param = \"tau_d_s\"\nvalues = [3.3e-3, 5e-6]",
-            "param = \"t_end_s\"\nvalues = [0.02, 0.02000001, 0.04]",
-            "param = \"d_as_per_m\"\nrange = { start = 20.0, stop = 2e7, steps = 3 }",
-            "param = \"i0_a\"\nvalues = [2.5, 12.0]",
-            "param = \"t_step_s\"\nvalues = [0.01, 0.03]",
-            "param = \"n_cells\"\nvalues = [4, 64]",
-            "param = \"force_n\"\nvalues = [100.0, -1e8]",
-            "param = \"delay_s\"\nvalues = [0.0, 1.5e-5]",
-            "param = \"g0_m\"\nvalues = [8e-4, 1e-6]",
-        ];
-        let walk =
-            |p: &Plan| (0..p.n_cases).find(|&i| crate::sweep::engine::resolve_case(p, i).is_err());
-        let mut checked = 0;
-        // every ordered pair and triple of axes (a bad value may sit on either)
-        for a in 0..axes.len() {
-            for b in 0..axes.len() {
-                for c in [None, Some((a + b + 1) % axes.len())] {
-                    let mut pick = vec![a, b];
-                    pick.extend(c);
-                    pick.dedup();
-                    if pick.len() != pick.iter().collect::<std::collections::BTreeSet<_>>().len() {
-                        continue;
-                    }
-                    let mut text = String::from("name = \"f\"\n");
-                    if !pick.iter().any(|&k| axes[k].contains("t_end_s")) {
-                        text.push_str("[base]\nt_end_s = 0.04\n");
-                    }
-                    for &k in &pick {
-                        text.push_str(&format!("[[axis]]\n{}\n", axes[k]));
-                    }
-                    let plan = crate::sweep::file::parse(Path::new("f.toml"), &text).unwrap();
-                    let f = plan.factored().expect("a grid");
-                    let want = walk(&plan);
-                    assert_eq!(f.first_invalid, want, "{text}");
-                    if want.is_none() {
-                        let v = crate::sweep::engine::validate(&plan, 1..plan.n_cases).unwrap();
-                        assert_eq!(f.case_steps(&plan, 0..plan.n_cases), v.case_steps, "{text}");
-                        assert_eq!(f.case_steps(&plan, 1..plan.n_cases), v.range_case_steps);
-                    }
-                    checked += 1;
-                }
-            }
-        }
-        println!("{checked} grids: factored check = walk");
-        assert!(checked > 100);
-    }
-
-    /// The Feistel permutation is a bijection of [0, n) for awkward n.
-    #[test]
-    fn permute_is_a_bijection() {
-        for n in [1u64, 2, 3, 5, 17, 100, 1000, 4097] {
-            let mut seen = vec![false; n as usize];
-            for i in 0..n {
-                let j = permute(i, n, 42) as usize;
-                assert!(!seen[j], "n={n}: {j} hit twice");
-                seen[j] = true;
-            }
-        }
     }
 }

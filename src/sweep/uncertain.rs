@@ -33,7 +33,6 @@
 //! random numbers), so two designs are compared on the same draws. Nothing depends on thread
 //! count, chunk size or shards: a case is a function of its index.
 
-use super::plan::{mix, permute};
 use crate::case::params::{self, Kind, Value};
 use std::collections::BTreeMap;
 
@@ -595,6 +594,34 @@ impl<'a, E> Entry<'a, E> {
     }
 }
 
+/// SplitMix64's finaliser: a well-mixed 64-bit hash.
+pub fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// A keyed bijection of [0, n): a 4-round Feistel network on the smallest even bit width
+/// covering n, cycle-walking until the image falls inside [0, n).
+pub fn permute(i: u64, n: u64, key: u64) -> u64 {
+    debug_assert!(i < n);
+    let bits = (64 - (n.max(2) - 1).leading_zeros()).max(2);
+    let half = bits.div_ceil(2);
+    let mask = (1u64 << half) - 1;
+    let mut x = i;
+    loop {
+        let (mut l, mut r) = (x >> half, x & mask);
+        for round in 0..4u64 {
+            let f = mix(r ^ mix(key.wrapping_add(round))) & mask;
+            (l, r) = (r, l ^ f);
+        }
+        x = (l << half) | r;
+        if x < n {
+            return x;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -747,5 +774,18 @@ mod tests {
             seen.insert(c);
         }
         assert_eq!(seen.len(), 1 << k);
+    }
+
+    /// The Feistel permutation is a bijection of [0, n) for awkward n.
+    #[test]
+    fn permute_is_a_bijection() {
+        for n in [1u64, 2, 3, 5, 17, 100, 1000, 4097] {
+            let mut seen = vec![false; n as usize];
+            for i in 0..n {
+                let j = permute(i, n, 42) as usize;
+                assert!(!seen[j], "n={n}: {j} hit twice");
+                seen[j] = true;
+            }
+        }
     }
 }

@@ -10,9 +10,12 @@ use crate::case::{Case, CaseParams};
 use crate::error::Error;
 use crate::metrics::{Metrics, Outcome};
 use crate::sweep::columns::{self, join};
-use crate::sweep::engine::{Counts, Fnv, SUMS_FILE, Shard, check_rows, cut_to_checked, sum_line};
+use crate::sweep::engine::Shard;
+use crate::sweep::folder::{
+    CASES_FILE, CasesWriter, Counts, Fnv, RowSink, SUMS_FILE, State, Summary, SweepNames, Timing,
+    check_rows, cut_to_checked, data_lines,
+};
 use std::collections::{BTreeMap, VecDeque};
-use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
 /// Resolves a point to its case.
@@ -37,10 +40,10 @@ pub struct Batches<'a> {
     pub done: BTreeMap<Point, Done>,
     /// The next case id (cases run so far).
     pub next_id: u64,
-    file: Option<std::io::BufWriter<std::fs::File>>,
+    /// `cases.csv` and `cases.sum` (none in memory): a row's checksum is appended after its
+    /// chunk's rows are flushed.
+    writer: Option<CasesWriter>,
     cases_path: PathBuf,
-    /// `cases.sum`: a row's checksum, appended after its chunk's rows are flushed.
-    sums: Option<std::io::BufWriter<std::fs::File>>,
     /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
     /// refinement asks for, in order).
     replay: VecDeque<String>,
@@ -73,28 +76,16 @@ impl<'a> Batches<'a> {
         resolve: &'a Resolve<'a>,
         extra: &'a Extra<'a>,
     ) -> Result<Self, Error> {
-        let cases_path = out.join("cases.csv");
-        let sums_path = out.join(SUMS_FILE);
-        let io = |p: &Path| {
-            let p = p.to_path_buf();
-            move |e| Error::io(&p, e)
-        };
+        let cases_path = out.join(CASES_FILE);
         let mut b = Self::in_memory(threads, linear, resolve, extra)?;
         b.hash.write(header.as_bytes());
         b.hash.write(b"\n");
         if !resumed || !cases_path.exists() {
-            let mut f = crate::output::create_no_follow(&cases_path)?;
-            writeln!(f, "{header}").map_err(io(&cases_path))?;
-            crate::output::create_no_follow(&sums_path)?;
+            CasesWriter::create(out, header)?;
         } else {
             b.replay = rows_on_disk(out, header)?;
         }
-        let append = |p: &Path| {
-            crate::output::open_no_follow(p, std::fs::OpenOptions::new().append(true))
-                .map(std::io::BufWriter::new)
-        };
-        b.file = Some(append(&cases_path)?);
-        b.sums = Some(append(&sums_path)?);
+        b.writer = Some(CasesWriter::open(out, b.replay.len() as u64)?);
         b.cases_path = cases_path;
         Ok(b)
     }
@@ -108,38 +99,32 @@ impl<'a> Batches<'a> {
         info: &crate::backend::BackendInfo,
         wall: f64,
         maps: Vec<String>,
-    ) -> crate::sweep::engine::Summary {
+    ) -> Summary {
         let cases_run = self.next_id;
-        crate::sweep::engine::Summary {
-            mixed: None,
-            name: plan.name.clone(),
-            sweep_file: sweep_file.to_string(),
-            scenario: plan.scenario.name().to_string(),
-            combine: "grid".into(),
+        let sweep = SweepNames {
+            name: &plan.name,
+            sweep_file,
+            scenario: plan.scenario.name(),
+            combine: "grid",
+        };
+        // one path ran every row (a resume on another is refused): no `mixed`
+        let state = State {
             fingerprint: self.hash.hex(),
             n_cases: cases_run,
             shard: None,
             first_case: 0,
             end_case: cases_run,
-            case_steps: self.steps,
-            counts: self.counts.clone(),
-            maps,
-            backend: info.backend.clone(),
-            precision: info.precision.clone(),
-            adapter: info.adapter.clone(),
-            device_type: info.device_type.clone(),
-            threads: info.threads,
-            backend_choice: info.choice.clone(),
-            rotorsweep_version: env!("CARGO_PKG_VERSION").to_string(),
-            git_revision: env!("ROTORSWEEP_GIT_REV").to_string(),
-            timing: crate::sweep::engine::Timing {
-                wall_s: wall,
-                cases_run: self.cases_run,
-                case_steps_run: self.steps_run,
-                case_steps_per_s: crate::sweep::engine::Timing::rate(self.steps_run, wall),
-                ..Default::default()
-            },
-        }
+            paths: Vec::new(),
+        };
+        let timing = Timing {
+            wall_s: wall,
+            cases_run: self.cases_run,
+            case_steps_run: self.steps_run,
+            case_steps_per_s: Timing::rate(self.steps_run, wall),
+            ..Default::default()
+        };
+        let counts = self.counts.clone();
+        Summary::new(sweep, &state, self.steps, counts, maps, info, timing)
     }
 
     /// With the linear columns over `range` (a sweep's `linear_speed_range`).
@@ -170,9 +155,8 @@ impl<'a> Batches<'a> {
                 .expect("outcome column"),
             done: BTreeMap::new(),
             next_id: 0,
-            file: None,
+            writer: None,
             cases_path: PathBuf::new(),
-            sums: None,
             replay: VecDeque::new(),
             shard_rows: None,
             cases_run: 0,
@@ -187,8 +171,7 @@ impl<'a> Batches<'a> {
     /// Closes `cases.csv` and `cases.sum` (every row is flushed per chunk already); a row
     /// on disk that the refinement never asked for is an error.
     pub fn close(&mut self) -> Result<(), Error> {
-        self.file = None;
-        self.sums = None;
+        self.writer = None;
         if !self.replay.is_empty() {
             return Err(Error::Input(format!(
                 "{}: holds {} rows more than this refinement runs: not this sweep's folder; use another --out",
@@ -218,8 +201,7 @@ impl<'a> Batches<'a> {
     /// `merge`: the rows of `points` taken from the shards owning their lines or slices, in order,
     /// each checked to be the point's (its appended columns), renumbered from `next_id`.
     fn batch_from_shards(&mut self, points: &[Point]) -> Result<(), Error> {
-        let mut text = String::new();
-        let mut sums = String::new();
+        let (mut ids, mut lines) = (Vec::new(), Vec::new());
         for &pt in points {
             let s = self.shard_rows.as_mut().expect("merge mode");
             let k = s.owner(pt.slice);
@@ -238,15 +220,14 @@ impl<'a> Batches<'a> {
             };
             let id = self.next_id;
             let line = format!("{id},{rest}");
-            text.push_str(&line);
-            text.push('\n');
-            sums.push_str(&sum_line(id, &line));
             let (_, c) = (self.resolve)(pt)?;
             self.steps += c.n_steps as u64;
             let fields = line.split(',').map(String::from).collect();
             self.record(pt, id, &line, fields)?;
+            ids.push(id);
+            lines.push(line);
         }
-        self.append(&text, &sums)
+        self.append(&ids, &lines)
     }
 
     /// Runs `points` (sorted, new) as one batch, in chunks of `chunk` cases; the first ones
@@ -284,20 +265,19 @@ impl<'a> Batches<'a> {
                 )));
             }
             let linear = self.linear_columns(&cs);
-            let mut text = String::with_capacity(part.len() * 500);
-            let mut sums = String::with_capacity(part.len() * 24);
+            let mut ids = Vec::with_capacity(part.len());
+            let mut lines = Vec::with_capacity(part.len());
             for (n, &pt) in part.iter().enumerate() {
                 let id = self.next_id;
                 let mut f = columns::row(id, &ps[n], &cs[n], &metrics[n], linear[n].as_ref());
                 f.extend((self.extra)(pt));
                 let line = join(&f);
-                text.push_str(&line);
-                text.push('\n');
-                sums.push_str(&sum_line(id, &line));
                 let fields: Vec<String> = f.into_iter().map(|(_, v)| v).collect();
                 self.record(pt, id, &line, fields)?;
+                ids.push(id);
+                lines.push(line);
             }
-            self.append(&text, &sums)?;
+            self.append(&ids, &lines)?;
         }
         Ok(())
     }
@@ -364,21 +344,13 @@ impl<'a> Batches<'a> {
         Ok(())
     }
 
-    /// Appends rows `text` to `cases.csv` and flushes, then their checksums `sums` to
-    /// `cases.sum`: a row counts as done once its checksum is on disk.
-    fn append(&mut self, text: &str, sums: &str) -> Result<(), Error> {
-        let path = &self.cases_path;
-        let Some(f) = self.file.as_mut() else {
-            return Ok(()); // in memory
-        };
-        f.write_all(text.as_bytes())
-            .map_err(|e| Error::io(path, e))?;
-        f.flush().map_err(|e| Error::io(path, e))?;
-        let sp = path.with_file_name(SUMS_FILE);
-        let s = self.sums.as_mut().expect("cases.sum open with cases.csv");
-        s.write_all(sums.as_bytes())
-            .map_err(|e| Error::io(&sp, e))?;
-        s.flush().map_err(|e| Error::io(&sp, e))
+    /// Appends the rows `lines` of cases `ids` to `cases.csv` and flushes, then their
+    /// checksums to `cases.sum`: a row counts as done once its checksum is on disk.
+    fn append(&mut self, ids: &[u64], lines: &[String]) -> Result<(), Error> {
+        match self.writer.as_mut() {
+            Some(w) => w.append(ids, lines),
+            None => Ok(()), // in memory
+        }
     }
 }
 
@@ -479,7 +451,7 @@ impl Backend for NoBackend {
 /// The whole rows on disk of a resumed run's `cases.csv` that pass their checksum, after
 /// cutting both files back to them; a damaged row is refused with nothing changed.
 fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
-    let cases_path = out.join("cases.csv");
+    let cases_path = out.join(CASES_FILE);
     let chk = check_rows(out, header, 0)?;
     if !chk.damaged.is_empty() {
         return Err(Error::Input(format!(
@@ -493,13 +465,5 @@ fn rows_on_disk(out: &Path, header: &str) -> Result<VecDeque<String>, Error> {
     if chk.csv_len == 0 {
         return Ok(VecDeque::new()); // killed before the header was complete: written again
     }
-    let f = std::fs::File::open(&cases_path).map_err(|e| Error::io(&cases_path, e))?;
-    let mut rows = VecDeque::new();
-    for (k, l) in std::io::BufReader::new(f).lines().enumerate() {
-        let l = l.map_err(|e| Error::io(&cases_path, e))?;
-        if k > 0 {
-            rows.push_back(l);
-        }
-    }
-    Ok(rows)
+    data_lines(&cases_path)
 }

@@ -14,8 +14,10 @@
 
 use crate::backend::BackendInfo;
 use crate::error::Error;
-use crate::output::{DirLock, write_atomic};
-use crate::sweep::engine::{Fnv, RunPath, State, lock_folder, read_state};
+use crate::output::DirLock;
+use crate::sweep::folder::{
+    Fnv, RunPath, SUMMARY_FILE, State, lock_folder, read_state, write_state, write_sweep_file,
+};
 use std::path::Path;
 
 /// The fingerprint of a refined run of `sweep_text` with `header`: FNV-1a 64 of the header
@@ -56,9 +58,8 @@ pub fn prepare(
     let (lock, fresh) = lock_folder(out, resume)?;
     if fresh {
         crate::output::remove_stale_temps(out);
-        let json = serde_json::to_string_pretty(st).expect("state serialises") + "\n";
-        write_atomic(out.join("state.json"), json.as_bytes())?;
-        write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+        write_state(out, st)?;
+        write_sweep_file(out, sweep_text)?;
         return Ok((lock, false));
     }
     let old = read_state(out)?;
@@ -94,9 +95,9 @@ pub fn prepare(
     }
     // accepted: a killed run's temporary files go (a refused resume changes nothing)
     crate::output::remove_stale_temps(out);
-    write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())?;
+    write_sweep_file(out, sweep_text)?;
     // stale until rewritten at the end
-    let _ = std::fs::remove_file(out.join("summary.json"));
+    let _ = std::fs::remove_file(out.join(SUMMARY_FILE));
     Ok((lock, true))
 }
 
@@ -109,14 +110,8 @@ pub fn write_merged(
     n_cases: u64,
     info: &BackendInfo,
 ) -> Result<(), Error> {
-    let st = state(header, sweep_text, n_cases, info);
-    let json = serde_json::to_string_pretty(&st).expect("state serialises") + "\n";
-    write_atomic(out.join("state.json"), json.as_bytes())?;
-    write_atomic(out.join("sweep.toml"), sweep_text.as_bytes())
+    write_state(out, &state(header, sweep_text, n_cases, info))?;
+    write_sweep_file(out, sweep_text)
 }
 
-/// Writes `summary.json` (last: it marks a finished run).
-pub fn write_summary(out: &Path, s: &impl serde::Serialize) -> Result<(), Error> {
-    let json = serde_json::to_string_pretty(s).expect("summary serialises") + "\n";
-    write_atomic(out.join("summary.json"), json.as_bytes())
-}
+pub use crate::sweep::folder::write_summary;
