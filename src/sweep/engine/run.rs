@@ -2,7 +2,7 @@
 
 use super::super::columns;
 use super::super::folder::{
-    CasesWriter, RunPath, SUMMARY_FILE, State, Summary, Timing, lock_folder,
+    RunPath, SUMMARY_FILE, State, Summary, Timing, lock_folder, open_sinks,
 };
 use super::super::plan::Plan;
 use super::chunks::run_chunks;
@@ -69,10 +69,10 @@ pub fn run_locked(
     let total = range.end - range.start;
     let progress = Progress::new(total, done, opts.quiet);
     crate::interrupt::watch(out, total, done);
-    let mut files = CasesWriter::open(out, done)?;
+    let mut files = open_sinks(out, done)?;
     let rows = Rows::new(plan, backend)?;
     let chunk = opts.chunk.max(1);
-    let (chunk_steps, split) = run_chunks(&rows, todo.clone(), chunk, &progress, &mut files)?;
+    let (chunk_steps, split) = run_chunks(&rows, todo.clone(), chunk, &progress, files.as_mut())?;
     drop(files);
     progress.finish();
     let steps_run = repair_steps.saturating_add(chunk_steps);

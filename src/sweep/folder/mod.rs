@@ -40,4 +40,4 @@ pub use rows::{RowCheck, check_rows, cut_to_checked, damaged_error};
 pub use state::{PathRange, RunPath, State, path_ranges, read_state, write_state};
 pub use summary::{Counts, Summary, SweepNames, Timing, read_summary, write_summary};
 pub use sums::{Fnv, SumLine, Sums, row_sum, sum_line};
-pub use writer::{CasesWriter, RowSink, write_header};
+pub use writer::{CasesWriter, RowSink, open_sinks, write_header};

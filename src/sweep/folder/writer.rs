@@ -131,6 +131,13 @@ impl CasesWriter {
     }
 }
 
+/// The row sinks of a run in `dir` that holds `on_disk` rows: today `cases.csv` + `cases.sum`
+/// alone. A second format is opened here, beside them (a fan-out sink), and nowhere else: the
+/// engine and the refinements append through what this returns.
+pub fn open_sinks(dir: &Path, on_disk: u64) -> Result<Box<dyn RowSink>, Error> {
+    Ok(Box::new(CasesWriter::open(dir, on_disk)?))
+}
+
 impl RowSink for CasesWriter {
     /// Appends `lines` to `cases.csv`, flushes, then their checksums to `cases.sum`.
     fn append(&mut self, ids: &[u64], lines: &[String]) -> Result<(), Error> {
@@ -211,6 +218,23 @@ mod tests {
         let c = check_rows(d, "case_id,v", 0).expect("check");
         println!("after rewrite: {c:?}");
         assert_eq!((c.rows, c.damaged.len()), (3, 0));
+    }
+
+    /// The sinks a run appends through write `cases.csv` and `cases.sum` as `CasesWriter`
+    /// does, counting the rows found at open.
+    #[test]
+    fn open_sinks_appends_to_cases_csv() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let d = dir.path();
+        CasesWriter::create(d, "case_id,v").expect("create");
+        let mut s = open_sinks(d, 5).expect("open");
+        s.append(&[5], &lines(&[5])).expect("append");
+        assert_eq!(s.rows_on_disk(), 6);
+        drop(s);
+        let text = std::fs::read_to_string(d.join(CASES_FILE)).expect("read");
+        assert_eq!(text, "case_id,v\n5,x5\n");
+        let sums = std::fs::read_to_string(d.join(SUMS_FILE)).expect("read");
+        assert_eq!(sums, sum_line(5, "5,x5"));
     }
 
     /// `concat` joins the folders' rows and checksums in order under one header.

@@ -13,7 +13,7 @@ use crate::sweep::columns::{self, join};
 use crate::sweep::engine::Shard;
 use crate::sweep::folder::{
     CASES_FILE, CasesWriter, Counts, Fnv, RowSink, SUMS_FILE, State, Summary, SweepNames, Timing,
-    check_rows, cut_to_checked, data_lines,
+    check_rows, cut_to_checked, data_lines, open_sinks,
 };
 use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
@@ -42,7 +42,7 @@ pub struct Batches<'a> {
     pub next_id: u64,
     /// `cases.csv` and `cases.sum` (none in memory): a row's checksum is appended after its
     /// chunk's rows are flushed.
-    writer: Option<CasesWriter>,
+    writer: Option<Box<dyn RowSink>>,
     cases_path: PathBuf,
     /// Rows on disk of a resumed run, not yet replayed (they are the first rows the same
     /// refinement asks for, in order).
@@ -85,7 +85,7 @@ impl<'a> Batches<'a> {
         } else {
             b.replay = rows_on_disk(out, header)?;
         }
-        b.writer = Some(CasesWriter::open(out, b.replay.len() as u64)?);
+        b.writer = Some(open_sinks(out, b.replay.len() as u64)?);
         b.cases_path = cases_path;
         Ok(b)
     }
