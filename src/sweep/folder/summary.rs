@@ -277,6 +277,15 @@ mod tests {
         }
     }
 
+    fn names(combine: &str) -> SweepNames<'_> {
+        SweepNames {
+            name: "s",
+            sweep_file: "s.toml",
+            scenario: "step",
+            combine,
+        }
+    }
+
     /// The one constructor takes the range, shard and fingerprint from the state, the path
     /// from the backend, and sets `mixed` only when the state's paths differ; the path
     /// read back from a summary is the one it was made from.
@@ -290,12 +299,7 @@ mod tests {
             end_case: 10,
             paths: vec![RunPath::of(&info("cpu"), 5)],
         };
-        let names = SweepNames {
-            name: "s",
-            sweep_file: "s.toml",
-            scenario: "step",
-            combine: "grid",
-        };
+        let names = names("grid");
         let s = Summary::new(
             names,
             &st,
@@ -356,12 +360,7 @@ mod tests {
             end_case: 1,
             paths: Vec::new(),
         };
-        let names = SweepNames {
-            name: "n",
-            sweep_file: "f",
-            scenario: "step",
-            combine: "zip",
-        };
+        let names = names("zip");
         let s = Summary::new(
             names,
             &st,
