@@ -6,7 +6,7 @@
 use rotorsweep::case::params::PARAMS;
 use rotorsweep::case::{CaseParams, SCENARIOS, Scenario};
 use rotorsweep::metrics::{METRIC_BLOCK, METRICS, Read, defined_in};
-use rotorsweep::plot::sweep_dir::column_label;
+use rotorsweep::pictures::sweep_dir::column_label;
 use rotorsweep::sweep::{check, columns, formats, maps_spec};
 
 /// Every metric row is a `cases.csv` column, in table order: rows before `METRIC_BLOCK` right
