@@ -4,10 +4,6 @@
 //! validated [`case::Case`]; [`cpu`] is the f64 reference step; [`metrics`] turns accumulators
 //! into outcomes.
 
-// Index loops over fixed-size arrays are deliberate: the CPU step reads line by line against
-// its WGSL twin.
-#![allow(clippy::needless_range_loop)]
-
 pub mod analysis;
 pub mod backend;
 pub mod case;

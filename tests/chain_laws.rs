@@ -5,9 +5,6 @@
 //! response to the traced displacement; every element at its default leaves the result of the
 //! ideal chain bit for bit; bad chain parameters are refused with exit 2 naming the flag.
 
-// index loops over the four loops of parallel arrays read as MODEL.md writes them
-#![allow(clippy::needless_range_loop)]
-
 mod common;
 
 use rotorsweep::case::{CaseParams, Scenario};
@@ -121,6 +118,8 @@ fn amplifier_step_is_exponential_then_slew_ramp() {
 /// In a whole run with a slew limit no coil current changes by more than dt V_dc / L_coil in
 /// one step, and `slew_limited_fraction` counts the steps where it bound.
 #[test]
+// index loops over the four loops' coil pairs, read as MODEL.md writes them
+#[allow(clippy::needless_range_loop)]
 fn coil_currents_never_exceed_the_slew_limit() {
     let mut p = step_case();
     p.v_dc_v = 1.0;
@@ -158,6 +157,8 @@ fn coil_currents_never_exceed_the_slew_limit() {
 /// 1e-6 of the largest |s| (RK4's error on the exponential, h^5/120 = 8e-9 at f_s = 1 kHz,
 /// and the curvature of s within a step).
 #[test]
+// index loops over the four loops' parallel arrays, read as MODEL.md writes them
+#[allow(clippy::needless_range_loop)]
 fn sensor_low_pass_follows_its_analytic_response() {
     let mut p = step_case();
     p.sensor_cutoff_hz = 1e3;

@@ -424,22 +424,22 @@ impl<'a> Model<'a> {
             a[(k, nq + k)] = 1.0;
         }
         for pl in 0..self.planes {
-            for l in 0..2 {
+            for (l, &pos_l) in pos.iter().enumerate() {
                 let loop_j = 2 * pl + l;
                 let closed = open != Some(loop_j);
                 // force of loop j: k_x s_j + (closed) k_i (-(P + D/tau) s_j + (D/tau) z_j)
                 let ks = k_x - if closed { k_i * (p + dg / tau) } else { 0.0 };
                 let kz = if closed { k_i * dg / tau } else { 0.0 };
                 // s_j = q[2pl+1] + pos[l] q[2pl]; the force enters eta/psi with pos[l], x/y with 1
-                for (row, lever) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)] {
+                for (row, lever) in [(2 * pl, pos_l), (2 * pl + 1, 1.0)] {
                     let m = mass(row);
                     a[(nq + row, 2 * pl + 1)] += lever * ks / m;
-                    a[(nq + row, 2 * pl)] += lever * ks * pos[l] / m;
+                    a[(nq + row, 2 * pl)] += lever * ks * pos_l / m;
                     a[(nq + row, 2 * nq + loop_j)] += lever * kz / m;
                 }
                 // z_j' = (s_j - z_j) / tau
                 a[(2 * nq + loop_j, 2 * pl + 1)] = 1.0 / tau;
-                a[(2 * nq + loop_j, 2 * pl)] = pos[l] / tau;
+                a[(2 * nq + loop_j, 2 * pl)] = pos_l / tau;
                 a[(2 * nq + loop_j, 2 * nq + loop_j)] = -1.0 / tau;
             }
         }

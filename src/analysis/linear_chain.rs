@@ -105,10 +105,10 @@ pub fn build(
         a[(i, nq + i)] = re(1.0);
     }
     for pl in 0..planes {
-        for l in 0..2 {
+        for (l, &pos_l) in pos.iter().enumerate() {
             let j = 2 * pl + l;
             let mut idx = base(j);
-            let s: Combo = vec![(2 * pl + 1, re(1.0)), (2 * pl, re(pos[l]))];
+            let s: Combo = vec![(2 * pl + 1, re(1.0)), (2 * pl, re(pos_l))];
             let y: Combo = if sensor {
                 let sm = idx;
                 idx += 1;
@@ -147,7 +147,7 @@ pub fn build(
                 i_c
             };
             let closed = open != Some(j);
-            for (row, lever) in [(2 * pl, pos[l]), (2 * pl + 1, 1.0)] {
+            for (row, lever) in [(2 * pl, pos_l), (2 * pl + 1, 1.0)] {
                 let m = mass(row);
                 add_row(&mut a, nq + row, &s, re(lever * k_x / m));
                 if closed {

@@ -203,6 +203,8 @@ pub fn step<W: WorkCounter>(
 
 /// Stage (2): the non-finite and touchdown checks and the displacement metrics of the sensor
 /// displacements `s`. False: the case stopped here.
+// Index loops over the four loops' parallel arrays read line by line against the WGSL twin.
+#[allow(clippy::needless_range_loop)]
 fn sense(case: &Case, st: &mut CaseState, n: u32, s: &[f64; 4]) -> bool {
     let acc = &mut st.acc;
     let mut finite = true;
@@ -262,6 +264,8 @@ fn controller_input(case: &Case, st: &mut CaseState, s: &[f64; 4], n: u32) -> ([
 
 /// Stage (3): controller currents and clamps (§3), then the amplifiers (lag, slew limit,
 /// clamp; §3b) when they are not ideal; the current metrics of the actual coil currents.
+// Index loops over the four loops' parallel arrays read line by line against the WGSL twin.
+#[allow(clippy::needless_range_loop)]
 fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) -> [[f64; 2]; 4] {
     let amp_on = case.chain.amp_on();
     let i_sat = case.ctrl.i_sat_a;
