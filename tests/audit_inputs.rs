@@ -5,38 +5,10 @@
 //! given, with nothing written.
 
 mod common;
-use common::names;
+use common::{err, names, refused_terse, rotorsweep_in as run, write};
 
 use std::path::Path;
-use std::process::Output;
 use std::time::Instant;
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    common::rotorsweep_in(args, dir)
-}
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit 2, a message holding every one of `needles` and none of `not`, no long numbers.
-fn refused(o: &Output, what: &str, needles: &[&str], not: &[&str]) -> String {
-    let e = err(o);
-    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
-    assert_eq!(o.status.code(), Some(2), "{what}: expected exit 2: {e}");
-    for n in needles {
-        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
-    }
-    for n in not {
-        assert!(!e.contains(n), "{what}: message has {n:?}: {e}");
-    }
-    assert!(!e.contains("0000000000"), "{what}: a long number: {e}");
-    e
-}
-
-fn write(dir: &Path, name: &str, text: &str) {
-    std::fs::write(dir.join(name), text).unwrap();
-}
 
 /// A `[[constraint]]` on a `worst_*` column without `linear_speed_range` made every case
 /// infeasible (the column is NaN) with exit 0; it is refused, naming the line, the column and
@@ -48,7 +20,7 @@ fn constraint_on_a_worst_column_needs_a_speed_range() {
     let body = "[base]\nt_end_s = 0.02\n[[constraint]]\nmetric = \"worst_sensitivity_peak_db\"\nmax = 12.0\n";
     write(d, "w.toml", &format!("name = \"w\"\n{body}"));
     let o = run(&["sweep", "w.toml", "--dry-run"], d);
-    refused(
+    refused_terse(
         &o,
         "worst_* constraint without a speed range",
         &[
@@ -85,7 +57,7 @@ fn constraint_on_a_worst_column_needs_a_speed_range() {
     ] {
         write(d, "p.toml", &format!("name = \"p\"\n{top}{axes}"));
         let o = run(&["sweep", "p.toml", "--dry-run"], d);
-        refused(&o, col, &["p.toml", line, col, "NaN in every row"], &[]);
+        refused_terse(&o, col, &["p.toml", line, col, "NaN in every row"], &[]);
     }
 }
 
@@ -99,7 +71,7 @@ fn speed_ranges_beyond_the_rpm_range_are_refused() {
     for (range, value) in [("0:1e300", "1e300"), ("0:2e6", "2e6"), ("1e7:2e7", "2e7")] {
         let arg = format!("--speed-range={range}");
         let o = run(&["linear", &arg], d);
-        refused(
+        refused_terse(
             &o,
             &arg,
             &["--speed-range", range, value, "[0, 1e6]"],
@@ -111,7 +83,7 @@ fn speed_ranges_beyond_the_rpm_range_are_refused() {
             &format!("name = \"s\"\nlinear_speed_range = \"{range}\"\n[base]\nt_end_s = 0.02\n"),
         );
         let o = run(&["sweep", "s.toml", "--dry-run"], d);
-        refused(
+        refused_terse(
             &o,
             &format!("linear_speed_range = {range}"),
             &["s.toml", "line 2", "linear_speed_range", value, "[0, 1e6]"],
@@ -150,7 +122,7 @@ fn plot_of_a_trace_with_bad_times_is_refused() {
         write(d, name, &text);
         let before = names(d);
         let o = run(&["plot", name], d);
-        refused(&o, name, &[name, line, shown, "increasing"], &[]);
+        refused_terse(&o, name, &[name, line, shown, "increasing"], &[]);
         assert_eq!(names(d), before, "{name}: nothing written");
     }
     let mut good = format!("{}\n", rotorsweep::trace::COLUMNS);
@@ -217,7 +189,7 @@ fn plot_refuses_design_map_flags_where_there_are_no_design_maps() {
         a.extend_from_slice(flags);
         let o = run(&a, d);
         let what = format!("{a:?}");
-        refused(
+        refused_terse(
             &o,
             &what,
             &[want, path, "tolerance study", "would do nothing"],
@@ -234,7 +206,7 @@ fn plot_refuses_design_map_flags_where_there_are_no_design_maps() {
     ] {
         let mut a = vec!["plot", "plain", "--out", "pics"];
         a.extend_from_slice(flags);
-        refused(&run(&a, d), &format!("{a:?}"), &[flags[0], want], &[]);
+        refused_terse(&run(&a, d), &format!("{a:?}"), &[flags[0], want], &[]);
     }
     assert_eq!(
         (names(d), names(&d.join("plain"))),
@@ -295,7 +267,7 @@ fn refined_map_with_an_unknown_source_is_refused() {
     let before = names(&d.join("r"));
     edit(2, sc, "imagined");
     let o = run(&["plot", "r", "--out", "p"], d);
-    refused(
+    refused_terse(
         &o,
         "source=imagined",
         &[
@@ -308,10 +280,10 @@ fn refined_map_with_an_unknown_source_is_refused() {
     );
     edit(3, cc, "1.5");
     let o = run(&["plot", "r", "--out", "p"], d);
-    refused(&o, "source_case=1.5", &["row 3", "source_case 1.5"], &[]);
+    refused_terse(&o, "source_case=1.5", &["row 3", "source_case 1.5"], &[]);
     std::fs::write(&map, &text).unwrap();
     let o = run(&["plot", "r", "--out", "p", "--column", "p_touchdown"], d);
-    refused(
+    refused_terse(
         &o,
         "refined --column",
         &["--column p_touchdown", "refined sweep"],
@@ -334,7 +306,7 @@ fn corners_refuse_a_seed() {
         "name = \"c\"\n[base]\nt_end_s = 0.02\n[uncertain]\nmethod = \"corners\"\nseed = 7\ni0_a = { dist = \"uniform\", rel = 0.01 }\n",
     );
     let o = run(&["sweep", "c.toml", "--dry-run"], d);
-    refused(
+    refused_terse(
         &o,
         "corners with seed",
         &[
@@ -370,7 +342,7 @@ fn linear_refuses_the_case_flags_it_never_reads() {
     ] {
         let mut a = vec!["linear"];
         a.extend_from_slice(flags);
-        refused(
+        refused_terse(
             &run(&a, d),
             &format!("{a:?}"),
             &[flags[0], "does nothing in `linear`", "drop it"],
@@ -404,7 +376,7 @@ fn bode_refuses_existing_files_and_folder_stems() {
     std::fs::write(d.join("b.csv"), "mine\n").unwrap();
     let before = names(d);
     let o = run(&["linear", "--bode", "b"], d);
-    refused(
+    refused_terse(
         &o,
         "--bode b again",
         &["b.png", "exists", "--overwrite"],
@@ -413,7 +385,7 @@ fn bode_refuses_existing_files_and_folder_stems() {
     assert_eq!(std::fs::read(d.join("b.csv")).unwrap(), b"mine\n");
     for stem in [".", "..", "s/", "s", "./"] {
         let o = run(&["linear", "--bode", stem], d);
-        refused(
+        refused_terse(
             &o,
             &format!("--bode {stem}"),
             &[&format!("--bode {stem}"), "file-name prefix"],
@@ -421,7 +393,7 @@ fn bode_refuses_existing_files_and_folder_stems() {
         );
     }
     // the picture writer's raw error for a missing folder (ImageError(IoError(...)))
-    refused(
+    refused_terse(
         &run(&["linear", "--bode", "nodir/s"], d),
         "--bode nodir/s",
         &["--bode nodir/s", "the folder nodir does not exist"],
@@ -430,7 +402,7 @@ fn bode_refuses_existing_files_and_folder_stems() {
     assert_eq!(names(d), before, "nothing written by a refusal");
     assert!(names(&d.join("s")).is_empty(), "nothing written in s/");
     let o = run(&["linear", "--overwrite"], d);
-    refused(
+    refused_terse(
         &o,
         "--overwrite without --bode",
         &["--overwrite", "--bode"],
@@ -456,25 +428,25 @@ fn boundary_names_the_end_given() {
         a.extend(["--t-end", "0.02", "--backend", "cpu", "--quiet"]);
         run(&a, d)
     };
-    refused(
+    refused_terse(
         &line("p_a_per_m", "4000", "20000", &["--rel-tol", "1e-300"]),
         "--rel-tol 1e-300",
         &["--rel-tol 1e-300"],
         &[],
     );
-    refused(
+    refused_terse(
         &line("p_a_per_m", "4000", "2e9", &[]),
         "--to 2e9",
         &["--to 2e9", "p_a_per_m = 1.000002e9", "[-1e9, 1e9]"],
         &["(--p)"],
     );
-    refused(
+    refused_terse(
         &line("i0_a", "1", "20", &[]),
         "--axis i0_a --to 20",
         &["--to 20", "i0_a = 10.5"],
         &["(--i0)"],
     );
-    refused(
+    refused_terse(
         &line("p_a_per_m", "2e9", "4000", &[]),
         "--from 2e9",
         &["--from 2e9", "p_a_per_m = 2e9"],
@@ -494,7 +466,7 @@ fn an_uncertain_draw_is_blamed_for_the_rule_it_breaks() {
         "name = \"u\"\n[base]\nt_end_s = 0.02\n[uncertain]\nmethod = \"random\"\nsamples = 4\nseed = 1\ndt_s = { dist = \"uniform\", rel = 0.3 }\n",
     );
     let o = run(&["sweep", "u.toml", "--dry-run"], d);
-    refused(
+    refused_terse(
         &o,
         "uncertain dt_s draw",
         &["u.toml", "line 8", "[uncertain] dt_s", "t_end_s"],
@@ -535,14 +507,14 @@ fn a_damaged_designs_csv_is_blamed_not_the_flag() {
         "design_id,garbage\n0,1\n1,2\n2,3\n3,4\n",
     );
     let o = run(&["plot", "o", "--out", "p"], d);
-    refused(
+    refused_terse(
         &o,
         "garbage designs.csv",
         &["designs.csv", "no column p_touchdown", "damaged"],
         &["--column"],
     );
     let o = run(&["plot", "o", "--out", "p", "--column", "nope"], d);
-    refused(&o, "--column nope", &["--column nope", "garbage"], &[]);
+    refused_terse(&o, "--column nope", &["--column nope", "garbage"], &[]);
     assert!(!d.join("p").exists());
 }
 
@@ -587,7 +559,7 @@ fn dry_run_of_a_grid_at_the_case_limit_is_quick() {
     let t = Instant::now();
     let o = run(&["sweep", "bad.toml", "--dry-run"], d);
     let s = t.elapsed().as_secs_f64();
-    refused(
+    refused_terse(
         &o,
         &format!("bad case 5e7 ({s:.2} s)"),
         &["bad.toml", "line 2", "tau_d_s", "case 50000000 ("],
@@ -601,7 +573,7 @@ fn dry_run_of_a_grid_at_the_case_limit_is_quick() {
     );
     write(d, "free.toml", &format!("name = \"free\"\n{free}"));
     let o = run(&["sweep", "free.toml", "--dry-run"], d);
-    refused(
+    refused_terse(
         &o,
         "D = 2e7",
         &["free.toml", "d_as_per_m", "case 1 (", "2e7"],
@@ -616,13 +588,13 @@ fn dry_run_of_a_grid_at_the_case_limit_is_quick() {
 fn messages_print_numbers_in_short_form() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    refused(
+    refused_terse(
         &run(&["simulate", "--t-end", "1e-300"], d),
         "--t-end 1e-300",
         &["t_end_s (--t-end) = 1e-300"],
         &[],
     );
-    refused(
+    refused_terse(
         &run(&["simulate", "--t-end", "0.0200001"], d),
         "--t-end 0.0200001",
         &["t_end_s (--t-end) = 0.0200001", "dt = 1e-5 s"],
@@ -634,7 +606,7 @@ fn messages_print_numbers_in_short_form() {
         "t.csv",
         &format!("{}\n0,{zeros}\n", rotorsweep::trace::COLUMNS),
     );
-    refused(
+    refused_terse(
         &run(&["plot", "t.csv", "--clearance=-1e-300", "--out", "o"], d),
         "--clearance -1e-300",
         &["--clearance -1e-300"],

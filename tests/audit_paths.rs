@@ -8,78 +8,12 @@
 //! a write past it fails with EFBIG; runs everywhere) and, when the test runs as root, a
 //! 200 KiB tmpfs (ENOSPC; said and skipped otherwise).
 
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::Instant;
 
 mod common;
-use common::names;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-}
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    bin()
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-/// `run` with every file it writes limited to `limit` bytes (a write past it fails, EFBIG).
-fn run_limited(args: &[&str], dir: &Path, limit: u64) -> Output {
-    let mut c = bin();
-    c.args(args).current_dir(dir);
-    // SAFETY: only async-signal-safe calls between fork and exec.
-    unsafe {
-        c.pre_exec(move || {
-            let lim = libc::rlimit {
-                rlim_cur: limit,
-                rlim_max: limit,
-            };
-            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
-            if libc::setrlimit(libc::RLIMIT_FSIZE, &lim) != 0 {
-                return Err(std::io::Error::last_os_error());
-            }
-            Ok(())
-        });
-    }
-    c.output().expect("run rotorsweep")
-}
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output, what: &str) {
-    assert!(
-        o.status.success(),
-        "{what}: exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        err(o)
-    );
-}
-
-/// Exit `code` with a message holding every one of `needles` and none of `not`; the message.
-fn fails(o: &Output, code: i32, what: &str, needles: &[&str], not: &[&str]) -> String {
-    let e = err(o);
-    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
-    assert_eq!(
-        o.status.code(),
-        Some(code),
-        "{what}: expected exit {code}: {e}"
-    );
-    for n in needles {
-        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
-    }
-    for n in not {
-        assert!(!e.contains(n), "{what}: message has {n:?}: {e}");
-    }
-    e
-}
+use common::{bin, err, exits, names, ok, run_in as run, run_limited};
 
 /// Temporary files of any rotorsweep (this one's `.rotorsweep-tmp-*`, `.rotorsweep-merge-tmp-*`
 /// and an older one's `.NAME.tmp-PID`) in `dir`.
@@ -174,7 +108,7 @@ fn submit_refuses_what_every_array_task_would_refuse() {
     ];
     for (flags, want) in cases {
         let o = submit_dry(d, flags);
-        fails(&o, 2, &format!("submit {flags:?}"), &[want], &[]);
+        exits(&o, 2, &format!("submit {flags:?}"), &[want], &[]);
         assert!(!d.join("job").exists());
         // the same flags as the array task gives them to `sweep`
         let mut a = vec![
@@ -191,13 +125,13 @@ fn submit_refuses_what_every_array_task_would_refuse() {
             a.extend(["--backend", "cpu"]);
         }
         let o = run(&a, d);
-        fails(&o, 2, &format!("task {flags:?}"), &[want], &[]);
+        exits(&o, 2, &format!("task {flags:?}"), &[want], &[]);
         assert!(!d.join("task").exists());
     }
     // the job folder a dangling link: refused naming it (creating it said "File exists")
     std::os::unix::fs::symlink("nowhere", d.join("job")).unwrap();
     let o = submit_dry(d, &[]);
-    fails(
+    exits(
         &o,
         2,
         "submit --out a dangling link",
@@ -258,7 +192,7 @@ fn submit_refuses_sbatch_args_it_sets_and_their_abbreviations() {
         ("--gpus-per=2", "--gpus-per-task"),
     ] {
         let o = submit_dry(d, &[&format!("--sbatch-arg={arg}")]);
-        fails(&o, 2, arg, &[&format!("{long} is not allowed here")], &[]);
+        exits(&o, 2, arg, &[&format!("{long} is not allowed here")], &[]);
         assert!(!d.join("job").exists());
     }
     let o = submit_dry(
@@ -325,7 +259,7 @@ fn status_and_submit_bound_the_shard_count() {
         let start = Instant::now();
         let o = run(&["status", job.to_str().unwrap()], d);
         let s = start.elapsed().as_secs_f64();
-        fails(
+        exits(
             &o,
             2,
             &format!("status of shards {shards}"),
@@ -364,7 +298,7 @@ fn status_and_submit_bound_the_shard_count() {
         .env("PATH", "/nonexistent")
         .output()
         .unwrap();
-    fails(
+    exits(
         &o,
         2,
         "submit --shards 100001",
@@ -389,7 +323,7 @@ fn links_in_a_sweep_folder_are_never_written_through() {
     std::fs::remove_file(d.join("s/.rotorsweep.lock")).unwrap();
     std::os::unix::fs::symlink(d.join("victim.txt"), d.join("s/.rotorsweep.lock")).unwrap();
     let o = sweep_tiny(d, "s", &["--resume"]);
-    fails(
+    exits(
         &o,
         2,
         "resume, lock a link",
@@ -399,7 +333,7 @@ fn links_in_a_sweep_folder_are_never_written_through() {
     assert_eq!(victim(), "precious\n");
     // merge takes a shared lock of the same file: also refused
     let o = run(&["merge", "s", "--out", "m"], d);
-    fails(
+    exits(
         &o,
         2,
         "merge, lock a link",
@@ -411,7 +345,7 @@ fn links_in_a_sweep_folder_are_never_written_through() {
     std::fs::create_dir(d.join("f")).unwrap();
     std::os::unix::fs::symlink(d.join("made.txt"), d.join("f/.rotorsweep.lock")).unwrap();
     let o = sweep_tiny(d, "f", &[]);
-    fails(
+    exits(
         &o,
         2,
         "fresh, lock a dangling link",
@@ -429,7 +363,7 @@ fn links_in_a_sweep_folder_are_never_written_through() {
         std::os::unix::fs::symlink(&other, s2.join(name)).unwrap();
         let before = std::fs::read(&other).unwrap();
         let o = sweep_tiny(d, s2.to_str().unwrap(), &["--resume"]);
-        fails(
+        exits(
             &o,
             2,
             &format!("resume, {name} a link"),
@@ -482,7 +416,7 @@ fn a_resume_removes_temporary_files_of_dead_processes() {
         ],
         d,
     );
-    fails(&o, 2, "resume of another sweep", &["fingerprint"], &[]);
+    exits(&o, 2, "resume of another sweep", &["fingerprint"], &[]);
     assert_eq!(temps(&d.join("s")).len(), 4, "{:?}", temps(&d.join("s")));
     ok(&sweep_tiny(d, "s", &["--resume"]), "resume");
     let left = temps(&d.join("s"));
@@ -563,7 +497,7 @@ fn a_full_disk_leaves_no_temporary_file_and_names_the_output() {
             d,
             limit,
         );
-        let e = fails(
+        let e = exits(
             &o,
             1,
             &format!("sweep, files limited to {limit} bytes"),
@@ -574,7 +508,7 @@ fn a_full_disk_leaves_no_temporary_file_and_names_the_output() {
         assert!(temps(&out).is_empty(), "left {:?}", temps(&out));
     }
     let o = run_limited(&["merge", "sh0", "sh1", "--out", "m"], d, 300);
-    fails(
+    exits(
         &o,
         1,
         "merge, files limited",
@@ -604,7 +538,7 @@ fn a_full_disk_leaves_no_temporary_file_and_names_the_output() {
             ],
             d,
         );
-        fails(
+        exits(
             &o,
             1,
             &format!("sweep, {free} free pages"),
@@ -615,7 +549,7 @@ fn a_full_disk_leaves_no_temporary_file_and_names_the_output() {
         fs.fill(free);
         let m = fs.0.join("m");
         let o = run(&["merge", "sh0", "sh1", "--out", m.to_str().unwrap()], d);
-        fails(
+        exits(
             &o,
             1,
             &format!("merge, {free} free pages"),
@@ -669,7 +603,7 @@ fn picture_write_errors_name_the_picture_and_the_cause() {
     tiny(d);
     std::fs::write(d.join("afile"), "x").unwrap();
     let o = run(&["design", "--picture", "afile/fig4"], d);
-    fails(
+    exits(
         &o,
         1,
         "design --picture afile/fig4",
@@ -677,7 +611,7 @@ fn picture_write_errors_name_the_picture_and_the_cause() {
         &["Drawing", "ImageError", "backend"],
     );
     let o = run(&["design", "--picture", "nodir/fig4"], d);
-    fails(
+    exits(
         &o,
         1,
         "design --picture nodir/fig4",
@@ -703,7 +637,7 @@ fn picture_write_errors_name_the_picture_and_the_cause() {
         ),
     ] {
         let o = run_limited(args, d, 1000);
-        let e = fails(
+        let e = exits(
             &o,
             1,
             &format!("{args:?}, files limited"),
@@ -727,7 +661,7 @@ fn picture_write_errors_name_the_picture_and_the_cause() {
             .unwrap();
         assert!(st.success());
         let o = run(&["plot", "t.csv", "--out", ro.to_str().unwrap()], d);
-        fails(
+        exits(
             &o,
             1,
             "plot into a read-only folder",
@@ -780,7 +714,7 @@ fn the_longest_valid_names_are_written() {
     println!("written: 255-byte simulate, loop, merge and sweep names, a 255-byte picture");
     let n256 = format!("{}.csv", "a".repeat(252));
     let o = run(&["simulate", "--t-end", "0.02", "--out", &n256], d);
-    fails(
+    exits(
         &o,
         1,
         "simulate --out 256 bytes",
@@ -806,7 +740,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
     for extra in [&[][..], &["--overwrite"][..]] {
         let mut a = vec!["simulate", "--t-end", "0.02", "--out", "dang.csv"];
         a.extend_from_slice(extra);
-        fails(
+        exits(
             &run(&a, d),
             2,
             &format!("simulate --out dang.csv {extra:?}"),
@@ -817,7 +751,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
         );
         let mut a = vec!["simulate", "--t-end", "0.02", "--out", "live.csv"];
         a.extend_from_slice(extra);
-        fails(
+        exits(
             &run(&a, d),
             2,
             &format!("simulate --out live.csv {extra:?}"),
@@ -826,7 +760,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
         );
         let mut a = vec!["loop", "--out", "dang.csv"];
         a.extend_from_slice(extra);
-        fails(
+        exits(
             &run(&a, d),
             2,
             &format!("loop --out dang.csv {extra:?}"),
@@ -847,7 +781,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
     );
     link("dangdir", "missingdir");
     let o = sweep_tiny(d, "dangdir", &[]);
-    fails(
+    exits(
         &o,
         2,
         "sweep --out dangling link",
@@ -862,7 +796,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
         );
     }
     let o = run(&["merge", "sh0", "sh1", "--out", "dangdir"], d);
-    fails(
+    exits(
         &o,
         2,
         "merge --out dangling link",
@@ -887,7 +821,7 @@ fn out_to_a_symbolic_link_is_refused_naming_it() {
     for extra in [&[][..], &["--overwrite"][..]] {
         let mut a = vec!["plot", "t.csv", "--out", "pics"];
         a.extend_from_slice(extra);
-        fails(
+        exits(
             &run(&a, d),
             2,
             &format!("plot, t.png a link {extra:?}"),
@@ -916,14 +850,14 @@ fn folder_writers_refuse_a_dangling_out_and_take_the_longest_name() {
     ];
     let mut a = campbell.to_vec();
     a.extend(["--out", "dangdir"]);
-    fails(
+    exits(
         &run(&a, d),
         2,
         "campbell --out dangling link",
         &["dangdir: is a symbolic link to a missing file (missingdir)"],
         &["File exists"],
     );
-    fails(
+    exits(
         &run(&["paper", "--out", "dangdir", "--backend", "cpu"], d),
         2,
         "paper --out dangling link",
@@ -934,7 +868,7 @@ fn folder_writers_refuse_a_dangling_out_and_take_the_longest_name() {
         &run(&["simulate", "--t-end", "0.02", "--out", "tr.csv"], d),
         "simulate for plot",
     );
-    fails(
+    exits(
         &run(&["plot", "tr.csv", "--out", "dangdir"], d),
         2,
         "plot --out dangling link",

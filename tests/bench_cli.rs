@@ -4,14 +4,8 @@
 
 mod common;
 
-use std::process::Command;
-
 fn bench(args: &[&str]) -> String {
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .arg("bench")
-        .args(args)
-        .output()
-        .unwrap();
+    let o = common::bin().arg("bench").args(args).output().unwrap();
     common::ok(&o, "bench");
     let s = String::from_utf8_lossy(&o.stdout).to_string();
     println!("{s}");

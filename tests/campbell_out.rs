@@ -6,25 +6,10 @@
 //! negative ones are refused, exit 2, naming the input.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 mod common;
-use common::{names, rotorsweep_in as rotorsweep};
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit 2 with every one of `needles` in the message; returns it.
-fn refused(o: &Output, what: &str, needles: &[&str]) -> String {
-    let e = err(o);
-    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
-    assert_eq!(o.status.code(), Some(2), "{what}: {e}");
-    for n in needles {
-        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
-    }
-    e
-}
+use common::{err, names, refused, rotorsweep_in as rotorsweep, run_limited};
 
 const FAST: [&str; 4] = ["--material", "linear", "--rpm-range", "0:6000:1000"];
 
@@ -119,27 +104,13 @@ fn out_folder_with_files_is_refused_unless_overwrite_and_a_sweep_folder_always()
 /// `campbell` folder (measured on a 64 kB tmpfs: `c/` empty, exit 1).
 #[test]
 fn a_failed_write_leaves_nothing_and_names_the_output() {
-    use std::os::unix::process::CommandExt;
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     for out in ["c", "a/b/c"] {
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_rotorsweep"));
-        cmd.arg("campbell").args(FAST).args(["--out", out]);
-        cmd.current_dir(d);
-        // SAFETY: between fork and exec only async-signal-safe calls (setrlimit, signal).
-        unsafe {
-            cmd.pre_exec(|| {
-                let lim = libc::rlimit {
-                    rlim_cur: 4096,
-                    rlim_max: 4096,
-                };
-                libc::setrlimit(libc::RLIMIT_FSIZE, &lim);
-                // a write past the limit then fails with EFBIG instead of killing the process
-                libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
-                Ok(())
-            });
-        }
-        let o = cmd.output().unwrap();
+        let mut args = vec!["campbell"];
+        args.extend(FAST);
+        args.extend(["--out", out]);
+        let o = run_limited(&args, d, 4096);
         let e = err(&o);
         println!(
             "--out {out} with a 4 kB file limit: exit {:?}: {}",

@@ -1,20 +1,8 @@
 //! The `design`, `loop` and `simulate` commands, run as a user would: the real binary in a
 //! temporary folder. Bad input must exit with code 2, name the flag and leave no file.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
+mod common;
+use common::{run_in as rotorsweep, stdout};
 
 fn kv(text: &str, key: &str) -> String {
     text.lines()
@@ -236,7 +224,7 @@ fn bad_input_exits_2_and_writes_nothing() {
 fn no_error_lines_without_xdg_runtime_dir() {
     let dir = tempfile::tempdir().unwrap();
     for backend in ["auto", "gpu"] {
-        let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+        let o = common::bin()
             .args(["simulate", "--backend", backend, "--t-end", "0.02"])
             .env_remove("XDG_RUNTIME_DIR")
             .env_remove("NODEVICE_SELECT")

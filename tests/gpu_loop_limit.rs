@@ -8,6 +8,7 @@
 //! `CI` set a missing adapter fails the tests, without it they say so and skip.
 
 mod common;
+use common::{bin, err as stderr};
 
 use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
 use rotorsweep::gpu::{GpuContext, Precision, ensemble};
@@ -43,10 +44,6 @@ values = [171.875, 173.28125, 174.6875, 176.09375]
 
 fn summary(dir: &Path) -> serde_json::Value {
     serde_json::from_str(&common::read(dir.join("summary.json"))).unwrap()
-}
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 /// The adapter the tests run on, or `None` (skip) without one and without `CI`.
@@ -251,11 +248,7 @@ fn auto_says_what_it_chose_and_why() {
     let run = |out: &str, flags: &[&str]| {
         let mut args = vec!["sweep", "hard.toml", "--out", out];
         args.extend_from_slice(flags);
-        let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-            .args(&args)
-            .current_dir(d)
-            .output()
-            .unwrap();
+        let o = bin().args(&args).current_dir(d).output().unwrap();
         common::ok(&o, out);
         let s = summary(&d.join(out));
         let choice = s["backend_choice"].as_str().unwrap().to_string();

@@ -5,6 +5,7 @@
 //! set a missing adapter fails the test; without it the test says so and skips.
 
 mod common;
+use common::gpu_context as context;
 
 use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
 use rotorsweep::cpu;
@@ -12,10 +13,6 @@ use rotorsweep::gpu::ensemble;
 use rotorsweep::gpu::{GpuContext, Precision};
 use rotorsweep::metrics::{Metrics, Outcome, finish};
 use rotorsweep::sweep::check::{self, COMPARED, rel};
-
-fn context(need_f64: bool) -> Option<GpuContext> {
-    common::gpu_context(need_f64)
-}
 
 /// Step and spinning JA cases, each with default and with changed coefficients.
 fn cases() -> (Vec<Case>, Vec<Case>) {

@@ -5,6 +5,7 @@
 //! the test says so and skips.
 
 mod common;
+use common::refused;
 
 use rotorsweep::gpu::ensemble::{self, CaseSize};
 use rotorsweep::gpu::{GpuContext, Precision};
@@ -20,15 +21,6 @@ fn max_binding(ctx: &GpuContext) -> u64 {
 /// `t_end_s` (text) of a step case at dt 1e-5 whose f32 x_A history is `steps` steps.
 fn t_end_for(steps: u64) -> String {
     format!("{}", steps as f64 * 1e-5)
-}
-
-fn refused(o: &std::process::Output, what: &str, needles: &[&str]) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
-    assert_eq!(o.status.code(), Some(2), "{what}: exit code\n{err}");
-    for n in needles {
-        assert!(err.contains(n), "{what}: the message lacks {n:?}\n{err}");
-    }
 }
 
 fn sweep_file(d: &Path, t_end: &str) {

@@ -3,6 +3,7 @@
 //! test says so and skips.
 
 mod common;
+use common::gpu_context as context;
 
 use rotorsweep::case::{Case, CaseParams, MaterialKind, Scenario};
 use rotorsweep::cpu;
@@ -11,10 +12,6 @@ use rotorsweep::gpu::{GpuContext, Precision};
 use rotorsweep::metrics::{Metrics, Outcome, RawMetrics, finish};
 use rotorsweep::sweep::check::{self, COMPARED, rel};
 use rotorsweep::util::SplitMix64;
-
-fn context(need_f64: bool) -> Option<GpuContext> {
-    common::gpu_context(need_f64)
-}
 
 fn gpu_metrics(
     ctx: &GpuContext,

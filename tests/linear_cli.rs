@@ -2,16 +2,10 @@
 //! binary in a temporary folder (issue 10 items 1, 4, 5, 6). Bad input exits with code 2, names
 //! the flag and writes nothing.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
+use common::run_in as rotorsweep;
 
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
+use std::process::Output;
 
 fn kv(o: &Output, key: &str) -> String {
     let text = String::from_utf8_lossy(&o.stdout);

@@ -2,15 +2,8 @@
 //! with the same numbers `linear --speed-range` prints for that case; a bad value, or the key
 //! with `linear = false`, is refused with exit 2 before anything is written.
 
-use std::process::Command;
-
-fn rotorsweep(args: &[&str], dir: &std::path::Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
+mod common;
+use common::run_in as rotorsweep;
 
 #[test]
 fn sweep_worst_columns_equal_the_linear_command() {

@@ -3,12 +3,14 @@
 //! Issue 22 item 3: a run that fails midway leaves only `OUT.partial`, and `--resume` finishes
 //! it to the REPORT.md of an uninterrupted run.
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 use std::sync::{Mutex, OnceLock};
 
 fn paper(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+    common::bin()
         .arg("paper")
         .args(args)
         .current_dir(dir)
@@ -147,7 +149,7 @@ fn wait_for(path: &Path, child: &mut std::process::Child, limit_s: f64) {
 fn a_killed_paper_run_resumes_to_the_same_report() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+    let mut child = common::bin()
         .args(["paper", "--out", "q", "--backend", "cpu", "--quiet"])
         .current_dir(d)
         .stderr(std::process::Stdio::piped())

@@ -7,8 +7,6 @@
 
 mod common;
 
-use std::process::Command;
-
 #[test]
 fn readme_main_command_runs_to_report_on_the_default_backend() {
     let Some(ctx) = common::gpu_context(false) else {
@@ -18,7 +16,7 @@ fn readme_main_command_runs_to_report_on_the_default_backend() {
     drop(ctx);
     let dir = tempfile::tempdir().unwrap();
     let t = std::time::Instant::now();
-    let o = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+    let o = common::bin()
         .arg("paper")
         .env_remove("XDG_RUNTIME_DIR")
         .current_dir(dir.path())

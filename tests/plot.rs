@@ -7,34 +7,18 @@
 
 mod common;
 
-use common::{out_dir, png_info};
+use common::{out_dir, picture, run_at_root as rotorsweep, svg_has};
 use rotorsweep::metrics::Outcome;
 use rotorsweep::plot::{Contour, Line, MapData, Panel, Series, Style, line_panels, stability_map};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// Checks both files of a picture and that the SVG holds every `texts`.
 fn check_picture(stem: &Path, texts: &[&str], min_colours: usize) {
-    let png = PathBuf::from(format!("{}.png", stem.display()));
-    let svg = PathBuf::from(format!("{}.svg", stem.display()));
-    let (w, h, n) = png_info(&png);
-    println!("{}: {w} x {h} px, {n} distinct colours", png.display());
+    let ((w, h, n), svg, text) = picture(stem);
     assert!(w >= 600 && h >= 400, "picture too small");
     assert!(n >= min_colours, "only {n} colours: nothing drawn?");
-    let text = std::fs::read_to_string(&svg).unwrap();
     assert!(text.starts_with("<svg"), "{}: not an SVG", svg.display());
-    for t in texts {
-        let esc = t
-            .replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;");
-        assert!(
-            text.contains(&esc),
-            "{} lacks the text {t:?}",
-            svg.display()
-        );
-        println!("  svg has {t:?}");
-    }
+    svg_has(&svg, &text, texts);
     let left: Vec<_> = std::fs::read_dir(stem.parent().unwrap())
         .unwrap()
         .filter_map(|e| e.ok())
@@ -279,14 +263,6 @@ fn stability_map_writes_png_and_svg() {
     println!("wrong grid refused: {e}");
     assert!(!PathBuf::from(format!("{}.png", stem.display())).exists());
     assert!(!PathBuf::from(format!("{}.svg", stem.display())).exists());
-}
-
-fn rotorsweep(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run rotorsweep")
 }
 
 /// `rotorsweep plot` on the smoke sweep writes its P x D map, in DIR and in --out.

@@ -37,14 +37,6 @@ fn skipped(line: &str) -> Option<&'static str> {
     }
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-    }
-}
-
 #[test]
 fn readme_examples_run_as_written() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -67,9 +59,9 @@ fn readme_examples_run_as_written() {
     let (mut ran, mut skips) = (0, Vec::new());
     for (b, block) in blocks.iter().enumerate() {
         let dir = tempfile::tempdir().unwrap();
-        copy_dir(&root.join("sweeps"), &dir.path().join("sweeps"));
+        common::copy_dir(&root.join("sweeps"), &dir.path().join("sweeps"), &[]);
         // a clone has results/ (its README.md), where the examples write
-        copy_dir(&root.join("results"), &dir.path().join("results"));
+        common::copy_dir(&root.join("results"), &dir.path().join("results"), &[]);
         for line in block {
             if let Some(why) = skipped(line) {
                 skips.push(format!("{line} ({why})"));

@@ -4,86 +4,15 @@
 //! damaged rows) and checks the fix: a refusal with exit 2 that names the cause and leaves the
 //! folder as it was, or a result byte-identical to one uninterrupted single run.
 
+mod common;
+use common::{
+    copy_dir, cpu_args, data_rows, err, ok, read, read_bytes, refused, rotorsweep_in as run,
+    spawn_in, summary_sans_timing,
+};
+
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-}
-
-/// `sweep` without `--backend` runs on the CPU reference here (the engine is under test).
-fn args_for(args: &[&str]) -> Vec<String> {
-    let mut v: Vec<String> = args.iter().map(|s| s.to_string()).collect();
-    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
-        v.extend(["--backend".into(), "cpu".into()]);
-    }
-    v
-}
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    bin()
-        .args(args_for(args))
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-fn spawn(args: &[&str], dir: &Path) -> Child {
-    bin()
-        .args(args_for(args))
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn rotorsweep")
-}
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: &Output, what: &str) {
-    assert!(
-        o.status.success(),
-        "{what}: exit {:?}\nstderr: {}",
-        o.status.code(),
-        err(o)
-    );
-}
-
-/// Exit 2 with a message containing every one of `needles`.
-fn refused(o: &Output, what: &str, needles: &[&str]) -> String {
-    let e = err(o);
-    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
-    assert_eq!(o.status.code(), Some(2), "{what}: expected exit 2: {e}");
-    for n in needles {
-        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
-    }
-    e
-}
-
-fn read(p: impl AsRef<Path>) -> Vec<u8> {
-    let p = p.as_ref();
-    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-fn text(p: impl AsRef<Path>) -> String {
-    String::from_utf8(read(p)).unwrap()
-}
-
-fn data_rows(p: &Path) -> usize {
-    std::fs::read_to_string(p)
-        .map(|t| t.matches('\n').count().saturating_sub(1))
-        .unwrap_or(0)
-}
-
-/// summary.json without its timing fields.
-fn summary_sans_timing(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value = serde_json::from_str(&text(dir.join("summary.json"))).unwrap();
-    v.as_object_mut().unwrap().remove("timing");
-    v
-}
 
 /// Every file of `a` (but the lock) equals `b`'s, byte for byte; summary.json less timing.
 fn same_folder(a: &Path, b: &Path) {
@@ -95,7 +24,7 @@ fn same_folder(a: &Path, b: &Path) {
     names.sort();
     for n in &names {
         assert!(
-            read(a.join(n)) == read(b.join(n)),
+            read_bytes(a.join(n)) == read_bytes(b.join(n)),
             "{n} of {} and {} differ",
             a.display(),
             b.display()
@@ -110,13 +39,19 @@ fn same_folder(a: &Path, b: &Path) {
     );
 }
 
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        if e.file_name() != ".rotorsweep.lock" {
-            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-        }
+/// Runs `small.toml` as its two shards into `d/s0` and `d/s1`.
+fn two_shards(d: &Path) {
+    for k in 0..2 {
+        let a = [
+            "sweep",
+            "small.toml",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            &format!("s{k}"),
+            "--quiet",
+        ];
+        ok(&run(&a, d), "shard");
     }
 }
 
@@ -193,7 +128,7 @@ const LONG_RUN: [&str; 9] = [
 fn a_second_writer_is_refused_and_a_dead_holder_never_blocks() {
     let dir = setup(&[("long.toml", LONG)]);
     let d = dir.path();
-    let mut child = spawn(&LONG_RUN, d);
+    let mut child = spawn_in(&cpu_args(&LONG_RUN), d, Stdio::null());
     wait_rows(&mut child, &d.join("k/cases.csv"), 2);
     let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
         .map(|s| s.trim().to_string())
@@ -216,7 +151,7 @@ fn a_second_writer_is_refused_and_a_dead_holder_never_blocks() {
     assert!(!d.join("m").exists());
     child.kill().unwrap();
     child.wait().unwrap();
-    let lock = text(d.join("k/.rotorsweep.lock"));
+    let lock = read(d.join("k/.rotorsweep.lock"));
     println!(
         "killed at {} rows; lock file left: {}",
         data_rows(&d.join("k/cases.csv")),
@@ -259,7 +194,10 @@ fn two_writers_started_together_one_is_refused_result_identical() {
         if resume {
             a.push("--resume");
         }
-        let (c1, c2) = (spawn(&a, d), spawn(&a, d));
+        let (c1, c2) = (
+            spawn_in(&cpu_args(&a), d, Stdio::null()),
+            spawn_in(&cpu_args(&a), d, Stdio::null()),
+        );
         let (o1, o2) = (
             c1.wait_with_output().unwrap(),
             c2.wait_with_output().unwrap(),
@@ -307,16 +245,7 @@ impl Rng {
 /// moment each kill hit (mid-row, between rows and checksums, before the header).
 #[test]
 fn randomized_kills_then_resume_are_byte_identical() {
-    let seed = std::env::var("RELIABILITY_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| {
-            std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .unwrap()
-                .as_nanos() as u64
-                | 1
-        });
+    let seed = common::seed(true);
     println!("seed {seed} (RELIABILITY_SEED={seed} repeats it)");
     let mut rng = Rng(seed);
     let dir = setup(&[("long.toml", LONG)]);
@@ -325,7 +254,7 @@ fn randomized_kills_then_resume_are_byte_identical() {
     resume.push("--resume");
     let csv = d.join("k/cases.csv");
     for kill in 0..5 {
-        let mut child = spawn(&resume, d);
+        let mut child = spawn_in(&cpu_args(&resume), d, Stdio::null());
         let wait = Duration::from_millis(rng.next() % 700);
         std::thread::sleep(wait);
         let ended = child.try_wait().unwrap().is_some();
@@ -358,7 +287,7 @@ fn single_file_writers_never_replace_files_or_write_into_sweep_folders() {
         &run(&["sweep", "small.toml", "--out", "s", "--quiet"], d),
         "sweep",
     );
-    let before = read(d.join("s/cases.csv"));
+    let before = read_bytes(d.join("s/cases.csv"));
     let sim = [
         "simulate",
         "--t-end",
@@ -379,7 +308,10 @@ fn single_file_writers_never_replace_files_or_write_into_sweep_folders() {
             );
         }
     }
-    assert!(read(d.join("s/cases.csv")) == before, "cases.csv changed");
+    assert!(
+        read_bytes(d.join("s/cases.csv")) == before,
+        "cases.csv changed"
+    );
     assert!(!d.join("s/trace.csv").exists());
     std::fs::write(d.join("mine.csv"), "precious\n").unwrap();
     let mut a = sim.to_vec();
@@ -389,10 +321,10 @@ fn single_file_writers_never_replace_files_or_write_into_sweep_folders() {
         "simulate over a file",
         &["mine.csv", "--overwrite"],
     );
-    assert_eq!(text(d.join("mine.csv")), "precious\n");
+    assert_eq!(read(d.join("mine.csv")), "precious\n");
     a.push("--overwrite");
     ok(&run(&a, d), "simulate --overwrite");
-    assert!(text(d.join("mine.csv")).starts_with("t_s,"));
+    assert!(read(d.join("mine.csv")).starts_with("t_s,"));
     let o = run(&["loop", "--out", "mine.csv"], d);
     refused(&o, "loop over a file", &["mine.csv", "--overwrite"]);
     ok(
@@ -424,7 +356,7 @@ fn partial(d: &Path, name: &str, keep: usize) {
     );
     let dir = d.join(name);
     for f in ["cases.csv", "cases.sum"] {
-        let t = text(dir.join(f));
+        let t = read(dir.join(f));
         let skip = usize::from(f == "cases.csv");
         let kept: String = t.split_inclusive('\n').take(keep + skip).collect();
         std::fs::write(dir.join(f), kept).unwrap();
@@ -435,7 +367,7 @@ fn partial(d: &Path, name: &str, keep: usize) {
 /// Rewrites the path that `state.json` of `dir` records, as another backend would have.
 fn fake_gpu_path(dir: &Path) {
     let p = dir.join("state.json");
-    let mut v: serde_json::Value = serde_json::from_str(&text(&p)).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&read(&p)).unwrap();
     let path = &mut v["paths"][0];
     path["backend"] = "gpu".into();
     path["precision"] = "f32".into();
@@ -459,7 +391,7 @@ fn resume_and_merge_refuse_another_path_unless_allow_mixed() {
     );
     partial(d, "p", 10);
     fake_gpu_path(&d.join("p"));
-    let before = read(d.join("p/cases.csv"));
+    let before = read_bytes(d.join("p/cases.csv"));
     let o = run(
         &["sweep", "small.toml", "--out", "p", "--resume", "--quiet"],
         d,
@@ -475,7 +407,7 @@ fn resume_and_merge_refuse_another_path_unless_allow_mixed() {
         ],
     );
     assert!(
-        read(d.join("p/cases.csv")) == before,
+        read_bytes(d.join("p/cases.csv")) == before,
         "a refused resume changed cases.csv"
     );
     let a = [
@@ -488,7 +420,7 @@ fn resume_and_merge_refuse_another_path_unless_allow_mixed() {
         "--quiet",
     ];
     ok(&run(&a, d), "resume --allow-mixed");
-    let s: serde_json::Value = serde_json::from_str(&text(d.join("p/summary.json"))).unwrap();
+    let s: serde_json::Value = serde_json::from_str(&read(d.join("p/summary.json"))).unwrap();
     let m = &s["mixed"];
     println!("summary.json mixed: {m}");
     assert_eq!(m[0]["first_case"], 0);
@@ -499,18 +431,7 @@ fn resume_and_merge_refuse_another_path_unless_allow_mixed() {
     assert_eq!(m[1]["precision"], "f64");
     assert!(summary_sans_timing(&d.join("ref")).get("mixed").is_none());
 
-    for k in 0..2 {
-        let a = [
-            "sweep",
-            "small.toml",
-            "--shard",
-            &format!("{k}/2"),
-            "--out",
-            &format!("s{k}"),
-            "--quiet",
-        ];
-        ok(&run(&a, d), "shard");
-    }
+    two_shards(d);
     fake_gpu_path(&d.join("s1"));
     let o = run(&["merge", "s0", "s1", "--out", "m"], d);
     refused(&o, "merge of mixed shards", &["mix paths", "--allow-mixed"]);
@@ -519,11 +440,11 @@ fn resume_and_merge_refuse_another_path_unless_allow_mixed() {
         &run(&["merge", "s0", "s1", "--out", "m", "--allow-mixed"], d),
         "merge --allow-mixed",
     );
-    let s: serde_json::Value = serde_json::from_str(&text(d.join("m/summary.json"))).unwrap();
+    let s: serde_json::Value = serde_json::from_str(&read(d.join("m/summary.json"))).unwrap();
     println!("merged mixed: {}", s["mixed"]);
     assert_eq!(s["mixed"][1]["first_case"], 12);
     assert_eq!(s["mixed"][1]["backend"], "gpu");
-    assert!(read(d.join("m/cases.csv")) == read(d.join("ref/cases.csv")));
+    assert!(read_bytes(d.join("m/cases.csv")) == read_bytes(d.join("ref/cases.csv")));
 }
 
 /// Item 3 on a real adapter (lavapipe in CI): a CPU run's rows are not continued by
@@ -534,7 +455,7 @@ fn resume_on_the_gpu_after_a_cpu_run_is_refused() {
     let dir = setup(&[("small.toml", SMALL)]);
     let d = dir.path();
     partial(d, "p", 8);
-    let before = read(d.join("p/cases.csv"));
+    let before = read_bytes(d.join("p/cases.csv"));
     let a = [
         "sweep",
         "small.toml",
@@ -552,7 +473,7 @@ fn resume_on_the_gpu_after_a_cpu_run_is_refused() {
         "gpu resume of cpu rows",
         &["cpu f64 (host)", "gpu f32", "mix paths"],
     );
-    assert!(read(d.join("p/cases.csv")) == before);
+    assert!(read_bytes(d.join("p/cases.csv")) == before);
 }
 
 /// Items 4 and 5: extreme chunk, shard and thread values end in exit 2 with the allowed range
@@ -697,18 +618,7 @@ fn refused_merge_leaves_nothing_and_a_repaired_shard_merges() {
         &run(&["sweep", "small.toml", "--out", "ref", "--quiet"], d),
         "ref",
     );
-    for k in 0..2 {
-        let a = [
-            "sweep",
-            "small.toml",
-            "--shard",
-            &format!("{k}/2"),
-            "--out",
-            &format!("s{k}"),
-            "--quiet",
-        ];
-        ok(&run(&a, d), "shard");
-    }
+    two_shards(d);
     damage_row(&d.join("s1/cases.csv"), 3);
     let o = run(&["merge", "s0", "s1", "--out", "m"], d);
     refused(
@@ -740,7 +650,7 @@ fn refused_merge_leaves_nothing_and_a_repaired_shard_merges() {
 
 /// Changes one digit of data row `row` (1-based) of a cases.csv, keeping its shape.
 fn damage_row(csv: &Path, row: usize) {
-    let t = text(csv);
+    let t = read(csv);
     let mut lines: Vec<String> = t.lines().map(String::from).collect();
     let l = &mut lines[row];
     let at = l.rfind(|c: char| c.is_ascii_digit()).unwrap();
@@ -760,9 +670,9 @@ fn damaged_rows_are_named_and_repair_recomputes_exactly_them() {
     let d = dir.path();
     let a = ["sweep", "small.toml", "--out", "ref", "--quiet"];
     ok(&run(&a, d), "ref");
-    copy_dir(&d.join("ref"), &d.join("x"));
+    copy_dir(&d.join("ref"), &d.join("x"), &[".rotorsweep.lock"]);
     damage_row(&d.join("x/cases.csv"), 5);
-    let before = read(d.join("x/cases.csv"));
+    let before = read_bytes(d.join("x/cases.csv"));
     let resume = ["sweep", "small.toml", "--out", "x", "--resume"];
     let o = run(&resume, d);
     refused(
@@ -771,7 +681,7 @@ fn damaged_rows_are_named_and_repair_recomputes_exactly_them() {
         &["1 rows fail their checksum", "row 5 (case 4)", "--repair"],
     );
     assert!(
-        read(d.join("x/cases.csv")) == before,
+        read_bytes(d.join("x/cases.csv")) == before,
         "a refused resume changed cases.csv"
     );
     let mut repair = resume.to_vec();
@@ -783,7 +693,7 @@ fn damaged_rows_are_named_and_repair_recomputes_exactly_them() {
     same_folder(&d.join("x"), &d.join("ref"));
 
     // a deleted middle line and a damaged checksum line
-    let t = text(d.join("x/cases.csv"));
+    let t = read(d.join("x/cases.csv"));
     let kept: String = t
         .split_inclusive('\n')
         .enumerate()
@@ -791,7 +701,7 @@ fn damaged_rows_are_named_and_repair_recomputes_exactly_them() {
         .map(|(_, l)| l)
         .collect();
     std::fs::write(d.join("x/cases.csv"), kept).unwrap();
-    let s = text(d.join("x/cases.sum")).replacen("2 ", "2 x", 1);
+    let s = read(d.join("x/cases.sum")).replacen("2 ", "2 x", 1);
     std::fs::write(d.join("x/cases.sum"), s).unwrap();
     let o = run(&resume, d);
     refused(
@@ -844,7 +754,7 @@ fn io_errors_say_the_cause_once() {
 fn ctrl_c_says_rows_on_disk_and_resume_finishes() {
     let dir = setup(&[("long.toml", LONG)]);
     let d = dir.path();
-    let mut child = spawn(&LONG_RUN, d);
+    let mut child = spawn_in(&cpu_args(&LONG_RUN), d, Stdio::null());
     let csv = d.join("k/cases.csv");
     wait_rows(&mut child, &csv, 4);
     let pid = child.id() as libc::pid_t;

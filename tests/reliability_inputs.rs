@@ -5,52 +5,21 @@
 //! silently ignore are refused.
 
 mod common;
+use common::{err, refused_one_line, run_in as run, write};
 
 use rotorsweep::analysis::{campbell, linear};
 use rotorsweep::case::params::{End, Kind, PARAMS, Value, set_param};
 use rotorsweep::case::{CaseParams, RK4_FILTER_LIMIT, Scenario};
 use rotorsweep::gpu::layout::{f32_layout, f64_layout};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 use std::time::Instant;
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
 
 /// `simulate --t-end 0.02` with `extra` flags (a short case: these tests are about its input).
 fn simulate(extra: &[&str], dir: &Path) -> Output {
     let mut a = vec!["simulate", "--t-end", "0.02"];
     a.extend_from_slice(extra);
     run(&a, dir)
-}
-
-fn err(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit 2 with a message containing every one of `needles` and none of `not`, one line of at
-/// most 400 characters (no 300-digit numbers); returns the message.
-fn refused(o: &Output, what: &str, needles: &[&str], not: &[&str]) -> String {
-    let e = err(o);
-    println!("{what}: exit {:?}: {}", o.status.code(), e.trim());
-    assert_eq!(o.status.code(), Some(2), "{what}: expected exit 2: {e}");
-    for n in needles {
-        assert!(e.contains(n), "{what}: message lacks {n:?}: {e}");
-    }
-    for n in not {
-        assert!(!e.contains(n), "{what}: message has {n:?}: {e}");
-    }
-    assert!(e.trim().len() <= 400 && !e.contains("0000000000"), "{e}");
-    e
-}
-
-fn write(dir: &Path, name: &str, text: &str) {
-    std::fs::write(dir.join(name), text).unwrap();
 }
 
 /// Item 4: the inputs that hung the old main's linear analysis (1e200 and 1e154 turns, a
@@ -85,7 +54,7 @@ fn overflowing_models_are_refused_and_the_bounded_solve_backs_them() {
             let t0 = Instant::now();
             let o = run(&a, d);
             let s = t0.elapsed().as_secs_f64();
-            refused(&o, &format!("{a:?} ({s:.3} s)"), &[flag, value, range], &[]);
+            refused_one_line(&o, &format!("{a:?} ({s:.3} s)"), &[flag, value, range], &[]);
             assert!(s < 1.0, "{a:?} took {s} s");
         }
     }
@@ -95,7 +64,7 @@ fn overflowing_models_are_refused_and_the_bounded_solve_backs_them() {
         "name = \"big\"\n[base]\nt_end_s = 0.02\n[[axis]]\nparam = \"turns\"\nvalues = [174.0, 1e154]\n",
     );
     let o = run(&["sweep", "big.toml", "--out", "b", "--backend", "cpu"], d);
-    refused(
+    refused_one_line(
         &o,
         "sweep with 1e154 turns",
         &["big.toml", "turns", "1e154"],
@@ -316,15 +285,7 @@ fn every_allowed_extreme_finishes_and_is_finite_in_f32() {
             ends += 1;
         }
     }
-    let seed: u64 = std::env::var("RELIABILITY_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or_else(|| {
-            std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .unwrap()
-                .as_nanos() as u64
-        });
+    let seed = common::seed(false);
     println!("random box: seed {seed} (RELIABILITY_SEED={seed} repeats it)");
     let mut state = seed;
     let mut next = || {
@@ -384,43 +345,43 @@ fn messages_name_the_flag_given_in_short_form() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let sim = |extra: &[&str]| simulate(extra, d);
-    refused(
+    refused_one_line(
         &sim(&["--i0", "1e300"]),
         "--i0 1e300",
         &["i0_a (--i0) = 1e300", "[0, 10000]"],
         &["--i-sat"],
     );
-    refused(
+    refused_one_line(
         &sim(&["--i0", "20"]),
         "--i0 20",
         &["(--i0) = 20", "i_sat_a = 10 A"],
         &["(--i-sat)"],
     );
-    refused(
+    refused_one_line(
         &sim(&["--i-sat", "2"]),
         "--i-sat 2",
         &["(--i-sat) = 2", "i0_a = 2.5 A"],
         &[],
     );
-    refused(
+    refused_one_line(
         &sim(&["--g0", "5e-6"]),
         "--g0 5e-6",
         &["g0_m (--g0) = 5e-6", "default", "clearance_m", "-5e-6"],
         &["(--clearance)"],
     );
-    refused(
+    refused_one_line(
         &sim(&["--g0", "0.5e-3", "--clearance", "0.6e-3"]),
         "--clearance above --g0",
         &["(--clearance) = 6e-4", "g0_m = 5e-4"],
         &[],
     );
-    refused(
+    refused_one_line(
         &sim(&["--n-cells", "1e10"]),
         "--n-cells 1e10",
         &["(--n-cells) = 1e10", "[4, 64]"],
         &["whole number"],
     );
-    refused(
+    refused_one_line(
         &sim(&["--n-cells", "6.5"]),
         "--n-cells 6.5",
         &["(--n-cells)", "whole number"],
@@ -428,7 +389,7 @@ fn messages_name_the_flag_given_in_short_form() {
     );
     write(d, "nc.toml", "name = \"nc\"\n[base]\nn_cells = 1e10\n");
     let o = run(&["sweep", "nc.toml", "--dry-run"], d);
-    refused(
+    refused_one_line(
         &o,
         "n_cells = 1e10",
         &["nc.toml", "line 3", "n_cells = 1e10", "[4, 64]"],
@@ -447,7 +408,7 @@ fn ignored_inputs_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let sim = |extra: &[&str]| simulate(extra, d);
-    refused(
+    refused_one_line(
         &sim(&["--mu-r", "20"]),
         "--mu-r with ja",
         &["--mu-r", "--material linear"],
@@ -455,7 +416,7 @@ fn ignored_inputs_are_refused() {
     );
     for flag in ["--t-step", "--force"] {
         let o = sim(&["--scenario", "unbalance", flag, "0.01"]);
-        refused(
+        refused_one_line(
             &o,
             &format!("{flag} with unbalance"),
             &[flag, "--scenario step"],
@@ -463,9 +424,9 @@ fn ignored_inputs_are_refused() {
         );
     }
     let o = run(&["linear", "--mu-r", "20"], d);
-    refused(&o, "linear --mu-r with ja", &["--mu-r"], &[]);
+    refused_one_line(&o, "linear --mu-r with ja", &["--mu-r"], &[]);
     // the slew limit dI/dt <= V_dc / L_coil (MODEL.md §3b) is off with V_dc = 0
-    refused(
+    refused_one_line(
         &sim(&["--l-coil", "5e-3"]),
         "--l-coil without --v-dc",
         &[
@@ -476,14 +437,14 @@ fn ignored_inputs_are_refused() {
         ],
         &[],
     );
-    refused(
+    refused_one_line(
         &sim(&["--l-coil", "5e-3", "--v-dc", "0"]),
         "--l-coil with --v-dc 0",
         &["--l-coil", "--v-dc 0", "set --v-dc > 0"],
         &[],
     );
     let o = run(&["linear", "--l-coil", "5e-3"], d);
-    refused(&o, "linear --l-coil without --v-dc", &["--l-coil"], &[]);
+    refused_one_line(&o, "linear --l-coil without --v-dc", &["--l-coil"], &[]);
     for ok in [
         &["--l-coil", "5e-3", "--v-dc", "48"][..],
         &["--v-dc", "48"][..],
@@ -507,7 +468,7 @@ fn ignored_inputs_are_refused() {
             "range = { start = 9000.0, stop = 15000.0, steps = 1 }",
         ),
     );
-    refused(
+    refused_one_line(
         &o,
         "steps = 1 with a stop",
         &[
@@ -526,14 +487,14 @@ fn ignored_inputs_are_refused() {
             axis("p_a_per_m", "values = [9000.0]")
         ),
     );
-    refused(
+    refused_one_line(
         &o,
         "mu_r with ja",
         &["mu.toml", "line 3", "[base] mu_r", "material = \"linear\""],
         &[],
     );
     let o = sweep("mu_axis.toml", &axis("mu_r", "values = [10.0, 20.0]"));
-    refused(
+    refused_one_line(
         &o,
         "mu_r axis with ja",
         &["mu_axis.toml", "[[axis]] mu_r"],
@@ -546,7 +507,7 @@ fn ignored_inputs_are_refused() {
             axis("d_as_per_m", "values = [100.0]")
         ),
     );
-    refused(
+    refused_one_line(
         &o,
         "t_step_s with unbalance",
         &[
@@ -564,7 +525,7 @@ fn ignored_inputs_are_refused() {
             axis("amp_bandwidth_hz", "values = [1e3]")
         ),
     );
-    refused(
+    refused_one_line(
         &o,
         "l_coil_h without v_dc_v",
         &["lcoil.toml", "line 3", "[base] l_coil_h", "v_dc_v > 0"],
@@ -577,7 +538,7 @@ fn ignored_inputs_are_refused() {
             axis("l_coil_h", "values = [5e-3, 1e-2]")
         ),
     );
-    refused(
+    refused_one_line(
         &o,
         "l_coil_h axis with v_dc_v = 0",
         &[
@@ -730,7 +691,7 @@ fn derivative_filter_beyond_its_rk4_limit_is_refused() {
         ],
         d,
     );
-    refused(
+    refused_one_line(
         &o,
         "--dt 0.01",
         &[
@@ -742,7 +703,7 @@ fn derivative_filter_beyond_its_rk4_limit_is_refused() {
     );
     for cmd in ["simulate", "linear", "campbell"] {
         let o = run(&[cmd, "--tau-d", "2e-6", "--t-end", "0.02"], d);
-        refused(
+        refused_one_line(
             &o,
             &format!("{cmd} --tau-d 2e-6"),
             &[
@@ -771,7 +732,7 @@ fn derivative_filter_beyond_its_rk4_limit_is_refused() {
         ],
         d,
     );
-    refused(&o, "boundary from tau_d 2e-6", &["tau_d_s", "2.785"], &[]);
+    refused_one_line(&o, "boundary from tau_d 2e-6", &["tau_d_s", "2.785"], &[]);
     write(
         d,
         "tau.toml",

@@ -5,21 +5,10 @@
 //! sweep does), and no `--out` file, temporary or final. CPU and GPU paths.
 
 mod common;
-use common::names;
+use common::{names, spawn_in};
 
-use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn spawn(args: &[&str], dir: &Path) -> Child {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn rotorsweep")
-}
 
 /// Waits until `ready()` or `limit`, then sends SIGINT; returns (exit code, stderr).
 fn interrupt(mut child: Child, ready: &dyn Fn() -> bool, limit: Duration) -> (Option<i32>, String) {
@@ -68,7 +57,7 @@ fn ctrl_c_ends_a_long_cpu_simulate_cleanly() {
     ];
     let mut a = long.to_vec();
     a.extend(["--out", "trace.csv", "--every", "1"]);
-    let child = spawn(&a, d);
+    let child = spawn_in(&a, d, Stdio::piped());
     // the temporary trace file appears when the steps start; let it grow a while
     let tmp_grown = || {
         std::fs::read_dir(d).unwrap().any(|e| {
@@ -86,7 +75,7 @@ fn ctrl_c_ends_a_long_cpu_simulate_cleanly() {
         "{e}"
     );
     assert_eq!(names(d), Vec::<String>::new(), "left behind");
-    let child = spawn(&long, d);
+    let child = spawn_in(&long, d, Stdio::piped());
     let t = Instant::now();
     let (code, e) = interrupt(
         child,
@@ -122,7 +111,7 @@ fn ctrl_c_ends_a_long_gpu_simulate_cleanly() {
         "--every",
         "1000",
     ];
-    let child = spawn(&a, d);
+    let child = spawn_in(&a, d, Stdio::piped());
     let t = Instant::now();
     let (code, e) = interrupt(
         child,

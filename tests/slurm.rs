@@ -10,32 +10,12 @@
 //! one). Without one it skips with a message, except under `CI` (env var set), where it fails.
 //! The fake-scheduler tests (sbatch, scontrol, scancel as small scripts on PATH) always run.
 
+mod common;
+use common::{bin, copy_dir, ok, read, show, summary_sans_timing};
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-}
-
-fn show(o: &Output) -> String {
-    format!(
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn ok(o: Output, what: &str) -> String {
-    assert!(o.status.success(), "{what}: {}", show(&o));
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn read(p: impl AsRef<Path>) -> String {
-    let p = p.as_ref();
-    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
 
 /// 16 cases of 0.5 s simulated time (50 000 steps each, about 0.15 s of CPU): 4 per shard,
 /// long enough for a shard to be cancelled between two rows.
@@ -197,7 +177,10 @@ fn submit_sbatch_refusal_exits_2_and_leaves_nothing() {
 
     // accepted: held array, merge after it, then the release; ids printed, submit.json written
     std::fs::remove_file(&log).unwrap();
-    let out = ok(submit_with(&path, &log, "", &args, t.path()), "fake submit");
+    let out = ok(
+        &submit_with(&path, &log, "", &args, t.path()),
+        "fake submit",
+    );
     assert!(out.contains("array_job=101\nmerge_job=102\n"), "{out}");
     assert!(out.contains("squeue -j 101,102"), "{out}");
     let calls = read(&log);
@@ -291,7 +274,7 @@ fn submit_dry_run_prints_both_scripts_and_writes_nothing() {
     let f = tiny_sweep(t.path());
     let job = t.path().join("job");
     let out = ok(
-        bin()
+        &bin()
             .args(["submit", f.to_str().unwrap(), "--shards", "2", "--out"])
             .arg(&job)
             .args([
@@ -371,7 +354,7 @@ fn cluster_up() -> bool {
 
 fn tool(program: &str, args: &[&str]) -> String {
     let o = Command::new(program).args(args).output().unwrap();
-    ok(o, &format!("{program} {}", args.join(" ")))
+    ok(&o, &format!("{program} {}", args.join(" ")))
 }
 
 /// Polls `squeue -h -j ID` every 0.5 s until the job has left the queue.
@@ -416,13 +399,6 @@ fn kv<'a>(out: &'a str, key: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no {key}= in\n{out}"))
 }
 
-/// summary.json without `timing`.
-fn summary_sans_timing(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value = serde_json::from_str(&read(dir.join("summary.json"))).unwrap();
-    v.as_object_mut().unwrap().remove("timing");
-    v
-}
-
 /// The merged folder equals the unsharded one: cases.csv and every map byte for byte,
 /// summary.json except timing.
 fn assert_same(reference: &Path, merged: &Path, what: &str) {
@@ -465,7 +441,7 @@ fn submit_on_a_real_slurm_equals_the_unsharded_run_also_after_a_cancelled_task()
     // per task), since summary.json records them.
     let reference = t.path().join("unsharded");
     ok(
-        bin()
+        &bin()
             .arg("sweep")
             .arg(&sweep)
             .args(["--backend", "cpu", "--threads", "1", "--quiet", "--out"])
@@ -478,7 +454,7 @@ fn submit_on_a_real_slurm_equals_the_unsharded_run_also_after_a_cancelled_task()
 
     let submit = |job: &Path| {
         let out = ok(
-            bin()
+            &bin()
                 .arg("submit")
                 .arg(&sweep)
                 .args([
@@ -503,7 +479,7 @@ fn submit_on_a_real_slurm_equals_the_unsharded_run_also_after_a_cancelled_task()
             kv(&out, "merge_job").to_string(),
         )
     };
-    let status = |job: &Path| ok(bin().arg("status").arg(job).output().unwrap(), "status");
+    let status = |job: &Path| ok(&bin().arg("status").arg(job).output().unwrap(), "status");
     let limit = Duration::from_secs(120);
 
     // 1. submit, wait for the merge job, compare
@@ -632,7 +608,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     let job = t.path().join("job");
     let (fs, js) = (f.to_str().unwrap(), job.to_str().unwrap());
     ok(
-        submit_with(
+        &submit_with(
             &path,
             &log,
             "",
@@ -648,7 +624,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     let run = |args: &[&str]| bin().args(args).current_dir(t.path()).output().unwrap();
     let s0 = shard("0");
     ok(
-        run(&[
+        &run(&[
             "sweep",
             fs,
             "--shard",
@@ -662,7 +638,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
         ]),
         "shard 0",
     );
-    let status = ok(run(&["status", js]), "status, one shard finished");
+    let status = ok(&run(&["status", js]), "status, one shard finished");
     println!("{status}");
     let rows0 = read(s0.join("cases.csv")).lines().count() - 1;
     assert!(
@@ -675,7 +651,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     );
     let s1 = shard("1");
     ok(
-        run(&[
+        &run(&[
             "sweep",
             fs,
             "--shard",
@@ -689,7 +665,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
         ]),
         "shard 1",
     );
-    let status = ok(run(&["status", js]), "status, both finished");
+    let status = ok(&run(&["status", js]), "status, both finished");
     println!("{status}");
     let rows1 = read(s1.join("cases.csv")).lines().count() - 1;
     assert!(
@@ -703,8 +679,8 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     // a shard folder in the wrong place (shard 1's rows as shard 0) is not counted
     let swapped = t.path().join("swapped");
     std::fs::rename(&s0, &swapped).unwrap();
-    copy_dir(&s1, &s0);
-    let status = ok(run(&["status", js]), "status, shard 1 in place of 0");
+    copy_dir(&s1, &s0, &[]);
+    let status = ok(&run(&["status", js]), "status, shard 1 in place of 0");
     println!("{status}");
     assert!(
         status.contains("shard 0: other") && status.contains("holds shard 1/2, this is shard 0/2"),
@@ -715,7 +691,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     // the merge job's command, and the unsharded run
     let merged = job.join("merged");
     ok(
-        run(&[
+        &run(&[
             "merge",
             s0.to_str().unwrap(),
             s1.to_str().unwrap(),
@@ -726,7 +702,7 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
     );
     let full = t.path().join("full");
     ok(
-        run(&[
+        &run(&[
             "sweep",
             fs,
             "--backend",
@@ -742,13 +718,4 @@ fn submitted_refined_sweep_status_counts_its_shards_rows() {
         read(merged.join("boundary_p_a_per_m.csv")),
         read(full.join("boundary_p_a_per_m.csv"))
     );
-}
-
-/// Copies the files of folder `from` into a new folder `to` (one level).
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
-    }
 }

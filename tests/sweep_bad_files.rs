@@ -2,22 +2,8 @@
 //! file, the key (and its line where the TOML parser gives one) and what is allowed, and no
 //! output folder created.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-/// Runs the binary; a `sweep` without `--backend` runs on the CPU reference here (these tests
-/// check the engine, not the GPU; `sweep`'s own default is auto).
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    let mut args: Vec<&str> = args.to_vec();
-    if args.first() == Some(&"sweep") && !args.contains(&"--backend") {
-        args.extend(["--backend", "cpu"]);
-    }
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(&args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
+mod common;
+use common::{refused_writing_nothing, rotorsweep_in as rotorsweep};
 
 const HEAD: &str = "name = \"bad\"\n";
 const AXIS: &str = "[[axis]]\nparam = \"p_a_per_m\"\nvalues = [8000.0, 12000.0]\n";
@@ -159,14 +145,9 @@ fn bad_sweep_files_exit_2_naming_file_and_key() {
     for (what, text, want) in cases() {
         std::fs::write(d.join("bad.toml"), &text).unwrap();
         let o = rotorsweep(&["sweep", "bad.toml", "--out", "out"], d);
-        let msg = String::from_utf8_lossy(&o.stderr).into_owned();
-        println!("{what}: exit {:?}: {}", o.status.code(), msg.trim());
-        assert_eq!(o.status.code(), Some(2), "{what}: exit code");
-        assert!(msg.contains("bad.toml"), "{what}: message names the file");
-        for w in want {
-            assert!(msg.contains(w), "{what}: message should contain {w:?}");
-        }
-        assert!(!d.join("out").exists(), "{what}: output folder created");
+        let mut needles = vec!["bad.toml"];
+        needles.extend(want);
+        refused_writing_nothing(&o, what, &needles, &d.join("out"));
         assert!(
             !d.join("results").exists(),
             "{what}: default output folder created"
@@ -217,13 +198,7 @@ fn bad_flags_exit_2() {
     ];
     for (args, want) in checks {
         let o = rotorsweep(args, d);
-        let msg = String::from_utf8_lossy(&o.stderr);
-        println!("{args:?}: exit {:?}: {}", o.status.code(), msg.trim());
-        assert_eq!(o.status.code(), Some(2));
-        for w in want {
-            assert!(msg.contains(w), "should contain {w:?}");
-        }
-        assert!(!d.join("out").exists());
+        refused_writing_nothing(&o, &format!("{args:?}"), want, &d.join("out"));
     }
     let o = rotorsweep(
         &[

@@ -4,34 +4,9 @@
 
 mod common;
 
-use common::{ok, read, rotorsweep_in as rotorsweep};
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-}
-
-/// summary.json without its timing fields.
-fn summary_sans_timing(dir: &Path) -> serde_json::Value {
-    let mut v: serde_json::Value = serde_json::from_str(&read(dir.join("summary.json"))).unwrap();
-    v.as_object_mut().unwrap().remove("timing");
-    v
-}
-
-/// Rows of a CSV as maps column -> value.
-fn rows(text: &str) -> Vec<std::collections::HashMap<String, String>> {
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .map(|h| h.to_string())
-                .zip(l.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
-}
+use common::{bin, data_rows, ok, read, rotorsweep_in as rotorsweep, rows, summary_sans_timing};
+use std::path::PathBuf;
+use std::process::Stdio;
 
 const GRID: &str = r#"
 name = "det"
@@ -220,12 +195,6 @@ fn threads_chunks_and_merged_shards_are_byte_identical() {
         .map(|k| c[k].as_u64().unwrap())
         .sum();
     assert_eq!(total, 12, "counts {c}");
-}
-
-fn data_rows(p: &Path) -> usize {
-    std::fs::read_to_string(p)
-        .map(|t| t.matches('\n').count().saturating_sub(1))
-        .unwrap_or(0)
 }
 
 const LONG: &str = r#"

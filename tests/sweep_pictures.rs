@@ -9,17 +9,8 @@
 
 mod common;
 
-use common::{out_dir, png_info};
+use common::{out_dir, picture, run_at_root as rotorsweep, svg_has};
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn rotorsweep(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run rotorsweep")
-}
 
 /// Checks both files of a picture: the PNG is `size(w, h)`-true and has at least
 /// `min_colours` colours (something was drawn), the SVG holds every `texts` and has the same
@@ -30,34 +21,19 @@ fn check_picture(
     texts: &[&str],
     min_colours: usize,
 ) -> (u32, u32) {
-    let png = PathBuf::from(format!("{}.png", stem.display()));
-    let svg = PathBuf::from(format!("{}.svg", stem.display()));
-    let (w, h, n) = png_info(&png);
-    println!("{}: {w} x {h} px, {n} distinct colours", png.display());
+    let ((w, h, n), svg, text) = picture(stem);
     assert!(
         size(w, h),
         "{}: {w} x {h} is not the stated size",
-        png.display()
+        stem.display()
     );
     assert!(n >= min_colours, "only {n} colours: nothing drawn?");
-    let text = std::fs::read_to_string(&svg).unwrap();
     assert!(
         text.starts_with(&format!("<svg width=\"{w}\" height=\"{h}\"")),
         "{}: not an SVG of {w} x {h}",
         svg.display()
     );
-    for t in texts {
-        let esc = t
-            .replace('&', "&amp;")
-            .replace('<', "&lt;")
-            .replace('>', "&gt;");
-        assert!(
-            text.contains(&esc),
-            "{} lacks the text {t:?}",
-            svg.display()
-        );
-        println!("  svg has {t:?}");
-    }
+    svg_has(&svg, &text, texts);
     (w, h)
 }
 

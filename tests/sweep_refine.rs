@@ -2,29 +2,13 @@
 //! reference backend: the known linear stability limit, equality with the dense sweep,
 //! determinism, and bad tables refused with exit 2 before anything is written.
 
+mod common;
+use common::{bin, ok, refused_writing_nothing, run_cpu_quiet as rotorsweep, run_in};
+
 use rotorsweep::analysis::linear::{IsoZones, analyse};
 use rotorsweep::case::{CaseParams, MaterialKind, Scenario};
 use rotorsweep::sweep::cases::Table;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn rotorsweep(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .args(["--backend", "cpu", "--quiet"])
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
-
-/// `rotorsweep ARGS` without the backend flags (`plot`).
-fn plot(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run rotorsweep")
-}
 
 fn tmp(name: &str) -> std::path::PathBuf {
     let d = std::env::temp_dir().join(format!("rotorsweep-refine-{name}-{}", std::process::id()));
@@ -288,13 +272,7 @@ fn bad_refine_tables_are_refused_before_anything_is_written() {
     for (what, text, want) in bad {
         std::fs::write(dir.join("b.toml"), &text).unwrap();
         let o = rotorsweep(&["sweep", "b.toml", "--out", "out"], &dir);
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
-        assert_eq!(o.status.code(), Some(2), "{what}: exit code");
-        for w in want {
-            assert!(err.contains(w), "{what}: message lacks {w:?}: {err}");
-        }
-        assert!(!dir.join("out").exists(), "{what}: output folder written");
+        refused_writing_nothing(&o, what, &want, &dir.join("out"));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -584,7 +562,7 @@ fn refined_sweeps_killed_and_resumed_are_byte_identical() {
             seed ^= seed >> 7;
             seed ^= seed << 17;
             let wait = std::time::Duration::from_millis(100 + seed % 600);
-            let mut child = Command::new(env!("CARGO_BIN_EXE_rotorsweep"))
+            let mut child = bin()
                 .args([
                     "sweep",
                     file,
@@ -654,10 +632,10 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     }
     let stem = "map_p_a_per_m__d_as_per_m";
-    let o = plot(&["plot", "one"], &dir);
+    let o = run_in(&["plot", "one"], &dir);
     assert_eq!(o.status.code(), Some(2), "replacing without --overwrite");
     assert!(String::from_utf8_lossy(&o.stderr).contains("--overwrite"));
-    let o = plot(&["plot", "one", "--out", "redrawn"], &dir);
+    let o = run_in(&["plot", "one", "--out", "redrawn"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     for ext in ["png", "svg"] {
         let (a, b) = (
@@ -672,7 +650,7 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
         );
         assert!(a == b, "plot's {ext} differs from the run's");
     }
-    let o = plot(&["plot", "two"], &dir);
+    let o = run_in(&["plot", "two"], &dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&o.stdout);
     println!("{out}");
@@ -684,29 +662,6 @@ fn plot_of_refined_folders_redraws_and_draws_slices() {
     let svg = std::fs::read_to_string(dir.join(format!("two/{stem}__slice1.svg"))).unwrap();
     assert!(svg.contains("force_n = 300"), "slice values in the title");
     let _ = std::fs::remove_dir_all(&dir);
-}
-
-/// Item 4 of issue 11 for the 1-D bisection: `--shard K/N` of a sweep with a 1-D `[refine]`
-/// owns a contiguous block of lines; `merge` of the 2 or 3 shards gives a folder byte-identical
-/// to the unsharded run (cases.csv, cases.sum, state.json, boundary_<axis>.csv; summary.json
-/// but its timing). A shard killed part-way resumes to the same folder; a resume as another
-/// shard, mismatched shards, and `--shard` with more shards than lines (or than the slices of
-/// a map) or with a `budget` are refused with exit 2.
-/// Asserts that a run succeeded, showing its stderr if not.
-fn ok(o: Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-/// Asserts that run `what` was refused: exit 2, a message with every string of `want`, and
-/// nothing at `never`.
-fn refused(o: Output, what: &str, want: &[&str], never: &Path) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
-    assert_eq!(o.status.code(), Some(2));
-    for w in want {
-        assert!(err.contains(w), "message lacks {w:?}");
-    }
-    assert!(!never.exists(), "{} was written", never.display());
 }
 
 /// Copies shard folder `from` of sweep file `file` to `dir/cut` with `cases.csv` cut to `rows`
@@ -742,10 +697,13 @@ fn cut_shard_and_resume(
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(err.contains(&format!("shard {own}")) && err.contains("same --shard"));
-    ok(rotorsweep(
-        &["sweep", file, "--out", "cut", "--resume", "--shard", own],
-        dir,
-    ));
+    ok(
+        &rotorsweep(
+            &["sweep", file, "--out", "cut", "--resume", "--shard", own],
+            dir,
+        ),
+        "sweep",
+    );
     println!("shard {own} cut at row {n_rows} and resumed:");
     same_folder(&cut, &dir.join(from));
 }
@@ -759,19 +717,25 @@ fn sharded_bisection_merges_byte_identical() {
         "{JA}[refine]\naxes = [\"p_a_per_m\"]\nrel_tol = 1e-3\non = [\"outcome\", {{ metric = \"max_current_a\", threshold = 8.0 }}]\n"
     );
     std::fs::write(dir.join("s.toml"), &text).unwrap();
-    ok(rotorsweep(&["sweep", "s.toml", "--out", "full"], &dir));
+    ok(
+        &rotorsweep(&["sweep", "s.toml", "--out", "full"], &dir),
+        "sweep",
+    );
     let full_rows = std::fs::read_to_string(dir.join("full/cases.csv")).unwrap();
     for n in [2, 3] {
         let mut names = Vec::new();
         for k in 0..n {
             let name = format!("sh{k}_{n}");
             let shard = format!("{k}/{n}");
-            ok(rotorsweep(
-                &[
-                    "sweep", "s.toml", "--out", &name, "--shard", &shard, "--chunk", "4",
-                ],
-                &dir,
-            ));
+            ok(
+                &rotorsweep(
+                    &[
+                        "sweep", "s.toml", "--out", &name, "--shard", &shard, "--chunk", "4",
+                    ],
+                    &dir,
+                ),
+                "sweep",
+            );
             let rows = std::fs::read_to_string(dir.join(&name).join("cases.csv")).unwrap();
             println!(
                 "shard {shard}: {} of the {} rows",
@@ -787,7 +751,7 @@ fn sharded_bisection_merges_byte_identical() {
         let mut args = vec!["merge"];
         args.extend(names.iter().map(String::as_str));
         args.extend(["--out", &merged]);
-        ok(plot(&args, &dir));
+        ok(&run_in(&args, &dir), "merge");
         println!("{n} shards merged:");
         same_folder(&dir.join(&merged), &dir.join("full"));
     }
@@ -796,10 +760,13 @@ fn sharded_bisection_merges_byte_identical() {
     // refused merges: exit 2, a message naming why, no --out
     let other = text.replace("rel_tol = 1e-3", "rel_tol = 2e-3");
     std::fs::write(dir.join("o.toml"), &other).unwrap();
-    ok(rotorsweep(
-        &["sweep", "o.toml", "--out", "o1_2", "--shard", "1/2"],
-        &dir,
-    ));
+    ok(
+        &rotorsweep(
+            &["sweep", "o.toml", "--out", "o1_2", "--shard", "1/2"],
+            &dir,
+        ),
+        "sweep",
+    );
     for (dirs, want) in [
         (&["sh0_2", "sh1_3"][..], "different splits"),
         (&["sh0_3", "sh2_3"][..], "missing"),
@@ -810,8 +777,8 @@ fn sharded_bisection_merges_byte_identical() {
         let mut args = vec!["merge"];
         args.extend(dirs);
         args.extend(["--out", "bad"]);
-        let o = plot(&args, &dir);
-        refused(o, &format!("merge {dirs:?}"), &[want], &dir.join("bad"));
+        let o = run_in(&args, &dir);
+        refused_writing_nothing(&o, &format!("merge {dirs:?}"), &[want], &dir.join("bad"));
     }
     // more shards than slices of a one-slice map, more shards than lines and a budget are
     // refused with --shard
@@ -823,8 +790,8 @@ fn sharded_bisection_merges_byte_identical() {
         ("b.toml", "0/2", "budget = 100"),
     ] {
         let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
-        refused(
-            o,
+        refused_writing_nothing(
+            &o,
             &format!("{file} --shard {shard}"),
             &[want],
             &dir.join("x"),
@@ -852,7 +819,10 @@ fn sharded_map_refinement_merges_byte_identical() {
         [[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 20.0, stop = 200.0, steps = 5 }\n\
         [refine]\nlevels = 3\non = [\"outcome\", { metric = \"max_current_a\", threshold = 8.0 }]\n";
     std::fs::write(dir.join("m.toml"), text).unwrap();
-    ok(rotorsweep(&["sweep", "m.toml", "--out", "full"], &dir));
+    ok(
+        &rotorsweep(&["sweep", "m.toml", "--out", "full"], &dir),
+        "sweep",
+    );
     let rows = |d: &str, f: &str| {
         std::fs::read_to_string(dir.join(d).join(f))
             .unwrap()
@@ -869,12 +839,15 @@ fn sharded_map_refinement_merges_byte_identical() {
         for k in 0..n {
             let name = format!("sh{k}_{n}");
             let shard = format!("{k}/{n}");
-            ok(rotorsweep(
-                &[
-                    "sweep", "m.toml", "--out", &name, "--shard", &shard, "--chunk", "7",
-                ],
-                &dir,
-            ));
+            ok(
+                &rotorsweep(
+                    &[
+                        "sweep", "m.toml", "--out", &name, "--shard", &shard, "--chunk", "7",
+                    ],
+                    &dir,
+                ),
+                "sweep",
+            );
             // shard k of n owns slices [k·3/n, (k+1)·3/n)
             let owned = ((k + 1) * 3 / n - k * 3 / n) as usize;
             let (r, m) = (
@@ -913,12 +886,12 @@ fn sharded_map_refinement_merges_byte_identical() {
         let mut args = vec!["merge"];
         args.extend(names.iter().map(String::as_str));
         args.extend(["--out", &merged]);
-        ok(plot(&args, &dir));
+        ok(&run_in(&args, &dir), "merge");
         println!("{n} shards merged:");
         same_folder(&dir.join(&merged), &dir.join("full"));
     }
     // a shard's folder holds only its slices: plot refuses it
-    let o = plot(&["plot", "sh0_3", "--out", "pics"], &dir);
+    let o = run_in(&["plot", "sh0_3", "--out", "pics"], &dir);
     let err = String::from_utf8_lossy(&o.stderr);
     println!(
         "plot of a shard: exit {:?}: {}",
@@ -931,9 +904,9 @@ fn sharded_map_refinement_merges_byte_identical() {
     // to the same folder; resuming it as shard 0/2 is refused
     cut_shard_and_resume(&dir, "m.toml", "sh1_2", (100, 99), ("1/2", "0/2"));
     // a shard missing from the merge is refused, nothing written
-    let o = plot(&["merge", "sh0_3", "sh1_3", "--out", "bad"], &dir);
+    let o = run_in(&["merge", "sh0_3", "sh1_3", "--out", "bad"], &dir);
     let bad = dir.join("bad");
-    refused(o, "merge of 2 of 3 shards", &["missing", "3 slices"], &bad);
+    refused_writing_nothing(&o, "merge of 2 of 3 shards", &["missing", "3 slices"], &bad);
     // more shards than slices, and a budget, are refused before anything is written
     std::fs::write(dir.join("b.toml"), format!("{text}budget = 1000\n")).unwrap();
     for (file, shard, want) in [
@@ -942,8 +915,8 @@ fn sharded_map_refinement_merges_byte_identical() {
         ("b.toml", "0/2", "budget = 1000"),
     ] {
         let o = rotorsweep(&["sweep", file, "--out", "x", "--shard", shard], &dir);
-        refused(
-            o,
+        refused_writing_nothing(
+            &o,
             &format!("{file} --shard {shard}"),
             &[want, "--shard"],
             &dir.join("x"),

@@ -6,22 +6,8 @@
 
 mod common;
 
-use common::{ok, read, rotorsweep_in as rotorsweep};
+use common::{ok, read, refused_writing_nothing, rotorsweep_in as rotorsweep, rows};
 use std::collections::HashMap;
-
-/// Rows of a CSV as maps column -> value.
-fn rows(text: &str) -> Vec<HashMap<String, String>> {
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
-    lines
-        .map(|l| {
-            head.iter()
-                .map(|h| h.to_string())
-                .zip(l.split(',').map(String::from))
-                .collect()
-        })
-        .collect()
-}
 
 fn num(r: &HashMap<String, String>, k: &str) -> f64 {
     r[k].parse()
@@ -335,13 +321,7 @@ fn bad_tolerance_tables_exit_2_and_write_nothing() {
     for (what, text, want) in cases {
         std::fs::write(d.join("bad.toml"), &text).unwrap();
         let o = rotorsweep(&["sweep", "bad.toml", "--out", "out", "--quiet"], d);
-        let err = String::from_utf8_lossy(&o.stderr);
-        println!("{what}: exit {:?}: {}", o.status.code(), err.trim());
-        assert_eq!(o.status.code(), Some(2), "{what}");
-        for w in want {
-            assert!(err.contains(w), "{what}: message lacks {w:?}: {err}");
-        }
-        assert!(!d.join("out").exists(), "{what}: output folder created");
+        refused_writing_nothing(&o, what, &want, &d.join("out"));
     }
 }
 
