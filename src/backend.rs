@@ -27,6 +27,29 @@ pub struct BackendInfo {
     pub choice: Option<String>,
 }
 
+impl BackendInfo {
+    /// The description of a path that no command line chose yet (`choice` `None`).
+    pub fn new(
+        backend: &str,
+        precision: &str,
+        adapter: &str,
+        device_type: &str,
+        threads: usize,
+    ) -> Self {
+        BackendInfo {
+            backend: backend.into(),
+            precision: precision.into(),
+            adapter: adapter.into(),
+            device_type: device_type.into(),
+            threads,
+            choice: None,
+        }
+    }
+}
+
+/// The callback a backend's `run` calls with the number of cases that just completed.
+pub type Progress<'a> = &'a (dyn Fn(usize) + Sync);
+
 /// How a device backend laid out the cases it ran (recorded in `summary.json` `timing`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct DeviceSizing {
@@ -77,8 +100,7 @@ pub trait Backend: Send + Sync {
     /// Describes the backend.
     fn info(&self) -> BackendInfo;
     /// Runs `cases`, calling `progress(k)` as k more cases complete; results in input order.
-    fn run(&self, cases: &[Case], progress: &(dyn Fn(usize) + Sync))
-    -> Result<Vec<Metrics>, Error>;
+    fn run(&self, cases: &[Case], progress: Progress) -> Result<Vec<Metrics>, Error>;
     /// How the cases run so far were laid out on the device; `None` for the CPU path.
     fn sizing(&self) -> Option<DeviceSizing> {
         None
@@ -105,21 +127,11 @@ impl CpuBackend {
 
 impl Backend for CpuBackend {
     fn info(&self) -> BackendInfo {
-        BackendInfo {
-            backend: "cpu".into(),
-            precision: "f64".into(),
-            adapter: format!("rayon ({} threads)", self.threads),
-            device_type: "host".into(),
-            threads: self.threads,
-            choice: None,
-        }
+        let adapter = format!("rayon ({} threads)", self.threads);
+        BackendInfo::new("cpu", "f64", &adapter, "host", self.threads)
     }
 
-    fn run(
-        &self,
-        cases: &[Case],
-        progress: &(dyn Fn(usize) + Sync),
-    ) -> Result<Vec<Metrics>, Error> {
+    fn run(&self, cases: &[Case], progress: Progress) -> Result<Vec<Metrics>, Error> {
         Ok(self.pool.install(|| {
             cases
                 .par_iter()

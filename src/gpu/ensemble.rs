@@ -38,19 +38,23 @@ pub struct TraceRequest {
     pub every: u32,
 }
 
+/// Where a case's data lies in the batch's shared buffers (the arguments of
+/// `GpuCase::from_case` after the case).
+struct Placement {
+    ring_offset: u32,
+    trace_every: u32,
+    trace_offset: u32,
+    /// `(offset, length)` in the x_A history buffer.
+    history: (u32, u32),
+    delay_offset: u32,
+}
+
 /// The precision-specific side of the host: the Pod structs of one `layout` module.
 trait Layout {
     type Case: bytemuck::Pod;
     type State: bytemuck::Pod;
     const REAL_BYTES: u64;
-    fn case(
-        c: &Case,
-        ring_offset: u32,
-        trace_every: u32,
-        trace_offset: u32,
-        history: (u32, u32),
-        delay_offset: u32,
-    ) -> Self::Case;
+    fn case(c: &Case, at: Placement) -> Self::Case;
     fn initial(c: &Case) -> Self::State;
     fn set_band(s: &mut Self::State, centre: f64, band: f64);
     fn raw(s: &Self::State) -> Result<RawMetrics, Error>;
@@ -65,21 +69,14 @@ macro_rules! impl_layout {
             type Case = $m::GpuCase;
             type State = $m::GpuState;
             const REAL_BYTES: u64 = std::mem::size_of::<$R>() as u64;
-            fn case(
-                c: &Case,
-                ring_offset: u32,
-                trace_every: u32,
-                trace_offset: u32,
-                history: (u32, u32),
-                delay_offset: u32,
-            ) -> Self::Case {
+            fn case(c: &Case, at: Placement) -> Self::Case {
                 $m::GpuCase::from_case(
                     c,
-                    ring_offset,
-                    trace_every,
-                    trace_offset,
-                    history,
-                    delay_offset,
+                    at.ring_offset,
+                    at.trace_every,
+                    at.trace_offset,
+                    at.history,
+                    at.delay_offset,
                 )
             }
             fn initial(c: &Case) -> Self::State {
@@ -591,14 +588,14 @@ fn upload<L: Layout>(
             _ => (0, 0),
         };
         let history = (history_total as u32, history_len(c));
-        gpu_cases.push(L::case(
-            c,
-            ring_len as u32,
-            every,
-            offset,
+        let at = Placement {
+            ring_offset: ring_len as u32,
+            trace_every: every,
+            trace_offset: offset,
             history,
-            delay_total as u32,
-        ));
+            delay_offset: delay_total as u32,
+        };
+        gpu_cases.push(L::case(c, at));
         delay_total += 4 * c.chain.n_delay as u64;
         ring_offsets.push(ring_len as usize);
         ring_len += 2 * c.n_cells as u64;
@@ -660,9 +657,7 @@ fn upload<L: Layout>(
             &counters.cut,
         ],
     );
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(Error::Gpu(format!("buffer set-up: {e}")));
-    }
+    pop_scope(scope, "buffer set-up")?;
     let bufs = Buffers {
         _cases: cases,
         states,
@@ -709,8 +704,8 @@ fn run_batch<L: Layout>(
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
     // the one integration pass
-    let run = (n_cases, max_steps);
-    let mut slices = advance(ctx, &kernels.step, &bufs, run, k_steps)?;
+    let step = Bound::new(ctx, &kernels.step, &bufs, n_cases);
+    let mut slices = advance(&step, max_steps, k_steps)?;
     let mut states: Vec<L::State> = read_back(ctx, &bufs.states)?;
     let mut raw: Vec<RawMetrics> = states.iter().map(L::raw).collect::<Result<_, _>>()?;
     refuse_cut_short(ctx, &raw, slices.k)?;
@@ -772,14 +767,14 @@ fn settle<L: Layout>(
     let Some(longest) = longest else {
         return Ok(0);
     };
-    let run = (cases.len() as u32, longest);
+    let settle = Bound::new(ctx, pipeline, bufs, cases.len() as u32);
     let mut steps = ctx.loop_fit.settle_k();
     let mut reruns = 0;
     loop {
         // the scan's input: the states with their bands (a rerun starts from the same)
         ctx.queue
             .write_buffer(&bufs.states, 0, bytemuck::cast_slice(states));
-        let cut = scan(ctx, pipeline, bufs, run, steps)?;
+        let cut = scan(&settle, longest, steps)?;
         if cut == 0 {
             break;
         }
@@ -854,14 +849,8 @@ fn halve(ctx: &GpuContext, cut: u32, k: u32, unit: Unit) -> Result<u32, Error> {
 /// short is undone (the saved state restored) and run again with half the steps per dispatch
 /// (a single step cut short is an error); the size that ran is kept in `ctx.loop_fit`. After a
 /// check that leaves no case running no slice is dispatched (none would change anything).
-fn advance(
-    ctx: &GpuContext,
-    pipeline: &wgpu::ComputePipeline,
-    bufs: &Buffers,
-    (n_cases, max_steps): (u32, u32),
-    k_steps: u32,
-) -> Result<Slices, Error> {
-    let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
+fn advance(kernel: &Bound, max_steps: u32, k_steps: u32) -> Result<Slices, Error> {
+    let (ctx, bufs) = (kernel.ctx, kernel.bufs);
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let mut s = Slices {
         k: k_steps,
@@ -872,7 +861,7 @@ fn advance(
         let n = (max - covered)
             .div_ceil(s.k as u64)
             .min(STEP_SLICES_PER_CHECK as u64) as u32;
-        let (running, cut) = check_slices(ctx, pipeline, bufs, groups, n)?;
+        let (running, cut) = check_slices(kernel, n)?;
         if cut > 0 {
             s.rerun += n as u64;
             s.k = halve(ctx, cut, s.k, STEP_UNIT)?;
@@ -880,7 +869,7 @@ fn advance(
             let mut enc = ctx.device.create_command_encoder(&Default::default());
             bufs.copy_state(&mut enc, true);
             ctx.queue.submit([enc.finish()]);
-            bufs.set_dispatch(ctx, n_cases, s.k, 0);
+            bufs.set_dispatch(ctx, kernel.n_cases, s.k, 0);
             continue;
         }
         s.run += n as u64;
@@ -889,23 +878,16 @@ fn advance(
             break;
         }
     }
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(Error::Gpu(format!("dispatch: {e}")));
-    }
+    pop_scope(scope, "dispatch")?;
     s.planned = s.run + max.saturating_sub(covered).div_ceil(s.k as u64);
     Ok(s)
 }
 
-/// One check of `n` step slices in `groups` workgroups: saves the step state, dispatches the
+/// One check of `n` step slices of `kernel`: saves the step state, dispatches the
 /// slices (a submission of up to [`STEP_SLICES_PER_SUBMIT`], the host waiting after each) and
 /// returns the cases still running after the last slice and the invocations cut short in any.
-fn check_slices(
-    ctx: &GpuContext,
-    pipeline: &wgpu::ComputePipeline,
-    bufs: &Buffers,
-    groups: u32,
-    n: u32,
-) -> Result<(u32, u32), Error> {
+fn check_slices(kernel: &Bound, n: u32) -> Result<(u32, u32), Error> {
+    let (ctx, bufs) = (kernel.ctx, kernel.bufs);
     let c = &bufs.counters;
     let mut enc = ctx.device.create_command_encoder(&Default::default());
     bufs.copy_state(&mut enc, false);
@@ -918,10 +900,7 @@ fn check_slices(
                 // the count of the check's last slice is the one read back
                 enc.clear_buffer(&c.running, 0, None);
             }
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bufs.bind, &[]);
-            pass.dispatch_workgroups(groups, 1, 1);
+            kernel.record(&mut enc);
         }
         left -= m;
         if left == 0 {
@@ -941,14 +920,8 @@ fn check_slices(
 
 /// The settling scan over history steps `0..max_steps` in slices of `k_steps`, one slice per
 /// submission (each sets its `first_step`); returns the invocations cut short.
-fn scan(
-    ctx: &GpuContext,
-    pipeline: &wgpu::ComputePipeline,
-    bufs: &Buffers,
-    (n_cases, max_steps): (u32, u32),
-    k_steps: u32,
-) -> Result<u32, Error> {
-    let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
+fn scan(kernel: &Bound, max_steps: u32, k_steps: u32) -> Result<u32, Error> {
+    let (ctx, bufs) = (kernel.ctx, kernel.bufs);
     let c = &bufs.counters;
     let scope = ctx.device.push_error_scope(wgpu::ErrorFilter::Validation);
     let mut enc = ctx.device.create_command_encoder(&Default::default());
@@ -956,14 +929,9 @@ fn scan(
     ctx.queue.submit([enc.finish()]);
     let slices = max_steps.div_ceil(k_steps);
     for i in 0..slices {
-        bufs.set_dispatch(ctx, n_cases, k_steps, i * k_steps);
+        bufs.set_dispatch(ctx, kernel.n_cases, k_steps, i * k_steps);
         let mut enc = ctx.device.create_command_encoder(&Default::default());
-        {
-            let mut pass = enc.begin_compute_pass(&Default::default());
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, &bufs.bind, &[]);
-            pass.dispatch_workgroups(groups, 1, 1);
-        }
+        kernel.record(&mut enc);
         ctx.queue.submit([enc.finish()]);
         wait(ctx)?;
     }
@@ -971,10 +939,52 @@ fn scan(
     enc.copy_buffer_to_buffer(&c.cut, 0, &c.read, 4, 4);
     ctx.queue.submit([enc.finish()]);
     let (_, cut) = read_counts(ctx, &c.read)?;
-    if let Some(e) = pollster::block_on(scope.pop()) {
-        return Err(Error::Gpu(format!("dispatch: {e}")));
-    }
+    pop_scope(scope, "dispatch")?;
     Ok(cut)
+}
+
+/// A kernel bound to a batch's buffers: what every dispatch of it names.
+struct Bound<'a> {
+    ctx: &'a GpuContext,
+    pipeline: &'a wgpu::ComputePipeline,
+    bufs: &'a Buffers,
+    n_cases: u32,
+    /// Workgroups for one invocation a case.
+    groups: u32,
+}
+
+impl<'a> Bound<'a> {
+    fn new(
+        ctx: &'a GpuContext,
+        pipeline: &'a wgpu::ComputePipeline,
+        bufs: &'a Buffers,
+        n_cases: u32,
+    ) -> Self {
+        let groups = n_cases.div_ceil(ctx.occupancy.workgroup_size);
+        Bound {
+            ctx,
+            pipeline,
+            bufs,
+            n_cases,
+            groups,
+        }
+    }
+
+    /// Records one pass of the kernel over every case into `enc`.
+    fn record(&self, enc: &mut wgpu::CommandEncoder) {
+        let mut pass = enc.begin_compute_pass(&Default::default());
+        pass.set_pipeline(self.pipeline);
+        pass.set_bind_group(0, &self.bufs.bind, &[]);
+        pass.dispatch_workgroups(self.groups, 1, 1);
+    }
+}
+
+/// Pops `scope`: a validation error it caught becomes the error `what: ...`.
+fn pop_scope(scope: wgpu::ErrorScopeGuard, what: &str) -> Result<(), Error> {
+    match pollster::block_on(scope.pop()) {
+        Some(e) => Err(Error::Gpu(format!("{what}: {e}"))),
+        None => Ok(()),
+    }
 }
 
 /// Waits until the queue is idle.

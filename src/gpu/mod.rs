@@ -9,7 +9,7 @@ pub mod layout;
 pub mod limits;
 pub mod shader;
 
-use crate::backend::{Backend, BackendInfo, DeviceSizing};
+use crate::backend::{Backend, BackendInfo, DeviceSizing, Progress};
 use crate::case::Case;
 use crate::error::Error;
 use crate::metrics::{Metrics, finish};
@@ -58,21 +58,11 @@ impl GpuBackend {
 
 impl Backend for GpuBackend {
     fn info(&self) -> BackendInfo {
-        BackendInfo {
-            backend: "gpu".into(),
-            precision: self.precision.name().into(),
-            adapter: self.ctx.summary.name.clone(),
-            device_type: self.ctx.summary.device_type.clone(),
-            threads: 0,
-            choice: None,
-        }
+        let s = &self.ctx.summary;
+        BackendInfo::new("gpu", self.precision.name(), &s.name, &s.device_type, 0)
     }
 
-    fn run(
-        &self,
-        cases: &[Case],
-        progress: &(dyn Fn(usize) + Sync),
-    ) -> Result<Vec<Metrics>, Error> {
+    fn run(&self, cases: &[Case], progress: Progress) -> Result<Vec<Metrics>, Error> {
         // batches within the memory budget and the adapter's limits
         // in order of expected work, so that the lanes of a SIMD group finish together; the
         // results go back to input order (each case's are independent of its neighbours)

@@ -384,24 +384,44 @@ fn legend_glyph(line: Line, colour: RGBColor, x: i32, y: i32) -> Glyph {
     }
 }
 
-impl<'a> PointCollection<'a, BackendCoord> for &'a Glyph {
-    type Point = &'a BackendCoord;
-    type IntoIter = std::iter::Once<&'a BackendCoord>;
-    fn point_iter(self) -> Self::IntoIter {
-        std::iter::once(&self.at)
-    }
+/// Makes `$t` a plotters element of the one point `$point` (with `$s` for `self`), drawn by
+/// its `draw_at(backend, at)` where plotters puts that point.
+macro_rules! one_point_element {
+    ($t:ty, $s:ident => $point:expr) => {
+        impl<'a> PointCollection<'a, BackendCoord> for &'a $t {
+            type Point = &'a BackendCoord;
+            type IntoIter = std::iter::Once<&'a BackendCoord>;
+            fn point_iter(self) -> Self::IntoIter {
+                let $s = self;
+                std::iter::once($point)
+            }
+        }
+
+        impl<DB: DrawingBackend> Drawable<DB> for $t {
+            fn draw<I: Iterator<Item = BackendCoord>>(
+                &self,
+                mut pos: I,
+                backend: &mut DB,
+                _: (u32, u32),
+            ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
+                match pos.next() {
+                    Some(at) => self.draw_at(backend, at),
+                    None => Ok(()),
+                }
+            }
+        }
+    };
 }
 
-impl<DB: DrawingBackend> Drawable<DB> for Glyph {
-    fn draw<I: Iterator<Item = BackendCoord>>(
+one_point_element!(Glyph, g => &g.at);
+
+impl Glyph {
+    /// Draws the legend sample with its left end at `(x, y)`.
+    fn draw_at<DB: DrawingBackend>(
         &self,
-        mut pos: I,
         backend: &mut DB,
-        _: (u32, u32),
+        (x, y): BackendCoord,
     ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
-        let Some((x, y)) = pos.next() else {
-            return Ok(());
-        };
         let st = self.colour.stroke_width(2);
         let segs: &[(i32, i32)] = match self.line {
             Line::Solid | Line::LineMarkers => &[(0, 32)],
@@ -434,25 +454,16 @@ struct Shape {
     colour: RGBColor,
 }
 
-impl<'a> PointCollection<'a, BackendCoord> for &'a Shape {
-    type Point = &'a BackendCoord;
-    type IntoIter = std::iter::Once<&'a BackendCoord>;
-    fn point_iter(self) -> Self::IntoIter {
-        std::iter::once(&(0, 0))
-    }
-}
+one_point_element!(Shape, _s => &(0, 0));
 
-impl<DB: DrawingBackend> Drawable<DB> for Shape {
-    fn draw<I: Iterator<Item = BackendCoord>>(
+impl Shape {
+    /// Draws the marker centred at `at`.
+    fn draw_at<DB: DrawingBackend>(
         &self,
-        mut pos: I,
         backend: &mut DB,
-        _: (u32, u32),
+        at: BackendCoord,
     ) -> Result<(), DrawingErrorKind<DB::ErrorType>> {
-        match pos.next() {
-            Some(at) => draw_shape(backend, at, self.line, self.colour),
-            None => Ok(()),
-        }
+        draw_shape(backend, at, self.line, self.colour)
     }
 }
 

@@ -369,13 +369,7 @@ impl Map<'_> {
             if self.m.outcome.iter().flatten().any(|o| o.is_none()) {
                 e.push(Entry::Swatch(NO_DATA, "no design".into()));
             }
-            for (k, c) in self.m.contours.iter().enumerate() {
-                let mut l = c.label.clone();
-                if !crossed[k] {
-                    l.push_str(" (not crossed)");
-                }
-                e.push(Entry::Line(Self::contour_style(k), l));
-            }
+            e.extend(self.contour_entries(crossed));
             return e;
         }
         let mut e = vec![Entry::Swatch(
@@ -391,14 +385,19 @@ impl Map<'_> {
         if no_case {
             e.push(Entry::Swatch(NO_DATA, "no case".into()));
         }
-        for (k, c) in self.m.contours.iter().enumerate() {
+        e.extend(self.contour_entries(crossed));
+        e
+    }
+
+    /// The legend's contour lines, "(not crossed)" added where `crossed` says so.
+    fn contour_entries<'b>(&'b self, crossed: &'b [bool]) -> impl Iterator<Item = Entry> + 'b {
+        self.m.contours.iter().enumerate().map(|(k, c)| {
             let mut l = c.label.clone();
             if !crossed[k] {
                 l.push_str(" (not crossed)");
             }
-            e.push(Entry::Line(Self::contour_style(k), l));
-        }
-        e
+            Entry::Line(Self::contour_style(k), l)
+        })
     }
 
     /// Lays the legend out in rows of width `w` (pixels): (row, x offset) per entry.
