@@ -9,6 +9,7 @@ char literals (raw strings too) so that braces inside them do not count, and it
 finds the body as the first `{` after the signature at bracket depth zero.
 With --limit, exits 1 when any function not in ALLOWED is longer than L lines.
 """
+import glob
 import os
 import re
 import sys
@@ -117,7 +118,7 @@ def functions(root, path):
 
 
 def main(argv):
-    top, limit, root = 20, None, "src"
+    top, limit, roots = 20, None, []
     args = list(argv)
     while args:
         a = args.pop(0)
@@ -126,12 +127,15 @@ def main(argv):
         elif a == "--limit":
             limit = int(args.pop(0))
         else:
-            root = a
+            roots.append(a)
+    if not roots:  # the binary's src/ and every layer crate's crates/<name>/src/
+        roots = ["src"] + sorted(glob.glob("crates/*/src"))
     found = []
-    for dirpath, _, files in os.walk(root):
-        for name in files:
-            if name.endswith(".rs"):
-                found.extend(functions(root, os.path.join(dirpath, name)))
+    for root in roots:
+        for dirpath, _, files in os.walk(root):
+            for name in files:
+                if name.endswith(".rs"):
+                    found.extend(functions(root, os.path.join(dirpath, name)))
     found.sort(key=lambda f: -f[2])
     for name, place, lines in found[:top]:
         mark = "  (allowed for now)" if name in ALLOWED else ""

@@ -1,29 +1,21 @@
 //! rotorsweep: design-space sweeps of a magnetically levitated FeCrCo 48/5 flywheel.
 //!
-//! The physics ([`physics`]) follows `MODEL.md`; [`case`] turns user parameters into a
-//! validated [`case::Case`]; [`cpu`] is the f64 reference step; [`metrics`] turns accumulators
-//! into outcomes.
+//! This crate is the command line ([`cli`]) and the paper reproduction ([`paper`]) over four
+//! layer crates, each naming only those below it: `model` (physics, cases, metrics, the CPU
+//! step, linear analysis), `gpu` (the WGSL kernel), `sweep` (sweep files, the results folder,
+//! refinement, cluster runs) and `plot` (pictures from plain data). The layers are re-exported
+//! under their old paths (`rotorsweep::sweep`, `rotorsweep::gpu`, ...) for tests and scripts.
 
-pub mod analysis;
-pub mod backend;
-pub mod case;
 pub mod cli;
-pub mod cluster;
-pub mod contour;
-pub mod cpu;
-pub mod error;
-pub mod gpu;
-pub mod interrupt;
-pub mod map_data;
-pub mod metrics;
-pub mod output;
 pub mod paper;
-pub mod physics;
 pub mod pictures;
-pub mod plot;
-pub mod staged;
-pub mod sweep;
-pub mod trace;
-pub mod util;
 
-pub use error::Error;
+pub use gpu;
+pub use model::Error;
+pub use model::{
+    analysis, backend, case, contour, cpu, error, interrupt, map_data, metrics, output, physics,
+    staged, trace, util,
+};
+pub use plot;
+pub use sweep;
+pub use sweep::cluster;

@@ -209,14 +209,22 @@ fn scanner_counts_a_function_from_fn_line_to_closing_brace() {
 
 #[test]
 fn no_function_in_src_is_over_120_lines() {
-    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut files = Vec::new();
-    rust_files(&src, &mut files);
+    // The binary's src/ and every layer crate's crates/<name>/src/.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut roots = vec![root.join("src")];
+    for e in std::fs::read_dir(root.join("crates")).expect("crates/ is readable") {
+        roots.push(e.expect("a folder entry").path().join("src"));
+    }
+    roots.sort();
     let mut all = Vec::new();
-    for f in &files {
-        let text = std::fs::read_to_string(f).expect("a readable source file");
-        for (name, line, len) in functions(&module_path(&src, f), &strip(&text)) {
-            all.push((len, name, format!("{}:{line}", f.display())));
+    for src in &roots {
+        let mut files = Vec::new();
+        rust_files(src, &mut files);
+        for f in &files {
+            let text = std::fs::read_to_string(f).expect("a readable source file");
+            for (name, line, len) in functions(&module_path(src, f), &strip(&text)) {
+                all.push((len, name, format!("{}:{line}", f.display())));
+            }
         }
     }
     all.sort_by_key(|f| std::cmp::Reverse(f.0));

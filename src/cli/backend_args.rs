@@ -2,9 +2,9 @@
 //! `--gpu-memory-mb`: choosing the path that integrates cases (shared by `sweep`, `simulate`
 //! and `bench`).
 
-use crate::backend::{Backend, CpuBackend};
-use crate::error::Error;
-use crate::gpu::{GpuBackend, Precision};
+use gpu::{GpuBackend, Precision};
+use model::backend::{Backend, CpuBackend};
+use model::error::Error;
 
 /// Flags that choose a backend.
 #[derive(Debug, Clone, clap::Args)]
@@ -49,7 +49,7 @@ impl Chosen {
     /// `self` with `choice` recorded in its backend's info.
     fn labelled(self, choice: String) -> Chosen {
         Chosen {
-            backend: Box::new(crate::backend::Labelled {
+            backend: Box::new(model::backend::Labelled {
                 inner: self.backend,
                 choice,
             }),

@@ -11,12 +11,12 @@
 //! `--spinning` runs the same grid spinning at 18,000 rpm (unbalance; integration only).
 
 use super::backend_args::BackendArgs;
-use crate::backend::{Backend, CpuBackend};
-use crate::case::{Case, Scenario};
-use crate::error::Error;
-use crate::physics::material::SolveWork;
-use crate::sweep::engine::resolve_case;
-use crate::sweep::file;
+use model::backend::{Backend, CpuBackend};
+use model::case::{Case, Scenario};
+use model::error::Error;
+use model::physics::material::SolveWork;
+use sweep::engine::resolve_case;
+use sweep::file;
 
 /// Flags of `bench`.
 #[derive(Debug, Clone, clap::Args)]
@@ -69,17 +69,13 @@ fn timed(b: &dyn Backend, cases: &[Case]) -> Result<(f64, u64), Error> {
 struct Timed<'a> {
     label: String,
     backend: &'a dyn Backend,
-    gpu: Option<&'a crate::gpu::GpuBackend>,
+    gpu: Option<&'a gpu::GpuBackend>,
 }
 
 /// The first `n` cases of `sweeps/bench.toml` run as a sweep through the engine into a
 /// temporary folder (removed after): the summary's timing.
-fn whole_sweep(
-    path: &Timed,
-    n: usize,
-    chunk: Option<u64>,
-) -> Result<crate::sweep::engine::Timing, Error> {
-    use crate::sweep::engine::{self, DEFAULT_CHUNK, RunOptions};
+fn whole_sweep(path: &Timed, n: usize, chunk: Option<u64>) -> Result<sweep::engine::Timing, Error> {
+    use sweep::engine::{self, DEFAULT_CHUNK, RunOptions};
     let plan = file::parse(std::path::Path::new("sweeps/bench.toml"), BENCH_TOML)?;
     let validated = engine::validate(&plan, 0..plan.n_cases.min(n as u64))?;
     let out = std::env::temp_dir().join(format!(
@@ -114,11 +110,11 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
         return Err(Error::Input("--cases 0: must be at least 1".into()));
     }
     if let Some(c) = args.chunk
-        && !(1..=crate::sweep::engine::MAX_CHUNK).contains(&c)
+        && !(1..=sweep::engine::MAX_CHUNK).contains(&c)
     {
         return Err(Error::Input(format!(
             "--chunk {c}: must be 1 to {} cases",
-            crate::sweep::engine::MAX_CHUNK
+            sweep::engine::MAX_CHUNK
         )));
     }
     let cases = bench_cases(args.cases, args.spinning)?;
@@ -180,7 +176,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
     let mut w = SolveWork::default();
     let steps: u64 = sample
         .iter()
-        .map(|c| crate::cpu::run_case_counted(c, &mut w).0.steps as u64)
+        .map(|c| model::cpu::run_case_counted(c, &mut w).0.steps as u64)
         .sum();
     let per = |x: u64| x as f64 / steps as f64;
     println!(

@@ -1,14 +1,14 @@
 //! `rotorsweep boundary --axis P --from A --to B --on C [case flags]`: the batched bisection
-//! of [`crate::sweep::refine::bisect`] on one line of one case's parameter: the brackets,
+//! of [`sweep::refine::bisect`] on one line of one case's parameter: the brackets,
 //! printed as the rows of `boundary_<axis>.csv` (docs/REFINE.md), nothing written.
 
 use super::backend_args::BackendArgs;
 use super::case_args::CaseArgs;
-use crate::case::params::{self, Value};
-use crate::error::Error;
-use crate::sweep::plan::Axis;
-use crate::sweep::refine::bisect::{self, Lines};
-use crate::sweep::refine::{self, Batches, Criterion, Point};
+use model::case::params::{self, Value};
+use model::error::Error;
+use sweep::plan::Axis;
+use sweep::refine::bisect::{self, Lines};
+use sweep::refine::{self, Batches, Criterion, Point};
 
 /// Flags of `boundary`.
 #[derive(Debug, Clone, clap::Args)]
@@ -180,7 +180,7 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
         ))
     })?;
     let linear = on.iter().any(|c| {
-        crate::analysis::linear::LINEAR_NAMES.contains(&c.name()) && c.name() != "outcome"
+        model::analysis::linear::LINEAR_NAMES.contains(&c.name()) && c.name() != "outcome"
     });
     let mut l = Lines {
         on,

@@ -1,12 +1,12 @@
 //! `rotorsweep campbell [case flags] [--rpm-range LO:HI:STEP] [--out DIR]`: the Campbell
-//! diagram of one case ([`crate::analysis::campbell`]) with the rotor's shell modes
+//! diagram of one case ([`model::analysis::campbell`]) with the rotor's shell modes
 //! (`--frame stationary|rotating`): DIR/campbell.csv (every rigid-body mode at every speed),
 //! DIR/critical_speeds.csv, DIR/shell_modes.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
 //! used: the speed is what the diagram sweeps.
 
 use super::case_args::CaseArgs;
-use crate::error::Error;
-use crate::util::fmt_f64;
+use model::error::Error;
+use model::util::fmt_f64;
 use std::path::PathBuf;
 
 /// Flags of `campbell`.
@@ -117,7 +117,7 @@ pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
     }
     // the speeds of `--rpm` (its table limit), as `linear --speed-range`: 0:1e300:1e298 drew
     // a diagram of speeds no rotor of the sizing reaches
-    let rpm = crate::case::params::spec("rpm").expect("a table entry");
+    let rpm = model::case::params::spec("rpm").expect("a table entry");
     if !rpm.limit.contains(hi) {
         return Err(bad(format!(
             "HI = {} rpm is outside the range of the rpm parameter, {} ({})",
@@ -149,17 +149,17 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     refuse_unused(&args.case)?;
     let rpms = match &args.rpm_range {
         Some(s) => parse_rpm_range(s)?,
-        None => crate::analysis::campbell::default_rpms(&case),
+        None => model::analysis::campbell::default_rpms(&case),
     };
-    let frame = crate::physics::shell::Frame::parse(&args.frame).ok_or_else(|| {
+    let frame = model::physics::shell::Frame::parse(&args.frame).ok_or_else(|| {
         Error::Input(format!(
             "--frame {}: must be stationary or rotating",
             args.frame
         ))
     })?;
-    let target = crate::staged::StagedFolder::check(&args.out, args.overwrite)?;
+    let target = model::staged::StagedFolder::check(&args.out, args.overwrite)?;
     let (c, files) =
-        target.write(|dir| crate::plot::campbell::write_campbell(dir, &case, &rpms, frame))?;
+        target.write(|dir| plot::campbell::write_campbell(dir, &case, &rpms, frame))?;
     let unsolved: Vec<String> = c
         .points
         .iter()
@@ -169,7 +169,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     if !unsolved.is_empty() {
         eprintln!(
             "warning: the eigenvalues were not found (a non-finite model or no convergence in {} QR sweeps) at {} of {} speeds, which have no modes: {} rpm",
-            crate::analysis::linear::MAX_SCHUR_ITERATIONS,
+            model::analysis::linear::MAX_SCHUR_ITERATIONS,
             unsolved.len(),
             c.points.len(),
             unsolved.join(", ")

@@ -1,12 +1,12 @@
 //! Command-line flags for one case (shared by `simulate` and `linear`), built at run time from
-//! the parameter table [`crate::case::params::PARAMS`]: one flag per entry (`--p`, `--tau-d`,
+//! the parameter table [`model::case::params::PARAMS`]: one flag per entry (`--p`, `--tau-d`,
 //! ...), with the entry's unit, default and range as help. Every flag left out keeps the
-//! MODEL.md default; validation happens in [`crate::case::CaseParams::resolve`].
+//! MODEL.md default; validation happens in [`model::case::CaseParams::resolve`].
 
-use crate::case::params::{PARAMS, ParamSpec};
-use crate::case::{CaseParams, Scenario};
-use crate::error::Error;
 use clap::{Arg, ArgMatches, Command};
+use model::case::params::{PARAMS, ParamSpec};
+use model::case::{CaseParams, Scenario};
+use model::error::Error;
 
 /// Flags that set one case's parameters: the scenario and the values given, as written.
 #[derive(Debug, Clone, Default)]
@@ -37,7 +37,7 @@ impl CaseArgs {
     }
 
     /// A flag this case would ignore is refused rather than dropped (issue 16): each table
-    /// entry's [`crate::case::params::Needs`] (`--t-step` and `--force` need `--scenario
+    /// entry's [`model::case::params::Needs`] (`--t-step` and `--force` need `--scenario
     /// step`, `--mu-r` needs `--material linear`, `--l-coil` needs `--v-dc > 0`).
     fn refuse_unused(&self, p: &CaseParams) -> Result<(), Error> {
         for (spec, _) in &self.given {
@@ -101,8 +101,8 @@ impl clap::Args for CaseArgs {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::params::When;
     use clap::{Args, FromArgMatches};
+    use model::case::params::When;
 
     /// Every table entry has its flag, and a value given there lands in that parameter.
     #[test]
@@ -120,7 +120,7 @@ mod tests {
                 Some(When::Material(m)) => args.extend(["--material", m.name()]),
                 Some(When::Scenario(s)) => args.extend(["--scenario", s.name()]),
                 Some(When::Positive(name)) => {
-                    args.extend([crate::case::params::flag_of(name).unwrap(), "1"])
+                    args.extend([model::case::params::flag_of(name).unwrap(), "1"])
                 }
                 None => {}
             }

@@ -4,11 +4,11 @@
 //! the margin to the top speed, for Young's modulus `--youngs-modulus` (default 200 GPa, an
 //! assumption the output states).
 
-use crate::case::params;
-use crate::error::Error;
-use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
-use crate::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, ShellSummary, beta_at_unit_margin};
-use crate::util::fmt_f64;
+use model::case::params;
+use model::error::Error;
+use model::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
+use model::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, ShellSummary, beta_at_unit_margin};
+use model::util::fmt_f64;
 
 /// CSV columns of `design --format csv`, in order.
 pub const COLUMNS: [&str; 18] = [

@@ -2,9 +2,9 @@
 //! closed loop of one case, its worst case over a speed range, and the picture of `|S(jw)|`.
 
 use super::case_args::CaseArgs;
-use crate::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
-use crate::error::Error;
-use crate::util::fmt_f64;
+use model::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
+use model::error::Error;
+use model::util::fmt_f64;
 use std::path::{Path, PathBuf};
 
 /// Flags of `linear`.
@@ -118,7 +118,7 @@ fn bode_paths(stem: &Path, overwrite: bool) -> Result<(), Error> {
         let mut p = stem.as_os_str().to_owned();
         p.push(".");
         p.push(ext);
-        crate::output::check_target(Path::new(&p), overwrite)?;
+        model::output::check_target(Path::new(&p), overwrite)?;
     }
     Ok(())
 }
@@ -171,7 +171,7 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
     if let Some(stem) = &args.bode {
-        for p in crate::plot::bode::write_sensitivity(stem, &case)? {
+        for p in plot::bode::write_sensitivity(stem, &case)? {
             out.push_str(&format!("wrote {}\n", p.display()));
         }
     }
@@ -182,8 +182,8 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::params::{Value, set_param};
-    use crate::case::{CaseParams, Scenario};
+    use model::case::params::{Value, set_param};
+    use model::case::{CaseParams, Scenario};
 
     /// Each flag of [`IGNORED`] changes no number of the analysis (at standstill, spinning,
     /// and over the speed range), so refusing it loses nothing.

@@ -1,10 +1,10 @@
 //! `rotorsweep loop`: the Jiles–Atherton major loop (paper Fig. 9, MODEL.md §5).
 
-use crate::error::Error;
-use crate::output::AtomicFile;
-use crate::physics::material::JilesAtherton;
-use crate::physics::material::major_loop::major_loop;
-use crate::util::fmt_f64;
+use model::error::Error;
+use model::output::AtomicFile;
+use model::physics::material::JilesAtherton;
+use model::physics::material::major_loop::major_loop;
+use model::util::fmt_f64;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -40,7 +40,7 @@ pub fn run(args: &LoopArgs) -> Result<(), Error> {
         )));
     }
     if let Some(p) = &args.out {
-        crate::output::check_target(p, args.overwrite)?;
+        model::output::check_target(p, args.overwrite)?;
     }
     let l = major_loop(&JilesAtherton::default(), args.h_max, POINTS_PER_H_MAX);
     if let Some(path) = &args.out {
@@ -52,7 +52,7 @@ pub fn run(args: &LoopArgs) -> Result<(), Error> {
         for p in &l.points {
             writeln!(w, "{},{},{}", fmt_f64(p.h), fmt_f64(p.b), fmt_f64(p.m)).map_err(io)?;
         }
-        crate::output::commit(f, args.overwrite)?;
+        model::output::commit(f, args.overwrite)?;
     }
     println!(
         "b_max_t={} b_r_t={} h_c_a_per_m={}",

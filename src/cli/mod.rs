@@ -80,17 +80,17 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
 
 /// A parameter error as the command line reports it: the library names the parameter, this
 /// adds the flag that sets it (from the parameter table), e.g. `tau_d_s (--tau-d) = -1: ...`.
-pub fn name_flags(e: crate::Error) -> crate::Error {
+pub fn name_flags(e: model::Error) -> model::Error {
     match e {
-        crate::Error::Param {
+        model::Error::Param {
             name,
             value,
             allowed,
-        } => match crate::case::params::flag_of(name) {
+        } => match model::case::params::flag_of(name) {
             Some(flag) => {
-                crate::Error::Input(format!("{name} ({flag}) = {value}: must be {allowed}"))
+                model::Error::Input(format!("{name} ({flag}) = {value}: must be {allowed}"))
             }
-            None => crate::Error::Param {
+            None => model::Error::Param {
                 name,
                 value,
                 allowed,

@@ -1,7 +1,7 @@
 //! `rotorsweep paper`: the seed paper reproduced in one command (see [`crate::paper`]).
 
 use super::backend_args::BackendArgs;
-use crate::error::Error;
+use model::error::Error;
 use std::path::PathBuf;
 
 /// Flags of `paper`.

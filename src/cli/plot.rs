@@ -1,12 +1,12 @@
 //! `rotorsweep plot PATH`: the pictures of a finished sweep folder (see
 //! [`crate::pictures::sweep_dir`]), or of one trace CSV written by `simulate --out` (see
-//! [`crate::plot::trace_picture`]).
+//! [`plot::trace_picture`]).
 
-use crate::error::Error;
-use crate::physics::electromagnet::Electromagnet;
 use crate::pictures::sweep_dir::PlotOptions;
-use crate::sweep::maps_spec::{self, ColourScale};
+use model::error::Error;
+use model::physics::electromagnet::Electromagnet;
 use std::path::PathBuf;
+use sweep::maps_spec::{self, ColourScale};
 
 /// Flags of `plot`.
 #[derive(Debug, Clone, clap::Args)]
@@ -125,14 +125,14 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
             )));
         }
         let out = args.out.clone().unwrap_or_else(|| args.path.clone());
-        if crate::sweep::refine::picture::is_refined(&args.path) {
+        if sweep::refine::picture::is_refined(&args.path) {
             return refined(args, &out);
         }
         let opts = plot_options(args)?;
         if let Some(l) = args.levels.iter().find(|l| !l.is_finite()) {
             return Err(Error::Input(format!(
                 "--levels {}: must be finite numbers",
-                crate::util::fmt_f64(*l)
+                model::util::fmt_f64(*l)
             )));
         }
         crate::pictures::sweep_dir::plot_sweep_dir_with(
@@ -178,7 +178,7 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
 fn design_flags(args: &PlotArgs, what: &str) -> Result<(), Error> {
     let flag = match (args.column.first(), args.levels.first()) {
         (Some(c), _) => format!("--column {c}"),
-        (None, Some(l)) => format!("--levels {}", crate::case::params::short(*l)),
+        (None, Some(l)) => format!("--levels {}", model::case::params::short(*l)),
         (None, None) => return Ok(()),
     };
     Err(Error::Input(format!(
@@ -194,10 +194,10 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     if !(clearance.is_finite() && clearance > 0.0 && clearance < 0.1) {
         return Err(Error::Input(format!(
             "--clearance {}: must be a length in (0, 0.1) m",
-            crate::case::params::short(clearance)
+            model::case::params::short(clearance)
         )));
     }
-    let tr = crate::trace::read(&args.path)?;
+    let tr = model::trace::read(&args.path)?;
     let name = args
         .path
         .file_stem()
@@ -213,14 +213,14 @@ fn plot_trace(args: &PlotArgs) -> Result<PathBuf, Error> {
     };
     let stem = dir.join(&name);
     if !args.overwrite {
-        crate::plot::refuse_existing(&stem)?;
+        plot::refuse_existing(&stem)?;
     }
     // only once the trace and the names are good: a refusal makes no folder
     if args.out.is_some() {
-        crate::output::refuse_dangling_link(&dir)?;
+        model::output::refuse_dangling_link(&dir)?;
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     }
     let title = format!("Trace {name}");
-    crate::plot::trace_picture(&stem, &title, &tr, clearance)?;
+    plot::trace_picture(&stem, &title, &tr, clearance)?;
     Ok(stem)
 }

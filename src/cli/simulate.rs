@@ -2,11 +2,11 @@
 
 use super::backend_args::BackendArgs;
 use super::case_args::CaseArgs;
-use crate::cpu::{self, StepTrace};
-use crate::error::Error;
-use crate::output::AtomicFile;
-use crate::trace;
-use crate::util::fmt_f64;
+use model::cpu::{self, StepTrace};
+use model::error::Error;
+use model::output::AtomicFile;
+use model::trace;
+use model::util::fmt_f64;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -32,7 +32,7 @@ pub struct SimulateArgs {
 
 /// Runs `simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), Error> {
-    crate::interrupt::context(Some(
+    model::interrupt::context(Some(
         "simulate stopped before its first step; nothing written".into(),
     ));
     let case = args.case.params()?.resolve()?;
@@ -42,7 +42,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         ));
     }
     if let Some(p) = &args.out {
-        crate::output::check_target(p, args.overwrite)?;
+        model::output::check_target(p, args.overwrite)?;
     }
     let chosen = args.backend.open("cpu", false)?;
     if let Some(g) = &chosen.gpu {
@@ -50,7 +50,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     }
     let start = std::time::Instant::now();
     // from here a signal is the run's to handle: the temporary trace file goes first
-    crate::interrupt::polled(true);
+    model::interrupt::polled(true);
     let mut file = match &args.out {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
@@ -61,7 +61,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     };
     let mut io_err: Option<std::io::Error> = None;
     let progress = StepProgress::new(case.n_steps);
-    let watch = |n: u32| progress.at(n) && crate::interrupt::requested().is_none();
+    let watch = |n: u32| progress.at(n) && model::interrupt::requested().is_none();
     let run = if let Some(f) = file.as_mut() {
         let every = args.every;
         let dt = case.dt_s;
@@ -82,10 +82,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         cpu::run_case_watched(&case, None, watch)
     };
     let stopped_at = progress.finish();
-    let Some((metrics, _raw)) = run.filter(|_| crate::interrupt::requested().is_none()) else {
+    let Some((metrics, _raw)) = run.filter(|_| model::interrupt::requested().is_none()) else {
         // the temporary trace file is removed before the process ends
         drop(file);
-        crate::interrupt::exit_interrupted(&format!(
+        model::interrupt::exit_interrupted(&format!(
             "simulate stopped at step {stopped_at} of {} (t = {:.3} s of {} s); nothing written",
             case.n_steps,
             stopped_at as f64 * case.dt_s,
@@ -96,9 +96,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
         return Err(Error::io(p, e));
     }
     if let Some(f) = file {
-        crate::output::commit(f, args.overwrite)?;
+        model::output::commit(f, args.overwrite)?;
     }
-    crate::interrupt::polled(false);
+    model::interrupt::polled(false);
     print_metrics(
         &metrics,
         start.elapsed().as_secs_f64(),
@@ -107,9 +107,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
-fn print_metrics(metrics: &crate::metrics::Metrics, wall: f64, info: &crate::backend::BackendInfo) {
+fn print_metrics(metrics: &model::metrics::Metrics, wall: f64, info: &model::backend::BackendInfo) {
     let mut out = format!("outcome={}\n", metrics.outcome.name());
-    for (k, v) in crate::metrics::METRIC_NAMES.iter().zip(metrics.values()) {
+    for (k, v) in model::metrics::METRIC_NAMES.iter().zip(metrics.values()) {
         out.push_str(&format!("{k}={v}\n"));
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
@@ -123,18 +123,18 @@ fn print_metrics(metrics: &crate::metrics::Metrics, wall: f64, info: &crate::bac
 /// `simulate --backend gpu`: the case (and its trace) through the kernel.
 fn run_gpu(
     args: &SimulateArgs,
-    case: &crate::case::Case,
-    g: &crate::gpu::GpuBackend,
+    case: &model::case::Case,
+    g: &gpu::GpuBackend,
 ) -> Result<(), Error> {
-    use crate::backend::Backend;
-    use crate::gpu::ensemble::{self, TraceRequest};
+    use gpu::ensemble::{self, TraceRequest};
+    use model::backend::Backend;
     let start = std::time::Instant::now();
     let trace_req = args.out.as_ref().map(|_| TraceRequest {
         case: 0,
         every: args.every,
     });
     // the kernel cannot be asked to stop: a signal ends the process, and nothing is open yet
-    crate::interrupt::context(Some(format!(
+    model::interrupt::context(Some(format!(
         "simulate stopped during the GPU run of {} steps; nothing written",
         case.n_steps
     )));
@@ -148,8 +148,8 @@ fn run_gpu(
     );
     spinner.finish_and_clear();
     let r = r?;
-    crate::interrupt::polled(true);
-    let metrics = crate::metrics::finish(case, &r.raw[0]);
+    model::interrupt::polled(true);
+    let metrics = model::metrics::finish(case, &r.raw[0]);
     if let (Some(path), Some(rows)) = (&args.out, &r.trace) {
         let mut f = AtomicFile::create(path)?;
         let io = |e| Error::io(path, e);
@@ -158,16 +158,16 @@ fn run_gpu(
             let t = (k as u64 * args.every as u64) as f64 * case.dt_s;
             writeln!(f.writer(), "{}", trace::row(t, row)).map_err(io)?;
         }
-        if crate::interrupt::requested().is_some() {
+        if model::interrupt::requested().is_some() {
             drop(f);
-            crate::interrupt::exit_interrupted(&format!(
+            model::interrupt::exit_interrupted(&format!(
                 "simulate stopped while writing {}; nothing written",
                 path.display()
             ));
         }
-        crate::output::commit(f, args.overwrite)?;
+        model::output::commit(f, args.overwrite)?;
     }
-    crate::interrupt::polled(false);
+    model::interrupt::polled(false);
     print_metrics(&metrics, start.elapsed().as_secs_f64(), &g.info());
     Ok(())
 }

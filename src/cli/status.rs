@@ -1,9 +1,9 @@
 //! `rotorsweep status DIR`: progress of a `submit` job folder, from its shard folders alone
-//! (see [`crate::cluster::status`]).
+//! (see [`sweep::cluster::status`]).
 
-use crate::cluster::status;
-use crate::error::Error;
+use model::error::Error;
 use std::path::PathBuf;
+use sweep::cluster::status;
 
 /// Flags of `status`.
 #[derive(Debug, Clone, clap::Args)]

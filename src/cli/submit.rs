@@ -1,13 +1,13 @@
 //! `rotorsweep submit FILE --shards N`: the sweep as a Slurm job array plus a merge job
-//! (see [`crate::cluster`] for the job folder, [`crate::cluster::slurm`] for the scripts).
+//! (see [`crate::cluster`] for the job folder, [`sweep::cluster::slurm`] for the scripts).
 
 use super::backend_args::BackendArgs;
-use crate::cluster::slurm::{self, SlurmOptions, SubmitPlan};
-use crate::cluster::{Layout, sh_quote};
-use crate::error::Error;
-use crate::gpu::Precision;
-use crate::sweep::engine;
+use gpu::Precision;
+use model::error::Error;
 use std::path::PathBuf;
+use sweep::cluster::slurm::{self, SlurmOptions, SubmitPlan};
+use sweep::cluster::{Layout, sh_quote};
+use sweep::engine;
 
 /// Flags of `submit`.
 #[derive(Debug, Clone, clap::Args)]
@@ -63,7 +63,7 @@ pub fn plan(args: &SubmitArgs) -> Result<SubmitPlan, Error> {
     // the flags first (cheap): what every array task would refuse is refused here
     let (backend, precision) = shard_backend(args)?;
     check_job_flags(args)?;
-    let job = crate::cluster::job_sweep::sweep_for_shards(&args.file, args.shards)?;
+    let job = sweep::cluster::job_sweep::sweep_for_shards(&args.file, args.shards)?;
     let plan = &job.plan;
     let dir = job_dir(args, &plan.name)?;
     let sweep_file = std::fs::canonicalize(&args.file).map_err(|e| Error::io(&args.file, e))?;
@@ -198,7 +198,7 @@ fn job_dir(args: &SubmitArgs, name: &str) -> Result<PathBuf, Error> {
     slurm::check_dir(&dir)?;
     if !dir.exists() {
         // a link to a missing folder: creating the job folder would say only "File exists"
-        crate::output::refuse_link(&dir)?;
+        model::output::refuse_link(&dir)?;
     }
     if std::fs::read_dir(&dir).is_ok_and(|mut it| it.next().is_some()) {
         return Err(Error::Input(format!(

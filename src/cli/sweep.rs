@@ -1,13 +1,13 @@
 //! `rotorsweep sweep FILE`: runs a sweep file's cases into an output folder (see
-//! [`crate::sweep::engine`] for the folder contract); `rotorsweep merge` joins shards.
+//! [`sweep::engine`] for the folder contract); `rotorsweep merge` joins shards.
 
 use super::backend_args::BackendArgs;
-use crate::error::Error;
-use crate::sweep::engine::{Shard, Summary};
-use crate::sweep::refine::{Bisect, BisectSummary, Refine, RefineSummary};
-use crate::sweep::{self, CheckReport, Opened, SweepOptions, SweepRun, merge};
+use model::error::Error;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use sweep::engine::{Shard, Summary};
+use sweep::refine::{Bisect, BisectSummary, Refine, RefineSummary};
+use sweep::{self, CheckReport, Opened, SweepOptions, SweepRun, merge};
 
 /// Flags of `sweep`.
 #[derive(Debug, Clone, clap::Args)]
@@ -67,7 +67,7 @@ pub struct MergeArgs {
     pub allow_mixed: bool,
 }
 
-/// Runs `sweep`: [`crate::sweep::run`] with the flags, then prints what it did.
+/// Runs `sweep`: [`sweep::run`] with the flags, then prints what it did.
 pub fn run(args: &SweepArgs) -> Result<(), Error> {
     let (plan, text) = sweep::runner::read(&args.file)?;
     let open = || {
@@ -172,7 +172,7 @@ fn print_check(c: &CheckReport) {
             r.metric,
             r.gpu,
             r.cpu,
-            crate::util::fmt_f64(r.rel),
+            model::util::fmt_f64(r.rel),
             if r.fails { "  FAILS" } else { "" }
         );
     }

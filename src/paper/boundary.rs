@@ -1,7 +1,7 @@
 //! `rotorsweep paper`, beyond the paper (issue 11): where the 300 N step starts to touch down
 //! around the paper's design point (P = 12039 A/m, D = 111 A s/m, Table 5; JA rotor).
 //!
-//! Two built-in refined sweeps ([`crate::sweep::refine`]): `sweeps/paper_boundary.toml`, the
+//! Two built-in refined sweeps ([`sweep::refine`]): `sweeps/paper_boundary.toml`, the
 //! P × D map over the paper's range (9 × 9 refined by 3 levels on the outcome, 65 × 65 finest),
 //! whose picture `paper_boundary.png` shows the refined outcome, the computed points, the
 //! touchdown boundary and the design point (a small ring); and
@@ -12,10 +12,10 @@
 use super::Verdict;
 use super::sections::Run;
 use super::table::Table;
-use crate::error::Error;
-use crate::metrics::Outcome;
-use crate::sweep::refine::{self, RefineOptions};
+use model::error::Error;
+use model::metrics::Outcome;
 use std::path::{Path, PathBuf};
+use sweep::refine::{self, RefineOptions};
 
 /// The built-in refined map: (name, file text).
 pub const MAP: (&str, &str) = (
@@ -35,7 +35,7 @@ pub const DESIGN: (f64, f64) = (12039.0, 111.0);
 /// Runs a built-in refined sweep into `out/<name>`.
 fn run_refined(run: &Run, (name, text): (&str, &str)) -> Result<PathBuf, Error> {
     let path = PathBuf::from(format!("sweeps/{name}.toml"));
-    let plan = crate::sweep::file::parse(&path, text)?;
+    let plan = sweep::file::parse(&path, text)?;
     let dir = run.out.join(name);
     let opts = RefineOptions {
         out: dir.clone(),
@@ -99,9 +99,9 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     let measured = format!(
         "at D = 111 A s/m the 300 N step touches down {} P = {} A/m and is {} from P = {} A/m (bracket rel. width {:.1e}, {} cases in {} batches): the design point P = 12039 A/m lies {:+.2}% ({:+.0} A/m, ±{:.3}%) from the boundary, {}; refined P x D map: {} cases = {:.1}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
         if touch(k, "at_lo") { "up to" } else { "from" },
-        crate::util::fmt_f64(if touch(k, "at_lo") { lo } else { hi }),
+        model::util::fmt_f64(if touch(k, "at_lo") { lo } else { hi }),
         b.get(k, if touch(k, "at_lo") { "at_hi" } else { "at_lo" }),
-        crate::util::fmt_f64(if touch(k, "at_lo") { hi } else { lo }),
+        model::util::fmt_f64(if touch(k, "at_lo") { hi } else { lo }),
         b.num(k, "rel_width"),
         ls["bisect"]["cases_run"],
         ls["bisect"]["batches"].as_array().map_or(0, |a| a.len()),
@@ -183,9 +183,9 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
         .flat_map(|ix| (0..ny).map(move |iy| (ix, iy)))
         .filter(|&(ix, iy)| map.get(at(ix, iy), "source") == "computed")
         .collect();
-    let (x_label, xf) = crate::case::params::label("p_a_per_m");
-    let (y_label, yf) = crate::case::params::label("d_as_per_m");
-    let data = crate::plot::MapData {
+    let (x_label, xf) = model::case::params::label("p_a_per_m");
+    let (y_label, yf) = model::case::params::label("d_as_per_m");
+    let data = plot::MapData {
         x_label,
         y_label,
         xs: xs.iter().map(|x| x * xf).collect(),
@@ -194,12 +194,12 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
         shade: None,
         shade_scale: Default::default(),
         contours: vec![
-            crate::plot::Contour {
+            plot::Contour {
                 label: "refined touchdown boundary (300 N)".into(),
                 values: touch,
                 level: 0.5,
             },
-            crate::plot::Contour {
+            plot::Contour {
                 label: "paper design point P = 12039 A/m, D = 111 A s/m".into(),
                 values: ring,
                 level: 1.0,
@@ -211,5 +211,5 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
         marks.len(),
         nx * ny
     );
-    crate::plot::stability_map_marked(stem, &title, &data, &marks)
+    plot::stability_map_marked(stem, &title, &data, &marks)
 }

@@ -1,14 +1,14 @@
 //! The paper's figures redrawn from rotorsweep's own results (plotters, PNG and SVG).
 
 use super::table::Table;
-use crate::cpu::StepTrace;
-use crate::error::Error;
-use crate::physics::flywheel::FlywheelDesign;
-use crate::physics::material::major_loop::MajorLoop;
-use crate::physics::shell;
 use crate::pictures::sweep_dir::plot_sweep_dir;
-use crate::plot::{Panel, Series, Style, line_panels};
-use crate::trace::Trace;
+use model::cpu::StepTrace;
+use model::error::Error;
+use model::physics::flywheel::FlywheelDesign;
+use model::physics::material::major_loop::MajorLoop;
+use model::physics::shell;
+use model::trace::Trace;
+use plot::{Panel, Series, Style, line_panels};
 use std::path::Path;
 
 fn series(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Series {
@@ -45,7 +45,7 @@ fn envelope(y: &[f64], w: usize) -> (Vec<f64>, Vec<f64>) {
 /// Paper Fig. 4: the plane-stress radial, hoop and von Mises stresses against radius at the
 /// rotor's maximum speed, with sigma_lim = S_UT / SF^2 (`design --picture`, `paper`).
 pub fn fig04_stress(stem: &Path, d: &FlywheelDesign) -> Result<(), Error> {
-    use crate::physics::flywheel::{R_O_M, rad_s_to_rpm, sigma_lim_pa, stresses_pa};
+    use model::physics::flywheel::{R_O_M, rad_s_to_rpm, sigma_lim_pa, stresses_pa};
     let n = 200;
     let r: Vec<f64> = (0..=n)
         .map(|k| d.r_i_m + (R_O_M - d.r_i_m) * k as f64 / n as f64)
@@ -62,7 +62,7 @@ pub fn fig04_stress(stem: &Path, d: &FlywheelDesign) -> Result<(), Error> {
         &format!(
             "Plane stress at {:.0} rpm, beta = {} (paper Fig. 4)",
             rad_s_to_rpm(d.omega_max),
-            crate::util::fmt_f64(d.beta)
+            model::util::fmt_f64(d.beta)
         ),
         &[panel(
             "at the maximum speed; FeCrCo 48/5, nu = 0.3, rho = 7600 kg/m^3",
@@ -192,8 +192,8 @@ pub fn render(
     fig04_stress(
         &emit("fig04_stress"),
         &FlywheelDesign::new(
-            crate::physics::flywheel::PAPER_BETA,
-            Some(crate::physics::flywheel::PAPER_HEIGHT_M),
+            model::physics::flywheel::PAPER_BETA,
+            Some(model::physics::flywheel::PAPER_HEIGHT_M),
         ),
     )?;
     fig09_loop(&emit("fig09_loop"), lp)?;

@@ -16,11 +16,11 @@ pub mod shell;
 pub mod table;
 pub mod tolerance;
 
-use crate::backend::Backend;
-use crate::error::Error;
-use crate::output::write_atomic;
-use crate::sweep::{engine, file};
+use model::backend::Backend;
+use model::error::Error;
+use model::output::write_atomic;
 use std::path::{Path, PathBuf};
+use sweep::{engine, file};
 use table::Table;
 
 /// The built-in sweeps: (name, file text).
@@ -128,11 +128,11 @@ pub fn run(
 ) -> Result<PaperOutput, Error> {
     refuse_filled(out)?;
     let work = Work::take(out, resume, &backend.info())?;
-    crate::interrupt::context(Some(work.kept_note()));
+    model::interrupt::context(Some(work.kept_note()));
     let produced = fill(&work.dir, backend, quiet, work.resumed)
         .inspect_err(|_| eprintln!("paper: stopped; {}", work.kept_note()))?;
     work.publish()?;
-    crate::interrupt::context(None);
+    model::interrupt::context(None);
     Ok(produced)
 }
 
@@ -184,7 +184,7 @@ fn fill(
 /// `--out` must be missing or empty (checked again when the finished run is renamed to it).
 fn refuse_filled(out: &Path) -> Result<(), Error> {
     // the finished run is renamed to `out`, which a link (dangling or not) cannot take
-    crate::output::refuse_link(out)?;
+    model::output::refuse_link(out)?;
     if out.exists() && !out.is_dir() {
         return Err(Error::Input(format!(
             "--out {}: exists and is not a folder; give a folder name",
@@ -226,7 +226,7 @@ struct Work {
     dir: PathBuf,
     /// An earlier try's folder is continued.
     resumed: bool,
-    _lock: crate::output::DirLock,
+    _lock: model::output::DirLock,
 }
 
 impl Work {
@@ -235,18 +235,18 @@ impl Work {
     /// without; one that no rotorsweep has locked is refused either way (not ours). With
     /// `resume`, a sweep of the earlier try that ran on another path (`info`) is refused
     /// before anything changes.
-    fn take(out: &Path, resume: bool, info: &crate::backend::BackendInfo) -> Result<Self, Error> {
+    fn take(out: &Path, resume: bool, info: &model::backend::BackendInfo) -> Result<Self, Error> {
         let dir = partial_path(out)?;
-        let lock_file = dir.join(crate::output::LOCK_FILE);
+        let lock_file = dir.join(model::output::LOCK_FILE);
         if !lock_file.exists() && !engine::dir_is_empty(&dir)? {
             return Err(Error::Input(format!(
                 "{}: exists and was not written by rotorsweep paper (no {}); `paper --out {}` writes there until it finishes: move it away",
                 dir.display(),
-                crate::output::LOCK_FILE,
+                model::output::LOCK_FILE,
                 out.display()
             )));
         }
-        let lock = crate::output::DirLock::acquire(&dir)?;
+        let lock = model::output::DirLock::acquire(&dir)?;
         let earlier = !engine::dir_is_empty(&dir)?;
         if earlier && !resume {
             return Err(Error::Input(format!(
@@ -292,7 +292,7 @@ impl Work {
 }
 
 /// Every sweep folder in `dir` (one level down, holding state.json) ran on `info`'s path.
-fn same_path(dir: &Path, info: &crate::backend::BackendInfo) -> Result<(), Error> {
+fn same_path(dir: &Path, info: &model::backend::BackendInfo) -> Result<(), Error> {
     let now = engine::RunPath::of(info, 0);
     let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     for e in entries {

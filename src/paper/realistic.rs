@@ -10,13 +10,13 @@
 
 use super::Verdict;
 use super::sections::Run;
-use crate::analysis::linear::{IsoZones, analyse};
-use crate::case::{Case, CaseParams};
-use crate::error::Error;
-use crate::metrics::Outcome;
-use crate::physics::controller::PdController;
 use crate::pictures::sweep_dir::plot_sweep_dir;
-use crate::sweep::{engine, file};
+use model::analysis::linear::{IsoZones, analyse};
+use model::case::{Case, CaseParams};
+use model::error::Error;
+use model::metrics::Outcome;
+use model::physics::controller::PdController;
+use sweep::{engine, file};
 
 /// The built-in realistic gain map: (name, file text).
 pub const SWEEP: (&str, &str) = (
@@ -154,11 +154,11 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
     }])
 }
 
-fn fmt_min(t: &crate::sweep::cases::Table, c: &str) -> String {
+fn fmt_min(t: &sweep::cases::Table, c: &str) -> String {
     format!("{}", t.column(c).into_iter().fold(f64::INFINITY, f64::min))
 }
 
-fn fmt_max(t: &crate::sweep::cases::Table, c: &str) -> String {
+fn fmt_max(t: &sweep::cases::Table, c: &str) -> String {
     format!(
         "{}",
         t.column(c).into_iter().fold(f64::NEG_INFINITY, f64::max)
@@ -168,7 +168,7 @@ fn fmt_max(t: &crate::sweep::cases::Table, c: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::case::Scenario;
+    use model::case::Scenario;
 
     /// The built-in file parses into a 10 x 10 grid with the realistic set of §3b.
     #[test]
@@ -194,7 +194,7 @@ mod tests {
     #[test]
     fn realistic_chain_caps_the_gain_margin() {
         let mut p = CaseParams::new(Scenario::Step);
-        p.material = crate::case::MaterialKind::Linear;
+        p.material = model::case::MaterialKind::Linear;
         let ideal_m = gain_margin(&p).unwrap();
         p.sensor_cutoff_hz = 1e4;
         p.delay_s = 5e-5;

@@ -3,14 +3,14 @@
 
 use super::table::Table;
 use super::{Verdict, rise_time, time_to_fraction_of_peak, yes};
-use crate::backend::Backend;
-use crate::case::{CaseParams, MaterialKind, Scenario};
-use crate::error::Error;
-use crate::output::write_atomic;
-use crate::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
-use crate::physics::material::JilesAtherton;
-use crate::physics::material::major_loop::{MajorLoop, major_loop};
-use crate::trace::{self, Trace};
+use model::backend::Backend;
+use model::case::{CaseParams, MaterialKind, Scenario};
+use model::error::Error;
+use model::output::write_atomic;
+use model::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
+use model::physics::material::JilesAtherton;
+use model::physics::material::major_loop::{MajorLoop, major_loop};
+use model::trace::{self, Trace};
 use std::path::Path;
 
 /// What every section that runs cases needs: the output folder and the backend.
@@ -233,7 +233,7 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
             .map(|r| 0.5 * (r.coil[0][0] - r.coil[0][1]))
             .collect::<Vec<f64>>()
     };
-    let t_step = crate::case::DEFAULT_T_STEP_S;
+    let t_step = model::case::DEFAULT_T_STEP_S;
     let (f_ja, f_lin) = (
         rise_time(&traces[0].t, &fx(&traces[0]), t_step, 0.5),
         rise_time(&traces[1].t, &fx(&traces[1]), t_step, 0.5),
@@ -459,7 +459,7 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
     ));
     let gains = run.sweep(2)?;
     let count = |t: &Table, o: &str| (0..t.len()).filter(|&r| t.get(r, "outcome") == o).count();
-    let paper_zone = crate::analysis::linear::analyse(
+    let paper_zone = model::analysis::linear::analyse(
         &CaseParams::new(Scenario::Step).resolve()?,
         &Default::default(),
     );
@@ -506,17 +506,13 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
 /// speeds and the linear model's worst case over the operating speed range, then the shell-mode
 /// rows (MODEL.md §10) with the beta x P cells they rule out. Returns the rows and the pictures.
 pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<String>), Error> {
-    use crate::analysis::linear::{IsoZones, SpeedRange, analyse_with};
-    use crate::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, Frame};
+    use model::analysis::linear::{IsoZones, SpeedRange, analyse_with};
+    use model::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, Frame};
     run.say("Campbell diagram of the design point");
     let case = CaseParams::new(Scenario::Unbalance).resolve()?;
-    let rpms = crate::analysis::campbell::default_rpms(&case);
-    let (c, _) = crate::plot::campbell::write_campbell(
-        &run.out.join("campbell"),
-        &case,
-        &rpms,
-        Frame::Stationary,
-    )?;
+    let rpms = model::analysis::campbell::default_rpms(&case);
+    let (c, _) =
+        plot::campbell::write_campbell(&run.out.join("campbell"), &case, &rpms, Frame::Stationary)?;
     let picture = "campbell/campbell.png";
     let lin = analyse_with(&case, &IsoZones::default(), Some(&SpeedRange::default()));
     let criticals = c

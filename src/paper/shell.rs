@@ -1,5 +1,5 @@
 //! REPORT.md rows for the paper's Sec. 3.2 / Fig. 5 (the rotor's own deformation modes), from
-//! the closed form of MODEL.md §10 ([`crate::physics::shell`]), and the beta limit those modes
+//! the closed form of MODEL.md §10 ([`model::physics::shell`]), and the beta limit those modes
 //! set beyond the paper.
 //!
 //! The paper's 3-D FE gives no Young's modulus: every row names the `E` it used and whether it
@@ -8,8 +8,8 @@
 
 use super::Verdict;
 use super::table::Table;
-use crate::physics::flywheel::{FlywheelDesign, PAPER_BETA, PAPER_HEIGHT_M};
-use crate::physics::shell::{
+use model::physics::flywheel::{FlywheelDesign, PAPER_BETA, PAPER_HEIGHT_M};
+use model::physics::shell::{
     Branches, DEFAULT_YOUNGS_MODULUS_PA, Frame, ShellGeometry, ShellKind, ShellMode, ShellSummary,
     beta_at_unit_margin, margin_below_one, margin_of_beta, shell_modes,
 };

@@ -1,9 +1,9 @@
-//! The paper sweeps' `cases.csv` in memory (the one reader, [`crate::sweep::cases::Table`]),
+//! The paper sweeps' `cases.csv` in memory (the one reader, [`sweep::cases::Table`]),
 //! and the REPORT.md writer.
 
 use super::Verdict;
-use crate::backend::BackendInfo;
-pub use crate::sweep::cases::Table;
+use model::backend::BackendInfo;
+pub use sweep::cases::Table;
 
 /// REPORT.md: the verdict table, what ran, and the pictures.
 pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String {
@@ -24,7 +24,7 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
         info.adapter,
         info.device_type,
         env!("CARGO_PKG_VERSION"),
-        option_env!("ROTORSWEEP_GIT_REV").unwrap_or("unknown")
+        sweep::GIT_REVISION
     ));
     s.push_str(&format!("**{agreed} of {judged} paper statements agree.** Rows marked \"new\" are comparisons the paper could not make; \"shown\" marks a figure the paper gives without a number to compare.\n\n"));
     s.push_str("| source | the paper says | rotorsweep measured | agrees | picture |\n| --- | --- | --- | --- | --- |\n");

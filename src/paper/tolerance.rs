@@ -3,13 +3,13 @@
 //! design (P = 12039 A/m, D = 111 A s/m, Table 5; JA rotor) with the bias current i0 and the
 //! air gap g0 each uniform within ±10% of their Table 3/5 values, 256 Latin-hypercube samples
 //! per force (the same samples for both forces). Its `designs.csv` gives per force the
-//! touchdown probability with its Wilson 95% interval ([`crate::sweep::designs::wilson`]) and
+//! touchdown probability with its Wilson 95% interval ([`sweep::designs::wilson`]) and
 //! the 95th percentile of the peak coil current.
 
 use super::Verdict;
 use super::sections::Run;
 use super::table::Table;
-use crate::error::Error;
+use model::error::Error;
 
 /// The built-in tolerance sweep: (name, file text).
 pub const SWEEP: (&str, &str) = (
@@ -65,13 +65,12 @@ mod tests {
     /// The built-in file parses into 2 designs x 256 LHS samples of i0_a and g0_m.
     #[test]
     fn built_in_sweep_is_2_by_256() {
-        let p =
-            crate::sweep::file::parse(std::path::Path::new("paper_tolerance.toml"), super::SWEEP.1)
-                .unwrap();
+        let p = sweep::file::parse(std::path::Path::new("paper_tolerance.toml"), super::SWEEP.1)
+            .unwrap();
         let u = p.uncertain.as_ref().unwrap();
         assert_eq!((p.n_designs(), u.samples, p.n_cases), (2, 256, 512));
         let names: Vec<&str> = u.params.iter().map(|x| x.param).collect();
         assert_eq!(names, ["g0_m", "i0_a"]);
-        assert_eq!(u.method, crate::sweep::uncertain::Method::Lhs);
+        assert_eq!(u.method, sweep::uncertain::Method::Lhs);
     }
 }

@@ -1,5 +1,5 @@
 //! The pictures of results folders (binary layer, beside [`crate::cli`] and [`crate::paper`]):
-//! the glue that reads a sweep folder through the engine and draws it with [`crate::plot`].
+//! the glue that reads a sweep folder through the engine and draws it with [`plot`].
 //!
 //! - [`sweep_dir`]: the maps, small multiples and line plots of a finished sweep folder
 //!   (`rotorsweep plot DIR`).

@@ -1,16 +1,16 @@
 //! The map pictures of a refined sweep: drawn from the data the run returns
-//! ([`crate::sweep::refine::MapRun`]) or that its folder gives back
-//! ([`crate::sweep::refine::picture::RefinedFolder`]); the engine builds the data, this draws it.
+//! ([`sweep::refine::MapRun`]) or that its folder gives back
+//! ([`sweep::refine::picture::RefinedFolder`]); the engine builds the data, this draws it.
 
-use crate::error::Error;
-use crate::map_data::MarkedMap;
-use crate::sweep::refine::picture::RefinedFolder;
+use model::error::Error;
+use model::map_data::MarkedMap;
 use std::path::{Path, PathBuf};
+use sweep::refine::picture::RefinedFolder;
 
 /// Draws `m` into the folder `out` (`<out>/<stem>.png`, `.svg`); returns the stem written.
 pub fn draw(out: &Path, m: &MarkedMap) -> Result<PathBuf, Error> {
     let stem = out.join(&m.stem);
-    crate::plot::stability_map_marked(&stem, &m.title, &m.data, &m.marks)?;
+    plot::stability_map_marked(&stem, &m.title, &m.data, &m.marks)?;
     Ok(stem)
 }
 
@@ -43,15 +43,15 @@ pub fn plot_folder(dir: &Path, out: &Path, overwrite: bool) -> Result<Vec<PathBu
 /// After `merge` into `dir`: a merged refined map of one slice gets its map picture, as the
 /// unsharded run draws it; any other merged folder has none.
 pub fn after_merge(dir: &Path) -> Result<(), Error> {
-    if !crate::sweep::refine::picture::is_refined(dir) {
+    if !sweep::refine::picture::is_refined(dir) {
         return Ok(());
     }
     let text = std::fs::read_to_string(dir.join("sweep.toml"))
         .map_err(|e| Error::io(dir.join("sweep.toml"), e))?;
     let path = dir.join("sweep.toml");
-    let plan = crate::sweep::file::parse(&path, &text)?;
-    match crate::sweep::refine::parse(&plan, &path, &text)? {
-        Some(crate::sweep::refine::Table::Map(r)) if r.slices == 1 => {
+    let plan = sweep::file::parse(&path, &text)?;
+    match sweep::refine::parse(&plan, &path, &text)? {
+        Some(sweep::refine::Table::Map(r)) if r.slices == 1 => {
             let f = RefinedFolder::open(dir)?;
             draw(dir, &f.picture(0)).map(|_| ())
         }

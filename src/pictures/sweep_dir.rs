@@ -2,7 +2,7 @@
 //! map pair of its `sweep.toml`, built from `cases.csv`.
 //!
 //! Per (p1, p2) cell the other axes are reduced to their worst case as in
-//! [`crate::sweep::map`]: the highest-ranked outcome wins, among equals the largest peak
+//! [`sweep::map`]: the highest-ranked outcome wins, among equals the largest peak
 //! displacement max(`peak_orbit_a_m`, `peak_orbit_b_m`) (NaN largest), on a tie the first
 //! case; that case's metric shades a stable cell (`peak_x_a_m` for step sweeps,
 //! `final_orbit_b_m` for unbalance sweeps, in mm). The contour fields, when `cases.csv` has
@@ -15,24 +15,24 @@
 //! `[[constraint]]` tables draws the feasible region over its outcome maps: the level line 0.5
 //! of a field that is 1 where every case of the cell is feasible and 0 elsewhere.
 
-use crate::case::params::{self, Value};
-use crate::error::Error;
-use crate::metrics::Outcome;
-use crate::plot::{
+use model::case::params::{self, Value};
+use model::error::Error;
+use model::metrics::Outcome;
+use plot::{
     Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
     stability_map, stability_panels,
 };
-use crate::sweep::cases::Finished;
-use crate::sweep::cases::Table;
-use crate::sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
-use crate::sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
-use crate::sweep::plan::Plan;
 use std::path::{Path, PathBuf};
+use sweep::cases::Finished;
+use sweep::cases::Table;
+use sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
+use sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
+use sweep::plan::Plan;
 
 /// ISO 14839-3 (2006) zone limits of the peak sensitivity function, dB: A/B, B/C, C/D (the
-/// settings of [`crate::analysis::linear::IsoZones`]).
+/// settings of [`model::analysis::linear::IsoZones`]).
 pub fn iso_14839_3_limits_db() -> [(&'static str, f64); 3] {
-    let z = crate::analysis::linear::IsoZones::default();
+    let z = model::analysis::linear::IsoZones::default();
     [("A/B", z.a_b_db), ("B/C", z.b_c_db), ("C/D", z.c_d_db)]
 }
 
@@ -104,7 +104,7 @@ pub fn column_label(name: &str) -> (String, f64) {
     if params::spec(name).is_some() {
         return params::label(name);
     }
-    if let Some(m) = crate::metrics::spec(name) {
+    if let Some(m) = model::metrics::spec(name) {
         return (m.label.0.to_string(), m.label.1);
     }
     let known: &[(&str, &str)] = &[
@@ -421,7 +421,7 @@ fn map_stem(plan: &Plan, spec: &MapSpec) -> String {
 fn panel_caption(plan: &Plan, a: usize, k: u64) -> String {
     let ax = &plan.axes[a];
     let v = match ax.axis.value(k) {
-        Value::Num(x) => crate::util::fmt_f64(x),
+        Value::Num(x) => model::util::fmt_f64(x),
         Value::Material(m) => m.name().to_string(),
     };
     format!("{} = {v}", ax.param)
@@ -741,7 +741,7 @@ pub fn plot_sweep_dir_with(
         };
         let flag = match (columns.first(), levels.first()) {
             (Some(c), _) => Some(format!("--column {c}")),
-            (None, Some(l)) => Some(format!("--levels {}", crate::util::fmt_f64(*l))),
+            (None, Some(l)) => Some(format!("--levels {}", model::util::fmt_f64(*l))),
             (None, None) => None,
         };
         if let Some(flag) = flag {
@@ -762,7 +762,7 @@ pub fn plot_sweep_dir_with(
             .chain(scatters.iter().map(|s| s.0.as_str()))
             .chain(designs.iter().map(|m| m.stem.as_str()));
         for stem in stems {
-            crate::plot::refuse_existing(&out.join(stem))?;
+            plot::refuse_existing(&out.join(stem))?;
         }
     }
     std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
@@ -792,7 +792,7 @@ pub fn plot_sweep_dir_with(
 /// Refuses `plot` flags that would do nothing or draw an empty picture for the folder `dir`
 /// of `plan` with these `pictures` (issue 22): `--shade`, `--scale`, `--range`, `--panels`
 /// without a map, `--metrics` without a line plot, and a `--shade` or `--metrics` column that is NaN
-/// in every row ([`crate::sweep::maps_spec::unfilled_column`]).
+/// in every row ([`sweep::maps_spec::unfilled_column`]).
 fn idle_flags(
     dir: &Path,
     plan: &Plan,
@@ -835,7 +835,7 @@ fn idle_flags(
         .map(|c| ("--shade", c))
         .chain(opts.metrics.iter().flatten().map(|c| ("--metrics", c)));
     for (flag, col) in cols {
-        if let Some(why) = crate::sweep::maps_spec::unfilled_column(col, plan.linear, speed_range) {
+        if let Some(why) = sweep::maps_spec::unfilled_column(col, plan.linear, speed_range) {
             return Err(Error::Input(format!(
                 "{flag} {col}: {why}; the column is NaN in every row of {}, the picture would be empty",
                 dir.display()
@@ -953,7 +953,7 @@ pub fn design_maps(
                         .iter()
                         .map(|r| {
                             r.iter()
-                                .map(|&s| s.then_some(crate::metrics::Outcome::Stable))
+                                .map(|&s| s.then_some(model::metrics::Outcome::Stable))
                                 .collect()
                         })
                         .collect(),

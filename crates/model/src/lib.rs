@@ -1,0 +1,20 @@
+//! rotorsweep's model layer: the physics of MODEL.md ([`physics`]), user parameters turned into
+//! a validated [`case::Case`] ([`case`]), outcomes and metrics ([`metrics`]), the f64 reference
+//! step ([`cpu`]) and the linear analysis ([`analysis`]). It names no other rotorsweep crate.
+
+pub mod analysis;
+pub mod backend;
+pub mod case;
+pub mod contour;
+pub mod cpu;
+pub mod error;
+pub mod interrupt;
+pub mod map_data;
+pub mod metrics;
+pub mod output;
+pub mod physics;
+pub mod staged;
+pub mod trace;
+pub mod util;
+
+pub use error::Error;

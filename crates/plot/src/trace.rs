@@ -1,0 +1,131 @@
+//! [`trace_picture`]: the picture of one traced case (`rotorsweep plot TRACE.csv`): the orbits
+//! at bearings A and B with the touchdown clearance circle (equal axis scales), the orbits
+//! zoomed to the motion, and the displacements, bearing forces and coil currents against time.
+
+use super::{Panel, Series, Style, line_panels};
+use model::error::Error;
+use model::trace::TraceTable;
+use std::path::Path;
+
+/// Points of a circle of radius `r` about the origin (closed polyline).
+fn circle(r: f64) -> (Vec<f64>, Vec<f64>) {
+    (0..=180)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 180.0;
+            (r * a.cos(), r * a.sin())
+        })
+        .unzip()
+}
+
+fn series(label: &str, x: Vec<f64>, y: Vec<f64>, style: Style) -> Series {
+    Series {
+        label: label.into(),
+        x,
+        y,
+        style,
+    }
+}
+
+fn panel(title: &str, x: &str, y: &str, series: Vec<Series>, equal_axes: bool) -> Panel {
+    Panel {
+        title: title.into(),
+        x_label: x.into(),
+        y_label: y.into(),
+        series,
+        equal_axes,
+    }
+}
+
+/// Draws the trace `tr` into `<stem>.png` and `<stem>.svg` under `title`; `clearance_m` is the
+/// touchdown clearance (m) drawn as a circle in the orbit panels.
+pub fn trace_picture(
+    stem: &Path,
+    title: &str,
+    tr: &TraceTable,
+    clearance_m: f64,
+) -> Result<(), Error> {
+    let um = |k: usize| {
+        tr.column(k)
+            .into_iter()
+            .map(|v| 1e6 * v)
+            .collect::<Vec<f64>>()
+    };
+    // Columns after t_s: x_A x_B y_A y_B, f_Ax f_Bx f_Ay f_By, then (+, -) coils of the loops
+    // x_A x_B y_A y_B.
+    let (cx, cy) = circle(1e6 * clearance_m);
+    let clearance = format!("clearance {:.0} µm", 1e6 * clearance_m);
+    let orbit = |name: &str, kx: usize, ky: usize, colour: usize| {
+        panel(
+            &format!("orbit at bearing {name}"),
+            "x (µm)",
+            "y (µm)",
+            vec![
+                series(&clearance, cx.clone(), cy.clone(), Style::dashed(7)),
+                series(
+                    &format!("bearing {name}"),
+                    um(kx),
+                    um(ky),
+                    Style::solid(colour),
+                ),
+            ],
+            true,
+        )
+    };
+    let t = || tr.t.clone();
+    let names = ["x_A", "x_B", "y_A", "y_B"];
+    let displacement = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| series(n, t(), um(k), Style::solid(k)))
+        .collect();
+    let forces = ["f_Ax", "f_Bx", "f_Ay", "f_By"]
+        .iter()
+        .enumerate()
+        .map(|(k, n)| series(n, t(), tr.column(4 + k), Style::solid(k)))
+        .collect();
+    let mut currents = Vec::new();
+    for (k, n) in names.iter().enumerate() {
+        currents.push(series(
+            &format!("{n} +"),
+            t(),
+            tr.column(8 + 2 * k),
+            Style::solid(k),
+        ));
+        currents.push(series(
+            &format!("{n} −"),
+            t(),
+            tr.column(9 + 2 * k),
+            Style::dashed(k),
+        ));
+    }
+    let panels = [
+        orbit("A", 0, 2, 0),
+        orbit("B", 1, 3, 1),
+        panel(
+            "orbits, zoomed to the motion",
+            "x (µm)",
+            "y (µm)",
+            vec![
+                series("bearing A", um(0), um(2), Style::solid(0)),
+                series("bearing B", um(1), um(3), Style::solid(1)),
+            ],
+            true,
+        ),
+        panel(
+            "sensor displacements",
+            "t (s)",
+            "displacement (µm)",
+            displacement,
+            false,
+        ),
+        panel("bearing forces", "t (s)", "force (N)", forces, false),
+        panel(
+            "coil currents (+ and − coil of each loop)",
+            "t (s)",
+            "current (A)",
+            currents,
+            false,
+        ),
+    ];
+    line_panels(stem, title, &panels)
+}

@@ -1,0 +1,191 @@
+//! `sweep --check`: the GPU results of a finished sweep against the f64 CPU reference, case by
+//! case, with the agreement bar of docs/VALIDATION.md.
+//!
+//! f32 bar: for every case stable or unsettled on both paths, the metrics with a bar in the
+//! metric table ([`model::metrics::MetricSpec::check_abs`]: `peak_x_a_m`, `peak_orbit_a_m`,
+//! `peak_orbit_b_m`, `final_orbit_a_m`, `final_orbit_b_m` and `max_current_a`) agree within
+//! 2e-3 relative or their absolute bar (2e-8 m / 2e-4 A); outcomes agree except for cases whose largest
+//! axis displacement comes within 2% of the clearance or whose settling time lies within 2% of
+//! the unsettled threshold. f64 bar: 1e-9 relative, outcomes identical.
+
+use super::engine::resolve_case;
+use super::plan::Plan;
+use gpu::Precision;
+use model::backend::{Backend, CpuBackend};
+use model::error::Error;
+use model::metrics::{CHECKED_NAMES, METRICS, Metrics, N_CHECKED, Outcome};
+use model::output::AtomicFile;
+use model::util::fmt_f64;
+use std::io::Write;
+use std::ops::Range;
+use std::path::Path;
+
+/// The compared metrics: those with an f32 bar in the metric table
+/// ([`model::metrics::MetricSpec::check_abs`]), in table order.
+pub const COMPARED: [&str; N_CHECKED] = CHECKED_NAMES;
+
+/// One disagreement measure.
+#[derive(Debug, Clone)]
+pub struct Row {
+    /// Case index.
+    pub case_id: u64,
+    /// Metric name, or `outcome`.
+    pub metric: &'static str,
+    /// GPU value.
+    pub gpu: String,
+    /// CPU value.
+    pub cpu: String,
+    /// Relative difference (NaN for outcomes).
+    pub rel: f64,
+    /// Whether this row breaks the bar.
+    pub fails: bool,
+}
+
+/// Relative difference |a - b| / max(|a|, |b|) (0 when equal).
+pub fn rel(a: f64, b: f64) -> f64 {
+    if a == b {
+        0.0
+    } else {
+        (a - b).abs() / a.abs().max(b.abs())
+    }
+}
+
+/// Compares one case.
+pub fn compare(
+    case_id: u64,
+    case: &model::case::Case,
+    gpu: &Metrics,
+    cpu: &Metrics,
+    p: Precision,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
+    // a touchdown mismatch is excused only on a knife edge: both paths came within 2 % of
+    // the retainer (a CPU touchdown alone always reaches it, so the CPU's peak proves nothing)
+    let near = |m: &Metrics| {
+        m.peak_x_a_m.max(m.peak_orbit_a_m).max(m.peak_orbit_b_m) > 0.98 * case.clearance_m
+    };
+    let near_clearance = near(cpu) && near(gpu);
+    let thr = case.unsettled_threshold_s();
+    let near_settle = (cpu.settling_time_s - thr).abs() <= 0.02 * thr.abs();
+    let outcome_ok =
+        gpu.outcome == cpu.outcome || (p == Precision::F32 && (near_clearance || near_settle));
+    rows.push(Row {
+        case_id,
+        metric: "outcome",
+        gpu: gpu.outcome.name().into(),
+        cpu: cpu.outcome.name().into(),
+        rel: f64::NAN,
+        fails: !outcome_ok,
+    });
+    let both_ok = |o: Outcome| matches!(o, Outcome::Stable | Outcome::Unsettled);
+    for (m, abs) in METRICS.iter().filter_map(|m| Some((m, m.check_abs?))) {
+        let (g, c) = (m.number(gpu), m.number(cpu));
+        let r = rel(g, c);
+        let judged = both_ok(gpu.outcome) && both_ok(cpu.outcome);
+        let fails = judged
+            && match p {
+                Precision::F64 => r.is_nan() || r > 1e-9,
+                Precision::F32 => {
+                    let within = r <= 2e-3 || (g - c).abs() <= abs;
+                    !within
+                }
+            };
+        rows.push(Row {
+            case_id,
+            metric: m.name,
+            gpu: fmt_f64(g),
+            cpu: fmt_f64(c),
+            rel: r,
+            fails,
+        });
+    }
+    rows
+}
+
+/// Runs the CPU reference for `range` and compares with `gpu_metrics` (same order); writes
+/// `check.csv` in `out`; returns (rows compared, failures, the worst rows).
+pub fn run_check(
+    plan: &Plan,
+    range: Range<u64>,
+    gpu: &dyn Backend,
+    precision: Precision,
+    threads: usize,
+    out: &Path,
+) -> Result<(usize, usize, Vec<Row>), Error> {
+    let cpu = CpuBackend::new(threads)?;
+    let path = out.join("check.csv");
+    let mut f = AtomicFile::create(&path)?;
+    let io = |e| Error::io(&path, e);
+    writeln!(f.writer(), "case_id,metric,gpu,cpu,rel_diff,fails").map_err(io)?;
+    let (mut n, mut failures) = (0usize, 0usize);
+    let mut worst: Vec<Row> = Vec::new();
+    let chunk = 4096u64;
+    let mut start = range.start;
+    while start < range.end {
+        let end = (start + chunk).min(range.end);
+        let cases: Vec<model::case::Case> = (start..end)
+            .map(|i| resolve_case(plan, i).map(|(_, c)| c))
+            .collect::<Result<_, _>>()?;
+        let g = gpu.run(&cases, &|_| {})?;
+        let c = cpu.run(&cases, &|_| {})?;
+        for (k, case) in cases.iter().enumerate() {
+            for row in compare(start + k as u64, case, &g[k], &c[k], precision) {
+                writeln!(
+                    f.writer(),
+                    "{},{},{},{},{},{}",
+                    row.case_id,
+                    row.metric,
+                    row.gpu,
+                    row.cpu,
+                    fmt_f64(row.rel),
+                    row.fails
+                )
+                .map_err(io)?;
+                n += 1;
+                failures += row.fails as usize;
+                if row.fails || row.rel.is_finite() {
+                    worst.push(row);
+                }
+            }
+        }
+        worst.sort_by(|a, b| b.fails.cmp(&a.fails).then(b.rel.total_cmp(&a.rel)));
+        worst.truncate(5);
+        start = end;
+    }
+    f.commit()?;
+    Ok((n, failures, worst))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use model::case::{CaseParams, Scenario};
+
+    /// `--check` (f32) excuses an outcome mismatch at the retainer only when both paths came
+    /// within 2 % of the clearance: a CPU touchdown against an f32 run that stayed at half the
+    /// clearance is a failure (it once passed, because a CPU touchdown always reaches it).
+    #[test]
+    fn touchdown_mismatch_is_excused_only_on_a_knife_edge() {
+        let mut p = CaseParams::new(Scenario::Step);
+        p.p_a_per_m = 1000.0;
+        p.t_end_s = Some(0.05);
+        let case = p.resolve().unwrap();
+        let (cpu, _) = model::cpu::run_case(&case);
+        assert_eq!(cpu.outcome, Outcome::Touchdown);
+        let mut far = cpu;
+        far.outcome = Outcome::Unsettled;
+        far.peak_x_a_m = 0.5 * case.clearance_m;
+        far.peak_orbit_a_m = far.peak_x_a_m;
+        far.peak_orbit_b_m = far.peak_x_a_m;
+        let mut edge = far;
+        edge.peak_x_a_m = 0.99 * case.clearance_m;
+        let fails = |g: &Metrics| compare(0, &case, g, &cpu, Precision::F32)[0].fails;
+        println!(
+            "cpu touchdown; gpu unsettled at 0.5 clearance: fails {}; at 0.99 clearance: fails {}",
+            fails(&far),
+            fails(&edge)
+        );
+        assert!(fails(&far), "a far miss must fail");
+        assert!(!fails(&edge), "a knife edge is excused in f32");
+    }
+}
