@@ -63,7 +63,7 @@ impl Default for LoopFit {
 
 impl LoopFit {
     /// `k` steps per dispatch within what fitted so far.
-    pub fn step_k(&self, k: u32) -> u32 {
+    pub(crate) fn step_k(&self, k: u32) -> u32 {
         k.min(self.step.load(Ordering::Relaxed)).max(1)
     }
 

@@ -996,7 +996,7 @@ fn wait(ctx: &GpuContext) -> Result<(), Error> {
 }
 
 /// Step slices in one submission: enough to keep the queue fed; the host waits after each.
-pub const STEP_SLICES_PER_SUBMIT: u32 = 8;
+pub(crate) const STEP_SLICES_PER_SUBMIT: u32 = 8;
 
 /// Step slices between two reads of the `running` count (a multiple of
 /// [`STEP_SLICES_PER_SUBMIT`]): a batch whose cases have all stopped dispatches fewer than this

@@ -149,7 +149,7 @@ macro_rules! precision_layout {
                 }
 
                 /// Sets the settling band that `settle_cases` tests the case's history against.
-                pub fn set_band(&mut self, centre: f64, band: f64) {
+                pub(crate) fn set_band(&mut self, centre: f64, band: f64) {
                     self.settle_center = centre as $R;
                     self.settle_band = band as $R;
                 }

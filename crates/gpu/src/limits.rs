@@ -9,27 +9,27 @@ pub const WORKGROUP_SIZE: u32 = 64;
 
 /// Invocations per workgroup on a software adapter (lavapipe runs one workgroup on one host
 /// thread, 8 lanes at a time: small groups spread a small chunk over all cores).
-pub const SOFTWARE_WORKGROUP_SIZE: u32 = 8;
+pub(crate) const SOFTWARE_WORKGROUP_SIZE: u32 = 8;
 
 /// Device memory a batch's buffers may take together on a discrete GPU (bytes), unless
 /// `--gpu-memory-mb` says otherwise. wgpu does not report an adapter's memory size; 2 GiB fits
 /// every discrete GPU this targets.
-pub const DISCRETE_BUDGET_BYTES: u64 = 2 << 30;
+pub(crate) const DISCRETE_BUDGET_BYTES: u64 = 2 << 30;
 
 /// The same on integrated and virtual GPUs (they share host memory).
-pub const INTEGRATED_BUDGET_BYTES: u64 = 512 << 20;
+pub(crate) const INTEGRATED_BUDGET_BYTES: u64 = 512 << 20;
 
 /// The same on software adapters (lavapipe: the "device" memory is the process's own).
-pub const SOFTWARE_BUDGET_BYTES: u64 = 256 << 20;
+pub(crate) const SOFTWARE_BUDGET_BYTES: u64 = 256 << 20;
 
 /// Most cases in the default chunk on a hardware GPU: about what an H100 keeps resident
 /// (132 SMs x 2048 threads).
-pub const GPU_MAX_BATCH: u64 = 1 << 18;
+pub(crate) const GPU_MAX_BATCH: u64 = 1 << 18;
 
 /// Most cases in the default chunk on a software adapter: there small batches are as fast, use
 /// less memory, and the host-side columns of one overlap the integration of the next
 /// (docs/PERFORMANCE.md).
-pub const SOFTWARE_MAX_BATCH: u64 = 256;
+pub(crate) const SOFTWARE_MAX_BATCH: u64 = 256;
 
 /// How the GPU path sizes its batches and workgroups, chosen per adapter
 /// ([`Occupancy::for_adapter`]). Results do not depend on any of it (bitwise).
@@ -46,7 +46,7 @@ pub struct Occupancy {
 
 impl Occupancy {
     /// The sizing for an adapter of `device_type` (wgpu's `DeviceType` as text) with `limits`.
-    pub fn for_adapter(limits: &wgpu::Limits, device_type: &str) -> Self {
+    pub(crate) fn for_adapter(limits: &wgpu::Limits, device_type: &str) -> Self {
         let (wg, budget, max_batch) = match device_type {
             "Cpu" => (
                 SOFTWARE_WORKGROUP_SIZE,
@@ -78,4 +78,4 @@ pub const TRACE_WIDTH: usize = 16;
 
 /// History steps one `settle_cases` invocation scans per dispatch (one loop back-edge each,
 /// under lavapipe's 65535 per invocation).
-pub const SETTLE_STEPS_PER_DISPATCH: u32 = 16_384;
+pub(crate) const SETTLE_STEPS_PER_DISPATCH: u32 = 16_384;

@@ -51,7 +51,7 @@ impl Precision {
 }
 
 /// The shader files, in concatenation order.
-pub const FILES: [(&str, &str); 4] = [
+pub(crate) const FILES: [(&str, &str); 4] = [
     ("common.wgsl", include_str!("../../../shaders/common.wgsl")),
     ("math.wgsl", include_str!("../../../shaders/math.wgsl")),
     (
@@ -62,9 +62,9 @@ pub const FILES: [(&str, &str); 4] = [
 ];
 
 /// The entry point of the kernel.
-pub const ENTRY_POINT: &str = "step_cases";
+pub(crate) const ENTRY_POINT: &str = "step_cases";
 /// The entry point of the settling-step scan (after the run, step scenario).
-pub const SETTLE_ENTRY_POINT: &str = "settle_cases";
+pub(crate) const SETTLE_ENTRY_POINT: &str = "settle_cases";
 
 fn lit(x: f64) -> String {
     let s = format!("{x:?}");

@@ -11,7 +11,7 @@
 use std::collections::HashMap;
 
 /// Grids with fewer points than this along an axis are refined before contouring.
-pub const SMOOTH_BELOW: usize = 64;
+pub(crate) const SMOOTH_BELOW: usize = 64;
 
 /// A finer copy of a field for contouring (issue 13 item 5): on a coarse grid, marching
 /// squares follows the cell staircase, so each axis with fewer than [`SMOOTH_BELOW`] points is

@@ -204,7 +204,7 @@ impl Default for RawMetrics {
 
 impl RawMetrics {
     /// Mean of x_A over the final steps (m); NaN when the run stopped before them.
-    pub fn final_x_a(&self) -> f64 {
+    pub(crate) fn final_x_a(&self) -> f64 {
         if self.final_count == 0 {
             f64::NAN
         } else {
@@ -213,7 +213,7 @@ impl RawMetrics {
     }
 
     /// The settling band half-width for final value `f` (m): max(5e-6 m, 0.02 |f|).
-    pub fn band_for(f: f64) -> f64 {
+    pub(crate) fn band_for(f: f64) -> f64 {
         (0.02 * f.abs()).max(5e-6)
     }
 

@@ -121,7 +121,7 @@ impl AtomicFile {
 
     /// Flushes and puts the file at its path only if nothing is there yet (a hard link, which
     /// fails when the path exists, so two writers cannot both win); the temporary is removed.
-    pub fn commit_new(mut self) -> Result<(), Error> {
+    pub(crate) fn commit_new(mut self) -> Result<(), Error> {
         self.finish()?;
         let linked = std::fs::hard_link(&self.tmp, &self.path);
         let _ = std::fs::remove_file(&self.tmp);
@@ -269,7 +269,7 @@ pub struct DirLock {
 }
 
 /// This machine's host name (`/proc/sys/kernel/hostname`, else `$HOSTNAME`, else `unknown`).
-pub fn host_name() -> String {
+pub(crate) fn host_name() -> String {
     std::fs::read_to_string("/proc/sys/kernel/hostname")
         .ok()
         .or_else(|| std::env::var("HOSTNAME").ok())

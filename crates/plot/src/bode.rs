@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Frequencies of the drawn curve (besides the peaks).
-pub const N_BODE: usize = 1500;
+pub(crate) const N_BODE: usize = 1500;
 
 /// Writes `<stem>.png`, `<stem>.svg` (the picture) and `<stem>.csv` (columns `f_hz` and
 /// `s_<loop>_db` per loop, e.g. `s_x_A_db`); returns the paths written.

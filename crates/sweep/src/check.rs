@@ -104,7 +104,7 @@ pub fn compare(
 
 /// Runs the CPU reference for `range` and compares with `gpu_metrics` (same order); writes
 /// `check.csv` in `out`; returns (rows compared, failures, the worst rows).
-pub fn run_check(
+pub(crate) fn run_check(
     plan: &Plan,
     range: Range<u64>,
     gpu: &dyn Backend,

@@ -20,7 +20,7 @@ use model::physics::shell::{SHELL_NAMES, ShellSummary};
 use model::util::fmt_f64;
 
 /// One row as (column, value) pairs.
-pub type Fields = Vec<(&'static str, String)>;
+pub(crate) type Fields = Vec<(&'static str, String)>;
 
 fn param_fields<'a>(
     f: &mut Fields,
@@ -34,7 +34,7 @@ fn param_fields<'a>(
 }
 
 /// Names of the derived (not settable) case columns, after the parameters.
-pub const DERIVED_NAMES: [&str; 9] = [
+pub(crate) const DERIVED_NAMES: [&str; 9] = [
     "m_kg",
     "ip_kgm2",
     "it_kgm2",
@@ -79,7 +79,7 @@ pub fn appended_fields(p: &CaseParams, c: &Case) -> Fields {
 
 /// The columns added with the sensor and amplifier chain (issue 14), after the shell columns:
 /// its parameters, then its metrics.
-pub fn chain_fields(p: &CaseParams, c: &Case, m: &Metrics) -> Fields {
+pub(crate) fn chain_fields(p: &CaseParams, c: &Case, m: &Metrics) -> Fields {
     let mut f: Fields = Vec::new();
     param_fields(&mut f, &PARAMS[SHELL_BLOCK..], p, c);
     f.extend(
@@ -111,7 +111,7 @@ pub fn row(
 
 /// The result columns: outcome, the metrics before [`METRIC_BLOCK`], and the linear analysis (issue 5; NaN and `-`
 /// when the sweep sets `linear = false`).
-pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
+pub(crate) fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
     let mut f: Fields = Vec::with_capacity(1 + METRIC_NAMES.len() + LINEAR_NAMES.len());
     f.push(("outcome", m.outcome.name().to_string()));
     f.extend(METRIC_NAMES[..METRIC_BLOCK].iter().copied().zip(m.values()));
@@ -129,7 +129,7 @@ pub fn result_fields(m: &Metrics, linear: Option<&LinearResult>) -> Fields {
 /// The shell-mode columns (MODEL.md §10, issue 17): n = 2 mode A at the rotor's maximum
 /// speed, with the case's `youngs_modulus_pa` (default 200 GPa, an assumption: the paper
 /// gives none). Appended after every other column of a row.
-pub fn shell_fields(c: &Case) -> Fields {
+pub(crate) fn shell_fields(c: &Case) -> Fields {
     let s = ShellSummary::new(&c.design, c.youngs_modulus_pa);
     SHELL_NAMES
         .iter()
@@ -159,7 +159,7 @@ pub fn header() -> Vec<&'static str> {
 /// The columns a plan adds after every other column (issue 12): `design_id`, `sample_id`
 /// with `[uncertain]`, `feasible` with `[[constraint]]`. A plain sweep adds none, so its file
 /// is the format before issue 12 byte for byte.
-pub fn plan_names(plan: &Plan) -> Vec<&'static str> {
+pub(crate) fn plan_names(plan: &Plan) -> Vec<&'static str> {
     let mut n = Vec::new();
     if plan.uncertain.is_some() {
         n.extend(["design_id", "sample_id"]);
@@ -171,14 +171,14 @@ pub fn plan_names(plan: &Plan) -> Vec<&'static str> {
 }
 
 /// The header of `plan`'s `cases.csv`: [`header`] and [`plan_names`].
-pub fn header_for(plan: &Plan) -> Vec<&'static str> {
+pub(crate) fn header_for(plan: &Plan) -> Vec<&'static str> {
     let mut h = header();
     h.extend(plan_names(plan));
     h
 }
 
 /// The values of [`plan_names`] for case `id` whose other fields are `row`.
-pub fn plan_fields(plan: &Plan, id: u64, row: &Fields) -> Fields {
+pub(crate) fn plan_fields(plan: &Plan, id: u64, row: &Fields) -> Fields {
     let mut f: Fields = Vec::new();
     if plan.uncertain.is_some() {
         let (d, s) = plan.design_sample(id);

@@ -22,10 +22,10 @@ use model::metrics::Outcome;
 use model::util::fmt_f64;
 
 /// z of a two-sided 95% interval.
-pub const Z95: f64 = 1.959_963_984_540_054;
+pub(crate) const Z95: f64 = 1.959_963_984_540_054;
 
 /// The metrics whose quantiles `designs.csv` holds.
-pub const QUANTILE_METRICS: [&str; 6] = [
+pub(crate) const QUANTILE_METRICS: [&str; 6] = [
     "peak_x_a_m",
     "max_current_a",
     "final_orbit_a_m",
@@ -60,7 +60,7 @@ pub fn wilson(k: u64, n: u64) -> (f64, f64) {
 
 /// Quantile `q` of sorted `xs` by linear interpolation between order statistics ("type 7");
 /// NaN when empty.
-pub fn quantile(xs: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile(xs: &[f64], q: f64) -> f64 {
     if xs.is_empty() {
         return f64::NAN;
     }
@@ -154,7 +154,7 @@ fn outcome_slot(o: Outcome) -> usize {
 
 /// Reads the whole sweep's `cases.csv` (`rd`, freshly opened) and returns `designs.csv`'s text.
 /// Rows come in case order, so one design is held at a time.
-pub fn designs_csv(plan: &Plan, rd: &mut CasesReader) -> Result<String, Error> {
+pub(crate) fn designs_csv(plan: &Plan, rd: &mut CasesReader) -> Result<String, Error> {
     let h: Header = rd.header()?.clone();
     let outcome_col = h.col("outcome")?;
     let feasible_col = h.find("feasible");

@@ -41,10 +41,10 @@ use toml::Spanned;
 /// case is resolved, so a larger sweep is refused at once (dry-run included). Every run
 /// validates all cases first (about 3.5 µs a case on the 2-core sandbox: 10^8 cases take
 /// about 6 minutes), and 10^8 rows of `cases.csv` are about 40 GB.
-pub const MAX_CASES: u64 = 100_000_000;
+pub(crate) const MAX_CASES: u64 = 100_000_000;
 
 /// Keys allowed at the top level, before the first table.
-pub const TOP_LEVEL: [&str; 9] = [
+pub(crate) const TOP_LEVEL: [&str; 9] = [
     "name",
     "description",
     "scenario",

@@ -11,7 +11,7 @@ use model::metrics::{METRIC_BLOCK, METRIC_NAMES};
 
 /// Top-level sweep-file keys: (key, type, default, meaning); [`fill`] writes the scenario
 /// facts in.
-pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
+pub(crate) const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
     (
         "name",
         "string",
@@ -64,7 +64,7 @@ pub const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
 ];
 
 /// `[[axis]]` keys: (key, meaning).
-pub const AXIS_DOCS: [(&str, &str); 4] = [
+pub(crate) const AXIS_DOCS: [(&str, &str); 4] = [
     (
         "param",
         "The parameter swept: a name of the parameter table; each parameter at most once, and not also in `[base]`",
@@ -84,7 +84,7 @@ pub const AXIS_DOCS: [(&str, &str); 4] = [
 ];
 
 /// The derived case columns after the parameters: (name, unit, meaning).
-pub const DERIVED_DOCS: [(&str, &str, &str); 9] = [
+pub(crate) const DERIVED_DOCS: [(&str, &str, &str); 9] = [
     ("m_kg", "kg", "Rotor mass m (Table 4, from beta and h)"),
     ("ip_kgm2", "kg m^2", "Polar moment of inertia I_p"),
     (
@@ -106,7 +106,7 @@ pub const DERIVED_DOCS: [(&str, &str, &str); 9] = [
 
 /// The result columns other than the metrics (whose rows are [`model::metrics::METRICS`]):
 /// (name, unit, meaning), MODEL.md §8 and issue 5.
-pub const RESULT_DOCS: [(&str, &str, &str); 6] = [
+pub(crate) const RESULT_DOCS: [(&str, &str, &str); 6] = [
     (
         "outcome",
         "-",
@@ -142,7 +142,7 @@ pub const RESULT_DOCS: [(&str, &str, &str); 6] = [
 /// Columns of work merged beside issue 8 (the linear gains and speed range of issue 10, the
 /// shell modes of issue 17, MODEL.md §10): (name, unit, meaning). A name not in this build's
 /// header is not shown.
-pub const LATER_DOCS: [(&str, &str, &str); 11] = [
+pub(crate) const LATER_DOCS: [(&str, &str, &str); 11] = [
     (
         "k_i_n_per_a",
         "N/A",

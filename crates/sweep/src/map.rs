@@ -54,7 +54,7 @@ pub struct Cell {
 
 impl Cell {
     /// Whether `self` is worse than `other` (ties go to the smaller case id, the first case).
-    pub fn worse_than(&self, other: &Cell) -> bool {
+    pub(crate) fn worse_than(&self, other: &Cell) -> bool {
         let (r, s) = (rank(self.outcome), rank(other.outcome));
         r > s
             || (r == s

@@ -115,10 +115,10 @@ pub fn default_metrics(s: Scenario) -> Vec<String> {
 }
 
 /// An error at a line: (1-based line, message).
-pub type LineError = (usize, String);
+pub(crate) type LineError = (usize, String);
 
 /// Scatter pictures of the cases: pairs of parameter names.
-pub type Scatters = Vec<(&'static str, &'static str)>;
+pub(crate) type Scatters = Vec<(&'static str, &'static str)>;
 
 /// Checks the raw `maps` and `lines` entries against the sweep's axes and `[uncertain]`
 /// parameters (`uncertain`); `line` gives the line of a span. A pair of two grid axes is an

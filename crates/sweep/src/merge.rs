@@ -454,7 +454,7 @@ fn check_shard_rows(shards: &[ShardDir], header: &str) -> Result<(), Error> {
 
 /// Prefix of the temporary merge folder beside `--out` (`.rotorsweep-merge-tmp-<pid>`): short
 /// and fixed, so that any valid `--out` name has a valid temporary sibling.
-pub const MERGE_TEMP_PREFIX: &str = ".rotorsweep-merge-tmp-";
+pub(crate) const MERGE_TEMP_PREFIX: &str = ".rotorsweep-merge-tmp-";
 
 /// An error of writing into the temporary merge folder `tmp`, named by the file of `out` it
 /// becomes (the user asked for `out`; the temporary name would only confuse).

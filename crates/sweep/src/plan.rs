@@ -106,7 +106,7 @@ impl Axis {
     }
 
     /// The value at fraction `t` in [0, 1) of the axis (Latin hypercube).
-    pub fn at_fraction(&self, t: f64) -> Value {
+    pub(crate) fn at_fraction(&self, t: f64) -> Value {
         match self {
             Axis::Range {
                 start, stop, log, ..
@@ -287,7 +287,7 @@ impl Plan {
     }
 
     /// The design point and sample of case `i`: (i div S, i mod S).
-    pub fn design_sample(&self, i: u64) -> (u64, u64) {
+    pub(crate) fn design_sample(&self, i: u64) -> (u64, u64) {
         let s = self.samples_per_design();
         (i / s, i % s)
     }
@@ -306,7 +306,7 @@ impl Plan {
     }
 
     /// The value of axis `a` in case `i` (the design point's value).
-    pub fn axis_value(&self, i: u64, a: usize) -> Value {
+    pub(crate) fn axis_value(&self, i: u64, a: usize) -> Value {
         match self.combine {
             Combine::Grid | Combine::Zip => self.axes[a].axis.value(self.axis_index(i, a)),
             Combine::Lhs { n, seed } => {
@@ -354,7 +354,7 @@ impl Plan {
     /// The `[uncertain]` parameter (its index) whose draw alone makes case `i` invalid while
     /// its design point resolves: a rule between a drawn and a fixed parameter is the draw's
     /// fault. `None` when the design point itself fails, or no single draw does.
-    pub fn culprit_draw(&self, i: u64) -> Option<usize> {
+    pub(crate) fn culprit_draw(&self, i: u64) -> Option<usize> {
         let u = self.uncertain.as_ref()?;
         let mut p = self.base.clone();
         for a in 0..self.axes.len() {
@@ -385,7 +385,7 @@ impl Plan {
 /// alone, so [`Plan::factored`] checks its values one by one. A rule added to `resolve` must
 /// add its parameters here (the test `factored_check_finds_the_walks_first_bad_case`
 /// compares with the walk over every case).
-pub const CROSS_RULE: [&str; 14] = [
+pub(crate) const CROSS_RULE: [&str; 14] = [
     "i0_a",
     "i_sat_a",
     "dt_s",
@@ -403,11 +403,11 @@ pub const CROSS_RULE: [&str; 14] = [
 ];
 
 /// The most combinations of the [`CROSS_RULE`] axes that [`Plan::factored`] resolves.
-pub const MAX_FACTORED: u64 = 1_000_000;
+pub(crate) const MAX_FACTORED: u64 = 1_000_000;
 
 /// What [`Plan::factored`] found without resolving every case.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Factored {
+pub(crate) struct Factored {
     /// The first invalid case, if any (resolve it for the message).
     pub first_invalid: Option<u64>,
     /// The axes of [`CROSS_RULE`] parameters.
@@ -424,7 +424,7 @@ impl Plan {
     /// rest at their first value), each in case order, so the first invalid case is the one
     /// the walk over every case finds. `None` for zip, lhs or `[uncertain]` sweeps, or more
     /// than [`MAX_FACTORED`] combinations: walk every case then.
-    pub fn factored(&self) -> Option<Factored> {
+    pub(crate) fn factored(&self) -> Option<Factored> {
         if self.combine != Combine::Grid || self.uncertain.is_some() {
             return None;
         }

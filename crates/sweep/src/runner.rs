@@ -18,11 +18,11 @@ use std::sync::Arc;
 
 /// Default cases per chunk of a refined sweep on a GPU (each chunk runs as batches sized by
 /// the adapter, [`GpuBackend::auto_chunk`]); a plain sweep's GPU chunk is one such batch.
-pub const GPU_CHUNK: u64 = 16384;
+pub(crate) const GPU_CHUNK: u64 = 16384;
 
 /// The most cases whose fingerprint a dry run computes (it resolves and hashes every case,
 /// about 3.5 µs each on 2 cores: 10^6 cases take some 4 s, the 10^8 of the case limit 6 min).
-pub const DRY_RUN_FINGERPRINT_MAX: u64 = 1_000_000;
+pub(crate) const DRY_RUN_FINGERPRINT_MAX: u64 = 1_000_000;
 
 /// An opened backend: the one that runs the cases, and the GPU itself when it was chosen.
 pub struct Opened {

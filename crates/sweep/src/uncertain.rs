@@ -37,7 +37,7 @@ use model::case::params::{self, Kind, Value};
 use std::collections::BTreeMap;
 
 /// The most uniform parameters `corners` enumerates (2^12 + 1 = 4097 samples per design).
-pub const MAX_CORNERS: usize = 12;
+pub(crate) const MAX_CORNERS: usize = 12;
 
 /// How samples are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -191,13 +191,13 @@ impl Uncertain {
 }
 
 /// The standard normal CDF Phi(x) = erfc(-x / sqrt 2) / 2.
-pub fn normal_cdf(x: f64) -> f64 {
+pub(crate) fn normal_cdf(x: f64) -> f64 {
     0.5 * erfc(-x / std::f64::consts::SQRT_2)
 }
 
 /// The complementary error function (Chebyshev fit, fractional error below 1.2e-7 everywhere;
 /// Numerical Recipes 2nd ed. §6.2 `erfcc`).
-pub fn erfc(x: f64) -> f64 {
+pub(crate) fn erfc(x: f64) -> f64 {
     let z = x.abs();
     let t = 1.0 / (1.0 + 0.5 * z);
     let poly = -z * z - 1.265_512_23
@@ -214,7 +214,7 @@ pub fn erfc(x: f64) -> f64 {
 
 /// Phi^-1(q) for q in (0, 1): bisection of [`normal_cdf`] on [-12, 12] to 1e-12 (accurate to
 /// about 1e-6 in z: the erfc fit's error).
-pub fn normal_quantile(q: f64) -> f64 {
+pub(crate) fn normal_quantile(q: f64) -> f64 {
     let (mut lo, mut hi) = (-12.0f64, 12.0f64);
     for _ in 0..80 {
         let mid = 0.5 * (lo + hi);
@@ -603,7 +603,7 @@ pub fn mix(mut z: u64) -> u64 {
 
 /// A keyed bijection of [0, n): a 4-round Feistel network on the smallest even bit width
 /// covering n, cycle-walking until the image falls inside [0, n).
-pub fn permute(i: u64, n: u64, key: u64) -> u64 {
+pub(crate) fn permute(i: u64, n: u64, key: u64) -> u64 {
     debug_assert!(i < n);
     let bits = (64 - (n.max(2) - 1).leading_zeros()).max(2);
     let half = bits.div_ceil(2);

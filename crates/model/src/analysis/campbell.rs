@@ -193,7 +193,7 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
 }
 
 /// Step of [`default_rpms`] (rpm).
-pub const DEFAULT_RPM_STEP: f64 = 250.0;
+pub(crate) const DEFAULT_RPM_STEP: f64 = 250.0;
 
 /// The default speeds of a Campbell diagram: 0 to the rotor's maximum speed in steps of
 /// [`DEFAULT_RPM_STEP`], the maximum speed itself last.

@@ -119,19 +119,20 @@ impl IsoZones {
 }
 
 /// Log-spaced frequencies of the peak search's base grid.
-pub const N_GRID: usize = 160;
+pub(crate) const N_GRID: usize = 160;
 /// Lowest frequency of the sensitivity band (Hz).
 pub const F_LO_HZ: f64 = 1.0;
 /// Highest frequency of the sensitivity band (Hz).
 pub const F_HI_HZ: f64 = 10_000.0;
 /// Offsets `t` (in units of `|Re r|`) of the frequencies placed about each pole and zero `r`.
-pub const ROOT_OFFSETS: [f64; 11] = [-4.0, -2.0, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 2.0, 4.0];
+pub(crate) const ROOT_OFFSETS: [f64; 11] =
+    [-4.0, -2.0, -1.0, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0, 2.0, 4.0];
 /// Current perturbation of the Jiles–Atherton small-signal chord (A).
-pub const JA_DELTA_I_A: f64 = 0.01;
+pub(crate) const JA_DELTA_I_A: f64 = 0.01;
 /// Gap perturbation of the Jiles–Atherton small-signal chord (m).
-pub const JA_DELTA_S_M: f64 = 1e-6;
+pub(crate) const JA_DELTA_S_M: f64 = 1e-6;
 /// Names of the control loops, in the order of MODEL.md §3.
-pub const LOOP_NAMES: [&str; 4] = ["x_A", "x_B", "y_A", "y_B"];
+pub(crate) const LOOP_NAMES: [&str; 4] = ["x_A", "x_B", "y_A", "y_B"];
 
 /// The speed range of [`analyse_with`]: `n` evenly spaced speeds from `lo_rpm` to `hi_rpm`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -302,7 +303,7 @@ impl LinearResult {
 }
 
 /// `(k_i, k_x)` of one axis at the bias point with linear material `mu_r` (closed form).
-pub fn bearing_gains(case: &Case) -> (f64, f64) {
+pub(crate) fn bearing_gains(case: &Case) -> (f64, f64) {
     let em = &case.magnet;
     let mu_r = case.mu_r;
     let i0 = case.ctrl.i0_a;
@@ -314,7 +315,7 @@ pub fn bearing_gains(case: &Case) -> (f64, f64) {
 
 /// The committed Jiles–Atherton state of a magnet after the bias current has been applied from
 /// the virgin state at the nominal gap (the operating point of [`ja_gains`]).
-pub fn ja_bias_state(case: &Case, ja: &JilesAtherton) -> MaterialPoint {
+pub(crate) fn ja_bias_state(case: &Case, ja: &JilesAtherton) -> MaterialPoint {
     let em = &case.magnet;
     let line = em.load_line(em.g0_m, case.ctrl.i0_a);
     solve_ja::<NoWork>(ja, MaterialPoint::default(), &line, SOLVE_TOL_F64).point
@@ -322,7 +323,7 @@ pub fn ja_bias_state(case: &Case, ja: &JilesAtherton) -> MaterialPoint {
 
 /// `(k_i, k_x)` of one axis of Jiles–Atherton material: chord slopes of the axis force about
 /// the bias state (module doc), each magnet solved from that state in its own direction.
-pub fn ja_gains(case: &Case, ja: &JilesAtherton) -> (f64, f64) {
+pub(crate) fn ja_gains(case: &Case, ja: &JilesAtherton) -> (f64, f64) {
     let em = &case.magnet;
     let (i0, g0) = (case.ctrl.i0_a, em.g0_m);
     let p0 = ja_bias_state(case, ja);
@@ -468,7 +469,7 @@ pub fn s2_and_slope(poles: &[Complex<f64>], zeros: &[Complex<f64>], w: f64) -> (
 
 /// The frequencies (rad/s, sorted) the peak search of the module doc samples first: the log
 /// grid and the half-power widths of the poles and zeros in the band.
-pub fn candidate_frequencies(
+pub(crate) fn candidate_frequencies(
     poles: &[Complex<f64>],
     zeros: &[Complex<f64>],
     w_lo: f64,
@@ -501,7 +502,12 @@ pub fn candidate_frequencies(
 }
 
 /// The largest `|S(jw)|` over `[w_lo, w_hi]` (rad/s) and where: the search of the module doc.
-pub fn peak_of(poles: &[Complex<f64>], zeros: &[Complex<f64>], w_lo: f64, w_hi: f64) -> (f64, f64) {
+pub(crate) fn peak_of(
+    poles: &[Complex<f64>],
+    zeros: &[Complex<f64>],
+    w_lo: f64,
+    w_hi: f64,
+) -> (f64, f64) {
     let ws = candidate_frequencies(poles, zeros, w_lo, w_hi);
     let eval: Vec<(f64, f64)> = ws.iter().map(|&w| s2_and_slope(poles, zeros, w)).collect();
     let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
@@ -788,7 +794,7 @@ pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -
 }
 
 /// The bounds (rpm) of `range` for `case`'s rotor.
-pub fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
+pub(crate) fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
     (
         range
             .lo_rpm
@@ -800,7 +806,7 @@ pub fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
 }
 
 /// The worst case of `case` over `range` (module doc).
-pub fn worst_over_speed(
+pub(crate) fn worst_over_speed(
     case: &Case,
     gains: Gains,
     zones: &IsoZones,

@@ -44,7 +44,7 @@ pub enum Delay {
 
 /// Whether the linear analysis of `case` needs the chain's states (a sensor low-pass, a delay
 /// or an amplifier lag).
-pub fn extended(case: &Case) -> bool {
+pub(crate) fn extended(case: &Case) -> bool {
     let c = &case.chain;
     c.sensor_w_rad_s > 0.0 || c.n_delay > 0 || c.amp_w_rad_s > 0.0
 }
@@ -58,7 +58,7 @@ fn per_loop(case: &Case, delay: Delay) -> usize {
 }
 
 /// Number of states of the extended model on `planes` planes.
-pub fn n_states(case: &Case, planes: usize, delay: Delay) -> usize {
+pub(crate) fn n_states(case: &Case, planes: usize, delay: Delay) -> usize {
     (6 + 2 * per_loop(case, delay)) * planes
 }
 
@@ -199,7 +199,14 @@ fn loop_gain(case: &Case, w: f64) -> Complex<f64> {
 /// with `sigma_l` the sensor row (`s_l = sigma_l^T q`), `beta_l` the force's column (`lever /
 /// mass` in the rows of its plane) and `G` the gyroscopic coupling. A singular `Z` (`jw` an
 /// eigenvalue) gives infinity.
-pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize, w: f64) -> f64 {
+pub(crate) fn s2_exact(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    j: usize,
+    w: f64,
+) -> f64 {
     let r = &case.rotor;
     let re = |x: f64| Complex::new(x, 0.0);
     let jw = Complex::new(0.0, w);
@@ -249,7 +256,7 @@ pub fn s2_exact(case: &Case, gains: &Gains, omega: f64, planes: usize, j: usize,
 
 /// The largest `|S_j(jw)|` over `[w_lo, w_hi]` and where (rad/s), the delay exact: sampled on
 /// `ws` (sorted), then golden section between the neighbours of the largest samples.
-pub fn peak_exact(
+pub(crate) fn peak_exact(
     case: &Case,
     gains: &Gains,
     omega: f64,

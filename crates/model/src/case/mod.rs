@@ -28,9 +28,9 @@ pub const MAX_N_CELLS: u32 = 64;
 /// Force-step time default (s), MODEL.md §7.
 pub const DEFAULT_T_STEP_S: f64 = 0.010;
 /// Paper speed of the unbalance scenario (rpm), when beta is neither set nor swept.
-pub const PAPER_RPM: f64 = 18_000.0;
+pub(crate) const PAPER_RPM: f64 = 18_000.0;
 /// Fraction of the run after which steps count as "final" (MODEL.md §8).
-pub const FINAL_FRACTION: f64 = 0.8;
+pub(crate) const FINAL_FRACTION: f64 = 0.8;
 
 /// Rotor material choice.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -195,7 +195,7 @@ impl CaseParams {
 pub const RK4_FILTER_LIMIT: f64 = 2.785;
 
 /// The default clearance is `g0_m` less this (m): 10 µm.
-pub const DEFAULT_CLEARANCE_MARGIN_M: f64 = 10e-6;
+pub(crate) const DEFAULT_CLEARANCE_MARGIN_M: f64 = 10e-6;
 
 /// A validated case: every derived number the step function needs (f64, SI units).
 #[derive(Debug, Clone, PartialEq)]

@@ -135,7 +135,7 @@ const fn off_or_normal(hi: f64, why: &'static str) -> Limit {
 /// Smallest value > 0 of a chain element (-): f32's smallest normal number (1.1755e-38)
 /// rounded up. An element is on when its value is > 0 in the kernel; a value that f32 rounds
 /// to 0 or to a subnormal would switch it off (or flush to 0) on the f32 GPU path only.
-pub const F32_NORMAL_MIN: f64 = 1.2e-38;
+pub(crate) const F32_NORMAL_MIN: f64 = 1.2e-38;
 const fn any(why: &'static str) -> Limit {
     limit(End::Free, End::Free, why)
 }
@@ -254,7 +254,7 @@ impl When {
     }
 
     /// The setting in command-line words: `--scenario step`, `--v-dc > 0`.
-    pub fn flag_words(&self) -> String {
+    pub(crate) fn flag_words(&self) -> String {
         match *self {
             When::Scenario(s) => format!("--scenario {}", s.name()),
             When::Material(m) => format!("--material {}", m.name()),
@@ -890,7 +890,7 @@ pub fn known_names() -> String {
 }
 
 /// Every entry's own range, on the values as set in `p`, in table order.
-pub fn check_all(p: &CaseParams) -> Result<(), Error> {
+pub(crate) fn check_all(p: &CaseParams) -> Result<(), Error> {
     PARAMS.iter().try_for_each(|s| s.check(p))
 }
 

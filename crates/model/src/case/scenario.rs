@@ -35,7 +35,7 @@ pub enum Speed {
 
 impl Speed {
     /// The default speed (rpm) of a rotor `design`; `beta_set`: `beta` was set or swept.
-    pub fn default_rpm(self, beta_set: bool, design: &FlywheelDesign) -> f64 {
+    pub(crate) fn default_rpm(self, beta_set: bool, design: &FlywheelDesign) -> f64 {
         match (self, beta_set) {
             (Speed::Rest, _) => 0.0,
             (Speed::Spinning, false) => super::PAPER_RPM,

@@ -14,11 +14,11 @@ use crate::physics::rotation::element_under;
 pub use step::{CaseState, StepTrace, step};
 
 /// A per-step observer: step index and what the step computed.
-pub type StepObserver<'a> = &'a mut dyn FnMut(u32, &StepTrace);
+pub(crate) type StepObserver<'a> = &'a mut dyn FnMut(u32, &StepTrace);
 
 /// Runs all steps of a case; `on_step` sees each completed step's trace. A step-scenario case
 /// that reached its end gets its settling step from its `x_A` history (one pass).
-pub fn run_steps<W: WorkCounter>(
+pub(crate) fn run_steps<W: WorkCounter>(
     case: &Case,
     on_step: Option<StepObserver<'_>>,
     work: &mut W,
@@ -27,12 +27,12 @@ pub fn run_steps<W: WorkCounter>(
 }
 
 /// Steps between two calls of a [`run_steps_watched`] watcher.
-pub const WATCH_EVERY: u32 = 4096;
+pub(crate) const WATCH_EVERY: u32 = 4096;
 
 /// [`run_steps`] calling `watch(n)` before steps n = 0, [`WATCH_EVERY`], 2 [`WATCH_EVERY`], ...;
 /// `false` stops the case there (`None`: no metrics). The watcher only observes: a case it
 /// does not stop gives exactly [`run_steps`]'s metrics (`simulate`'s progress bar and Ctrl-C).
-pub fn run_steps_watched<W: WorkCounter>(
+pub(crate) fn run_steps_watched<W: WorkCounter>(
     case: &Case,
     mut on_step: Option<StepObserver<'_>>,
     work: &mut W,

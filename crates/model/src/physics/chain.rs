@@ -35,7 +35,7 @@ use crate::physics::electromagnet::Electromagnet;
 use crate::physics::material::MU0;
 
 /// Most steps of delay (the delay line holds `4 n_d` values per case).
-pub const MAX_DELAY_STEPS: u32 = 64;
+pub(crate) const MAX_DELAY_STEPS: u32 = 64;
 
 /// The resolved sensor and amplifier chain of one case (every field 0: ideal, §3).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -64,7 +64,7 @@ pub struct Chain {
 
 /// `L_coil = mu0 N^2 A_p / (2 g0 + l_r / mu_r)` (H): the coil at the nominal gap with linear
 /// material (MODEL.md §3b).
-pub fn default_l_coil_h(em: &Electromagnet, mu_r: f64) -> f64 {
+pub(crate) fn default_l_coil_h(em: &Electromagnet, mu_r: f64) -> f64 {
     MU0 * em.turns * em.turns * em.a_p_m2 / (2.0 * em.g0_m + em.l_r_m / mu_r)
 }
 
@@ -105,19 +105,19 @@ impl Chain {
 
     /// Whether the coil currents differ from the commands (an amplifier lag or a slew limit).
     #[inline]
-    pub fn amp_on(&self) -> bool {
+    pub(crate) fn amp_on(&self) -> bool {
         self.amp_w_rad_s > 0.0 || self.slew_max_a > 0.0
     }
 
     /// Whether every element is off (the ideal chain of §3).
     #[cfg(test)]
-    pub fn is_ideal(&self) -> bool {
+    pub(crate) fn is_ideal(&self) -> bool {
         self.sensor_w_rad_s == 0.0 && self.n_delay == 0 && !self.amp_on()
     }
 
     /// Sensor low-pass rate `s_m' = w_s (s - s_m)` (m/s).
     #[inline]
-    pub fn sensor_rate(&self, s: f64, s_m: f64) -> f64 {
+    pub(crate) fn sensor_rate(&self, s: f64, s_m: f64) -> f64 {
         self.sensor_w_rad_s * (s - s_m)
     }
 

@@ -45,13 +45,13 @@ impl Default for PdController {
 impl PdController {
     /// Control current `i_c` (A) from displacement `s` (m) and filter state `z` (m).
     #[inline]
-    pub fn control_current(&self, s: f64, z: f64) -> f64 {
+    pub(crate) fn control_current(&self, s: f64, z: f64) -> f64 {
         -(self.p_a_per_m * s + self.d_as_per_m * (s - z) / self.tau_d_s)
     }
 
     /// Coil currents `(i_plus, i_minus)` (A) of differential driving, clamped to `[0, i_sat]`.
     #[inline]
-    pub fn coil_currents(&self, i_c: f64) -> (f64, f64) {
+    pub(crate) fn coil_currents(&self, i_c: f64) -> (f64, f64) {
         (
             (self.i0_a + i_c).clamp(0.0, self.i_sat_a),
             (self.i0_a - i_c).clamp(0.0, self.i_sat_a),
@@ -60,7 +60,7 @@ impl PdController {
 
     /// Filter state derivative `z' = (s - z) / tau_d` (m/s).
     #[inline]
-    pub fn filter_rate(&self, s: f64, z: f64) -> f64 {
+    pub(crate) fn filter_rate(&self, s: f64, z: f64) -> f64 {
         (s - z) / self.tau_d_s
     }
 }

@@ -43,7 +43,7 @@ impl Default for Electromagnet {
 impl Electromagnet {
     /// The load line (eq. 17) of a magnet with gap `g` (m) carrying current `i` (A).
     #[inline]
-    pub fn load_line(&self, g: f64, i: f64) -> Line {
+    pub(crate) fn load_line(&self, g: f64, i: f64) -> Line {
         let lambda = self.l_r_m / (2.0 * g);
         Line {
             w_h: 1.0 + lambda,

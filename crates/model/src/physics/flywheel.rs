@@ -24,19 +24,19 @@
 use std::f64::consts::PI;
 
 /// Poisson ratio of FeCrCo 48/5 (Table 1).
-pub const NU: f64 = 0.3;
+pub(crate) const NU: f64 = 0.3;
 /// Ultimate tensile strength (Pa), Table 1.
-pub const S_UT_PA: f64 = 1150e6;
+pub(crate) const S_UT_PA: f64 = 1150e6;
 /// Mass density (kg/m^3), Table 1.
 pub const RHO_KG_M3: f64 = 7600.0;
 /// Safety factor on speed, `SF = Omega_burst / Omega_max` (Sec. 3.1).
-pub const SAFETY_FACTOR: f64 = 1.4;
+pub(crate) const SAFETY_FACTOR: f64 = 1.4;
 /// Outer radius (m), a design specification (Sec. 3.1).
 pub const R_O_M: f64 = 0.150;
 /// Storage capability (Wh), a design specification (Sec. 3.1).
 pub const E_MAX_WH: f64 = 600.0;
 /// Depth of discharge that sets the minimum speed (Sec. 3.1).
-pub const DEPTH_OF_DISCHARGE: f64 = 0.89;
+pub(crate) const DEPTH_OF_DISCHARGE: f64 = 0.89;
 /// The paper's radius ratio (Table 2): `r_i = 135 mm`.
 pub const PAPER_BETA: f64 = 0.9;
 /// The paper's rounded height (m), Table 2.
@@ -48,13 +48,13 @@ pub fn sigma_lim_pa() -> f64 {
 }
 
 /// Radial stress function `F_r(r, beta)` (m^2), eq. (2).
-pub fn f_r(r: f64, beta: f64) -> f64 {
+pub(crate) fn f_r(r: f64, beta: f64) -> f64 {
     let ro = R_O_M;
     (3.0 + NU) / 8.0 * ro * ro * (1.0 + beta * beta * (1.0 - (ro / r).powi(2)) - (r / ro).powi(2))
 }
 
 /// Hoop stress function `F_h(r, beta)` (m^2), eq. (2).
-pub fn f_h(r: f64, beta: f64) -> f64 {
+pub(crate) fn f_h(r: f64, beta: f64) -> f64 {
     let ro = R_O_M;
     (3.0 + NU) / 8.0
         * ro
@@ -64,13 +64,13 @@ pub fn f_h(r: f64, beta: f64) -> f64 {
 }
 
 /// Von Mises stress function `Fbar(r, beta)` (m^2), eq. (4).
-pub fn fbar(r: f64, beta: f64) -> f64 {
+pub(crate) fn fbar(r: f64, beta: f64) -> f64 {
     let (fr, fh) = (f_r(r, beta), f_h(r, beta));
     (fr * fr - fr * fh + fh * fh).sqrt()
 }
 
 /// `Fbar(r_i, beta)` (m^2) with `F_r(r_i) = 0` taken exactly.
-pub fn fbar_inner(beta: f64) -> f64 {
+pub(crate) fn fbar_inner(beta: f64) -> f64 {
     R_O_M * R_O_M * ((3.0 + NU) + (1.0 - NU) * beta * beta) / 4.0
 }
 
@@ -93,7 +93,7 @@ pub fn omega_max(beta: f64) -> f64 {
 }
 
 /// Height (m) that stores `E_MAX_WH` at the maximum speed, eq. (8).
-pub fn height_for_energy(beta: f64) -> f64 {
+pub(crate) fn height_for_energy(beta: f64) -> f64 {
     let e_j = E_MAX_WH * 3600.0;
     4.0 * e_j * fbar_inner(beta) / (PI * R_O_M.powi(4) * (1.0 - pow4(beta)) * sigma_lim_pa())
 }

@@ -33,7 +33,7 @@ pub struct PhaseIncrements {
 }
 
 /// Computes `(r, w)`; `Err(r)` when `r >= 2^32` (more than one hop per step).
-pub fn phase_increments(n_cells: u32, omega: f64, dt: f64) -> Result<PhaseIncrements, f64> {
+pub(crate) fn phase_increments(n_cells: u32, omega: f64, dt: f64) -> Result<PhaseIncrements, f64> {
     let turns_per_step = omega * dt / (2.0 * PI);
     let r = (TWO_POW_32 * n_cells as f64 * turns_per_step).round();
     if r >= TWO_POW_32 {
@@ -48,13 +48,13 @@ pub fn phase_increments(n_cells: u32, omega: f64, dt: f64) -> Result<PhaseIncrem
 
 /// Whether a hop is due at step `n`: the wrapping phase `n r` fell below `(n-1) r`.
 #[inline]
-pub fn hop_due(n: u32, hop_r: u32) -> bool {
+pub(crate) fn hop_due(n: u32, hop_r: u32) -> bool {
     n >= 1 && n.wrapping_mul(hop_r) < (n - 1).wrapping_mul(hop_r)
 }
 
 /// Rotation angle (rad) at step `n`, in [0, 2 pi).
 #[inline]
-pub fn angle(n: u32, angle_w: u32) -> f64 {
+pub(crate) fn angle(n: u32, angle_w: u32) -> f64 {
     2.0 * PI * (n.wrapping_mul(angle_w) as f64) / TWO_POW_32
 }
 

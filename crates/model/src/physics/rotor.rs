@@ -21,9 +21,9 @@ use crate::physics::flywheel::FlywheelDesign;
 /// Length of the unbalance ramp (s): the paper ramps the unbalance in over 0.02 s (Sec. 5.2).
 pub const UNBALANCE_RAMP_S: f64 = 0.02;
 /// Bearing position as a fraction of the height: the paper's 220 mm at h = 600 mm.
-pub const BEARING_FRACTION_OF_HEIGHT: f64 = 0.220 / 0.600;
+pub(crate) const BEARING_FRACTION_OF_HEIGHT: f64 = 0.220 / 0.600;
 /// Default balance quality grade (mm/s): ISO 1940 G 6.3, the grade suggested for flywheels.
-pub const DEFAULT_BALANCE_GRADE_MM_S: f64 = 6.3;
+pub(crate) const DEFAULT_BALANCE_GRADE_MM_S: f64 = 6.3;
 
 /// Mechanical parameters of one rigid rotor (Table 4).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,7 +46,7 @@ pub struct Rotor {
 
 impl Rotor {
     /// Derives the rotor of a sized flywheel with balance grade `grade_mm_s` (MODEL.md §2).
-    pub fn from_design(d: &FlywheelDesign, grade_mm_s: f64) -> Self {
+    pub(crate) fn from_design(d: &FlywheelDesign, grade_mm_s: f64) -> Self {
         let a = -d.h_m * BEARING_FRACTION_OF_HEIGHT;
         let b = -a;
         let m_eps = d.m_kg * grade_mm_s * 1e-3 / d.omega_max;
@@ -64,7 +64,7 @@ impl Rotor {
     /// The diagonal of the mass matrix `M` for coordinate `k` of `q = [eta, x, psi, y]`: `I_t`
     /// for a tilt (even `k`), `m` for a translation (odd `k`).
     #[inline]
-    pub fn coordinate_mass(&self, k: usize) -> f64 {
+    pub(crate) fn coordinate_mass(&self, k: usize) -> f64 {
         if k.is_multiple_of(2) {
             self.it_kgm2
         } else {
@@ -74,7 +74,7 @@ impl Rotor {
 
     /// Sensor displacements `s = B_T^T q` = `[x_A, x_B, y_A, y_B]` (m).
     #[inline]
-    pub fn sensors(&self, q: &[f64; 4]) -> [f64; 4] {
+    pub(crate) fn sensors(&self, q: &[f64; 4]) -> [f64; 4] {
         [
             q[1] + self.a_m * q[0],
             q[1] + self.b_m * q[0],
@@ -85,7 +85,7 @@ impl Rotor {
 
     /// Generalised bearing forces `B_T f_AMB` with `f_amb = [f_Ax, f_Bx, f_Ay, f_By]` (N, N m).
     #[inline]
-    pub fn generalised_forces(&self, f_amb: &[f64; 4]) -> [f64; 4] {
+    pub(crate) fn generalised_forces(&self, f_amb: &[f64; 4]) -> [f64; 4] {
         [
             self.a_m * f_amb[0] + self.b_m * f_amb[1],
             f_amb[0] + f_amb[1],
@@ -96,7 +96,7 @@ impl Rotor {
 
     /// Accelerations `q'' = M^-1 (f - Omega G q')`.
     #[inline]
-    pub fn accelerations(&self, f: &[f64; 4], qd: &[f64; 4], omega: f64) -> [f64; 4] {
+    pub(crate) fn accelerations(&self, f: &[f64; 4], qd: &[f64; 4], omega: f64) -> [f64; 4] {
         [
             (f[0] - omega * self.ip_kgm2 * qd[2]) / self.it_kgm2,
             f[1] / self.m_kg,

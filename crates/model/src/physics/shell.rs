@@ -48,7 +48,7 @@ use std::f64::consts::PI;
 pub const DEFAULT_YOUNGS_MODULUS_PA: f64 = 200e9;
 
 /// The circumferential wave numbers reported: the two lowest shell families.
-pub const SHELL_NS: [u32; 2] = [2, 3];
+pub(crate) const SHELL_NS: [u32; 2] = [2, 3];
 
 /// The per-case columns of [`ShellSummary`], in order (cases.csv and `design`).
 pub const SHELL_NAMES: [&str; 4] = [
@@ -143,7 +143,7 @@ impl ShellGeometry {
 }
 
 /// Thick-wall factor `chi(n, a)` (-): shear and rotary inertia.
-pub fn thick_wall_factor(n: u32, a: f64) -> f64 {
+pub(crate) fn thick_wall_factor(n: u32, a: f64) -> f64 {
     let n2 = f64::from(n * n);
     ((1.0 + a * (n2 - 1.0).powi(2) / (n2 + 1.0)) * (1.0 + 3.43 * a * n2)).powf(-0.5)
 }

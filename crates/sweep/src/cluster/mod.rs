@@ -95,7 +95,7 @@ pub const MAX_SHARDS: u64 = 100_000;
 
 /// Refuses a shard count outside 1 to [`MAX_SHARDS`]; `what` names the input (`--shards N`, or
 /// the `submit.json` that says it).
-pub fn check_shards(shards: u64, what: &str) -> Result<(), Error> {
+pub(crate) fn check_shards(shards: u64, what: &str) -> Result<(), Error> {
     if !(1..=MAX_SHARDS).contains(&shards) {
         return Err(Error::Input(format!(
             "{what}: must be 1 to {MAX_SHARDS} shards (a Slurm array of at most that many tasks)"
@@ -106,7 +106,7 @@ pub fn check_shards(shards: u64, what: &str) -> Result<(), Error> {
 
 /// Reads `submit.json` of job folder `dir`, refusing a shard count that `submit` never writes
 /// (outside 1 to [`MAX_SHARDS`], or more shards than cases of a plain sweep).
-pub fn read_submission(dir: &Path) -> Result<Submission, Error> {
+pub(crate) fn read_submission(dir: &Path) -> Result<Submission, Error> {
     let p = Layout {
         dir: dir.to_path_buf(),
     }

@@ -319,7 +319,7 @@ impl SubmitPlan {
 }
 
 /// `name` found on `PATH` (an executable file), as `Command::new` would run it.
-pub fn find_program(name: &str) -> Option<PathBuf> {
+pub(crate) fn find_program(name: &str) -> Option<PathBuf> {
     use std::os::unix::fs::PermissionsExt;
     let path = std::env::var_os("PATH")?;
     std::env::split_paths(&path)
@@ -354,7 +354,7 @@ fn run_tool(program: &Path, args: &[String], cwd: &Path) -> Result<String, Strin
 }
 
 /// The job id in `sbatch --parsable`'s output (`ID` or `ID;CLUSTER`).
-pub fn parse_job_id(stdout: &str) -> Option<String> {
+pub(crate) fn parse_job_id(stdout: &str) -> Option<String> {
     let line = stdout.lines().find(|l| !l.trim().is_empty())?;
     let id = line.split(';').next()?.trim();
     (!id.is_empty() && id.chars().all(|c| c.is_ascii_digit())).then(|| id.to_string())

@@ -80,7 +80,7 @@ impl Progress {
     }
 
     /// Complete rows over all shards.
-    pub fn cases_done(&self) -> u64 {
+    pub(crate) fn cases_done(&self) -> u64 {
         self.shards.iter().map(|s| s.rows).sum()
     }
 
@@ -188,7 +188,7 @@ pub fn read(dir: &Path) -> Result<Progress, Error> {
 }
 
 /// `1,3-5,9`: shard indices as Slurm's `--array=` list.
-pub fn array_list(ks: &[u64]) -> String {
+pub(crate) fn array_list(ks: &[u64]) -> String {
     let mut parts = Vec::new();
     let mut i = 0;
     while i < ks.len() {

@@ -194,7 +194,7 @@ impl CasesReader {
     /// Calls `f` on every complete row's text as written, in order, without splitting it
     /// into fields (a damaged row is still a line): the checksum scan of resume and merge
     /// ([`RawRow`]). Nothing is called when the file has no complete header line.
-    pub fn for_each_line(
+    pub(crate) fn for_each_line(
         &mut self,
         mut f: impl FnMut(RawRow<'_>) -> Result<(), Error>,
     ) -> Result<(), Error> {
@@ -215,7 +215,7 @@ impl CasesReader {
 
     /// Calls `f` on every complete row, in order. A row whose field count differs from the
     /// header's is an error naming the file and row.
-    pub fn for_each_row(
+    pub(crate) fn for_each_row(
         &mut self,
         mut f: impl FnMut(&Header, Row<'_>) -> Result<(), Error>,
     ) -> Result<(), Error> {
@@ -279,12 +279,12 @@ impl CasesReader {
     }
 
     /// Bytes of the complete lines read so far (header included): where a resumed run cuts.
-    pub fn complete_bytes(&self) -> u64 {
+    pub(crate) fn complete_bytes(&self) -> u64 {
         self.complete_bytes
     }
 
     /// Whether the reader stopped at a line without its newline.
-    pub fn partial_tail(&self) -> bool {
+    pub(crate) fn partial_tail(&self) -> bool {
         self.partial
     }
 }

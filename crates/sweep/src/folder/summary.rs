@@ -102,13 +102,13 @@ impl Timing {
     }
 
     /// Sets `wall_s` and the rate it gives.
-    pub fn set_wall(&mut self, wall_s: f64) {
+    pub(crate) fn set_wall(&mut self, wall_s: f64) {
         self.wall_s = wall_s;
         self.case_steps_per_s = Timing::rate(self.case_steps_run, wall_s);
     }
 
     /// The GPU fields of a backend's [`model::backend::DeviceSizing`] (all 0 for none).
-    pub fn from_sizing(s: Option<model::backend::DeviceSizing>) -> Timing {
+    pub(crate) fn from_sizing(s: Option<model::backend::DeviceSizing>) -> Timing {
         let s = s.unwrap_or_default();
         Timing {
             workgroup_size: s.workgroup_size,
@@ -249,7 +249,7 @@ impl Summary {
     }
 
     /// The path that ran its rows (the last run's, see `mixed`), as a backend description.
-    pub fn backend_info(&self) -> BackendInfo {
+    pub(crate) fn backend_info(&self) -> BackendInfo {
         BackendInfo {
             backend: self.backend.clone(),
             precision: self.precision.clone(),

@@ -24,7 +24,7 @@ impl Fnv {
         }
     }
     /// The hash as 16 hex digits.
-    pub fn hex(&self) -> String {
+    pub(crate) fn hex(&self) -> String {
         format!("{:016x}", self.0)
     }
 }

@@ -79,7 +79,7 @@ impl CasesWriter {
     /// `--repair`: rewrites `dir/cases.csv` (header `header`, its first `rows` rows, those of
     /// the cases in `fixed` replaced) and `cases.sum` to match, each atomically; the rows are
     /// cases `first_case..`.
-    pub fn rewrite(
+    pub(crate) fn rewrite(
         dir: &Path,
         header: &str,
         first_case: u64,

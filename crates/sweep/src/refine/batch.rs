@@ -19,7 +19,7 @@ use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
 
 /// Resolves a point to its case.
-pub type Resolve<'a> = dyn Fn(Point) -> Result<(CaseParams, Case), Error> + Sync + 'a;
+pub(crate) type Resolve<'a> = dyn Fn(Point) -> Result<(CaseParams, Case), Error> + Sync + 'a;
 
 /// The columns a refinement appends to a point's row.
 pub type Extra<'a> = dyn Fn(Point) -> Vec<(&'static str, String)> + 'a;
@@ -128,7 +128,7 @@ impl<'a> Batches<'a> {
     }
 
     /// With the linear columns over `range` (a sweep's `linear_speed_range`).
-    pub fn with_speed_range(mut self, range: Option<SpeedRange>) -> Self {
+    pub(crate) fn with_speed_range(mut self, range: Option<SpeedRange>) -> Self {
         self.speed_range = range;
         self
     }
@@ -193,7 +193,7 @@ impl<'a> Batches<'a> {
     }
 
     /// Takes every row from `shards` (`merge`): [`Self::batch`] then computes nothing.
-    pub fn with_shard_rows(mut self, shards: ShardRows) -> Self {
+    pub(crate) fn with_shard_rows(mut self, shards: ShardRows) -> Self {
         self.shard_rows = Some(shards);
         self
     }
@@ -410,7 +410,7 @@ impl Units {
 
     /// Whether the run can be split into `n` shards (`flag`: how the caller names them, e.g.
     /// `--shards 4` of `submit`): at most one shard per unit, and no budget.
-    pub fn check_shards(&self, n: u64, flag: &str) -> Result<(), Error> {
+    pub(crate) fn check_shards(&self, n: u64, flag: &str) -> Result<(), Error> {
         if n > self.count {
             let plural = |n: u64| if n == 1 { "" } else { "s" };
             return Err(Error::Input(format!(
@@ -435,7 +435,7 @@ impl Units {
 }
 
 /// The backend of `merge`: every row comes from a shard, none is computed.
-pub struct NoBackend(pub BackendInfo);
+pub(crate) struct NoBackend(pub BackendInfo);
 
 impl Backend for NoBackend {
     fn info(&self) -> BackendInfo {

@@ -28,10 +28,10 @@ use std::collections::{BTreeMap, BTreeSet};
 
 /// Columns a 1-D refinement appends to every `cases.csv` row: the point's level and its index
 /// on the line's finest grid.
-pub const COLUMNS_1D: [&str; 2] = ["level", "fine_i"];
+pub(crate) const COLUMNS_1D: [&str; 2] = ["level", "fine_i"];
 
 /// The most levels of a line (finest indices stay in u32).
-pub const MAX_LEVELS_1D: u32 = 31;
+pub(crate) const MAX_LEVELS_1D: u32 = 31;
 
 /// The lines of a bisection.
 #[derive(Debug, Clone, PartialEq)]
@@ -54,7 +54,7 @@ pub struct Lines {
 
 impl Lines {
     /// Points of the finest grid of a line.
-    pub fn fine_points(&self) -> u64 {
+    pub(crate) fn fine_points(&self) -> u64 {
         (self.n0 - 1) * (1u64 << self.levels) + 1
     }
 
@@ -145,7 +145,7 @@ pub struct Bisection {
 }
 
 /// The level of finest index `i` on a line of `levels` levels.
-pub fn line_level(levels: u32, i: u32) -> u32 {
+pub(crate) fn line_level(levels: u32, i: u32) -> u32 {
     levels - i.trailing_zeros().min(levels)
 }
 

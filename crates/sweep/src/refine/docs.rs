@@ -3,7 +3,7 @@
 //! (whose header [`super::bisect::boundary_header`] is built from [`BOUNDARY_1D_DOCS`]).
 
 /// `[refine]` keys: (key, default, meaning).
-pub const REFINE_KEYS: [(&str, &str, &str); 6] = [
+pub(crate) const REFINE_KEYS: [(&str, &str, &str); 6] = [
     (
         "axes",
         "the first pair of `maps`",
@@ -37,7 +37,7 @@ pub const REFINE_KEYS: [(&str, &str, &str); 6] = [
 ];
 
 /// Columns a refined sweep appends to `cases.csv`: (name, meaning).
-pub const APPENDED_DOCS: [(&str, &str); 3] = [
+pub(crate) const APPENDED_DOCS: [(&str, &str); 3] = [
     (
         "level",
         "The point's level: the coarsest level whose grid holds it (0 for the sweep's own points)",
@@ -54,7 +54,7 @@ pub const APPENDED_DOCS: [(&str, &str); 3] = [
 
 /// Columns of `boundary_<axis>.csv` (after one column per other axis, the line's values):
 /// (name, meaning); `AXIS` stands for the refine axis.
-pub const BOUNDARY_1D_DOCS: [(&str, &str); 10] = [
+pub(crate) const BOUNDARY_1D_DOCS: [(&str, &str); 10] = [
     ("criterion", "`outcome` or the criterion's column"),
     (
         "crossing",
@@ -85,7 +85,7 @@ fn cell(s: &str) -> String {
 }
 
 /// The section of docs/FORMATS.md.
-pub fn formats_section(s: &mut String) {
+pub(crate) fn formats_section(s: &mut String) {
     s.push_str("\n## `[refine]`: adaptive maps and 1-D bisection\n\n");
     s.push_str(
         "Rules, batches and the output folder: docs/REFINE.md. A sweep with `[refine]` \

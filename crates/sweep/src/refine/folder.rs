@@ -47,7 +47,7 @@ pub fn state(header: &str, sweep_text: &str, n_cases: u64, info: &BackendInfo) -
 /// `resume`, a sweep's is refused, judged under the lock when it has one), refuses a resume
 /// of another sweep, shard or path, and writes `state.json` then `sweep.toml` for a fresh
 /// run. Returns the lock (hold it to the end) and whether the run is resumed.
-pub fn prepare(
+pub(crate) fn prepare(
     out: &Path,
     sweep_text: &str,
     st: &State,
@@ -103,7 +103,7 @@ pub fn prepare(
 
 /// The merged folder `out` of a refined sweep's shards: writes the unsharded run's
 /// `state.json` (`header`, `sweep_text`, `n_cases`, the path `info`) and `sweep.toml`.
-pub fn write_merged(
+pub(crate) fn write_merged(
     out: &Path,
     header: &str,
     sweep_text: &str,

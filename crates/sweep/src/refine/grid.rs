@@ -49,7 +49,7 @@ pub fn owned_slices(r: &Refine, shard: Option<Shard>) -> Result<Range<u64>, Erro
 }
 
 /// The slices of a map refinement as the [`Units`] shards own.
-pub fn slice_units(r: &Refine) -> Units {
+pub(crate) fn slice_units(r: &Refine) -> Units {
     Units {
         count: r.slices,
         unit: "slice",

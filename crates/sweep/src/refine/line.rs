@@ -111,7 +111,7 @@ fn resolve(plan: &Plan, b: &Bisect, fine: &Axis, pt: Point) -> Result<(CaseParam
 
 /// The most finest points [`validate_line`] resolves one by one; a longer line has its
 /// level-0 points and their finest neighbours resolved.
-pub const VALIDATE_ALL_MAX: u64 = 1 << 20;
+pub(crate) const VALIDATE_ALL_MAX: u64 = 1 << 20;
 
 /// Resolves the points of every line before anything is written: every finest point when
 /// there are at most [`VALIDATE_ALL_MAX`] in all, else the level-0 points and the finest
@@ -161,7 +161,7 @@ pub fn owned_lines(b: &Bisect, shard: Option<Shard>) -> Result<Range<u64>, Error
 }
 
 /// The lines of a 1-D refinement as the [`Units`] shards own.
-pub fn line_units(b: &Bisect) -> Units {
+pub(crate) fn line_units(b: &Bisect) -> Units {
     let l = &b.lines;
     Units {
         count: l.lines,

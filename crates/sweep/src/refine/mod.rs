@@ -91,7 +91,7 @@ pub enum Table {
 
 impl Table {
     /// What its shards own: slices of a map refinement, lines of a 1-D one.
-    pub fn shard_units(&self) -> Units {
+    pub(crate) fn shard_units(&self) -> Units {
         match self {
             Table::Map(r) => grid::slice_units(r),
             Table::Line(b) => line::line_units(b),
@@ -101,7 +101,7 @@ impl Table {
     /// The fingerprint and case count that every shard's `state.json` of this refinement of
     /// `sweep_text` records ([`folder::state`]): the cases run are not known before, so the
     /// count is the most the refinement can run.
-    pub fn run_identity(&self, sweep_text: &str) -> (String, u64) {
+    pub(crate) fn run_identity(&self, sweep_text: &str) -> (String, u64) {
         let (header, n) = match self {
             Table::Map(r) => (header(), r.dense_at(r.levels)),
             Table::Line(b) => (line::header(), b.lines.max_cases()),
@@ -124,7 +124,7 @@ use std::path::PathBuf;
 pub const COLUMNS: [&str; 3] = ["level", "fine_i", "fine_j"];
 
 /// `cases.csv` columns that hold text, not numbers (no threshold on them).
-pub const TEXT_COLUMNS: [&str; 7] = [
+pub(crate) const TEXT_COLUMNS: [&str; 7] = [
     "scenario",
     "material",
     "outcome",
@@ -135,7 +135,7 @@ pub const TEXT_COLUMNS: [&str; 7] = [
 ];
 
 /// The most finest-grid points over all slices (the map file has one row each).
-pub const MAX_FINE_POINTS: u64 = 1 << 24;
+pub(crate) const MAX_FINE_POINTS: u64 = 1 << 24;
 
 /// One refinement criterion.
 #[derive(Debug, Clone, PartialEq)]
@@ -236,7 +236,7 @@ pub struct Refine {
 
 impl Refine {
     /// Points of the dense grid at level `l`, all slices.
-    pub fn dense_at(&self, l: u32) -> u64 {
+    pub(crate) fn dense_at(&self, l: u32) -> u64 {
         let k = 1u64 << l;
         ((self.n0.0 - 1) * k + 1) * ((self.n0.1 - 1) * k + 1) * self.slices
     }
@@ -455,7 +455,7 @@ pub struct RefineOptions {
 
 /// The level of a finest-grid point: the coarsest level whose grid holds it (0 for the
 /// sweep's own points, L for points only the finest grid has).
-pub fn point_level(levels: u32, p: Point) -> u32 {
+pub(crate) fn point_level(levels: u32, p: Point) -> u32 {
     let tz = p.i.trailing_zeros().min(p.j.trailing_zeros()).min(levels);
     levels - tz
 }

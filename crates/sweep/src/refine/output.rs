@@ -19,7 +19,7 @@ use std::path::Path;
 /// Every finest point's source in the slices `own`: computed, or inherited from the nearest
 /// corner (ties to the lower index) of the smallest leaf enclosing it. Points are numbered
 /// over all slices (slice, then i, then j, j fastest); only those of `own` are held.
-pub struct Sources<'d> {
+pub(crate) struct Sources<'d> {
     src: Vec<Option<(Point, bool)>>,
     /// The index of the first point held (the first of slice `own.start`).
     first: usize,
@@ -109,7 +109,7 @@ fn extra_cols(r: &Refine) -> Vec<(&str, usize)> {
 }
 
 /// Writes `map_<p1>__<p2>.csv` (every finest point); returns its stem.
-pub fn write_map(
+pub(crate) fn write_map(
     plan: &Plan,
     r: &Refine,
     fine: &(Axis, Axis),
@@ -195,7 +195,7 @@ pub fn unit(a: &Axis, t: f64) -> f64 {
 
 /// Writes `boundary_<p1>__<p2>__<criterion>.csv` per criterion (the slices `src` holds):
 /// marching squares in finest-grid index space, mapped to axis units. Returns the file names.
-pub fn write_boundaries(
+pub(crate) fn write_boundaries(
     plan: &Plan,
     r: &Refine,
     fine: &(Axis, Axis),

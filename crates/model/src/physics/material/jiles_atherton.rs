@@ -75,7 +75,7 @@ impl JilesAtherton {
     /// `M_an` and its slope at `h_eff` (one Langevin evaluation). The argument is
     /// `h_eff (1 / a)`: the reciprocal is the same for every evaluation of a case.
     #[inline]
-    pub fn anhysteretic(&self, h_eff: f64) -> Anhysteretic {
+    pub(crate) fn anhysteretic(&self, h_eff: f64) -> Anhysteretic {
         let (l, dl) = langevin(h_eff * (1.0 / self.a));
         Anhysteretic {
             m_an: self.ms * l,

@@ -79,7 +79,7 @@ pub struct Line {
 
 impl Line {
     /// The material held at field `h` (A/m).
-    pub fn fixed_h(h: f64) -> Self {
+    pub(crate) fn fixed_h(h: f64) -> Self {
         Line {
             w_h: 1.0,
             w_m: 0.0,
@@ -87,7 +87,7 @@ impl Line {
         }
     }
     /// The line `B = 0`.
-    pub fn zero_b() -> Self {
+    pub(crate) fn zero_b() -> Self {
         Line {
             w_h: 1.0,
             w_m: 1.0,
@@ -159,7 +159,7 @@ pub trait WorkCounter {
 
 /// The counter that counts nothing.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct NoWork;
+pub(crate) struct NoWork;
 
 impl WorkCounter for NoWork {
     const COUNTS: bool = false;
@@ -182,7 +182,7 @@ impl WorkCounter for SolveWork {
 }
 
 /// Solves the material's operating point on `line`, starting from the committed state `from`.
-pub fn solve_operating_point(
+pub(crate) fn solve_operating_point(
     material: &Material,
     from: MaterialPoint,
     line: &Line,
@@ -193,7 +193,7 @@ pub fn solve_operating_point(
 
 /// [`solve_operating_point`], reporting the work of a Jiles–Atherton solve to `work`.
 #[inline]
-pub fn solve_operating_point_counted<W: WorkCounter>(
+pub(crate) fn solve_operating_point_counted<W: WorkCounter>(
     material: &Material,
     from: MaterialPoint,
     line: &Line,
@@ -233,7 +233,7 @@ fn scale(line: &Line, h: f64, m: f64) -> f64 {
 /// anhysteretic values at `H_eff0` are evaluated once and shared by every trial. `W` only says
 /// whether the work counts in [`Solve`] are kept.
 #[inline]
-pub fn solve_ja<W: WorkCounter>(
+pub(crate) fn solve_ja<W: WorkCounter>(
     ja: &JilesAtherton,
     from: MaterialPoint,
     line: &Line,
