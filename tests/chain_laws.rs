@@ -1,4 +1,4 @@
-//! The sensor and amplifier chain (MODEL.md §3b, src/physics/chain.rs) obeys its laws: a pure
+//! The sensor and amplifier chain (MODEL.md §3b, crates/model/src/physics/chain.rs) obeys its laws: a pure
 //! delay of n_d steps shifts the controller input by exactly n_d steps; the amplifier's
 //! response to a current-command step is the first-order exponential until the slew limit
 //! binds, then a ramp of exactly V_dc / L_coil; the sensor low-pass follows its analytic

@@ -177,7 +177,7 @@ fn rust_files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     }
 }
 
-/// `sweep::engine` for src/sweep/engine.rs, `sweep` for src/sweep/mod.rs.
+/// `refine::grid` for crates/sweep/src/refine/grid.rs, `cli` for src/cli/mod.rs (below one of the roots).
 fn module_path(src: &Path, file: &Path) -> String {
     let rel = file
         .strip_prefix(src)

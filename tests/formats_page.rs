@@ -1,4 +1,4 @@
-//! docs/FORMATS.md is generated from the parameter table (src/sweep/formats.rs): this test
+//! docs/FORMATS.md is generated from the parameter table (crates/sweep/src/formats.rs): this test
 //! regenerates it and fails when the committed page differs (`UPDATE_FORMATS=1` rewrites it),
 //! and checks that every `cases.csv` column and `summary.json` key of a real run is on it.
 

@@ -80,7 +80,7 @@ fn make_diverge(c: &mut Case) {
     assert!(c.dt_s > rotorsweep::case::RK4_FILTER_LIMIT * c.ctrl.tau_d_s);
 }
 
-/// The `--check` bar of `sweep` (src/sweep/check.rs) over every case: returns the worst
+/// The `--check` bar of `sweep` (crates/sweep/src/check.rs) over every case: returns the worst
 /// relative difference of a judged metric and the number of outcome mismatches (each allowed
 /// only near a threshold, f32 only).
 fn compare(cpu: &[Metrics], gpu: &[Metrics], cases: &[Case], p: Precision) -> (f64, usize) {

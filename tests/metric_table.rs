@@ -1,4 +1,4 @@
-//! The metric table (src/metrics/table.rs) and the scenario table (src/case/scenario.rs, issue
+//! The metric table (crates/model/src/metrics/table.rs) and the scenario table (crates/model/src/case/scenario.rs, issue
 //! 23): the `cases.csv` header and row, docs/FORMATS.md, `sweep --check`, the numeric columns
 //! and the picture labels all follow the metric table's rows; each scenario defines exactly
 //! the metrics its rows say, and its picture defaults and step inputs come from its row.

@@ -1,4 +1,4 @@
-//! The parameter table (src/case/params.rs, issue 8): every entry goes sweep file -> case ->
+//! The parameter table (crates/model/src/case/params.rs, issue 8): every entry goes sweep file -> case ->
 //! `cases.csv` -> the one reader and back, through `[[axis]]` and through `[base]`; an explicit
 //! `clearance_m` stays fixed while `g0_m` varies.
 

@@ -27,7 +27,7 @@ const LINEAR: &str = "name = \"lin\"\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\n
 const REFINE: &str =
     "[refine]\nlevels = 3\non = [{ metric = \"max_re_eig_per_s\", threshold = 0.0 }]\n";
 
-/// The linear stability limit P = k_x / k_i (MODEL.md's linear analysis, src/analysis/linear.rs:
+/// The linear stability limit P = k_x / k_i (MODEL.md's linear analysis, crates/model/src/analysis/linear.rs:
 /// the bearing stiffness k_x − k_i P must be negative) is bracketed on every D line of the
 /// refined map by two computed neighbours one finest cell apart, and every boundary point lies
 /// within one finest cell of it.

@@ -341,8 +341,8 @@ pub fn reference_page() -> String {
     let mut s = String::new();
     s.push_str("# rotorsweep formats: sweep files, `cases.csv`, `summary.json`\n\n");
     s.push_str(
-        "Generated from the parameter table (`src/case/params.rs`) and the column lists \
-         (`src/sweep/columns.rs`, `src/sweep/formats.rs`) by `UPDATE_FORMATS=1 cargo test \
+        "Generated from the parameter table (`crates/model/src/case/params.rs`) and the column lists \
+         (`crates/sweep/src/columns.rs`, `crates/sweep/src/formats.rs`) by `UPDATE_FORMATS=1 cargo test \
          --release --test formats_page`; the same test fails when this page is out of date. \
          Do not edit by hand.\n\n",
     );
