@@ -87,11 +87,13 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
         touch(k, "at_hi")
     };
     let s: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(map_dir.join("summary.json")).map_err(|e| Error::io(&map_dir, e))?,
+        &std::fs::read(map_dir.join(sweep::folder::SUMMARY_FILE))
+            .map_err(|e| Error::io(&map_dir, e))?,
     )
     .map_err(|e| Error::Input(format!("{}: summary.json: {e}", map_dir.display())))?;
     let ls: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(line_dir.join("summary.json")).map_err(|e| Error::io(&line_dir, e))?,
+        &std::fs::read(line_dir.join(sweep::folder::SUMMARY_FILE))
+            .map_err(|e| Error::io(&line_dir, e))?,
     )
     .map_err(|e| Error::Input(format!("{}: summary.json: {e}", line_dir.display())))?;
     let picture = format!("{}.png", MAP.0);

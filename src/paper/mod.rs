@@ -75,7 +75,7 @@ fn run_sweep(name: &str, text: &str, run: &sections::Run) -> Result<Table, Error
         allow_mixed: false,
     };
     engine::run(&plan, &validated, run.backend, &opts)?;
-    Table::read(&dir.join("cases.csv"))
+    Table::read(&dir.join(sweep::folder::CASES_FILE))
 }
 
 /// Time (s) after `t0` at which |y - y(t0)| first reaches `frac` of its final change (mean
@@ -297,7 +297,7 @@ fn same_path(dir: &Path, info: &model::backend::BackendInfo) -> Result<(), Error
     let entries = std::fs::read_dir(dir).map_err(|e| Error::io(dir, e))?;
     for e in entries {
         let sub = e.map_err(|e| Error::io(dir, e))?.path();
-        if !sub.join("state.json").is_file() {
+        if !sub.join(sweep::folder::STATE_FILE).is_file() {
             continue;
         }
         let state = engine::read_state(&sub)?;

@@ -5,6 +5,7 @@
 use model::error::Error;
 use model::map_data::MarkedMap;
 use std::path::{Path, PathBuf};
+use sweep::folder::SWEEP_FILE;
 use sweep::refine::picture::RefinedFolder;
 
 /// Draws `m` into the folder `out` (`<out>/<stem>.png`, `.svg`); returns the stem written.
@@ -46,9 +47,8 @@ pub fn after_merge(dir: &Path) -> Result<(), Error> {
     if !sweep::refine::picture::is_refined(dir) {
         return Ok(());
     }
-    let text = std::fs::read_to_string(dir.join("sweep.toml"))
-        .map_err(|e| Error::io(dir.join("sweep.toml"), e))?;
-    let path = dir.join("sweep.toml");
+    let path = dir.join(SWEEP_FILE);
+    let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
     let plan = sweep::file::parse(&path, &text)?;
     match sweep::refine::parse(&plan, &path, &text)? {
         Some(sweep::refine::Table::Map(r)) if r.slices == 1 => {

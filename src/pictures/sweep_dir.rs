@@ -197,7 +197,7 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
     if plan.pictures.maps.is_empty() && plan.pictures.lines.is_empty() && plan.scatters.is_empty() {
         return Err(Error::Input(format!(
             "{}: the sweep names no maps and has more than one varying axis (add e.g. maps = [[\"p_a_per_m\", \"d_as_per_m\"]] or lines = [{{ axis = \"force_n\" }}] to the sweep file)",
-            dir.join("sweep.toml").display()
+            dir.join(sweep::folder::SWEEP_FILE).display()
         )));
     }
     let mut rd = folder.cases()?;
@@ -279,7 +279,7 @@ fn panel_axis(plan: &Plan, dir: &Path, opts: &PlotOptions) -> Result<Option<usiz
     let a = plan.axis_of(p).ok_or_else(|| {
         Error::Input(format!(
             "--panels {p}: not an axis of {}; axes are: {}",
-            dir.join("sweep.toml").display(),
+            dir.join(sweep::folder::SWEEP_FILE).display(),
             plan.axes
                 .iter()
                 .map(|a| a.param)

@@ -216,6 +216,20 @@ fn exists(path: &Path) -> Error {
     ))
 }
 
+// The file names of a results folder, written once; the folder protocol itself (lock, state,
+// summary, the writer and reader of the rows) is `sweep::folder`'s.
+
+/// The rows: a header line, then one line per case.
+pub const CASES_FILE: &str = "cases.csv";
+/// The per-row checksums beside [`CASES_FILE`].
+pub const SUMS_FILE: &str = "cases.sum";
+/// What a resumed run and `merge` must agree on.
+pub const STATE_FILE: &str = "state.json";
+/// Written last: marks a finished run.
+pub const SUMMARY_FILE: &str = "summary.json";
+/// The sweep file as given.
+pub const SWEEP_FILE: &str = "sweep.toml";
+
 /// Where a single-file writer (`simulate --out`, `loop --out`, `plot` pictures) may write
 /// `path`: never into a sweep output folder (one holding `state.json`), and over an existing
 /// file only with `overwrite`; never over a symbolic link ([`refuse_link`]), dangling or not,
@@ -227,7 +241,7 @@ pub fn check_target(path: &Path, overwrite: bool) -> Result<(), Error> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    if parent.join("state.json").is_file() {
+    if parent.join(STATE_FILE).is_file() {
         return Err(Error::Input(format!(
             "{}: {} is a sweep output folder (it holds state.json); write elsewhere, outside it",
             path.display(),

@@ -34,7 +34,7 @@ impl StagedFolder {
                     out.display().to_string()
                 ))
             })?;
-        if out.join("state.json").exists() {
+        if out.join(crate::output::STATE_FILE).exists() {
             return Err(Error::Input(format!(
                 "--out {}: a sweep output folder (it holds state.json); write the Campbell diagram elsewhere, outside it",
                 out.display()

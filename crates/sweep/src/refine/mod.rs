@@ -637,7 +637,7 @@ mod tests {
         );
         assert_eq!(r.batches.iter().sum::<u64>(), r.cases_run);
         assert_eq!(r.per_level[0].cases, 25);
-        let cases = crate::cases::Table::read(&out.join("cases.csv")).unwrap();
+        let cases = crate::cases::Table::read(&out.join(crate::folder::CASES_FILE)).unwrap();
         for k in 0..cases.len() {
             let p = Point {
                 slice: 0,

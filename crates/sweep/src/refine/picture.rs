@@ -7,6 +7,7 @@
 use super::{Done, Refine, Table};
 use crate::cases::{CasesReader, Table as Csv};
 use crate::file;
+use crate::folder::{CASES_FILE, STATE_FILE, SUMMARY_FILE, SWEEP_FILE};
 use crate::plan::{Axis, Plan};
 use model::error::Error;
 use model::map_data::MarkedMap;
@@ -14,7 +15,7 @@ use std::path::Path;
 
 /// Whether `dir` holds a refined sweep (its `sweep.toml` has a `[refine]` table).
 pub fn is_refined(dir: &Path) -> bool {
-    std::fs::read_to_string(dir.join("sweep.toml"))
+    std::fs::read_to_string(dir.join(SWEEP_FILE))
         .ok()
         .and_then(|t| toml::from_str::<toml::Value>(&t).ok())
         .is_some_and(|v| v.get("refine").is_some())
@@ -37,7 +38,7 @@ impl RefinedFolder {
     /// Reads the refined folder `dir`. Refused, naming the folder: a 1-D refined sweep (no
     /// map), a folder that is not refined, an unfinished run, a shard, a damaged map file.
     pub fn open(dir: &Path) -> Result<Self, Error> {
-        let path = dir.join("sweep.toml");
+        let path = dir.join(SWEEP_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
         let plan = file::parse(&path, &text)?;
         let r = match super::parse(&plan, &path, &text)? {
@@ -56,7 +57,7 @@ impl RefinedFolder {
             }
         };
         finished_whole(dir)?;
-        let done = read_cases(&dir.join("cases.csv"))?;
+        let done = read_cases(&dir.join(CASES_FILE))?;
         let map_path = dir.join(format!("{}.csv", map_stem(&plan, &r)));
         let map = Csv::read(&map_path)?;
         let per_slice = r.fine.0 as usize * r.fine.1 as usize;
@@ -134,13 +135,13 @@ fn map_stem(plan: &Plan, r: &Refine) -> String {
 
 /// Refuses a folder whose run has not finished (no `summary.json`) and a shard's folder.
 fn finished_whole(dir: &Path) -> Result<(), Error> {
-    if !dir.join("summary.json").exists() {
+    if !dir.join(SUMMARY_FILE).exists() {
         return Err(Error::Input(format!(
             "{}: the run has not finished (no summary.json); finish it with --resume first",
             dir.display()
         )));
     }
-    let state = dir.join("state.json").exists();
+    let state = dir.join(STATE_FILE).exists();
     if let Some(k) = state
         .then(|| crate::engine::read_state(dir))
         .transpose()?
