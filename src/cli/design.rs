@@ -5,38 +5,11 @@
 //! assumption the output states).
 
 use model::case::params;
+use model::design_table::{DESIGN_COLUMNS, design_row};
 use model::error::Error;
-use model::physics::flywheel::{self, FlywheelDesign, rad_s_to_rpm};
-use model::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, ShellSummary, beta_at_unit_margin};
+use model::physics::flywheel::{self, FlywheelDesign};
+use model::physics::shell::{DEFAULT_YOUNGS_MODULUS_PA, beta_at_unit_margin};
 use model::util::fmt_f64;
-
-/// CSV columns of `design --format csv`, in order.
-pub const COLUMNS: [&str; 18] = [
-    "beta",
-    "r_i_m",
-    "h_m",
-    "m_kg",
-    "ip_kgm2",
-    "it_kgm2",
-    "ip_over_it",
-    "k_shape",
-    "burst_rpm",
-    "max_rpm",
-    "min_rpm",
-    "energy_wh",
-    "energy_density_wh_per_kg",
-    "youngs_modulus_pa",
-    "shell_f0_hz",
-    "shell_bw_hz",
-    "shell_fw_rot_hz",
-    "shell_margin",
-];
-
-/// Units of [`COLUMNS`], for the table's header.
-const UNITS: [&str; 18] = [
-    "-", "m", "m", "kg", "kg m^2", "kg m^2", "-", "-", "rpm", "rpm", "rpm", "Wh", "Wh/kg", "Pa",
-    "Hz", "Hz", "Hz", "-",
-];
 
 /// Flags of `design`.
 #[derive(Debug, Clone, clap::Args)]
@@ -87,30 +60,6 @@ fn parse_range(s: &str) -> Result<Vec<f64>, Error> {
         )));
     }
     Ok((0..=n).map(|j| start + j as f64 * step).collect())
-}
-
-fn row(d: &FlywheelDesign, e_pa: f64) -> [f64; 18] {
-    let s = ShellSummary::new(d, e_pa);
-    [
-        d.beta,
-        d.r_i_m,
-        d.h_m,
-        d.m_kg,
-        d.ip_kgm2,
-        d.it_kgm2,
-        d.ip_over_it(),
-        d.k_shape,
-        rad_s_to_rpm(d.omega_burst),
-        rad_s_to_rpm(d.omega_max),
-        rad_s_to_rpm(d.omega_min),
-        d.energy_wh,
-        d.energy_density_wh_per_kg,
-        e_pa,
-        s.f0_hz,
-        s.bw_hz,
-        s.fw_rot_hz,
-        s.margin,
-    ]
 }
 
 /// Runs `design`, writing to stdout.
@@ -168,13 +117,14 @@ fn designs(args: &DesignArgs) -> Result<(Vec<FlywheelDesign>, f64), Error> {
     Ok((designs, e_pa))
 }
 
-/// `--format csv`: the [`COLUMNS`] header, then one row per rotor.
+/// `--format csv`: the [`DESIGN_COLUMNS`] header, then one row per rotor.
 fn csv(designs: &[FlywheelDesign], e_pa: f64) -> String {
-    let mut out = COLUMNS.join(",");
+    let names: Vec<&str> = DESIGN_COLUMNS.iter().map(|c| c.name).collect();
+    let mut out = names.join(",");
     out.push('\n');
     for d in designs {
         out.push_str(
-            &row(d, e_pa)
+            &design_row(d, e_pa)
                 .iter()
                 .map(|v| fmt_f64(*v))
                 .collect::<Vec<_>>()
@@ -187,19 +137,18 @@ fn csv(designs: &[FlywheelDesign], e_pa: f64) -> String {
 
 /// `--format table`: right-aligned columns headed by name and unit, one line per rotor.
 fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
-    let heads: Vec<String> = COLUMNS
+    let heads: Vec<String> = DESIGN_COLUMNS
         .iter()
-        .zip(UNITS)
-        .map(|(c, u)| format!("{c} [{u}]"))
+        .map(|c| format!("{} [{}]", c.name, c.unit))
         .collect();
     let cells: Vec<Vec<String>> = designs
         .iter()
         .map(|d| {
-            row(d, e_pa)
+            design_row(d, e_pa)
                 .iter()
-                .zip(COLUMNS)
+                .zip(&DESIGN_COLUMNS)
                 .map(|(v, c)| {
-                    if c == "youngs_modulus_pa" {
+                    if c.name == "youngs_modulus_pa" {
                         format!("{v:.4e}")
                     } else {
                         format!("{v:.4}")
@@ -208,7 +157,7 @@ fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
                 .collect()
         })
         .collect();
-    let widths: Vec<usize> = (0..COLUMNS.len())
+    let widths: Vec<usize> = (0..DESIGN_COLUMNS.len())
         .map(|j| {
             cells
                 .iter()

@@ -7,6 +7,7 @@ pub mod backend;
 pub mod case;
 pub mod contour;
 pub mod cpu;
+pub mod design_table;
 pub mod error;
 pub mod interrupt;
 pub mod map_data;
