@@ -1,7 +1,7 @@
 //! Adapter and device set-up, and the kernel's compute pipelines (one per precision).
 
-use super::limits::{Occupancy, SETTLE_STEPS_PER_DISPATCH, max_workgroup_size};
-use super::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT, WORKGROUP_SIZE_OVERRIDE};
+use crate::limits::{Occupancy, SETTLE_STEPS_PER_DISPATCH, max_workgroup_size};
+use crate::shader::{self, ENTRY_POINT, Precision, SETTLE_ENTRY_POINT, WORKGROUP_SIZE_OVERRIDE};
 use model::error::Error;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};

@@ -18,10 +18,10 @@
 //! likewise (`settle`), so results are bitwise those of an uncut run (docs/RELIABILITY.md,
 //! guarantee 15).
 
-use super::context::GpuContext;
-use super::layout::{GpuDispatch, f32_layout, f64_layout};
-use super::limits::TRACE_WIDTH;
-use super::shader::Precision;
+use crate::context::GpuContext;
+use crate::layout::{GpuDispatch, f32_layout, f64_layout};
+use crate::limits::TRACE_WIDTH;
+use crate::shader::Precision;
 use model::case::Case;
 use model::error::Error;
 use model::metrics::{RawMetrics, keeps_x_a_history};

@@ -47,7 +47,7 @@ macro_rules! precision_layout {
     ($modname:ident, $R:ty, $wgsl:literal) => {
         #[doc = concat!("The structs with `real = ", $wgsl, "`.")]
         pub mod $modname {
-            use super::*;
+            use crate::layout::*;
 
             pod_struct! {
                 #[doc = concat!("Twin of `GpuCase` in shaders/common.wgsl, `real = ", $wgsl, "`; fields as in [`Case`].")]

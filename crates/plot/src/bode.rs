@@ -5,7 +5,8 @@
 //! frequencies over 1 Hz - 10 kHz plus each loop's found peak (so the drawn curve reaches the
 //! peak however narrow it is). The x axis is `log10(f / 1 Hz)` (0 = 1 Hz, 4 = 10 kHz).
 
-use super::{Panel, Series, Style, line_panels};
+use crate::figure::{Panel, Series, Style};
+use crate::lines::line_panels;
 use model::analysis::linear::{F_HI_HZ, F_LO_HZ, IsoZones, sensitivity_curves};
 use model::case::Case;
 use model::error::Error;

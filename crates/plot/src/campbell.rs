@@ -4,7 +4,8 @@
 //! the 1x line, in the stationary frame or the rotating one; (c) the damping ratio of the
 //! rigid-body modes.
 
-use super::{Panel, Series, Style, line_panels};
+use crate::figure::{Panel, Series, Style};
+use crate::lines::line_panels;
 use model::analysis::campbell::{Campbell, Whirl, campbell};
 use model::case::Case;
 use model::error::Error;

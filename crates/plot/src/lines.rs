@@ -1,6 +1,6 @@
 //! [`line_panels`]: x-y panels in a grid.
 
-use super::{
+use crate::figure::{
     DrawResult, FAMILY, Figure, Line, Panel, Series, TickAxis, colour, dashes, linear_ticks,
     pattern, tick_format, write_figure,
 };

@@ -1,11 +1,12 @@
 //! [`stability_map`]: outcome cells, a shaded metric with a colour bar, and level lines.
 
-use super::{
-    CellOutcome, DrawResult, FAMILY, Figure, Line, MapData, ShadeScale, TickAxis, dashes,
-    linear_ticks, log_ticks, pattern, short_label, tick_format, write_figure,
+use crate::figure::{
+    DrawResult, FAMILY, Figure, Line, TickAxis, dashes, linear_ticks, log_ticks, pattern,
+    short_label, tick_format, write_figure,
 };
 use model::contour::{marching_squares, smooth_field};
 use model::error::Error;
+use model::map_data::{CellOutcome, MapData, ShadeScale};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};

@@ -1,14 +1,15 @@
 //! [`stability_panels`]: small multiples of stability maps, one panel per value of a third
-//! axis, drawn as [`super::stability_map`] draws one map, with shared axes (every panel has
+//! axis, drawn as [`crate::stability_map`] draws one map, with shared axes (every panel has
 //! the same grid; the axis descriptions stand on the left column and the bottom row), one
 //! shared colour bar over all panels' stable cells, and one legend.
 
-use super::map::{
+use crate::figure::{DrawResult, Figure, write_figure};
+use crate::map::{
     AxisT, BAR_W, MARGIN, Map, ROW_H, TITLE_H, Y_AREA, check_grids, draw_colour_bar, draw_legend,
     draw_title, shade_scale,
 };
-use super::{DrawResult, Figure, MapData, write_figure};
 use model::error::Error;
+use model::map_data::MapData;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -55,7 +56,7 @@ struct Panels<'a> {
 
 /// Draws `panels` (caption, map) under `title` into `<stem>.png` and `<stem>.svg`. Every map
 /// must have the same axes (values and labels) and shade label; the first panel's
-/// [`super::ShadeScale`] sets the shared colour range. An empty list or maps of unequal grids
+/// [`crate::ShadeScale`] sets the shared colour range. An empty list or maps of unequal grids
 /// are refused, writing nothing.
 pub fn stability_panels(
     stem: &Path,

@@ -2,7 +2,8 @@
 //! at bearings A and B with the touchdown clearance circle (equal axis scales), the orbits
 //! zoomed to the motion, and the displacements, bearing forces and coil currents against time.
 
-use super::{Panel, Series, Style, line_panels};
+use crate::figure::{Panel, Series, Style};
+use crate::lines::line_panels;
 use model::error::Error;
 use model::trace::TraceTable;
 use std::path::Path;

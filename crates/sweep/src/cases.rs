@@ -1,11 +1,11 @@
 //! A finished sweep folder as a whole ([`Finished`]: its plan, summary and `cases.csv`), and
-//! the reader types of [`super::folder`] under their older paths. Resume, repair, `merge`,
-//! `plot`, `paper` and the map reduction read through [`super::folder`].
+//! the reader types of [`crate::folder`] under their older paths. Resume, repair, `merge`,
+//! `plot`, `paper` and the map reduction read through [`crate::folder`].
 
-pub use super::folder::reader::{CasesReader, Header, RawRow, Row, Table};
-pub use super::folder::summary::read_summary;
-pub use super::folder::sums::{SumLine, Sums};
-use super::folder::{CASES_FILE, SWEEP_FILE, Summary};
+pub use crate::folder::reader::{CasesReader, Header, RawRow, Row, Table};
+pub use crate::folder::summary::read_summary;
+pub use crate::folder::sums::{SumLine, Sums};
+use crate::folder::{CASES_FILE, SWEEP_FILE, Summary};
 use model::error::Error;
 use std::path::{Path, PathBuf};
 
@@ -15,7 +15,7 @@ pub struct Finished {
     /// The folder.
     pub dir: PathBuf,
     /// The sweep it ran.
-    pub plan: super::plan::Plan,
+    pub plan: crate::plan::Plan,
     /// Its `summary.json`.
     pub summary: Summary,
 }
@@ -35,7 +35,7 @@ impl Finished {
                 )));
             }
         }
-        let plan = super::file::load(&dir.join(SWEEP_FILE))?;
+        let plan = crate::file::load(&dir.join(SWEEP_FILE))?;
         let summary = read_summary(dir)?;
         Ok(Finished {
             dir: dir.to_path_buf(),

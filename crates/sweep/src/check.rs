@@ -8,8 +8,8 @@
 //! axis displacement comes within 2% of the clearance or whose settling time lies within 2% of
 //! the unsettled threshold. f64 bar: 1e-9 relative, outcomes identical.
 
-use super::engine::resolve_case;
-use super::plan::Plan;
+use crate::engine::resolve_case;
+use crate::plan::Plan;
 use gpu::Precision;
 use model::backend::{Backend, CpuBackend};
 use model::error::Error;

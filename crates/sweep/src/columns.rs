@@ -10,7 +10,7 @@
 //! their positions, and last the columns of a tolerance study ([`plan_names`]: `design_id`, `sample_id`, `feasible`). No wall time: the
 //! file is reproducible byte for byte.
 
-use super::plan::Plan;
+use crate::plan::Plan;
 use model::analysis::linear::{LINEAR_NAMES, LinearResult, missing_value};
 use model::case::params::{CASE_BLOCK, PARAMS, ParamSpec, SHELL_BLOCK};
 use model::case::{Case, CaseParams, Scenario};
@@ -187,7 +187,7 @@ pub(crate) fn plan_fields(plan: &Plan, id: u64, row: &Fields) -> Fields {
     }
     if !plan.constraints.is_empty() {
         let get = |c: &str| row.iter().find(|(n, _)| *n == c).map(|(_, v)| v.as_str());
-        let ok = super::designs::feasible(&plan.constraints, &get);
+        let ok = crate::designs::feasible(&plan.constraints, &get);
         f.push(("feasible", ok.to_string()));
     }
     f

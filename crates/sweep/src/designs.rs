@@ -1,5 +1,5 @@
 //! The per-design reduction of a tolerance study (issue 12); the `[[constraint]]` tables it
-//! counts feasibility by are in [`super::constraint`].
+//! counts feasibility by are in [`crate::constraint`].
 //!
 //! `designs.csv` (sweeps with `[uncertain]`, written when the whole sweep has run, by the run
 //! or by `merge`) has one row per design point `d` (cases `d S .. d S + S - 1`):
@@ -13,9 +13,9 @@
 //! centre (p + z^2 / 2n) / (1 + z^2 / n), half width z sqrt(p (1 - p) / n + z^2 / 4n^2) /
 //! (1 + z^2 / n), p = k / n.
 
-pub use super::constraint::{Constraint, RawConstraint, feasible, metric_names, parse_constraint};
-use super::folder::{CasesReader, Header};
-use super::plan::Plan;
+pub use crate::constraint::{Constraint, RawConstraint, feasible, metric_names, parse_constraint};
+use crate::folder::{CasesReader, Header};
+use crate::plan::Plan;
 use model::case::params::{self, Value};
 use model::error::Error;
 use model::metrics::Outcome;

@@ -18,17 +18,17 @@
 //! [[axis]]
 //! param = "d_as_per_m"
 //! values = [40.0, 60.0]              # or random = { min, max, n, seed }
-//! [uncertain]                        # tolerance study (docs/TOLERANCE.md, super::uncertain)
+//! [uncertain]                        # tolerance study (docs/TOLERANCE.md, crate::uncertain)
 //! method = "lhs"                     # random | lhs | corners
 //! samples = 64
 //! seed = 1
 //! i0_a = { dist = "uniform", rel = 0.1 }
-//! [[constraint]]                     # what a feasible case satisfies (super::designs)
+//! [[constraint]]                     # what a feasible case satisfies (crate::designs)
 //! metric = "max_current_a"
 //! max = 8.0
 //! ```
 
-use super::plan::{Axis, Combine, Plan, PlanAxis};
+use crate::plan::{Axis, Combine, Plan, PlanAxis};
 use model::case::params::{self, ParamSpec, Value};
 use model::case::{CaseParams, Scenario};
 use model::error::Error;
@@ -74,10 +74,10 @@ pub struct RawSweep {
     /// Latin hypercube settings.
     #[serde(default)]
     pub lhs: Option<Spanned<RawLhs>>,
-    /// Maps: pairs of axis parameters or tables (checked by [`super::maps_spec::check`]).
+    /// Maps: pairs of axis parameters or tables (checked by [`crate::maps_spec::check`]).
     #[serde(default)]
     pub maps: Vec<Spanned<toml::Value>>,
-    /// Line plots (checked by [`super::maps_spec::check`]).
+    /// Line plots (checked by [`crate::maps_spec::check`]).
     #[serde(default)]
     pub lines: Vec<Spanned<toml::Value>>,
     /// Whether rows get the linear-analysis columns (default true; ~2 ms a standstill case,
@@ -93,13 +93,13 @@ pub struct RawSweep {
     /// Axes.
     #[serde(default)]
     pub axis: Vec<Spanned<RawAxis>>,
-    /// Tolerance study (issue 12; [`super::uncertain`]).
+    /// Tolerance study (issue 12; [`crate::uncertain`]).
     #[serde(default)]
     pub uncertain: Option<Spanned<BTreeMap<String, Spanned<toml::Value>>>>,
-    /// Constraints of a feasible case ([`super::designs`]).
+    /// Constraints of a feasible case ([`crate::designs`]).
     #[serde(default)]
-    pub constraint: Vec<Spanned<super::constraint::RawConstraint>>,
-    /// Adaptive refinement, checked by [`super::refine::parse`].
+    pub constraint: Vec<Spanned<crate::constraint::RawConstraint>>,
+    /// Adaptive refinement, checked by [`crate::refine::parse`].
     #[serde(default)]
     pub refine: Option<toml::Value>,
 }
@@ -551,7 +551,7 @@ impl Cx<'_> {
         base: &CaseParams,
         base_keys: &BaseKeys,
         axes: &[PlanAxis],
-        uncertain: Option<&super::uncertain::Uncertain>,
+        uncertain: Option<&crate::uncertain::Uncertain>,
     ) -> Result<(), Error> {
         let given = base_keys
             .iter()
@@ -607,7 +607,7 @@ impl Cx<'_> {
         }
     }
 
-    /// `maps` and `lines` ([`super::maps_spec::check`]): outcome maps of two grid axes (pairs
+    /// `maps` and `lines` ([`crate::maps_spec::check`]): outcome maps of two grid axes (pairs
     /// or tables) and line plots; scatter pictures of the cases otherwise (zip, lhs, an
     /// `[uncertain]` parameter).
     fn pictures(
@@ -616,11 +616,11 @@ impl Cx<'_> {
         axes: &[PlanAxis],
         combine: Combine,
         scenario: Scenario,
-        uncertain: Option<&super::uncertain::Uncertain>,
-    ) -> Result<(super::maps_spec::Pictures, super::maps_spec::Scatters), Error> {
+        uncertain: Option<&crate::uncertain::Uncertain>,
+    ) -> Result<(crate::maps_spec::Pictures, crate::maps_spec::Scatters), Error> {
         let uncertain_names: Vec<&'static str> =
             uncertain.map_or(Vec::new(), |u| u.params.iter().map(|p| p.param).collect());
-        super::maps_spec::check(
+        crate::maps_spec::check(
             &raw.maps,
             &raw.lines,
             axes,
@@ -637,7 +637,7 @@ impl Cx<'_> {
     /// 22: an empty picture with exit 0). The line is the first that names the column.
     fn pictured_columns(
         &self,
-        pictures: &super::maps_spec::Pictures,
+        pictures: &crate::maps_spec::Pictures,
         linear: bool,
         speed_range: bool,
     ) -> Result<(), Error> {
@@ -650,7 +650,7 @@ impl Cx<'_> {
             .iter()
             .flat_map(|l| l.metrics.iter().map(|c| ("lines", "metrics", c.as_str())));
         for (table, key, col) in shades.chain(metrics) {
-            let Some(why) = super::maps_spec::unfilled_column(col, linear, speed_range) else {
+            let Some(why) = crate::maps_spec::unfilled_column(col, linear, speed_range) else {
                 continue;
             };
             let quoted = format!("\"{col}\"");
@@ -703,8 +703,8 @@ impl Cx<'_> {
         linear: bool,
     ) -> Result<
         (
-            Option<super::uncertain::Uncertain>,
-            Vec<super::constraint::Constraint>,
+            Option<crate::uncertain::Uncertain>,
+            Vec<crate::constraint::Constraint>,
         ),
         Error,
     > {
@@ -717,7 +717,7 @@ impl Cx<'_> {
                     .iter()
                     .map(|(k, v)| (k.clone(), (v.get_ref().clone(), self.line(v.span()))))
                     .collect();
-                Some(super::uncertain::parse(
+                Some(crate::uncertain::parse(
                     &entries,
                     self.line(t.span()),
                     &err,
@@ -728,7 +728,7 @@ impl Cx<'_> {
             .constraint
             .iter()
             .map(|c| {
-                super::constraint::parse_constraint(
+                crate::constraint::parse_constraint(
                     c.get_ref(),
                     self.line(c.span()),
                     linear,
@@ -749,7 +749,7 @@ fn some_case_meets(
     scenario: Scenario,
     base: &CaseParams,
     axes: &[PlanAxis],
-    uncertain: Option<&super::uncertain::Uncertain>,
+    uncertain: Option<&crate::uncertain::Uncertain>,
 ) -> bool {
     let on = match when {
         params::When::Scenario(s) => return scenario == s,

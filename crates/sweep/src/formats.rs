@@ -1,11 +1,11 @@
 //! The reference page of every user-facing format, docs/FORMATS.md, generated from the
-//! parameter table ([`model::case::params::PARAMS`]) and the column lists ([`super::columns`]):
+//! parameter table ([`model::case::params::PARAMS`]) and the column lists ([`crate::columns`]):
 //! [`reference_page`]. The test `tests/formats_page.rs` regenerates it and fails when the
 //! committed page differs (`UPDATE_FORMATS=1` rewrites it), and checks that every `cases.csv`
 //! column and `summary.json` key of a real run is described here.
 
-use super::columns;
-use super::file::TOP_LEVEL;
+use crate::columns;
+use crate::file::TOP_LEVEL;
 use model::case::params::{CASE_BLOCK, Kind, PARAMS};
 use model::metrics::{METRIC_BLOCK, METRIC_NAMES};
 
@@ -350,7 +350,7 @@ pub fn reference_page() -> String {
     params_section(&mut s);
     columns_section(&mut s);
     summary_section(&mut s);
-    super::refine::docs::formats_section(&mut s);
+    crate::refine::docs::formats_section(&mut s);
     s
 }
 

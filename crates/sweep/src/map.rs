@@ -12,8 +12,8 @@
 //! `map_<p1>__<p2>.csv` ([`MapAcc::csv`]) is the long form `p1,p2,outcome,<metrics>`, p1
 //! varying slowest; `rotorsweep plot` draws the same cells (`pictures::sweep_dir`).
 
-use super::folder::{Header, Row};
-use super::plan::Plan;
+use crate::folder::{Header, Row};
+use crate::plan::Plan;
 use model::error::Error;
 use model::metrics::{METRIC_NAMES, Outcome};
 
@@ -224,7 +224,7 @@ impl MapAcc {
 /// `each` per row with its outcome, and feeds the maps.
 pub fn reduce(
     plan: &Plan,
-    rd: &mut super::cases::CasesReader,
+    rd: &mut crate::cases::CasesReader,
     first_case: u64,
     maps: &mut [MapAcc],
     mut each: impl FnMut(u64, Outcome),

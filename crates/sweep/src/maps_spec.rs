@@ -23,8 +23,8 @@
 //! - A sweep with exactly one axis of more than one value gets a line plot of the
 //!   [`default_metrics`] against it when it names no `lines`.
 
-pub use super::pictures::{ColourScale, LineSpec, MapSpec, Panels, Pictures, Shading};
-use super::plan::{Combine, PlanAxis};
+pub use crate::pictures::{ColourScale, LineSpec, MapSpec, Panels, Pictures, Shading};
+use crate::plan::{Combine, PlanAxis};
 use model::case::Scenario;
 use toml::Spanned;
 
@@ -44,7 +44,7 @@ const NOT_NUMERIC: [&str; 4] = ["scenario", "material", "outcome", "iso_zone"];
 /// The numeric `cases.csv` columns: every column but [`NOT_NUMERIC`] and the metrics that are
 /// flags.
 pub fn numeric_columns() -> Vec<&'static str> {
-    super::columns::header()
+    crate::columns::header()
         .into_iter()
         .filter(|c| !NOT_NUMERIC.contains(c))
         .filter(|c| model::metrics::spec(c).is_none_or(|m| m.is_numeric()))

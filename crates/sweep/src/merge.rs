@@ -13,12 +13,12 @@
 //! The merged folder is built in a temporary folder beside `--out` and renamed into place only
 //! when complete, so a refused or failed merge leaves no `--out` behind.
 
-use super::engine::{self, Shard};
-use super::folder::{
+use crate::engine::{self, Shard};
+use crate::folder::{
     CASES_FILE, CasesWriter, RunPath, SUMS_FILE, SWEEP_FILE, State, Summary, Timing, check_rows,
     data_lines, read_state, read_summary, write_state, write_sweep_file,
 };
-use super::{columns, file, refine};
+use crate::{columns, file, refine};
 use model::backend::BackendInfo;
 use model::error::Error;
 use model::output::DirLock;

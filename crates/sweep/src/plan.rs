@@ -18,8 +18,8 @@
 //! Random axes (`random = { min, max, n, seed }`) take value k = the k-th draw of
 //! `SplitMix64::new(seed)`, uniform in [min, max): computed directly from k.
 
-use super::constraint::Constraint;
-use super::uncertain::{Uncertain, mix, permute};
+use crate::constraint::Constraint;
+use crate::uncertain::{Uncertain, mix, permute};
 use model::case::params::{Value, set_param};
 use model::case::{CaseParams, Scenario};
 use model::util::SplitMix64;
@@ -260,7 +260,7 @@ pub struct Plan {
     /// `[uncertain]` parameter): pairs of parameter names.
     pub scatters: Vec<(&'static str, &'static str)>,
     /// The pictures: every map's shading and panels, and the line plots.
-    pub pictures: super::pictures::Pictures,
+    pub pictures: crate::pictures::Pictures,
     /// Number of cases.
     pub n_cases: u64,
     /// Whether rows carry the linear-analysis columns (else they hold NaN and `-`).

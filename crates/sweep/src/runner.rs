@@ -1,14 +1,14 @@
-//! [`run`]: the library runs a sweep file. It chooses a plain sweep ([`super::engine`]), a
-//! map refinement or a 1-D bisection ([`super::refine`]) from the file, refuses the options
+//! [`run`]: the library runs a sweep file. It chooses a plain sweep ([`crate::engine`]), a
+//! map refinement or a 1-D bisection ([`crate::refine`]) from the file, refuses the options
 //! that do not apply, validates every case before the backend is opened, fits the largest
 //! case to a GPU before a folder is made, sets the output folder and the chunk, and runs
 //! `--check`. It prints nothing but the progress the options ask for; the caller prints what
 //! it returns.
 
-use super::check::{self, Row};
-use super::engine::{self, DEFAULT_CHUNK, RunOptions, Shard, Summary, Validated};
-use super::plan::{Factored, Plan};
-use super::refine::{self, Bisect, BisectSummary, MapRun, Refine, RefineOptions, Table};
+use crate::check::{self, Row};
+use crate::engine::{self, DEFAULT_CHUNK, RunOptions, Shard, Summary, Validated};
+use crate::plan::{Factored, Plan};
+use crate::refine::{self, Bisect, BisectSummary, MapRun, Refine, RefineOptions, Table};
 use gpu::{GpuBackend, Precision};
 use model::backend::Backend;
 use model::error::Error;
@@ -143,7 +143,7 @@ pub fn read(path: &std::path::Path) -> Result<(Plan, String), Error> {
         path: path.to_path_buf(),
         msg: format!("cannot read the sweep file: {e}"),
     })?;
-    let plan = super::file::parse(path, &text)?;
+    let plan = crate::file::parse(path, &text)?;
     Ok((plan, text))
 }
 
