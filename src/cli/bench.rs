@@ -10,7 +10,7 @@
 //! beyond 4096 for the integration; the sweep runs the first min(N, 4096) cases);
 //! `--spinning` runs the same grid spinning at 18,000 rpm (unbalance; integration only).
 
-use super::backend_args::BackendArgs;
+use crate::cli::backend_args::BackendArgs;
 use model::backend::{Backend, CpuBackend};
 use model::case::{Case, Scenario};
 use model::error::Error;

@@ -2,8 +2,8 @@
 //! of [`sweep::refine::bisect`] on one line of one case's parameter: the brackets,
 //! printed as the rows of `boundary_<axis>.csv` (docs/REFINE.md), nothing written.
 
-use super::backend_args::BackendArgs;
-use super::case_args::CaseArgs;
+use crate::cli::backend_args::BackendArgs;
+use crate::cli::case_args::CaseArgs;
 use model::case::params::{self, Value};
 use model::error::Error;
 use sweep::plan::Axis;
@@ -138,7 +138,7 @@ fn blame_end(args: &BoundaryArgs, spec: &params::ParamSpec, k: u64, x: Value, e:
             value,
             allowed,
         } if on_axis => format!("{name} = {value}: must be {allowed}"),
-        other => super::name_flags(other).to_string(),
+        other => crate::cli::case_args::name_flags(other).to_string(),
     };
     let (from, to) = (params::short(args.from), params::short(args.to));
     // the point's value, unless the message already starts with it

@@ -4,7 +4,7 @@
 //! DIR/critical_speeds.csv, DIR/shell_modes.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
 //! used: the speed is what the diagram sweeps.
 
-use super::case_args::CaseArgs;
+use crate::cli::case_args::CaseArgs;
 use model::error::Error;
 use model::util::fmt_f64;
 use std::path::PathBuf;

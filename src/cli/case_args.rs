@@ -98,6 +98,28 @@ impl clap::Args for CaseArgs {
     }
 }
 
+/// A parameter error as the command line reports it: the library names the parameter, this
+/// adds the flag that sets it (from the parameter table), e.g. `tau_d_s (--tau-d) = -1: ...`.
+pub fn name_flags(e: model::Error) -> model::Error {
+    match e {
+        model::Error::Param {
+            name,
+            value,
+            allowed,
+        } => match model::case::params::flag_of(name) {
+            Some(flag) => {
+                model::Error::Input(format!("{name} ({flag}) = {value}: must be {allowed}"))
+            }
+            None => model::Error::Param {
+                name,
+                value,
+                allowed,
+            },
+        },
+        e => e,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

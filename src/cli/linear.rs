@@ -1,7 +1,7 @@
 //! `rotorsweep linear [case flags] [--speed-range [LO:HI[:N]]] [--bode STEM]`: the linearised
 //! closed loop of one case, its worst case over a speed range, and the picture of `|S(jw)|`.
 
-use super::case_args::CaseArgs;
+use crate::cli::case_args::CaseArgs;
 use model::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
 use model::error::Error;
 use model::util::fmt_f64;

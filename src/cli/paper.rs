@@ -1,6 +1,6 @@
 //! `rotorsweep paper`: the seed paper reproduced in one command (see [`crate::paper`]).
 
-use super::backend_args::BackendArgs;
+use crate::cli::backend_args::BackendArgs;
 use model::error::Error;
 use std::path::PathBuf;
 

@@ -1,7 +1,7 @@
 //! `rotorsweep simulate`: one case, its metrics as `key=value` lines and an optional trace.
 
-use super::backend_args::BackendArgs;
-use super::case_args::CaseArgs;
+use crate::cli::backend_args::BackendArgs;
+use crate::cli::case_args::CaseArgs;
 use model::cpu::{self, StepTrace};
 use model::error::Error;
 use model::output::AtomicFile;

@@ -1,7 +1,7 @@
 //! `rotorsweep submit FILE --shards N`: the sweep as a Slurm job array plus a merge job
 //! (see [`crate::cluster`] for the job folder, [`sweep::cluster::slurm`] for the scripts).
 
-use super::backend_args::BackendArgs;
+use crate::cli::backend_args::BackendArgs;
 use gpu::Precision;
 use model::error::Error;
 use std::path::PathBuf;

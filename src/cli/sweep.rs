@@ -1,7 +1,7 @@
 //! `rotorsweep sweep FILE`: runs a sweep file's cases into an output folder (see
 //! [`sweep::engine`] for the folder contract); `rotorsweep merge` joins shards.
 
-use super::backend_args::BackendArgs;
+use crate::cli::backend_args::BackendArgs;
 use model::error::Error;
 use std::ops::Range;
 use std::path::{Path, PathBuf};

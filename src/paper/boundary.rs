@@ -9,9 +9,9 @@
 //! width of 1e-4, which gives the design point's distance from the boundary in P:
 //! `(P_design − P_b) / P_b` with `P_b` the bracket's midpoint (known to ±half its width).
 
-use super::Verdict;
-use super::sections::Run;
-use super::table::Table;
+use crate::paper::study::Run;
+use crate::paper::table::Table;
+use crate::paper::table::Verdict;
 use model::error::Error;
 use model::metrics::Outcome;
 use std::path::{Path, PathBuf};

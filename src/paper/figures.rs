@@ -1,6 +1,6 @@
 //! The paper's figures redrawn from rotorsweep's own results (plotters, PNG and SVG).
 
-use super::table::Table;
+use crate::paper::table::Table;
 use crate::pictures::sweep_dir::plot_sweep_dir;
 use model::cpu::StepTrace;
 use model::error::Error;

@@ -13,6 +13,7 @@ pub mod figures;
 pub mod realistic;
 pub mod sections;
 pub mod shell;
+pub mod study;
 pub mod table;
 pub mod tolerance;
 
@@ -20,93 +21,9 @@ use model::backend::Backend;
 use model::error::Error;
 use model::output::write_atomic;
 use std::path::{Path, PathBuf};
-use sweep::{engine, file};
-use table::Table;
-
-/// The built-in sweeps: (name, file text).
-pub const SWEEPS: [(&str, &str); 4] = [
-    ("paper_step", include_str!("../../sweeps/paper_step.toml")),
-    (
-        "paper_unbalance",
-        include_str!("../../sweeps/paper_unbalance.toml"),
-    ),
-    (
-        "paper_gains_16",
-        include_str!("../../sweeps/paper_gains_16.toml"),
-    ),
-    (
-        "paper_beta_gains",
-        include_str!("../../sweeps/paper_beta_gains.toml"),
-    ),
-];
-
-/// One row of the verdict table.
-#[derive(Debug, Clone)]
-pub struct Verdict {
-    /// Paper section, equation, table or figure.
-    pub source: String,
-    /// What the paper says.
-    pub paper: String,
-    /// What rotorsweep measured.
-    pub measured: String,
-    /// Whether they agree (None: a comparison the paper could not make).
-    pub agrees: Option<bool>,
-    /// The picture that shows it (file name in the output folder), if any.
-    pub picture: String,
-}
-
-/// Runs a built-in sweep into `out/<name>` and reads its cases.csv back; with `--resume` a
-/// sweep found there is finished (or, complete, reused) by the engine's `--resume`, which
-/// refuses one of another sweep (fingerprint) or path.
-fn run_sweep(name: &str, text: &str, run: &sections::Run) -> Result<Table, Error> {
-    let path = PathBuf::from(format!("sweeps/{name}.toml"));
-    let plan = file::parse(&path, text)?;
-    let validated = engine::validate(&plan, 0..plan.n_cases)?;
-    let dir = run.out.join(name);
-    let opts = engine::RunOptions {
-        out: dir.clone(),
-        sweep_file: format!("built-in {}", path.display()),
-        sweep_text: text.to_string(),
-        shard: None,
-        resume: run.resume,
-        chunk: 4096,
-        quiet: run.quiet,
-        repair: false,
-        allow_mixed: false,
-    };
-    engine::run(&plan, &validated, run.backend, &opts)?;
-    Table::read(&dir.join(sweep::folder::CASES_FILE))
-}
-
-/// Time (s) after `t0` at which |y - y(t0)| first reaches `frac` of its final change (mean
-/// of the last 20%).
-pub(crate) fn rise_time(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
-    let n = y.len();
-    let y_end: f64 = y[n - n / 5..].iter().sum::<f64>() / (n / 5).max(1) as f64;
-    let i0 = t.iter().position(|&x| x >= t0).unwrap_or(0);
-    let y0 = y[i0];
-    let target = frac * (y_end - y0).abs();
-    t[i0..]
-        .iter()
-        .zip(&y[i0..])
-        .find(|(_, v)| (**v - y0).abs() >= target)
-        .map(|(t, _)| t - t0)
-        .unwrap_or(f64::NAN)
-}
-
-/// Time (s) after `t0` at which |y| first reaches `frac` of its largest value.
-pub(crate) fn time_to_fraction_of_peak(t: &[f64], y: &[f64], t0: f64, frac: f64) -> f64 {
-    let peak = y.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-    t.iter()
-        .zip(y)
-        .find(|(t, v)| **t >= t0 && v.abs() >= frac * peak)
-        .map(|(t, _)| t - t0)
-        .unwrap_or(f64::NAN)
-}
-
-pub(crate) fn yes(b: bool) -> Option<bool> {
-    Some(b)
-}
+use study::Run;
+use sweep::engine;
+use table::Verdict;
 
 /// What `paper` produced.
 pub struct PaperOutput {
@@ -144,7 +61,7 @@ fn fill(
     resume: bool,
 ) -> Result<PaperOutput, Error> {
     let info = backend.info();
-    let run = sections::Run {
+    let run = Run {
         out,
         backend,
         quiet,

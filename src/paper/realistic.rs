@@ -8,8 +8,8 @@
 //! together may be scaled, `k_lo < 1 < k_hi`, before the largest real part of the closed-loop
 //! eigenvalues reaches 0, found by bisection on ln k.
 
-use super::Verdict;
-use super::sections::Run;
+use crate::paper::study::Run;
+use crate::paper::table::Verdict;
 use crate::pictures::sweep_dir::plot_sweep_dir;
 use model::analysis::linear::{IsoZones, analyse};
 use model::case::{Case, CaseParams};
@@ -94,7 +94,7 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         info.backend, info.precision
     ));
     let (name, text) = SWEEP;
-    let table = super::run_sweep(name, text, run)?;
+    let table = run.built_in(name, text)?;
     let dir = run.out.join(name);
     let pictures = plot_sweep_dir(&dir, &dir, run.resume)?;
     let plan = file::parse(std::path::Path::new("sweeps/realistic_gains.toml"), text)?;

@@ -1,9 +1,8 @@
 //! The sections of `rotorsweep paper`, one function per paper section: each runs what its
 //! section needs and returns its verdict rows (and what the figures draw).
 
-use super::table::Table;
-use super::{Verdict, rise_time, time_to_fraction_of_peak, yes};
-use model::backend::Backend;
+use crate::paper::study::{Run, rise_time, time_to_fraction_of_peak, yes};
+use crate::paper::table::{Table, Verdict};
 use model::case::{CaseParams, MaterialKind, Scenario};
 use model::error::Error;
 use model::output::write_atomic;
@@ -12,34 +11,6 @@ use model::physics::material::JilesAtherton;
 use model::physics::material::major_loop::{MajorLoop, major_loop};
 use model::trace::{self, Trace};
 use std::path::Path;
-
-/// What every section that runs cases needs: the output folder and the backend.
-pub struct Run<'a> {
-    /// Output folder of `paper`.
-    pub out: &'a Path,
-    /// Backend for the built-in sweeps (traces always run on the CPU reference).
-    pub backend: &'a dyn Backend,
-    /// No progress lines.
-    pub quiet: bool,
-    /// `--resume`: finish the sweeps found in `out` (each checked against its fingerprint) and
-    /// replace the files and pictures an earlier try wrote.
-    pub resume: bool,
-}
-
-impl Run<'_> {
-    /// A progress line on stderr.
-    pub fn say(&self, s: &str) {
-        if !self.quiet {
-            eprintln!("paper: {s}");
-        }
-    }
-
-    /// Runs built-in sweep `k` of [`super::SWEEPS`] into `out/<name>` and reads it back.
-    pub fn sweep(&self, k: usize) -> Result<Table, Error> {
-        let (name, text) = super::SWEEPS[k];
-        super::run_sweep(name, text, self)
-    }
-}
 
 fn step_case(material: MaterialKind, force: f64) -> CaseParams {
     let mut p = CaseParams::new(Scenario::Step);
@@ -550,7 +521,7 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
         agrees: None,
         picture: picture.into(),
     }];
-    v.extend(super::shell::shell_verdicts(
+    v.extend(crate::paper::shell::shell_verdicts(
         DEFAULT_YOUNGS_MODULUS_PA,
         beta_gains,
         picture,

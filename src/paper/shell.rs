@@ -6,8 +6,8 @@
 //! is the 200 GPa assumption; every frequency scales with `sqrt(E)`. Each statement about
 //! speed dependence names its frame (stationary = inertial, rotating = on the rotor).
 
-use super::Verdict;
-use super::table::Table;
+use crate::paper::table::Table;
+use crate::paper::table::Verdict;
 use model::physics::flywheel::{FlywheelDesign, PAPER_BETA, PAPER_HEIGHT_M};
 use model::physics::shell::{
     Branches, DEFAULT_YOUNGS_MODULUS_PA, Frame, ShellGeometry, ShellKind, ShellMode, ShellSummary,

@@ -1,9 +1,23 @@
 //! The paper sweeps' `cases.csv` in memory (the one reader, [`sweep::cases::Table`]),
 //! and the REPORT.md writer.
 
-use super::Verdict;
 use model::backend::BackendInfo;
 pub use sweep::cases::Table;
+
+/// One row of the verdict table.
+#[derive(Debug, Clone)]
+pub struct Verdict {
+    /// Paper section, equation, table or figure.
+    pub source: String,
+    /// What the paper says.
+    pub paper: String,
+    /// What rotorsweep measured.
+    pub measured: String,
+    /// Whether they agree (None: a comparison the paper could not make).
+    pub agrees: Option<bool>,
+    /// The picture that shows it (file name in the output folder), if any.
+    pub picture: String,
+}
 
 /// REPORT.md: the verdict table, what ran, and the pictures.
 pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String {

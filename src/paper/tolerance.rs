@@ -6,9 +6,9 @@
 //! touchdown probability with its Wilson 95% interval ([`sweep::designs::wilson`]) and
 //! the 95th percentile of the peak coil current.
 
-use super::Verdict;
-use super::sections::Run;
-use super::table::Table;
+use crate::paper::study::Run;
+use crate::paper::table::Table;
+use crate::paper::table::Verdict;
 use model::error::Error;
 
 /// The built-in tolerance sweep: (name, file text).
@@ -27,7 +27,7 @@ pub fn tolerance_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         info.backend, info.precision
     ));
     let (name, text) = SWEEP;
-    super::run_sweep(name, text, run)?;
+    run.built_in(name, text)?;
     let designs = Table::read(&run.out.join(name).join("designs.csv"))?;
     let mut parts = Vec::new();
     for r in 0..designs.len() {

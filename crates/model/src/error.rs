@@ -8,7 +8,7 @@ use std::path::PathBuf;
 pub enum Error {
     /// A case parameter has a value outside what is allowed. The library names the parameter
     /// only (as in sweep files and `cases.csv`); the command line adds its flag
-    /// ([`crate::cli::name_flags`]), a sweep the file, line and case.
+    /// (the binary's `cli::case_args::name_flags`), a sweep the file, line and case.
     #[error("{name} = {value}: must be {allowed}")]
     Param {
         /// Parameter name, as in sweep files and CSV columns.

@@ -27,8 +27,6 @@ use crate::physics::rotor::{DEFAULT_BALANCE_GRADE_MM_S, Rotor};
 pub const MAX_N_CELLS: u32 = 64;
 /// Force-step time default (s), MODEL.md §7.
 pub const DEFAULT_T_STEP_S: f64 = 0.010;
-/// Paper speed of the unbalance scenario (rpm), when beta is neither set nor swept.
-pub(crate) const PAPER_RPM: f64 = 18_000.0;
 /// Fraction of the run after which steps count as "final" (MODEL.md §8).
 pub(crate) const FINAL_FRACTION: f64 = 0.8;
 

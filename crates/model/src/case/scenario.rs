@@ -12,6 +12,9 @@
 use crate::error::Error;
 use crate::physics::flywheel::{self, FlywheelDesign};
 
+/// Paper speed of the unbalance scenario (rpm), when beta is neither set nor swept.
+pub(crate) const PAPER_RPM: f64 = 18_000.0;
+
 /// What happens to the rotor (paper Sec. 5): the handle of a [`SCENARIOS`] row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -28,7 +31,7 @@ pub enum Scenario {
 pub enum Speed {
     /// 0 rpm.
     Rest,
-    /// [`super::PAPER_RPM`] for the paper rotor; the rotor's maximum speed (eq. 8) when
+    /// [`PAPER_RPM`] for the paper rotor; the rotor's maximum speed (eq. 8) when
     /// `beta` is set or swept.
     Spinning,
 }
@@ -38,7 +41,7 @@ impl Speed {
     pub(crate) fn default_rpm(self, beta_set: bool, design: &FlywheelDesign) -> f64 {
         match (self, beta_set) {
             (Speed::Rest, _) => 0.0,
-            (Speed::Spinning, false) => super::PAPER_RPM,
+            (Speed::Spinning, false) => PAPER_RPM,
             (Speed::Spinning, true) => flywheel::rad_s_to_rpm(design.omega_max),
         }
     }

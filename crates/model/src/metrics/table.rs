@@ -7,8 +7,8 @@
 //! metric is one row here (at the END, see [`METRIC_BLOCK`]), its field in [`Metrics`] set by
 //! [`super::finish`], and the accumulator of both twins.
 
-use super::Metrics;
 use crate::case::Scenario;
+use crate::metrics::record::Metrics;
 
 /// How a metric is read from the finished [`Metrics`], and so how `cases.csv` writes it.
 #[derive(Debug, Clone, Copy)]
