@@ -215,7 +215,16 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
     let chosen = args.backend.open("cpu", args.quiet)?;
     let threads = chosen.backend.info().threads;
     let mut b = Batches::in_memory(threads, linear, &resolve, &extra)?;
-    let run = bisect::bisect_lines(&l, 0..1, &mut b, chosen.backend.as_ref(), 16384, args.quiet)?;
+    let run = bisect::bisect_lines(
+        &l,
+        0..1,
+        &mut b,
+        refine::Pass {
+            backend: chosen.backend.as_ref(),
+            chunk: 16384,
+            quiet: args.quiet,
+        },
+    )?;
     let mut out = bisect::boundary_header(spec.name);
     out.push('\n');
     out.push_str(&bisect::boundary_rows(

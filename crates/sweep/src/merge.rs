@@ -148,7 +148,7 @@ fn out_is_empty(out: &Path) -> Result<(), Error> {
 /// `sweep.toml`), or `None` for a plain sweep. Shard K of N owns a contiguous block of whole
 /// lines (1-D, [`refine::owned_lines`]) or slices (map, [`refine::owned_slices`]) and numbers
 /// its own rows, so the merge replays the unsharded refinement taking every row from the
-/// shard owning its line or slice ([`refine::merge_line`], [`refine::merge_map`]); refused
+/// shard owning its line or slice ([`refine::Table::merge`]); refused
 /// unless the folders are the N finished shards `0/N` .. `N-1/N` of one sweep, run on one
 /// path, every row passing its checksum.
 fn merge_refined(
@@ -209,14 +209,7 @@ fn merge_refined(
     let sweep = (shards[0].1.sweep_file.as_str(), text.as_str());
     let s = (|| {
         let _lock = DirLock::acquire(&tmp_path)?;
-        Ok(match &table {
-            refine::Table::Line(b) => {
-                refine::merge_line(&plan, b, sweep, &info, rows, &tmp_path, timing)?.summary
-            }
-            refine::Table::Map(r) => {
-                refine::merge_map(&plan, r, sweep, &info, rows, &tmp_path, timing)?.summary
-            }
-        })
+        table.merge(&plan, sweep, &info, rows, &tmp_path, timing)
     })()
     .map_err(as_out(&tmp_path, out))?;
     put_in_place(&tmp_path, out)?;

@@ -24,6 +24,18 @@ pub(crate) type Resolve<'a> = dyn Fn(Point) -> Result<(CaseParams, Case), Error>
 /// The columns a refinement appends to a point's row.
 pub type Extra<'a> = dyn Fn(Point) -> Vec<(&'static str, String)> + 'a;
 
+/// How a refinement runs its batches: on which backend, in chunks of how many cases, and
+/// whether it stays silent (no line per batch).
+#[derive(Clone, Copy)]
+pub struct Pass<'a> {
+    /// The backend that runs the cases.
+    pub backend: &'a dyn Backend,
+    /// The most cases per backend call.
+    pub chunk: usize,
+    /// No progress line per batch.
+    pub quiet: bool,
+}
+
 /// Every point run so far, and the open `cases.csv`.
 pub struct Batches<'a> {
     /// Resolves a point.

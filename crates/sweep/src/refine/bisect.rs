@@ -19,10 +19,9 @@
 //! not contain 0 (a relative width there is meaningless). One crossing is followed per
 //! bracket: a level-0 cell crossed several times by one criterion reports one of them.
 
-use super::batch::Batches;
+use super::batch::{Batches, Pass};
 use super::{Criterion, Done, Point};
 use crate::plan::Axis;
-use model::backend::Backend;
 use model::error::Error;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -166,9 +165,7 @@ pub fn bisect_lines(
     l: &Lines,
     own: std::ops::Range<u64>,
     b: &mut Batches,
-    backend: &dyn Backend,
-    chunk: usize,
-    quiet: bool,
+    pass: Pass,
 ) -> Result<Bisection, Error> {
     let big = 1u32 << l.levels;
     let n_lines = own.end - own.start;
@@ -176,8 +173,8 @@ pub fn bisect_lines(
         .clone()
         .flat_map(|s| (0..l.n0 as u32).map(move |a| at(s, a * big)))
         .collect();
-    b.batch(backend, &pts, chunk)?;
-    if !quiet {
+    b.batch(pass.backend, &pts, pass.chunk)?;
+    if !pass.quiet {
         eprintln!(
             "bisect batch 0 (level 0): {} cases on {} lines",
             pts.len(),
@@ -211,7 +208,7 @@ pub fn bisect_lines(
             .collect();
         if b.next_id + new.len() as u64 > l.budget {
             run.exhausted = true;
-            if !quiet {
+            if !pass.quiet {
                 eprintln!(
                     "bisect batch {}: {} new cases would pass budget {} ({} run); stopping",
                     run.batches.len(),
@@ -223,8 +220,8 @@ pub fn bisect_lines(
             break;
         }
         if !new.is_empty() {
-            b.batch(backend, &new, chunk)?;
-            if !quiet {
+            b.batch(pass.backend, &new, pass.chunk)?;
+            if !pass.quiet {
                 eprintln!(
                     "bisect batch {} (level {level}): {} midpoints ({} open brackets, {} of budget {})",
                     run.batches.len(),

@@ -1,17 +1,17 @@
 //! The 2-D refinement of a map ([`run`]): the level-0 grid, then batches of the new points of
 //! every cell split, until no cell disagrees, the finest level is reached or the budget would
 //! be passed (see the module docs of [`super`] for the rules). `--shard K/N` runs a
-//! contiguous block of whole slices ([`owned_slices`], [`run_shard`]) and [`merge_map`] joins
-//! the shards into the unsharded folder.
+//! contiguous block of whole slices ([`owned_slices`], [`run_shard`]) and
+//! [`super::Table::merge`] joins the shards into the unsharded folder.
 
-use super::batch::{Batches, ShardRows, Units};
+use super::batch::{Batches, Pass, Units};
 use super::mode::{self, Mode, Written};
 use super::output::{self, Sources};
 use super::tree::{Tree, level_of, per_level};
 use super::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
-use crate::engine::{Shard, Summary, Timing};
+use crate::engine::{Shard, Summary};
 use crate::plan::{Axis, Plan};
-use model::backend::{Backend, BackendInfo};
+use model::backend::Backend;
 use model::case::{Case, CaseParams};
 use model::error::Error;
 use model::map_data::MarkedMap;
@@ -74,26 +74,8 @@ pub fn run_shard(
     Ok(MapRun { summary, picture })
 }
 
-/// `merge` of the shards of a map refinement (their rows in `shards`, checked by the caller)
-/// into `out` (a fresh folder, locked): the unsharded refinement replayed over all slices,
-/// every row taken from the shard owning its slice and renumbered, so `cases.csv`,
-/// `cases.sum`, `state.json`, the map, the boundaries and `summary.json` (but `timing`, set to
-/// `timing`) are the unsharded run's. `info`: the path that ran the shards. The picture is
-/// the caller's to draw (from the merged folder).
-pub fn merge_map(
-    plan: &Plan,
-    r: &Refine,
-    sweep: (&str, &str),
-    info: &BackendInfo,
-    shards: ShardRows,
-    out: &std::path::Path,
-    timing: Timing,
-) -> Result<RefineSummary, Error> {
-    mode::merge(&MapMode::new(plan, r), sweep, info, shards, out, timing)
-}
-
 /// The map refinement as a [`Mode`].
-struct MapMode<'a> {
+pub(super) struct MapMode<'a> {
     plan: &'a Plan,
     r: &'a Refine,
     /// The two refine axes at the finest level.
@@ -101,7 +83,7 @@ struct MapMode<'a> {
 }
 
 impl<'a> MapMode<'a> {
-    fn new(plan: &'a Plan, r: &'a Refine) -> Self {
+    pub(super) fn new(plan: &'a Plan, r: &'a Refine) -> Self {
         let fine = (r.fine_axis(plan, 0), r.fine_axis(plan, 1));
         MapMode { plan, r, fine }
     }
@@ -131,15 +113,8 @@ impl Mode for MapMode<'_> {
     fn extra(&self, pt: Point) -> Vec<(&'static str, String)> {
         extra_columns(self.r, pt)
     }
-    fn refine(
-        &self,
-        own: Range<u64>,
-        b: &mut Batches,
-        backend: &dyn Backend,
-        chunk: usize,
-        quiet: bool,
-    ) -> Result<Tree, Error> {
-        refine_cells(self.r, own, b, backend, chunk, quiet)
+    fn refine(&self, own: Range<u64>, b: &mut Batches, pass: Pass) -> Result<Tree, Error> {
+        refine_cells(self.r, own, b, pass)
     }
     fn write(
         &self,
@@ -224,18 +199,11 @@ fn level0(r: &Refine, own: Range<u64>) -> (Vec<Point>, Vec<Square>) {
 /// it checks are those at multiples of its slice's finest spacing, a multiple of `step`), so
 /// the points run for a block of slices are, batch by batch, those of the whole run
 /// restricted to the block, in the same order; a block's run ends when its slices stop.
-fn refine_cells(
-    r: &Refine,
-    own: Range<u64>,
-    b: &mut Batches,
-    backend: &dyn Backend,
-    chunk: usize,
-    quiet: bool,
-) -> Result<Tree, Error> {
+fn refine_cells(r: &Refine, own: Range<u64>, b: &mut Batches, pass: Pass) -> Result<Tree, Error> {
     let big = 1u32 << r.levels;
     let (pts, mut active) = level0(r, own);
-    b.batch(backend, &pts, chunk)?;
-    if !quiet {
+    b.batch(pass.backend, &pts, pass.chunk)?;
+    if !pass.quiet {
         eprintln!(
             "refine batch 0 (level 0): {} cases ({} of budget {})",
             pts.len(),
@@ -259,7 +227,7 @@ fn refine_cells(
         let new = new_points(&split, &b.done);
         if b.next_id + new.len() as u64 > r.budget {
             t.exhausted = true;
-            if !quiet {
+            if !pass.quiet {
                 eprintln!(
                     "refine batch {}: {} new cases would pass budget {} ({} run); stopping",
                     t.batches.len(),
@@ -274,8 +242,8 @@ fn refine_cells(
         for &(h, _) in &split {
             t.split_per_level[level_of(r, h) as usize] += 1;
         }
-        b.batch(backend, &new, chunk)?;
-        if !quiet {
+        b.batch(pass.backend, &new, pass.chunk)?;
+        if !pass.quiet {
             progress(r, &t, &new, b.next_id, split.len());
         }
         t.batches.push(new.len() as u64);

@@ -2,14 +2,15 @@
 //! [`super::bisect`] on every line (one line per value of the other axes), written to an
 //! output folder: `cases.csv` (every case run, with [`COLUMNS_1D`]), `boundary_<axis>.csv`
 //! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
-//! of lines ([`owned_lines`]) and [`merge_line`] joins the shards into the unsharded folder.
+//! of lines ([`owned_lines`]) and [`super::Table::merge`] joins the shards into the
+//! unsharded folder.
 
-use super::batch::{Batches, ShardRows, Units};
+use super::batch::{Batches, Pass, Units};
 use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
 use super::mode::{self, Mode, Written};
 use super::{Point, RefineOptions};
 use crate::columns;
-use crate::engine::{Shard, Summary, Timing};
+use crate::engine::{Shard, Summary};
 use crate::plan::{Axis, Plan};
 use model::backend::{Backend, BackendInfo};
 use model::case::params;
@@ -197,25 +198,8 @@ pub fn run_line(
     mode::run(&LineMode::new(plan, b), backend, opts, shard).map(|(s, _)| s)
 }
 
-/// `merge` of the shards of a 1-D refined sweep (their rows in `shards`, checked by the
-/// caller) into `out` (a fresh folder, locked): the unsharded run replayed, every row taken
-/// from the shard owning its line and renumbered, so `cases.csv`, `cases.sum`, `state.json`,
-/// `boundary_<axis>.csv` and `summary.json` (but `timing`, set to `timing`) are the
-/// unsharded run's. `info`: the path that ran the shards.
-pub fn merge_line(
-    plan: &Plan,
-    b: &Bisect,
-    sweep: (&str, &str),
-    info: &BackendInfo,
-    shards: ShardRows,
-    out: &std::path::Path,
-    timing: Timing,
-) -> Result<BisectSummary, Error> {
-    mode::merge(&LineMode::new(plan, b), sweep, info, shards, out, timing)
-}
-
 /// The 1-D bisection as a [`Mode`].
-struct LineMode<'a> {
+pub(super) struct LineMode<'a> {
     plan: &'a Plan,
     b: &'a Bisect,
     /// The refine axis at the finest level.
@@ -223,7 +207,7 @@ struct LineMode<'a> {
 }
 
 impl<'a> LineMode<'a> {
-    fn new(plan: &'a Plan, b: &'a Bisect) -> Self {
+    pub(super) fn new(plan: &'a Plan, b: &'a Bisect) -> Self {
         LineMode {
             plan,
             b,
@@ -256,15 +240,8 @@ impl Mode for LineMode<'_> {
     fn extra(&self, pt: Point) -> Vec<(&'static str, String)> {
         extra_columns(&self.b.lines, pt)
     }
-    fn refine(
-        &self,
-        own: Range<u64>,
-        b: &mut Batches,
-        backend: &dyn Backend,
-        chunk: usize,
-        quiet: bool,
-    ) -> Result<Bisection, Error> {
-        bisect::bisect_lines(&self.b.lines, own, b, backend, chunk, quiet)
+    fn refine(&self, own: Range<u64>, b: &mut Batches, pass: Pass) -> Result<Bisection, Error> {
+        bisect::bisect_lines(&self.b.lines, own, b, pass)
     }
     fn write(
         &self,

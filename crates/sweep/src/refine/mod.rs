@@ -58,7 +58,7 @@
 //! `--shard K/N`: a shard owns a contiguous block of whole independent units ([`Units`]),
 //! the lines of a 1-D bisection or the slices of a map (a slice is not split: its cells
 //! depend on their neighbours' edge points, docs/REFINE.md), and `merge` replays the
-//! unsharded run from the shards' rows ([`line::merge_line`], [`merge_map`]).
+//! unsharded run from the shards' rows ([`Table::merge`]).
 
 mod batch;
 pub mod bisect;
@@ -72,12 +72,10 @@ mod parse;
 pub mod picture;
 mod tree;
 
-pub use batch::{Batches, ShardRows, Units};
+pub use batch::{Batches, Pass, ShardRows, Units};
 pub use folder::state as folder_state;
-pub use grid::{MapRun, merge_map, owned_slices, run, run_shard};
-pub use line::{
-    Bisect, BisectReport, BisectSummary, merge_line, owned_lines, run_line, validate_line,
-};
+pub use grid::{MapRun, owned_slices, run, run_shard};
+pub use line::{Bisect, BisectReport, BisectSummary, owned_lines, run_line, validate_line};
 pub use parse::{DEFAULT_REL_TOL, not_bisectable, parse, threshold_criterion};
 
 /// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
@@ -108,11 +106,40 @@ impl Table {
         };
         (folder::fingerprint(&header.join(","), sweep_text), n)
     }
+
+    /// `merge` of the shards of this refinement of `plan` (their rows in `shards`, checked by
+    /// the caller) into `out` (a fresh folder, locked): the unsharded run replayed over all
+    /// units, every row taken from the shard owning its line or slice and renumbered, so
+    /// `cases.csv`, `cases.sum`, `state.json`, the boundaries, the map and `summary.json` (but
+    /// `timing`, set to `timing`) are the unsharded run's; returns the sweep summary.
+    /// `sweep`: the sweep file as given and its text; `info`: the path that ran the shards.
+    /// A map's picture is the caller's to draw (from the merged folder).
+    pub fn merge(
+        &self,
+        plan: &Plan,
+        sweep: (&str, &str),
+        info: &BackendInfo,
+        shards: ShardRows,
+        out: &std::path::Path,
+        timing: Timing,
+    ) -> Result<Summary, Error> {
+        match self {
+            Table::Map(r) => {
+                let m = grid::MapMode::new(plan, r);
+                mode::merge(&m, sweep, info, shards, out, timing)
+            }
+            Table::Line(b) => {
+                let m = line::LineMode::new(plan, b);
+                mode::merge(&m, sweep, info, shards, out, timing)
+            }
+        }
+    }
 }
 
 use super::columns;
-use super::engine::Summary;
+use super::engine::{Summary, Timing};
 use super::plan::{Axis, Plan};
+use model::backend::BackendInfo;
 use model::case::params::{self, Value};
 use model::case::{Case, CaseParams};
 use model::error::Error;

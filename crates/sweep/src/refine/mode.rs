@@ -3,7 +3,7 @@
 //! loop and their outputs; the run of a (sharded) folder and the `merge` of shards around them
 //! are written once here ([`run`], [`merge`]).
 
-use super::batch::{Batches, NoBackend, ShardRows, Units};
+use super::batch::{Batches, NoBackend, Pass, ShardRows, Units};
 use super::{Point, RefineOptions};
 use crate::engine::{Shard, Summary, Timing};
 use crate::plan::Plan;
@@ -49,14 +49,7 @@ pub(super) trait Mode: Sync {
     /// The columns appended to the row of point `pt`.
     fn extra(&self, pt: Point) -> Vec<(&'static str, String)>;
     /// Runs the batches of the units `own`.
-    fn refine(
-        &self,
-        own: Range<u64>,
-        b: &mut Batches,
-        backend: &dyn Backend,
-        chunk: usize,
-        quiet: bool,
-    ) -> Result<Self::Found, Error>;
+    fn refine(&self, own: Range<u64>, b: &mut Batches, pass: Pass) -> Result<Self::Found, Error>;
     /// Writes the outputs after the last batch; returns the summary (its timing: the cases
     /// this invocation computed, wall time 0) and the map picture's data when asked.
     fn write(
@@ -100,7 +93,15 @@ pub(super) fn run<M: Mode>(
         &extra,
     )?
     .with_speed_range(plan.speed_range);
-    let found = m.refine(own.clone(), &mut b, backend, opts.chunk, opts.quiet)?;
+    let found = m.refine(
+        own.clone(),
+        &mut b,
+        Pass {
+            backend,
+            chunk: opts.chunk,
+            quiet: opts.quiet,
+        },
+    )?;
     b.close()?;
     let w = Written {
         info: backend.info(),
@@ -123,6 +124,7 @@ pub(super) fn run<M: Mode>(
 /// from the shard owning its unit and renumbered, so `cases.csv`, `cases.sum`, `state.json`,
 /// the outputs and `summary.json` (but `timing`, set to `timing`) are the unsharded run's.
 /// `sweep`: the sweep file as given and its text; `info`: the path that ran the shards.
+/// Returns the sweep summary.
 pub(super) fn merge<M: Mode>(
     m: &M,
     sweep: (&str, &str),
@@ -130,7 +132,7 @@ pub(super) fn merge<M: Mode>(
     shards: ShardRows,
     out: &Path,
     timing: Timing,
-) -> Result<M::Summary, Error> {
+) -> Result<Summary, Error> {
     let (sweep_file, sweep_text) = sweep;
     let header = m.header().join(",");
     super::folder::write_merged(out, &header, sweep_text, m.max_cases(), info)?;
@@ -142,7 +144,15 @@ pub(super) fn merge<M: Mode>(
         .with_shard_rows(shards);
     let none = NoBackend(info.clone());
     let all = 0..m.units().count;
-    let found = m.refine(all.clone(), &mut b, &none, usize::MAX, true)?;
+    let found = m.refine(
+        all.clone(),
+        &mut b,
+        Pass {
+            backend: &none,
+            chunk: usize::MAX,
+            quiet: true,
+        },
+    )?;
     b.close()?;
     let w = Written {
         info: info.clone(),
@@ -154,5 +164,5 @@ pub(super) fn merge<M: Mode>(
     let (mut s, _) = m.write(w, &b, found)?;
     M::base(&mut s).timing = timing;
     super::folder::write_summary(out, &s)?;
-    Ok(s)
+    Ok(M::base(&mut s).clone())
 }
