@@ -191,7 +191,9 @@ fn decimal_grid_point(start: f64, stop: f64, k: u64, n: u64) -> Option<f64> {
     format!("{num}e{}", e - j as i32).parse().ok()
 }
 
-fn lerp(a: f64, b: f64, t: f64, log: bool) -> f64 {
+/// The point at fraction `t` from `a` to `b`: on a straight line, or with `log` on a
+/// logarithmic one (`exp` of the straight line from `ln a` to `ln b`).
+pub(crate) fn lerp(a: f64, b: f64, t: f64, log: bool) -> f64 {
     if log {
         (a.ln() + (b.ln() - a.ln()) * t).exp()
     } else {

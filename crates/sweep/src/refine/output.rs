@@ -181,14 +181,7 @@ pub fn unit(a: &Axis, t: f64) -> f64 {
             stop,
             steps,
             log,
-        } => {
-            let u = t / (steps - 1) as f64;
-            if log {
-                (start.ln() + (stop.ln() - start.ln()) * u).exp()
-            } else {
-                start + (stop - start) * u
-            }
-        }
+        } => crate::plan::lerp(start, stop, t / (steps - 1) as f64, log),
         _ => unreachable!("range axis"),
     }
 }
