@@ -409,17 +409,16 @@ impl Cx<'_> {
             ));
         }
         let is_lhs = matches!(combine, Combine::Lhs { .. });
+        let at = |span: std::ops::Range<usize>, msg: String| {
+            self.err(self.line(span), format!("{what}: {msg}"))
+        };
         let axis = if let Some(r) = &ra.range {
-            self.range_axis(r, spec, &what, is_lhs)?
+            Self::range_axis(r.get_ref(), spec, is_lhs).map_err(|m| at(r.span(), m))?
         } else if let Some(v) = &ra.values {
             self.values_axis(v, spec, &what, base)?
         } else {
-            self.random_axis(
-                ra.random.as_ref().expect("one of three"),
-                spec,
-                &what,
-                is_lhs,
-            )?
+            let r = ra.random.as_ref().expect("one of three");
+            Self::random_axis(r.get_ref(), spec, is_lhs).map_err(|m| at(r.span(), m))?
         };
         Ok(PlanAxis {
             param: spec.name,
@@ -429,40 +428,32 @@ impl Cx<'_> {
     }
 
     /// `range = { start, stop, steps, log }`.
-    fn range_axis(
-        &self,
-        r: &Spanned<RawRange>,
-        spec: &ParamSpec,
-        what: &str,
-        is_lhs: bool,
-    ) -> Result<Axis, Error> {
-        let rl = self.line(r.span());
-        let rr = r.get_ref();
-        let fail = |msg: String| Err(self.err(rl, format!("{what}: {msg}")));
+    /// Refused: the message (the caller says where).
+    fn range_axis(rr: &RawRange, spec: &ParamSpec, is_lhs: bool) -> Result<Axis, String> {
         if spec.kind == params::Kind::Material {
-            return fail("material takes values = [\"ja\", \"linear\"], not a range".into());
+            return Err("material takes values = [\"ja\", \"linear\"], not a range".into());
         }
         if !(rr.start.is_finite() && rr.stop.is_finite()) {
-            return fail("range start and stop must be finite".into());
+            return Err("range start and stop must be finite".into());
         }
         if rr.log && !(rr.start > 0.0 && rr.stop > 0.0) {
-            return fail("log = true needs start > 0 and stop > 0".into());
+            return Err("log = true needs start > 0 and stop > 0".into());
         }
         let steps = match (rr.steps, is_lhs) {
             (Some(_), true) => {
-                return fail(
+                return Err(
                     "range.steps is not used with combine = \"lhs\" (lhs.n sets the case count); remove it".into(),
                 );
             }
             (None, true) => 0,
             (None, false) => {
-                return fail(
+                return Err(
                     "range needs steps (number of points, both ends included, >= 1)".into(),
                 );
             }
-            (Some(0), false) => return fail("empty axis (range.steps = 0); must be >= 1".into()),
+            (Some(0), false) => return Err("empty axis (range.steps = 0); must be >= 1".into()),
             (Some(1), false) if rr.stop != rr.start => {
-                return fail(format!(
+                return Err(format!(
                     "range.steps = 1 is the single point start = {}: stop = {} would be ignored; write values = [{}], or steps >= 2 for both ends",
                     params::short(rr.start),
                     params::short(rr.stop),
@@ -505,30 +496,22 @@ impl Cx<'_> {
     }
 
     /// `random = { min, max, n, seed }` (a continuous parameter, not with lhs).
-    fn random_axis(
-        &self,
-        r: &Spanned<RawRandom>,
-        spec: &ParamSpec,
-        what: &str,
-        is_lhs: bool,
-    ) -> Result<Axis, Error> {
-        let rl = self.line(r.span());
-        let rr = r.get_ref();
-        let fail = |msg: String| Err(self.err(rl, format!("{what}: {msg}")));
+    /// Refused: the message (the caller says where).
+    fn random_axis(rr: &RawRandom, spec: &ParamSpec, is_lhs: bool) -> Result<Axis, String> {
         if is_lhs {
-            return fail(
+            return Err(
                 "random axes are not used with combine = \"lhs\"; give range = { start, stop }"
                     .into(),
             );
         }
         if spec.kind != params::Kind::Number {
-            return fail("random draws need a continuous parameter; use values".into());
+            return Err("random draws need a continuous parameter; use values".into());
         }
         if rr.n == 0 {
-            return fail("empty axis (random.n = 0); must be >= 1".into());
+            return Err("empty axis (random.n = 0); must be >= 1".into());
         }
         if !(rr.min.is_finite() && rr.max.is_finite() && rr.min <= rr.max) {
-            return fail(format!(
+            return Err(format!(
                 "random needs finite min <= max (min = {}, max = {})",
                 rr.min, rr.max
             ));
