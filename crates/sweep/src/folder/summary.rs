@@ -286,6 +286,13 @@ mod tests {
         }
     }
 
+    /// The summary of a grid sweep of 77 steps a case from `st`, run on `backend`.
+    fn made(st: &State, backend: &str) -> Summary {
+        let names = names("grid");
+        let (counts, timing) = (Counts::default(), Timing::default());
+        Summary::new(names, st, 77, counts, vec![], &info(backend), timing)
+    }
+
     /// The one constructor takes the range, shard and fingerprint from the state, the path
     /// from the backend, and sets `mixed` only when the state's paths differ; the path
     /// read back from a summary is the one it was made from.
@@ -299,16 +306,7 @@ mod tests {
             end_case: 10,
             paths: vec![RunPath::of(&info("cpu"), 5)],
         };
-        let names = names("grid");
-        let s = Summary::new(
-            names,
-            &st,
-            77,
-            Counts::default(),
-            vec![],
-            &info("cpu"),
-            Timing::default(),
-        );
+        let s = made(&st, "cpu");
         assert_eq!(
             (
                 s.fingerprint.as_str(),
@@ -326,15 +324,7 @@ mod tests {
         assert_eq!(s.mixed, None);
         assert_eq!(s.backend_info(), info("cpu"));
         st.paths.push(RunPath::of(&info("gpu"), 7));
-        let s = Summary::new(
-            names,
-            &st,
-            77,
-            Counts::default(),
-            vec![],
-            &info("gpu"),
-            Timing::default(),
-        );
+        let s = made(&st, "gpu");
         let mixed = s.mixed.expect("two paths");
         println!("mixed: {mixed:?}");
         assert_eq!(
