@@ -54,6 +54,8 @@ trait Layout {
     type Case: bytemuck::Pod;
     type State: bytemuck::Pod;
     const REAL_BYTES: u64;
+    /// The precision the layout is of.
+    const PRECISION: Precision;
     fn case(c: &Case, at: Placement) -> Self::Case;
     fn initial(c: &Case) -> Self::State;
     fn set_band(s: &mut Self::State, centre: f64, band: f64);
@@ -69,6 +71,7 @@ macro_rules! impl_layout {
             type Case = $m::GpuCase;
             type State = $m::GpuState;
             const REAL_BYTES: u64 = std::mem::size_of::<$R>() as u64;
+            const PRECISION: Precision = Precision::$marker;
             fn case(c: &Case, at: Placement) -> Self::Case {
                 $m::GpuCase::from_case(
                     c,
@@ -148,8 +151,8 @@ pub fn run(
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
     match p {
-        Precision::F32 => run_layout::<F32>(ctx, cases, p, k_steps.max(1), trace),
-        Precision::F64 => run_layout::<F64>(ctx, cases, p, k_steps.max(1), trace),
+        Precision::F32 => run_layout::<F32>(ctx, cases, k_steps.max(1), trace),
+        Precision::F64 => run_layout::<F64>(ctx, cases, k_steps.max(1), trace),
     }
 }
 
@@ -357,13 +360,14 @@ pub fn refuse_unfit(
     Ok(())
 }
 
+/// [`run`] in the precision of layout `L`.
 fn run_layout<L: Layout>(
     ctx: &GpuContext,
     cases: &[Case],
-    p: Precision,
     k_steps: u32,
     trace: Option<TraceRequest>,
 ) -> Result<BatchResult, Error> {
+    let p = L::PRECISION;
     let size = largest_case(cases);
     let trace_rows = trace
         .and_then(|t| {
