@@ -514,7 +514,11 @@ impl Map<'_> {
         self.draw_cells(&mut chart, ax, ay)?;
         let (px, py) = main.dim_in_pixel();
         if m.xs.len() <= 40 && m.ys.len() <= 40 && px > 0 && py > 0 {
-            draw_cell_grid(&mut chart, ax, ay)?;
+            // Thin white lines between cells.
+            let white = WHITE.mix(0.6).stroke_width(1);
+            for lines in cell_grid(ax, ay) {
+                chart.draw_series(lines.into_iter().map(|l| PathElement::new(l, white)))?;
+            }
         }
         chart.draw_series(
             self.marks
@@ -691,28 +695,21 @@ where
     Ok(())
 }
 
-/// Thin white lines between cells.
-fn draw_cell_grid<DB: DrawingBackend>(
-    chart: &mut MapChart<'_, DB>,
-    ax: &AxisT,
-    ay: &AxisT,
-) -> DrawResult
-where
-    DB::ErrorType: 'static,
-{
+/// The lines between cells: at the inner edges of `ax` (vertical), then of `ay`
+/// (horizontal), each across the whole chart.
+fn cell_grid(ax: &AxisT, ay: &AxisT) -> [Vec<Vec<(f64, f64)>>; 2] {
     let ((x0, x1), (y0, y1)) = (ax.range(), ay.range());
-    let white = WHITE.mix(0.6).stroke_width(1);
-    chart.draw_series(
-        ax.edges[1..ax.edges.len() - 1]
-            .iter()
-            .map(|&e| PathElement::new(vec![(e, y0), (e, y1)], white)),
-    )?;
-    chart.draw_series(
-        ay.edges[1..ay.edges.len() - 1]
-            .iter()
-            .map(|&e| PathElement::new(vec![(x0, e), (x1, e)], white)),
-    )?;
-    Ok(())
+    let inner = |a: &AxisT| a.edges[1..a.edges.len() - 1].to_vec();
+    [
+        inner(ax)
+            .into_iter()
+            .map(|e| vec![(e, y0), (e, y1)])
+            .collect(),
+        inner(ay)
+            .into_iter()
+            .map(|e| vec![(x0, e), (x1, e)])
+            .collect(),
+    ]
 }
 
 /// Each contour: a white halo, then its black dash pattern.
