@@ -92,22 +92,11 @@ fn resolve(plan: &Plan, b: &Bisect, fine: &Axis, pt: Point) -> Result<(CaseParam
             model::util::fmt_f64(fine.value(pt.i as u64).num().expect("range"))
         )
     };
-    let mut p = super::slice_params(plan, &b.others, pt.slice).map_err(|m| Error::SweepFile {
-        path: plan.path.clone(),
-        msg: format!("[refine] point ({}): {m}", describe()),
-    })?;
-    params::set_param(&mut p, name, fine.value(pt.i as u64)).map_err(|m| Error::SweepFile {
-        path: plan.path.clone(),
-        msg: format!("[refine] point ({}): {m}", describe()),
-    })?;
-    let c = p.resolve().map_err(|e| Error::SweepFile {
-        path: plan.path.clone(),
-        msg: format!(
-            "[refine] point ({}) of the finest grid: {e}; every finest-grid point must be a valid case",
-            describe()
-        ),
-    })?;
-    Ok((p, c))
+    let p = super::slice_params(plan, &b.others, pt.slice).and_then(|mut p| {
+        params::set_param(&mut p, name, fine.value(pt.i as u64))?;
+        Ok(p)
+    });
+    super::point_case(plan, p, &describe)
 }
 
 /// The most finest points [`validate_line`] resolves one by one; a longer line has its

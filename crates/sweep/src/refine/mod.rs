@@ -371,16 +371,27 @@ fn resolve_point(
             v(&fine.1, pt.j)
         )
     };
-    let p = point_params(plan, r, fine, pt).map_err(|m| Error::SweepFile {
+    point_case(plan, point_params(plan, r, fine, pt), &describe)
+}
+
+/// The case of a `[refine]` point of `plan` from its parameters `p` (or why they could not
+/// be set): a refusal names the point as `describe` says (a map's slice and two values, a
+/// line and one value).
+pub(super) fn point_case(
+    plan: &Plan,
+    p: Result<CaseParams, String>,
+    describe: &dyn Fn() -> String,
+) -> Result<(CaseParams, Case), Error> {
+    let fail = |msg: String| Error::SweepFile {
         path: plan.path.clone(),
-        msg: format!("[refine] point ({}): {m}", describe()),
-    })?;
-    let c = p.resolve().map_err(|e| Error::SweepFile {
-        path: plan.path.clone(),
-        msg: format!(
+        msg,
+    };
+    let p = p.map_err(|m| fail(format!("[refine] point ({}): {m}", describe())))?;
+    let c = p.resolve().map_err(|e| {
+        fail(format!(
             "[refine] point ({}) of the finest grid: {e}; every finest-grid point must be a valid case",
             describe()
-        ),
+        ))
     })?;
     Ok((p, c))
 }
