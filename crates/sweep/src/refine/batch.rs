@@ -3,13 +3,13 @@
 //! ([`super::bisect`]); and the shards of both ([`Units`]: a shard owns a contiguous block
 //! of whole lines or slices; [`ShardRows`]: `merge` takes every row from its owner).
 
-use super::{Done, Point};
 use crate::columns::{self, join};
 use crate::engine::Shard;
 use crate::folder::{
     CASES_FILE, CasesWriter, Counts, Fnv, RowSink, SUMS_FILE, State, Summary, SweepNames, Timing,
     check_rows, cut_to_checked, data_lines, open_sinks,
 };
+use crate::refine::spec::{Done, Point};
 use model::analysis::linear::{IsoZones, LinearResult, SpeedRange, analyse_with};
 use model::backend::{Backend, BackendInfo};
 use model::case::{Case, CaseParams};

@@ -19,9 +19,9 @@
 //! not contain 0 (a relative width there is meaningless). One crossing is followed per
 //! bracket: a level-0 cell crossed several times by one criterion reports one of them.
 
-use super::batch::{Batches, Pass};
-use super::{Criterion, Done, Point};
 use crate::plan::Axis;
+use crate::refine::batch::{Batches, Pass};
+use crate::refine::spec::{Criterion, Done, Point};
 use model::error::Error;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -279,7 +279,7 @@ fn level0_brackets(
 
 /// The header of `boundary_<axis>.csv` after the other axes' columns.
 pub fn boundary_header(axis: &str) -> String {
-    super::docs::BOUNDARY_1D_DOCS
+    crate::refine::docs::BOUNDARY_1D_DOCS
         .iter()
         .map(|(k, _)| k.replace("AXIS", axis))
         .collect::<Vec<_>>()

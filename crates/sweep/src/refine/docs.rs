@@ -1,6 +1,6 @@
 //! The `[refine]` section of the generated reference page docs/FORMATS.md: its keys, the
 //! columns a refined sweep appends to `cases.csv` and the columns of `boundary_<axis>.csv`
-//! (whose header [`super::bisect::boundary_header`] is built from [`BOUNDARY_1D_DOCS`]).
+//! (whose header [`crate::refine::bisect::boundary_header`] is built from [`BOUNDARY_1D_DOCS`]).
 
 /// `[refine]` keys: (key, default, meaning).
 pub(crate) const REFINE_KEYS: [(&str, &str, &str); 6] = [

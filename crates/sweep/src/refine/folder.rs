@@ -1,6 +1,6 @@
 //! The output folder of a refined sweep, with the engine's machinery (docs/RELIABILITY.md):
 //! the folder lock ([`DirLock`]), `state.json` ([`State`], written before the first case),
-//! `cases.sum` (a checksum per row, see [`super::batch::Batches::open`]). A killed run is
+//! `cases.sum` (a checksum per row, see [`crate::refine::batch::Batches::open`]). A killed run is
 //! finished by `--resume`: the refinement is a pure function of the sweep file, so the rows
 //! on disk are the first rows it asks for again; they are replayed (checked, not computed)
 //! and the run goes on from the first missing row, ending with a byte-identical folder.

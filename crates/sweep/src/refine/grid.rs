@@ -2,15 +2,15 @@
 //! every cell split, until no cell disagrees, the finest level is reached or the budget would
 //! be passed (see the module docs of [`super`] for the rules). `--shard K/N` runs a
 //! contiguous block of whole slices ([`owned_slices`], [`run_shard`]) and
-//! [`super::Table::merge`] joins the shards into the unsharded folder.
+//! [`crate::refine::spec::Table::merge`] joins the shards into the unsharded folder.
 
-use super::batch::{Batches, Pass, Units};
-use super::mode::{self, Mode, Written};
-use super::output::{self, Sources};
-use super::tree::{Tree, level_of, per_level};
-use super::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
 use crate::engine::{Shard, Summary};
 use crate::plan::{Axis, Plan};
+use crate::refine::batch::{Batches, Pass, Units};
+use crate::refine::mode::{self, Mode, Written};
+use crate::refine::output::{self, Sources};
+use crate::refine::spec::{COLUMNS, Point, Refine, RefineOptions, RefineSummary, Square};
+use crate::refine::tree::{Tree, level_of, per_level};
 use model::backend::Backend;
 use model::case::{Case, CaseParams};
 use model::error::Error;
@@ -96,7 +96,7 @@ impl Mode for MapMode<'_> {
         self.plan
     }
     fn header(&self) -> Vec<&'static str> {
-        super::header()
+        crate::refine::spec::header()
     }
     fn max_cases(&self) -> u64 {
         self.r.dense_at(self.r.levels)
@@ -105,10 +105,10 @@ impl Mode for MapMode<'_> {
         slice_units(self.r)
     }
     fn validate(&self) -> Result<(), Error> {
-        super::validate(self.plan, self.r)
+        crate::refine::spec::validate(self.plan, self.r)
     }
     fn resolve(&self, pt: Point) -> Result<(CaseParams, Case), Error> {
-        super::resolve_point(self.plan, self.r, &self.fine, pt)
+        crate::refine::spec::resolve_point(self.plan, self.r, &self.fine, pt)
     }
     fn extra(&self, pt: Point) -> Vec<(&'static str, String)> {
         extra_columns(self.r, pt)
@@ -132,7 +132,10 @@ impl Mode for MapMode<'_> {
 /// The columns appended to the row of point `pt`: its level and finest indices.
 fn extra_columns(r: &Refine, pt: Point) -> Vec<(&'static str, String)> {
     vec![
-        (COLUMNS[0], super::point_level(r.levels, pt).to_string()),
+        (
+            COLUMNS[0],
+            crate::refine::spec::point_level(r.levels, pt).to_string(),
+        ),
         (COLUMNS[1], pt.i.to_string()),
         (COLUMNS[2], pt.j.to_string()),
     ]
@@ -283,7 +286,7 @@ fn select_splits(
 }
 
 /// The corners of the children of `split` not run yet, sorted and deduplicated.
-fn new_points(split: &[Square], done: &BTreeMap<Point, super::Done>) -> Vec<Point> {
+fn new_points(split: &[Square], done: &BTreeMap<Point, crate::refine::spec::Done>) -> Vec<Point> {
     let mut new = BTreeSet::new();
     for &(h, c) in split {
         let half = h / 2;
@@ -327,7 +330,7 @@ fn children(split: &[Square]) -> Vec<Square> {
 fn progress(r: &Refine, t: &Tree, new: &[Point], run: u64, n_split: usize) {
     let lv: BTreeSet<u32> = new
         .iter()
-        .map(|&p| super::point_level(r.levels, p))
+        .map(|&p| crate::refine::spec::point_level(r.levels, p))
         .collect();
     eprintln!(
         "refine batch {} (level {}): {} new cases ({} of budget {}), from {} cells split",
@@ -346,7 +349,13 @@ fn progress(r: &Refine, t: &Tree, new: &[Point], run: u64, n_split: usize) {
 /// Whether the points run on the boundary of the cell at `c` with side `h` (its corners,
 /// and the points at multiples of `step` along its edges that neighbours' refinement ran)
 /// disagree on any criterion.
-fn disagree(r: &Refine, done: &BTreeMap<Point, super::Done>, c: Point, h: u32, step: u32) -> bool {
+fn disagree(
+    r: &Refine,
+    done: &BTreeMap<Point, crate::refine::spec::Done>,
+    c: Point,
+    h: u32,
+    step: u32,
+) -> bool {
     let at = |di: u32, dj: u32| {
         done.get(&Point {
             slice: c.slice,
@@ -355,7 +364,7 @@ fn disagree(r: &Refine, done: &BTreeMap<Point, super::Done>, c: Point, h: u32, s
         })
     };
     let first = at(0, 0).expect("cell corners have run");
-    let mut pts: Vec<&super::Done> = [(h, 0), (0, h), (h, h)]
+    let mut pts: Vec<&crate::refine::spec::Done> = [(h, 0), (0, h), (h, h)]
         .iter()
         .map(|&(di, dj)| at(di, dj).expect("cell corners have run"))
         .collect();

@@ -2,16 +2,16 @@
 //! [`super::bisect`] on every line (one line per value of the other axes), written to an
 //! output folder: `cases.csv` (every case run, with [`COLUMNS_1D`]), `boundary_<axis>.csv`
 //! (the brackets) and `summary.json` (with `bisect`); `--shard K/N` runs a contiguous block
-//! of lines ([`owned_lines`]) and [`super::Table::merge`] joins the shards into the
+//! of lines ([`owned_lines`]) and [`crate::refine::spec::Table::merge`] joins the shards into the
 //! unsharded folder.
 
-use super::batch::{Batches, Pass, Units};
-use super::bisect::{self, Bisection, COLUMNS_1D, Lines};
-use super::mode::{self, Mode, Written};
-use super::{Point, RefineOptions};
 use crate::columns;
 use crate::engine::{Shard, Summary};
 use crate::plan::{Axis, Plan};
+use crate::refine::batch::{Batches, Pass, Units};
+use crate::refine::bisect::{self, Bisection, COLUMNS_1D, Lines};
+use crate::refine::mode::{self, Mode, Written};
+use crate::refine::spec::{Point, RefineOptions};
 use model::backend::{Backend, BackendInfo};
 use model::case::params;
 use model::case::{Case, CaseParams};
@@ -92,11 +92,11 @@ fn resolve(plan: &Plan, b: &Bisect, fine: &Axis, pt: Point) -> Result<(CaseParam
             model::util::fmt_f64(fine.value(pt.i as u64).num().expect("range"))
         )
     };
-    let p = super::slice_params(plan, &b.others, pt.slice).and_then(|mut p| {
+    let p = crate::refine::spec::slice_params(plan, &b.others, pt.slice).and_then(|mut p| {
         params::set_param(&mut p, name, fine.value(pt.i as u64))?;
         Ok(p)
     });
-    super::point_case(plan, p, &describe)
+    crate::refine::spec::point_case(plan, p, &describe)
 }
 
 /// The most finest points [`validate_line`] resolves one by one; a longer line has its

@@ -3,10 +3,10 @@
 //! loop and their outputs; the run of a (sharded) folder and the `merge` of shards around them
 //! are written once here ([`run`], [`merge`]).
 
-use super::batch::{Batches, NoBackend, Pass, ShardRows, Units};
-use super::{Point, RefineOptions};
 use crate::engine::{Shard, Summary, Timing};
 use crate::plan::Plan;
+use crate::refine::batch::{Batches, NoBackend, Pass, ShardRows, Units};
+use crate::refine::spec::{Point, RefineOptions};
 use model::backend::{Backend, BackendInfo};
 use model::case::{Case, CaseParams};
 use model::error::Error;
@@ -76,10 +76,11 @@ pub(super) fn run<M: Mode>(
     let own = m.units().owned(shard)?;
     let out = &opts.out;
     let header = m.header().join(",");
-    let mut st = super::folder::state(&header, &opts.sweep_text, m.max_cases(), &backend.info());
+    let mut st =
+        crate::refine::folder::state(&header, &opts.sweep_text, m.max_cases(), &backend.info());
     st.shard = shard.map(|s| s.label());
     let (_lock, resumed) =
-        super::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| m.validate())?;
+        crate::refine::folder::prepare(out, &opts.sweep_text, &st, opts.resume, &|| m.validate())?;
     let resolve = |pt: Point| m.resolve(pt);
     let extra = |pt: Point| m.extra(pt);
     let plan = m.plan();
@@ -115,7 +116,7 @@ pub(super) fn run<M: Mode>(
     M::base(&mut s)
         .timing
         .set_wall(start.elapsed().as_secs_f64());
-    super::folder::write_summary(out, &s)?;
+    crate::refine::folder::write_summary(out, &s)?;
     Ok((s, picture))
 }
 
@@ -135,7 +136,7 @@ pub(super) fn merge<M: Mode>(
 ) -> Result<Summary, Error> {
     let (sweep_file, sweep_text) = sweep;
     let header = m.header().join(",");
-    super::folder::write_merged(out, &header, sweep_text, m.max_cases(), info)?;
+    crate::refine::folder::write_merged(out, &header, sweep_text, m.max_cases(), info)?;
     let resolve = |pt: Point| m.resolve(pt);
     let extra = |pt: Point| m.extra(pt);
     let plan = m.plan();
@@ -163,6 +164,6 @@ pub(super) fn merge<M: Mode>(
     };
     let (mut s, _) = m.write(w, &b, found)?;
     M::base(&mut s).timing = timing;
-    super::folder::write_summary(out, &s)?;
+    crate::refine::folder::write_summary(out, &s)?;
     Ok(M::base(&mut s).clone())
 }

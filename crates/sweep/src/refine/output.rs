@@ -2,10 +2,10 @@
 //! (computed or inherited points, [`Sources`]), the boundary polylines per criterion, the
 //! picture and `summary.json`.
 
-use super::batch::Batches;
-use super::tree::Tree;
-use super::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
 use crate::plan::{Axis, Plan};
+use crate::refine::batch::Batches;
+use crate::refine::spec::{Criterion, Done, Level, Point, Refine, RefineReport, RefineSummary};
+use crate::refine::tree::Tree;
 use model::backend::BackendInfo;
 use model::case::params;
 use model::contour::marching_squares;
@@ -33,7 +33,7 @@ impl<'d> Sources<'d> {
     pub fn new(
         r: &Refine,
         own: std::ops::Range<u64>,
-        leaves: &BTreeSet<super::Square>,
+        leaves: &BTreeSet<crate::refine::spec::Square>,
         done: &'d BTreeMap<Point, Done>,
     ) -> Self {
         let (f1, f2) = (r.fine.0 as usize, r.fine.1 as usize);
@@ -43,7 +43,7 @@ impl<'d> Sources<'d> {
         let mut src: Vec<Option<(Point, bool)>> = vec![None; n];
         let at = |p: Point| p.slice as usize * per_slice + p.i as usize * f2 + p.j as usize - first;
         // leaves in order of decreasing side, so smaller ones overwrite
-        let mut leaves: Vec<super::Square> = leaves.iter().copied().collect();
+        let mut leaves: Vec<crate::refine::spec::Square> = leaves.iter().copied().collect();
         leaves.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
         for &(h, c) in &leaves {
             for di in 0..=h {
@@ -82,7 +82,7 @@ impl<'d> Sources<'d> {
 
 /// The column `name` of the refined `cases.csv`.
 fn col(name: &str) -> Result<usize, Error> {
-    super::header()
+    crate::refine::spec::header()
         .iter()
         .position(|h| *h == name)
         .ok_or_else(|| Error::Input(format!("no column {name}")))

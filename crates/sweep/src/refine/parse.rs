@@ -1,10 +1,15 @@
 //! Reading and checking the `[refine]` table ([`parse`]): every error names the file, the
 //! key, its line and what is allowed, and comes before anything is written.
 
-use super::bisect::{Lines, levels_for};
-use super::{Bisect, Criterion, MAX_FINE_POINTS, Refine, TEXT_COLUMNS, Table};
 use crate::columns;
+use crate::engine::{Summary, Timing};
 use crate::plan::{Axis, Combine, Plan};
+use crate::refine::batch::{ShardRows, Units};
+use crate::refine::bisect::{Lines, levels_for};
+use crate::refine::line::{self, Bisect};
+use crate::refine::spec::{Criterion, MAX_FINE_POINTS, Refine, TEXT_COLUMNS, header};
+use crate::refine::{folder, grid, mode};
+use model::backend::BackendInfo;
 use model::error::Error;
 use serde::Deserialize;
 use std::path::Path;
@@ -517,4 +522,62 @@ fn check_budget(r: &Refine, cx: &Ctx, line: usize) -> Result<(), Error> {
         ));
     }
     Ok(())
+}
+
+/// A checked `[refine]` table: a map refinement (two axes) or a 1-D bisection (one axis).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Table {
+    /// Two axes: adaptive refinement of the map.
+    Map(Refine),
+    /// One axis: bisection of the boundary on every line.
+    Line(Bisect),
+}
+
+impl Table {
+    /// What its shards own: slices of a map refinement, lines of a 1-D one.
+    pub(crate) fn shard_units(&self) -> Units {
+        match self {
+            Table::Map(r) => grid::slice_units(r),
+            Table::Line(b) => line::line_units(b),
+        }
+    }
+
+    /// The fingerprint and case count that every shard's `state.json` of this refinement of
+    /// `sweep_text` records ([`folder::state`]): the cases run are not known before, so the
+    /// count is the most the refinement can run.
+    pub(crate) fn run_identity(&self, sweep_text: &str) -> (String, u64) {
+        let (header, n) = match self {
+            Table::Map(r) => (header(), r.dense_at(r.levels)),
+            Table::Line(b) => (line::header(), b.lines.max_cases()),
+        };
+        (folder::fingerprint(&header.join(","), sweep_text), n)
+    }
+
+    /// `merge` of the shards of this refinement of `plan` (their rows in `shards`, checked by
+    /// the caller) into `out` (a fresh folder, locked): the unsharded run replayed over all
+    /// units, every row taken from the shard owning its line or slice and renumbered, so
+    /// `cases.csv`, `cases.sum`, `state.json`, the boundaries, the map and `summary.json` (but
+    /// `timing`, set to `timing`) are the unsharded run's; returns the sweep summary.
+    /// `sweep`: the sweep file as given and its text; `info`: the path that ran the shards.
+    /// A map's picture is the caller's to draw (from the merged folder).
+    pub fn merge(
+        &self,
+        plan: &Plan,
+        sweep: (&str, &str),
+        info: &BackendInfo,
+        shards: ShardRows,
+        out: &std::path::Path,
+        timing: Timing,
+    ) -> Result<Summary, Error> {
+        match self {
+            Table::Map(r) => {
+                let m = grid::MapMode::new(plan, r);
+                mode::merge(&m, sweep, info, shards, out, timing)
+            }
+            Table::Line(b) => {
+                let m = line::LineMode::new(plan, b);
+                mode::merge(&m, sweep, info, shards, out, timing)
+            }
+        }
+    }
 }

@@ -2,13 +2,14 @@
 //! folder's files (`sweep.toml`, `cases.csv`, the map at the finest resolution with its
 //! `source` and `source_case` columns), one per slice: the outcome per finest point, the
 //! computed points as dots, every criterion's boundaries as level lines. The same data as the
-//! run's own picture ([`super::output::picture`]); `rotorsweep plot` and `merge` draw it.
+//! run's own picture ([`crate::refine::output::picture`]); `rotorsweep plot` and `merge` draw it.
 
-use super::{Done, Refine, Table};
 use crate::cases::{CasesReader, Table as Csv};
 use crate::file;
 use crate::folder::{CASES_FILE, STATE_FILE, SUMMARY_FILE, SWEEP_FILE};
 use crate::plan::{Axis, Plan};
+use crate::refine::parse::Table;
+use crate::refine::spec::{Done, Refine};
 use model::error::Error;
 use model::map_data::MarkedMap;
 use std::path::Path;
@@ -41,7 +42,7 @@ impl RefinedFolder {
         let path = dir.join(SWEEP_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
         let plan = file::parse(&path, &text)?;
-        let r = match super::parse(&plan, &path, &text)? {
+        let r = match crate::refine::parse::parse(&plan, &path, &text)? {
             Some(Table::Map(r)) => r,
             Some(Table::Line(_)) => {
                 return Err(Error::Input(format!(
@@ -123,7 +124,7 @@ impl RefinedFolder {
         } else {
             format!(" ({})", label.join(", "))
         };
-        super::output::picture(plan, r, &self.fine, &get, self.stem(s), &slice)
+        crate::refine::output::picture(plan, r, &self.fine, &get, self.stem(s), &slice)
     }
 }
 
@@ -191,7 +192,7 @@ fn sources(map: &Csv, map_path: &Path, n_done: usize) -> Result<Vec<(usize, bool
 /// `cases.csv` reader ([`CasesReader`]: field counts and case ids checked).
 fn read_cases(path: &Path) -> Result<Vec<Done>, Error> {
     let mut rd = CasesReader::open(path)?;
-    if rd.header()?.line() != super::header().join(",") {
+    if rd.header()?.line() != crate::refine::spec::header().join(",") {
         return Err(Error::Input(format!(
             "{}: its header is not a refined map's cases.csv (written by another rotorsweep version?)",
             path.display()

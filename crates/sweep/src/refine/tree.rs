@@ -1,7 +1,7 @@
 //! What the refinement of a map's cells left ([`Tree`]) and its numbers per level: made by
 //! `grid.rs` and written by `output.rs`, so both take it from here.
 
-use super::{Done, Level, Point, Refine, Square, point_level};
+use crate::refine::spec::{Done, Level, Point, Refine, Square, point_level};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// What the refinement of the cells left: the leaves and the numbers of `summary.json`.
