@@ -15,6 +15,8 @@ macro_rules! pod_struct {
         $(#[$m])*
         #[repr(C)]
         #[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+        // the members mirror the WGSL struct the doc names, which documents them
+        #[allow(missing_docs)]
         pub struct $name { $($(#[$fm])* pub $f: $t),* }
         impl $name {
             /// Member names and byte offsets, in declaration order.

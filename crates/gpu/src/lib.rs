@@ -3,6 +3,9 @@
 //! `shader` assembles the kernel for f32 or f64 from `shaders/`; `layout` holds the host
 //! twins of its structs.
 
+// Every public item of the layer is documented: it is the API the layers above use.
+#![warn(missing_docs)]
+
 pub mod context;
 pub mod ensemble;
 pub mod layout;

@@ -2,6 +2,9 @@
 //! a validated [`case::Case`] ([`case`]), outcomes and metrics ([`metrics`]), the f64 reference
 //! step ([`cpu`]) and the linear analysis ([`analysis`]). It names no other rotorsweep crate.
 
+// Every public item of the layer is documented: it is the API the layers above use.
+#![warn(missing_docs)]
+
 pub mod analysis;
 pub mod backend;
 pub mod case;

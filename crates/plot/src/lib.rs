@@ -14,6 +14,9 @@
 //! Both files of a picture are rendered under temporary names and renamed into place only when
 //! both are complete, so a failure leaves neither half-written.
 
+// Every public item of the layer is documented: it is the API the layers above use.
+#![warn(missing_docs)]
+
 pub mod bode;
 pub mod campbell;
 mod figure;

@@ -14,6 +14,9 @@
 //! [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`], [`refine`], [`check`], and
 //! [`merge`] and [`formats`] on top.
 
+// Every public item of the layer is documented: it is the API the layers above use.
+#![warn(missing_docs)]
+
 pub mod cases;
 pub mod check;
 pub mod cluster;
