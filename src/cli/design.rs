@@ -148,7 +148,7 @@ fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
                 .iter()
                 .zip(&DESIGN_COLUMNS)
                 .map(|(v, c)| {
-                    if c.name == "youngs_modulus_pa" {
+                    if c.scientific {
                         format!("{v:.4e}")
                     } else {
                         format!("{v:.4}")

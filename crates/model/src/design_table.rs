@@ -11,6 +11,8 @@ pub struct DesignColumn {
     pub name: &'static str,
     /// The unit the table's header shows.
     pub unit: &'static str,
+    /// The table shows the value in scientific notation (`{:.4e}`), not fixed (`{:.4}`).
+    pub scientific: bool,
     /// The value for a rotor, its n = 2 shell summary and the Young's modulus (Pa).
     pub value: fn(&FlywheelDesign, &ShellSummary, f64) -> f64,
 }
@@ -32,19 +34,30 @@ pub const DESIGN_COLUMNS: [DesignColumn; 18] = [
     col("energy_density_wh_per_kg", "Wh/kg", |d, _, _| {
         d.energy_density_wh_per_kg
     }),
-    col("youngs_modulus_pa", "Pa", |_, _, e| e),
+    DesignColumn {
+        name: "youngs_modulus_pa",
+        unit: "Pa",
+        scientific: true,
+        value: |_, _, e| e,
+    },
     col("shell_f0_hz", "Hz", |_, s, _| s.f0_hz),
     col("shell_bw_hz", "Hz", |_, s, _| s.bw_hz),
     col("shell_fw_rot_hz", "Hz", |_, s, _| s.fw_rot_hz),
     col("shell_margin", "-", |_, s, _| s.margin),
 ];
 
+/// A column the table shows in fixed notation.
 const fn col(
     name: &'static str,
     unit: &'static str,
     value: fn(&FlywheelDesign, &ShellSummary, f64) -> f64,
 ) -> DesignColumn {
-    DesignColumn { name, unit, value }
+    DesignColumn {
+        name,
+        unit,
+        scientific: false,
+        value,
+    }
 }
 
 /// The row of rotor `d` for Young's modulus `e_pa`, in [`DESIGN_COLUMNS`] order.
