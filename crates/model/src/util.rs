@@ -67,3 +67,13 @@ pub fn fmt_f64(x: f64) -> String {
         format!("{x:?}")
     }
 }
+
+/// A number in the short form of messages: plain in [1e-3, 1e6) (`0.0008`, `12039`), else in
+/// exponent form (`1e300`, `5e-6`), always the shortest text that reads back as `x`.
+pub fn short(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-3..1e6).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}

@@ -122,15 +122,7 @@ impl Value {
     }
 }
 
-/// A number in the short form of messages: plain in [1e-3, 1e6) (`0.0008`, `12039`), else in
-/// exponent form (`1e300`, `5e-6`), always the shortest text that reads back as `x`.
-pub fn short(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && !(1e-3..1e6).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
+pub use crate::util::short;
 
 /// One end of a validity range.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -767,7 +759,7 @@ param_table! {
     },
     i0_a: f64 {
         flag: "--i0", value: "A", unit: "A",
-        doc: "Bias current of every coil", default: "2.5 (Table 5)",
+        doc: "Bias current of every coil", default: "2.5 (Table 3)",
         limit: limit(End::Incl(0.0), End::Incl(1e4), "a coil current is a magnitude, at most 10 kA (10^3 times the paper's amplifier); i_sat_a must be >= it"),
         label: ("bias current i_0 (A)", 1.0),
         resolved: |p, c| c.ctrl.i0_a,
@@ -775,7 +767,7 @@ param_table! {
     i_sat_a: f64 {
         flag: "--i-sat", value: "A", unit: "A",
         doc: "Amplifier limit: coil currents are clamped to [0, i_sat_a]; must be >= i0_a",
-        default: "10 (Table 5)",
+        default: "10 (Sec. 5.1: the 300 N step saturates at 10 A)",
         limit: limit(End::Incl(1e-3), End::Incl(1e4), "the amplifier must pass the bias current; from 1 mA to 10 kA, as i0_a"),
         label: ("saturation current i_sat (A)", 1.0),
         resolved: |p, c| c.ctrl.i_sat_a,

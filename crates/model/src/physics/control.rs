@@ -100,7 +100,7 @@ impl ControlElements {
         if self.cross_feedback != 0.0 && !prepared {
             return Err(crate::error::Error::Input(format!(
                 "cross_feedback = {}: the case's current gain k_i was not prepared (call model::analysis::controls::prepare after resolve; a bug of the caller)",
-                crate::case::params::short(self.cross_feedback)
+                crate::util::short(self.cross_feedback)
             )));
         }
         Ok(())
