@@ -167,7 +167,7 @@ pub fn run(args: &BenchArgs) -> Result<(), Error> {
         );
     }
     if let [gpu, cpu] = rates[..] {
-        println!("  ratio gpu/cpu = {:.3}", gpu / cpu);
+        println!("  speed ratio gpu/cpu (case-steps/s) = {:.3}", gpu / cpu);
     }
     print_linear_cost()?;
     if !args.no_sweep && !args.spinning {
@@ -268,7 +268,7 @@ fn print_sweeps(paths: &[Timed], n: usize, chunk: Option<u64>) -> Result<(), Err
         );
     }
     if let [gpu, cpu] = walls[..] {
-        println!("  wall ratio cpu/gpu = {:.3}", cpu / gpu);
+        println!("  speed ratio gpu/cpu (wall cpu / wall gpu) = {:.3}", cpu / gpu);
     }
     Ok(())
 }
