@@ -49,6 +49,12 @@ struct GpuCase {
     notch_gain: real,     // synchronous rejection epsilon (CTRL_NOTCH)
     notch_cos: real,      // cos phi, sin phi
     notch_sin: real,
+    bk_clearance_m: real, // MODEL.md §11, backup bearings (when `backup` = 1): c_b
+    bk_stiffness: real,   // k_b (N/m)
+    bk_damping: real,     // c_k (N s/m)
+    bk_mu: real,          // friction coefficient
+    bk_radius_m: real,    // R_b
+    bk_spin_sign: real,   // -1 bore, +1 journal: the sign of Omega R_b in the slip
     n_steps: u32,
     n_step: u32,
     n_final: u32,
@@ -67,6 +73,10 @@ struct GpuCase {
     _pad1: u32,
     between_poles: u32, // MODEL.md §12: 0 keep, 1 relax (elements leaving a magnet go to H = 0)
     _pad_case: u32,
+    backup: u32,        // MODEL.md §11: 1 backup bearings on, 0 off (skipped)
+    n_fail: u32,        // failure scenario: every coil command 0 from this step on (u32 max: never)
+    whirl_n0: u32,      // the whirl window's first step floor(0.8 (S - 1)), S the steps run
+    _pad_backup: u32,
 }
 
 // One case's state between dispatches; the accumulators are `RawMetrics` (src/metrics.rs).
@@ -81,6 +91,7 @@ struct GpuState {
     nb: array<real, 4>,
     xf: array<real, 2>,   // cross-feedback filters of the planes' tilt coordinates
     sync_sum: array<real, 8>, // 1x Fourier sums of the bearing forces over the final steps
+    whirl_prev: array<real, 2>, // MODEL.md §11: the orbit point at B of the previous step
     peak_x_a: real,
     peak_orbit_a: real,
     peak_orbit_b: real,
@@ -100,6 +111,11 @@ struct GpuState {
     final_h_dm: real,        // MODEL.md §12: sum of (H_old + H_new)/2 (M_new - M_old) over the final solves
     final_coil_sq: real,     // sum over the final steps of the 8 coil currents squared
     final_cross_force: real, // sum over the final steps of bearing B's tangential force
+    peak_contact_force: real, // MODEL.md §11: largest normal contact force of a plane
+    max_penetration: real,    // largest r - c_b of a plane
+    sum_contact_normal: real, // sum over steps and planes of the normal contact force
+    whirl_angle: real,        // unwrapped whirl angle of the orbit at B so far
+    whirl_start: real,        // the whirl angle at step whirl_n0
     status: u32,          // STATUS_* (header)
     steps: u32,
     current_steps: u32,
@@ -112,6 +128,8 @@ struct GpuState {
     n_next: u32,          // next step to run
     slew_limited_steps: u32,
     hold: u32,            // anti-windup: bit k set when channel k's integrator holds
+    contact_steps: u32,   // MODEL.md §11: steps with contact in A or B
+    final_contact_steps: u32,
 }
 
 struct GpuDispatch {

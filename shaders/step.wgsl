@@ -1,11 +1,12 @@
 // The ensemble kernel: one invocation = one case, advanced by up to `k_steps` steps per
 // dispatch. CPU twin: `src/cpu/step.rs` (`step`, `sense`, `controller_input`, `coil_currents`,
-// `bearing_forces`, `rk4_step`, `stage_rates`) and `src/physics/chain.rs` (`sensor_rate`,
-// `amp_update`), same names, same order: (1) hop (with between_poles = "relax",
+// `bearing_forces`, `rk4_step`, `stage_rates`, `contact_metrics`), `src/physics/chain.rs`
+// (`sensor_rate`, `amp_update`) and `src/physics/backup.rs` (`plane_force`), same names, same order: (1) hop (with between_poles = "relax",
 // `relax_leaving` first), (2) sensors/checks/displacement metrics, (3) controller input (delay
 // line), currents, amplifiers/current metrics, (4) operating-point solves and forces (and the
 // loss sums of MODEL.md §12 over the final steps), (5) generalised forces, (6) RK4 of
-// (q, q', z, s_m) (MODEL.md §3b, §7).
+// (q, q', z, s_m) (MODEL.md §3b, §7) with the backup contact forces at every stage (§11,
+// only when `c.backup` is 1: off, the contact is skipped).
 // A chain element that is off is skipped, so the ideal chain's arithmetic is §3's. The
 // controller elements of §3c (`control_currents`, `control_rates`; CPU twins in
 // src/cpu/step.rs and src/physics/control.rs) run only when `c.control` has CTRL_ON.
@@ -169,6 +170,42 @@ fn amp_on(c: GpuCase) -> bool {
     return c.amp_w_rad_s > 0.0 || c.slew_max_a > 0.0;
 }
 
+// The contact of one backup plane (MODEL.md §11): penetration d = r - c_b, normal force F_n,
+// friction force along t, all 0 without contact. CPU twin: `Contact` in
+// crates/model/src/physics/backup.rs.
+struct Contact {
+    penetration: real,
+    normal: real,
+    fx: real,
+    fy: real,
+}
+
+// The force on the rotor in one plane at displacement (x, y), rates (xd, yd) (CPU twin
+// `Backup::plane_force`): F_n = max(0, k_b d + c_k d'), v_s = (x y' - y x')/r -+ Omega R_b,
+// F_t = -mu F_n tanh(v_s / v_reg), f = -F_n n + F_t t.
+fn plane_force(c: GpuCase, x: real, y: real, xd: real, yd: real) -> Contact {
+    let r = sqrt(x * x + y * y);
+    let d = r - c.bk_clearance_m;
+    if d <= 0.0 {
+        return Contact(0.0, 0.0, 0.0, 0.0);
+    }
+    let nx = x / r;
+    let ny = y / r;
+    let d_rate = nx * xd + ny * yd;
+    let f_n = max(c.bk_stiffness * d + c.bk_damping * d_rate, 0.0);
+    let v_s = nx * yd - ny * xd + c.bk_spin_sign * c.omega * c.bk_radius_m;
+    let f_t = -c.bk_mu * f_n * tanh_real(v_s / BACKUP_V_REG);
+    // t = (-ny, nx)
+    return Contact(d, f_n, -f_n * nx - f_t * ny, -f_n * ny + f_t * nx);
+}
+
+// The contacts [A, B] of both planes at state (q, qd) (CPU twin `Backup::forces`).
+fn contacts(c: GpuCase, q: array<real, 4>, qd: array<real, 4>) -> array<Contact, 2> {
+    let s = sensors(c, q);
+    let sd = sensors(c, qd);
+    return array<Contact, 2>(plane_force(c, s[0], s[2], sd[0], sd[2]), plane_force(c, s[1], s[3], sd[1], sd[3]));
+}
+
 // Derivatives of (q, q', z, s_m) at one RK4 stage. `held`: the controller input `u` is the
 // delayed one, held over the step; else the controller sees s_m (or s) of the stage.
 fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, y: Vars, held: bool, u: array<real, 4>, hold: u32) -> Vars {
@@ -181,6 +218,14 @@ fn stage_rates(c: GpuCase, q_gen: array<real, 4>, t: real, th: real, y: Vars, he
         f[1] += g * c.m_eps_kgm * cs.x;
         f[2] += g * c.u_c_kgm2 * cs.y;
         f[3] += g * c.m_eps_kgm * cs.y;
+    }
+    if c.backup != 0u {
+        // the backup contact forces of (q, q') of the stage, B_T f_c (MODEL.md §11)
+        let k = contacts(c, y.q, y.qd);
+        f[0] += c.a_m * k[0].fx + c.b_m * k[1].fx;
+        f[1] += k[0].fx + k[1].fx;
+        f[2] += c.a_m * k[0].fy + c.b_m * k[1].fy;
+        f[3] += k[0].fy + k[1].fy;
     }
     let qd = y.qd;
     var qdd: array<real, 4>;
@@ -343,12 +388,41 @@ fn sense(c: GpuCase, st: ptr<function, GpuState>, n: u32, s: array<real, 4>) -> 
     if c.history_len > 0u {
         history[c.history_offset + n] = s[0];
     }
+    if c.backup != 0u {
+        contact_metrics(c, st, n, s);
+    }
     let max_s = max(max(abs(s[0]), abs(s[1])), max(abs(s[2]), abs(s[3])));
     if max_s >= c.clearance_m {
         (*st).status = STATUS_TOUCHDOWN;
         return false;
     }
     return true;
+}
+
+// Stage (2), backup bearings on (MODEL.md §11): the contact of both planes at the state of
+// step n, the contact metrics, and the unwrapped whirl angle of the orbit at B (its increment
+// atan2(p x s, p . s) from the previous step's point p), kept at step whirl_n0 for the whirl
+// window (CPU twin `contact_metrics`, which keeps every step's angle instead).
+fn contact_metrics(c: GpuCase, st: ptr<function, GpuState>, n: u32, s: array<real, 4>) {
+    let k = contacts(c, (*st).q, (*st).qd);
+    if k[0].penetration > 0.0 || k[1].penetration > 0.0 {
+        (*st).contact_steps += 1u;
+        if n >= c.n_final {
+            (*st).final_contact_steps += 1u;
+        }
+    }
+    for (var p = 0u; p < 2u; p++) {
+        (*st).peak_contact_force = max((*st).peak_contact_force, k[p].normal);
+        (*st).max_penetration = max((*st).max_penetration, k[p].penetration);
+        (*st).sum_contact_normal += k[p].normal;
+    }
+    let px = (*st).whirl_prev[0];
+    let py = (*st).whirl_prev[1];
+    (*st).whirl_angle += atan2_real(px * s[3] - py * s[1], px * s[1] + py * s[3]);
+    (*st).whirl_prev = array<real, 2>(s[1], s[3]);
+    if n == c.whirl_n0 {
+        (*st).whirl_start = (*st).whirl_angle;
+    }
 }
 
 struct CtrlIn {
@@ -398,6 +472,11 @@ fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4
         }
         var i_plus = clamp(c.i0_a + i_c, 0.0, c.i_sat_a);
         var i_minus = clamp(c.i0_a - i_c, 0.0, c.i_sat_a);
+        if n >= c.n_fail {
+            // failure scenario (MODEL.md §11): the power is lost, every command is 0
+            i_plus = 0.0;
+            i_minus = 0.0;
+        }
         if amp {
             let a = amp_update(c, i_plus, (*st).coil[2u * j], c.i_sat_a);
             let b = amp_update(c, i_minus, (*st).coil[2u * j + 1u], c.i_sat_a);

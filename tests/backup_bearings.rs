@@ -451,13 +451,6 @@ fn bad_backup_inputs_are_refused_naming_the_parameter() {
         err.contains("--backup-mu") && err.contains("--backup true"),
         "{err}"
     );
-    let out = common::bin()
-        .args(["simulate", "--scenario", "failure", "--backend", "gpu"])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    println!("{err}");
-    assert_eq!(out.status.code(), Some(2), "{err}");
 }
 
 /// Results do not depend on the thread count or the chunking: a sweep of failure cases run

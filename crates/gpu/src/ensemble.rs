@@ -24,7 +24,7 @@ use crate::limits::TRACE_WIDTH;
 use crate::shader::Precision;
 use model::case::Case;
 use model::error::Error;
-use model::metrics::{RawMetrics, keeps_x_a_history};
+use model::metrics::{RawMetrics, keeps_x_a_history, whirl_window_start};
 use model::physics::rotation::element_under;
 use std::sync::atomic::Ordering;
 use wgpu::util::DeviceExt;
@@ -47,6 +47,9 @@ struct Placement {
     /// `(offset, length)` in the x_A history buffer.
     history: (u32, u32),
     delay_offset: u32,
+    /// The step at which the kernel keeps the whirl angle (MODEL.md §11), when not the start of
+    /// a full run's window ([`whirl_windows`]).
+    whirl_n0: Option<u32>,
 }
 
 /// The precision-specific side of the host: the Pod structs of one `layout` module.
@@ -73,14 +76,18 @@ macro_rules! impl_layout {
             const REAL_BYTES: u64 = std::mem::size_of::<$R>() as u64;
             const PRECISION: Precision = Precision::$marker;
             fn case(c: &Case, at: Placement) -> Self::Case {
-                $m::GpuCase::from_case(
+                let mut g = $m::GpuCase::from_case(
                     c,
                     at.ring_offset,
                     at.trace_every,
                     at.trace_offset,
                     at.history,
                     at.delay_offset,
-                )
+                );
+                if let Some(n0) = at.whirl_n0 {
+                    g.whirl_n0 = n0;
+                }
+                g
             }
             fn initial(c: &Case) -> Self::State {
                 $m::GpuState::initial(c)
@@ -173,8 +180,8 @@ pub struct CaseSize {
     pub history_steps: u32,
     /// Delay steps `n_d` (MODEL.md §3b; the delay line holds `4 n_d` values).
     pub n_delay: u32,
-    /// Backup bearings on (MODEL.md §11): the kernel has no twin of them yet, so such a
-    /// case is refused on the GPU ([`refuse_unfit`]).
+    /// Backup bearings on (MODEL.md §11). They take no buffer of their own (the kernel keeps
+    /// the whirl angle at one step, [`whirl_windows`]); kept for the sizing's callers.
     pub backup: bool,
 }
 
@@ -329,11 +336,6 @@ pub fn refuse_unfit(
         ctx.limits.max_storage_buffer_binding_size, ctx.limits.max_buffer_size
     );
     let cpu = "or run on the CPU (--backend cpu)";
-    if size.backup {
-        return Err(Error::Input(
-            "GPU: backup bearings (backup = true, and so the failure scenario) run on the CPU path only: the WGSL kernel has no twin of MODEL.md §11's contact yet; use --backend cpu".into(),
-        ));
-    }
     if bytes.history > max {
         return Err(Error::Input(format!(
             "GPU: a step case's x_A history of {} steps takes {} B ({real} B a step, {}), beyond {limit}: at most {} steps fit; use a shorter t_end_s or a larger dt_s, {cpu}",
@@ -410,7 +412,10 @@ fn run_layout<L: Layout>(
             case: t.case % cap,
             ..t
         });
-        let (r, t, s) = run_batch::<L>(ctx, chunk, p, k_steps, tr)?;
+        let (mut r, t, s) = run_batch::<L>(ctx, chunk, p, k_steps, tr, &[])?;
+        let w = whirl_windows::<L>(ctx, chunk, p, k_steps, &mut r)?;
+        sizing.slices_run += w.run;
+        sizing.slices_planned += w.planned;
         raw.extend(r);
         if t.is_some() {
             trace_out = t;
@@ -455,6 +460,56 @@ pub fn work_order(cases: &[Case]) -> Vec<usize> {
         })
     });
     idx
+}
+
+/// The whirl window of MODEL.md §11 (the last 20% of the steps run, from step
+/// `floor(0.8 (S - 1))`) of the backup cases of a batch, exactly as on the CPU without a
+/// per-step history: the kernel keeps the whirl angle at step `GpuCase::whirl_n0`, the start
+/// of a full run's window. A case that stopped earlier (pole touchdown, or non-finite) ran
+/// fewer steps S, so those cases run once more, alone, with `whirl_n0` their own window's
+/// start; a case's steps are bitwise the same in any batch, so the rerun stops at the same S
+/// (checked) and only its `whirl_turn` is taken. Sets `whirl_steps` of every backup case;
+/// returns the step slices of the rerun.
+fn whirl_windows<L: Layout>(
+    ctx: &GpuContext,
+    cases: &[Case],
+    p: Precision,
+    k_steps: u32,
+    raw: &mut [RawMetrics],
+) -> Result<Slices, Error> {
+    let mut again = Vec::new();
+    for (i, (c, r)) in cases.iter().zip(raw.iter_mut()).enumerate() {
+        if !c.backup.on || r.steps < 2 {
+            r.whirl_turn = 0.0;
+            continue;
+        }
+        let n0 = whirl_window_start(r.steps);
+        if n0 == whirl_window_start(c.n_steps) {
+            r.whirl_steps = r.steps - 1 - n0;
+        } else {
+            again.push(i);
+        }
+    }
+    if again.is_empty() {
+        return Ok(Slices::default());
+    }
+    let sub: Vec<Case> = again.iter().map(|&i| cases[i].clone()).collect();
+    let n0: Vec<u32> = again
+        .iter()
+        .map(|&i| whirl_window_start(raw[i].steps))
+        .collect();
+    let (r2, _, s) = run_batch::<L>(ctx, &sub, p, k_steps, None, &n0)?;
+    for ((&i, r), n0) in again.iter().zip(&r2).zip(&n0) {
+        if r.steps != raw[i].steps || r.status != raw[i].status {
+            return Err(Error::Gpu(format!(
+                "the rerun of case {i} for its whirl window stopped after {} steps ({:?}), the first run after {} ({:?})",
+                r.steps, r.status, raw[i].steps, raw[i].status
+            )));
+        }
+        raw[i].whirl_turn = r.whirl_turn;
+        raw[i].whirl_steps = raw[i].steps - 1 - n0;
+    }
+    Ok(s)
 }
 
 /// Steps of `c` kept in the x_A history buffer.
@@ -596,6 +651,7 @@ fn upload<L: Layout>(
     cases: &[Case],
     k_steps: u32,
     trace: Option<TraceRequest>,
+    whirl_n0: &[u32],
 ) -> Result<(Buffers, Vec<usize>), Error> {
     let dev = &ctx.device;
     let scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
@@ -617,6 +673,7 @@ fn upload<L: Layout>(
             trace_offset: offset,
             history,
             delay_offset: delay_total as u32,
+            whirl_n0: whirl_n0.get(i).copied(),
         };
         gpu_cases.push(L::case(c, at));
         delay_total += 4 * c.chain.n_delay as u64;
@@ -713,17 +770,20 @@ struct Slices {
 /// The results of one batch: accumulators, the requested trace, and its step slices.
 type BatchOut = (Vec<RawMetrics>, Option<Trace>, Slices);
 
+/// Runs one batch; `whirl_n0`: per case the step at which the kernel keeps the whirl angle
+/// (empty: each case's full-run window start).
 fn run_batch<L: Layout>(
     ctx: &GpuContext,
     cases: &[Case],
     p: Precision,
     k_steps: u32,
     trace: Option<TraceRequest>,
+    whirl_n0: &[u32],
 ) -> Result<BatchOut, Error> {
     let kernels = ctx.pipeline(p)?;
     // a batch starts from the size that fitted the adapter's loop limit so far
     let k_steps = ctx.loop_fit.step_k(k_steps);
-    let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace)?;
+    let (bufs, ring_offsets) = upload::<L>(ctx, &kernels.layout, cases, k_steps, trace, whirl_n0)?;
     let max_steps = cases.iter().map(|c| c.n_steps).max().unwrap_or(0);
     let n_cases = cases.len() as u32;
     // the one integration pass

@@ -95,11 +95,14 @@ macro_rules! precision_layout {
                     sensor_w_rad_s: $R, amp_w_rad_s: $R, amp_decay: $R, slew_max_a: $R,
                     i_gain: $R, p_tilt: $R, d_tilt: $R, cross_gain: $R, cross_tau_s: $R,
                     notch_gain: $R, notch_cos: $R, notch_sin: $R,
+                    bk_clearance_m: $R, bk_stiffness: $R, bk_damping: $R, bk_mu: $R, bk_radius_m: $R,
+                    bk_spin_sign: $R,
                     n_steps: u32, n_step: u32, n_final: u32, hop_r: u32, angle_w: u32, n_cells: u32,
                     material: u32, ring_offset: u32, trace_every: u32, trace_offset: u32,
                     history_offset: u32, history_len: u32, n_delay: u32, delay_offset: u32,
                     control: u32, _pad1: u32,
                     between_poles: u32, _pad_case: u32,
+                    backup: u32, n_fail: u32, whirl_n0: u32, _pad_backup: u32,
                 }
             }
 
@@ -108,14 +111,18 @@ macro_rules! precision_layout {
                 GpuState {
                     q: [$R; 4], qd: [$R; 4], z: [$R; 4], s_m: [$R; 4], coil: [$R; 8],
                     w: [$R; 4], na: [$R; 4], nb: [$R; 4], xf: [$R; 2], sync_sum: [$R; 8],
+                    whirl_prev: [$R; 2],
                     peak_x_a: $R, peak_orbit_a: $R, peak_orbit_b: $R, final_sum_x_a: $R, final_orbit_a: $R,
                     final_orbit_b: $R, max_current: $R, sum_ctrl_sq: $R, settle_center: $R, settle_band: $R,
                     fig13_sum_force_pos: $R, fig13_sum_force_neg: $R, fig13_sum_current_pos: $R,
                     fig13_sum_current_neg: $R, fig13_peak_current_pos: $R, fig13_peak_current_neg: $R,
                     final_h_dm: $R, final_coil_sq: $R, final_cross_force: $R,
+                    peak_contact_force: $R, max_penetration: $R, sum_contact_normal: $R,
+                    whirl_angle: $R, whirl_start: $R,
                     status: u32, steps: u32, current_steps: u32, final_count: u32, saturated_steps: u32,
                     solve_failures: u32, solves: u32, hops: u32, last_exceed_step: i32, n_next: u32,
                     slew_limited_steps: u32, hold: u32,
+                    contact_steps: u32, final_contact_steps: u32,
                 }
             }
 
@@ -174,6 +181,12 @@ macro_rules! precision_layout {
                         notch_gain: c.control.notch_gain_per_s as $R,
                         notch_cos: c.control.notch_phase_rad.cos() as $R,
                         notch_sin: c.control.notch_phase_rad.sin() as $R,
+                        bk_clearance_m: c.backup.clearance_m as $R,
+                        bk_stiffness: c.backup.stiffness_n_per_m as $R,
+                        bk_damping: c.backup.damping_ns_per_m as $R,
+                        bk_mu: c.backup.mu as $R,
+                        bk_radius_m: c.backup.radius_m as $R,
+                        bk_spin_sign: c.backup.layout.spin_sign() as $R,
                         n_steps: c.n_steps,
                         n_step: c.n_step,
                         n_final: c.n_final,
@@ -195,6 +208,10 @@ macro_rules! precision_layout {
                             BetweenPoles::Relax => 1,
                         },
                         _pad_case: 0,
+                        backup: c.backup.on as u32,
+                        n_fail: c.n_fail,
+                        whirl_n0: model::metrics::whirl_window_start(c.n_steps),
+                        _pad_backup: 0,
                     }
                 }
             }
@@ -247,9 +264,18 @@ macro_rules! precision_layout {
                         final_coil_sq: self.final_coil_sq as f64,
                         final_cross_force: self.final_cross_force as f64,
                         sync_sum: self.sync_sum.map(|v| v as f64),
-                        // backup bearings (MODEL.md §11): no kernel twin yet, such cases are
-                        // refused on the GPU (`ensemble::refuse_unfit`)
-                        ..RawMetrics::default()
+                        contact_steps: self.contact_steps,
+                        final_contact_steps: self.final_contact_steps,
+                        peak_contact_force: self.peak_contact_force as f64,
+                        max_penetration: self.max_penetration as f64,
+                        sum_contact_normal: self.sum_contact_normal as f64,
+                        whirl_angle: self.whirl_angle as f64,
+                        whirl_prev: self.whirl_prev.map(|v| v as f64),
+                        // the angle turned since step `whirl_n0`; the driver sets the window's
+                        // steps once it knows that `whirl_n0` was the window's start
+                        // (`ensemble::whirl_windows`)
+                        whirl_turn: (self.whirl_angle - self.whirl_start) as f64,
+                        whirl_steps: 0,
                     })
                 }
             }

@@ -241,6 +241,15 @@ pub fn keeps_x_a_history(case: &Case) -> bool {
     case.scenario.spec().settles
 }
 
+/// The first step `floor(0.8 (S - 1))` of the whirl window of MODEL.md §11 of a case that ran
+/// `steps_run` = S >= 2 steps (0 below). The GPU kernel records the whirl angle at this step.
+pub fn whirl_window_start(steps_run: u32) -> u32 {
+    if steps_run < 2 {
+        return 0;
+    }
+    (0.8 * (steps_run - 1) as f64).floor() as u32
+}
+
 /// The whirl window of MODEL.md §11 from the unwrapped angles at B of the steps run
 /// (`whirl_history[n]`, n = 0..S-1): from step `floor(0.8 (S - 1))` to `S - 1`, the angle
 /// turned and the steps between (`(0, 0)` for fewer than 2 steps).
@@ -249,7 +258,7 @@ pub fn whirl_window(whirl_history: &[f64]) -> (f64, u32) {
     if s < 2 {
         return (0.0, 0);
     }
-    let n0 = (0.8 * (s - 1) as f64).floor() as usize;
+    let n0 = whirl_window_start(s as u32) as usize;
     let n1 = s - 1;
     (whirl_history[n1] - whirl_history[n0], (n1 - n0) as u32)
 }
