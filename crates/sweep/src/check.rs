@@ -9,6 +9,21 @@
 //! bar (2e-8 m / 2e-4 A; 2e-3 W, 1e-6 N m, 1e-4 %/h, 2e-2 N); outcomes agree except for cases whose largest
 //! axis displacement comes within 2% of the clearance or whose settling time lies within 2% of
 //! the unsettled threshold. f64 bar: 1e-9 relative, outcomes identical.
+//!
+//! Backup cases (MODEL.md §11, [`contact_rows`]) add rows for the six contact metrics, judged
+//! when both paths give the same outcome. f64: 1e-4 relative (or 1e-12 absolute), for contact
+//! amplifies the 1-ulp differences of the f64 kernel's own `exp`, `tanh` and `atan2`: a grazing
+//! impact stretches a small difference in the approach into a larger one in the rebound
+//! (measured on a 3 x 3 failure sweep at 18,000 rpm: worst 8.4e-6, counts identical). f32:
+//! the trajectory is not followed through the impacts at all (a failure case's bouncing is
+//! sensitive to its start, MODEL.md §11, and f32 starts it off by 1e-7 relative), so only the
+//! run averages are judged: `contact_fraction` within 0.03 and `spin_loss_fraction` within
+//! 1e-3 absolute (measured worst 0.012 and 1.7e-4), and `whirl_ratio` within 5e-2 relative on
+//! cases that both end in pole touchdown (the friction whirl: measured worst 1.3e-2); the
+//! peaks (`peak_contact_force_n`, `max_penetration_m`, off by up to 2x on bouncing cases), a
+//! bouncing case's `whirl_ratio` and `final_contact_fraction` are written, not judged. A
+//! `contact`/`touchdown` mismatch is excused in f32 when the touchdown came in the last 10% of
+//! the run (the other path may have touched down just after its end).
 
 use crate::engine::resolve_case;
 use crate::plan::Plan;
@@ -69,8 +84,19 @@ pub fn compare(
     let near_clearance = near(cpu) && near(gpu);
     let thr = case.unsettled_threshold_s();
     let near_settle = (cpu.settling_time_s - thr).abs() <= 0.02 * thr.abs();
-    let outcome_ok =
-        gpu.outcome == cpu.outcome || (p == Precision::F32 && (near_clearance || near_settle));
+    let late_touchdown = case.backup.on && {
+        let pair = [gpu.outcome, cpu.outcome];
+        let td = if gpu.outcome == Outcome::Touchdown {
+            gpu
+        } else {
+            cpu
+        };
+        pair.contains(&Outcome::Touchdown)
+            && pair.contains(&Outcome::Contact)
+            && td.steps as f64 >= 0.9 * case.n_steps as f64
+    };
+    let outcome_ok = gpu.outcome == cpu.outcome
+        || (p == Precision::F32 && (near_clearance || near_settle || late_touchdown));
     rows.push(Row {
         case_id,
         metric: "outcome",
@@ -101,7 +127,80 @@ pub fn compare(
             fails,
         });
     }
+    if case.backup.on {
+        rows.extend(contact_rows(case_id, gpu, cpu, p));
+    }
     rows
+}
+
+/// The f32 bar of a contact metric (module doc): `(name, absolute, relative)`; `None`: not
+/// judged in f32.
+fn f32_contact_bar(name: &str, touchdown: bool) -> Option<(f64, f64)> {
+    match name {
+        "contact_fraction" => Some((0.03, 0.0)),
+        "spin_loss_fraction" => Some((1e-3, 0.0)),
+        "whirl_ratio" if touchdown => Some((0.0, 5e-2)),
+        _ => None,
+    }
+}
+
+/// The rows of the six contact metrics of a backup case (MODEL.md §11), judged when both paths
+/// give the same outcome, with the bars of the module doc.
+fn contact_rows(case_id: u64, gpu: &Metrics, cpu: &Metrics, p: Precision) -> Vec<Row> {
+    let same = gpu.outcome == cpu.outcome;
+    let touchdown = same && cpu.outcome == Outcome::Touchdown;
+    let pairs: [(&'static str, f64, f64); 6] = [
+        (
+            "contact_fraction",
+            gpu.contact_fraction,
+            cpu.contact_fraction,
+        ),
+        (
+            "peak_contact_force_n",
+            gpu.peak_contact_force_n,
+            cpu.peak_contact_force_n,
+        ),
+        (
+            "max_penetration_m",
+            gpu.max_penetration_m,
+            cpu.max_penetration_m,
+        ),
+        ("whirl_ratio", gpu.whirl_ratio, cpu.whirl_ratio),
+        (
+            "spin_loss_fraction",
+            gpu.spin_loss_fraction,
+            cpu.spin_loss_fraction,
+        ),
+        (
+            "final_contact_fraction",
+            gpu.final_contact_fraction,
+            cpu.final_contact_fraction,
+        ),
+    ];
+    pairs
+        .into_iter()
+        .map(|(metric, g, c)| {
+            let r = rel(g, c);
+            let both_nan = g.is_nan() && c.is_nan();
+            let fails = same
+                && !both_nan
+                && match p {
+                    Precision::F64 => !(r <= 1e-4 || (g - c).abs() <= 1e-12),
+                    Precision::F32 => match f32_contact_bar(metric, touchdown) {
+                        Some((abs, relb)) => !((g - c).abs() <= abs || r <= relb),
+                        None => false,
+                    },
+                };
+            Row {
+                case_id,
+                metric,
+                gpu: fmt_f64(g),
+                cpu: fmt_f64(c),
+                rel: r,
+                fails,
+            }
+        })
+        .collect()
 }
 
 /// Runs the CPU reference for `range` and compares with `gpu_metrics` (same order); writes
@@ -189,5 +288,47 @@ mod tests {
         );
         assert!(fails(&far), "a far miss must fail");
         assert!(!fails(&edge), "a knife edge is excused in f32");
+    }
+
+    /// The contact rows of a backup case (module doc): in f32 a peak force off by 2x is written,
+    /// not judged, a contact fraction off by 0.05 fails; in f64 both fail; a contact/touchdown
+    /// mismatch is excused in f32 only when the touchdown came in the last 10% of the run.
+    #[test]
+    fn contact_rows_follow_their_bars() {
+        let mut p = CaseParams::new(Scenario::Failure);
+        p.t_end_s = Some(0.06);
+        let case = p.resolve().unwrap();
+        let (cpu, _) = model::cpu::run_case(&case);
+        let mut cpu = cpu;
+        cpu.contact_fraction = 0.2;
+        cpu.peak_contact_force_n = 5000.0;
+        cpu.outcome = Outcome::Contact;
+        let row = |g: &Metrics, p: Precision, name: &str| {
+            compare(0, &case, g, &cpu, p)
+                .into_iter()
+                .find(|r| r.metric == name)
+                .unwrap()
+                .fails
+        };
+        let mut g = cpu;
+        g.peak_contact_force_n = 10000.0;
+        let (f32_peak, f64_peak) = (
+            row(&g, Precision::F32, "peak_contact_force_n"),
+            row(&g, Precision::F64, "peak_contact_force_n"),
+        );
+        g.contact_fraction = 0.25;
+        let f32_frac = row(&g, Precision::F32, "contact_fraction");
+        println!(
+            "peak 2x: f32 fails {f32_peak}, f64 fails {f64_peak}; fraction +0.05: f32 fails {f32_frac}"
+        );
+        assert!(!f32_peak && f64_peak && f32_frac);
+        let mut td = cpu;
+        td.outcome = Outcome::Touchdown;
+        td.steps = (0.95 * case.n_steps as f64) as u32;
+        let late = row(&td, Precision::F32, "outcome");
+        td.steps = case.n_steps / 2;
+        let early = row(&td, Precision::F32, "outcome");
+        println!("touchdown at 95% of the run: fails {late}; at 50%: fails {early}");
+        assert!(!late && early);
     }
 }
