@@ -6,9 +6,12 @@
 //! the sweeps' folders (cases.csv, summary.json, maps), the traces, the pictures, and
 //! `REPORT.md`: one row per paper number or statement (MODEL.md §1 and §9) with what the paper
 //! says, what rotorsweep measured, whether they agree and the picture that shows it; plus the
-//! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
+//! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map), and rows
+//! beyond the paper (among them the standby loss, [`standby`], and an AMB power loss onto the
+//! backup rings, [`failure`]).
 
 pub mod boundary;
+pub mod failure;
 pub mod figures;
 pub mod realistic;
 pub mod sections;
@@ -83,6 +86,7 @@ fn fill(
     v.extend(rows);
     v.extend(tolerance::tolerance_rows(&run)?);
     v.extend(standby::standby_rows(&run)?);
+    v.extend(failure::failure_rows(&run)?);
     v.extend(realistic::realistic_rows(&run)?);
     let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
     v.extend(rows);
