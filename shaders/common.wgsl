@@ -130,6 +130,8 @@ struct GpuState {
     hold: u32,            // anti-windup: bit k set when channel k's integrator holds
     contact_steps: u32,   // MODEL.md §11: steps with contact in A or B
     final_contact_steps: u32,
+    clamp_steps: u32,     // steps with a coil command clamped at i_sat (MODEL.md §8: saturated)
+    _pad_state: u32,
 }
 
 struct GpuDispatch {

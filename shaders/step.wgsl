@@ -451,12 +451,14 @@ fn controller_input(c: GpuCase, st: ptr<function, GpuState>, s: array<real, 4>, 
     return CtrlIn(u, true);
 }
 
-// Stage (3): controller currents and clamps (§3), then the amplifiers (lag, slew limit,
-// clamp; §3b) when they are not ideal; the current metrics of the actual coil currents.
+// Stage (3): controller currents and clamps (§3) (the `saturated` flag counts the clamped
+// commands), then the amplifiers (lag, slew limit, clamp; §3b) when they are not ideal; the
+// current metrics of the actual coil currents.
 fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4>, n: u32) -> array<vec2<real>, 4> {
     let amp = amp_on(c);
     var coil: array<vec2<real>, 4>;
     var saturated = false;
+    var clamped = false;
     var slew_limited = false;
     var coil_sq: real = 0.0;
     var elements: array<real, 4>;
@@ -477,6 +479,7 @@ fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4
             i_plus = 0.0;
             i_minus = 0.0;
         }
+        clamped = clamped || i_plus >= c.i_sat_a || i_minus >= c.i_sat_a;
         if amp {
             let a = amp_update(c, i_plus, (*st).coil[2u * j], c.i_sat_a);
             let b = amp_update(c, i_minus, (*st).coil[2u * j + 1u], c.i_sat_a);
@@ -499,6 +502,9 @@ fn coil_currents(c: GpuCase, st: ptr<function, GpuState>, ctrl_in: array<real, 4
     }
     if saturated {
         (*st).saturated_steps += 1u;
+    }
+    if clamped {
+        (*st).clamp_steps += 1u;
     }
     if slew_limited {
         (*st).slew_limited_steps += 1u;

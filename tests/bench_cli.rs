@@ -77,7 +77,10 @@ fn bench_prints_integration_and_whole_sweep_side_by_side() {
         check(lines_of(&out, "cpu f64"));
         // both ratios read the same way: above 1 the GPU is faster
         assert!(out.contains("speed ratio gpu/cpu (case-steps/s)"), "{out}");
-        assert!(out.contains("speed ratio gpu/cpu (wall cpu / wall gpu)"), "{out}");
+        assert!(
+            out.contains("speed ratio gpu/cpu (wall cpu / wall gpu)"),
+            "{out}"
+        );
         assert!(
             out.contains("workgroup"),
             "the GPU sweep line says its sizing"

@@ -266,3 +266,33 @@ fn fast_lags_tend_to_the_ideal_eigenvalues() {
         assert!(rel < 1e-3, "{name} = {f:e}: {got} vs ideal {ideal}");
     }
 }
+
+/// MODEL.md §8: `saturated` tests the coil *command* clamped at i_sat at stage (3), not the
+/// current. Behind a 1.5 kHz amplifier lag a 300 N step's current only approaches 10 A (so no
+/// step has a coil *at* i_sat, `saturated_fraction = 0`), yet its command is clamped; with the
+/// ideal chain the command is the current, so the flag and the fraction agree.
+#[test]
+fn saturated_is_the_command_clamp_not_the_current() {
+    let mut p = step_case();
+    p.force_n = 300.0;
+    p.amp_bandwidth_hz = 1500.0;
+    let (lag, _) = cpu::run_case(&p.resolve().unwrap());
+    println!(
+        "300 N, 1.5 kHz lag: saturated {}, max_current_a {} (i_sat 10 A), saturated_fraction {}",
+        lag.saturated, lag.max_current_a, lag.saturated_fraction
+    );
+    assert!(lag.saturated, "the command is clamped at i_sat");
+    assert!(lag.max_current_a < 10.0 && lag.max_current_a > 9.0);
+    assert_eq!(lag.saturated_fraction, 0.0);
+    for force in [100.0, 300.0] {
+        let mut q = step_case();
+        q.force_n = force;
+        let (m, _) = cpu::run_case(&q.resolve().unwrap());
+        println!(
+            "{force} N, ideal chain: saturated {}, saturated_fraction {}, max_current_a {}",
+            m.saturated, m.saturated_fraction, m.max_current_a
+        );
+        assert_eq!(m.saturated, m.saturated_fraction > 0.0, "{force} N");
+        assert_eq!(m.saturated, force == 300.0, "{force} N");
+    }
+}

@@ -122,7 +122,7 @@ macro_rules! precision_layout {
                     status: u32, steps: u32, current_steps: u32, final_count: u32, saturated_steps: u32,
                     solve_failures: u32, solves: u32, hops: u32, last_exceed_step: i32, n_next: u32,
                     slew_limited_steps: u32, hold: u32,
-                    contact_steps: u32, final_contact_steps: u32,
+                    contact_steps: u32, final_contact_steps: u32, clamp_steps: u32, _pad_state: u32,
                 }
             }
 
@@ -248,6 +248,7 @@ macro_rules! precision_layout {
                         final_orbit_b: self.final_orbit_b as f64,
                         max_current: self.max_current as f64,
                         saturated_steps: self.saturated_steps,
+                        clamp_steps: self.clamp_steps,
                         slew_limited_steps: self.slew_limited_steps,
                         sum_ctrl_sq: self.sum_ctrl_sq as f64,
                         solve_failures: self.solve_failures,

@@ -112,6 +112,9 @@ pub struct RawMetrics {
     pub max_current: f64,
     /// Steps with any coil at i_sat.
     pub saturated_steps: u32,
+    /// Steps with any coil *command* clamped at i_sat at stage (3), before the amplifiers
+    /// (MODEL.md §8: the `saturated` flag).
+    pub clamp_steps: u32,
     /// Steps with any coil at its slew limit (MODEL.md §3b).
     pub slew_limited_steps: u32,
     /// Sum over steps and loops of ((i_plus - i_minus)/2)^2 (A^2).
@@ -179,6 +182,7 @@ impl Default for RawMetrics {
             final_orbit_b: 0.0,
             max_current: 0.0,
             saturated_steps: 0,
+            clamp_steps: 0,
             slew_limited_steps: 0,
             sum_ctrl_sq: 0.0,
             solve_failures: 0,
@@ -360,7 +364,7 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
             raw.final_orbit_b
         },
         max_current_a: raw.max_current,
-        saturated: raw.saturated_steps > 0,
+        saturated: raw.clamp_steps > 0,
         saturated_fraction: raw.saturated_steps as f64 / cs,
         rms_control_current_a: (raw.sum_ctrl_sq / (4.0 * cs)).sqrt(),
         settling_time_s,

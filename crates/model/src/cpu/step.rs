@@ -460,8 +460,9 @@ fn controller_input(case: &Case, st: &mut CaseState, s: &[f64; 4], n: u32) -> ([
     (u, true)
 }
 
-/// Stage (3): controller currents and clamps (§3), then the amplifiers (lag, slew limit,
-/// clamp; §3b) when they are not ideal; the current metrics of the actual coil currents.
+/// Stage (3): controller currents and clamps (§3) (the `saturated` flag counts the clamped
+/// commands), then the amplifiers (lag, slew limit, clamp; §3b) when they are not ideal; the
+/// current metrics of the actual coil currents.
 // Index loops over the four loops' parallel arrays read line by line against the WGSL twin.
 #[allow(clippy::needless_range_loop)]
 fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) -> [[f64; 2]; 4] {
@@ -469,6 +470,7 @@ fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) ->
     let i_sat = case.ctrl.i_sat_a;
     let mut coil = [[0.0f64; 2]; 4];
     let mut saturated = false;
+    let mut clamped = false;
     let mut slew_limited = false;
     let mut coil_sq = 0.0;
     let elements = if case.control.is_pd() {
@@ -487,6 +489,7 @@ fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) ->
             // failure scenario (MODEL.md §11): the power is lost, every command is 0
             (i_plus, i_minus) = (0.0, 0.0);
         }
+        clamped = clamped || i_plus >= i_sat || i_minus >= i_sat;
         if amp_on {
             let (a, limited_plus) = case.chain.amp_update(i_plus, st.coil[j][0], i_sat);
             let (b, limited_minus) = case.chain.amp_update(i_minus, st.coil[j][1], i_sat);
@@ -507,6 +510,9 @@ fn coil_currents(case: &Case, st: &mut CaseState, ctrl_in: &[f64; 4], n: u32) ->
     }
     if saturated {
         acc.saturated_steps += 1;
+    }
+    if clamped {
+        acc.clamp_steps += 1;
     }
     if slew_limited {
         acc.slew_limited_steps += 1;

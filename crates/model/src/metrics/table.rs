@@ -163,7 +163,7 @@ pub const METRICS: &[MetricSpec] = &[
     MetricSpec {
         name: "saturated",
         unit: "-",
-        doc: "`true` when any coil current reached i_sat_a",
+        doc: "`true` when any coil command was clamped at i_sat_a (stage 3, before the amplifiers: with an amplifier lag the current only approaches i_sat_a; MODEL.md §8)",
         label: ("saturated", 1.0),
         defined: Defined::Always,
         check_abs: None,
@@ -172,7 +172,7 @@ pub const METRICS: &[MetricSpec] = &[
     MetricSpec {
         name: "saturated_fraction",
         unit: "-",
-        doc: "Fraction of steps with any coil at i_sat_a",
+        doc: "Fraction of steps with any coil current at i_sat_a",
         label: ("saturated_fraction", 1.0),
         defined: Defined::Always,
         check_abs: None,
