@@ -268,7 +268,10 @@ fn print_sweeps(paths: &[Timed], n: usize, chunk: Option<u64>) -> Result<(), Err
         );
     }
     if let [gpu, cpu] = walls[..] {
-        println!("  speed ratio gpu/cpu (wall cpu / wall gpu) = {:.3}", cpu / gpu);
+        println!(
+            "  speed ratio gpu/cpu (wall cpu / wall gpu) = {:.3}",
+            cpu / gpu
+        );
     }
     Ok(())
 }
