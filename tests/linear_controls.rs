@@ -471,3 +471,49 @@ fn auto_notch_phase_through_the_parameter_table() {
     assert_eq!(a, b);
     assert!(b.max_re_eig_per_s < 0.0);
 }
+
+/// Over a speed range an "auto" notch phase is the phase of each speed (a speed-scheduled
+/// estimator, `with_auto_phase_at`): a standstill case (the step study's, whose own "auto"
+/// phase is 0) analysed over a range of one speed gives what the same case spinning at that
+/// speed gives (P 20000, D 300, eps 100 1/s, the realistic chain, 9000 rpm); and over
+/// 300-900 rpm, where `arg S(j Omega)` passes 90 degrees, the scheduled phase keeps every
+/// speed stable where the standstill phase (0) does not (the paper's gains, eps 2 1/s).
+#[test]
+fn auto_notch_phase_is_scheduled_over_the_speed_range() {
+    use rotorsweep::analysis::linear::{SpeedRange, analyse_with};
+    use rotorsweep::physics::control::NotchPhase;
+    let design = |scenario: Scenario, rpm: Option<f64>, gains: (f64, f64, f64), phase| {
+        let mut p = CaseParams::new(scenario);
+        p.rpm = rpm;
+        (p.p_a_per_m, p.d_as_per_m, p.notch_gain_per_s) = gains;
+        p.notch_phase_deg = phase;
+        realistic(p)
+    };
+    let zones = Default::default();
+    let g = (20000.0, 300.0, 100.0);
+    let standstill = design(Scenario::Step, None, g, NotchPhase::Auto);
+    let one = SpeedRange::parse("9000:9000.000001").unwrap();
+    let w = analyse_with(&standstill, &zones, Some(&one))
+        .worst
+        .expect("range");
+    let at = design(Scenario::Unbalance, Some(9000.0), g, NotchPhase::Auto);
+    let at = analyse(&at, &zones);
+    println!(
+        "range 9000 rpm of the standstill case: min damping {:.6e}, peak {:.6} dB; the case at 9000 rpm: {:.6e}, {:.6} dB",
+        w.min_damping_ratio, w.sensitivity_peak_db, at.min_damping_ratio, at.sensitivity_peak_db
+    );
+    assert!((w.min_damping_ratio - at.min_damping_ratio).abs() <= 1e-6 * at.min_damping_ratio);
+    assert!((w.sensitivity_peak_db - at.sensitivity_peak_db).abs() <= 1e-3);
+    let low = SpeedRange::parse("300:900:5").unwrap();
+    let paper = (12039.0, 111.0, 2.0);
+    let worst = |phase| {
+        let c = design(Scenario::Step, None, paper, phase);
+        analyse_with(&c, &zones, Some(&low)).worst.unwrap()
+    };
+    let (sched, fixed) = (worst(NotchPhase::Auto), worst(NotchPhase::Deg(0.0)));
+    println!(
+        "300-900 rpm: scheduled auto phase min damping {:.3e} (zone {}), phase fixed at 0 {:.3e} (zone {})",
+        sched.min_damping_ratio, sched.iso_zone, fixed.min_damping_ratio, fixed.iso_zone
+    );
+    assert!(sched.min_damping_ratio > 0.0 && fixed.min_damping_ratio < 0.0);
+}

@@ -75,7 +75,8 @@
 //! speed, the worst sensitivity peak and the least damping ratio each refined by golden-section
 //! search between the neighbours of the worst sample: `worst_sensitivity_peak_db`,
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
-//! speed of the worst peak). Each speed is solved by [`Model::solve_for_range`] (issue 28): the
+//! speed of the worst peak); a notch with an "auto" phase takes the phase of each speed
+//! (`linear_controls::with_auto_phase_at`), as a speed-scheduled estimator would. Each speed is solved by [`Model::solve_for_range`] (issue 28): the
 //! damping's search needs only the eigenvalues of `A`; with a delay the exact `|S_j|` is
 //! searched on the grid and the half-power widths of the poles of `A` alone (the `A_j` are not
 //! solved); with the PD law the y loops' sensitivity equals the x loops' and is not searched
@@ -913,9 +914,11 @@ pub(crate) fn worst_over_speed(
 ) -> WorstOverSpeed {
     let (lo, hi) = speed_bounds(case, range);
     let n = range.n.max(2);
+    // an "auto" notch phase is the one of each speed (a speed-scheduled estimator)
     let at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
-        Model::new(case, gains, omega, planes_at(omega)).solve_for_range()
+        let c = super::linear_controls::with_auto_phase_at(case, omega);
+        Model::new(&c, gains, omega, planes_at(omega)).solve_for_range()
     };
     let rpms: Vec<f64> = (0..n)
         .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
@@ -938,7 +941,8 @@ pub(crate) fn worst_over_speed(
     let zeta_f = |r: &ModelResult| -r.min_zeta;
     let neg_zeta_at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
-        -Model::new(case, gains, omega, planes_at(omega)).min_damping()
+        let c = super::linear_controls::with_auto_phase_at(case, omega);
+        -Model::new(&c, gains, omega, planes_at(omega)).min_damping()
     };
     let (neg_zeta, _) = refine(arg(&zeta_f), &zeta_f, &neg_zeta_at);
     let peak_db = 20.0 * peak.log10();

@@ -313,6 +313,22 @@ pub fn notch_auto_phase_rad(case: &Case) -> f64 {
     sum.arg()
 }
 
+/// `case` with an "auto" notch phase taken at the speed `omega` (rad/s) rather than at the
+/// case's own ([`notch_auto_phase_rad`] of the case moved to `omega`): the phase an estimator
+/// scheduled with the speed uses there, which the linear analysis over a speed range solves
+/// with (the phase of the case's own speed would open the notch's poles to the right where
+/// `arg S` differs by more than 90 degrees). Any other case as it is.
+pub fn with_auto_phase_at(case: &Case, omega: f64) -> std::borrow::Cow<'_, Case> {
+    if case.control.notch_phase != crate::physics::control::NotchPhase::Auto {
+        return std::borrow::Cow::Borrowed(case);
+    }
+    let mut c = case.clone();
+    c.omega = omega;
+    c.control.notch_phase_rad = notch_auto_phase_rad(&c);
+    c.omega = case.omega;
+    std::borrow::Cow::Owned(c)
+}
+
 /// `case` with an "auto" notch phase resolved ([`notch_auto_phase_rad`]; the value
 /// [`super::controls::prepare`] gives a case before its run), so that an analysis of a case
 /// that was not prepared uses the phase its run uses; any other case as it is.
