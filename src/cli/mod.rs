@@ -6,6 +6,7 @@ pub mod boundary;
 pub mod campbell;
 pub mod case_args;
 pub mod design;
+pub mod join;
 pub mod linear;
 pub mod loop_cmd;
 pub mod paper;
@@ -47,6 +48,8 @@ pub enum Command {
     Boundary(boundary::BoundaryArgs),
     /// Join the output folders of a sharded sweep into one.
     Merge(sweep::MergeArgs),
+    /// Join finished sweeps of different scenarios on their design columns: feasible per design.
+    Join(join::JoinArgs),
     /// Submit a sweep to Slurm: one array task per shard, then a merge job.
     Submit(submit::SubmitArgs),
     /// Progress of a submitted sweep, read from its job folder: shards finished, running, missing.
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(&a),
         Command::Boundary(a) => boundary::run(&a),
         Command::Merge(a) => sweep::run_merge(&a),
+        Command::Join(a) => join::run(&a),
         Command::Submit(a) => submit::run(&a),
         Command::Status(a) => status::run(&a),
         Command::Plot(a) => plot::run(&a),

@@ -6,11 +6,12 @@
 //! stability maps ([`map`]; the picture keys in [`maps_spec`], checked into [`pictures`]), and
 //! sharded runs joined back ([`merge`]). Tolerance studies: `[uncertain]` samples per design
 //! point ([`uncertain`]), `[[constraint]]` feasibility ([`constraint`]) and `designs.csv`
-//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]). [`run`] runs a sweep
+//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]). Sweeps of
+//! different scenarios over the same designs are joined per design by [`joint`]. [`run`] runs a sweep
 //! file, whichever of the three it is ([`runner`]).
 //!
 //! Imports run one way, from the bottom up: [`folder`], [`uncertain`], [`constraint`] and
-//! [`pictures`] name no other file here; then [`plan`], [`designs`], [`columns`],
+//! [`pictures`] name no other file here ([`joint`] names only [`folder`]); then [`plan`], [`designs`], [`columns`],
 //! [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`], [`refine`], [`check`], and
 //! [`merge`] and [`formats`] on top.
 
@@ -27,6 +28,7 @@ pub mod engine;
 pub mod file;
 pub mod folder;
 pub mod formats;
+pub mod joint;
 pub mod map;
 pub mod maps_spec;
 pub mod merge;
