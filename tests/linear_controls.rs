@@ -517,3 +517,99 @@ fn auto_notch_phase_is_scheduled_over_the_speed_range() {
     );
     assert!(sched.min_damping_ratio > 0.0 && fixed.min_damping_ratio < 0.0);
 }
+
+/// Semi-major axis of the ellipse `(Re X e^{jwt}, Re Y e^{jwt})`: `(|X + jY| + |X - jY|) / 2`.
+fn semi_major(x: Complex<f64>, y: Complex<f64>) -> f64 {
+    let j = Complex::new(0.0, 1.0);
+    0.5 * ((x + j * y).norm() + (x - j * y).norm())
+}
+
+/// The steady 1x response of the linear model to the unbalance of eq. (12) at the case's
+/// speed: `X = (j Omega - A)^-1 F` with `F` the forces `Omega^2 [U_c, m_eps, U_c, m_eps]
+/// (cos th, cos th, sin th, sin th)` as the phasors `(1, -j)`, then the sensors at A and B and
+/// the bearing forces from the rotor's equations (12): `[f_A + f_B, a f_A + b f_B]` per plane
+/// is what the accelerations, the gyroscopic terms and the unbalance leave. Returns the orbit
+/// semi-major axes at A and B (m) and the larger bearing force semi-major axis (N).
+fn linear_1x(c: &Case) -> (f64, f64, f64) {
+    let (w, r) = (c.omega, &c.rotor);
+    let a = build(c, &small_signal_gains(c), w, 2, None, Delay::Pade);
+    let j = Complex::new(0.0, 1.0);
+    let g = w * w;
+    let mut f = DVector::zeros(a.nrows());
+    let unb = [
+        Complex::from(g * r.u_c_kgm2),
+        Complex::from(g * r.m_eps_kgm),
+        -j * g * r.u_c_kgm2,
+        -j * g * r.m_eps_kgm,
+    ];
+    for k in 0..4 {
+        f[4 + k] = unb[k] / if k % 2 == 0 { r.it_kgm2 } else { r.m_kg };
+    }
+    let mut m = -a;
+    for d in 0..m.nrows() {
+        m[(d, d)] += j * w;
+    }
+    let x = m.lu().solve(&f).expect("j Omega is not an eigenvalue");
+    let (q, qd) = ([x[0], x[1], x[2], x[3]], [x[4], x[5], x[6], x[7]]);
+    let s = |k: usize, pos: f64| q[2 * k + 1] + pos * q[2 * k];
+    let orbit = |pos: f64| semi_major(s(0, pos), s(1, pos));
+    let (ip, it, mass) = (r.ip_kgm2, r.it_kgm2, r.m_kg);
+    // generalised bearing forces [eta, x, psi, y] = inertia q'' + gyroscopic - unbalance
+    let bf = [
+        it * j * w * qd[0] + w * ip * qd[2] - unb[0],
+        mass * j * w * qd[1] - unb[1],
+        it * j * w * qd[2] - w * ip * qd[0] - unb[2],
+        mass * j * w * qd[3] - unb[3],
+    ];
+    let (pa, pb) = (r.a_m, r.b_m);
+    let plane = |tilt: Complex<f64>, sum: Complex<f64>| {
+        let fb = (tilt - pa * sum) / (pb - pa);
+        (sum - fb, fb)
+    };
+    let ((fax, fbx), (fay, fby)) = (plane(bf[0], bf[1]), plane(bf[2], bf[3]));
+    let force = semi_major(fax, fay).max(semi_major(fbx, fby));
+    (orbit(pa), orbit(pb), force)
+}
+
+/// The notch in the linear model and in the time domain agree on the 1x response (linear
+/// material at 18,000 rpm, the paper's gains): the final orbits at A and B and the 1x bearing
+/// force `sync_force_n` of a 0.5 s run against the linear model's steady response at Omega
+/// (`linear_1x`), with the notch off (PD) and on (eps 20 1/s, "auto" phase), where the 1x
+/// force falls to the bearings' negative stiffness alone. Bars: 1% on the orbits and on the
+/// force (the run's magnets are the nonlinear B^2 law; the orbit is 1.5% of the gap; measured
+/// 0.2-0.6%).
+#[test]
+fn notch_1x_response_of_the_linear_model_matches_the_time_domain() {
+    use rotorsweep::analysis::controls::resolve_to_run;
+    use rotorsweep::physics::control::NotchPhase;
+    let mut forces = Vec::new();
+    for eps in [0.0, 20.0] {
+        let mut p = CaseParams::new(Scenario::Unbalance);
+        p.material = MaterialKind::Linear;
+        if eps > 0.0 {
+            p.notch_gain_per_s = eps;
+            p.notch_phase_deg = NotchPhase::Auto;
+        }
+        let c = resolve_to_run(&p).unwrap();
+        let m = rotorsweep::cpu::run_case(&c).0;
+        let (oa, ob, f) = linear_1x(&c);
+        println!(
+            "eps {eps} 1/s: orbit A time {:.5e} m, linear {oa:.5e} m; orbit B time {:.5e} m, linear {ob:.5e} m; 1x force time {:.4} N, linear {f:.4} N",
+            m.final_orbit_a_m, m.final_orbit_b_m, m.sync_force_n
+        );
+        for (got, want) in [(m.final_orbit_a_m, oa), (m.final_orbit_b_m, ob)] {
+            assert!((got - want).abs() <= 0.01 * want, "orbit {got} vs {want}");
+        }
+        assert!(
+            (m.sync_force_n - f).abs() <= 0.01 * f,
+            "force {} vs {f}",
+            m.sync_force_n
+        );
+        forces.push(f);
+    }
+    println!(
+        "linear 1x force: PD {:.3} N, notch {:.3} N",
+        forces[0], forces[1]
+    );
+    assert!(forces[1] < 0.1 * forces[0]);
+}
