@@ -9,6 +9,7 @@
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map).
 
 pub mod boundary;
+pub mod controllers;
 pub mod figures;
 pub mod realistic;
 pub mod sections;
@@ -83,6 +84,7 @@ fn fill(
     v.extend(rows);
     v.extend(tolerance::tolerance_rows(&run)?);
     v.extend(standby::standby_rows(&run)?);
+    v.extend(controllers::controller_rows()?);
     v.extend(realistic::realistic_rows(&run)?);
     let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
     v.extend(rows);
