@@ -260,3 +260,70 @@ fn gpu_matches_cpu_with_every_element_on() {
         }
     }
 }
+
+/// The anti-windup state in `simulate --out`'s trace (CPU): a case with integral action adds
+/// the integrator `w_k` and `hold_k` of each channel after the 17 columns, row for row the
+/// values of the step (`StepTrace::w`, `hold`) that an independent in-memory run gives, bit
+/// for bit; on the saturating 300 N step `hold_1` is 1 on some of the steps the amplifier
+/// clamps; `rotorsweep plot` reads the file. A PD case keeps exactly the 17 columns.
+#[test]
+fn simulate_trace_carries_the_anti_windup_state() {
+    let tmp = tempfile::tempdir().unwrap();
+    let args = [
+        "simulate",
+        "--scenario",
+        "step",
+        "--force",
+        "300",
+        "--i-gain",
+        "3e5",
+        "--t-end",
+        "0.1",
+        "--out",
+        "pid.csv",
+        "--every",
+        "1",
+    ];
+    let o = common::run_in(&args, tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let path = tmp.path().join("pid.csv");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let head = text.lines().next().unwrap();
+    println!("PID trace header: {head}");
+    assert_eq!(head, rotorsweep::trace::header(true));
+    let file = rotorsweep::trace::read(&path).unwrap();
+    let mut p = CaseParams::new(Scenario::Step);
+    p.force_n = 300.0;
+    p.i_gain_a_per_m_s = 3e5;
+    p.t_end_s = Some(0.1);
+    let (_, rows) = traced(&case(&p));
+    assert_eq!(file.integral.len(), rows.len());
+    let mut held = 0;
+    for (k, (got, want)) in file.integral.iter().zip(&rows).enumerate() {
+        let expect = rotorsweep::trace::integral_values(want);
+        assert_eq!(got, &expect, "row {k}");
+        held += (got[4] == 1.0) as usize;
+    }
+    let w_max = file.integral.iter().map(|r| r[0].abs()).fold(0.0, f64::max);
+    let clamped = file
+        .rows
+        .iter()
+        .filter(|r| r[8] >= 10.0 || r[9] >= 10.0)
+        .count();
+    println!(
+        "{} rows: hold_1 = 1 on {held} rows, a coil of x_A at i_sat (10 A) on {clamped} rows, max |w_1| {w_max:.4e} m s (file = in-memory run on every row)",
+        rows.len()
+    );
+    assert!(held > 0 && held <= clamped);
+    // the plot command reads the longer form
+    let o = common::run_in(&["plot", "pid.csv"], tmp.path());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(tmp.path().join("pid.png").is_file());
+    let o = common::run_in(
+        &["simulate", "--t-end", "0.02", "--out", "pd.csv"],
+        tmp.path(),
+    );
+    assert!(o.status.success());
+    let pd = std::fs::read_to_string(tmp.path().join("pd.csv")).unwrap();
+    assert_eq!(pd.lines().next().unwrap(), rotorsweep::trace::COLUMNS);
+}

@@ -51,10 +51,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     let start = std::time::Instant::now();
     // from here a signal is the run's to handle: the temporary trace file goes first
     model::interrupt::polled(true);
+    // a case with integral action adds the anti-windup state (CPU path only)
+    let integral = trace::has_integral(&case);
     let mut file = match &args.out {
         Some(p) => {
             let mut f = AtomicFile::create(p)?;
-            writeln!(f.writer(), "{}", trace::COLUMNS).map_err(|e| Error::io(p, e))?;
+            writeln!(f.writer(), "{}", trace::header(integral)).map_err(|e| Error::io(p, e))?;
             Some(f)
         }
         None => None,
@@ -71,7 +73,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
                 && let Err(e) = writeln!(
                     f.writer(),
                     "{}",
-                    trace::row(n as f64 * dt, &trace::step_values(tr))
+                    trace::row(n as f64 * dt, &trace::values(tr, integral))
                 )
             {
                 io_err = Some(e);

@@ -351,7 +351,31 @@ pub fn reference_page() -> String {
     columns_section(&mut s);
     summary_section(&mut s);
     crate::refine::docs::formats_section(&mut s);
+    trace_section(&mut s);
     s
+}
+
+/// The trace CSV of `simulate --out` (`model::trace::TRACE_COLUMNS`).
+fn trace_section(s: &mut String) {
+    s.push_str("\n## Trace CSV (`simulate --out`)\n\n");
+    s.push_str(
+        "A header line, then one line per traced step (every `--every`-th); numbers in shortest \
+         round-trip form. The anti-windup columns come last, and only for a case with integral \
+         action (`i_gain_a_per_m_s > 0`) on the CPU path (the GPU kernel's trace has no \
+         integrator state). `rotorsweep plot` reads both forms.\n\n",
+    );
+    s.push_str(
+        "| column | unit | meaning | with integral action only |\n| --- | --- | --- | --- |\n",
+    );
+    for c in model::trace::TRACE_COLUMNS.iter() {
+        s.push_str(&format!(
+            "| `{}` | {} | {} | {} |\n",
+            c.name,
+            c.unit,
+            cell(&model::trace::column_doc(c)),
+            if c.integral { "yes" } else { "" }
+        ));
+    }
 }
 
 fn sweep_file_section(s: &mut String) {
