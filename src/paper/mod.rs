@@ -8,9 +8,10 @@
 //! says, what rotorsweep measured, whether they agree and the picture that shows it; plus the
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map), and rows
 //! beyond the paper (among them the standby loss, [`standby`], and an AMB power loss onto the
-//! backup rings, [`failure`]).
+//! backup rings, [`failure`], and the controller design question, [`controllers`]).
 
 pub mod boundary;
+pub mod controllers;
 pub mod failure;
 pub mod figures;
 pub mod realistic;
@@ -87,6 +88,7 @@ fn fill(
     v.extend(tolerance::tolerance_rows(&run)?);
     v.extend(standby::standby_rows(&run)?);
     v.extend(failure::failure_rows(&run)?);
+    v.extend(controllers::controller_rows()?);
     v.extend(realistic::realistic_rows(&run)?);
     let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
     v.extend(rows);
