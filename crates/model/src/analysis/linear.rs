@@ -72,8 +72,9 @@
 //!
 //! **Speed range** ([`SpeedRange`]): the spinning analysis at evenly spaced speeds from the
 //! rotor's minimum speed at 89 % depth of discharge (`Omega_max sqrt(1 - 0.89)`) to its maximum
-//! speed, the worst sensitivity peak and the least damping ratio each refined by golden-section
-//! search between the neighbours of the worst sample: `worst_sensitivity_peak_db`,
+//! speed, the worst sensitivity peak and the least damping ratio each refined between the
+//! neighbours of the worst sample (by the search of [`super::linear_range`]; the golden
+//! sections it replaced are kept as [`worst_over_speed_golden`]): `worst_sensitivity_peak_db`,
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
 //! speed of the worst peak). Each speed is solved by [`Model::solve_for_range`] (issue 28): the
 //! damping's search needs only the eigenvalues of `A`; with a delay the exact `|S_j|` is
@@ -225,6 +226,8 @@ pub struct WorstOverSpeed {
     pub min_damping_ratio: f64,
     /// Speed of the largest sensitivity peak (rpm).
     pub at_rpm: f64,
+    /// Index of the sampled speed whose bracket was refined for that peak (0 = `lo_rpm`).
+    pub at_sample: usize,
     /// The range evaluated (rpm).
     pub lo_rpm: f64,
     /// The range evaluated (rpm).
@@ -858,7 +861,7 @@ impl Model<'_> {
 }
 
 /// Planes the analysis of `omega` needs: 1 at standstill, 2 spinning.
-fn planes_at(omega: f64) -> usize {
+pub(crate) fn planes_at(omega: f64) -> usize {
     if omega > 0.0 { 2 } else { 1 }
 }
 
@@ -888,7 +891,7 @@ pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -
         } else {
             missing_value("iso_zone")
         },
-        worst: range.map(|s| worst_over_speed(case, gains, zones, s)),
+        worst: range.map(|s| super::linear_range::worst_over_speed(case, gains, zones, s)),
     }
 }
 
@@ -904,8 +907,20 @@ pub(crate) fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
     )
 }
 
-/// The worst case of `case` over `range` (module doc).
-pub(crate) fn worst_over_speed(
+/// The worst case of `case` over `range` by the sampled definition (the golden sections of
+/// [`super::linear_range`]'s module doc), as [`analyse_with`] reported it before issue 28's
+/// search: kept for the comparison (tests/linear_range.rs).
+pub fn worst_over_speed_golden(
+    case: &Case,
+    zones: &IsoZones,
+    range: &SpeedRange,
+) -> WorstOverSpeed {
+    let case = &*super::linear_controls::with_auto_phase(case);
+    worst_over_speed(case, small_signal_gains(case), zones, range)
+}
+
+/// [`worst_over_speed_golden`] with the gains of `case` given.
+fn worst_over_speed(
     case: &Case,
     gains: Gains,
     zones: &IsoZones,
@@ -934,7 +949,8 @@ pub(crate) fn worst_over_speed(
         golden_max(bracket, (f(&res[k]), rpms[k]), eval)
     };
     let peak_f = |r: &ModelResult| r.peak;
-    let (peak, at_rpm) = refine(arg(&peak_f), &peak_f, &|rpm| at(rpm).peak);
+    let at_sample = arg(&peak_f);
+    let (peak, at_rpm) = refine(at_sample, &peak_f, &|rpm| at(rpm).peak);
     let zeta_f = |r: &ModelResult| -r.min_zeta;
     let neg_zeta_at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
@@ -947,6 +963,7 @@ pub(crate) fn worst_over_speed(
         iso_zone: zones.zone(peak_db, stable),
         min_damping_ratio: -neg_zeta,
         at_rpm,
+        at_sample,
         lo_rpm: lo,
         hi_rpm: hi,
     }

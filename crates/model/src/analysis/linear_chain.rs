@@ -405,6 +405,21 @@ pub(crate) fn peak_exact(
     j: usize,
     ws: &[f64],
 ) -> (f64, f64) {
+    let (peak, _) = peak_exact_and_maxima(case, gains, omega, planes, j, ws);
+    peak
+}
+
+/// [`peak_exact`] and the frequencies (rad/s) of the (up to four) largest local maxima it
+/// refined: where the speed range's search over speed starts its loop's peaks
+/// ([`super::linear_range`]).
+pub(crate) fn peak_exact_and_maxima(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    j: usize,
+    ws: &[f64],
+) -> ((f64, f64), Vec<f64>) {
     let f = |w: f64| s2_exact(case, gains, omega, planes, j, w);
     let v: Vec<f64> = ws.iter().map(|&w| f(w)).collect();
     let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
@@ -420,6 +435,7 @@ pub(crate) fn peak_exact(
         }
     }
     let g = 0.5 * (5f64.sqrt() - 1.0);
+    let mut maxima = Vec::with_capacity(local.len());
     for k in local {
         let (mut a, mut b) = (ws[k.saturating_sub(1)], ws[(k + 1).min(ws.len() - 1)]);
         let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
@@ -439,6 +455,7 @@ pub(crate) fn peak_exact(
                 f2 = f(x2);
             }
         }
+        maxima.push(if f1 > f2 { x1 } else { x2 });
         for (x, fx) in [(x1, f1), (x2, f2)] {
             if fx > best {
                 best = fx;
@@ -446,7 +463,7 @@ pub(crate) fn peak_exact(
             }
         }
     }
-    (best.sqrt(), best_w)
+    ((best.sqrt(), best_w), maxima)
 }
 
 #[cfg(test)]

@@ -6,3 +6,4 @@ pub mod gains;
 pub mod linear;
 pub mod linear_chain;
 pub mod linear_controls;
+pub mod linear_range;
