@@ -47,3 +47,56 @@ fn linear_analysis_costs_at_most_100_us_standstill_and_300_us_spinning() {
         }
     }
 }
+
+/// Issue 28 item 1: the linear columns with the speed range (25 speeds, refined; the
+/// standstill analysis of the case included) at <= 1 ms a case with the ideal chain and <= 5 ms
+/// with the realistic one (sensor 10 kHz, delay 50 us, amplifier 1.5 kHz), and the standstill
+/// columns with that chain at <= 100 us: the median over a 3 x 3 P x D grid of the paper
+/// rotor (the grid of `rotorsweep bench`), each case the best of 5 runs on one core.
+#[test]
+#[cfg_attr(debug_assertions, ignore = "timing: run with --release")]
+fn speed_range_costs_at_most_1_ms_ideal_and_5_ms_realistic() {
+    use rotorsweep::analysis::linear::{SpeedRange, analyse_with};
+    let range = SpeedRange::default();
+    let median = |chain: bool, r: Option<&SpeedRange>| {
+        let mut t = Vec::new();
+        for pg in [4000.0, 12039.0, 40000.0] {
+            for dg in [30.0, 111.0, 400.0] {
+                let mut p = CaseParams::new(Scenario::Step);
+                p.p_a_per_m = pg;
+                p.d_as_per_m = dg;
+                if chain {
+                    p.sensor_cutoff_hz = 1e4;
+                    p.delay_s = 5e-5;
+                    p.amp_bandwidth_hz = 1.5e3;
+                }
+                let c = p.resolve().unwrap();
+                let best = (0..5)
+                    .map(|_| {
+                        let s = Instant::now();
+                        std::hint::black_box(analyse_with(&c, &IsoZones::default(), r));
+                        s.elapsed().as_secs_f64()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                t.push(best * 1e6);
+            }
+        }
+        t.sort_by(|a, b| a.total_cmp(b));
+        (t[t.len() / 2], t[t.len() - 1])
+    };
+    let mut over = Vec::new();
+    for (what, chain, r, budget_us) in [
+        ("ideal chain, speed range", false, Some(&range), 1000.0),
+        ("realistic chain, speed range", true, Some(&range), 5000.0),
+        ("realistic chain, standstill", true, None, 100.0),
+    ] {
+        let (med, worst) = median(chain, r);
+        println!(
+            "{what}: median {med:.1} us per case, slowest {worst:.1} us (budget {budget_us} us)"
+        );
+        if med > budget_us {
+            over.push(format!("{what}: {med:.1} us > {budget_us} us"));
+        }
+    }
+    assert!(over.is_empty(), "{over:?}");
+}

@@ -77,10 +77,11 @@
 //! sections it replaced are kept as [`worst_over_speed_golden`]): `worst_sensitivity_peak_db`,
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
 //! speed of the worst peak). Each speed is solved by [`Model::solve_for_range`] (issue 28): the
-//! damping's search needs only the eigenvalues of `A`; with a delay the exact `|S_j|` is
-//! searched on the grid and the half-power widths of the poles of `A` alone (the `A_j` are not
-//! solved); with the PD law the y loops' sensitivity equals the x loops' and is not searched
-//! again. The worst values agree with the full solve of every loop within 1e-9 dB (test).
+//! damping's search needs only the eigenvalues of `A`; with a delay or the PD law the exact
+//! `|S_j|` is searched on the grid and the half-power widths of the poles of `A` alone (the
+//! `A_j` are not solved); with the PD law the y loops' sensitivity equals the x loops' and is
+//! not searched again. The worst values agree with the full solve of every loop within 1e-9 dB
+//! (test).
 
 pub use super::gains::{AT_JA_BIAS, AT_MU_R, Gains};
 use super::linear_chain::{self, Delay};
@@ -778,14 +779,17 @@ impl Model<'_> {
         }
     }
 
-    /// [`Model::solve`] as the speed range needs it (`max_re`, `min_zeta`, `peak`): with a
-    /// delay the frequency response is exact and the eigenvalues of each `A_j` (the Pade
-    /// model's zeros) only placed search frequencies, so they are not computed: the exact
-    /// `|S_j|` is searched on the log grid and the half-power widths of the poles of `A`
-    /// (`zeros` left empty). Without a delay the peak needs the zeros: [`Model::solve`].
+    /// [`Model::solve`] as the speed range needs it (`max_re`, `min_zeta`, `peak`): the
+    /// eigenvalues of the `A_j` (the zeros) only place search frequencies for the exact
+    /// frequency response ([`linear_chain::s2_exact`], the delay exact; without a delay it
+    /// equals the pole/zero product), so with a delay or the PD law they are not computed: the
+    /// exact `|S_j|` is searched on the log grid and the half-power widths of the poles of `A`
+    /// (`zeros` left empty), each local maximum refined by Brent's method
+    /// ([`linear_chain::Refine::Brent`]). Otherwise (a §3c controller without a delay):
+    /// [`Model::solve`].
     pub fn solve_for_range(&self) -> ModelResult {
-        if self.case.chain.n_delay == 0 {
-            return self.solve_by_poles_for_range();
+        if self.case.chain.n_delay == 0 && !self.case.control.is_pd() {
+            return self.solve();
         }
         let Some(eig) = self.eigenvalues(self.a(None)) else {
             return ModelResult::unsolved();
@@ -802,8 +806,15 @@ impl Model<'_> {
             self.loops()
         };
         for j in 0..loops {
-            let (p, w) =
-                linear_chain::peak_exact(self.case, &self.gains, self.omega, self.planes, j, &ws);
+            let ((p, w), _) = linear_chain::peak_exact_and_maxima(
+                self.case,
+                &self.gains,
+                self.omega,
+                self.planes,
+                j,
+                &ws,
+                linear_chain::Refine::Brent,
+            );
             if p > peak || p.is_nan() {
                 peak = p;
                 peak_w = w;
@@ -818,20 +829,6 @@ impl Model<'_> {
             peak_hz: peak_w / (2.0 * PI),
             zeros: Vec::new(),
         }
-    }
-
-    /// [`Model::solve_for_range`] without a delay: [`Model::solve`], except that with the PD
-    /// law spinning only the x loops' `A_j` are solved, their peaks standing for the y loops'
-    /// (`det(sI - A_{j+2}) = det(sI - A_j)`: the y loops' `S` equals the x loops' at every
-    /// frequency, [`linear_chain::s2_exact`]). `zeros` holds the x loops'.
-    fn solve_by_poles_for_range(&self) -> ModelResult {
-        if !(self.case.control.is_pd() && self.planes == 2) {
-            return self.solve();
-        }
-        let Some(eig) = self.eigenvalues(self.a(None)) else {
-            return ModelResult::unsolved();
-        };
-        self.solve_loops(eig, 2)
     }
 
     /// The sensitivity peak of loop `j` (`|S_j|`, rad/s) from the poles `eig` and zeros `z`;
@@ -908,8 +905,10 @@ pub(crate) fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
 }
 
 /// The worst case of `case` over `range` by the sampled definition (the golden sections of
-/// [`super::linear_range`]'s module doc), as [`analyse_with`] reported it before issue 28's
-/// search: kept for the comparison (tests/linear_range.rs).
+/// [`super::linear_range`]'s module doc) as [`analyse_with`] reported it before issue 28's
+/// search, each speed by the full [`Model::solve`] (every loop, the zeros' search
+/// frequencies; the range's solves before issue 28 agreed with it within 1e-9 dB): kept for
+/// the comparison (tests/linear_range.rs), independent of the range's shortcuts.
 pub fn worst_over_speed_golden(
     case: &Case,
     zones: &IsoZones,
@@ -930,7 +929,7 @@ fn worst_over_speed(
     let n = range.n.max(2);
     let at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
-        Model::new(case, gains, omega, planes_at(omega)).solve_for_range()
+        Model::new(case, gains, omega, planes_at(omega)).solve()
     };
     let rpms: Vec<f64> = (0..n)
         .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)

@@ -405,13 +405,22 @@ pub(crate) fn peak_exact(
     j: usize,
     ws: &[f64],
 ) -> (f64, f64) {
-    let (peak, _) = peak_exact_and_maxima(case, gains, omega, planes, j, ws);
+    let (peak, _) = peak_exact_and_maxima(case, gains, omega, planes, j, ws, Refine::Golden);
     peak
 }
 
-/// [`peak_exact`] and the frequencies (rad/s) of the (up to four) largest local maxima it
-/// refined: where the speed range's search over speed starts its loop's peaks
-/// ([`super::linear_range`]).
+/// How [`peak_exact_and_maxima`] refines a local maximum between its neighbouring samples.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Refine {
+    /// Golden section to a bracket of `1e-9 w` (the case's own columns).
+    Golden,
+    /// Brent's method to `1e-9 w` ([`super::linear_range::brent_max`]; the speed range).
+    Brent,
+}
+
+/// [`peak_exact`] with its refinement chosen, and the frequencies (rad/s) of the (up to four)
+/// largest local maxima it refined: where the speed range's search over speed starts its
+/// loop's peaks ([`super::linear_range`]).
 pub(crate) fn peak_exact_and_maxima(
     case: &Case,
     gains: &Gains,
@@ -419,6 +428,7 @@ pub(crate) fn peak_exact_and_maxima(
     planes: usize,
     j: usize,
     ws: &[f64],
+    refine: Refine,
 ) -> ((f64, f64), Vec<f64>) {
     let f = |w: f64| s2_exact(case, gains, omega, planes, j, w);
     let v: Vec<f64> = ws.iter().map(|&w| f(w)).collect();
@@ -438,6 +448,15 @@ pub(crate) fn peak_exact_and_maxima(
     let mut maxima = Vec::with_capacity(local.len());
     for k in local {
         let (mut a, mut b) = (ws[k.saturating_sub(1)], ws[(k + 1).min(ws.len() - 1)]);
+        if refine == Refine::Brent {
+            let (fx, x) = super::linear_range::brent_max(&mut |w| f(w), (a, b), 1e-9 * b);
+            maxima.push(x);
+            if fx > best {
+                best = fx;
+                best_w = x;
+            }
+            continue;
+        }
         let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
         let (mut f1, mut f2) = (f(x1), f(x2));
         while b - a > 1e-9 * b {

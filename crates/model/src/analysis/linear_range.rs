@@ -228,7 +228,15 @@ impl<'a> Follower<'a> {
         for j in 0..loops(case, planes) {
             let zeros = res.zeros.get(j).map_or(&[][..], |z| &z[..]);
             let ws = candidate_frequencies(&res.eig, zeros, w_lo, w_hi);
-            let (_, m) = linear_chain::peak_exact_and_maxima(case, &gains, omega, planes, j, &ws);
+            let (_, m) = linear_chain::peak_exact_and_maxima(
+                case,
+                &gains,
+                omega,
+                planes,
+                j,
+                &ws,
+                linear_chain::Refine::Brent,
+            );
             maxima.extend(m.into_iter().map(|w| (j, w)));
         }
         Follower {
