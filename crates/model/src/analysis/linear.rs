@@ -643,13 +643,21 @@ const MAX_BALANCE_PASSES: usize = 100;
 /// ideal chain's is -13.2 1/s. (nalgebra's `balance_parlett_reinsch` does the same without a
 /// bound on its passes; this one stops after [`MAX_BALANCE_PASSES`], as every solve here is
 /// bounded, issue 16.)
-pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
+///
+/// Real or complex entries (a complex entry counts `|re| + |im|`, as LAPACK's `zgebal`).
+pub fn balance<T: nalgebra::ComplexField<RealField = f64>>(mut m: DMatrix<T>) -> DMatrix<T> {
     let n = m.nrows();
     for _ in 0..MAX_BALANCE_PASSES {
         let mut changed = false;
         for i in 0..n {
-            let c: f64 = (0..n).filter(|&k| k != i).map(|k| m[(k, i)].abs()).sum();
-            let r: f64 = (0..n).filter(|&k| k != i).map(|k| m[(i, k)].abs()).sum();
+            let c: f64 = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| m[(k, i)].clone().norm1())
+                .sum();
+            let r: f64 = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| m[(i, k)].clone().norm1())
+                .sum();
             if c == 0.0 || r == 0.0 {
                 continue;
             }
@@ -667,9 +675,10 @@ pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
             }
             if (cs + rs) < 0.95 * (c + r) {
                 changed = true;
+                let f = T::from_real(f);
                 for k in 0..n {
-                    m[(i, k)] /= f;
-                    m[(k, i)] *= f;
+                    m[(i, k)] /= f.clone();
+                    m[(k, i)] *= f.clone();
                 }
             }
         }
@@ -751,6 +760,71 @@ impl Model<'_> {
     }
 }
 
+impl Model<'_> {
+    /// The eigenvalues of `A` for the speed range: spinning with the PD law the model is
+    /// isotropic, `A = [[A_1, -B], [B, A_1]]` on the x-plane and y-plane states (the y plane's
+    /// states the x plane's in the same order; `B` the gyroscopic coupling), so with
+    /// `r = x + i y` the motion is `r' = (A_1 + i B) r` and the eigenvalues of `A` are those of
+    /// the half-size complex matrix `A_1 + i B` and their conjugates (one complex Schur
+    /// decomposition of `n/2` states instead of a real one of `n`). The structure is checked
+    /// entry by entry; where it does not hold, [`Model::eigenvalues`] of `A`.
+    pub fn eigenvalues_of_a(&self) -> Option<Vec<Complex<f64>>> {
+        let a = self.a(None);
+        let Some(c) = self.whirl_form(&a) else {
+            return self.eigenvalues(a);
+        };
+        let c = if linear_chain::extended(self.case) {
+            balance(c)
+        } else {
+            c
+        };
+        if !c.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
+            return None;
+        }
+        let t = nalgebra::linalg::Schur::try_new(c, f64::EPSILON, MAX_SCHUR_ITERATIONS)?
+            .unpack()
+            .1;
+        let half: Vec<Complex<f64>> = t.diagonal().iter().copied().collect();
+        Some(
+            half.iter()
+                .copied()
+                .chain(half.iter().map(|l| l.conj()))
+                .collect(),
+        )
+    }
+
+    /// `A_1 + i B` of [`Model::eigenvalues_of_a`], or `None` when `A` is not of that form.
+    fn whirl_form(&self, a: &DMatrix<f64>) -> Option<DMatrix<Complex<f64>>> {
+        if self.planes != 2 || !self.case.control.is_pd() {
+            return None;
+        }
+        let n = a.nrows();
+        // states: q, q', z (4 each, x plane at 0, 1 of each group), then per loop a block of
+        // `per` chain states, loops x_A, x_B, y_A, y_B
+        let per = n.checked_sub(12).filter(|m| m % 4 == 0)? / 4;
+        let plane = |i: usize| {
+            if i < 12 {
+                (i % 4) / 2
+            } else {
+                (i - 12) / per / 2
+            }
+        };
+        let partner = |i: usize| if i < 12 { i + 2 } else { i + 2 * per };
+        let xs: Vec<usize> = (0..n).filter(|&i| plane(i) == 0).collect();
+        let mut c = DMatrix::<Complex<f64>>::zeros(xs.len(), xs.len());
+        for (r, &i) in xs.iter().enumerate() {
+            for (k, &j) in xs.iter().enumerate() {
+                let (yi, yj) = (partner(i), partner(j));
+                if a[(yi, yj)] != a[(i, j)] || a[(i, yj)] != -a[(yi, j)] {
+                    return None;
+                }
+                c[(r, k)] = Complex::new(a[(i, j)], a[(yi, j)]);
+            }
+        }
+        Some(c)
+    }
+}
+
 /// `(max Re, least damping ratio, its frequency in Hz)` of the eigenvalues `eig`.
 fn damping_of(eig: &[Complex<f64>]) -> (f64, f64, f64) {
     let mut max_re = f64::NEG_INFINITY;
@@ -773,7 +847,7 @@ impl Model<'_> {
     /// The least damping ratio of `A` alone (no `A_j`, no peak search): the
     /// [`ModelResult::min_zeta`] of [`Model::solve`], NaN when the eigenvalue solve fails.
     pub fn min_damping(&self) -> f64 {
-        match self.eigenvalues(self.a(None)) {
+        match self.eigenvalues_of_a() {
             Some(eig) => damping_of(&eig).1,
             None => f64::NAN,
         }
@@ -791,7 +865,7 @@ impl Model<'_> {
         if self.case.chain.n_delay == 0 && !self.case.control.is_pd() {
             return self.solve();
         }
-        let Some(eig) = self.eigenvalues(self.a(None)) else {
+        let Some(eig) = self.eigenvalues_of_a() else {
             return ModelResult::unsolved();
         };
         let (max_re, min_zeta, zeta_hz) = damping_of(&eig);
@@ -805,16 +879,33 @@ impl Model<'_> {
         } else {
             self.loops()
         };
+        // the PD law: both x loops sampled by one evaluation per frequency
+        let pair: Vec<[f64; 2]> = if self.case.control.is_pd() {
+            ws.iter()
+                .map(|&w| {
+                    linear_chain::s2_exact_x_loops(
+                        self.case,
+                        &self.gains,
+                        self.omega,
+                        self.planes,
+                        w,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         for j in 0..loops {
-            let ((p, w), _) = linear_chain::peak_exact_and_maxima(
-                self.case,
-                &self.gains,
-                self.omega,
-                self.planes,
-                j,
-                &ws,
-                linear_chain::Refine::Brent,
-            );
+            let f = |w: f64| {
+                linear_chain::s2_exact(self.case, &self.gains, self.omega, self.planes, j, w)
+            };
+            let v: Vec<f64> = if pair.is_empty() {
+                ws.iter().map(|&w| f(w)).collect()
+            } else {
+                pair.iter().map(|s| s[j]).collect()
+            };
+            let ((p, w), _) =
+                linear_chain::peak_of_samples(&f, &ws, &v, linear_chain::Refine::Brent);
             if p > peak || p.is_nan() {
                 peak = p;
                 peak_w = w;
@@ -953,7 +1044,9 @@ fn worst_over_speed(
     let zeta_f = |r: &ModelResult| -r.min_zeta;
     let neg_zeta_at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
-        -Model::new(case, gains, omega, planes_at(omega)).min_damping()
+        let m = Model::new(case, gains, omega, planes_at(omega));
+        -m.eigenvalues(m.a(None))
+            .map_or(f64::NAN, |e| damping_of(&e).1)
     };
     let (neg_zeta, _) = refine(arg(&zeta_f), &zeta_f, &neg_zeta_at);
     let peak_db = 20.0 * peak.log10();
@@ -1211,11 +1304,11 @@ mod tests {
     /// Issue 28: the speed range's solve ([`Model::solve_for_range`]: with the delay no `A_j`
     /// eigenvalues, without it the x loops' alone; the x loops only) finds the peak of the full
     /// [`Model::solve`] (all four loops, the zeros' search frequencies) within 1e-9 dB, and the
-    /// same damping, ideal and realistic chain at speeds over the paper rotor's range; the y
+    /// same damping and max Re within 1e-8 relative (the complex whirl form's eigenvalues), ideal and realistic chain at speeds over the paper rotor's range; the y
     /// loops' exact |S| equal the x loops'.
     #[test]
     fn range_solve_equals_the_full_solve() {
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_eig): (f64, f64) = (0.0, 0.0);
         let ideal = CaseParams::new(Scenario::Step);
         let mut realistic = ideal.clone();
         realistic.sensor_cutoff_hz = 1e4;
@@ -1240,8 +1333,11 @@ mod tests {
                     p.delay_s, full.peak_hz, fast.peak_hz
                 );
                 worst = worst.max((a - b).abs());
-                assert_eq!(full.min_zeta, fast.min_zeta);
-                assert_eq!(full.max_re, fast.max_re);
+                // the range's eigenvalues of A come from the complex whirl form
+                let rel = |x: f64, y: f64| ((x - y) / y).abs();
+                worst_eig = worst_eig
+                    .max(rel(full.min_zeta, fast.min_zeta))
+                    .max(rel(full.max_re, fast.max_re));
                 for j in 0..2 * (planes_at(omega) - 1) {
                     for f in [3.0, 9.6, 70.0, 700.0] {
                         let w = 2.0 * PI * f;
@@ -1252,7 +1348,9 @@ mod tests {
             }
         }
         println!("largest |difference| of the peak: {worst:.3e} dB (bar 1e-9)");
+        println!("largest relative difference of damping and max Re: {worst_eig:.3e} (bar 1e-8)");
         assert!(worst < 1e-9);
+        assert!(worst_eig < 1e-8);
     }
 
     /// Issue 10 item 1: JA and linear material differ where the physics says they must. The

@@ -309,6 +309,36 @@ pub(crate) fn s2_exact(
     if !case.control.is_pd() {
         return linear_controls::s_reduced(case, gains, omega, planes, j, w).norm_sqr();
     }
+    let mut out = [0.0];
+    s2_exact_pd(case, gains, omega, planes, &[j], w, &mut out);
+    out[0]
+}
+
+/// [`s2_exact`] of the x loops `[x_A, x_B]` at once (the PD law: one `Z` and one Schur
+/// complement `M` serve both, the same numbers as two calls).
+pub(crate) fn s2_exact_x_loops(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    w: f64,
+) -> [f64; 2] {
+    debug_assert!(case.control.is_pd());
+    let mut out = [0.0; 2];
+    s2_exact_pd(case, gains, omega, planes, &[0, 1], w, &mut out);
+    out
+}
+
+/// [`s2_exact`] with the PD law of the loops `js` of one plane into `out`.
+fn s2_exact_pd(
+    case: &Case,
+    gains: &Gains,
+    omega: f64,
+    planes: usize,
+    js: &[usize],
+    w: f64,
+    out: &mut [f64],
+) {
     let r = &case.rotor;
     let re = |x: f64| Complex::new(x, 0.0);
     let jw = Complex::new(0.0, w);
@@ -348,27 +378,33 @@ pub(crate) fn s2_exact(
     // the gyroscopic coupling. A load in one plane sees M = P + E P^-1 E (the Schur
     // complement, det Z = det P det M) in that plane, the same M in either plane, so
     // S_{y_A} = S_{x_A} and S_{y_B} = S_{x_B}
-    let l = j % 2;
     let p = [[z[(0, 0)], z[(0, 1)]], [z[(1, 0)], z[(1, 1)]]];
     let det_p = p[0][0] * p[1][1] - p[0][1] * p[1][0];
     let e = if planes == 2 { z[(0, 2)] } else { re(0.0) };
     let mut m = p;
     if e != re(0.0) {
         if det_p == re(0.0) {
-            return s2_lu(&z, nq, j, c * gains.k_i, &beta, &sigma);
+            for (o, &j) in out.iter_mut().zip(js) {
+                *o = s2_lu(&z, nq, j, c * gains.k_i, &beta, &sigma);
+            }
+            return;
         }
         m[0][0] += e * e * p[1][1] / det_p;
     }
     let det_m = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    if det_m == re(0.0) {
-        return f64::INFINITY;
+    for (o, &j) in out.iter_mut().zip(js) {
+        if det_m == re(0.0) {
+            *o = f64::INFINITY;
+            continue;
+        }
+        let l = j % 2;
+        let [(_, r0), (_, r1)] = beta(j);
+        let x0 = (m[1][1] * r0 - m[0][1] * r1) / det_m;
+        let x1 = (m[0][0] * r1 - m[1][0] * r0) / det_m;
+        // s_j = x + pos_l eta in the loop's plane
+        let s = x1 + x0 * pos[l];
+        *o = (re(1.0) + c * gains.k_i * s).norm_sqr();
     }
-    let [(_, r0), (_, r1)] = beta(j);
-    let x0 = (m[1][1] * r0 - m[0][1] * r1) / det_m;
-    let x1 = (m[0][0] * r1 - m[1][0] * r0) / det_m;
-    // s_j = x + pos_l eta in the loop's plane
-    let s = x1 + x0 * pos[l];
-    (re(1.0) + c * gains.k_i * s).norm_sqr()
 }
 
 /// [`s2_exact`]'s last step by an LU solve of the whole `Z` (when the plane block `P` is
@@ -432,6 +468,16 @@ pub(crate) fn peak_exact_and_maxima(
 ) -> ((f64, f64), Vec<f64>) {
     let f = |w: f64| s2_exact(case, gains, omega, planes, j, w);
     let v: Vec<f64> = ws.iter().map(|&w| f(w)).collect();
+    peak_of_samples(&f, ws, &v, refine)
+}
+
+/// [`peak_exact_and_maxima`] after the samples `v = f(ws)` of `f = |S_j|^2`.
+pub(crate) fn peak_of_samples(
+    f: &dyn Fn(f64) -> f64,
+    ws: &[f64],
+    v: &[f64],
+    refine: Refine,
+) -> ((f64, f64), Vec<f64>) {
     let (mut best, mut best_w) = (f64::NEG_INFINITY, f64::NAN);
     let mut local: Vec<usize> = (0..ws.len())
         .filter(|&k| (k == 0 || v[k] >= v[k - 1]) && (k + 1 == ws.len() || v[k] >= v[k + 1]))
