@@ -8,6 +8,8 @@
 use rotorsweep::analysis::linear::{IsoZones, SpeedRange, analyse_with, worst_over_speed_golden};
 use rotorsweep::case::{CaseParams, Scenario};
 
+mod common;
+
 fn chains() -> Vec<(&'static str, CaseParams)> {
     let ideal = CaseParams::new(Scenario::Step);
     let mut realistic = ideal.clone();
@@ -88,4 +90,45 @@ fn search_equals_the_sampled_definition() {
             "{name}: {cases} stable cases ({unstable} unstable, zone D both), largest |difference| search vs sampled definition: peak {d_peak:.3e} dB (bar 0.01), damping {d_zeta:.3e} relative (bar 1e-6), worst_at_rpm {d_rpm:.3e} rpm"
         );
     }
+}
+
+/// Issue 28 item 2: a refined sweep with the speed range computes each batch's linear columns
+/// beside its integration; `cases.csv` is byte-identical on 1, 2 and 3 threads, and
+/// `summary.json` splits the wall time (integration, linear columns, I/O; each > 0).
+#[test]
+fn refined_columns_beside_the_integration_are_thread_independent() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = "name = \"r\"\nmaps = [[\"p_a_per_m\", \"d_as_per_m\"]]\nlinear_speed_range = \"auto\"\n\
+                [base]\nmaterial = \"linear\"\nt_end_s = 0.012\nsensor_cutoff_hz = 10000.0\n\
+                delay_s = 5e-5\namp_bandwidth_hz = 1500.0\n\
+                [[axis]]\nparam = \"p_a_per_m\"\nrange = { start = 4000.0, stop = 40000.0, steps = 3 }\n\
+                [[axis]]\nparam = \"d_as_per_m\"\nrange = { start = 100.0, stop = 700.0, steps = 3 }\n\
+                [refine]\nlevels = 1\non = [{ metric = \"worst_sensitivity_peak_db\", threshold = 12.0 }]\n";
+    std::fs::write(dir.path().join("s.toml"), text).unwrap();
+    let mut csv = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let out = format!("out{threads}");
+        let o = common::run_cpu_quiet(
+            &["sweep", "s.toml", "--out", &out, "--threads", threads],
+            dir.path(),
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        csv.push(std::fs::read(dir.path().join(&out).join("cases.csv")).unwrap());
+        let s = std::fs::read_to_string(dir.path().join(&out).join("summary.json")).unwrap();
+        let v: serde_json::Value = serde_json::from_str(&s).unwrap();
+        let t = &v["timing"];
+        let part = |k: &str| t[k].as_f64().unwrap();
+        println!(
+            "{threads} threads: {} rows, wall {:.3} s, integration {:.3} s, linear columns {:.3} s, io {:.4} s",
+            csv.last().unwrap().split(|&b| b == b'\n').count() - 2,
+            part("wall_s"),
+            part("integrate_s"),
+            part("columns_s"),
+            part("io_s")
+        );
+        for k in ["integrate_s", "columns_s", "io_s"] {
+            assert!(part(k) > 0.0, "{k}: {s}");
+        }
+    }
+    assert!(csv.len() == 3 && csv[0] == csv[1] && csv[1] == csv[2]);
 }

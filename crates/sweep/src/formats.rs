@@ -263,7 +263,7 @@ pub const SUMMARY_DOCS: [(&str, &str); 41] = [
     ),
     (
         "timing.columns_s",
-        "Seconds computing the linear-analysis columns on the host",
+        "Seconds computing the linear-analysis columns on the host, beside the integration (a refined sweep computes each batch's columns while the backend integrates it)",
     ),
     (
         "timing.io_s",

@@ -62,7 +62,9 @@ pub struct Timing {
     /// does chunk k's columns and rows), so the three parts can sum to more than `wall_s`.
     #[serde(default)]
     pub integrate_s: f64,
-    /// Seconds computing the linear-analysis columns on the host.
+    /// Seconds computing the linear-analysis columns on the host (beside the integration: the
+    /// pipelined chunk loop, or a refined sweep's batch whose columns run while the backend
+    /// integrates it).
     #[serde(default)]
     pub columns_s: f64,
     /// Seconds formatting and writing `cases.csv` rows.

@@ -71,6 +71,9 @@ pub struct Batches<'a> {
     pub counts: Counts,
     /// Case-steps run.
     pub steps: u64,
+    /// Where this invocation's time went (`summary.json` `timing`): the integration, the
+    /// linear columns (beside it, [`Self::batch`]) and the rows' formatting and writing (s).
+    pub split: (f64, f64, f64),
     pool: rayon::ThreadPool,
 }
 
@@ -133,6 +136,9 @@ impl<'a> Batches<'a> {
             cases_run: self.cases_run,
             case_steps_run: self.steps_run,
             case_steps_per_s: Timing::rate(self.steps_run, wall),
+            integrate_s: self.split.0,
+            columns_s: self.split.1,
+            io_s: self.split.2,
             ..Default::default()
         };
         let counts = self.counts.clone();
@@ -176,6 +182,7 @@ impl<'a> Batches<'a> {
             hash: Fnv::default(),
             counts: Counts::default(),
             steps: 0,
+            split: (0.0, 0.0, 0.0),
             pool,
         })
     }
@@ -268,7 +275,23 @@ impl<'a> Batches<'a> {
                 ps.push(p);
                 cs.push(c);
             }
-            let metrics = backend.run(&cs, &|_| {})?;
+            // the linear columns need the case alone: computed on this thread's pool while
+            // the backend integrates on its own (each row's numbers do not depend on which
+            // ran first or on how many threads)
+            let (metrics, linear) = std::thread::scope(|sc| {
+                let worker = sc.spawn(|| {
+                    let t = std::time::Instant::now();
+                    (backend.run(&cs, &|_| {}), t.elapsed().as_secs_f64())
+                });
+                let t = std::time::Instant::now();
+                let linear = self.linear_columns(&cs);
+                let columns_s = t.elapsed().as_secs_f64();
+                let (metrics, integrate_s) = worker.join().expect("backend thread");
+                self.split.0 += integrate_s;
+                self.split.1 += columns_s;
+                (metrics, linear)
+            });
+            let metrics = metrics?;
             if metrics.len() != cs.len() {
                 return Err(Error::Gpu(format!(
                     "backend returned {} results for {} cases",
@@ -276,7 +299,7 @@ impl<'a> Batches<'a> {
                     cs.len()
                 )));
             }
-            let linear = self.linear_columns(&cs);
+            let t = std::time::Instant::now();
             let mut ids = Vec::with_capacity(part.len());
             let mut lines = Vec::with_capacity(part.len());
             for (n, &pt) in part.iter().enumerate() {
@@ -290,6 +313,7 @@ impl<'a> Batches<'a> {
                 lines.push(line);
             }
             self.append(&ids, &lines)?;
+            self.split.2 += t.elapsed().as_secs_f64();
         }
         Ok(())
     }
