@@ -3,7 +3,8 @@
 //! rotor, ideal and realistic chain (and a §3c controller), the same worst speed sample, the
 //! worst sensitivity peak within 0.01 dB, the least damping ratio within 1e-6 (relative), the
 //! zone the same unless the peak is within 0.01 dB of a zone limit. A case unstable at some
-//! speed is zone D by both (its peak is unbounded where a pole crosses the axis).
+//! speed is zone D by both, its peak (unbounded where a pole crosses the axis, both by the
+//! golden section there) within 0.01 dB too.
 
 use rotorsweep::analysis::linear::{IsoZones, SpeedRange, analyse_with, worst_over_speed_golden};
 use rotorsweep::case::{CaseParams, Scenario};
@@ -32,6 +33,7 @@ fn search_equals_the_sampled_definition() {
     for (name, base) in chains() {
         let (mut d_peak, mut d_zeta, mut d_rpm, mut cases, mut unstable) =
             (0.0f64, 0.0f64, 0.0f64, 0, 0);
+        let mut d_unstable = 0.0f64;
         for pk in 0..6 {
             for dk in 0..6 {
                 let mut p = base.clone();
@@ -62,8 +64,10 @@ fn search_equals_the_sampled_definition() {
                 assert_eq!(new.min_damping_ratio > 0.0, old.min_damping_ratio > 0.0);
                 if old.min_damping_ratio <= 0.0 {
                     // unstable at some speed: zone D, and the peak grows without bound where a
-                    // pole crosses the axis, so its value depends on how close a search lands
+                    // pole crosses the axis (both by the golden section over speed)
                     assert_eq!((new.iso_zone, old.iso_zone), ("D", "D"));
+                    assert!(dp <= 0.01, "{name} unstable P {}: {dp} dB", p.p_a_per_m);
+                    d_unstable = d_unstable.max(dp);
                     unstable += 1;
                     continue;
                 }
@@ -87,7 +91,7 @@ fn search_equals_the_sampled_definition() {
             }
         }
         println!(
-            "{name}: {cases} stable cases ({unstable} unstable, zone D both), largest |difference| search vs sampled definition: peak {d_peak:.3e} dB (bar 0.01), damping {d_zeta:.3e} relative (bar 1e-6), worst_at_rpm {d_rpm:.3e} rpm"
+            "{name}: {cases} stable cases ({unstable} unstable, zone D both, peak within {d_unstable:.3e} dB), largest |difference| search vs sampled definition: peak {d_peak:.3e} dB (bar 0.01), damping {d_zeta:.3e} relative (bar 1e-6), worst_at_rpm {d_rpm:.3e} rpm"
         );
     }
 }

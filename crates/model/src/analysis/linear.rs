@@ -1063,7 +1063,7 @@ fn worst_over_speed(
 
 /// Golden section (24 steps) for the largest `f` on `(a, b)`; `(best, best_x)` is the sample
 /// it starts from, kept when nothing larger is found. Returns `(max, where)`.
-fn golden_max(
+pub(crate) fn golden_max(
     (mut a, mut b): (f64, f64),
     (mut best, mut best_x): (f64, f64),
     f: &dyn Fn(f64) -> f64,

@@ -31,6 +31,10 @@
 //!   overtakes them inside one sample spacing is missed (the sampled definition would find it);
 //!   the damping's search evaluates the eigenvalues of `A` as before.
 //!
+//! A range unstable at some speed (zone D) keeps the sampled definition's golden section for
+//! its peak (each evaluation [`Model::solve_for_range`]): there the peak grows without bound
+//! where a pole crosses the axis, and its value is where the search stops.
+//!
 //! The test `search_equals_the_sampled_definition` (tests/linear_range.rs) compares both on a P
 //! x D grid of the paper rotor, ideal and realistic chain: the same worst sample, the peak
 //! within 0.01 dB.
@@ -38,7 +42,7 @@
 use super::gains::Gains;
 use super::linear::{
     F_HI_HZ, F_LO_HZ, IsoZones, Model, ModelResult, SpeedRange, WorstOverSpeed,
-    candidate_frequencies, planes_at, speed_bounds,
+    candidate_frequencies, golden_max, planes_at, speed_bounds,
 };
 use super::linear_chain;
 use crate::case::Case;
@@ -81,7 +85,14 @@ pub(crate) fn worst_over_speed(
     };
     let bracket = |k: usize| (rpms[k.saturating_sub(1)], rpms[(k + 1).min(n - 1)]);
     let k = arg(&|r: &ModelResult| r.peak);
-    let (peak, at_rpm) = if res[k].solved() {
+    let (peak, at_rpm) = if !stable {
+        // unstable at some speed: the peak grows without bound where a pole crosses the axis,
+        // and its value is where a search stops; the sampled definition's golden section keeps
+        // it comparable (zone D either way)
+        golden_max(bracket(k), (res[k].peak, rpms[k]), &|rpm| {
+            model(rpm).solve_for_range().peak
+        })
+    } else if res[k].solved() {
         let mut follow = Follower::new(case, gains, rpms[k], &res[k]);
         search_max(bracket(k), (res[k].peak, rpms[k]), &mut |rpm| {
             follow.peak_at(rpm)
