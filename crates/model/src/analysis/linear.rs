@@ -72,15 +72,17 @@
 //!
 //! **Speed range** ([`SpeedRange`]): the spinning analysis at evenly spaced speeds from the
 //! rotor's minimum speed at 89 % depth of discharge (`Omega_max sqrt(1 - 0.89)`) to its maximum
-//! speed, the worst sensitivity peak and the least damping ratio each refined by golden-section
-//! search between the neighbours of the worst sample: `worst_sensitivity_peak_db`,
+//! speed, the worst sensitivity peak and the least damping ratio each refined between the
+//! neighbours of the worst sample (by the search of [`super::linear_range`]; the golden
+//! sections it replaced are kept as [`worst_over_speed_golden`]): `worst_sensitivity_peak_db`,
 //! `worst_iso_zone` (D if any speed is unstable), `worst_min_damping_ratio`, `worst_at_rpm` (the
 //! speed of the worst peak); a notch with an "auto" phase takes the phase of each speed
-//! (`linear_controls::with_auto_phase_at`), as a speed-scheduled estimator would. Each speed is solved by [`Model::solve_for_range`] (issue 28): the
-//! damping's search needs only the eigenvalues of `A`; with a delay the exact `|S_j|` is
-//! searched on the grid and the half-power widths of the poles of `A` alone (the `A_j` are not
-//! solved); with the PD law the y loops' sensitivity equals the x loops' and is not searched
-//! again. The worst values agree with the full solve of every loop within 1e-9 dB (test).
+//! (`linear_controls::with_auto_phase_at`), as a speed-scheduled estimator would. Each speed is
+//! solved by [`Model::solve_for_range`] (issue 28): the damping's search needs only the
+//! eigenvalues of `A`; with a delay or the PD law the exact `|S_j|` is searched on the grid and
+//! the half-power widths of the poles of `A` alone (the `A_j` are not solved); with the PD law
+//! the y loops' sensitivity equals the x loops' and is not searched again. The worst values
+//! agree with the full solve of every loop within 1e-9 dB (test).
 
 pub use super::gains::{AT_JA_BIAS, AT_MU_R, Gains};
 use super::linear_chain::{self, Delay};
@@ -226,6 +228,8 @@ pub struct WorstOverSpeed {
     pub min_damping_ratio: f64,
     /// Speed of the largest sensitivity peak (rpm).
     pub at_rpm: f64,
+    /// Index of the sampled speed whose bracket was refined for that peak (0 = `lo_rpm`).
+    pub at_sample: usize,
     /// The range evaluated (rpm).
     pub lo_rpm: f64,
     /// The range evaluated (rpm).
@@ -640,13 +644,21 @@ const MAX_BALANCE_PASSES: usize = 100;
 /// ideal chain's is -13.2 1/s. (nalgebra's `balance_parlett_reinsch` does the same without a
 /// bound on its passes; this one stops after [`MAX_BALANCE_PASSES`], as every solve here is
 /// bounded, issue 16.)
-pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
+///
+/// Real or complex entries (a complex entry counts `|re| + |im|`, as LAPACK's `zgebal`).
+pub fn balance<T: nalgebra::ComplexField<RealField = f64>>(mut m: DMatrix<T>) -> DMatrix<T> {
     let n = m.nrows();
     for _ in 0..MAX_BALANCE_PASSES {
         let mut changed = false;
         for i in 0..n {
-            let c: f64 = (0..n).filter(|&k| k != i).map(|k| m[(k, i)].abs()).sum();
-            let r: f64 = (0..n).filter(|&k| k != i).map(|k| m[(i, k)].abs()).sum();
+            let c: f64 = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| m[(k, i)].clone().norm1())
+                .sum();
+            let r: f64 = (0..n)
+                .filter(|&k| k != i)
+                .map(|k| m[(i, k)].clone().norm1())
+                .sum();
             if c == 0.0 || r == 0.0 {
                 continue;
             }
@@ -664,9 +676,10 @@ pub fn balance(mut m: DMatrix<f64>) -> DMatrix<f64> {
             }
             if (cs + rs) < 0.95 * (c + r) {
                 changed = true;
+                let f = T::from_real(f);
                 for k in 0..n {
-                    m[(i, k)] /= f;
-                    m[(k, i)] *= f;
+                    m[(i, k)] /= f.clone();
+                    m[(k, i)] *= f.clone();
                 }
             }
         }
@@ -748,6 +761,71 @@ impl Model<'_> {
     }
 }
 
+impl Model<'_> {
+    /// The eigenvalues of `A` for the speed range: spinning with the PD law the model is
+    /// isotropic, `A = [[A_1, -B], [B, A_1]]` on the x-plane and y-plane states (the y plane's
+    /// states the x plane's in the same order; `B` the gyroscopic coupling), so with
+    /// `r = x + i y` the motion is `r' = (A_1 + i B) r` and the eigenvalues of `A` are those of
+    /// the half-size complex matrix `A_1 + i B` and their conjugates (one complex Schur
+    /// decomposition of `n/2` states instead of a real one of `n`). The structure is checked
+    /// entry by entry; where it does not hold, [`Model::eigenvalues`] of `A`.
+    pub fn eigenvalues_of_a(&self) -> Option<Vec<Complex<f64>>> {
+        let a = self.a(None);
+        let Some(c) = self.whirl_form(&a) else {
+            return self.eigenvalues(a);
+        };
+        let c = if linear_chain::extended(self.case) {
+            balance(c)
+        } else {
+            c
+        };
+        if !c.iter().all(|x| x.re.is_finite() && x.im.is_finite()) {
+            return None;
+        }
+        let t = nalgebra::linalg::Schur::try_new(c, f64::EPSILON, MAX_SCHUR_ITERATIONS)?
+            .unpack()
+            .1;
+        let half: Vec<Complex<f64>> = t.diagonal().iter().copied().collect();
+        Some(
+            half.iter()
+                .copied()
+                .chain(half.iter().map(|l| l.conj()))
+                .collect(),
+        )
+    }
+
+    /// `A_1 + i B` of [`Model::eigenvalues_of_a`], or `None` when `A` is not of that form.
+    fn whirl_form(&self, a: &DMatrix<f64>) -> Option<DMatrix<Complex<f64>>> {
+        if self.planes != 2 || !self.case.control.is_pd() {
+            return None;
+        }
+        let n = a.nrows();
+        // states: q, q', z (4 each, x plane at 0, 1 of each group), then per loop a block of
+        // `per` chain states, loops x_A, x_B, y_A, y_B
+        let per = n.checked_sub(12).filter(|m| m % 4 == 0)? / 4;
+        let plane = |i: usize| {
+            if i < 12 {
+                (i % 4) / 2
+            } else {
+                (i - 12) / per / 2
+            }
+        };
+        let partner = |i: usize| if i < 12 { i + 2 } else { i + 2 * per };
+        let xs: Vec<usize> = (0..n).filter(|&i| plane(i) == 0).collect();
+        let mut c = DMatrix::<Complex<f64>>::zeros(xs.len(), xs.len());
+        for (r, &i) in xs.iter().enumerate() {
+            for (k, &j) in xs.iter().enumerate() {
+                let (yi, yj) = (partner(i), partner(j));
+                if a[(yi, yj)] != a[(i, j)] || a[(i, yj)] != -a[(yi, j)] {
+                    return None;
+                }
+                c[(r, k)] = Complex::new(a[(i, j)], a[(yi, j)]);
+            }
+        }
+        Some(c)
+    }
+}
+
 /// `(max Re, least damping ratio, its frequency in Hz)` of the eigenvalues `eig`.
 fn damping_of(eig: &[Complex<f64>]) -> (f64, f64, f64) {
     let mut max_re = f64::NEG_INFINITY;
@@ -770,22 +848,25 @@ impl Model<'_> {
     /// The least damping ratio of `A` alone (no `A_j`, no peak search): the
     /// [`ModelResult::min_zeta`] of [`Model::solve`], NaN when the eigenvalue solve fails.
     pub fn min_damping(&self) -> f64 {
-        match self.eigenvalues(self.a(None)) {
+        match self.eigenvalues_of_a() {
             Some(eig) => damping_of(&eig).1,
             None => f64::NAN,
         }
     }
 
-    /// [`Model::solve`] as the speed range needs it (`max_re`, `min_zeta`, `peak`): with a
-    /// delay the frequency response is exact and the eigenvalues of each `A_j` (the Pade
-    /// model's zeros) only placed search frequencies, so they are not computed: the exact
-    /// `|S_j|` is searched on the log grid and the half-power widths of the poles of `A`
-    /// (`zeros` left empty). Without a delay the peak needs the zeros: [`Model::solve`].
+    /// [`Model::solve`] as the speed range needs it (`max_re`, `min_zeta`, `peak`): the
+    /// eigenvalues of the `A_j` (the zeros) only place search frequencies for the exact
+    /// frequency response ([`linear_chain::s2_exact`], the delay exact; without a delay it
+    /// equals the pole/zero product), so with a delay or the PD law they are not computed: the
+    /// exact `|S_j|` is searched on the log grid and the half-power widths of the poles of `A`
+    /// (`zeros` left empty), each local maximum refined by Brent's method
+    /// ([`linear_chain::Refine::Brent`]). Otherwise (a §3c controller without a delay):
+    /// [`Model::solve`].
     pub fn solve_for_range(&self) -> ModelResult {
-        if self.case.chain.n_delay == 0 {
-            return self.solve_by_poles_for_range();
+        if self.case.chain.n_delay == 0 && !self.case.control.is_pd() {
+            return self.solve();
         }
-        let Some(eig) = self.eigenvalues(self.a(None)) else {
+        let Some(eig) = self.eigenvalues_of_a() else {
             return ModelResult::unsolved();
         };
         let (max_re, min_zeta, zeta_hz) = damping_of(&eig);
@@ -799,9 +880,33 @@ impl Model<'_> {
         } else {
             self.loops()
         };
+        // the PD law: both x loops sampled by one evaluation per frequency
+        let pair: Vec<[f64; 2]> = if self.case.control.is_pd() {
+            ws.iter()
+                .map(|&w| {
+                    linear_chain::s2_exact_x_loops(
+                        self.case,
+                        &self.gains,
+                        self.omega,
+                        self.planes,
+                        w,
+                    )
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         for j in 0..loops {
-            let (p, w) =
-                linear_chain::peak_exact(self.case, &self.gains, self.omega, self.planes, j, &ws);
+            let f = |w: f64| {
+                linear_chain::s2_exact(self.case, &self.gains, self.omega, self.planes, j, w)
+            };
+            let v: Vec<f64> = if pair.is_empty() {
+                ws.iter().map(|&w| f(w)).collect()
+            } else {
+                pair.iter().map(|s| s[j]).collect()
+            };
+            let ((p, w), _) =
+                linear_chain::peak_of_samples(&f, &ws, &v, linear_chain::Refine::Brent);
             if p > peak || p.is_nan() {
                 peak = p;
                 peak_w = w;
@@ -816,20 +921,6 @@ impl Model<'_> {
             peak_hz: peak_w / (2.0 * PI),
             zeros: Vec::new(),
         }
-    }
-
-    /// [`Model::solve_for_range`] without a delay: [`Model::solve`], except that with the PD
-    /// law spinning only the x loops' `A_j` are solved, their peaks standing for the y loops'
-    /// (`det(sI - A_{j+2}) = det(sI - A_j)`: the y loops' `S` equals the x loops' at every
-    /// frequency, [`linear_chain::s2_exact`]). `zeros` holds the x loops'.
-    fn solve_by_poles_for_range(&self) -> ModelResult {
-        if !(self.case.control.is_pd() && self.planes == 2) {
-            return self.solve();
-        }
-        let Some(eig) = self.eigenvalues(self.a(None)) else {
-            return ModelResult::unsolved();
-        };
-        self.solve_loops(eig, 2)
     }
 
     /// The sensitivity peak of loop `j` (`|S_j|`, rad/s) from the poles `eig` and zeros `z`;
@@ -859,7 +950,7 @@ impl Model<'_> {
 }
 
 /// Planes the analysis of `omega` needs: 1 at standstill, 2 spinning.
-fn planes_at(omega: f64) -> usize {
+pub(crate) fn planes_at(omega: f64) -> usize {
     if omega > 0.0 { 2 } else { 1 }
 }
 
@@ -889,7 +980,15 @@ pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -
         } else {
             missing_value("iso_zone")
         },
-        worst: range.map(|s| worst_over_speed(case, gains, zones, s)),
+        worst: range.map(|s| {
+            if case.control.notch_phase == crate::physics::control::NotchPhase::Auto {
+                // the phase is each speed's (`with_auto_phase_at`), which the range's
+                // followed maxima do not rebuild: the sampled search, speed by speed
+                worst_over_speed(case, gains, zones, s)
+            } else {
+                super::linear_range::worst_over_speed(case, gains, zones, s)
+            }
+        }),
     }
 }
 
@@ -905,8 +1004,22 @@ pub(crate) fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
     )
 }
 
-/// The worst case of `case` over `range` (module doc).
-pub(crate) fn worst_over_speed(
+/// The worst case of `case` over `range` by the sampled definition (the golden sections of
+/// [`super::linear_range`]'s module doc) as [`analyse_with`] reported it before issue 28's
+/// search, each speed by the full [`Model::solve`] (every loop, the zeros' search
+/// frequencies; the range's solves before issue 28 agreed with it within 1e-9 dB): kept for
+/// the comparison (tests/linear_range.rs), independent of the range's shortcuts.
+pub fn worst_over_speed_golden(
+    case: &Case,
+    zones: &IsoZones,
+    range: &SpeedRange,
+) -> WorstOverSpeed {
+    let case = &*super::linear_controls::with_auto_phase(case);
+    worst_over_speed(case, small_signal_gains(case), zones, range)
+}
+
+/// [`worst_over_speed_golden`] with the gains of `case` given.
+fn worst_over_speed(
     case: &Case,
     gains: Gains,
     zones: &IsoZones,
@@ -918,7 +1031,7 @@ pub(crate) fn worst_over_speed(
     let at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
         let c = super::linear_controls::with_auto_phase_at(case, omega);
-        Model::new(&c, gains, omega, planes_at(omega)).solve_for_range()
+        Model::new(&c, gains, omega, planes_at(omega)).solve()
     };
     let rpms: Vec<f64> = (0..n)
         .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
@@ -937,12 +1050,15 @@ pub(crate) fn worst_over_speed(
         golden_max(bracket, (f(&res[k]), rpms[k]), eval)
     };
     let peak_f = |r: &ModelResult| r.peak;
-    let (peak, at_rpm) = refine(arg(&peak_f), &peak_f, &|rpm| at(rpm).peak);
+    let at_sample = arg(&peak_f);
+    let (peak, at_rpm) = refine(at_sample, &peak_f, &|rpm| at(rpm).peak);
     let zeta_f = |r: &ModelResult| -r.min_zeta;
     let neg_zeta_at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
         let c = super::linear_controls::with_auto_phase_at(case, omega);
-        -Model::new(&c, gains, omega, planes_at(omega)).min_damping()
+        let m = Model::new(&c, gains, omega, planes_at(omega));
+        -m.eigenvalues(m.a(None))
+            .map_or(f64::NAN, |e| damping_of(&e).1)
     };
     let (neg_zeta, _) = refine(arg(&zeta_f), &zeta_f, &neg_zeta_at);
     let peak_db = 20.0 * peak.log10();
@@ -951,6 +1067,7 @@ pub(crate) fn worst_over_speed(
         iso_zone: zones.zone(peak_db, stable),
         min_damping_ratio: -neg_zeta,
         at_rpm,
+        at_sample,
         lo_rpm: lo,
         hi_rpm: hi,
     }
@@ -958,7 +1075,7 @@ pub(crate) fn worst_over_speed(
 
 /// Golden section (24 steps) for the largest `f` on `(a, b)`; `(best, best_x)` is the sample
 /// it starts from, kept when nothing larger is found. Returns `(max, where)`.
-fn golden_max(
+pub(crate) fn golden_max(
     (mut a, mut b): (f64, f64),
     (mut best, mut best_x): (f64, f64),
     f: &dyn Fn(f64) -> f64,
@@ -1199,11 +1316,11 @@ mod tests {
     /// Issue 28: the speed range's solve ([`Model::solve_for_range`]: with the delay no `A_j`
     /// eigenvalues, without it the x loops' alone; the x loops only) finds the peak of the full
     /// [`Model::solve`] (all four loops, the zeros' search frequencies) within 1e-9 dB, and the
-    /// same damping, ideal and realistic chain at speeds over the paper rotor's range; the y
+    /// same damping and max Re within 1e-8 relative (the complex whirl form's eigenvalues), ideal and realistic chain at speeds over the paper rotor's range; the y
     /// loops' exact |S| equal the x loops'.
     #[test]
     fn range_solve_equals_the_full_solve() {
-        let mut worst: f64 = 0.0;
+        let (mut worst, mut worst_eig): (f64, f64) = (0.0, 0.0);
         let ideal = CaseParams::new(Scenario::Step);
         let mut realistic = ideal.clone();
         realistic.sensor_cutoff_hz = 1e4;
@@ -1228,8 +1345,11 @@ mod tests {
                     p.delay_s, full.peak_hz, fast.peak_hz
                 );
                 worst = worst.max((a - b).abs());
-                assert_eq!(full.min_zeta, fast.min_zeta);
-                assert_eq!(full.max_re, fast.max_re);
+                // the range's eigenvalues of A come from the complex whirl form
+                let rel = |x: f64, y: f64| ((x - y) / y).abs();
+                worst_eig = worst_eig
+                    .max(rel(full.min_zeta, fast.min_zeta))
+                    .max(rel(full.max_re, fast.max_re));
                 for j in 0..2 * (planes_at(omega) - 1) {
                     for f in [3.0, 9.6, 70.0, 700.0] {
                         let w = 2.0 * PI * f;
@@ -1240,7 +1360,9 @@ mod tests {
             }
         }
         println!("largest |difference| of the peak: {worst:.3e} dB (bar 1e-9)");
+        println!("largest relative difference of damping and max Re: {worst_eig:.3e} (bar 1e-8)");
         assert!(worst < 1e-9);
+        assert!(worst_eig < 1e-8);
     }
 
     /// Issue 10 item 1: JA and linear material differ where the physics says they must. The
