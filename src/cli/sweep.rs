@@ -126,6 +126,12 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
                 print_map(&out, &run.summary, &r, own, shard);
             }
         }
+        SweepRun::Optimize { out, run, o } => {
+            crate::pictures::optimized::draw(&out, &o, &run)?;
+            if !args.quiet {
+                print_optimize(&out, &run.summary);
+            }
+        }
         SweepRun::Line {
             out,
             summary,
@@ -161,6 +167,34 @@ fn print_plain(out: &Path, s: &Summary) {
         c.touchdown,
         s.timing.wall_s,
         s.timing.case_steps_per_s
+    );
+}
+
+/// The closing line of an optimisation.
+fn print_optimize(out: &Path, s: &sweep::optimize::OptimizeSummary) {
+    let o = &s.optimize;
+    let best: Vec<String> = o
+        .best
+        .iter()
+        .map(|(k, v)| format!("{k} = {}", model::util::fmt_f64(*v)))
+        .collect();
+    eprintln!(
+        "{}: {} {} cases in {} generations (stopped: {}), best {} = {} at {}{} (found after {} cases), in {:.2} s",
+        out.display(),
+        o.method,
+        o.cases_run,
+        o.generations,
+        o.stopped,
+        o.objective,
+        model::util::fmt_f64(o.best_objective),
+        best.join(", "),
+        if o.feasible_found {
+            ""
+        } else {
+            " (NO feasible candidate: the least violating)"
+        },
+        o.cases_to_best,
+        s.summary.timing.wall_s
     );
 }
 

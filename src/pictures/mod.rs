@@ -4,6 +4,8 @@
 //! - [`sweep_dir`]: the maps, small multiples and line plots of a finished sweep folder
 //!   (`rotorsweep plot DIR`).
 //! - [`refined`]: the map pictures of a refined map, from the run's data or from its folder.
+//! - [`optimized`]: the convergence and candidate pictures of an optimisation.
 
+pub mod optimized;
 pub mod refined;
 pub mod sweep_dir;

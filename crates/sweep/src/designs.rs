@@ -193,6 +193,38 @@ pub(crate) fn designs_csv(plan: &Plan, rd: &mut CasesReader) -> Result<String, E
     Ok(text)
 }
 
+/// The `designs.csv` fields after `design_id` and the axes of one design whose sample rows
+/// are `rows` (whole `cases.csv` rows, columns found by `col`; `feasible(row)` says whether a
+/// case is feasible): what [`designs_csv`] writes for such a design (an `[optimize]`
+/// candidate's objective, [`crate::optimize`]).
+pub(crate) fn design_fields(
+    plan: &Plan,
+    rows: &[&[String]],
+    col: &dyn Fn(&str) -> Option<usize>,
+    feasible: &dyn Fn(&[String]) -> bool,
+) -> Vec<String> {
+    let mut acc = Acc::default();
+    let outcome_col = col("outcome").expect("an outcome column");
+    let metric_cols: Vec<Option<usize>> = QUANTILE_METRICS.iter().map(|m| col(m)).collect();
+    for row in rows {
+        let o = Outcome::parse(&row[outcome_col]).unwrap_or(Outcome::Diverged);
+        acc.n += 1;
+        acc.counts[outcome_slot(o)] += 1;
+        acc.feasible += feasible(row) as u64;
+        for (k, c) in metric_cols.iter().enumerate() {
+            let x = c.map_or(f64::NAN, |c| row[c].parse().unwrap_or(f64::NAN));
+            if !x.is_nan() {
+                acc.values[k].push(x);
+            }
+        }
+    }
+    acc.row(plan, 0)
+        .split(',')
+        .skip(1 + plan.axes.len())
+        .map(String::from)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

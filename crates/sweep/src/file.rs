@@ -102,6 +102,9 @@ pub struct RawSweep {
     /// Adaptive refinement, checked by [`crate::refine::parse`].
     #[serde(default)]
     pub refine: Option<toml::Value>,
+    /// Design optimisation, checked by [`crate::optimize::parse`].
+    #[serde(default)]
+    pub optimize: Option<toml::Value>,
 }
 
 /// `lhs = { n, seed }`.

@@ -6,12 +6,13 @@
 //! stability maps ([`map`]; the picture keys in [`maps_spec`], checked into [`pictures`]), and
 //! sharded runs joined back ([`merge`]). Tolerance studies: `[uncertain]` samples per design
 //! point ([`uncertain`]), `[[constraint]]` feasibility ([`constraint`]) and `designs.csv`
-//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]). [`run`] runs a sweep
+//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]); an `[optimize]` table searches for the best design in batches
+//! ([`optimize`]). [`run`] runs a sweep
 //! file, whichever of the three it is ([`runner`]).
 //!
 //! Imports run one way, from the bottom up: [`folder`], [`uncertain`], [`constraint`] and
 //! [`pictures`] name no other file here; then [`plan`], [`designs`], [`columns`],
-//! [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`], [`refine`], [`check`], and
+//! [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`], [`refine`], [`check`], [`optimize`] and
 //! [`merge`] and [`formats`] on top.
 
 // Every public item of the layer is documented: it is the API the layers above use.
@@ -30,6 +31,7 @@ pub mod formats;
 pub mod map;
 pub mod maps_spec;
 pub mod merge;
+pub mod optimize;
 pub mod pictures;
 pub mod plan;
 pub mod refine;

@@ -122,6 +122,15 @@ pub enum SweepRun {
         /// The shard run.
         shard: Option<Shard>,
     },
+    /// A design optimisation (its pictures' data in `run`, for the caller to draw into `out`).
+    Optimize {
+        /// Its folder.
+        out: PathBuf,
+        /// What it found.
+        run: Box<crate::optimize::OptimizeRun>,
+        /// The `[optimize]` table.
+        o: Box<crate::optimize::Optimize>,
+    },
     /// A 1-D bisection.
     Line {
         /// Its folder.
@@ -150,6 +159,9 @@ pub fn read(path: &std::path::Path) -> Result<(Plan, String), Error> {
 /// Runs the sweep `plan` (of the file `opts.sweep_file`): plain, map-refined or line-refined
 /// as its `[refine]` table says.
 pub fn run(plan: &Plan, opts: &SweepOptions) -> Result<SweepRun, Error> {
+    if let Some(o) = crate::optimize::parse(plan, &opts.sweep_file, &opts.sweep_text)? {
+        return run_optimize(plan, o, opts);
+    }
     match refine::parse(plan, &opts.sweep_file, &opts.sweep_text)? {
         Some(Table::Map(r)) => run_map(plan, r, opts),
         Some(Table::Line(b)) => run_line(plan, b, opts),
@@ -417,5 +429,59 @@ fn run_map(plan: &Plan, r: Refine, opts: &SweepOptions) -> Result<SweepRun, Erro
         r,
         own,
         shard,
+    })
+}
+
+/// A sweep with an `[optimize]` table ([`crate::optimize`]): sequential generations, so no
+/// `--shard`, and the plain sweep's `--check`, `--repair`, `--allow-mixed` do not apply.
+fn run_optimize(
+    plan: &Plan,
+    o: crate::optimize::Optimize,
+    opts: &SweepOptions,
+) -> Result<SweepRun, Error> {
+    for (given, flag) in [
+        (opts.shard.is_some(), "--shard"),
+        (opts.check, "--check"),
+        (opts.repair, "--repair"),
+        (opts.allow_mixed, "--allow-mixed"),
+    ] {
+        if given {
+            return Err(Error::Input(format!(
+                "{flag}: not implemented for a sweep with [optimize] ({}; each generation depends on the one before); run it whole, without {flag}",
+                opts.sweep_file.display()
+            )));
+        }
+    }
+    check_chunk(opts.chunk)?;
+    let samples = plan.samples_per_design();
+    let gens = o.generations(samples);
+    if opts.dry_run {
+        return Ok(dry(format!(
+            "method={}\nvariables={}\npopulation={}\nsamples={samples}\ngenerations={gens}\nmax_cases={}\nbudget={}\n",
+            o.method.name(),
+            o.variables.len(),
+            o.population,
+            gens * o.population * samples,
+            o.budget
+        )));
+    }
+    let chosen = (opts.open)()?;
+    if let Some(g) = &chosen.gpu {
+        let mut largest = gpu::ensemble::CaseSize::NONE;
+        for cand in o.corner_plans(plan).map_err(Error::Input)? {
+            for s in 0..samples {
+                let (_, c) = engine::resolve_case(&cand, s)?;
+                largest = largest.max(gpu::ensemble::CaseSize::of(&c));
+            }
+        }
+        g.refuse_unfit(largest)?;
+    }
+    let mut ro = refined_options(plan, opts, chosen.gpu.is_some());
+    ro.picture = false;
+    let run = crate::optimize::run(plan, &o, chosen.backend.as_ref(), &ro)?;
+    Ok(SweepRun::Optimize {
+        out: ro.out,
+        run: Box::new(run),
+        o: Box::new(o),
     })
 }

@@ -66,7 +66,7 @@ pub mod docs;
 mod folder;
 mod grid;
 pub mod line;
-mod mode;
+pub(crate) mod mode;
 mod output;
 mod parse;
 pub mod picture;

@@ -15,7 +15,7 @@ use std::ops::Range;
 use std::path::Path;
 
 /// What the outputs of a mode are written for, after the last batch.
-pub(super) struct Written<'a> {
+pub(crate) struct Written<'a> {
     /// The path that ran the rows.
     pub info: BackendInfo,
     /// The sweep file as given.
@@ -29,7 +29,7 @@ pub(super) struct Written<'a> {
 }
 
 /// One refinement mode: its points, its loop over batches and its outputs.
-pub(super) trait Mode: Sync {
+pub(crate) trait Mode: Sync {
     /// The loop's result (the cells kept, the brackets found).
     type Found;
     /// `summary.json` of the mode.
@@ -66,7 +66,7 @@ pub(super) trait Mode: Sync {
 /// or resumed; checked before anything is written): a shard's `cases.csv` numbers its own
 /// rows from 0, and `state.json` records `shard` with the unsharded run's fingerprint and
 /// `n_cases`, so the folder resumes only as the same shard. Writes `summary.json` last.
-pub(super) fn run<M: Mode>(
+pub(crate) fn run<M: Mode>(
     m: &M,
     backend: &dyn Backend,
     opts: &RefineOptions,
