@@ -76,15 +76,11 @@ fn plane(out: &Path, o: &Optimize, run: &OptimizeRun) -> Result<PathBuf, Error> 
     let gens = run.history.len().max(1) as u64;
     let mut series: Vec<Series> = (0..5)
         .map(|q| Series {
-            label: format!(
-                "generations {}..{}",
-                q * gens / 5,
-                ((q + 1) * gens / 5).max(1) - 1
-            ),
-            style: Style::markers(q as usize),
+            style: Style::markers(q),
             ..Default::default()
         })
         .collect();
+    let mut spans = [(u64::MAX, 0u64); 5];
     let mut infeasible = Series {
         label: "infeasible".into(),
         style: Style::new(Line::Crosses, 7),
@@ -92,15 +88,20 @@ fn plane(out: &Path, o: &Optimize, run: &OptimizeRun) -> Result<PathBuf, Error> 
     };
     for c in &run.candidates {
         let s = if c.feasible {
-            &mut series[((c.generation * 5) / gens).min(4) as usize]
+            let q = ((c.generation * 5) / gens).min(4) as usize;
+            spans[q] = (spans[q].0.min(c.generation), spans[q].1.max(c.generation));
+            &mut series[q]
         } else {
             &mut infeasible
         };
         s.x.push(c.values[0]);
         s.y.push(c.values[1]);
     }
-    series.retain(|s| !s.x.is_empty());
+    for (s, (a, b)) in series.iter_mut().zip(spans) {
+        s.label = span(a, b);
+    }
     series.push(infeasible);
+    series.retain(|s| !s.x.is_empty());
     let best = &run.summary.optimize.best;
     series.push(Series {
         label: "best".into(),
@@ -119,4 +120,13 @@ fn plane(out: &Path, o: &Optimize, run: &OptimizeRun) -> Result<PathBuf, Error> 
     let title = format!("{}: candidates over ({p1}, {p2})", run.summary.summary.name);
     plot::line_panels(&stem, &title, &[panel])?;
     Ok(stem)
+}
+
+/// The legend text of generations `a..=b`.
+fn span(a: u64, b: u64) -> String {
+    if a == b {
+        format!("generation {a}")
+    } else {
+        format!("generations {a} to {b}")
+    }
 }

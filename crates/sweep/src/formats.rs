@@ -351,6 +351,7 @@ pub fn reference_page() -> String {
     columns_section(&mut s);
     summary_section(&mut s);
     crate::refine::docs::formats_section(&mut s);
+    crate::optimize::docs::formats_section(&mut s);
     s
 }
 

@@ -64,6 +64,7 @@
 //! ([`crate::refine`]'s folder protocol: lock, `state.json`, `cases.sum`).
 
 pub mod cmaes;
+pub(crate) mod docs;
 mod parse;
 mod run;
 
@@ -73,7 +74,11 @@ pub use run::{Candidate, HistoryRow, OptimizeReport, OptimizeRun, OptimizeSummar
 use crate::plan::Plan;
 
 /// The columns an optimisation appends to `cases.csv` rows (`sample` only with `[uncertain]`).
-pub const COLUMNS: [&str; 3] = ["generation", "candidate", "sample"];
+pub const COLUMNS: [&str; 3] = [
+    docs::APPENDED_DOCS[0].0,
+    docs::APPENDED_DOCS[1].0,
+    docs::APPENDED_DOCS[2].0,
+];
 
 /// Minimise or maximise.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -462,9 +462,12 @@ fn write_outputs(
 ) -> Result<OptimizeSummary, Error> {
     let o = m.o;
     let names: Vec<String> = o.variables.iter().map(|v| v.param.to_string()).collect();
+    let cd = super::docs::CANDIDATE_DOCS.map(|(k, _)| k);
     let mut text = format!(
-        "generation,candidate,{},objective,feasible,violation,rank\n",
-        names.join(",")
+        "{},{},{}\n",
+        cd[..2].join(","),
+        names.join(","),
+        cd[2..].join(",")
     );
     for c in &found.candidates {
         let vals: Vec<String> = c.values.iter().map(|x| fmt_f64(*x)).collect();
@@ -480,8 +483,7 @@ fn write_outputs(
         ));
     }
     model::output::write_atomic(w.out.join("candidates.csv"), text.as_bytes())?;
-    let mut h =
-        String::from("generation,evaluations,best,gen_best,median,sigma,feasible_fraction\n");
+    let mut h = super::docs::HISTORY_DOCS.map(|(k, _)| k).join(",") + "\n";
     for r in &found.history {
         h.push_str(&format!(
             "{},{},{},{},{},{},{}\n",
