@@ -372,3 +372,68 @@ fn bad_tables_refused() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// With `[uncertain]` (±10 % gap, 16 samples a candidate): every candidate meets the same
+/// draws (sample s has the same g0_m in every generation and candidate), a candidate's
+/// objective `p_feasible` is the fraction of its samples with k_x <= 20000 N/m counted from
+/// `cases.csv`, the best reaches P(feasible) = 1, and `best.toml` keeps the tolerance study:
+/// its `designs.csv` gives the same p_feasible.
+#[test]
+fn robust_objective_uses_common_draws() {
+    let dir = tmp("robust");
+    let text = BIAS
+        .replace("maximize = \"k_i_n_per_a\"\nbudget = 120", "maximize = \"p_feasible\"\nbudget = 320")
+        .replace("[optimize]", "[uncertain]\nmethod = \"lhs\"\nsamples = 16\nseed = 4\ng0_m = { dist = \"uniform\", rel = 0.1 }\n[optimize]");
+    std::fs::write(dir.join("r.toml"), &text).unwrap();
+    ok(
+        &rotorsweep(&["sweep", "r.toml", "--out", "r"], &dir),
+        "robust",
+    );
+    let cases = rows(&read(dir.join("r/cases.csv")));
+    let cands = rows(&read(dir.join("r/candidates.csv")));
+    assert_eq!(cases.len(), cands.len() * 16);
+    for (k, c) in cases.iter().enumerate() {
+        assert_eq!(c["sample"], (k % 16).to_string());
+        assert_eq!(
+            c["g0_m"],
+            cases[k % 16]["g0_m"],
+            "case {k}: not the common draw"
+        );
+    }
+    for (n, c) in cands.iter().enumerate() {
+        let own = &cases[n * 16..n * 16 + 16];
+        let ok_n = own
+            .iter()
+            .filter(|r| r["k_x_n_per_m"].parse::<f64>().unwrap() <= 20000.0)
+            .count();
+        let want = ok_n as f64 / 16.0;
+        let got: f64 = c["objective"].parse().unwrap();
+        assert!(
+            (got - want).abs() < 1e-12,
+            "candidate {n}: p_feasible {got}, counted {want}"
+        );
+    }
+    let s: serde_json::Value = serde_json::from_str(&read(dir.join("r/summary.json"))).unwrap();
+    let best = s["optimize"]["best_objective"].as_f64().unwrap();
+    let ps: Vec<f64> = cands
+        .iter()
+        .map(|c| c["objective"].parse().unwrap())
+        .collect();
+    println!(
+        "robust: {} candidates, p_feasible from {} to {}, best {best} at i0 = {}",
+        cands.len(),
+        ps.iter().cloned().fold(f64::INFINITY, f64::min),
+        ps.iter().cloned().fold(0.0, f64::max),
+        s["optimize"]["best"]["i0_a"]
+    );
+    assert_eq!(best, 1.0);
+    let bt = read(dir.join("r/best.toml"));
+    assert!(bt.contains("[uncertain]"), "{bt}");
+    ok(
+        &rotorsweep(&["sweep", "r/best.toml", "--out", "b"], &dir),
+        "best.toml",
+    );
+    let d = rows(&read(dir.join("b/designs.csv")));
+    assert_eq!(d[0]["p_feasible"].parse::<f64>().unwrap(), best);
+    let _ = std::fs::remove_dir_all(&dir);
+}
