@@ -573,3 +573,107 @@ fn best_toml(plan: &Plan, o: &Optimize, text: &str, best: &Candidate) -> Result<
     }
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cand(index: u64, objective: f64, violation: f64) -> Candidate {
+        Candidate {
+            generation: 0,
+            index,
+            values: vec![],
+            objective,
+            feasible: violation == 0.0,
+            violation,
+            rank: 0,
+            first_case: index,
+        }
+    }
+
+    /// The violation of hand-made rows: a bound's excess over |bound|, 1 per NaN metric, 1 per
+    /// touchdown, 1 for a NaN objective, 0 when every constraint holds.
+    #[test]
+    fn violation_sums_normalised_excess() {
+        let cs = vec![
+            Constraint::Metric {
+                metric: "max_current_a",
+                min: None,
+                max: Some(8.0),
+            },
+            Constraint::Metric {
+                metric: "settling_time_s",
+                min: None,
+                max: Some(0.1),
+            },
+            Constraint::Metric {
+                metric: "max_re_eig_per_s",
+                min: None,
+                max: Some(0.0),
+            },
+        ];
+        let row = |out: &'static str, i: &'static str, t: &'static str, e: &'static str| {
+            move |c: &str| match c {
+                "outcome" => Some(out),
+                "max_current_a" => Some(i),
+                "settling_time_s" => Some(t),
+                "max_re_eig_per_s" => Some(e),
+                _ => None,
+            }
+        };
+        let cases = [
+            (row("stable", "6", "0.05", "-3"), 1.0, 0.0),
+            (row("stable", "10", "0.05", "-3"), 1.0, 0.25),
+            (row("unsettled", "8", "NaN", "-3"), 1.0, 1.0),
+            (row("stable", "8", "0.15", "2"), 1.0, 0.5 + 2.0),
+            (row("touchdown", "12", "0.05", "-3"), 1.0, 1.0 + 0.5),
+            (row("stable", "6", "0.05", "-3"), f64::NAN, 1.0),
+        ];
+        for (k, (get, f, want)) in cases.iter().enumerate() {
+            let v = violation(&cs, get, *f);
+            println!("row {k}: violation {v} (want {want})");
+            assert!((v - want).abs() < 1e-12);
+        }
+    }
+
+    /// Feasible candidates rank first by objective (either direction), infeasible ones after
+    /// them by violation, ties to the lower index.
+    #[test]
+    fn feasible_before_infeasible() {
+        let c = [
+            cand(0, 5.0, 0.0),
+            cand(1, 1.0, 0.3),
+            cand(2, 3.0, 0.0),
+            cand(3, 9.0, 0.1),
+            cand(4, 3.0, 0.0),
+        ];
+        assert_eq!(ranking(&c, Direction::Minimize), [2, 4, 0, 3, 1]);
+        assert_eq!(ranking(&c, Direction::Maximize), [0, 2, 4, 3, 1]);
+    }
+
+    /// The variable map: linear and log ends and midpoint, whole numbers rounded within the
+    /// bounds.
+    #[test]
+    fn variable_coordinates() {
+        let v = |min: f64, max: f64, log: bool, whole: bool| crate::optimize::Variable {
+            param: "x",
+            min,
+            max,
+            log,
+            whole,
+            line: 0,
+        };
+        let lin = v(10.0, 30.0, false, false);
+        assert_eq!(
+            (lin.value(0.0), lin.value(0.5), lin.value(1.0)),
+            (10.0, 20.0, 30.0)
+        );
+        let log = v(10.0, 1000.0, true, false);
+        assert!((log.value(0.5) - 100.0).abs() < 1e-9 && log.value(1.0) == 1000.0);
+        let whole = v(1.5, 4.4, false, true);
+        assert_eq!(
+            (whole.value(0.0), whole.value(0.5), whole.value(1.0)),
+            (2.0, 3.0, 4.0)
+        );
+    }
+}
