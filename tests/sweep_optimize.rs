@@ -361,12 +361,20 @@ fn bad_tables_refused() {
             vec!["narrow the bounds"],
         ),
         ("--shard", good.to_string(), vec!["--shard", "[optimize]"]),
+        (
+            "--check on the CPU",
+            good.to_string(),
+            vec!["--check", "--backend gpu"],
+        ),
     ];
     for (what, text, needles) in cases {
         std::fs::write(dir.join("bad.toml"), &text).unwrap();
         let mut args = vec!["sweep", "bad.toml", "--out", "never"];
         if what == "--shard" {
             args.extend(["--shard", "1/2"]);
+        }
+        if what == "--check on the CPU" {
+            args.push("--check");
         }
         refused_writing_nothing(&rotorsweep(&args, &dir), what, &needles, &dir.join("never"));
     }
@@ -435,5 +443,49 @@ fn robust_objective_uses_common_draws() {
     );
     let d = rows(&read(dir.join("b/designs.csv")));
     assert_eq!(d[0]["p_feasible"].parse::<f64>().unwrap(), best);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--check` of an optimisation on a GPU: every case of every generation run again on the GPU
+/// and the f64 CPU reference, `check.csv` holding each case's comparisons, all within the bar
+/// (skipped without an adapter unless CI is set, tests/common).
+#[test]
+fn check_on_a_gpu_compares_every_case() {
+    if common::gpu_context(false).is_none() {
+        return;
+    }
+    let dir = tmp("check");
+    std::fs::write(
+        dir.join("c.toml"),
+        BIAS.replace("budget = 120", "budget = 16"),
+    )
+    .unwrap();
+    let o = bin()
+        .args([
+            "sweep",
+            "c.toml",
+            "--out",
+            "g",
+            "--backend",
+            "gpu",
+            "--check",
+            "--quiet",
+        ])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let text = ok(&o, "--check");
+    println!("{text}");
+    let check = rows(&read(dir.join("g/check.csv")));
+    let cases = common::data_rows(&dir.join("g/cases.csv"));
+    let ids: std::collections::BTreeSet<&str> =
+        check.iter().map(|r| r["case_id"].as_str()).collect();
+    println!(
+        "check.csv: {} comparisons over {} of {cases} cases",
+        check.len(),
+        ids.len()
+    );
+    assert_eq!(ids.len(), cases);
+    assert!(check.iter().all(|r| r["fails"] == "false"));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -126,8 +126,12 @@ pub fn run(args: &SweepArgs) -> Result<(), Error> {
                 print_map(&out, &run.summary, &r, own, shard);
             }
         }
-        SweepRun::Optimize { out, run, o } => {
+        SweepRun::Optimize { out, run, o, check } => {
             crate::pictures::optimized::draw(&out, &o, &run)?;
+            if let Some(c) = &check {
+                print_check(c);
+                c.verdict()?;
+            }
             if !args.quiet {
                 print_optimize(&out, &run.summary);
             }

@@ -104,11 +104,25 @@ pub fn compare(
     rows
 }
 
-/// Runs the CPU reference for `range` and compares with `gpu_metrics` (same order); writes
-/// `check.csv` in `out`; returns (rows compared, failures, the worst rows).
+/// Runs the cases `range` of `plan` on `gpu` and on the CPU reference and compares them;
+/// writes `check.csv` in `out`; returns (rows compared, failures, the worst rows).
 pub(crate) fn run_check(
     plan: &Plan,
     range: Range<u64>,
+    gpu: &dyn Backend,
+    precision: Precision,
+    threads: usize,
+    out: &Path,
+) -> Result<(usize, usize, Vec<Row>), Error> {
+    let resolve = |i: u64| resolve_case(plan, i).map(|(_, c)| c);
+    check_cases(range, &resolve, gpu, precision, threads, out)
+}
+
+/// [`run_check`] of the cases `resolve(i)`, i in `range` (an optimisation's cases, which no
+/// plan index names).
+pub(crate) fn check_cases(
+    range: Range<u64>,
+    resolve: &dyn Fn(u64) -> Result<model::case::Case, Error>,
     gpu: &dyn Backend,
     precision: Precision,
     threads: usize,
@@ -125,9 +139,7 @@ pub(crate) fn run_check(
     let mut start = range.start;
     while start < range.end {
         let end = (start + chunk).min(range.end);
-        let cases: Vec<model::case::Case> = (start..end)
-            .map(|i| resolve_case(plan, i).map(|(_, c)| c))
-            .collect::<Result<_, _>>()?;
+        let cases: Vec<model::case::Case> = (start..end).map(resolve).collect::<Result<_, _>>()?;
         let g = gpu.run(&cases, &|_| {})?;
         let c = cpu.run(&cases, &|_| {})?;
         for (k, case) in cases.iter().enumerate() {

@@ -130,6 +130,8 @@ pub enum SweepRun {
         run: Box<crate::optimize::OptimizeRun>,
         /// The `[optimize]` table.
         o: Box<crate::optimize::Optimize>,
+        /// What `check` found, when asked.
+        check: Option<CheckReport>,
     },
     /// A 1-D bisection.
     Line {
@@ -433,7 +435,8 @@ fn run_map(plan: &Plan, r: Refine, opts: &SweepOptions) -> Result<SweepRun, Erro
 }
 
 /// A sweep with an `[optimize]` table ([`crate::optimize`]): sequential generations, so no
-/// `--shard`, and the plain sweep's `--check`, `--repair`, `--allow-mixed` do not apply.
+/// `--shard`, and the plain sweep's `--repair`, `--allow-mixed` do not apply. `--check` runs
+/// every case again on the GPU and the CPU reference once the run is done (`check.csv`).
 fn run_optimize(
     plan: &Plan,
     o: crate::optimize::Optimize,
@@ -441,7 +444,6 @@ fn run_optimize(
 ) -> Result<SweepRun, Error> {
     for (given, flag) in [
         (opts.shard.is_some(), "--shard"),
-        (opts.check, "--check"),
         (opts.repair, "--repair"),
         (opts.allow_mixed, "--allow-mixed"),
     ] {
@@ -466,6 +468,11 @@ fn run_optimize(
         )));
     }
     let chosen = (opts.open)()?;
+    if opts.check && chosen.gpu.is_none() {
+        return Err(Error::Input(
+            "--check compares the GPU with the CPU reference: it needs --backend gpu (or auto with an adapter)".into(),
+        ));
+    }
     if let Some(g) = &chosen.gpu {
         let mut largest = gpu::ensemble::CaseSize::NONE;
         for cand in o.corner_plans(plan).map_err(Error::Input)? {
@@ -479,9 +486,38 @@ fn run_optimize(
     let mut ro = refined_options(plan, opts, chosen.gpu.is_some());
     ro.picture = false;
     let run = crate::optimize::run(plan, &o, chosen.backend.as_ref(), &ro)?;
+    let check = match &chosen.gpu {
+        Some(g) if opts.check => {
+            // case i is sample i mod S of candidate i div S (candidates in run order)
+            let resolve = |i: u64| {
+                let c = &run.candidates[(i / samples) as usize];
+                let p = o.candidate_plan(plan, &c.values).map_err(Error::Input)?;
+                engine::resolve_case(&p, i % samples).map(|(_, c)| c)
+            };
+            let cases = run.summary.optimize.cases_run;
+            let backend = chosen.backend.as_ref();
+            let (n, failures, worst) = check::check_cases(
+                0..cases,
+                &resolve,
+                backend,
+                g.precision,
+                opts.check_threads,
+                &ro.out,
+            )?;
+            Some(CheckReport {
+                n,
+                failures,
+                worst,
+                precision: g.precision,
+                file: ro.out.join("check.csv"),
+            })
+        }
+        _ => None,
+    };
     Ok(SweepRun::Optimize {
         out: ro.out,
         run: Box::new(run),
         o: Box::new(o),
+        check,
     })
 }
