@@ -447,8 +447,9 @@ fn robust_objective_uses_common_draws() {
 }
 
 /// `--check` of an optimisation on a GPU: every case of every generation run again on the GPU
-/// and the f64 CPU reference, `check.csv` holding each case's comparisons, all within the bar
-/// (skipped without an adapter unless CI is set, tests/common).
+/// and the f64 CPU reference, `check.csv` holding each case's comparisons, all within the bar;
+/// on the GPU a chunk size changes no byte and a cut run resumes byte-identical (skipped
+/// without an adapter unless CI is set, tests/common).
 #[test]
 fn check_on_a_gpu_compares_every_case() {
     if common::gpu_context(false).is_none() {
@@ -487,5 +488,45 @@ fn check_on_a_gpu_compares_every_case() {
     );
     assert_eq!(ids.len(), cases);
     assert!(check.iter().all(|r| r["fails"] == "false"));
+    // on the GPU too: chunk size changes no byte, and a cut run resumes byte-identical
+    let gpu = |out: &str, extra: &[&str]| {
+        let mut a = vec![
+            "sweep",
+            "c.toml",
+            "--out",
+            out,
+            "--backend",
+            "gpu",
+            "--quiet",
+        ];
+        a.extend(extra);
+        ok(&bin().args(&a).current_dir(&dir).output().unwrap(), out);
+    };
+    gpu("g3", &["--chunk", "3"]);
+    let cut = dir.join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    for (f, keep) in [
+        ("sweep.toml", 99),
+        ("state.json", 99),
+        ("cases.csv", 7),
+        ("cases.sum", 5),
+    ] {
+        let t = read(dir.join("g").join(f));
+        let kept: String = t.lines().take(keep).map(|l| format!("{l}\n")).collect();
+        std::fs::write(cut.join(f), kept).unwrap();
+    }
+    gpu("cut", &["--resume"]);
+    for f in [
+        "cases.csv",
+        "cases.sum",
+        "candidates.csv",
+        "history.csv",
+        "best.toml",
+    ] {
+        let a = read(dir.join("g").join(f));
+        assert_eq!(a, read(dir.join("g3").join(f)), "{f}: --chunk 3 differs");
+        assert_eq!(a, read(cut.join(f)), "{f}: the resumed run differs");
+    }
+    println!("GPU: --chunk 3 and a resume after 6 rows give the same files");
     let _ = std::fs::remove_dir_all(&dir);
 }
