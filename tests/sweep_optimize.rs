@@ -66,7 +66,7 @@ fn constrained_optimum_matches_the_closed_form() {
     std::fs::write(dir.join("c.toml"), BIAS).unwrap();
     std::fs::write(
         dir.join("l.toml"),
-        BIAS.replace("budget = 120", "budget = 120\nmethod = \"lhs\""),
+        BIAS.replace("budget = 120", "generations = 30\nmethod = \"lhs\""),
     )
     .unwrap();
     ok(
@@ -102,6 +102,9 @@ fn constrained_optimum_matches_the_closed_form() {
     assert!((best / want - 1.0).abs() < 1e-3);
     assert!(lbest <= want * (1.0 + 1e-12) && lbest <= best + 1e-12);
     assert!(s["optimize"]["feasible_found"].as_bool().unwrap());
+    // the baseline's generations = 30 is the budget 30 x 4 = 120
+    assert_eq!(l["optimize"]["budget"].as_u64(), Some(120));
+    assert_eq!(l["optimize"]["cases_run"].as_u64(), Some(120));
     let cands = rows(&read(dir.join("c/candidates.csv")));
     for c in &cands {
         let i0: f64 = c["i0_a"].parse().unwrap();
@@ -311,6 +314,21 @@ fn bad_tables_refused() {
             "budget below a generation",
             good.replace("budget = 60", "budget = 3"),
             vec!["budget = 3", "one generation", ">= 4"],
+        ),
+        (
+            "budget and generations",
+            good.replace("budget = 60", "budget = 60\ngenerations = 3"),
+            vec!["budget and generations"],
+        ),
+        (
+            "no budget",
+            good.replace("budget = 60", ""),
+            vec!["needs budget", "generations"],
+        ),
+        (
+            "generations = 0",
+            good.replace("budget = 60", "generations = 0"),
+            vec!["generations = 0", ">= 1"],
         ),
         (
             "both objectives",

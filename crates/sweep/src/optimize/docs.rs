@@ -4,7 +4,7 @@
 //! [`CANDIDATE_DOCS`] and [`HISTORY_DOCS`]).
 
 /// `[optimize]` keys: (key, default, meaning).
-pub(crate) const OPTIMIZE_KEYS: [(&str, &str, &str); 9] = [
+pub(crate) const OPTIMIZE_KEYS: [(&str, &str, &str); 10] = [
     (
         "minimize",
         "(one of the two)",
@@ -18,8 +18,13 @@ pub(crate) const OPTIMIZE_KEYS: [(&str, &str, &str); 9] = [
     ),
     (
         "budget",
-        "(required)",
+        "(this or generations)",
         "Cases in all, `[uncertain]` samples included: ⌊budget / (population · samples)⌋ generations; at least one generation",
+    ),
+    (
+        "generations",
+        "(this or budget)",
+        "The budget as generations (>= 1): generations · population · samples cases",
     ),
     ("seed", "1", "Seed of the search's random numbers (whole)"),
     (

@@ -8,6 +8,7 @@
 //! minimize = "worst_sensitivity_peak_db"   # or maximize = "p_feasible_lo" with [uncertain]
 //! method = "cmaes"                         # default; "lhs" = the Latin-hypercube baseline
 //! budget = 400                             # cases in all ([uncertain] samples included)
+//!                                          # (or generations = 60: the budget in generations)
 //! seed = 1                                 # default 1
 //! population = 6                           # candidates a generation (default 4 + ⌊3 ln n⌋)
 //! sigma0 = 0.3                             # initial step, fraction of each range (cmaes)

@@ -27,7 +27,10 @@ struct RawOptimize {
     maximize: Option<Spanned<String>>,
     #[serde(default)]
     method: Option<Spanned<String>>,
-    budget: Spanned<u64>,
+    #[serde(default)]
+    budget: Option<Spanned<u64>>,
+    #[serde(default)]
+    generations: Option<Spanned<u64>>,
     #[serde(default)]
     seed: Option<u64>,
     #[serde(default)]
@@ -125,17 +128,7 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Optimize>, E
     };
     let sigma0 = positive(&cx, &r.sigma0, "sigma0", 0.3, 1.0)?;
     let tol_x = positive(&cx, &r.tol_x, "tol_x", 1e-3, 1.0)?;
-    let samples = plan.samples_per_design();
-    let generation = population * samples;
-    let budget = *r.budget.get_ref();
-    if budget < generation {
-        return Err(cx.err(
-            cx.line(&r.budget),
-            format!(
-                "budget = {budget}: less than one generation ({population} candidates x {samples} samples = {generation} cases); give budget >= {generation}"
-            ),
-        ));
-    }
+    let budget = budget(&cx, r, line, population * plan.samples_per_design())?;
     let o = Optimize {
         objective,
         method,
@@ -149,6 +142,44 @@ pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Optimize>, E
     };
     check_corners(&cx, plan, &o)?;
     Ok(Some(o))
+}
+
+/// The budget in cases: `budget`, or `generations` times the cases of one generation
+/// (`generation`); exactly one, at least one generation.
+fn budget(cx: &Ctx, r: &RawOptimize, line: usize, generation: u64) -> Result<u64, Error> {
+    match (&r.budget, &r.generations) {
+        (Some(b), None) if *b.get_ref() >= generation => Ok(*b.get_ref()),
+        (Some(b), None) => Err(cx.err(
+            cx.line(b),
+            format!(
+                "budget = {}: less than one generation (population x samples = {generation} cases); give budget >= {generation}",
+                b.get_ref()
+            ),
+        )),
+        (None, Some(g)) if *g.get_ref() >= 1 => g
+            .get_ref()
+            .checked_mul(generation)
+            .filter(|&n| n <= crate::file::MAX_CASES)
+            .ok_or_else(|| {
+                cx.err(
+                    cx.line(g),
+                    format!(
+                        "generations = {}: more than {} cases",
+                        g.get_ref(),
+                        crate::file::MAX_CASES
+                    ),
+                )
+            }),
+        (None, Some(g)) => Err(cx.err(cx.line(g), "generations = 0: must be >= 1".into())),
+        (Some(_), Some(_)) => Err(cx.err(
+            line,
+            "budget and generations: give one (budget in cases, or generations)".into(),
+        )),
+        (None, None) => Err(cx.err(
+            line,
+            "needs budget = CASES (samples of [uncertain] included) or generations = N".into(),
+        )),
+    }
 }
 
 /// CMA-ES's default population for `n` variables: 4 + floor(3 ln n) (Hansen 2016, Table 1).
