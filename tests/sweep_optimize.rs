@@ -4,7 +4,9 @@
 //! tables refused with exit 2 before anything is written.
 
 mod common;
-use common::{bin, ok, read, refused_writing_nothing, rows, run_cpu_quiet as rotorsweep};
+use common::{
+    bin, ok, read, read_bytes, refused_writing_nothing, rows, run_cpu_quiet as rotorsweep,
+};
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
@@ -207,6 +209,22 @@ fn deterministic_and_resumable() {
         dir.join("full/candidates_p_a_per_m__d_as_per_m.png")
             .exists()
     );
+    // `plot` redraws the run's own pictures byte for byte, and refuses to replace them
+    let o = common::run_in(&["plot", "full"], &dir);
+    common::refused(&o, "plot over the pictures", &["--overwrite"]);
+    ok(
+        &common::run_in(&["plot", "full", "--out", "redrawn"], &dir),
+        "plot",
+    );
+    for f in ["convergence", "candidates_p_a_per_m__d_as_per_m"] {
+        for ext in ["png", "svg"] {
+            let n = format!("{f}.{ext}");
+            assert!(
+                read_bytes(dir.join("full").join(&n)) == read_bytes(dir.join("redrawn").join(&n)),
+                "{n} redrawn differently"
+            );
+        }
+    }
     let full_rows = common::data_rows(&dir.join("full/cases.csv"));
     for (n_rows, n_sums) in [(0, 0), (7, 7), (13, 11), (full_rows - 1, full_rows - 1)] {
         let cut = dir.join(format!("cut{n_rows}"));

@@ -133,6 +133,9 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
         if sweep::refine::picture::is_refined(&args.path) {
             return refined(args, &out);
         }
+        if sweep::optimize::is_optimized(&args.path) {
+            return optimized(args, &out);
+        }
         let opts = plot_options(args)?;
         if let Some(l) = args.levels.iter().find(|l| !l.is_finite()) {
             return Err(Error::Input(format!(
@@ -172,6 +175,42 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
         )));
     }
     for stem in crate::pictures::refined::plot_folder(&args.path, out, args.overwrite)? {
+        println!("{}.png", stem.display());
+        println!("{}.svg", stem.display());
+    }
+    Ok(())
+}
+
+/// `plot` of an optimisation folder ([`crate::pictures::optimized`]): its convergence and
+/// candidate pictures redrawn; the map flags do not apply.
+fn optimized(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
+    design_flags(args, "an optimisation (no designs.csv)")?;
+    if args.shade.is_some()
+        || args.scale.is_some()
+        || args.range.is_some()
+        || args.panels.is_some()
+        || args.metrics.is_some()
+    {
+        return Err(Error::Input(format!(
+            "--shade, --scale, --range, --panels and --metrics are for plain sweep folders; {} is an optimisation (its pictures are the convergence and the candidates)",
+            args.path.display()
+        )));
+    }
+    let (o, run) = sweep::optimize::read_folder(&args.path)?;
+    let mut stems = vec![out.join("convergence")];
+    if o.variables.len() == 2 {
+        stems.push(out.join(format!(
+            "candidates_{}__{}",
+            o.variables[0].param, o.variables[1].param
+        )));
+    }
+    if !args.overwrite {
+        for st in &stems {
+            plot::refuse_existing(st)?;
+        }
+    }
+    std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
+    for stem in crate::pictures::optimized::draw(out, &o, &run)? {
         println!("{}.png", stem.display());
         println!("{}.svg", stem.display());
     }

@@ -56,8 +56,9 @@
 //! - `best.toml`: a plain sweep file that reruns the best candidate: the sweep file without
 //!   `[optimize]`, the variables in `[base]`, its `[uncertain]` and constraints kept;
 //! - `summary.json`: the sweep summary plus `optimize` ([`OptimizeReport`]);
-//! - pictures (drawn by the caller from [`OptimizeRun`]): `convergence.png`/`.svg` and, for
-//!   two variables, `candidates_<p1>__<p2>.png`/`.svg`.
+//! - pictures (drawn by the caller from [`OptimizeRun`], or from the folder by
+//!   [`read_folder`]): `convergence.png`/`.svg` and, for two variables,
+//!   `candidates_<p1>__<p2>.png`/`.svg`.
 //!
 //! Resumable: generation g's candidates depend only on the seed and the rows of generations
 //! 0..g, so a killed run's rows on disk are replayed (checked, not computed) through the same
@@ -66,9 +67,11 @@
 
 pub mod cmaes;
 pub(crate) mod docs;
+mod folder;
 mod parse;
 mod run;
 
+pub use folder::{is_optimized, read_folder};
 pub use parse::{MAX_VARIABLES, default_population, parse};
 pub use run::{Candidate, HistoryRow, OptimizeReport, OptimizeRun, OptimizeSummary, run};
 
