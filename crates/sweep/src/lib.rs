@@ -6,13 +6,15 @@
 //! stability maps ([`map`]; the picture keys in [`maps_spec`], checked into [`pictures`]), and
 //! sharded runs joined back ([`merge`]). Tolerance studies: `[uncertain]` samples per design
 //! point ([`uncertain`]), `[[constraint]]` feasibility ([`constraint`]) and `designs.csv`
-//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]). Sweeps of
-//! different scenarios over the same designs are joined per design by [`joint`]. [`run`] runs a sweep
-//! file, whichever of the three it is ([`runner`]).
+//! ([`designs`]); a `[refine]` table refines a map adaptively ([`refine`]); an `[optimize]`
+//! table searches for the best design in batches ([`optimize`]). Sweeps of different scenarios
+//! over the same designs are joined per design by [`joint`]. [`run`] runs a sweep file,
+//! whichever of the three it is ([`runner`]).
 //!
 //! Imports run one way, from the bottom up: [`folder`], [`uncertain`], [`constraint`] and
-//! [`pictures`] name no other file here ([`joint`] names only [`folder`]); then [`plan`], [`designs`], [`columns`],
-//! [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`], [`refine`], [`check`], and
+//! [`pictures`] name no other file here ([`joint`] names only [`folder`]); then [`plan`],
+//! [`designs`], [`columns`], [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`],
+//! [`refine`], [`check`], [`optimize`] and
 //! [`merge`] and [`formats`] on top.
 
 // Every public item of the layer is documented: it is the API the layers above use.
@@ -32,6 +34,7 @@ pub mod joint;
 pub mod map;
 pub mod maps_spec;
 pub mod merge;
+pub mod optimize;
 pub mod pictures;
 pub mod plan;
 pub mod refine;
