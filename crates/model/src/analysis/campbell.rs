@@ -18,7 +18,8 @@
 //! the same whirl (nearest both ways); where `f(rpm) - rpm/60` changes sign along a branch, the
 //! crossing is interpolated linearly (its rank is the one at the lower speed).
 
-use crate::analysis::linear::{Model, small_signal_gains};
+use crate::analysis::gains::small_signal_gains;
+use crate::analysis::linear_model::Model;
 use crate::case::Case;
 use crate::physics::flywheel::rpm_to_rad_s;
 use nalgebra::{Complex, DMatrix, DVector};

@@ -15,7 +15,7 @@
 //! kappa != 0 that was not prepared is refused by the step's setup
 //! ([`crate::physics::control::ControlElements::check_prepared`]), never divided by 0.
 
-use crate::analysis::linear::small_signal_gains;
+use crate::analysis::gains::small_signal_gains;
 use crate::analysis::linear_controls::notch_auto_phase_rad;
 use crate::case::Case;
 use crate::error::Error;

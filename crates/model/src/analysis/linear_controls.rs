@@ -40,7 +40,7 @@
 //! have their own `S_j`; the phase is that of the sum of the unit phasors `S_j / |S_j|`.
 
 use super::gains::Gains;
-use super::linear_chain::{Combo, Layout, add_row, re, scaled};
+use super::state_layout::{Combo, Layout, add_row, re, scaled};
 use crate::case::Case;
 use nalgebra::{Complex, DMatrix, DVector};
 
@@ -288,7 +288,7 @@ pub(crate) fn s_reduced(
 /// the module doc, the delay exact (an "auto" notch phase resolved, [`with_auto_phase`]).
 pub fn loop_sensitivity(case: &Case, omega: f64, j: usize, w: f64) -> Complex<f64> {
     let case = &*with_auto_phase(case);
-    let gains = super::linear::small_signal_gains(case);
+    let gains = super::gains::small_signal_gains(case);
     let planes = if omega > 0.0 { 2 } else { 1 };
     s_reduced(case, &gains, omega, planes, j, w)
 }
@@ -303,7 +303,7 @@ pub fn notch_auto_phase_rad(case: &Case) -> f64 {
     }
     let mut plain = case.clone();
     plain.control.notch_gain_per_s = 0.0;
-    let gains = super::linear::small_signal_gains(&plain);
+    let gains = super::gains::small_signal_gains(&plain);
     let sum: Complex<f64> = (0..4)
         .map(|j| {
             let s = s_reduced(&plain, &gains, omega, 2, j, omega);

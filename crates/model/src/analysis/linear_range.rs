@@ -40,11 +40,12 @@
 //! within 0.01 dB.
 
 use super::gains::Gains;
-use super::linear::{
-    F_HI_HZ, F_LO_HZ, IsoZones, Model, ModelResult, SpeedRange, WorstOverSpeed,
-    candidate_frequencies, golden_max, planes_at, speed_bounds,
-};
 use super::linear_chain;
+use super::linear_model::{
+    F_HI_HZ, F_LO_HZ, IsoZones, Model, ModelResult, SpeedRange, WorstOverSpeed,
+    candidate_frequencies, planes_at, speed_bounds,
+};
+use super::search::{MAX_EVALS, brent_max, golden_max};
 use crate::case::Case;
 use crate::physics::flywheel::rpm_to_rad_s;
 use std::f64::consts::PI;
@@ -57,8 +58,6 @@ const END_PROBE: f64 = 1e-4;
 const FREQ_TOL: f64 = 1e-9;
 /// First step of the uphill climb from a followed maximum (relative to its frequency).
 const CLIMB_STEP: f64 = 1e-3;
-/// Most evaluations of one Brent search and most steps of one climb.
-const MAX_EVALS: usize = 200;
 
 /// The worst case of `case` over `range` by the search of the module doc.
 pub(crate) fn worst_over_speed(
@@ -141,83 +140,6 @@ fn search_max(
     }
     let (v, x) = brent_max(f, (a, b), SPEED_TOL * width);
     if v > best { (v, x) } else { (best, best_x) }
-}
-
-/// Brent's method for the largest `f` on `[a, b]` to the absolute tolerance `xatol` (plus
-/// `1.5e-8 |x|`), at most [`MAX_EVALS`] evaluations: parabolic interpolation through the best
-/// three points, a golden-section step into the larger part when the parabola's step is not
-/// accepted (Brent 1973, ch. 5, the bounded form). Returns `(max, where)`.
-pub(crate) fn brent_max(
-    f: &mut dyn FnMut(f64) -> f64,
-    (mut a, mut b): (f64, f64),
-    xatol: f64,
-) -> (f64, f64) {
-    let sqrt_eps = f64::EPSILON.sqrt();
-    let cgold = 0.5 * (3.0 - 5f64.sqrt());
-    let mut g = |x: f64| {
-        let v = f(x);
-        if v.is_nan() { f64::NEG_INFINITY } else { -v }
-    };
-    let x0 = a + cgold * (b - a);
-    let (mut v, mut w, mut x) = (x0, x0, x0);
-    let mut fx = g(x);
-    let (mut fv, mut fw) = (fx, fx);
-    let (mut d, mut e) = (0.0f64, 0.0f64);
-    for _ in 0..MAX_EVALS {
-        let xm = 0.5 * (a + b);
-        let tol1 = sqrt_eps * x.abs() + xatol / 3.0;
-        let tol2 = 2.0 * tol1;
-        if (x - xm).abs() <= tol2 - 0.5 * (b - a) {
-            break;
-        }
-        let mut golden = true;
-        if e.abs() > tol1 {
-            let r = (x - w) * (fx - fv);
-            let q = (x - v) * (fx - fw);
-            let mut p = (x - v) * q - (x - w) * r;
-            let mut q = 2.0 * (q - r);
-            if q > 0.0 {
-                p = -p;
-            }
-            q = q.abs();
-            let e_old = e;
-            e = d;
-            if p.abs() < (0.5 * q * e_old).abs() && p > q * (a - x) && p < q * (b - x) {
-                d = p / q;
-                let u = x + d;
-                if u - a < tol2 || b - u < tol2 {
-                    d = if xm >= x { tol1 } else { -tol1 };
-                }
-                golden = false;
-            }
-        }
-        if golden {
-            e = if x >= xm { a - x } else { b - x };
-            d = cgold * e;
-        }
-        let u = x + if d.abs() >= tol1 { d } else { tol1.copysign(d) };
-        let fu = g(u);
-        if fu <= fx {
-            if u >= x {
-                a = x;
-            } else {
-                b = x;
-            }
-            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
-        } else {
-            if u < x {
-                a = u;
-            } else {
-                b = u;
-            }
-            if fu <= fw || w == x {
-                (v, fv, w, fw) = (w, fw, u, fu);
-            } else if fu <= fv || v == x || v == w {
-                (v, fv) = (u, fu);
-            }
-        }
-    }
-    (-fx, x)
 }
 
 /// The local maxima of each loop's `|S_j|^2` followed over speed (module doc).

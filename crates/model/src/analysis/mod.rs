@@ -6,4 +6,7 @@ pub mod gains;
 pub mod linear;
 pub mod linear_chain;
 pub mod linear_controls;
+pub mod linear_model;
 pub mod linear_range;
+pub mod search;
+pub mod state_layout;
