@@ -8,12 +8,14 @@
 //! says, what rotorsweep measured, whether they agree and the picture that shows it; plus the
 //! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map), and rows
 //! beyond the paper (among them the standby loss, [`standby`], and an AMB power loss onto the
-//! backup rings, [`failure`], and the controller design question, [`controllers`]).
+//! backup rings, [`failure`], the controller design question, [`controllers`], and the best
+//! gains found by the optimiser against a map of the same question, [`optimize`]).
 
 pub mod boundary;
 pub mod controllers;
 pub mod failure;
 pub mod figures;
+pub mod optimize;
 pub mod realistic;
 pub mod sections;
 pub mod shell;
@@ -89,6 +91,7 @@ fn fill(
     v.extend(standby::standby_rows(&run)?);
     v.extend(failure::failure_rows(&run)?);
     v.extend(controllers::controller_rows()?);
+    v.extend(optimize::optimize_rows(&run)?);
     v.extend(realistic::realistic_rows(&run)?);
     let (rows, boundary_pictures) = boundary::boundary_rows(&run)?;
     v.extend(rows);

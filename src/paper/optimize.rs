@@ -1,0 +1,140 @@
+//! `rotorsweep paper`, beyond the paper (issue 27, docs/OPTIMIZE.md): which gains are best for
+//! the paper's rotor with the realistic sensor and amplifier chain (MODEL.md §3b). Two built-in
+//! sweeps ask the same question: minimise the worst sensitivity peak over the speed range
+//! (`worst_sensitivity_peak_db`, ISO 14839-3) subject to a 300 N step without touchdown that
+//! settles within 0.1 s and draws at most 10 A, over P in [4000, 148000] A/m (log) and D in
+//! [20, 430] A s/m. `sweeps/optimize_gains.toml` answers it with CMA-ES in 240 cases,
+//! `sweeps/optimize_gains_map.toml` with a 16 x 16 map (256 cases); the row compares the
+//! optimum with the map's best feasible cell and counts the cases each needed.
+
+use crate::paper::study::Run;
+use crate::paper::table::{Table, Verdict};
+use model::error::Error;
+use std::path::PathBuf;
+
+/// The built-in optimisation: (name, file text).
+pub const SWEEP: (&str, &str) = (
+    "optimize_gains",
+    include_str!("../../sweeps/optimize_gains.toml"),
+);
+
+/// The built-in map of the same question: (name, file text).
+pub const MAP: (&str, &str) = (
+    "optimize_gains_map",
+    include_str!("../../sweeps/optimize_gains_map.toml"),
+);
+
+/// The objective both sweeps share.
+const OBJECTIVE: &str = "worst_sensitivity_peak_db";
+
+/// The best feasible row of `cases` (least objective): `(value, P, D)`, and the count of
+/// feasible rows.
+fn best_feasible(cases: &Table) -> (Option<(f64, f64, f64)>, usize) {
+    let mut best: Option<(f64, f64, f64)> = None;
+    let mut n = 0;
+    for r in 0..cases.len() {
+        if cases.get(r, "feasible") != "true" {
+            continue;
+        }
+        n += 1;
+        let v = cases.num(r, OBJECTIVE);
+        if v.is_finite() && best.is_none_or(|(b, _, _)| v < b) {
+            best = Some((v, cases.num(r, "p_a_per_m"), cases.num(r, "d_as_per_m")));
+        }
+    }
+    (best, n)
+}
+
+/// Runs [`MAP`] into `out/optimize_gains_map` and [`SWEEP`] into `out/optimize_gains` (with
+/// its convergence and candidates pictures) and returns the REPORT.md row.
+pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
+    let info = run.backend.info();
+    run.say(&format!(
+        "design optimisation: the 16 x 16 P x D map and CMA-ES (240 cases) of one question on {} {}",
+        info.backend, info.precision
+    ));
+    let map = run.built_in(MAP.0, MAP.1)?;
+    let (cell, n_feasible) = best_feasible(&map);
+    let (name, text) = SWEEP;
+    let path = PathBuf::from(format!("sweeps/{name}.toml"));
+    let plan = sweep::file::parse(&path, text)?;
+    let o = sweep::optimize::parse(&plan, &path, text)?
+        .ok_or_else(|| Error::Input(format!("{}: no [optimize] table", path.display())))?;
+    let ro = sweep::refine::RefineOptions {
+        out: run.out.join(name),
+        sweep_file: format!("built-in {}", path.display()),
+        sweep_text: text.to_string(),
+        chunk: 4096,
+        quiet: run.quiet,
+        picture: false,
+        resume: run.resume,
+    };
+    let r = sweep::optimize::run(&plan, &o, run.backend, &ro)?;
+    crate::pictures::optimized::draw(&ro.out, &o, &r)?;
+    let s = &r.summary.optimize;
+    let at = |k: &str| s.best.get(k).copied().unwrap_or(f64::NAN);
+    let map_text = match cell {
+        Some((v, p, d)) => {
+            // the cases run by the end of the first generation with a feasible candidate better
+            // than the map's best cell
+            let beat = r
+                .candidates
+                .iter()
+                .filter(|c| c.feasible && c.objective < v)
+                .map(|c| (c.generation + 1) * s.population * plan.samples_per_design())
+                .min()
+                .map_or("never".to_string(), |n| format!("after {n} cases"));
+            format!(
+                "the {}-case map's best feasible cell {v:.3} dB at P = {p:.0} A/m, D = {d:.1} A s/m ({n_feasible} cells feasible); the optimum is {:+.3} dB from it and first beat it {beat}",
+                map.len(),
+                s.best_objective - v
+            )
+        }
+        None => format!("the {}-case map has no feasible cell", map.len()),
+    };
+    let measured = if s.feasible_found {
+        format!(
+            "{}: {:.3} dB at P = {:.0} A/m, D = {:.1} A s/m, found after {} cases of the {} run (stopped: {}); {map_text}",
+            s.method,
+            s.best_objective,
+            at("p_a_per_m"),
+            at("d_as_per_m"),
+            s.cases_to_best,
+            s.cases_run,
+            s.stopped
+        )
+    } else {
+        format!(
+            "{}: no feasible design in {} cases; {map_text}",
+            s.method, s.cases_run
+        )
+    };
+    Ok(vec![Verdict {
+        source: "Beyond the paper: the best (P, D) for the realistic chain (issue 27): least worst sensitivity peak over the speed range, subject to the 300 N step (no touchdown, settling <= 0.1 s, <= 10 A)".into(),
+        paper: "one design point, P = 12039 A/m, D = 111 A s/m (Table 5), chosen for the ideal chain; no search".into(),
+        measured,
+        agrees: None,
+        picture: format!("{name}/convergence.png"),
+    }])
+}
+
+#[cfg(test)]
+mod tests {
+    /// The built-in files ask the same question: the map's axes are the optimisation's
+    /// variables over the same bounds, with the same constraints.
+    #[test]
+    fn built_in_sweeps_ask_one_question() {
+        let path = std::path::Path::new("optimize_gains.toml");
+        let plan = sweep::file::parse(path, super::SWEEP.1).unwrap();
+        let o = sweep::optimize::parse(&plan, path, super::SWEEP.1)
+            .unwrap()
+            .unwrap();
+        let map = sweep::file::parse(std::path::Path::new("m.toml"), super::MAP.1).unwrap();
+        assert_eq!(map.n_cases, 256);
+        let names: Vec<&str> = map.axes.iter().map(|a| a.param).collect();
+        assert_eq!(names, ["p_a_per_m", "d_as_per_m"]);
+        assert_eq!(o.variables.len(), 2);
+        assert_eq!(o.budget, 240);
+        assert_eq!(plan.constraints, map.constraints);
+    }
+}
