@@ -159,10 +159,8 @@ pub fn run(args: &PlotArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// `plot` of a refined sweep folder ([`crate::pictures::refined`]); the map flags do not
-/// apply.
-fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
-    design_flags(args, "a refined sweep (no designs.csv)")?;
+/// Refuses the map flags for a folder that is not a plain sweep: `what` says what it is.
+fn map_flags(args: &PlotArgs, what: &str) -> Result<(), Error> {
     if args.shade.is_some()
         || args.scale.is_some()
         || args.range.is_some()
@@ -170,10 +168,21 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
         || args.metrics.is_some()
     {
         return Err(Error::Input(format!(
-            "--shade, --scale, --range, --panels and --metrics are for plain sweep folders; {} is a refined sweep (its picture shows the outcome, the computed points and the boundaries)",
+            "--shade, --scale, --range, --panels and --metrics are for plain sweep folders; {} is {what}",
             args.path.display()
         )));
     }
+    Ok(())
+}
+
+/// `plot` of a refined sweep folder ([`crate::pictures::refined`]); the map flags do not
+/// apply.
+fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
+    design_flags(args, "a refined sweep (no designs.csv)")?;
+    map_flags(
+        args,
+        "a refined sweep (its picture shows the outcome, the computed points and the boundaries)",
+    )?;
     for stem in crate::pictures::refined::plot_folder(&args.path, out, args.overwrite)? {
         println!("{}.png", stem.display());
         println!("{}.svg", stem.display());
@@ -185,17 +194,10 @@ fn refined(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
 /// candidate pictures redrawn; the map flags do not apply.
 fn optimized(args: &PlotArgs, out: &std::path::Path) -> Result<(), Error> {
     design_flags(args, "an optimisation (no designs.csv)")?;
-    if args.shade.is_some()
-        || args.scale.is_some()
-        || args.range.is_some()
-        || args.panels.is_some()
-        || args.metrics.is_some()
-    {
-        return Err(Error::Input(format!(
-            "--shade, --scale, --range, --panels and --metrics are for plain sweep folders; {} is an optimisation (its pictures are the convergence and the candidates)",
-            args.path.display()
-        )));
-    }
+    map_flags(
+        args,
+        "an optimisation (its pictures are the convergence and the candidates)",
+    )?;
     let (o, run) = sweep::optimize::read_folder(&args.path)?;
     let mut stems = vec![out.join("convergence")];
     if o.variables.len() == 2 {
