@@ -5,7 +5,12 @@
 //! settles within 0.1 s and draws at most 10 A, over P in [4000, 148000] A/m (log) and D in
 //! [20, 430] A s/m. `sweeps/optimize_gains.toml` answers it with CMA-ES in 240 cases,
 //! `sweeps/optimize_gains_map.toml` with a 16 x 16 map (256 cases); the row compares the
-//! optimum with the map's best feasible cell and counts the cases each needed.
+//! optimum with the map's best feasible cell and counts the cases each needed. The robust
+//! version (`sweeps/optimize_gains_robust.toml`: the Wilson lower bound of P(feasible) under
+//! ±10 % scatter of i0, g0 and the JA a, k, M_s, 4320 cases) takes minutes of CPU, so its row is
+//! not rerun: it reads the shipped check `docs/data/optimize_robust_check.csv` (both optima on
+//! 256 fresh draws, `best.toml` with `samples = 256`, `seed = 99`; docs/OPTIMIZE.md) and copies
+//! it into the output folder.
 
 use crate::paper::study::Run;
 use crate::paper::table::{Table, Verdict};
@@ -22,6 +27,12 @@ pub const SWEEP: (&str, &str) = (
 pub const MAP: (&str, &str) = (
     "optimize_gains_map",
     include_str!("../../sweeps/optimize_gains_map.toml"),
+);
+
+/// The shipped check of the robust optimum: (path in the repository, text).
+pub const ROBUST_CHECK: (&str, &str) = (
+    "docs/data/optimize_robust_check.csv",
+    include_str!("../../docs/data/optimize_robust_check.csv"),
 );
 
 /// The objective both sweeps share.
@@ -109,13 +120,63 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
             s.method, s.cases_run
         )
     };
+    let robust = robust_row(run)?;
     Ok(vec![Verdict {
         source: "Beyond the paper: the best (P, D) for the realistic chain (issue 27): least worst sensitivity peak over the speed range, subject to the 300 N step (no touchdown, settling <= 0.1 s, <= 10 A)".into(),
         paper: "one design point, P = 12039 A/m, D = 111 A s/m (Table 5), chosen for the ideal chain; no search".into(),
         measured,
         agrees: None,
         picture: format!("{name}/convergence.png"),
-    }])
+    }, robust])
+}
+
+/// The row of the robust optimisation, from [`ROBUST_CHECK`] (copied to
+/// `out/optimize_robust_check.csv`).
+fn robust_row(run: &Run) -> Result<Verdict, Error> {
+    let (path, text) = ROBUST_CHECK;
+    let file = "optimize_robust_check.csv";
+    let out = run.out.join(file);
+    std::fs::write(&out, text).map_err(|e| Error::io(out.clone(), e))?;
+    let bad = |m: &str| Error::Input(format!("{path}: {m}"));
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let mut parts = Vec::new();
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let col = |n: &str| {
+            head.iter()
+                .position(|h| *h == n)
+                .and_then(|c| f.get(c).copied())
+                .ok_or_else(|| bad(&format!("no {n} column")))
+        };
+        let num = |n: &str| -> Result<f64, Error> {
+            col(n)?
+                .parse::<f64>()
+                .map_err(|_| bad(&format!("{n} is not a number")))
+        };
+        parts.push(format!(
+            "{} (P = {:.0} A/m, D = {:.1} A s/m): P(feasible) {:.3} ({}/{}), Wilson 95 % [{:.3}, {:.3}], {} touchdowns",
+            col("design")?,
+            num("p_a_per_m")?,
+            num("d_as_per_m")?,
+            num("p_feasible")?,
+            col("n_feasible")?,
+            col("n_samples")?,
+            num("p_feasible_lo")?,
+            num("p_feasible_hi")?,
+            col("n_touchdown")?,
+        ));
+    }
+    if parts.len() != 2 {
+        return Err(bad("expected the robust and the nominal optimum"));
+    }
+    Ok(Verdict {
+        source: "Beyond the paper: the robust gains (issue 27): CMA-ES maximising the Wilson lower bound of P(feasible) under ±10 % on i0, g0 and the JA a, k, M_s (sweeps/optimize_gains_robust.toml, 4320 cases; shipped, not rerun)".into(),
+        paper: "no tolerance study of the gains".into(),
+        measured: format!("on 256 fresh draws: {}", parts.join("; ")),
+        agrees: None,
+        picture: file.into(),
+    })
 }
 
 #[cfg(test)]
