@@ -19,10 +19,15 @@ fn chains() -> Vec<(&'static str, CaseParams)> {
     realistic.amp_bandwidth_hz = 1.5e3;
     let mut no_delay = realistic.clone();
     no_delay.delay_s = 0.0;
+    // the notch with an "auto" phase: each speed takes its own phase in both definitions
+    let mut notch = realistic.clone();
+    notch.notch_gain_per_s = 20.0;
+    notch.notch_phase_deg = rotorsweep::physics::control::NotchPhase::Auto;
     vec![
         ("ideal", ideal),
         ("realistic", realistic),
         ("lags, no delay", no_delay),
+        ("realistic, notch eps 20 auto", notch),
     ]
 }
 

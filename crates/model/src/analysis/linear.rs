@@ -85,7 +85,7 @@
 //! agree with the full solve of every loop within 1e-9 dB (test).
 
 pub use super::linear_model::*;
-use super::linear_model::{damping_of, planes_at, speed_bounds};
+use super::linear_model::{damping_of, planes_at, speed_bounds, speed_samples};
 use super::search::golden_max;
 use crate::case::Case;
 use std::f64::consts::PI;
@@ -196,15 +196,7 @@ pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -
         } else {
             missing_value("iso_zone")
         },
-        worst: range.map(|s| {
-            if case.control.notch_phase == crate::physics::control::NotchPhase::Auto {
-                // the phase is each speed's (`with_auto_phase_at`), which the range's
-                // followed maxima do not rebuild: the sampled search, speed by speed
-                worst_over_speed(case, gains, zones, s)
-            } else {
-                super::linear_range::worst_over_speed(case, gains, zones, s)
-            }
-        }),
+        worst: range.map(|s| super::linear_range::worst_over_speed(case, gains, zones, s)),
     }
 }
 
@@ -230,16 +222,14 @@ fn worst_over_speed(
     range: &SpeedRange,
 ) -> WorstOverSpeed {
     let (lo, hi) = speed_bounds(case, range);
-    let n = range.n.max(2);
+    let rpms = speed_samples(case, range);
+    let n = rpms.len();
     // an "auto" notch phase is the one of each speed (a speed-scheduled estimator)
     let at = |rpm: f64| {
         let omega = crate::physics::flywheel::rpm_to_rad_s(rpm);
         let c = super::linear_controls::with_auto_phase_at(case, omega);
         Model::new(&c, gains, omega, planes_at(omega)).solve()
     };
-    let rpms: Vec<f64> = (0..n)
-        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
-        .collect();
     let res: Vec<ModelResult> = rpms.iter().map(|&r| at(r)).collect();
     let stable = res.iter().all(|r| r.max_re < 0.0);
     let arg = |f: &dyn Fn(&ModelResult) -> f64| {

@@ -746,3 +746,13 @@ pub(crate) fn speed_bounds(case: &Case, range: &SpeedRange) -> (f64, f64) {
             .unwrap_or_else(|| rad_s_to_rpm(case.design.omega_max)),
     )
 }
+
+/// The `max(n, 2)` evenly spaced speeds (rpm) of `range` for `case`'s rotor, both bounds
+/// included: the samples both definitions of the worst case over speed start from.
+pub(crate) fn speed_samples(case: &Case, range: &SpeedRange) -> Vec<f64> {
+    let (lo, hi) = speed_bounds(case, range);
+    let n = range.n.max(2);
+    (0..n)
+        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
+        .collect()
+}

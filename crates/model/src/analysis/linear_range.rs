@@ -41,9 +41,10 @@
 
 use super::gains::Gains;
 use super::linear_chain;
+use super::linear_controls::with_auto_phase_at;
 use super::linear_model::{
     F_HI_HZ, F_LO_HZ, IsoZones, Model, ModelResult, SpeedRange, WorstOverSpeed,
-    candidate_frequencies, planes_at, speed_bounds,
+    candidate_frequencies, planes_at, speed_bounds, speed_samples,
 };
 use super::search::{MAX_EVALS, brent_max, golden_max};
 use crate::case::Case;
@@ -67,15 +68,20 @@ pub(crate) fn worst_over_speed(
     range: &SpeedRange,
 ) -> WorstOverSpeed {
     let (lo, hi) = speed_bounds(case, range);
-    let n = range.n.max(2);
-    let model = |rpm: f64| {
+    let rpms = speed_samples(case, range);
+    let n = rpms.len();
+    // an "auto" notch phase is the one of each speed (a speed-scheduled estimator)
+    let solve = |rpm: f64| {
         let omega = rpm_to_rad_s(rpm);
-        Model::new(case, gains, omega, planes_at(omega))
+        let c = with_auto_phase_at(case, omega);
+        Model::new(&c, gains, omega, planes_at(omega)).solve_for_range()
     };
-    let rpms: Vec<f64> = (0..n)
-        .map(|k| lo + (hi - lo) * k as f64 / (n - 1) as f64)
-        .collect();
-    let res: Vec<ModelResult> = rpms.iter().map(|&r| model(r).solve_for_range()).collect();
+    let damping = |rpm: f64| {
+        let omega = rpm_to_rad_s(rpm);
+        let c = with_auto_phase_at(case, omega);
+        Model::new(&c, gains, omega, planes_at(omega)).min_damping()
+    };
+    let res: Vec<ModelResult> = rpms.iter().map(|&r| solve(r)).collect();
     let stable = res.iter().all(|r| r.max_re < 0.0);
     let arg = |f: &dyn Fn(&ModelResult) -> f64| {
         (0..n)
@@ -88,9 +94,7 @@ pub(crate) fn worst_over_speed(
         // unstable at some speed: the peak grows without bound where a pole crosses the axis,
         // and its value is where a search stops; the sampled definition's golden section keeps
         // it comparable (zone D either way)
-        golden_max(bracket(k), (res[k].peak, rpms[k]), &|rpm| {
-            model(rpm).solve_for_range().peak
-        })
+        golden_max(bracket(k), (res[k].peak, rpms[k]), &|rpm| solve(rpm).peak)
     } else if res[k].solved() {
         let mut follow = Follower::new(case, gains, rpms[k], &res[k]);
         search_max(bracket(k), (res[k].peak, rpms[k]), &mut |rpm| {
@@ -101,7 +105,7 @@ pub(crate) fn worst_over_speed(
     };
     let kz = arg(&|r: &ModelResult| -r.min_zeta);
     let (neg_zeta, _) = search_max(bracket(kz), (-res[kz].min_zeta, rpms[kz]), &mut |rpm| {
-        -model(rpm).min_damping()
+        -damping(rpm)
     });
     let peak_db = 20.0 * peak.log10();
     WorstOverSpeed {
@@ -156,13 +160,14 @@ impl<'a> Follower<'a> {
     fn new(case: &'a Case, gains: Gains, rpm: f64, res: &ModelResult) -> Self {
         let omega = rpm_to_rad_s(rpm);
         let planes = planes_at(omega);
+        let c = with_auto_phase_at(case, omega);
         let (w_lo, w_hi) = (2.0 * PI * F_LO_HZ, 2.0 * PI * F_HI_HZ);
         let mut maxima = Vec::new();
         for j in 0..loops(case, planes) {
             let zeros = res.zeros.get(j).map_or(&[][..], |z| &z[..]);
             let ws = candidate_frequencies(&res.eig, zeros, w_lo, w_hi);
             let (_, m) = linear_chain::peak_exact_and_maxima(
-                case,
+                &c,
                 &gains,
                 omega,
                 planes,
@@ -183,6 +188,7 @@ impl<'a> Follower<'a> {
     fn peak_at(&mut self, rpm: f64) -> f64 {
         let omega = rpm_to_rad_s(rpm);
         let planes = planes_at(omega);
+        let c = with_auto_phase_at(self.case, omega);
         let (w_lo, w_hi) = (2.0 * PI * F_LO_HZ, 2.0 * PI * F_HI_HZ);
         let start = self
             .seen
@@ -193,8 +199,7 @@ impl<'a> Follower<'a> {
         let mut best = f64::NEG_INFINITY;
         let mut found: Vec<(usize, f64)> = Vec::with_capacity(start.len());
         for (j, w0) in start {
-            let mut s2 =
-                |w: f64| linear_chain::s2_exact(self.case, &self.gains, omega, planes, j, w);
+            let mut s2 = |w: f64| linear_chain::s2_exact(&c, &self.gains, omega, planes, j, w);
             let (v, w) = climb(&mut s2, w0, (w_lo, w_hi));
             best = best.max(if v.is_nan() { f64::INFINITY } else { v });
             // two maxima that climbed onto the same one are followed once from here on
