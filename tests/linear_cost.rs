@@ -52,9 +52,9 @@ fn linear_analysis_costs_at_most_100_us_standstill_and_300_us_spinning() {
 /// standstill analysis of the case included), printed beside their budgets of 1 ms a case with
 /// the ideal chain and 5 ms with the realistic one (sensor 10 kHz, delay 50 us, amplifier
 /// 1.5 kHz), and asserted within 3x of them: the median over a 3 x 3 P x D grid of the paper rotor (the grid of `rotorsweep bench`), each case the best of
-/// 5 runs on one core. The standstill columns with that chain are printed beside their 100 us
-/// budget, not asserted: their solve is the case's own columns, left bit for bit as they were
-/// (about 100 us, 100-150 us under load).
+/// 5 runs on one core. The standstill columns with that chain (the delay's zeros left out
+/// since issue 28, as over the speed range: 1.21e6 -> 0.48e6 instructions a case) are held to
+/// their 100 us budget the same way.
 #[test]
 #[cfg_attr(debug_assertions, ignore = "timing: run with --release")]
 fn speed_range_costs_within_3x_of_1_ms_ideal_and_5_ms_realistic() {
@@ -99,7 +99,7 @@ fn speed_range_costs_within_3x_of_1_ms_ideal_and_5_ms_realistic() {
         // the budgets are benchmark figures (docs/PERFORMANCE-LINEAR.md, `rotorsweep bench`);
         // beside the other test binaries a median moves 2x, so the test guards against a
         // regression of the search (the full solves cost 5.6 and 13 ms) at 3x the budget
-        if med > 3.0 * budget_us && r.is_some() {
+        if med > 3.0 * budget_us {
             over.push(format!("{what}: {med:.1} us > 3 x {budget_us} us"));
         }
     }

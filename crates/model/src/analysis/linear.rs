@@ -179,7 +179,17 @@ pub fn analyse(case: &Case, zones: &IsoZones) -> LinearResult {
 pub fn analyse_with(case: &Case, zones: &IsoZones, range: Option<&SpeedRange>) -> LinearResult {
     let case = &*super::linear_controls::with_auto_phase(case);
     let gains = small_signal_gains(case);
-    let r = Model::new(case, gains, case.omega, planes_at(case.omega)).solve();
+    let m = Model::new(case, gains, case.omega, planes_at(case.omega));
+    // with a delay the zeros (the A_j eigenvalues) would only place search frequencies for the
+    // exact |S_j|: the speed range's solve leaves them out (issue 28: the standstill columns
+    // of the realistic chain in 0.4 of the instructions; the peak within 1e-9 dB of the full
+    // solve's, test range_solve_equals_the_full_solve); without a delay the full solve, bit
+    // for bit as before
+    let r = if case.chain.n_delay > 0 {
+        m.solve_for_range()
+    } else {
+        m.solve()
+    };
     let peak_db = 20.0 * r.peak.log10();
     LinearResult {
         k_i: gains.k_i,
@@ -477,7 +487,8 @@ mod tests {
     }
 
     /// Issue 28: the speed range's solve ([`Model::solve_for_range`]: with the delay no `A_j`
-    /// eigenvalues, without it the x loops' alone; the x loops only) finds the peak of the full
+    /// eigenvalues, without it the x loops' alone; the x loops only; with a delay also the
+    /// standstill columns of [`analyse_with`], the 0 rpm rows) finds the peak of the full
     /// [`Model::solve`] (all four loops, the zeros' search frequencies) within 1e-9 dB, and the
     /// same damping and max Re within 1e-8 relative (the complex whirl form's eigenvalues), ideal and realistic chain at speeds over the paper rotor's range; the y
     /// loops' exact |S| equal the x loops'.
