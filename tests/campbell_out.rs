@@ -228,3 +228,55 @@ fn rpm_ranges_without_speeds_or_with_negative_ones_are_refused() {
     println!("0:9999:1: {} speeds", rows.len());
     assert_eq!(rows.len(), 10000);
 }
+
+/// `--engine-orders`: a bad list is refused, exit 2, naming the flag and what is allowed, and
+/// nothing written; `--engine-orders 3` writes only 3x crossings, which the run prints
+/// (the cylindrical mode of the linear material, 26.58 Hz, meets 3x at 60 x 26.58 / 3 =
+/// 531.5 rpm, forward and backward).
+#[test]
+fn engine_orders_are_parsed_refused_and_used() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (list, needle) in [
+        ("0", "0 is outside 1 to 100"),
+        ("1,x", "\"x\" is not a whole number"),
+        ("2,2", "2 is given twice"),
+        ("", "is not a whole number"),
+        ("101", "outside 1 to 100"),
+    ] {
+        let o = campbell(&["--engine-orders", list, "--out", "c"], d);
+        refused(
+            &o,
+            &format!("--engine-orders {list:?}"),
+            &[&format!("--engine-orders {list:?}"), needle, "allowed"],
+        );
+    }
+    assert_eq!(names(d), Vec::<String>::new());
+    let o = campbell(&["--engine-orders", "3", "--out", "c"], d);
+    assert!(o.status.success(), "{}", err(&o));
+    let out = String::from_utf8_lossy(&o.stdout);
+    println!("{out}");
+    let csv = std::fs::read_to_string(d.join("c/critical_speeds.csv")).unwrap();
+    let rows: Vec<Vec<String>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    assert!(!rows.is_empty());
+    assert!(rows.iter().all(|r| r[3] == "3"), "{csv}");
+    let cyl: Vec<f64> = rows
+        .iter()
+        .filter(|r| r[0] == "rotor" && r[1] == "cylindrical")
+        .map(|r| r[4].parse().unwrap())
+        .collect();
+    println!("3x cylindrical crossings {cyl:?} rpm, expected 531.51 rpm twice");
+    assert_eq!(cyl.len(), 2);
+    assert!(cyl.iter().all(|r| (r - 531.51).abs() < 0.01));
+    assert_eq!(
+        out.lines()
+            .filter(|l| l.starts_with("critical speed:"))
+            .count(),
+        rows.len()
+    );
+    assert!(out.contains("rpm on 3x (rotor cylindrical mode, forward whirl"));
+}

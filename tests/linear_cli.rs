@@ -141,18 +141,28 @@ fn campbell_writes_modes_criticals_and_picture() {
     }
     let crit = std::fs::read_to_string(dir.path().join("c/critical_speeds.csv")).unwrap();
     println!("{crit}");
-    let rpms: Vec<f64> = crit
+    assert!(crit.starts_with(
+        "source,mode,whirl,engine_order,speed_rpm,frequency_hz,damping_ratio,rotor_participation\n"
+    ));
+    let rows: Vec<Vec<&str>> = crit
         .lines()
         .skip(1)
-        .map(|l| l.split(',').next().unwrap().parse().unwrap())
+        .map(|l| l.split(',').collect())
         .collect();
     assert_eq!(
-        rpms.iter().filter(|r| (*r - 1594.53).abs() < 0.1).count(),
+        rows.iter()
+            .filter(|r| r[3] == "1" && r[1] == "cylindrical")
+            .filter(|r| (r[4].parse::<f64>().unwrap() - 1594.53).abs() < 0.1)
+            .count(),
         2,
-        "forward and backward translational crossings"
+        "forward and backward translational crossings of 1x"
     );
     let modes = std::fs::read_to_string(dir.path().join("c/campbell.csv")).unwrap();
-    assert!(modes.starts_with("rpm,whirl,rank,freq_hz,damping_ratio,re_per_s\n"));
+    assert!(
+        modes.starts_with(
+            "rpm,whirl,rank,freq_hz,damping_ratio,re_per_s,rotor_participation,shape\n"
+        )
+    );
     // 25 speeds, 4 to 6 oscillating modes each
     let rows = modes.lines().count() - 1;
     assert!((25 * 4..=25 * 6).contains(&rows), "{rows} rows");

@@ -93,6 +93,35 @@ fn paper_writes_report_pictures_and_data() {
         let m = std::fs::metadata(p.join(f)).unwrap_or_else(|_| panic!("{f} missing"));
         assert!(m.len() > 500, "{f} is {} bytes", m.len());
     }
+    // issue 30: the engine-order crossings by root finding, rotor modes in the Campbell row
+    // (the backward conical 1x crossing at 434 rpm that the 250 rpm grid missed) and the shell
+    // branches' crossings in their own row (1x at 15822 and 17174 rpm)
+    let campbell = report
+        .lines()
+        .find(|l| l.contains("Campbell diagram of the design point"))
+        .unwrap();
+    println!("{campbell}");
+    assert!(
+        campbell.contains("1x: 434 (backward conical)"),
+        "{campbell}"
+    );
+    let shell = report
+        .lines()
+        .find(|l| l.contains("shell-mode branches against the engine orders"))
+        .expect("the shell crossings row");
+    println!("{shell}");
+    for must in [
+        "1x: 15822 (n2 pure radial BW), 17174 (n2 radial shearing BW)",
+        "2x: 9835 (n2 pure radial BW)",
+        "4x: 5766 (n2 pure radial BW)",
+    ] {
+        assert!(shell.contains(must), "{must:?} not in {shell}");
+    }
+    let csv = std::fs::read_to_string(p.join("campbell/critical_speeds.csv")).unwrap();
+    assert!(
+        csv.lines()
+            .any(|l| l.starts_with("shell,n2_pure_radial,backward,1,15822."))
+    );
     // the table's design rows agree with the paper (Tables 2 and 4)
     for row in [
         "Table 4: mass m",

@@ -1,7 +1,8 @@
 //! `rotorsweep campbell [case flags] [--rpm-range LO:HI:STEP] [--out DIR]`: the Campbell
 //! diagram of one case ([`model::analysis::campbell`]) with the rotor's shell modes
 //! (`--frame stationary|rotating`): DIR/campbell.csv (every rigid-body mode at every speed),
-//! DIR/critical_speeds.csv, DIR/shell_modes.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
+//! DIR/critical_speeds.csv (the crossings of the `--engine-orders` lines by the rotor modes and
+//! the shell modes' stationary-frame branches, found by root finding between the speeds), DIR/shell_modes.csv, DIR/campbell.png and .svg. The case's own `--rpm` is not
 //! used: the speed is what the diagram sweeps.
 
 use crate::cli::case_args::CaseArgs;
@@ -18,6 +19,10 @@ pub struct CampbellArgs {
     /// 0:MAX:250 with MAX the rotor's maximum speed.
     #[arg(long, value_name = "LO:HI:STEP", allow_hyphen_values = true)]
     pub rpm_range: Option<String>,
+    /// Engine orders k whose lines f = k rpm/60 the crossings (critical speeds) are found for:
+    /// whole numbers 1 to 100 separated by commas.
+    #[arg(long, value_name = "K,K,...", default_value = "1,2,4")]
+    pub engine_orders: String,
     /// Frame of the shell-mode lines: stationary (inertial, the default) or rotating.
     #[arg(long, value_name = "FRAME", default_value = "stationary")]
     pub frame: String,
@@ -142,6 +147,31 @@ pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
     Ok(rpms)
 }
 
+/// Parses `--engine-orders` (`1,2,4`): whole numbers 1 to 100, each once.
+pub fn parse_orders(s: &str) -> Result<Vec<u32>, Error> {
+    let bad = |why: String| {
+        Error::Input(format!(
+            "--engine-orders {s:?}: {why}; allowed: whole numbers 1 to 100 separated by commas, each once (e.g. 1,2,4)"
+        ))
+    };
+    let mut v = Vec::new();
+    for t in s.split(',') {
+        let k: u32 = t
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("{:?} is not a whole number", t.trim())))?;
+        if !(1..=100).contains(&k) {
+            return Err(bad(format!("{k} is outside 1 to 100")));
+        }
+        if v.contains(&k) {
+            return Err(bad(format!("{k} is given twice")));
+        }
+        v.push(k);
+    }
+    v.sort_unstable();
+    Ok(v)
+}
+
 /// Runs `campbell`.
 pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     // values first (a bad value is named as in every command), then the flags that do nothing
@@ -151,6 +181,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         Some(s) => parse_rpm_range(s)?,
         None => model::analysis::campbell::default_rpms(&case),
     };
+    let orders = parse_orders(&args.engine_orders)?;
     let frame = model::physics::shell::Frame::parse(&args.frame).ok_or_else(|| {
         Error::Input(format!(
             "--frame {}: must be stationary or rotating",
@@ -159,7 +190,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     })?;
     let target = model::staged::StagedFolder::check(&args.out, args.overwrite)?;
     let (c, files) =
-        target.write(|dir| plot::campbell::write_campbell(dir, &case, &rpms, frame))?;
+        target.write(|dir| plot::campbell::write_campbell(dir, &case, &rpms, &orders, frame))?;
     let unsolved: Vec<String> = c
         .points
         .iter()
@@ -176,13 +207,22 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         );
     }
     for k in &c.criticals {
+        let damping = if k.damping_ratio.is_nan() {
+            "undamped closed form".to_string()
+        } else {
+            format!(
+                "damping ratio {:.4}, rotor participation {:.3}",
+                k.damping_ratio, k.rotor_participation
+            )
+        };
         println!(
-            "critical speed: {} rpm ({} whirl mode {}, {} Hz, damping ratio {})",
-            fmt_f64(k.rpm),
+            "critical speed: {:.1} rpm on {}x ({} {} mode, {} whirl, {:.3} Hz, {damping})",
+            k.rpm,
+            k.order,
+            k.source.name(),
+            k.mode,
             k.whirl.name(),
-            k.rank,
-            fmt_f64(k.freq_hz),
-            fmt_f64(k.damping_ratio)
+            k.freq_hz
         );
     }
     for p in files {

@@ -3,6 +3,7 @@
 
 use crate::paper::study::{Run, rise_time, time_to_fraction_of_peak, yes};
 use crate::paper::table::{Table, Verdict};
+use model::analysis::campbell::Source;
 use model::case::{CaseParams, MaterialKind, Scenario};
 use model::error::Error;
 use model::output::write_atomic;
@@ -482,16 +483,18 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
     run.say("Campbell diagram of the design point");
     let case = CaseParams::new(Scenario::Unbalance).resolve()?;
     let rpms = model::analysis::campbell::default_rpms(&case);
-    let (c, _) =
-        plot::campbell::write_campbell(&run.out.join("campbell"), &case, &rpms, Frame::Stationary)?;
+    let (c, _) = plot::campbell::write_campbell(
+        &run.out.join("campbell"),
+        &case,
+        &rpms,
+        &model::analysis::campbell::ENGINE_ORDERS,
+        Frame::Stationary,
+    )?;
     let picture = "campbell/campbell.png";
     let lin = analyse_with(&case, &IsoZones::default(), Some(&SpeedRange::default()));
-    let criticals = c
-        .criticals
-        .iter()
-        .map(|k| format!("{:.0} rpm ({} whirl)", k.rpm, k.whirl.name()))
-        .collect::<Vec<_>>()
-        .join(", ");
+    let criticals = crossings_text(&c, Source::Rotor, |k| {
+        format!("{:.0} ({} {})", k.rpm, k.whirl.name(), k.mode)
+    });
     let worst = lin.worst.as_ref().map_or("not computed".to_string(), |w| {
         format!(
             "worst over {:.0}-{:.0} rpm: sensitivity peak {:.2} dB (zone {}) at {:.0} rpm, least damping ratio {:.4}",
@@ -509,22 +512,61 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
                 .into(),
         paper: "(rigid rotor assumed; no Campbell diagram of the bearing modes)".into(),
         measured: format!(
-            "k_i {:.2} N/A, k_x {:.0} N/m about the bias state; critical speeds (1x crossings): {}; {worst}",
-            lin.k_i,
-            lin.k_x,
-            if criticals.is_empty() {
-                "none".into()
-            } else {
-                criticals
-            },
+            "k_i {:.2} N/A, k_x {:.0} N/m about the bias state; rotor-mode critical speeds in rpm (engine-order crossings by root finding, campbell/critical_speeds.csv): {}; {worst}",
+            lin.k_i, lin.k_x, criticals,
         ),
         agrees: None,
         picture: picture.into(),
     }];
+    v.push(Verdict {
+        source: "Sec. 3.2 / Fig. 5: shell-mode branches against the engine orders (stationary frame)"
+            .into(),
+        paper: "(not stated; the backward branches meet the 1x line in Fig. 5)".into(),
+        measured: format!(
+            "crossings in rpm (root finding on the closed form of MODEL.md §10, campbell/critical_speeds.csv): {}; the operating range is {:.0}-{:.0} rpm; E = {:.0} GPa (assumed: the paper gives none)",
+            crossings_text(&c, Source::Shell, |k| format!(
+                "{:.0} ({} {})",
+                k.rpm,
+                k.mode.replace('_', " "),
+                if k.whirl == model::analysis::campbell::Whirl::Forward { "FW" } else { "BW" }
+            )),
+            flywheel::rad_s_to_rpm(case.design.omega_min),
+            flywheel::rad_s_to_rpm(case.design.omega_max),
+            case.youngs_modulus_pa / 1e9
+        ),
+        agrees: None,
+        picture: picture.into(),
+    });
     v.extend(crate::paper::shell::shell_verdicts(
         DEFAULT_YOUNGS_MODULUS_PA,
         beta_gains,
         picture,
     ));
     Ok((v, vec![picture.into(), "campbell/campbell.svg".into()]))
+}
+
+/// The crossings of `c` from `source`, per engine order: `1x: A, B; 2x: C` with each crossing
+/// written by `one`; `none` when there are none.
+fn crossings_text(
+    c: &model::analysis::campbell::Campbell,
+    source: Source,
+    one: impl Fn(&model::analysis::campbell::Critical) -> String,
+) -> String {
+    let mut parts = Vec::new();
+    for &k in &c.orders {
+        let these: Vec<String> = c
+            .criticals
+            .iter()
+            .filter(|x| x.source == source && x.order == k)
+            .map(&one)
+            .collect();
+        if !these.is_empty() {
+            parts.push(format!("{k}x: {}", these.join(", ")));
+        }
+    }
+    if parts.is_empty() {
+        "none".into()
+    } else {
+        parts.join("; ")
+    }
 }

@@ -6,13 +6,14 @@
 
 use crate::figure::{Panel, Series, Style};
 use crate::lines::line_panels;
-use model::analysis::campbell::{Campbell, Whirl, campbell};
+use model::analysis::campbell::{Campbell, Source, Whirl, campbell_orders};
 use model::case::Case;
 use model::error::Error;
 use model::physics::shell::{Frame, ShellCurve, campbell_curves};
 use std::path::{Path, PathBuf};
 
-/// Computes the Campbell diagram of `case` at `rpms` and writes `dir/campbell.csv` (every mode
+/// Computes the Campbell diagram of `case` at `rpms` (crossings of the engine orders
+/// `orders`) and writes `dir/campbell.csv` (every mode
 /// at every speed), `dir/critical_speeds.csv`, `dir/shell_modes.csv` (the n = 2, 3 shell
 /// branches in `frame`, with the case's `youngs_modulus_pa`), `dir/campbell.png` and
 /// `dir/campbell.svg` (`dir` is created if missing). Returns the diagram and the paths written
@@ -21,9 +22,10 @@ pub fn write_campbell(
     dir: &Path,
     case: &Case,
     rpms: &[f64],
+    orders: &[u32],
     frame: Frame,
 ) -> Result<(Campbell, Vec<PathBuf>), Error> {
-    let c = campbell(case, rpms);
+    let c = campbell_orders(case, rpms, orders);
     let omegas: Vec<f64> = rpms
         .iter()
         .map(|&r| model::physics::flywheel::rpm_to_rad_s(r))
@@ -118,11 +120,16 @@ pub fn campbell_picture(
         y: vec![lo / 60.0, hi / 60.0],
         style: Style::dashed(6),
     });
-    if !c.criticals.is_empty() {
+    let one_x: Vec<_> = c
+        .criticals
+        .iter()
+        .filter(|k| k.order == 1 && k.source == Source::Rotor)
+        .collect();
+    if !one_x.is_empty() {
         freq.push(Series {
             label: "critical speeds".into(),
-            x: c.criticals.iter().map(|k| k.rpm).collect(),
-            y: c.criticals.iter().map(|k| k.freq_hz).collect(),
+            x: one_x.iter().map(|k| k.rpm).collect(),
+            y: one_x.iter().map(|k| k.freq_hz).collect(),
             style: Style::markers(4),
         });
     }

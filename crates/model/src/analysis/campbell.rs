@@ -1,7 +1,8 @@
 //! Campbell diagram of one case (issue 10 item 4): the whirl frequency `Im(lambda)/2pi` and the
 //! damping ratio `-Re(lambda)/|lambda|` of every mode of the 12-state closed loop of
 //! [`crate::analysis::linear`] against the spin speed, forward and backward whirl told apart, and
-//! the crossings of the synchronous line `f = rpm/60` (the critical speeds an unbalance excites).
+//! the crossings of the engine-order lines `f = k rpm/60` (1x: the critical speeds an unbalance
+//! excites). The modes are solved in [`crate::analysis::campbell_modes`].
 //!
 //! **Whirl direction.** For a mode `lambda` with `Im > 0` and right eigenvector `v`, the sensor
 //! motions are `x_l = Re(x^_l e^{lambda t})`, `y_l = Re(y^_l e^{lambda t})` at bearings
@@ -13,279 +14,106 @@
 //! circular motions: one is labelled forward, the other backward. At 0 rpm every mode is such a
 //! pair. An eigenvalue with `|Im| <= 1e-9 |lambda|` counts as real (not a mode). `v` comes from two steps of inverse iteration at `lambda (1 + 1e-10)`.
 //!
-//! **Critical speeds.** Within each whirl class the modes are ranked by frequency (1 = lowest)
-//! at every speed. A branch is followed from one speed to the next by the nearest eigenvalue of
-//! the same whirl (nearest both ways); where `f(rpm) - rpm/60` changes sign along a branch, the
-//! crossing is interpolated linearly (its rank is the one at the lower speed).
+//! **Rotor participation.** With the left eigenvector `w` (`w^T A = lambda w^T`, inverse
+//! iteration on `A^T`) the participation factor of state k is `p_k = |w_k v_k|` (Perez-Arriaga
+//! et al. 1982; unchanged by any scaling of the states, so the units of the chain's states do
+//! not enter). The rotor participation is `sum of p_k over q and q' / sum of p_k over all
+//! states`; a mode with at least [`ROTOR_MODE_MIN`] = 0.5 is a rotor mode, the others are the
+//! controller's, the chain's (sensor, delay, amplifier) or the filters' poles. The shape is
+//! cylindrical when the bearing motions of `v` are in phase (`sum_planes |x_A + x_B|^2 >=
+//! |x_A - x_B|^2`), conical otherwise.
+//!
+//! **Critical speeds** (engine-order crossings, [`crate::analysis::crossings`]): for the
+//! orders `k` of [`ENGINE_ORDERS`] (1x, 2x, 4x), the speeds where a rotor mode's branch or a
+//! shell mode's stationary-frame branch meets `f = k rpm/60`, bracketed on the speed grid and
+//! solved by Brent's zero finder between the grid points (the speed does not depend on the
+//! grid).
 
-use crate::analysis::gains::small_signal_gains;
-use crate::analysis::linear_model::Model;
+pub use crate::analysis::campbell_modes::{
+    DEFAULT_RPM_STEP, Mode, ROTOR_MODE_MIN, Shape, SpeedPoint, Whirl, default_rpms, modes_at,
+};
+pub use crate::analysis::crossings::{Critical, ENGINE_ORDERS, Source};
 use crate::case::Case;
-use crate::physics::flywheel::rpm_to_rad_s;
-use nalgebra::{Complex, DMatrix, DVector};
-use std::f64::consts::PI;
-
-/// Whirl direction of a mode.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Whirl {
-    /// Forward (with the spin).
-    Forward,
-    /// Backward (against the spin).
-    Backward,
-}
-
-impl Whirl {
-    /// `forward` or `backward`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Whirl::Forward => "forward",
-            Whirl::Backward => "backward",
-        }
-    }
-}
-
-/// One oscillating mode at one speed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Mode {
-    /// Rank by frequency within its whirl class (1 = lowest).
-    pub rank: usize,
-    /// Whirl direction.
-    pub whirl: Whirl,
-    /// Whirl frequency `Im(lambda)/2pi` (Hz).
-    pub freq_hz: f64,
-    /// Damping ratio `-Re/|lambda|` (-).
-    pub damping_ratio: f64,
-    /// Real part (1/s).
-    pub re_per_s: f64,
-}
-
-/// The modes at one speed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpeedPoint {
-    /// Speed (rpm).
-    pub rpm: f64,
-    /// Oscillating modes (Im > 0), forward then backward, each by rank.
-    pub modes: Vec<Mode>,
-    /// Real (non-oscillating) eigenvalues (1/s).
-    pub real_eig_per_s: Vec<f64>,
-    /// Whether the eigenvalues were found ([`crate::analysis::linear::eigenvalues`], bounded
-    /// iterations): an unsolved speed has no modes.
-    pub solved: bool,
-}
-
-/// A crossing of the synchronous line.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Critical {
-    /// Speed (rpm).
-    pub rpm: f64,
-    /// Frequency there, `rpm/60` (Hz).
-    pub freq_hz: f64,
-    /// Whirl of the crossing mode.
-    pub whirl: Whirl,
-    /// Its rank.
-    pub rank: usize,
-    /// Its damping ratio there (interpolated) (-).
-    pub damping_ratio: f64,
-}
 
 /// A Campbell diagram.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Campbell {
     /// The modes at each speed, in the order given.
     pub points: Vec<SpeedPoint>,
-    /// Crossings of the 1x line.
+    /// The engine orders searched (-).
+    pub orders: Vec<u32>,
+    /// Crossings of the engine-order lines by the rotor modes, then by the shell modes
+    /// ([`crate::analysis::crossings`]), each by order and speed.
     pub criticals: Vec<Critical>,
 }
 
-/// Right eigenvector of `a` for `lambda` (inverse iteration).
-fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> {
-    let n = a.nrows();
-    let shift = lambda * (1.0 + 1e-10) + Complex::new(1e-300, 0.0);
-    let mut m = a.map(|v| Complex::new(v, 0.0));
-    for d in 0..n {
-        m[(d, d)] -= shift;
-    }
-    let lu = m.lu();
-    let mut v = DVector::from_fn(n, |k, _| Complex::new(1.0 + 0.1 * k as f64, 0.3));
-    for _ in 0..2 {
-        if let Some(x) = lu.solve(&v) {
-            let norm = x.norm();
-            if norm > 0.0 && norm.is_finite() {
-                v = x / Complex::new(norm, 0.0);
-            }
-        }
-    }
-    v
-}
-
-/// The modes of `case` at `rpm` (both planes whatever the speed: 12 states, and the chain's
-/// when it has any, solved as the linear analysis solves them, [`Model::eigenvalues`]).
-pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
-    let omega = rpm_to_rad_s(rpm);
-    let model = Model::new(case, small_signal_gains(case), omega, 2);
-    let a = model.a(None);
-    let Some(eig) = model.eigenvalues(a.clone()) else {
-        return SpeedPoint {
-            rpm,
-            modes: Vec::new(),
-            real_eig_per_s: Vec::new(),
-            solved: false,
-        };
-    };
-    let (r_a, r_b) = (case.rotor.a_m, case.rotor.b_m);
-    // |Im| <= 1e-9 |lambda|: a real eigenvalue (a repeated real pair may come out of the QR
-    // iteration with an Im of rounding size)
-    let real = |l: &Complex<f64>| l.im.abs() <= 1e-9 * l.norm();
-    let mut osc: Vec<Complex<f64>> = eig
-        .iter()
-        .copied()
-        .filter(|l| l.im > 0.0 && !real(l))
-        .collect();
-    osc.sort_by(|x, y| x.im.total_cmp(&y.im));
-    let real_eig_per_s = eig.iter().filter(|l| real(l)).map(|l| l.re).collect();
-    let mut whirls = vec![None; osc.len()];
-    for k in 0..osc.len() {
-        if whirls[k].is_some() {
-            continue;
-        }
-        // a degenerate pair spans both circular motions
-        if k + 1 < osc.len() && (osc[k + 1] - osc[k]).norm() <= 1e-9 * osc[k].norm() {
-            whirls[k] = Some(Whirl::Forward);
-            whirls[k + 1] = Some(Whirl::Backward);
-            continue;
-        }
-        let v = eigenvector(&a, osc[k]);
-        let j = Complex::new(0.0, 1.0);
-        let (mut fw, mut bw) = (0.0, 0.0);
-        for lever in [r_a, r_b] {
-            let x = v[1] + v[0] * lever;
-            let y = v[3] + v[2] * lever;
-            fw += (x + j * y).norm_sqr();
-            bw += (x - j * y).norm_sqr();
-        }
-        whirls[k] = Some(if fw >= bw {
-            Whirl::Forward
-        } else {
-            Whirl::Backward
-        });
-    }
-    let mut modes = Vec::with_capacity(osc.len());
-    for whirl in [Whirl::Forward, Whirl::Backward] {
-        let mut rank = 0;
-        for (l, w) in osc.iter().zip(&whirls) {
-            if *w == Some(whirl) {
-                rank += 1;
-                modes.push(Mode {
-                    rank,
-                    whirl,
-                    freq_hz: l.im / (2.0 * PI),
-                    damping_ratio: -l.re / l.norm(),
-                    re_per_s: l.re,
-                });
-            }
-        }
-    }
-    SpeedPoint {
-        rpm,
-        modes,
-        real_eig_per_s,
-        solved: true,
-    }
-}
-
-/// Step of [`default_rpms`] (rpm).
-pub(crate) const DEFAULT_RPM_STEP: f64 = 250.0;
-
-/// The default speeds of a Campbell diagram: 0 to the rotor's maximum speed in steps of
-/// [`DEFAULT_RPM_STEP`], the maximum speed itself last.
-pub fn default_rpms(case: &Case) -> Vec<f64> {
-    let max = crate::physics::flywheel::rad_s_to_rpm(case.design.omega_max);
-    let n = (max / DEFAULT_RPM_STEP).floor() as usize;
-    let mut v: Vec<f64> = (0..=n).map(|k| k as f64 * DEFAULT_RPM_STEP).collect();
-    if max - v[n] > 1e-9 * max {
-        v.push(max);
-    }
-    v
-}
-
-/// The Campbell diagram of `case` at the speeds `rpms` (rpm, increasing).
+/// The Campbell diagram of `case` at the speeds `rpms` (rpm, increasing), with the crossings
+/// of the [`ENGINE_ORDERS`] lines.
 pub fn campbell(case: &Case, rpms: &[f64]) -> Campbell {
+    campbell_orders(case, rpms, &ENGINE_ORDERS)
+}
+
+/// [`campbell`] with the engine orders `orders`.
+pub fn campbell_orders(case: &Case, rpms: &[f64], orders: &[u32]) -> Campbell {
     let case = &*crate::analysis::linear_controls::with_auto_phase(case);
     let points: Vec<SpeedPoint> = rpms.iter().map(|&r| modes_at(case, r)).collect();
-    let mut criticals = Vec::new();
-    let lam = |m: &Mode| Complex::new(m.re_per_s, 2.0 * PI * m.freq_hz);
-    // the mode of `to` (same whirl) nearest to `m` in the complex plane
-    let nearest = |m: &Mode, to: &SpeedPoint| -> Option<usize> {
-        (0..to.modes.len())
-            .filter(|&k| to.modes[k].whirl == m.whirl)
-            .min_by(|&a, &b| {
-                (lam(&to.modes[a]) - lam(m))
-                    .norm()
-                    .total_cmp(&(lam(&to.modes[b]) - lam(m)).norm())
-            })
-    };
-    for pair in points.windows(2) {
-        let (p0, p1) = (&pair[0], &pair[1]);
-        for (i0, m0) in p0.modes.iter().enumerate() {
-            // a branch continues where the nearest neighbours agree both ways
-            let Some(i1) = nearest(m0, p1) else { continue };
-            let m1 = &p1.modes[i1];
-            if nearest(m1, p0) != Some(i0) {
-                continue;
-            }
-            let d0 = m0.freq_hz - p0.rpm / 60.0;
-            let d1 = m1.freq_hz - p1.rpm / 60.0;
-            if d0 == 0.0 || (d0 > 0.0 && d1 < 0.0) || (d0 < 0.0 && d1 > 0.0) {
-                let t = if d0 == 0.0 { 0.0 } else { d0 / (d0 - d1) };
-                let rpm = p0.rpm + t * (p1.rpm - p0.rpm);
-                criticals.push(Critical {
-                    rpm,
-                    freq_hz: rpm / 60.0,
-                    whirl: m0.whirl,
-                    rank: m0.rank,
-                    damping_ratio: m0.damping_ratio + t * (m1.damping_ratio - m0.damping_ratio),
-                });
-            }
-        }
+    let mut criticals = crate::analysis::crossings::rotor_crossings(case, &points, orders);
+    criticals.extend(crate::analysis::crossings::shell_crossings(
+        case, rpms, orders,
+    ));
+    Campbell {
+        points,
+        orders: orders.to_vec(),
+        criticals,
     }
-    criticals.sort_by(|a, b| a.rpm.total_cmp(&b.rpm));
-    Campbell { points, criticals }
 }
 
 impl Campbell {
-    /// The CSV of the modes: `rpm,whirl,rank,freq_hz,damping_ratio,re_per_s`, one row per mode
-    /// and speed.
+    /// The CSV of the modes:
+    /// `rpm,whirl,rank,freq_hz,damping_ratio,re_per_s,rotor_participation,shape`, one row per
+    /// mode and speed.
     pub fn modes_csv(&self) -> String {
         use crate::util::fmt_f64 as f;
-        let mut s = String::from("rpm,whirl,rank,freq_hz,damping_ratio,re_per_s\n");
+        let mut s = String::from(
+            "rpm,whirl,rank,freq_hz,damping_ratio,re_per_s,rotor_participation,shape\n",
+        );
         for p in &self.points {
             for m in &p.modes {
                 s.push_str(&format!(
-                    "{},{},{},{},{},{}\n",
+                    "{},{},{},{},{},{},{},{}\n",
                     f(p.rpm),
                     m.whirl.name(),
                     m.rank,
                     f(m.freq_hz),
                     f(m.damping_ratio),
-                    f(m.re_per_s)
+                    f(m.re_per_s),
+                    f(m.rotor_participation),
+                    m.shape.name()
                 ));
             }
         }
         s
     }
 
-    /// The CSV of the critical speeds: `rpm,freq_hz,whirl,rank,damping_ratio`.
+    /// The CSV of the engine-order crossings:
+    /// `source,mode,whirl,engine_order,speed_rpm,frequency_hz,damping_ratio,rotor_participation`
+    /// (the last two NaN for a shell mode).
     pub fn criticals_csv(&self) -> String {
         use crate::util::fmt_f64 as f;
-        let mut s = String::from("rpm,freq_hz,whirl,rank,damping_ratio\n");
+        let mut s = String::from(
+            "source,mode,whirl,engine_order,speed_rpm,frequency_hz,damping_ratio,rotor_participation\n",
+        );
         for c in &self.criticals {
             s.push_str(&format!(
-                "{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{},{}\n",
+                c.source.name(),
+                c.mode,
+                c.whirl.name(),
+                c.order,
                 f(c.rpm),
                 f(c.freq_hz),
-                c.whirl.name(),
-                c.rank,
-                f(c.damping_ratio)
+                f(c.damping_ratio),
+                f(c.rotor_participation)
             ));
         }
         s
@@ -295,7 +123,10 @@ impl Campbell {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::gains::small_signal_gains;
+    use crate::analysis::linear_model::Model;
     use crate::case::{CaseParams, MaterialKind, Scenario};
+    use std::f64::consts::PI;
 
     fn paper(material: MaterialKind) -> Case {
         let mut p = CaseParams::new(Scenario::Step);
@@ -417,5 +248,172 @@ mod tests {
                 "forward and backward translational crossings at 60 f_c"
             );
         }
+    }
+
+    fn grid(step: f64, max: f64) -> Vec<f64> {
+        let n = (max / step).round() as usize;
+        (0..=n).map(|k| k as f64 * step).collect()
+    }
+
+    /// Issue 30: the engine-order crossings of the paper's design point (JA bias state,
+    /// 0-18,000 rpm) on a 250 rpm grid and on a 10 rpm grid: the same count, each within 1 rpm
+    /// (printed); the backward conical mode's 1x crossing near 434 rpm, which the old
+    /// interpolation on the 250 rpm grid missed, is among them.
+    #[test]
+    fn crossings_do_not_depend_on_the_grid() {
+        let c = CaseParams::new(Scenario::Unbalance).resolve().unwrap();
+        let (coarse, fine) = (
+            campbell(&c, &grid(250.0, 18_000.0)),
+            campbell(&c, &grid(10.0, 18_000.0)),
+        );
+        let show = |k: &Critical| {
+            format!(
+                "{} {} {} {}x {:.3} rpm {:.3} Hz zeta {:.4} rotor {:.3}",
+                k.source.name(),
+                k.mode,
+                k.whirl.name(),
+                k.order,
+                k.rpm,
+                k.freq_hz,
+                k.damping_ratio,
+                k.rotor_participation
+            )
+        };
+        let mut worst = 0.0f64;
+        for (a, b) in coarse.criticals.iter().zip(&fine.criticals) {
+            println!("250 rpm grid: {}\n 10 rpm grid: {}", show(a), show(b));
+            assert_eq!(
+                (a.source, &a.mode, a.whirl, a.order),
+                (b.source, &b.mode, b.whirl, b.order)
+            );
+            worst = worst.max((a.rpm - b.rpm).abs());
+        }
+        println!(
+            "{} crossings on the 250 rpm grid, {} on the 10 rpm grid; largest difference {worst:.2e} rpm (bar 1 rpm)",
+            coarse.criticals.len(),
+            fine.criticals.len()
+        );
+        assert_eq!(coarse.criticals.len(), fine.criticals.len());
+        assert!(worst < 1.0);
+        let bw = coarse
+            .criticals
+            .iter()
+            .find(|k| k.order == 1 && k.whirl == Whirl::Backward && k.mode == "conical")
+            .expect("a backward conical 1x crossing");
+        println!(
+            "backward conical 1x: {:.2} rpm (issue 30: 434 on a 10 rpm grid)",
+            bw.rpm
+        );
+        assert!((bw.rpm - 434.0).abs() < 10.0);
+    }
+
+    /// Closed forms. The cylindrical (translational) mode of the paper rotor (b = -a) keeps its
+    /// standstill frequency f_c (the 6-state plane model, solved independently) at every speed,
+    /// so it meets the k x line at 60 f_c / k rpm, forward and backward. A shell branch of
+    /// MODEL.md §10 meets it where `sqrt(w0^2 + c^2 W^2) -+ c W = k W`, i.e.
+    /// `W = w0 / sqrt(k (k +- 2c))` (backward +, forward - when k > 2c). Measured on a 250 rpm
+    /// grid against these, to 1e-3 rpm, each printed.
+    #[test]
+    fn crossings_match_closed_forms() {
+        let c = paper(MaterialKind::Linear);
+        let cb = campbell(&c, &grid(250.0, 18_000.0));
+        let plane = Model::new(&c, small_signal_gains(&c), 0.0, 1).solve();
+        let fc = plane
+            .eig
+            .iter()
+            .filter(|l| l.im > 0.0)
+            .map(|l| l.im / (2.0 * PI))
+            .fold(f64::INFINITY, f64::min);
+        for k in ENGINE_ORDERS {
+            let want = 60.0 * fc / f64::from(k);
+            for whirl in [Whirl::Forward, Whirl::Backward] {
+                let got: Vec<f64> = cb
+                    .criticals
+                    .iter()
+                    .filter(|x| x.order == k && x.whirl == whirl && x.mode == "cylindrical")
+                    .map(|x| x.rpm)
+                    .collect();
+                println!(
+                    "cylindrical {} {k}x: measured {got:?} rpm, expected 60 f_c / k = {want:.4} rpm",
+                    whirl.name()
+                );
+                assert!(got.iter().any(|r| (r - want).abs() < 1e-3), "{got:?}");
+            }
+        }
+        let mut n_shell = 0;
+        for sm in crate::physics::shell::shell_modes(&c.design, c.youngs_modulus_pa) {
+            for k in ENGINE_ORDERS {
+                let kf = f64::from(k);
+                for (whirl, den) in [
+                    (Whirl::Backward, kf * (kf + 2.0 * sm.c)),
+                    (Whirl::Forward, kf * (kf - 2.0 * sm.c)),
+                ] {
+                    let want = (den > 0.0).then(|| sm.w0_rad_s / den.sqrt() * 60.0 / (2.0 * PI));
+                    let want = want.filter(|&r| r <= 18_000.0);
+                    let got: Vec<f64> = cb
+                        .criticals
+                        .iter()
+                        .filter(|x| {
+                            x.source == Source::Shell
+                                && x.order == k
+                                && x.whirl == whirl
+                                && x.mode.starts_with(&format!("n{}_", sm.n))
+                                && x.mode.ends_with(match sm.kind {
+                                    crate::physics::shell::ShellKind::A => "pure_radial",
+                                    crate::physics::shell::ShellKind::B => "radial_shearing",
+                                })
+                        })
+                        .map(|x| x.rpm)
+                        .collect();
+                    println!(
+                        "shell n = {} {:?} {} {k}x: measured {got:?} rpm, expected {want:?} rpm",
+                        sm.n,
+                        sm.kind,
+                        whirl.name()
+                    );
+                    match want {
+                        Some(w) => {
+                            assert_eq!(got.len(), 1);
+                            assert!((got[0] - w).abs() < 1e-3);
+                            n_shell += 1;
+                        }
+                        None => assert!(got.is_empty()),
+                    }
+                }
+            }
+        }
+        assert!(n_shell >= 3);
+    }
+
+    /// Rotor participation with the realistic chain (sensor 10 kHz, delay 50 us, amplifier
+    /// 1.5 kHz) at 9000 rpm: the modes below 400 Hz (the rotor's) have participation above
+    /// 0.5, the chain's poles above 1 kHz below it (printed).
+    #[test]
+    fn chain_poles_are_not_rotor_modes() {
+        let mut p = CaseParams::new(Scenario::Unbalance);
+        p.sensor_cutoff_hz = 1e4;
+        p.delay_s = 5e-5;
+        p.amp_bandwidth_hz = 1.5e3;
+        let c = p.resolve().unwrap();
+        let pt = modes_at(&c, 9000.0);
+        for m in &pt.modes {
+            println!(
+                "{:.2} Hz {} {} zeta {:.4} rotor participation {:.4}",
+                m.freq_hz,
+                m.whirl.name(),
+                m.shape.name(),
+                m.damping_ratio,
+                m.rotor_participation
+            );
+        }
+        for m in &pt.modes {
+            if m.freq_hz < 400.0 && m.damping_ratio < 0.9 {
+                assert!(m.is_rotor(), "{m:?}");
+            }
+            if m.freq_hz > 1000.0 {
+                assert!(!m.is_rotor(), "{m:?}");
+            }
+        }
+        assert!(pt.modes.iter().filter(|m| m.is_rotor()).count() >= 4);
     }
 }

@@ -1,7 +1,9 @@
 //! Analyses of a case beside its time simulation.
 
 pub mod campbell;
+pub mod campbell_modes;
 pub mod controls;
+pub mod crossings;
 pub mod gains;
 pub mod linear;
 pub mod linear_chain;

@@ -5,6 +5,9 @@
 //!   by `(sqrt 5 - 1)/2` a step; the sampled definition of the worst case over a speed range.
 //! - [`brent_max`]: Brent's method (Brent 1973, ch. 5, the bounded form) to an absolute
 //!   tolerance, at most [`MAX_EVALS`] evaluations.
+//! - [`brent_root`]: Brent's zero finder (Brent 1973, ch. 4, `zero`) on a bracket with a sign
+//!   change: inverse quadratic interpolation or the secant, a bisection whenever the step would
+//!   leave the bracket or shrink it too slowly; the Campbell diagram's engine-order crossings.
 
 /// Most evaluations of one Brent search (and most steps of one climb of the speed range's
 /// followed maxima).
@@ -119,4 +122,110 @@ pub(crate) fn brent_max(
         }
     }
     (-fx, x)
+}
+
+/// Brent's zero finder (Brent 1973, ch. 4) for `f(x) = 0` on `[a, b]` with `fa = f(a)` and
+/// `fb = f(b)` of opposite signs (or one of them 0), to the absolute tolerance `xatol` (plus
+/// `2 eps |x|`), at most [`MAX_EVALS`] evaluations. A NaN value of `f` stops the search: NaN.
+pub(crate) fn brent_root(
+    f: &mut dyn FnMut(f64) -> f64,
+    (mut a, mut fa): (f64, f64),
+    (mut b, mut fb): (f64, f64),
+    xatol: f64,
+) -> f64 {
+    if fa == 0.0 {
+        return a;
+    }
+    if fb == 0.0 {
+        return b;
+    }
+    let (mut c, mut fc) = (a, fa);
+    let (mut d, mut e) = (b - a, b - a);
+    for _ in 0..MAX_EVALS {
+        if fb.is_nan() {
+            return f64::NAN;
+        }
+        if (fb > 0.0) == (fc > 0.0) {
+            (c, fc) = (a, fa);
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            (a, fa) = (b, fb);
+            (b, fb) = (c, fc);
+            (c, fc) = (a, fa);
+        }
+        let tol = 2.0 * f64::EPSILON * b.abs() + 0.5 * xatol;
+        let m = 0.5 * (c - b);
+        if m.abs() <= tol || fb == 0.0 {
+            return b;
+        }
+        if e.abs() >= tol && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q) = if a == c {
+                (2.0 * m * s, 1.0 - s)
+            } else {
+                let (qa, r) = (fa / fc, fb / fc);
+                (
+                    s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0)),
+                    (qa - 1.0) * (r - 1.0) * (s - 1.0),
+                )
+            };
+            if p > 0.0 {
+                q = -q;
+            } else {
+                p = -p;
+            }
+            if 2.0 * p < (3.0 * m * q - (tol * q).abs()).min((e * q).abs()) {
+                e = d;
+                d = p / q;
+            } else {
+                d = m;
+                e = m;
+            }
+        } else {
+            d = m;
+            e = m;
+        }
+        (a, fa) = (b, fb);
+        b += if d.abs() > tol { d } else { tol.copysign(m) };
+        fb = f(b);
+    }
+    b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Brent's zero finder against closed forms: the root of `x^3 - 2` (2^(1/3)) and of
+    /// `cos x - x` (the Dottie number 0.7390851332151607), each to 1e-12, with the count of
+    /// evaluations printed.
+    #[test]
+    fn brent_root_finds_closed_form_roots() {
+        for (name, f, (a, b), want) in [
+            (
+                "x^3 - 2",
+                (|x: f64| x * x * x - 2.0) as fn(f64) -> f64,
+                (0.0, 3.0),
+                2f64.cbrt(),
+            ),
+            (
+                "cos x - x",
+                |x: f64| x.cos() - x,
+                (0.0, 2.0),
+                0.739_085_133_215_160_7,
+            ),
+        ] {
+            let mut n = 0;
+            let mut g = |x: f64| {
+                n += 1;
+                f(x)
+            };
+            let r = brent_root(&mut g, (a, f(a)), (b, f(b)), 1e-13);
+            println!("{name}: root {r:.15} in {n} evaluations, expected {want:.15}");
+            assert!((r - want).abs() < 1e-12, "{name}: {r} vs {want}");
+            assert!(n < 40);
+        }
+    }
 }
