@@ -23,6 +23,10 @@ pub struct CampbellArgs {
     /// whole numbers 1 to 100 separated by commas.
     #[arg(long, value_name = "K,K,...", default_value = "1,2,4")]
     pub engine_orders: String,
+    /// Draw every oscillating pole in the picture (the chain's and the controller's in grey),
+    /// not only the rotor modes (rotor participation at least 0.5).
+    #[arg(long)]
+    pub all_modes: bool,
     /// Frame of the shell-mode lines: stationary (inertial, the default) or rotating.
     #[arg(long, value_name = "FRAME", default_value = "stationary")]
     pub frame: String,
@@ -189,8 +193,9 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         ))
     })?;
     let target = model::staged::StagedFolder::check(&args.out, args.overwrite)?;
-    let (c, files) =
-        target.write(|dir| plot::campbell::write_campbell(dir, &case, &rpms, &orders, frame))?;
+    let (c, files) = target.write(|dir| {
+        plot::campbell::write_campbell(dir, &case, &rpms, &orders, frame, args.all_modes)
+    })?;
     let unsolved: Vec<String> = c
         .points
         .iter()

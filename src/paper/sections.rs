@@ -489,6 +489,7 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
         &rpms,
         &model::analysis::campbell::ENGINE_ORDERS,
         Frame::Stationary,
+        false,
     )?;
     let picture = "campbell/campbell.png";
     let lin = analyse_with(&case, &IsoZones::default(), Some(&SpeedRange::default()));

@@ -55,6 +55,9 @@ pub enum Line {
     Squares,
     /// Crosses at the points, no line.
     Crosses,
+    /// A translucent filled polygon through the points (a shaded band, e.g. an operating
+    /// range: its four corners), no line.
+    Band,
 }
 
 /// A series' look: line kind and colour (an index into a colour-blind-safe palette, Okabe–Ito;
@@ -96,6 +99,10 @@ impl Style {
     /// Solid line with circles.
     pub fn line_markers(colour: usize) -> Self {
         Self::new(Line::LineMarkers, colour)
+    }
+    /// A shaded band.
+    pub fn band(colour: usize) -> Self {
+        Self::new(Line::Band, colour)
     }
 }
 
@@ -421,7 +428,8 @@ pub(crate) fn pattern(line: Line) -> Option<&'static [f64]> {
         | Line::LineMarkers
         | Line::Triangles
         | Line::Squares
-        | Line::Crosses => None,
+        | Line::Crosses
+        | Line::Band => None,
     }
 }
 

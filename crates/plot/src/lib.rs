@@ -26,7 +26,7 @@ mod map_panels;
 mod trace;
 
 pub use figure::{Line, Panel, Series, Style, refuse_existing};
-pub use lines::line_panels;
+pub use lines::{line_panels, line_panels_log_x};
 pub use map::{field_map, stability_map, stability_map_marked};
 pub use map_panels::stability_panels;
 pub use model::map_data::{CellOutcome, Contour, MapData, ShadeScale};

@@ -30,6 +30,8 @@ fn grid(n: usize) -> (usize, usize) {
 struct LinePanels<'a> {
     title: &'a str,
     panels: &'a [Panel],
+    /// x on a log10 scale (x > 0), ticks at the decades written as numbers.
+    log_x: bool,
 }
 
 /// Draws `panels` in a grid under `title` into `<stem>.png` and `<stem>.svg`. Each panel has
@@ -37,7 +39,58 @@ struct LinePanels<'a> {
 /// labelled, a legend in the corner with the fewest points. Non-finite points are skipped and
 /// break the line; empty series and panels draw empty axes.
 pub fn line_panels(stem: &Path, title: &str, panels: &[Panel]) -> Result<(), Error> {
-    write_figure(stem, &LinePanels { title, panels })
+    write_figure(
+        stem,
+        &LinePanels {
+            title,
+            panels,
+            log_x: false,
+        },
+    )
+}
+
+/// [`line_panels`] with x on a log10 scale: the series carry x itself (x <= 0 is skipped),
+/// the ticks sit at the decades and read as the values (`1`, `10`, `100`, ...).
+pub fn line_panels_log_x(stem: &Path, title: &str, panels: &[Panel]) -> Result<(), Error> {
+    write_figure(
+        stem,
+        &LinePanels {
+            title,
+            panels,
+            log_x: true,
+        },
+    )
+}
+
+/// `p` with every x replaced by `log10 x` (NaN for x <= 0).
+fn to_log_x(p: &Panel) -> Panel {
+    let mut q = p.clone();
+    for s in &mut q.series {
+        for x in &mut s.x {
+            *x = if *x > 0.0 { x.log10() } else { f64::NAN };
+        }
+    }
+    q
+}
+
+/// The decade ticks of a log10 range `lo..hi` and their labels (`10^k` as a plain number).
+fn decade_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let (a, b) = (lo.ceil() as i32, hi.floor() as i32);
+    if b < a {
+        return linear_ticks(lo, hi, 6);
+    }
+    (a..=b).map(f64::from).collect()
+}
+
+/// The label of decade tick `v` (log10 of the value): `0.1`, `1`, `10`, `1000`, `1e+06`.
+fn decade_label(v: &f64) -> String {
+    let x = 10f64.powf(*v);
+    if (1e-3..1e6).contains(&x) {
+        let s = format!("{x:.3}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{x:e}")
+    }
 }
 
 impl Figure for LinePanels<'_> {
@@ -65,7 +118,11 @@ impl Figure for LinePanels<'_> {
         ))?;
         let areas = body.split_evenly(grid(self.panels.len()));
         for (p, area) in self.panels.iter().zip(&areas) {
-            draw_panel(area, p)?;
+            if self.log_x {
+                draw_panel(area, &to_log_x(p), true)?;
+            } else {
+                draw_panel(area, p, false)?;
+            }
         }
         root.present()?;
         Ok(())
@@ -179,7 +236,11 @@ fn equal_scales<DB: DrawingBackend>(
     (widen(xr, pw), widen(yr, ph))
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> DrawResult
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    log_x: bool,
+) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
@@ -190,7 +251,11 @@ where
     if p.equal_axes {
         (xr, yr) = equal_scales(area, &p.title, xr, yr);
     }
-    let tx = linear_ticks(xr.0, xr.1, 9);
+    let tx = if log_x {
+        decade_ticks(xr.0, xr.1)
+    } else {
+        linear_ticks(xr.0, xr.1, 9)
+    };
     let ty = linear_ticks(yr.0, yr.1, 8);
     let mut chart = ChartBuilder::on(area)
         .caption(&p.title, (FAMILY, CAPTION_FONT))
@@ -202,7 +267,10 @@ where
             TickAxis::new(xr.0, xr.1, tx.clone()),
             TickAxis::new(yr.0, yr.1, ty.clone()),
         )?;
-    let fx = tick_format(&tx);
+    let linear_fx = tick_format(&tx);
+    let fx = move |v: &f64| {
+        if log_x { decade_label(v) } else { linear_fx(v) }
+    };
     let fy = tick_format(&ty);
     chart
         .configure_mesh()
@@ -304,6 +372,12 @@ where
     DB::ErrorType: 'static,
 {
     let c = colour(s.style.colour);
+    if s.style.line == Line::Band {
+        let pts: Vec<(f64, f64)> = finite(s).collect();
+        let a = chart.draw_series(std::iter::once(Polygon::new(pts, c.mix(0.15).filled())))?;
+        attach(a, s, c);
+        return Ok(());
+    }
     let line = c.stroke_width(2);
     let runs = runs(s);
     let only_markers = matches!(
@@ -428,7 +502,7 @@ impl Glyph {
             Line::Dashed => &[(0, 12), (19, 32)],
             Line::DashDotted => &[(0, 11), (15, 18), (22, 32)],
             Line::Dotted => &[(0, 3), (7, 10), (14, 17), (21, 24), (28, 31)],
-            Line::Markers | Line::Triangles | Line::Squares | Line::Crosses => &[],
+            Line::Markers | Line::Triangles | Line::Squares | Line::Crosses | Line::Band => &[],
         };
         for &(a, b) in segs {
             backend.draw_line((x + a, y), (x + b, y), &st)?;
@@ -442,6 +516,12 @@ impl Glyph {
             Line::Triangles | Line::Squares | Line::Crosses => {
                 draw_shape(backend, (x + 16, y), self.line, self.colour)?
             }
+            Line::Band => backend.draw_rect(
+                (x + 2, y - 6),
+                (x + 30, y + 6),
+                &self.colour.mix(0.3).filled(),
+                true,
+            )?,
             _ => {}
         }
         Ok(())
