@@ -171,7 +171,21 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
     if let Some(stem) = &args.bode {
-        for p in plot::bode::write_sensitivity(stem, &case)? {
+        // with a speed range: its ends and its worst speed beside the case's own
+        let speeds: Vec<plot::bode::BodeSpeed> = r.worst.as_ref().map_or(Vec::new(), |w| {
+            [
+                (w.lo_rpm, "low end"),
+                (w.at_rpm, "worst"),
+                (w.hi_rpm, "high end"),
+            ]
+            .into_iter()
+            .map(|(rpm, what)| plot::bode::BodeSpeed {
+                rpm,
+                what: what.into(),
+            })
+            .collect()
+        });
+        for p in plot::bode::write_sensitivity(stem, &case, &speeds)? {
             out.push_str(&format!("wrote {}\n", p.display()));
         }
     }
