@@ -128,36 +128,7 @@ pub fn write_sensitivity(
         })
         .collect();
     if !speeds.is_empty() {
-        let mut series: Vec<Series> = speeds
-            .iter()
-            .zip(&envelopes)
-            .enumerate()
-            .map(|(k, (s, db))| {
-                let (peak, at) =
-                    db.iter()
-                        .zip(&f_hz)
-                        .fold((f64::NEG_INFINITY, f64::NAN), |m, (&d, &f)| {
-                            if d > m.0 { (d, f) } else { m }
-                        });
-                Series {
-                    label: format!(
-                        "{:.0} rpm, {} (peak {peak:.2} dB at {at:.1} Hz)",
-                        s.rpm, s.what
-                    ),
-                    x: x.clone(),
-                    y: db.clone(),
-                    style: [Style::solid(k), Style::dashed(k), Style::dash_dotted(k)][k % 3],
-                }
-            })
-            .collect();
-        series.extend(iso_lines(x[0], x[x.len() - 1]));
-        panels.push(Panel {
-            title: "(b) over the speed range: the largest |S| of the four loops".into(),
-            x_label: "frequency (Hz, log scale)".into(),
-            y_label: "max |S| (dB)".into(),
-            series,
-            equal_axes: false,
-        });
+        panels.push(range_panel(speeds, &envelopes, &x));
     }
     line_panels_log_x(stem, &title, &panels)?;
     let mut csv = String::from("f_hz");
@@ -194,4 +165,39 @@ pub fn write_sensitivity(
         })
         .chain([csv_path])
         .collect())
+}
+
+/// Panel (b) of a speed range: the largest `|S|` over the loops at each speed of `speeds`
+/// (`envelopes`, dB at the frequencies `x`, Hz) with the ISO lines.
+fn range_panel(speeds: &[BodeSpeed], envelopes: &[Vec<f64>], x: &[f64]) -> Panel {
+    let mut series: Vec<Series> = speeds
+        .iter()
+        .zip(envelopes)
+        .enumerate()
+        .map(|(k, (s, db))| {
+            let (peak, at) = db
+                .iter()
+                .zip(x)
+                .fold((f64::NEG_INFINITY, f64::NAN), |m, (&d, &f)| {
+                    if d > m.0 { (d, f) } else { m }
+                });
+            Series {
+                label: format!(
+                    "{:.0} rpm, {} (peak {peak:.2} dB at {at:.1} Hz)",
+                    s.rpm, s.what
+                ),
+                x: x.to_vec(),
+                y: db.clone(),
+                style: [Style::solid(k), Style::dashed(k), Style::dash_dotted(k)][k % 3],
+            }
+        })
+        .collect();
+    series.extend(iso_lines(x[0], x[x.len() - 1]));
+    Panel {
+        title: "(b) over the speed range: the largest |S| of the four loops".into(),
+        x_label: "frequency (Hz, log scale)".into(),
+        y_label: "max |S| (dB)".into(),
+        series,
+        equal_axes: false,
+    }
 }
