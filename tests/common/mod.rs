@@ -2,6 +2,8 @@
 //! Every test file compiles this module whole and uses only some of it.
 #![allow(dead_code)]
 
+pub mod svg;
+
 use rotorsweep::gpu::GpuContext;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};

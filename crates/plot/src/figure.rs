@@ -32,6 +32,19 @@ fn register_font() -> Result<(), Error> {
     }
 }
 
+/// The width and height in pixels of `text` set in the embedded font at `font_px` pixels, as
+/// plotters lays it out (its glyph boxes): what the pictures' label placement uses, and what a
+/// test needs to tell whether two labels of a picture overlap.
+pub fn text_extent(text: &str, font_px: f64) -> Result<(u32, u32), Error> {
+    register_font()?;
+    let font: FontDesc = (FAMILY, font_px).into();
+    let ((x0, y0), (x1, y1)) = font
+        .box_size(text)
+        .map(|(w, h)| ((0, 0), (w as i32, h as i32)))
+        .map_err(|e| Error::Plot(format!("measuring {text:?}: {e}")))?;
+    Ok(((x1 - x0) as u32, (y1 - y0) as u32))
+}
+
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Line {

@@ -30,19 +30,52 @@ fn grid(n: usize) -> (usize, usize) {
 struct LinePanels<'a> {
     title: &'a str,
     panels: &'a [Panel],
+    /// Rows and columns of the grid.
+    grid: (usize, usize),
 }
 
 /// Draws `panels` in a grid under `title` into `<stem>.png` and `<stem>.svg`. Each panel has
 /// its own axes (ranges fitted to its finite points, 5 % headroom) and, when any series is
-/// labelled, a legend in the corner with the fewest points. Non-finite points are skipped and
-/// break the line; empty series and panels draw empty axes.
+/// labelled, a legend in the corner with the fewest points, listing only the series that have
+/// a finite point (a series with nothing drawn is not listed). Non-finite points are skipped
+/// and break the line (a gap in the data, such as a touchdown, is a NaN point between the
+/// runs, never joined); empty series and panels draw empty axes.
 pub fn line_panels(stem: &Path, title: &str, panels: &[Panel]) -> Result<(), Error> {
-    write_figure(stem, &LinePanels { title, panels })
+    let grid = grid(panels.len());
+    write_figure(
+        stem,
+        &LinePanels {
+            title,
+            panels,
+            grid,
+        },
+    )
+}
+
+/// [`line_panels`] with `cols` panels per row (at least 1), filled row by row; a last row
+/// that is not full leaves its right cells empty (three panels in two columns keep a strip
+/// from growing three panels wide).
+pub fn line_panels_in_columns(
+    stem: &Path,
+    title: &str,
+    panels: &[Panel],
+    cols: usize,
+) -> Result<(), Error> {
+    let cols = cols.clamp(1, panels.len().max(1));
+    let grid = (panels.len().max(1).div_ceil(cols), cols);
+    write_figure(
+        stem,
+        &LinePanels {
+            title,
+            panels,
+            grid,
+        },
+    )
 }
 
 impl Figure for LinePanels<'_> {
     fn size(&self) -> (u32, u32) {
-        let (r, c) = grid(self.panels.len());
+        let (r, c) = self.grid;
         (PANEL.0 * c as u32, PANEL.1 * r as u32 + TITLE_H)
     }
 
@@ -63,7 +96,7 @@ impl Figure for LinePanels<'_> {
                     plotters::style::text_anchor::VPos::Center,
                 )),
         ))?;
-        let areas = body.split_evenly(grid(self.panels.len()));
+        let areas = body.split_evenly(self.grid);
         for (p, area) in self.panels.iter().zip(&areas) {
             draw_panel(area, p)?;
         }
@@ -78,6 +111,12 @@ fn finite(s: &Series) -> impl Iterator<Item = (f64, f64)> + '_ {
         .zip(&s.y)
         .map(|(&x, &y)| (x, y))
         .filter(|(x, y)| x.is_finite() && y.is_finite())
+}
+
+/// Whether a series has a legend entry: it is labelled and has a finite point to draw (a
+/// series with nothing drawn is never listed).
+fn in_legend(s: &Series) -> bool {
+    !s.label.is_empty() && finite(s).next().is_some()
 }
 
 /// Runs of consecutive finite points (a non-finite point breaks the line).
@@ -185,7 +224,7 @@ where
 {
     let pts: Vec<(f64, f64)> = p.series.iter().flat_map(finite).collect();
     let (xr, yr) = data_ranges(p, &pts);
-    let n_labels = p.series.iter().filter(|s| !s.label.is_empty()).count();
+    let n_labels = p.series.iter().filter(|s| in_legend(s)).count();
     let (mut xr, (mut yr, corner)) = (xr, place_legend(&pts, xr, yr, n_labels));
     if p.equal_axes {
         (xr, yr) = equal_scales(area, &p.title, xr, yr);
@@ -360,9 +399,9 @@ use plotters::chart::SeriesAnno;
 use plotters::element::{Drawable, PointCollection};
 use plotters_backend::{BackendCoord, DrawingErrorKind};
 
-/// Gives the series' legend entry to `a` (none for an empty label).
+/// Gives the series' legend entry to `a` (none for an empty label or nothing drawn).
 fn attach<'a, DB: DrawingBackend + 'a>(a: &mut SeriesAnno<'a, DB>, s: &Series, c: RGBColor) {
-    if !s.label.is_empty() {
+    if in_legend(s) {
         let style = s.style.line;
         a.label(&s.label)
             .legend(move |(x, y)| legend_glyph(style, c, x, y));
