@@ -11,7 +11,7 @@
 mod common;
 
 use common::out_dir;
-use common::svg::{assert_legend_is_drawn, assert_no_overlap, texts};
+use common::svg::{assert_inside, assert_legend_is_drawn, assert_no_overlap, texts};
 use rotorsweep::case::{CaseParams, Scenario};
 use rotorsweep::paper::figures as fig;
 use rotorsweep::physics::flywheel::FlywheelDesign;
@@ -93,6 +93,7 @@ fn fig03_marks_the_design_point() {
     assert!(dots >= 6);
     assert_legend_is_drawn("fig03", &svg, &panels);
     assert_no_overlap("fig03", &svg);
+    assert_inside("fig03", &svg, 1.0);
 }
 
 /// Fig. 4: von Mises and hoop on an axis fitted to them (their span is a small part of the
@@ -134,6 +135,7 @@ fn fig04_separates_radial_from_hoop() {
     assert!(worst <= 0.02 * peak_radial);
     assert_legend_is_drawn("fig04", &svg, &panels);
     assert_no_overlap("fig04", &svg);
+    assert_inside("fig04", &svg, 1.0);
 }
 
 /// Fig. 9: the virgin curve and the loop are two legend entries; B_r and H_c sit on the
@@ -182,6 +184,7 @@ fn fig09_marks_remanence_and_coercivity() {
     assert!((hc.x[0] - hc_grid).abs() < 0.5);
     assert_legend_is_drawn("fig09", &svg, std::slice::from_ref(&p));
     assert_no_overlap("fig09", &svg);
+    assert_inside("fig09", &svg, 1.0);
 }
 
 /// The four traced step cases of the paper (100 N and 300 N, JA and linear), shortened to
@@ -232,6 +235,7 @@ fn fig11_fig12_draw_their_limits() {
     assert!(peak > 0.7 && peak < 0.79);
     assert_legend_is_drawn("fig11", &svg, &p11);
     assert_no_overlap("fig11", &svg);
+    assert_inside("fig11", &svg, 1.0);
 
     let stem = dir.join("fig12_currents");
     fig::fig12_currents(&stem, &steps).unwrap();
@@ -246,6 +250,7 @@ fn fig11_fig12_draw_their_limits() {
     assert!((peak - 10.0).abs() < 1e-9);
     assert_legend_is_drawn("fig12", &svg, &p12);
     assert_no_overlap("fig12", &svg);
+    assert_inside("fig12", &svg, 1.0);
 }
 
 /// Fig. 14: (b)'s title names the start-transient peak with the values of the trace; (c)'s
@@ -289,4 +294,5 @@ fn fig14_explains_its_peaks_and_currents() {
     assert!(!all.iter().any(|t| t.contains("(+ coil)")));
     assert_legend_is_drawn("fig14", &svg, &panels);
     assert_no_overlap("fig14", &svg);
+    assert_inside("fig14", &svg, 1.0);
 }

@@ -156,7 +156,6 @@ fn maps_small_multiples_and_lines_of_a_3_axis_sweep() {
             "grid3: step sweep against force_n (worst case over d_as_per_m)",
             "(a) peak x_A (mm)",
             "(b) max coil current (A)",
-            "p_a_per_m = 4000.0",
             "p_a_per_m = 24000.0",
             "touchdown",
             "unsettled",
@@ -164,6 +163,14 @@ fn maps_small_multiples_and_lines_of_a_3_axis_sweep() {
         ],
         10,
     );
+    // Issue 30: P = 4000 touches down at every force, and a touchdown breaks the line, so
+    // that line has no drawn segment (its touchdown markers show the cases) and is not listed.
+    let svg = std::fs::read_to_string(format!("{}.svg", sweep.join(stems[4]).display())).unwrap();
+    assert!(
+        !svg.contains("p_a_per_m = 4000.0"),
+        "a line with nothing drawn is listed"
+    );
+    println!("  p_a_per_m = 4000.0 (touchdown at every force): no line, not listed");
     // The plot flags override the file: shade every map by settling time, linear over a range.
     let out = dir.join("grid3_flags");
     let _ = std::fs::remove_dir_all(&out);

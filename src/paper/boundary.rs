@@ -4,7 +4,7 @@
 //! Two built-in refined sweeps ([`sweep::refine`]): `sweeps/paper_boundary.toml`, the
 //! P × D map over the paper's range (9 × 9 refined by 3 levels on the outcome, 65 × 65 finest),
 //! whose picture `paper_boundary.png` shows the refined outcome, the computed points, the
-//! touchdown boundary and the design point (a small ring); and
+//! touchdown boundary and the design point (a marker); and
 //! `sweeps/paper_boundary_d111.toml`, the bisection along P at D = 111 to a relative bracket
 //! width of 1e-4, which gives the design point's distance from the boundary in P:
 //! `(P_design − P_b) / P_b` with `P_b` the bracket's midpoint (known to ±half its width).
@@ -97,7 +97,7 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     )
     .map_err(|e| Error::Input(format!("{}: summary.json: {e}", line_dir.display())))?;
     let picture = format!("{}.png", MAP.0);
-    draw(&map_dir, &run.out.join(MAP.0))?;
+    boundary_picture(&map_dir, &run.out.join(MAP.0))?;
     let measured = format!(
         "at D = 111 A s/m the 300 N step touches down {} P = {} A/m and is {} from P = {} A/m (bracket rel. width {:.1e}, {} cases in {} batches): the design point P = 12039 A/m lies {:+.2}% ({:+.0} A/m, ±{:.3}%) from the boundary, {}; refined P x D map: {} cases = {:.1}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
         if touch(k, "at_lo") { "up to" } else { "from" },
@@ -135,9 +135,10 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
 }
 
 /// The picture of the refined map `dir` at `stem` (.png, .svg): the outcome per finest point,
-/// the computed points as dots, the touchdown boundary, and the design point as a small ring
-/// (the level line of the distance from it).
-fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
+/// the computed points as dots, the touchdown boundary (its level, 0.5 of a 0/1 touchdown
+/// field, is not written on it: the legend names the line), and the design point as a marker
+/// with the same glyph in the legend.
+pub fn boundary_picture(dir: &Path, stem: &Path) -> Result<(), Error> {
     let map = Table::read(&dir.join("map_p_a_per_m__d_as_per_m.csv"))?;
     let (ps, ds) = (map.column("p_a_per_m"), map.column("d_as_per_m"));
     let mut xs = ps.clone();
@@ -171,16 +172,6 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
                 .collect()
         })
         .collect();
-    // the ring: 4% of each axis's span around the design point
-    let (sx, sy) = (0.04 * (xs[nx - 1] - xs[0]), 0.04 * (ys[ny - 1] - ys[0]));
-    let ring: Vec<Vec<f64>> = ys
-        .iter()
-        .map(|&d| {
-            xs.iter()
-                .map(|&p| (((p - DESIGN.0) / sx).powi(2) + ((d - DESIGN.1) / sy).powi(2)).sqrt())
-                .collect()
-        })
-        .collect();
     let marks: Vec<(usize, usize)> = (0..nx)
         .flat_map(|ix| (0..ny).map(move |iy| (ix, iy)))
         .filter(|&(ix, iy)| map.get(at(ix, iy), "source") == "computed")
@@ -195,23 +186,21 @@ fn draw(dir: &Path, stem: &Path) -> Result<(), Error> {
         outcome,
         shade: None,
         shade_scale: Default::default(),
-        contours: vec![
-            plot::Contour {
-                label: "refined touchdown boundary (300 N)".into(),
-                values: touch,
-                level: 0.5,
-            },
-            plot::Contour {
-                label: "paper design point P = 12039 A/m, D = 111 A s/m".into(),
-                values: ring,
-                level: 1.0,
-            },
-        ],
+        contours: vec![plot::Contour {
+            label: "refined touchdown boundary (300 N)".into(),
+            values: touch,
+            level: 0.5,
+        }],
+    };
+    let point = plot::MapPoint {
+        x: DESIGN.0 * xf,
+        y: DESIGN.1 * yf,
+        label: "paper design point P = 12039 A/m, D = 111 A s/m".into(),
     };
     let title = format!(
         "300 N step, JA: refined outcome, {} of {} points run (dots)",
         marks.len(),
         nx * ny
     );
-    plot::stability_map_marked(stem, &title, &data, &marks)
+    plot::stability_map_point(stem, &title, &data, &marks, &point)
 }

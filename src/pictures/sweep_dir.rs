@@ -19,8 +19,8 @@ use model::case::params::{self, Value};
 use model::error::Error;
 use model::metrics::Outcome;
 use plot::{
-    Contour, Line, MapData, Panel, Series, ShadeScale, Style, field_map, line_panels,
-    stability_map, stability_panels,
+    Contour, Line, MapData, MapPoint, Panel, Series, ShadeScale, Style, field_map, line_panels,
+    stability_map, stability_map_point, stability_panels,
 };
 use std::path::{Path, PathBuf};
 use sweep::cases::Finished;
@@ -45,13 +45,16 @@ pub struct SweepMap {
     pub title: String,
     /// The data.
     pub data: MapData,
+    /// The base case's point (its values of the two axes' parameters), marked when it lies
+    /// inside the map.
+    pub point: Option<MapPoint>,
 }
 
 /// One picture of a sweep folder.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SweepPicture {
-    /// A worst-case map, `map_<p1>__<p2>`.
-    Map(SweepMap),
+    /// A worst-case map, `map_<p1>__<p2>` (boxed: it is the large variant).
+    Map(Box<SweepMap>),
     /// Small multiples `map_<p1>__<p2>__panels_<p3>`: (caption, map) per value of p3.
     Panels {
         /// File stem.
@@ -247,9 +250,10 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
         .map(|(job, (acc, feasible))| match job {
             Job::Map(spec, col) => {
                 let cells: Vec<Option<&Cell>> = acc.cells().iter().map(Option::as_ref).collect();
-                SweepPicture::Map(SweepMap {
+                SweepPicture::Map(Box::new(SweepMap {
                     stem: map_stem(plan, &spec),
                     title: title(plan, &[spec.axes.0, spec.axes.1]),
+                    point: base_point(plan, spec.axes),
                     data: picture(
                         plan,
                         spec.axes,
@@ -258,7 +262,7 @@ pub fn sweep_pictures(dir: &Path, opts: &PlotOptions) -> Result<Vec<SweepPicture
                         &contours,
                         feasible.as_deref(),
                     ),
-                })
+                }))
             }
             Job::Panels(spec, col, p) => {
                 let sh = shade(&spec, &col);
@@ -400,7 +404,7 @@ pub fn sweep_maps(dir: &Path) -> Result<Vec<SweepMap>, Error> {
     Ok(sweep_pictures(dir, &PlotOptions::default())?
         .into_iter()
         .filter_map(|p| match p {
-            SweepPicture::Map(m) => Some(m),
+            SweepPicture::Map(m) => Some(*m),
             _ => None,
         })
         .collect())
@@ -461,15 +465,20 @@ fn line_picture(plan: &Plan, spec: &LineSpec, acc: &MapAcc) -> SweepPicture {
         for b in 0..n_by {
             let mut pts: Vec<(f64, f64)> = Vec::new();
             for i in 0..nx {
+                let xv = x.values[x.pos[i]];
                 let Some(c) = &cells[b * nx + i] else {
+                    // no case: a gap in the line, never joined across
+                    pts.push((xv, f64::NAN));
                     continue;
                 };
                 let y = c.kept[m] * factor;
-                let xv = x.values[x.pos[i]];
                 if y.is_finite() {
                     lowest = lowest.min(y);
                 }
-                pts.push((xv, y));
+                // A touchdown or diverged case's value is that of a run cut short: the line
+                // breaks there (its marker shows the point), so it never joins across.
+                let cut = matches!(c.outcome, Outcome::Touchdown | Outcome::Diverged);
+                pts.push((xv, if cut { f64::NAN } else { y }));
                 let k = match c.outcome {
                     Outcome::Stable | Outcome::Contact => continue,
                     Outcome::Unsettled => 0,
@@ -677,7 +686,32 @@ fn picture(
     }
 }
 
-/// `<name>: <scenario> sweep outcome (worst case over <the axes not in `shown`>)`.
+/// The base case's values of the map axes `(a1, a2)` (the sweep's `[base]` over the MODEL.md
+/// defaults; a parameter derived by default, such as beta, takes its table default) as a
+/// marked point, when both are numbers inside the axes' ranges: the design point that the
+/// sweep varies around (the paper's P = 12039 A/m, D = 111 A s/m on a gains map).
+fn base_point(plan: &Plan, (a1, a2): (usize, usize)) -> Option<MapPoint> {
+    let value = |a: usize| -> Option<(f64, String)> {
+        let name = plan.axes[a].param;
+        let spec = params::spec(name)?;
+        let v = (spec.raw)(&plan.base)
+            .and_then(Value::num)
+            .or_else(|| spec.default.split_whitespace().next()?.parse::<f64>().ok())?;
+        let shown = plot_axis(plan, a);
+        let x = v * params::label(name).1;
+        let (lo, hi) = (shown.values.first()?, shown.values.last()?);
+        (x >= *lo && x <= *hi).then(|| (x, format!("{name} = {}", model::util::short(v))))
+    };
+    let ((x, tx), (y, ty)) = (value(a1)?, value(a2)?);
+    Some(MapPoint {
+        x,
+        y,
+        label: format!("base case {tx}, {ty}"),
+    })
+}
+
+/// `<description>: <scenario> sweep outcome (worst case over <the axes not in `shown`>)`, the
+/// sweep file's `description` or, without one, its `name`.
 fn title(plan: &Plan, shown: &[usize]) -> String {
     let others: Vec<&str> = plan
         .axes
@@ -686,7 +720,8 @@ fn title(plan: &Plan, shown: &[usize]) -> String {
         .filter(|(k, _)| !shown.contains(k))
         .map(|(_, x)| x.param)
         .collect();
-    let mut title = format!("{}: {} sweep outcome", plan.name, plan.scenario.name());
+    let what = plan.description.as_deref().unwrap_or(&plan.name);
+    let mut title = format!("{what}: {} sweep outcome", plan.scenario.name());
     if !others.is_empty() {
         title.push_str(&format!(" (worst case over {})", others.join(", ")));
     }
@@ -766,7 +801,10 @@ pub fn plot_sweep_dir_with(
     for p in &pictures {
         let stem = out.join(p.stem());
         match p {
-            SweepPicture::Map(m) => stability_map(&stem, &m.title, &m.data)?,
+            SweepPicture::Map(m) => match &m.point {
+                Some(p) => stability_map_point(&stem, &m.title, &m.data, &[], p)?,
+                None => stability_map(&stem, &m.title, &m.data)?,
+            },
             SweepPicture::Panels { title, panels, .. } => stability_panels(&stem, title, panels)?,
             SweepPicture::Lines { title, panels, .. } => line_panels(&stem, title, panels)?,
         }
@@ -940,6 +978,7 @@ pub fn design_maps(
             out.push(SweepMap {
                 stem: format!("designs_{col}__{p1}__{p2}"),
                 title,
+                point: None,
                 data: MapData {
                     x_label: x.label.clone(),
                     y_label: y.label.clone(),

@@ -128,3 +128,26 @@ pub fn assert_legend_is_drawn(name: &str, svg: &str, panels: &[Panel]) -> usize 
     println!("{name}: {n} legend entries, each a drawn series");
     n
 }
+
+/// Asserts that every text box of `svg` lies inside the picture (its `<svg width height>`),
+/// within `slack` pixels: no title or label runs off the edge.
+pub fn assert_inside(name: &str, svg: &str, slack: f64) {
+    let tag = &svg[..svg.find('>').unwrap()];
+    let (w, h): (f64, f64) = (
+        attr(tag, "width").unwrap().parse().unwrap(),
+        attr(tag, "height").unwrap().parse().unwrap(),
+    );
+    let t = texts(svg);
+    let out: Vec<&SvgText> = t
+        .iter()
+        .filter(|t| {
+            t.bbox.0 < -slack || t.bbox.1 < -slack || t.bbox.2 > w + slack || t.bbox.3 > h + slack
+        })
+        .collect();
+    println!(
+        "{name}: {} texts inside {w} x {h}, {} outside",
+        t.len(),
+        out.len()
+    );
+    assert!(out.is_empty(), "{name}: texts off the picture: {out:?}");
+}

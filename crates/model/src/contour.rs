@@ -68,7 +68,10 @@ fn refine_positions(v: &[f64], f: usize) -> Vec<f64> {
 }
 
 /// Catmull–Rom interpolation of `v` at `f` points per interval (linear where a neighbour is
-/// not finite).
+/// not finite). Where the four values around an interval are monotone, each value is clamped
+/// between the interval's two grid values, so that a level line of the smooth field crosses
+/// such an interval only where its grid values straddle the level (no overshoot); at an
+/// extremum the cubic is kept.
 fn refine_1d(v: &[f64], f: usize) -> Vec<f64> {
     let n = v.len();
     if n < 2 || f == 1 {
@@ -86,10 +89,25 @@ fn refine_1d(v: &[f64], f: usize) -> Vec<f64> {
                 p1
             } else if cubic {
                 let (t2, t3) = (t * t, t * t * t);
-                0.5 * (2.0 * p1
-                    + (p2 - p0) * t
-                    + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2
-                    + (3.0 * (p1 - p2) + p3 - p0) * t3)
+                let c = 0.5
+                    * (2.0 * p1
+                        + (p2 - p0) * t
+                        + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2
+                        + (3.0 * (p1 - p2) + p3 - p0) * t3);
+                // Where the four values are monotone, the interval stays between its own
+                // values: there a cubic overshoots where the field bends hard (max Re(eig) of
+                // -0.003 and -0.013 next to -0.16 rises above 0 between them), and a level
+                // line would appear where no grid value crosses it. At an extremum (p1, p2
+                // both above or below their outer neighbours) the cubic is kept: the field's
+                // own peak or trough lies between them.
+                let (a, b, d) = (p1 - p0, p2 - p1, p3 - p2);
+                let monotone =
+                    (a >= 0.0 && b >= 0.0 && d >= 0.0) || (a <= 0.0 && b <= 0.0 && d <= 0.0);
+                if monotone {
+                    c.clamp(p1.min(p2), p1.max(p2))
+                } else {
+                    c
+                }
             } else {
                 p1 + (p2 - p1) * t
             });
@@ -228,6 +246,21 @@ mod tests {
 
     /// f = x - 0.5 on the unit square: the level-0 set is the vertical line x = 0.5, one
     /// polyline from y = 0 to y = 1.
+    /// Issue 30: the max Re(eig) of the beta x P map's P = 2000 A/m column (all below 0,
+    /// bending hard at beta = 0.95) gives no 0 level line after smoothing; without the clamp
+    /// the cubic rose to +8e-4 between -0.0033 and -0.0129.
+    #[test]
+    fn smoothing_adds_no_level_crossing() {
+        let ys = [0.0, 1.0];
+        let row = vec![-0.0005, -0.0007, -0.0014, -0.0033, -0.0129, -0.1571];
+        let xs: Vec<f64> = (0..row.len()).map(|k| k as f64).collect();
+        let (u, v, f) = smooth_field(&xs, &ys, &[row.clone(), row], 8);
+        let top = f[0].iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        println!("smoothed max {top:e} (grid max -5e-4)");
+        assert!(top <= -0.0005);
+        assert!(marching_squares(&u, &v, &f, 0.0).is_empty());
+    }
+
     #[test]
     fn plane_gives_vertical_line() {
         let (xs, ys) = (grid(11), grid(7));

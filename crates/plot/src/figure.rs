@@ -340,7 +340,8 @@ pub(crate) fn short_label(v: f64, tol: f64) -> String {
 
 /// A tick-label formatter for a linear axis with ticks `ticks`: one number of decimals for
 /// every label, the fewest that write each tick exactly (within a thousandth of the step);
-/// scientific notation when the largest tick is >= 1e5 or < 1e-3 in magnitude.
+/// scientific notation when the largest tick is >= 1e6 or < 1e-3 in magnitude (so gains up to
+/// 148000 A/m read "4000", "148000", not "4.00e3").
 pub(crate) fn tick_format(ticks: &[f64]) -> impl Fn(&f64) -> String + use<> {
     let step = ticks
         .windows(2)
@@ -352,7 +353,7 @@ pub(crate) fn tick_format(ticks: &[f64]) -> impl Fn(&f64) -> String + use<> {
     } else {
         mag * 1e-3
     };
-    let sci = mag >= 1e5 || (mag > 0.0 && mag < 1e-3);
+    let sci = mag >= 1e6 || (mag > 0.0 && mag < 1e-3);
     let fmt = move |v: f64, d: usize| {
         if sci {
             format!("{v:.d$e}")
@@ -467,6 +468,11 @@ mod tests {
         println!("4000..24000: {t:?}");
         assert_eq!(t, [5000.0, 10000.0, 15000.0, 20000.0]);
         assert_eq!(tick_format(&t)(&10000.0), "10000");
+        // the realistic chain's P axis (cell values 4000 .. 148000): plain numbers
+        let t: Vec<f64> = (0..10).map(|k| 4000.0 + 16000.0 * k as f64).collect();
+        let labels: Vec<String> = t.iter().map(|v| tick_format(&t)(v)).collect();
+        println!("4000..148000: {labels:?}");
+        assert_eq!((labels[0].as_str(), labels[9].as_str()), ("4000", "148000"));
         let t = linear_ticks(0.0, 0.1, 8);
         let labels: Vec<String> = t.iter().map(|v| tick_format(&t)(v)).collect();
         println!("0..0.1: {labels:?}");

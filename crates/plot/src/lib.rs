@@ -27,7 +27,7 @@ mod trace;
 
 pub use figure::{Line, Panel, Series, Style, refuse_existing, text_extent};
 pub use lines::{line_panels, line_panels_in_columns};
-pub use map::{field_map, stability_map, stability_map_marked};
+pub use map::{MapPoint, field_map, stability_map, stability_map_marked, stability_map_point};
 pub use map_panels::stability_panels;
 pub use model::map_data::{CellOutcome, Contour, MapData, ShadeScale};
 pub use trace::trace_picture;

@@ -85,10 +85,19 @@ impl Figure for LinePanels<'_> {
     {
         root.fill(&WHITE)?;
         let (top, body) = root.split_vertically(TITLE_H);
+        // 26 px, or the largest size down to 10 px that fits the width (a long description)
+        let width = top.dim_in_pixel().0;
+        let px = (10..=26)
+            .rev()
+            .find(|&px| {
+                top.estimate_text_size(self.title, &(FAMILY, px).into())
+                    .is_ok_and(|(tw, _)| tw + 32 <= width)
+            })
+            .unwrap_or(10);
         top.draw(&Text::new(
             self.title.to_string(),
-            (top.dim_in_pixel().0 as i32 / 2, TITLE_H as i32 / 2),
-            (FAMILY, 26)
+            (width as i32 / 2, TITLE_H as i32 / 2),
+            (FAMILY, px)
                 .into_font()
                 .color(&BLACK)
                 .pos(plotters::style::text_anchor::Pos::new(

@@ -137,7 +137,33 @@ impl AxisT {
 /// Legend entries under the map.
 pub(super) enum Entry {
     Swatch(RGBColor, String),
-    Line(Line, String),
+    /// A level line: its dash pattern and colour.
+    Line(Line, RGBColor, String),
+    /// The marked point ([`MapPoint`]), drawn with the glyph the chart uses.
+    Point(String),
+}
+
+/// A point marked on a map (a design point): its coordinates in the grid's units and its
+/// legend text. Drawn as a black dot in a white ring, the same glyph in the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPoint {
+    /// x (the units of `MapData::xs`).
+    pub x: f64,
+    /// y (the units of `MapData::ys`).
+    pub y: f64,
+    /// Legend text.
+    pub label: String,
+}
+
+/// Draws the point glyph centred at `at` (pixels): a white disc of radius 8 under a black
+/// one of radius 5.
+fn point_glyph<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, at: (i32, i32)) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    area.draw(&Circle::new(at, 8, WHITE.filled()))?;
+    area.draw(&Circle::new(at, 5, BLACK.filled()))?;
+    Ok(())
 }
 
 pub(super) struct Map<'a> {
@@ -154,15 +180,33 @@ pub(super) struct Map<'a> {
     pub(super) field_only: bool,
     /// Grid points `(ix, iy)` marked with a dot (the computed points of a refined map).
     pub(super) marks: &'a [(usize, usize)],
+    /// A marked point (a design point), with its legend entry.
+    pub(super) point: Option<&'a MapPoint>,
 }
 
 /// Draws `map` under `title` into `<stem>.png` and `<stem>.svg`: one cell per grid point
 /// (edges halfway between grid values), coloured by outcome; stable cells shaded by
 /// `map.shade` with a colour bar; each contour as marching-squares polylines over the cells
 /// (white halo, black line, one dash pattern per contour); a legend below the axes names the
-/// outcomes and the contours ("(not crossed)" when a level is not reached on the grid).
+/// outcomes and the contours that are drawn (a level not reached on the grid is drawn nowhere,
+/// so it is not listed). A level is written on its line (in a box, placed where it overlaps
+/// no other tag) only for a field drawn at several levels, where the tag tells the lines
+/// apart; a field drawn once is named by the legend alone.
 pub fn stability_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
     stability_map_marked(stem, title, map, &[])
+}
+
+/// [`stability_map`] with the point `point` marked (a black dot in a white ring) and listed in
+/// the legend with the same glyph, and the grid points `marks` as in
+/// [`stability_map_marked`].
+pub fn stability_map_point(
+    stem: &Path,
+    title: &str,
+    map: &MapData,
+    marks: &[(usize, usize)],
+    point: &MapPoint,
+) -> Result<(), Error> {
+    map_with(stem, title, map, marks, Some(point))
 }
 
 /// Draws a field over a grid (a `designs.csv` column such as `p_touchdown` over two design
@@ -177,6 +221,7 @@ pub fn field_map(stem: &Path, title: &str, map: &MapData) -> Result<(), Error> {
             m: map,
             field_only: true,
             marks: &[],
+            point: None,
             scale: shade_scale(&[map], true),
             caption: None,
             desc: (true, true),
@@ -193,6 +238,17 @@ pub fn stability_map_marked(
     map: &MapData,
     marks: &[(usize, usize)],
 ) -> Result<(), Error> {
+    map_with(stem, title, map, marks, None)
+}
+
+/// The maps with marks and an optional point.
+fn map_with(
+    stem: &Path,
+    title: &str,
+    map: &MapData,
+    marks: &[(usize, usize)],
+    point: Option<&MapPoint>,
+) -> Result<(), Error> {
     check_grids(stem, map)?;
     let (nx, ny) = (map.xs.len(), map.ys.len());
     if let Some(&(ix, iy)) = marks.iter().find(|&&(ix, iy)| ix >= nx || iy >= ny) {
@@ -208,6 +264,7 @@ pub fn stability_map_marked(
             m: map,
             field_only: false,
             marks,
+            point,
             scale: shade_scale(&[map], false),
             caption: None,
             desc: (true, true),
@@ -359,6 +416,31 @@ impl Map<'_> {
         [Line::Solid, Line::Dashed, Line::DashDotted, Line::Dotted][k % 4]
     }
 
+    /// The colour of contour `k`: black for the first four (told apart by their dashes), then
+    /// green, sky blue, grey (no outcome colour), so that a fifth line never looks like the
+    /// first.
+    pub(super) fn contour_colour(k: usize) -> RGBColor {
+        match k / 4 {
+            0 => BLACK,
+            1 => RGBColor(0, 130, 80),
+            2 => RGBColor(86, 180, 233),
+            _ => RGBColor(110, 110, 110),
+        }
+    }
+
+    /// Whether contour `k`'s level is tagged on its line: when another contour is drawn from
+    /// the same field (the ISO zone limits of one sensitivity field), the tag tells them apart.
+    pub(super) fn tagged(&self, k: usize) -> bool {
+        let c = &self.m.contours;
+        let same = |a: &[Vec<f64>], b: &[Vec<f64>]| {
+            a.len() == b.len()
+                && a.iter().zip(b).all(|(r, q)| {
+                    r.len() == q.len() && r.iter().zip(q).all(|(x, y)| x.to_bits() == y.to_bits())
+                })
+        };
+        (0..c.len()).any(|j| j != k && same(&c[j].values, &c[k].values))
+    }
+
     /// The legend: the outcomes (and "no case" when `no_case`), then the contours.
     pub(super) fn entries(&self, crossed: &[bool], no_case: bool) -> Vec<Entry> {
         let shade = self.m.shade.as_ref().map(|s| s.0.as_str());
@@ -399,18 +481,24 @@ impl Map<'_> {
             e.push(Entry::Swatch(NO_DATA, "no case".into()));
         }
         e.extend(self.contour_entries(crossed));
+        e.extend(self.point.map(|p| Entry::Point(p.label.clone())));
         e
     }
 
-    /// The legend's contour lines, "(not crossed)" added where `crossed` says so.
+    /// The legend's contour lines: those drawn (`crossed`) only.
     fn contour_entries<'b>(&'b self, crossed: &'b [bool]) -> impl Iterator<Item = Entry> + 'b {
-        self.m.contours.iter().enumerate().map(|(k, c)| {
-            let mut l = c.label.clone();
-            if !crossed[k] {
-                l.push_str(" (not crossed)");
-            }
-            Entry::Line(Self::contour_style(k), l)
-        })
+        self.m
+            .contours
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| crossed[*k])
+            .map(|(k, c)| {
+                Entry::Line(
+                    Self::contour_style(k),
+                    Self::contour_colour(k),
+                    c.label.clone(),
+                )
+            })
     }
 
     /// Lays the legend out in rows of width `w` (pixels): (row, x offset) per entry.
@@ -425,10 +513,10 @@ impl Map<'_> {
         let mut last_swatch = true;
         for e in entries {
             let (glyph, text) = match e {
-                Entry::Swatch(_, t) => (26, t),
-                Entry::Line(_, t) => (44, t),
+                Entry::Swatch(_, t) | Entry::Point(t) => (26, t),
+                Entry::Line(_, _, t) => (44, t),
             };
-            let is_swatch = matches!(e, Entry::Swatch(..));
+            let is_swatch = !matches!(e, Entry::Line(..));
             let tw = area
                 .estimate_text_size(text, &font)
                 .map(|s| s.0 as i32)
@@ -544,6 +632,11 @@ impl Map<'_> {
             [(x0, y0), (x1, y1)],
             BLACK.stroke_width(1),
         )))?;
+        if let Some(p) = self.point {
+            let u = |a: &AxisT, v: f64| if a.log { v.log10() } else { v };
+            let at = chart.backend_coord(&(u(ax, p.x), u(ay, p.y)));
+            point_glyph(root, at)?;
+        }
         // Tags after all lines, so that no line crosses a tag.
         self.draw_level_tags(root, &chart, lines)
     }
@@ -642,7 +735,9 @@ impl Map<'_> {
         Ok(())
     }
 
-    /// A boxed level tag at the upper end of each contour polyline.
+    /// A boxed level tag on each polyline of a [`Map::tagged`] contour: at the highest point
+    /// of the line where its box overlaps no tag placed before, else further down the line
+    /// (every few points), else none (the legend still names the line).
     fn draw_level_tags<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
@@ -653,32 +748,31 @@ impl Map<'_> {
         DB::ErrorType: 'static,
     {
         let tag_font = (FAMILY, 13).into_font().color(&BLACK);
+        let mut placed: Vec<[(i32, i32); 2]> = Vec::new();
         for (k, polys) in lines.iter().enumerate() {
+            if !self.tagged(k) {
+                continue;
+            }
             let level = self.m.contours[k].level;
             let tag = short_label(level, level.abs() * 1e-6 + 1e-12);
+            let (tw, th) = root
+                .estimate_text_size(&tag, &tag_font)
+                .unwrap_or((8 * tag.len() as u32, 13));
+            let (tw, th) = (tw as i32, th as i32);
             for p in polys.iter().filter(|p| p.len() >= 3) {
-                let top = p
-                    .iter()
-                    .copied()
-                    .fold(
-                        (f64::NAN, f64::NEG_INFINITY),
-                        |a, q| if q.1 > a.1 { q } else { a },
-                    );
-                let (bx, by) = chart.backend_coord(&top);
-                let (tw, th) = root
-                    .estimate_text_size(&tag, &tag_font)
-                    .unwrap_or((8 * tag.len() as u32, 13));
-                let (tw, th) = (tw as i32, th as i32);
-                let (bx, by) = (bx.clamp(tw / 2 + 4, i32::MAX), by + th / 2 + 6);
-                let bounds = [
-                    (bx - tw / 2 - 3, by - th / 2 - 2),
-                    (bx + tw / 2 + 3, by + th / 2 + 2),
-                ];
+                let Some(bounds) = free_spot(p, chart, (tw, th), &placed) else {
+                    continue;
+                };
+                placed.push(bounds);
+                let centre = (
+                    (bounds[0].0 + bounds[1].0) / 2,
+                    (bounds[0].1 + bounds[1].1) / 2,
+                );
                 root.draw(&Rectangle::new(bounds, WHITE.filled()))?;
                 root.draw(&Rectangle::new(bounds, BLACK.stroke_width(1)))?;
                 root.draw(&Text::new(
                     tag.clone(),
-                    (bx, by),
+                    centre,
                     tag_font.pos(Pos::new(HPos::Center, VPos::Center)),
                 ))?;
             }
@@ -687,8 +781,41 @@ impl Map<'_> {
     }
 }
 
+/// The box (pixels) of a tag `size` wide and tall just below a point of the polyline `p`,
+/// trying its points from the highest down (every 4th), the first that overlaps no box of
+/// `placed` (with 2 pixels between); `None` when every spot does.
+fn free_spot<DB: DrawingBackend>(
+    p: &[(f64, f64)],
+    chart: &MapChart<'_, DB>,
+    (tw, th): (i32, i32),
+    placed: &[[(i32, i32); 2]],
+) -> Option<[(i32, i32); 2]> {
+    let mut order: Vec<&(f64, f64)> = p.iter().collect();
+    order.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let top = order[0];
+    let clear = |b: &[(i32, i32); 2]| {
+        placed.iter().all(|q| {
+            b[1].0 + 2 <= q[0].0
+                || q[1].0 + 2 <= b[0].0
+                || b[1].1 + 2 <= q[0].1
+                || q[1].1 + 2 <= b[0].1
+        })
+    };
+    std::iter::once(top)
+        .chain(order.iter().copied().step_by(4))
+        .map(|q| {
+            let (bx, by) = chart.backend_coord(q);
+            let (bx, by) = (bx.clamp(tw / 2 + 4, i32::MAX), by + th / 2 + 6);
+            [
+                (bx - tw / 2 - 3, by - th / 2 - 2),
+                (bx + tw / 2 + 3, by + th / 2 + 2),
+            ]
+        })
+        .find(clear)
+}
+
 /// The picture's title, centred in the strip `top` of a picture `w` pixels wide (maps and
-/// small multiples).
+/// small multiples), at 24 px or smaller (down to 10 px) where that is too wide for the picture.
 pub(super) fn draw_title<DB: DrawingBackend>(
     top: &DrawingArea<DB, Shift>,
     title: &str,
@@ -697,10 +824,16 @@ pub(super) fn draw_title<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    // the largest size from 24 px down to 10 px that fits the width (a long description)
+    let fits = |px: u32| {
+        top.estimate_text_size(title, &(FAMILY, px).into())
+            .is_ok_and(|(tw, _)| tw + 2 * MARGIN <= w)
+    };
+    let px = (10..=24).rev().find(|&px| fits(px)).unwrap_or(10);
     top.draw(&Text::new(
         title.to_string(),
         (w as i32 / 2, TITLE_H as i32 / 2 + 4),
-        (FAMILY, 24)
+        (FAMILY, px)
             .into_font()
             .color(&BLACK)
             .pos(Pos::new(HPos::Center, VPos::Center)),
@@ -747,10 +880,11 @@ where
                 .collect(),
             None => polys.to_vec(),
         };
+        let colour = Map::contour_colour(k);
         chart.draw_series(
             pieces
                 .into_iter()
-                .map(|p| PathElement::new(p, BLACK.stroke_width(3))),
+                .map(|p| PathElement::new(p, colour.stroke_width(3))),
         )?;
     }
     Ok(())
@@ -845,7 +979,11 @@ where
                 ))?;
                 26
             }
-            Entry::Line(style, _) => {
+            Entry::Point(_) => {
+                point_glyph(legend, (x + 13, y))?;
+                26
+            }
+            Entry::Line(style, colour, _) => {
                 let pts = [(x as f64, y as f64), ((x + 44) as f64, y as f64)];
                 let pieces = match pattern(*style) {
                     Some(pat) => dashes(&pts, pat, |q| (q.0 as i32, q.1 as i32)),
@@ -854,13 +992,13 @@ where
                 for p in pieces {
                     let p: Vec<(i32, i32)> =
                         p.iter().map(|q| (q.0.round() as i32, q.1 as i32)).collect();
-                    legend.draw(&PathElement::new(p, BLACK.stroke_width(3)))?;
+                    legend.draw(&PathElement::new(p, colour.stroke_width(3)))?;
                 }
                 44
             }
         };
         let text = match e {
-            Entry::Swatch(_, t) | Entry::Line(_, t) => t,
+            Entry::Swatch(_, t) | Entry::Line(_, _, t) | Entry::Point(t) => t,
         };
         legend.draw(&Text::new(
             text.clone(),

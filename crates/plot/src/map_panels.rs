@@ -118,6 +118,7 @@ impl Figure for Panels<'_> {
                 ),
                 field_only: false,
                 marks: &[],
+                point: None,
             })
             .collect();
         let lines: Vec<_> = views.iter().map(|v| v.contour_lines(&ax, &ay)).collect();

@@ -2,7 +2,9 @@
 //! at bearings A and B with the pole square `max(|x|, |y|) = clearance` that the touchdown test
 //! of MODEL.md §7 uses and, with backup bearings, the backup ring circle `r = c_b` of §11
 //! (equal axis scales), the orbits
-//! zoomed to the motion, and the displacements, bearing forces and coil currents against time.
+//! zoomed to the motion (each axis on its own scale when the motion is along one axis only, as
+//! in a step along x, where equal scales would leave a line in an empty square), and the
+//! displacements, bearing forces and coil currents against time.
 
 use crate::figure::{Panel, Series, Style};
 use crate::lines::line_panels;
@@ -42,6 +44,54 @@ fn panel(title: &str, x: &str, y: &str, series: Vec<Series>, equal_axes: bool) -
         series,
         equal_axes,
     }
+}
+
+/// The largest |v| of the finite values of `cols`.
+fn peak(cols: &[Vec<f64>]) -> f64 {
+    cols.iter()
+        .flatten()
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// The orbits of both bearings zoomed to the motion (`xs`, `ys`: x and y of A and B, µm), on
+/// equal scales. Motion along one axis only (the other's largest value under 1e-3 of this
+/// one's: a step along x) would be a line on an otherwise empty square, so that axis gets its
+/// own range instead and the title says which axis moves and how small the other is.
+fn zoomed(xs: &[Vec<f64>], ys: &[Vec<f64>]) -> Panel {
+    let (px, py) = (peak(xs), peak(ys));
+    let one_d = |a: f64, b: f64| a > 0.0 && b <= 1e-3 * a;
+    let rest = |v: f64, a: &str| {
+        if v == 0.0 {
+            format!("{a} = 0")
+        } else {
+            format!("|{a}| ≤ {v:.1e} µm")
+        }
+    };
+    let title = if one_d(px, py) {
+        format!(
+            "orbits, zoomed: x motion only ({}, own scale)",
+            rest(py, "y")
+        )
+    } else if one_d(py, px) {
+        format!(
+            "orbits, zoomed: y motion only ({}, own scale)",
+            rest(px, "x")
+        )
+    } else {
+        "orbits, zoomed to the motion".to_string()
+    };
+    let equal = !(one_d(px, py) || one_d(py, px));
+    panel(
+        &title,
+        "x (µm)",
+        "y (µm)",
+        vec![
+            series("bearing A", xs[0].clone(), ys[0].clone(), Style::solid(0)),
+            series("bearing B", xs[1].clone(), ys[1].clone(), Style::solid(1)),
+        ],
+        equal,
+    )
 }
 
 /// Draws the trace `tr` into `<stem>.png` and `<stem>.svg` under `title`; `clearance_m` is the
@@ -120,16 +170,7 @@ pub fn trace_picture(
     let panels = [
         orbit("A", 0, 2, 0),
         orbit("B", 1, 3, 1),
-        panel(
-            "orbits, zoomed to the motion",
-            "x (µm)",
-            "y (µm)",
-            vec![
-                series("bearing A", um(0), um(2), Style::solid(0)),
-                series("bearing B", um(1), um(3), Style::solid(1)),
-            ],
-            true,
-        ),
+        zoomed(&[um(0), um(1)], &[um(2), um(3)]),
         panel(
             "sensor displacements",
             "t (s)",

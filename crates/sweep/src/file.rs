@@ -209,6 +209,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     Ok(Plan {
         path: path.to_path_buf(),
         name,
+        description: raw.description.clone().filter(|d| !d.trim().is_empty()),
         scenario,
         base,
         base_keys,

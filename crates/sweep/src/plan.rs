@@ -246,6 +246,8 @@ pub struct Plan {
     pub path: PathBuf,
     /// Sweep name (default output folder `results/<name>/`).
     pub name: String,
+    /// The sweep file's `description` (free text; the pictures' titles), if any.
+    pub description: Option<String>,
     /// Scenario of every case.
     pub scenario: Scenario,
     /// The base case: MODEL.md defaults with `[base]` applied.
