@@ -25,9 +25,9 @@ mod map;
 mod map_panels;
 mod trace;
 
-pub use figure::{Line, Panel, Series, Style, refuse_existing};
-pub use lines::{line_panels, line_panels_log_x};
-pub use map::{field_map, stability_map, stability_map_marked};
+pub use figure::{Line, Panel, Series, Style, refuse_existing, text_extent};
+pub use lines::{line_panels, line_panels_in_columns, line_panels_log_x};
+pub use map::{MapPoint, field_map, stability_map, stability_map_marked, stability_map_point};
 pub use map_panels::stability_panels;
 pub use model::map_data::{CellOutcome, Contour, MapData, ShadeScale};
 pub use trace::trace_picture;
