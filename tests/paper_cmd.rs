@@ -56,7 +56,7 @@ fn paper_writes_report_pictures_and_data() {
         .lines()
         .filter(|l| l.starts_with("| ") && !l.starts_with("| source") && !l.starts_with("| ---"))
         .count();
-    let yes = report.lines().filter(|l| l.contains("| yes |")).count();
+    let yes = report.lines().filter(|l| l.contains("| agrees |")).count();
     println!("REPORT.md: {rows} verdict rows, {yes} agree");
     assert!(rows >= 20, "{rows} rows");
     for must in [
@@ -102,8 +102,10 @@ fn paper_writes_report_pictures_and_data() {
         "Fig. 4: von Mises stress against radius",
     ] {
         let line = report.lines().find(|l| l.contains(row)).unwrap();
-        assert!(line.contains("| yes |"), "{line}");
+        assert!(line.contains("| agrees |"), "{line}");
     }
+    cited_files_exist_and_hold_the_numbers(&p, &report);
+    pictures_line_counts_the_written_pngs(&p, &root_stdout());
     // the finished folder holds no trace of its working name
     assert!(!root.join("p.partial").exists());
     // refusing a non-empty folder: exit 2, nothing changed
@@ -120,6 +122,146 @@ fn paper_writes_report_pictures_and_data() {
     assert_eq!(std::fs::read_dir(dir.path().join("p")).unwrap().count(), 1);
     assert!(!dir.path().join("p.partial").exists());
     release_reference();
+}
+
+fn root_stdout() -> String {
+    reference().1.clone()
+}
+
+/// A CSV as rows of (column -> text); quotes around a cell dropped.
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|_| panic!("{}", path.display()));
+    let mut lines = text.lines();
+    let head: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    lines
+        .map(|l| {
+            head.iter()
+                .cloned()
+                .zip(l.split(',').map(|c| c.trim_matches('"').to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+fn num(row: &std::collections::HashMap<String, String>, c: &str) -> f64 {
+    row[c]
+        .parse()
+        .unwrap_or_else(|_| panic!("{c}: {:?}", row[c]))
+}
+
+/// The report line whose source starts with `source`.
+fn line<'a>(report: &'a str, source: &str) -> &'a str {
+    report
+        .lines()
+        .find(|l| l.starts_with(&format!("| {source}")))
+        .unwrap_or_else(|| panic!("no row {source:?}"))
+}
+
+/// Issue 30: every file a row names (a `.csv` or `.png` in its cells) is in the folder, and
+/// the numbers of a few rows, as REPORT.md prints them, are the cited files' numbers rounded
+/// as printed.
+fn cited_files_exist_and_hold_the_numbers(p: &Path, report: &str) {
+    let mut cited = 0;
+    for l in report.lines().filter(|l| l.starts_with("| ")) {
+        for w in l.split(|c: char| c.is_whitespace() || "()[];|,".contains(c)) {
+            let w = w.trim_end_matches(':');
+            if (w.ends_with(".csv") || w.ends_with(".png")) && !w.starts_with("docs/") {
+                assert!(
+                    p.join(w).is_file(),
+                    "{w} cited in REPORT.md is missing: {l}"
+                );
+                cited += 1;
+            }
+        }
+    }
+    println!("{cited} file citations in REPORT.md, all present");
+    // Fig. 13: residual share, total force and current per force
+    let f13 = csv_rows(&p.join("fig13_steady_state.csv"));
+    let res = line(report, "Sec. 5.1, Fig. 13a: the most loaded magnet");
+    let tot = line(report, "Sec. 5.1, Fig. 13a: the JA total force");
+    let cur = line(report, "Sec. 5.1, Fig. 13b: steady current lower");
+    for r in &f13 {
+        let f = num(r, "force_n");
+        let want = format!("{:.2} at {f:.0} N", num(r, "residual_share_ja"));
+        assert!(res.contains(&want), "{want} not in {res}");
+        let want = format!(
+            "{f:.0} N: {:.1} vs {:.1} N ({:+.1}%)",
+            num(r, "total_force_ja_n"),
+            num(r, "total_force_linear_n"),
+            100.0 * num(r, "total_force_rel_diff")
+        );
+        assert!(tot.contains(&want), "{want} not in {tot}");
+        let want = format!(
+            "{f:.0} N: {:.2} vs {:.2} A",
+            num(r, "current_ja_a"),
+            num(r, "current_linear_a")
+        );
+        assert!(cur.contains(&want), "{want} not in {cur}");
+    }
+    // the realistic chain's stable areas, from both maps
+    let stable = |rows: &[std::collections::HashMap<String, String>]| {
+        rows.iter().filter(|r| r["outcome"] == "stable").count()
+    };
+    let ideal = stable(&csv_rows(&p.join("realistic_gains/ideal_chain_map.csv")));
+    let real = stable(&csv_rows(&p.join("realistic_gains/cases.csv")));
+    let rl = line(report, "Beyond the paper: sensor low-pass");
+    println!("realistic row: ideal {ideal} cells, realistic {real} cells");
+    assert!(rl.contains(&format!("ideal {ideal} cells")), "{rl}");
+    assert!(rl.contains(&format!("realistic {real} cells")), "{rl}");
+    // the design point's mass; the traced unbalance orbit and step peak
+    let d = csv_rows(&p.join("design_point.csv"));
+    let m = d.iter().find(|r| r["row"] == "Table 4: mass m").unwrap();
+    let want = format!("{:.4} kg", num(m, "measured"));
+    assert!(line(report, "Table 4: mass m").contains(&want), "{want}");
+    let u = &csv_rows(&p.join("trace_unbalance_metrics.csv"))[0];
+    let want = format!(
+        "final orbit A {:.1} µm, B {:.1} µm",
+        1e6 * num(u, "final_orbit_a_m"),
+        1e6 * num(u, "final_orbit_b_m")
+    );
+    assert!(report.contains(&want), "{want}");
+    let s = csv_rows(&p.join("trace_step_metrics.csv"));
+    let want = format!(
+        "peak x_A {:.3} mm (JA) vs {:.3} mm (linear)",
+        1e3 * num(&s[2], "peak_x_a_m"),
+        1e3 * num(&s[3], "peak_x_a_m")
+    );
+    assert!(report.contains(&want), "{want}");
+    println!(
+        "numbers of the Fig. 13, realistic, design, unbalance and step rows found in their files"
+    );
+}
+
+/// Issue 30: `pictures=N` on stdout is the number of PNG files the run wrote.
+fn pictures_line_counts_the_written_pngs(p: &Path, stdout: &str) {
+    let mut n = 0;
+    let mut todo = vec![p.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let f = e.unwrap().path();
+            if f.is_dir() {
+                todo.push(f);
+            } else if f.extension().is_some_and(|x| x == "png") {
+                n += 1;
+            }
+        }
+    }
+    println!("{n} PNG files written; stdout: {stdout}");
+    assert!(
+        stdout.lines().any(|l| l == format!("pictures={n}")),
+        "{stdout}"
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("verdicts=") && l.contains(" paper statements: ")),
+        "{stdout}"
+    );
 }
 
 /// Waits until `path` exists (panics naming it after `limit_s`, or when `child` ended).

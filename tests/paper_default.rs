@@ -38,7 +38,7 @@ fn readme_main_command_runs_to_report_on_the_default_backend() {
     );
     let p = dir.path().join("results/paper");
     let report = common::read(p.join("REPORT.md"));
-    assert!(report.contains("| yes |"), "REPORT.md has no verdicts");
+    assert!(report.contains("| agrees |"), "REPORT.md has no verdicts");
     assert!(out.contains("report=results/paper/REPORT.md"), "{out}");
     // auto's choice: on stderr once, and in every sweep's summary.json
     let choice = notices

@@ -227,7 +227,7 @@ fn campbell_curves_match_the_modes() {
 #[test]
 fn shell_verdict_rows() {
     use rotorsweep::paper::shell::{cell_margin_below_one, shell_verdicts};
-    use rotorsweep::paper::table::Table;
+    use rotorsweep::paper::table::{Level, Table};
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("cases.csv");
     // Two P values at each of three betas; heights from eq. (8).
@@ -246,16 +246,32 @@ fn shell_verdict_rows() {
     for r in &v {
         println!(
             "{} | {} | {} | {:?}",
-            r.source, r.paper, r.measured, r.agrees
+            r.source, r.paper, r.measured, r.level
         );
     }
     assert_eq!(v.len(), 5);
-    let agrees: Vec<Option<bool>> = v.iter().map(|r| r.agrees).collect();
+    let levels: Vec<Level> = v.iter().map(|r| r.level).collect();
     assert_eq!(
-        agrees,
-        [Some(false), Some(false), Some(true), None, None],
-        "expected: twice not reproduced, split contradicted, shearing FW holds (rotating)"
+        levels,
+        [
+            Level::NotComparable,
+            Level::NotComparable,
+            Level::NotComparable,
+            Level::New,
+            Level::New
+        ],
+        "the paper's 3-D FE is not comparable with the ring model and an assumed E"
     );
+    // what the ring model alone says: twice not reproduced, split contradicted, shearing FW
+    // holds (rotating)
+    for (r, says) in v.iter().zip(["differs", "differs", "agrees"]) {
+        assert!(
+            r.measured
+                .ends_with(&format!("the ring model alone would say: {says}")),
+            "{}",
+            r.measured
+        );
+    }
     assert!(v[0].measured.contains("1.62x"), "{}", v[0].measured);
     assert!(v[2].measured.starts_with("rotating frame: fw falls"));
     assert!(v[3].measured.contains("beta = 0.9366"), "{}", v[3].measured);
@@ -268,5 +284,11 @@ fn shell_verdict_rows() {
     // 2x needs E ~ 300 GPa (MODEL.md §10): at 304 GPa the first row agrees.
     let v304 = shell_verdicts(304e9, &t, "");
     println!("{}", v304[0].measured);
-    assert_eq!(v304[0].agrees, Some(true));
+    assert!(
+        v304[0]
+            .measured
+            .ends_with("the ring model alone would say: agrees"),
+        "{}",
+        v304[0].measured
+    );
 }

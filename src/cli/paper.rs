@@ -1,6 +1,7 @@
 //! `rotorsweep paper`: the seed paper reproduced in one command (see [`crate::paper`]).
 
 use crate::cli::backend_args::BackendArgs;
+use crate::paper::table::Level;
 use model::error::Error;
 use std::path::PathBuf;
 
@@ -28,20 +29,23 @@ pub fn run(args: &PaperArgs) -> Result<(), Error> {
     let t = std::time::Instant::now();
     let chosen = args.backend.open("auto", args.quiet)?;
     let out = crate::paper::run(&args.out, chosen.backend.as_ref(), args.quiet, args.resume)?;
-    let judged: Vec<_> = out.verdicts.iter().filter(|v| v.agrees.is_some()).collect();
-    let agreed = judged.iter().filter(|v| v.agrees == Some(true)).count();
     println!("report={}", args.out.join("REPORT.md").display());
-    println!("agree={agreed}/{}", judged.len());
-    for v in judged.iter().filter(|v| v.agrees == Some(false)) {
-        println!(
-            "differs: {}: paper {}, measured {}",
-            v.source, v.paper, v.measured
-        );
-    }
     println!(
-        "pictures={}",
-        out.pictures.iter().filter(|p| p.ends_with(".png")).count()
+        "verdicts={}",
+        crate::paper::table::counts_line(&out.verdicts)
     );
+    for v in out.verdicts.iter().filter(|v| !v.beyond()) {
+        if matches!(v.level, Level::Differs | Level::Partly) {
+            println!(
+                "{}: {}: paper {}, measured {}",
+                v.level.name(),
+                v.source,
+                v.paper,
+                v.measured
+            );
+        }
+    }
+    println!("pictures={}", crate::paper::pngs_in(&args.out)?.len());
     println!("wall_s={:.1}", t.elapsed().as_secs_f64());
     Ok(())
 }

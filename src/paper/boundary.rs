@@ -11,7 +11,7 @@
 
 use crate::paper::study::Run;
 use crate::paper::table::Table;
-use crate::paper::table::Verdict;
+use crate::paper::table::{Level, Verdict};
 use model::error::Error;
 use model::metrics::Outcome;
 use std::path::{Path, PathBuf};
@@ -101,9 +101,9 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     let measured = format!(
         "at D = 111 A s/m the 300 N step touches down {} P = {} A/m and is {} from P = {} A/m (bracket rel. width {:.1e}, {} cases in {} batches): the design point P = 12039 A/m lies {:+.2}% ({:+.0} A/m, ±{:.3}%) from the boundary, {}; refined P x D map: {} cases = {:.1}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
         if touch(k, "at_lo") { "up to" } else { "from" },
-        model::util::fmt_f64(if touch(k, "at_lo") { lo } else { hi }),
+        crate::paper::table::sig(if touch(k, "at_lo") { lo } else { hi }),
         b.get(k, if touch(k, "at_lo") { "at_hi" } else { "at_lo" }),
-        model::util::fmt_f64(if touch(k, "at_lo") { hi } else { lo }),
+        crate::paper::table::sig(if touch(k, "at_lo") { hi } else { lo }),
         b.num(k, "rel_width"),
         ls["bisect"]["cases_run"],
         ls["bisect"]["batches"].as_array().map_or(0, |a| a.len()),
@@ -128,7 +128,7 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
         source: "Beyond the paper: the 300 N touchdown boundary in P x D (adaptive refinement and bisection, issue 11)".into(),
         paper: "design point P = 12039 A/m, D = 111 A s/m holds the 300 N step without touchdown (Table 5, Sec. 5.1)".into(),
         measured,
-        agrees: Some(stable_side),
+        level: Level::holds(stable_side),
         picture: picture.clone(),
     };
     Ok((vec![row], vec![picture, format!("{}.svg", MAP.0)]))

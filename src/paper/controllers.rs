@@ -8,7 +8,7 @@
 //! (written by `rotorsweep join` from `sweeps/controller_design_*.toml`; the commands are in
 //! docs/CONTROLLERS.md). A design's variant is its integral gain and notch gain.
 
-use crate::paper::table::Verdict;
+use crate::paper::table::{Level, Verdict};
 use model::error::Error;
 
 /// The shipped joins: (path in the repository, text).
@@ -86,7 +86,7 @@ pub fn controller_rows() -> Result<Vec<Verdict>, Error> {
             "feasible designs per controller (shipped joins, not rerun here): {}",
             parts.join("; ")
         ),
-        agrees: None,
+        level: Level::New,
         picture: String::new(),
     }])
 }

@@ -11,7 +11,7 @@
 //! of the 480-case map `sweeps/failure_map.toml`.
 
 use crate::paper::study::Run;
-use crate::paper::table::{Table, Verdict};
+use crate::paper::table::{Level, Table, Verdict};
 use model::error::Error;
 use model::output::write_atomic;
 use model::util::fmt_f64;
@@ -114,7 +114,7 @@ pub fn failure_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: AMB power loss at 18,000 rpm onto the backup rings (bore layout), 3 backup clearances x 3 friction coefficients (MODEL.md §11; coarse view of sweeps/failure_map.toml)".into(),
         paper: "backup bearings shown (Fig. 1, item 5); no failure figure".into(),
         measured: parts.join("; "),
-        agrees: None,
+        level: Level::New,
         picture: format!("{name}/onset.csv"),
     }])
 }

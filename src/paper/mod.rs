@@ -5,9 +5,11 @@
 //! cases, it writes under the output folder: the design table and h(beta), the JA major loop,
 //! the sweeps' folders (cases.csv, summary.json, maps), the traces, the pictures, and
 //! `REPORT.md`: one row per paper number or statement (MODEL.md §1 and §9) with what the paper
-//! says, what rotorsweep measured, whether they agree and the picture that shows it; plus the
-//! comparisons the paper could not make (n_cells 16 vs 4, the beta x gains map), and rows
-//! beyond the paper (among them the standby loss, [`standby`], and an AMB power loss onto the
+//! says, what rotorsweep measured, how they compare on the scale of [`table::Level`] (the rule,
+//! [`table::RULE`], heads the report) and the picture that shows it; every number a row cites
+//! is in a file of the folder that the row names (e.g. `fig13_steady_state.csv`,
+//! [`steady`]). Below, in a table of their own and not counted: the comparisons the paper
+//! could not make (n_cells 16 vs 4, the beta x gains map), and rows beyond the paper (among them the standby loss, [`standby`], and an AMB power loss onto the
 //! backup rings, [`failure`], the controller design question, [`controllers`], and the best
 //! gains found by the optimiser against a map of the same question, [`optimize`]).
 
@@ -20,6 +22,7 @@ pub mod realistic;
 pub mod sections;
 pub mod shell;
 pub mod standby;
+pub mod steady;
 pub mod study;
 pub mod table;
 pub mod tolerance;
@@ -107,6 +110,27 @@ fn fill(
         verdicts: v,
         pictures,
     })
+}
+
+/// The pictures (`.png` files) under `dir` and its folders, as paths relative to `dir`,
+/// sorted: what a finished run actually wrote.
+pub fn pngs_in(dir: &Path) -> Result<Vec<String>, Error> {
+    let mut found = Vec::new();
+    let mut todo = vec![dir.to_path_buf()];
+    while let Some(d) = todo.pop() {
+        for e in std::fs::read_dir(&d).map_err(|e| Error::io(&d, e))? {
+            let p = e.map_err(|e| Error::io(&d, e))?.path();
+            if p.is_dir() {
+                todo.push(p);
+            } else if p.extension().is_some_and(|x| x == "png")
+                && let Ok(rel) = p.strip_prefix(dir)
+            {
+                found.push(rel.display().to_string());
+            }
+        }
+    }
+    found.sort();
+    Ok(found)
 }
 
 /// `--out` must be missing or empty (checked again when the finished run is renamed to it).

@@ -13,7 +13,7 @@
 //! it into the output folder.
 
 use crate::paper::study::Run;
-use crate::paper::table::{Table, Verdict};
+use crate::paper::table::{Level, Table, Verdict};
 use model::error::Error;
 use std::path::PathBuf;
 
@@ -125,7 +125,7 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: the best (P, D) for the realistic chain (issue 27): least worst sensitivity peak over the speed range, subject to the 300 N step (no touchdown, settling <= 0.1 s, <= 10 A)".into(),
         paper: "one design point, P = 12039 A/m, D = 111 A s/m (Table 5), chosen for the ideal chain; no search".into(),
         measured,
-        agrees: None,
+        level: Level::New,
         picture: format!("{name}/convergence.png"),
     }, robust])
 }
@@ -174,7 +174,7 @@ fn robust_row(run: &Run) -> Result<Verdict, Error> {
         source: "Beyond the paper: the robust gains (issue 27): CMA-ES maximising the Wilson lower bound of P(feasible) under ±10 % on i0, g0 and the JA a, k, M_s (sweeps/optimize_gains_robust.toml, 4320 cases; shipped, not rerun)".into(),
         paper: "no tolerance study of the gains".into(),
         measured: format!("on 256 fresh draws: {}", parts.join("; ")),
-        agrees: None,
+        level: Level::New,
         picture: file.into(),
     })
 }

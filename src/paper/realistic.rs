@@ -9,7 +9,7 @@
 //! eigenvalues reaches 0, found by bisection on ln k.
 
 use crate::paper::study::Run;
-use crate::paper::table::Verdict;
+use crate::paper::table::{Level, Verdict};
 use crate::pictures::sweep_dir::plot_sweep_dir;
 use model::analysis::linear::{IsoZones, analyse};
 use model::case::{Case, CaseParams};
@@ -105,6 +105,7 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         params.push(p);
     }
     let ideal_m = run.backend.run(&ideal_cases, &|_| {})?;
+    write_ideal_map(&dir, &params, &ideal_m)?;
     let n = table.len();
     let realistic_stable = (0..n)
         .filter(|&r| table.get(r, "outcome") == Outcome::Stable.name())
@@ -125,9 +126,10 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
     design.d_as_per_m = paper.d_as_per_m;
     let real_margin = gain_margin(&design)?;
     let ideal_margin = gain_margin(&ideal(&design))?;
+    write_margins(&dir, &design, ideal_margin, real_margin)?;
     let pct = |k: usize| 100.0 * k as f64 / n.max(1) as f64;
     let measured = format!(
-        "stable area of the {n}-cell map (P {}-{} A/m, D {}-{} A s/m): ideal {} cells ({:.0}%), realistic {} cells ({:.0}%; {slew} cells slew-limited, the upper boundary is where the 48 V limit binds); design point (P {}, D {}): ideal {}; realistic {}",
+        "stable area of the {n}-cell map (P {}-{} A/m, D {}-{} A s/m): ideal {} cells ({:.0}%), realistic {} cells ({:.0}%; {slew} cells slew-limited, the upper boundary is where the 48 V limit binds; the ideal chain's map in {name}/{IDEAL_MAP}); design point (P {}, D {}): ideal {}; realistic {} ({name}/{MARGINS})",
         fmt_min(&table, "p_a_per_m"),
         fmt_max(&table, "p_a_per_m"),
         fmt_min(&table, "d_as_per_m"),
@@ -136,8 +138,8 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         pct(ideal_stable),
         realistic_stable,
         pct(realistic_stable),
-        paper.p_a_per_m,
-        paper.d_as_per_m,
+        crate::paper::table::sig(paper.p_a_per_m),
+        crate::paper::table::sig(paper.d_as_per_m),
         margin_text(ideal_margin),
         margin_text(real_margin),
     );
@@ -145,7 +147,7 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: sensor low-pass 10 kHz, delay 50 µs, amplifiers 1.5 kHz on 48 V (docs/MODEL.md §3b)".into(),
         paper: "(ideal chain: no upper limit on the gains)".into(),
         measured,
-        agrees: None,
+        level: Level::New,
         picture: pictures
             .first()
             .and_then(|p| p.strip_prefix(run.out).ok())
@@ -154,15 +156,61 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
     }])
 }
 
+/// The ideal chain's run of the map (in the sweep's folder): its cells and outcomes.
+pub const IDEAL_MAP: &str = "ideal_chain_map.csv";
+/// The design point's gain margins, ideal and realistic (in the sweep's folder).
+pub const MARGINS: &str = "design_gain_margin.csv";
+
+/// Writes [`IDEAL_MAP`]: one row per cell of the grid, run with the ideal chain.
+fn write_ideal_map(
+    dir: &std::path::Path,
+    params: &[CaseParams],
+    m: &[model::metrics::Metrics],
+) -> Result<(), Error> {
+    let mut s = String::from(
+        "case_id,p_a_per_m,d_as_per_m,outcome,peak_x_a_m,max_current_a,settling_time_s\n",
+    );
+    for (k, (p, m)) in params.iter().zip(m).enumerate() {
+        s.push_str(&format!(
+            "{k},{},{},{},{},{},{}\n",
+            p.p_a_per_m,
+            p.d_as_per_m,
+            m.outcome.name(),
+            m.peak_x_a_m,
+            m.max_current_a,
+            m.settling_time_s
+        ));
+    }
+    model::output::write_atomic(dir.join(IDEAL_MAP), s.as_bytes())
+}
+
+/// Writes [`MARGINS`]: the gain margins (factors and dB; empty where none was found).
+fn write_margins(
+    dir: &std::path::Path,
+    design: &CaseParams,
+    ideal: (Option<f64>, Option<f64>),
+    real: (Option<f64>, Option<f64>),
+) -> Result<(), Error> {
+    let f = |k: Option<f64>| k.map_or(",".to_string(), |k| format!("{k},{}", 20.0 * k.log10()));
+    let mut s = String::from("chain,p_a_per_m,d_as_per_m,k_down,k_down_db,k_up,k_up_db\n");
+    for (name, (lo, hi)) in [("ideal", ideal), ("realistic", real)] {
+        s.push_str(&format!(
+            "{name},{},{},{},{}\n",
+            design.p_a_per_m,
+            design.d_as_per_m,
+            f(lo),
+            f(hi)
+        ));
+    }
+    model::output::write_atomic(dir.join(MARGINS), s.as_bytes())
+}
+
 fn fmt_min(t: &sweep::cases::Table, c: &str) -> String {
-    format!("{}", t.column(c).into_iter().fold(f64::INFINITY, f64::min))
+    crate::paper::table::sig(t.column(c).into_iter().fold(f64::INFINITY, f64::min))
 }
 
 fn fmt_max(t: &sweep::cases::Table, c: &str) -> String {
-    format!(
-        "{}",
-        t.column(c).into_iter().fold(f64::NEG_INFINITY, f64::max)
-    )
+    crate::paper::table::sig(t.column(c).into_iter().fold(f64::NEG_INFINITY, f64::max))
 }
 
 #[cfg(test)]

@@ -1,8 +1,8 @@
 //! The sections of `rotorsweep paper`, one function per paper section: each runs what its
 //! section needs and returns its verdict rows (and what the figures draw).
 
-use crate::paper::study::{Run, rise_time, time_to_fraction_of_peak, yes};
-use crate::paper::table::{Table, Verdict};
+use crate::paper::study::{Run, rise_time, time_to_fraction_of_peak};
+use crate::paper::table::{Level, Table, Verdict};
 use model::case::{CaseParams, MaterialKind, Scenario};
 use model::error::Error;
 use model::output::write_atomic;
@@ -18,6 +18,14 @@ fn step_case(material: MaterialKind, force: f64) -> CaseParams {
     p.force_n = force;
     p
 }
+
+/// The design rows' numbers (paper, measured at full precision, tolerance), in the output
+/// folder.
+pub const DESIGN_CSV: &str = "design_point.csv";
+
+/// The paper's height (Table 2) and the tolerance its eq. (8) value is judged by (m).
+const H_PAPER_M: f64 = 0.6;
+const H_TOL_M: f64 = 0.005;
 
 /// Sec. 3.1 (Tables 2 and 4, eq. 8-11) and the data of Fig. 3: writes `design_beta.csv`.
 pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> {
@@ -43,6 +51,7 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
     write_atomic(out.join("design_beta.csv"), csv.as_bytes())?;
     let close = |a: f64, b: f64, tol: f64| (a - b).abs() <= tol;
     let fig3 = "fig03_design.png";
+    let mut nums = String::from("row,paper,measured,tolerance,unit\n");
     for (src, paper, val, tol, unit) in [
         ("Table 4: mass m", 61.2, d.m_kg, 0.05, "kg"),
         (
@@ -83,11 +92,12 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
             "Wh/kg",
         ),
     ] {
+        nums.push_str(&format!("\"{src}\",{paper},{val},{tol},{unit}\n"));
         v.push(Verdict {
             source: src.into(),
             paper: format!("{paper} {unit}"),
-            measured: format!("{val:.4} {unit}"),
-            agrees: yes(close(val, paper, tol)),
+            measured: format!("{val:.4} {unit} (tolerance ±{tol} {unit}; {DESIGN_CSV})"),
+            level: Level::holds(close(val, paper, tol)),
             picture: if src.contains("I_p/I_t") {
                 fig3.into()
             } else {
@@ -99,23 +109,33 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
         source: "eq. (10): energy density K sigma_lim / rho".into(),
         paper: "9.8 Wh/kg".into(),
         measured: format!(
-            "{:.2} Wh/kg (= E/m with E = {:.1} Wh at max speed, h = 0.6 m; the paper's 9.8 is 600 Wh / 61.2 kg)",
+            "{:.2} Wh/kg (= E/m with E = {:.1} Wh at max speed, h = 0.6 m; the paper's 9.8 is 600 Wh / 61.2 kg; {DESIGN_CSV})",
             d.energy_density_wh_per_kg, d.energy_wh
         ),
-        agrees: yes(false),
+        level: Level::Differs,
         picture: String::new(),
     });
     let h09 = FlywheelDesign::new(0.9, None).h_m;
     v.push(Verdict {
         source: "Table 2 / eq. (8): height for 600 Wh at beta = 0.9".into(),
-        paper: "600 mm (rounded)".into(),
+        paper: "600 mm (\"the resulting height h is 600 mm\")".into(),
         measured: format!(
-            "{:.1} mm from eq. (8); 600 mm used as the paper does",
-            1e3 * h09
+            "{:.1} mm from eq. (8), {:.1} mm ({:.1}%) below the paper's (tolerance ±{:.0} mm); \
+             600 mm, which the paper and rotorsweep use, stores {:.1} Wh at max speed ({DESIGN_CSV})",
+            1e3 * h09,
+            1e3 * (H_PAPER_M - h09),
+            100.0 * (H_PAPER_M - h09) / H_PAPER_M,
+            1e3 * H_TOL_M,
+            d.energy_wh
         ),
-        agrees: yes(close(h09, 0.6, 0.02)),
+        level: Level::holds(close(h09, H_PAPER_M, H_TOL_M)),
         picture: fig3.into(),
     });
+    nums.push_str(&format!(
+        "\"eq. (10): energy density\",9.8,{},0.05,Wh/kg\n\"eq. (10): kinetic energy at max speed, h = 0.6 m\",600,{},,Wh\n\"Table 2 / eq. (8): height for 600 Wh at beta = 0.9\",{},{},{},m\n",
+        d.energy_density_wh_per_kg, d.energy_wh, H_PAPER_M, h09, H_TOL_M
+    ));
+    write_atomic(out.join(DESIGN_CSV), nums.as_bytes())?;
     v.push(fig4_verdict(&d));
     Ok((v, designs))
 }
@@ -134,7 +154,7 @@ fn fig4_verdict(d: &FlywheelDesign) -> Verdict {
     let lim = flywheel::sigma_lim_pa();
     Verdict {
         source: "Sec. 3.1, Fig. 4: von Mises stress against radius (plane stress)".into(),
-        paper: "largest at the inner radius; plane stress within 0.5% of the FE".into(),
+        paper: "largest at the inner radius (judged); plane stress within 0.5% of the FE (not judged: no FE here)".into(),
         measured: format!(
             "largest {:.1} MPa at r = {:.1} mm (r_i = {:.1} mm) at {:.0} rpm; sigma_lim = {:.1} MPa (the FE comparison is not reproduced)",
             s_peak / 1e6,
@@ -143,7 +163,7 @@ fn fig4_verdict(d: &FlywheelDesign) -> Verdict {
             rad_s_to_rpm(d.omega_max),
             lim / 1e6
         ),
-        agrees: yes(r_peak == d.r_i_m && (s_peak / lim - 1.0).abs() < 1e-9),
+        level: Level::holds(r_peak == d.r_i_m && (s_peak / lim - 1.0).abs() < 1e-9),
         picture: "fig04_stress.png".into(),
     }
 }
@@ -166,10 +186,34 @@ pub fn major_loop_fig9(out: &Path) -> Result<(Vec<Verdict>, MajorLoop), Error> {
             lp.b_r_t,
             lp.h_c_a_per_m / 1e3
         ),
-        agrees: None,
+        level: Level::Shown,
         picture: "fig09_loop.png".into(),
     });
     Ok((v, lp))
+}
+
+/// The traced step cases' metrics and timings (the numbers of the Figs. 11-12 rows).
+pub const TRACE_STEP_CSV: &str = "trace_step_metrics.csv";
+/// The traced unbalance case's metrics (the numbers of the Fig. 14 rows).
+pub const TRACE_UNBALANCE_CSV: &str = "trace_unbalance_metrics.csv";
+/// The timing columns of [`TRACE_STEP_CSV`] (s, A/s, s; 100 N cases only).
+const TIMING_NAMES: [&str; 3] = [
+    "force_half_change_s",
+    "max_control_current_rate_a_per_s",
+    "control_current_half_peak_s",
+];
+
+/// Writes [`TRACE_STEP_CSV`]: the four traced steps (JA and linear at 100 N, then at 300 N)
+/// with the 100 N cases' timings (NaN at 300 N).
+fn write_step_metrics(out: &Path, traces: &[Trace], timing: [[f64; 3]; 2]) -> Result<(), Error> {
+    let names = ["ja_100n", "linear_100n", "ja_300n", "linear_300n"];
+    let rows: Vec<_> = (0..4)
+        .map(|k| {
+            let extra = timing.get(k).map_or(vec![f64::NAN; 3], |t| t.to_vec());
+            (names[k].to_string(), &traces[k].metrics, extra)
+        })
+        .collect();
+    crate::paper::study::write_trace_metrics(out, TRACE_STEP_CSV, &TIMING_NAMES, &rows)
 }
 
 /// Sec. 5.1: the step sweep and the traced 100 N / 300 N steps (Figs. 11-12), then Fig. 13.
@@ -212,8 +256,8 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
     v.push(Verdict {
         source: "Sec. 5.1, Fig. 11c: with hysteresis the bearing force rises more slowly".into(),
         paper: "JA force lags the linear one".into(),
-        measured: format!("100 N: f_Ax reaches half its final change {:.1} ms after the step (JA) vs {:.1} ms (linear)", 1e3 * f_ja, 1e3 * f_lin),
-        agrees: yes(f_ja > f_lin),
+        measured: format!("100 N: f_Ax reaches half its final change {:.1} ms after the step (JA) vs {:.1} ms (linear) ({TRACE_STEP_CSV})", 1e3 * f_ja, 1e3 * f_lin),
+        level: Level::holds(f_ja > f_lin),
         picture: "fig11_step_response.png".into(),
     });
     // "the current change is quicker": the largest rate of change of the control current in
@@ -230,17 +274,28 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
         time_to_fraction_of_peak(&traces[0].t, &ic(&traces[0]), t_step, 0.5),
         time_to_fraction_of_peak(&traces[1].t, &ic(&traces[1]), t_step, 0.5),
     );
+    // the main quantity is the time (quicker = sooner); the peak rate is the second
+    let (sooner, steeper) = (c_ja < c_lin, r_ja > r_lin);
+    let (level, why) = match (sooner, steeper) {
+        (true, true) => (Level::Agrees, "sooner and steeper"),
+        (true, false) => (Level::Partly, "partly: sooner, but not steeper"),
+        (false, true) => (
+            Level::Differs,
+            "differs: steeper, but the main measure, the time, says slower",
+        ),
+        (false, false) => (Level::Differs, "differs: later and less steep"),
+    };
     v.push(Verdict {
         source: "Sec. 5.1, Fig. 12: with hysteresis the current changes faster".into(),
         paper: "JA current change quicker".into(),
         measured: format!(
-            "100 N: largest |d i_c/dt| in the transient {:.0} A/s (JA) vs {:.0} A/s (linear); the larger JA swing reaches half its peak later ({:.1} vs {:.1} ms)",
+            "100 N: the control current reaches half its peak {:.1} ms after the step (JA) vs {:.1} ms (linear); largest |d i_c/dt| in the transient {:.0} A/s (JA) vs {:.0} A/s (linear); {why} ({TRACE_STEP_CSV})",
+            1e3 * c_ja,
+            1e3 * c_lin,
             r_ja,
             r_lin,
-            1e3 * c_ja,
-            1e3 * c_lin
         ),
-        agrees: yes(r_ja > r_lin),
+        level,
         picture: "fig12_currents.png".into(),
     });
     for (k, f) in [(0usize, 100.0), (2, 300.0)] {
@@ -252,11 +307,11 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
             source: format!("Sec. 5.1, Fig. 11: peak displacement larger with hysteresis ({f} N)"),
             paper: "JA peak > linear peak".into(),
             measured: format!(
-                "peak x_A {:.3} mm (JA) vs {:.3} mm (linear)",
+                "peak x_A {:.3} mm (JA) vs {:.3} mm (linear) ({TRACE_STEP_CSV})",
                 1e3 * a,
                 1e3 * b
             ),
-            agrees: yes(a > b),
+            level: Level::holds(a > b),
             picture: "fig11_step_response.png".into(),
         });
     }
@@ -265,101 +320,20 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
         source: "Sec. 5.1, Fig. 12b: at 300 N the coil current saturates at 10 A".into(),
         paper: "10 A".into(),
         measured: format!(
-            "max coil current {:.3} A, saturated {:.1}% of steps",
+            "max coil current {:.3} A, saturated {:.1}% of steps ({TRACE_STEP_CSV})",
             m300.max_current_a,
             100.0 * m300.saturated_fraction
         ),
-        agrees: yes(m300.saturated && (m300.max_current_a - 10.0).abs() < 1e-9),
+        level: Level::holds(m300.saturated && (m300.max_current_a - 10.0).abs() < 1e-9),
         picture: "fig12_currents.png".into(),
     });
-    v.extend(steady_state_fig13(&steps));
+    write_step_metrics(
+        run.out,
+        &traces,
+        [[f_ja, r_ja, c_ja], [f_lin, r_lin, c_lin]],
+    )?;
+    v.extend(crate::paper::steady::fig13_rows(run.out, &steps)?);
     Ok((v, traces, steps))
-}
-
-/// Sec. 5.1, Fig. 13: the steady state after the step, from the step sweep's rows.
-fn steady_state_fig13(steps: &Table) -> Vec<Verdict> {
-    let mut v: Vec<Verdict> = Vec::new();
-    let rows = |mat: &str| -> Vec<usize> {
-        (0..steps.len())
-            .filter(|&r| steps.get(r, "material") == mat)
-            .collect()
-    };
-    let (ja_rows, lin_rows) = (rows("ja"), rows("linear"));
-    let frac_residual: Vec<(f64, f64)> = ja_rows
-        .iter()
-        .map(|&r| {
-            (
-                steps.num(r, "force_n"),
-                steps.num(r, "fig13_residual_force_n") / steps.num(r, "fig13_total_force_n"),
-            )
-        })
-        .collect();
-    let all_mostly = frac_residual.iter().all(|(_, x)| *x > 0.5);
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 13a: the most loaded magnet's steady force is mostly residual (JA)"
-            .into(),
-        paper: "residual force contributes mainly to the total".into(),
-        measured: format!(
-            "residual / total = {}",
-            frac_residual
-                .iter()
-                .map(|(f, x)| format!("{x:.2} at {f:.0} N"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
-        agrees: yes(all_mostly),
-        picture: "fig13_steady_state.png".into(),
-    });
-    let lower = ja_rows
-        .iter()
-        .zip(&lin_rows)
-        .all(|(&a, &b)| steps.num(a, "fig13_current_a") < steps.num(b, "fig13_current_a"));
-    v.push(Verdict {
-        source:
-            "Sec. 5.1, Fig. 13b: steady current lower with hysteresis than with linear material"
-                .into(),
-        paper: "JA current significantly lower".into(),
-        measured: ja_rows
-            .iter()
-            .zip(&lin_rows)
-            .map(|(&a, &b)| {
-                format!(
-                    "{:.0} N: {:.2} vs {:.2} A",
-                    steps.num(a, "force_n"),
-                    steps.num(a, "fig13_current_a"),
-                    steps.num(b, "fig13_current_a")
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("; "),
-        agrees: yes(lower),
-        picture: "fig13_steady_state.png".into(),
-    });
-    // below ~150 N the control current barely grows; then it rises
-    let cur = |f: f64| {
-        ja_rows
-            .iter()
-            .find(|&&r| steps.num(r, "force_n") == f)
-            .map(|&r| steps.num(r, "fig13_current_a") - 2.5)
-            .unwrap_or(f64::NAN)
-    };
-    let (low_slope, high_slope) = (
-        (cur(150.0) - cur(50.0)) / 100.0,
-        (cur(300.0) - cur(150.0)) / 150.0,
-    );
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 13b: up to ~150 N the control current barely grows; then it rises"
-            .into(),
-        paper: "flat, then rising once the overshoot saturates".into(),
-        measured: format!(
-            "control current slope {:.2} mA/N for 50-150 N, {:.2} mA/N for 150-300 N",
-            1e3 * low_slope,
-            1e3 * high_slope
-        ),
-        agrees: yes(high_slope > low_slope),
-        picture: "fig13_steady_state.png".into(),
-    });
-    v
 }
 
 /// Sec. 5.2 (Fig. 14): the unbalance sweep and the traced JA case at 18,000 rpm; n_cells 16
@@ -373,30 +347,42 @@ pub fn unbalance(run: &Run) -> Result<(Vec<Verdict>, Trace), Error> {
     let tr_unb = trace::trace(&p, 5)?;
     trace::write(&run.out.join("trace_unbalance_ja_18000rpm.csv"), &tr_unb)?;
     let m = &tr_unb.metrics;
+    crate::paper::study::write_trace_metrics(
+        run.out,
+        TRACE_UNBALANCE_CSV,
+        &[],
+        &[("ja_18000rpm".into(), m, vec![])],
+    )?;
     v.push(Verdict {
         source: "Sec. 5.2, Fig. 14a-b: steady orbit an order of magnitude below the 0.8 mm gap"
             .into(),
         paper: "< 0.08 mm".into(),
         measured: format!(
-            "final orbit A {:.1} µm, B {:.1} µm",
+            "final orbit A {:.1} µm, B {:.1} µm ({TRACE_UNBALANCE_CSV})",
             1e6 * m.final_orbit_a_m,
             1e6 * m.final_orbit_b_m
         ),
-        agrees: yes(m.final_orbit_a_m.max(m.final_orbit_b_m) < 8e-5),
+        level: Level::holds(m.final_orbit_a_m.max(m.final_orbit_b_m) < 8e-5),
         picture: "fig14_unbalance.png".into(),
     });
     v.push(Verdict {
         source: "Sec. 5.2, Fig. 14a-b: the larger orbit is at bearing B".into(),
         paper: "B > A".into(),
-        measured: format!("B / A = {:.2}", m.final_orbit_b_m / m.final_orbit_a_m),
-        agrees: yes(m.final_orbit_b_m > m.final_orbit_a_m),
+        measured: format!(
+            "B / A = {:.2} ({TRACE_UNBALANCE_CSV})",
+            m.final_orbit_b_m / m.final_orbit_a_m
+        ),
+        level: Level::holds(m.final_orbit_b_m > m.final_orbit_a_m),
         picture: "fig14_unbalance.png".into(),
     });
     v.push(Verdict {
         source: "Sec. 5.2, Fig. 14e-f: currents below the 5 A continuous rating".into(),
         paper: "< 5 A".into(),
-        measured: format!("max coil current {:.2} A", m.max_current_a),
-        agrees: yes(m.max_current_a < 5.0),
+        measured: format!(
+            "max coil current {:.2} A ({TRACE_UNBALANCE_CSV})",
+            m.max_current_a
+        ),
+        level: Level::holds(m.max_current_a < 5.0),
         picture: "fig14_unbalance.png".into(),
     });
     let orbit_b = |mat: &str, cells: &str| {
@@ -409,12 +395,12 @@ pub fn unbalance(run: &Run) -> Result<(Vec<Verdict>, Trace), Error> {
         source: "Beyond the paper: ring resolution n_cells 16 vs 4 at 18,000 rpm (JA)".into(),
         paper: "(4 cells: one hop per quarter turn)".into(),
         measured: format!(
-            "final orbit B {:.2} µm (4 cells) vs {:.2} µm (16 cells); linear material {:.2} µm",
+            "final orbit B {:.2} µm (4 cells) vs {:.2} µm (16 cells); linear material {:.2} µm (paper_unbalance/cases.csv)",
             1e6 * orbit_b("ja", "4"),
             1e6 * orbit_b("ja", "16"),
             1e6 * orbit_b("linear", "4")
         ),
-        agrees: None,
+        level: Level::New,
         picture: String::new(),
     });
     Ok((v, tr_unb))
@@ -438,7 +424,7 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         source: "Beyond the paper: P x D map of the 100 N step with hysteresis (16 x 16)".into(),
         paper: "(one gain set: P = 12039 A/m, D = 111 A s/m)".into(),
         measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged; the paper's gains: max Re {:.1} 1/s, sensitivity peak {:.2} dB (ISO 14839-3 zone {})",
+            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_gains_16/cases.csv); the paper's gains: max Re {:.1} 1/s, sensitivity peak {:.2} dB (ISO 14839-3 zone {})",
             count(&gains, "stable"),
             count(&gains, "unsettled"),
             count(&gains, "touchdown"),
@@ -447,7 +433,7 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
             paper_zone.sensitivity_peak_db,
             paper_zone.iso_zone
         ),
-        agrees: None,
+        level: Level::New,
         picture: "paper_gains_16/map_p_a_per_m__d_as_per_m.png".into(),
     });
     run.say(&format!(
@@ -460,13 +446,13 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
             .into(),
         paper: "(beta = 0.9 only)".into(),
         measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged",
+            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_beta_gains/cases.csv)",
             count(&bg, "stable"),
             count(&bg, "unsettled"),
             count(&bg, "touchdown"),
             count(&bg, "diverged")
         ),
-        agrees: None,
+        level: Level::New,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
     });
     Ok((v, gains, bg))
@@ -518,7 +504,7 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
                 criticals
             },
         ),
-        agrees: None,
+        level: Level::New,
         picture: picture.into(),
     }];
     v.extend(crate::paper::shell::shell_verdicts(

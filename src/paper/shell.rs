@@ -7,7 +7,7 @@
 //! speed dependence names its frame (stationary = inertial, rotating = on the rotor).
 
 use crate::paper::table::Table;
-use crate::paper::table::Verdict;
+use crate::paper::table::{Level, Verdict};
 use model::physics::flywheel::{FlywheelDesign, PAPER_BETA, PAPER_HEIGHT_M};
 use model::physics::shell::{
     Branches, DEFAULT_YOUNGS_MODULUS_PA, Frame, ShellGeometry, ShellKind, ShellMode, ShellSummary,
@@ -50,12 +50,24 @@ pub fn cell_margin_below_one(beta: f64, h_m: f64, e_pa: f64) -> bool {
 pub fn shell_verdicts(e_pa: f64, beta_gains: &Table, campbell_picture: &str) -> Vec<Verdict> {
     let rotor = PaperRotor::new(e_pa, campbell_picture);
     vec![
-        rotor.first_mode(),
-        rotor.radial_split(),
-        rotor.shearing_branch(),
+        not_comparable(rotor.first_mode()),
+        not_comparable(rotor.radial_split()),
+        not_comparable(rotor.shearing_branch()),
         beta_limit(e_pa),
         marked_cells(e_pa, beta_gains),
     ]
+}
+
+/// A Sec. 3.2 row judged by the ring model, made "not comparable": the paper's numbers come
+/// from a 3-D FE of a rotor whose Young's modulus it does not give, ours from the closed-form
+/// ring model (MODEL.md §10); the row keeps what the ring model alone would say.
+fn not_comparable(mut v: Verdict) -> Verdict {
+    v.measured.push_str(&format!(
+        "; not comparable: the paper's 3-D FE against the ring model of MODEL.md §10 with this E; the ring model alone would say: {}",
+        v.level.name()
+    ));
+    v.level = Level::NotComparable;
+    v
 }
 
 /// The paper's rotor (beta = 0.9) with Young's modulus `e_pa`: what its Sec. 3.2 / Fig. 5 rows
@@ -123,7 +135,7 @@ impl PaperRotor {
                 hz(ra.fw_rad_s),
                 hz(ra.fw_rad_s) / top_hz,
             ),
-            agrees: Some(
+            level: Level::holds(
                 lowest.n == 2
                     && lowest.kind == ShellKind::A
                     && (NEARLY_TWICE.0..=NEARLY_TWICE.1).contains(&s.margin),
@@ -155,7 +167,7 @@ impl PaperRotor {
                 self.b.c,
                 self.e,
             ),
-            agrees: Some(split_s / f0 < NEGLIGIBLE_SPLIT && split_r / f0 < NEGLIGIBLE_SPLIT),
+            level: Level::holds(split_s / f0 < NEGLIGIBLE_SPLIT && split_r / f0 < NEGLIGIBLE_SPLIT),
             picture: self.picture.clone(),
         }
     }
@@ -204,7 +216,7 @@ impl PaperRotor {
                 if holds_s { "holds" } else { "does not hold" },
                 self.e,
             ),
-            agrees: Some(holds_r),
+            level: Level::holds(holds_r),
             picture: self.picture.clone(),
         }
     }
@@ -228,7 +240,7 @@ fn beta_limit(e_pa: f64) -> Verdict {
             ),
             None => format!("shell_margin does not cross 1 for beta in (0.5, 0.999) with {e}"),
         },
-        agrees: None,
+        level: Level::New,
         picture: "fig03_design.png".into(),
     }
 }
@@ -266,7 +278,7 @@ fn marked_cells(e_pa: f64, beta_gains: &Table) -> Verdict {
                     .join(", ")
             }
         ),
-        agrees: None,
+        level: Level::New,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
     }
 }

@@ -8,7 +8,7 @@
 //! are not modelled, so the figures are lower bounds of a real machine's.
 
 use crate::paper::study::Run;
-use crate::paper::table::{Table, Verdict};
+use crate::paper::table::{Level, Table, Verdict};
 use model::error::Error;
 
 /// The built-in standby-loss sweep: (name, file text).
@@ -53,7 +53,7 @@ pub fn standby_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: standby self-discharge of the bearings at the rotor's maximum and minimum speed (MODEL.md §12; the JA model's loss; no eddy currents, stator iron loss or windage)".into(),
         paper: "\"the use of SHMM could lead to high hysteresis losses\" (no figure)".into(),
         measured: parts.join("; "),
-        agrees: None,
+        level: Level::New,
         picture: format!("{name}/cases.csv"),
     }])
 }

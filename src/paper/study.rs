@@ -107,6 +107,31 @@ pub(crate) fn time_to_fraction_of_peak(t: &[f64], y: &[f64], t0: f64, frac: f64)
         .unwrap_or(f64::NAN)
 }
 
-pub(crate) fn yes(b: bool) -> Option<bool> {
-    Some(b)
+/// Writes `out/<file>`: one row per traced case, `case`, every metric at full precision (the
+/// `cases.csv` form), then the `extra` columns (named in `extra_names`): the numbers the
+/// traced cases' REPORT.md rows cite.
+pub(crate) fn write_trace_metrics(
+    out: &Path,
+    file: &str,
+    extra_names: &[&str],
+    rows: &[(String, &model::metrics::Metrics, Vec<f64>)],
+) -> Result<(), Error> {
+    let mut s = String::from("case,outcome");
+    for k in model::metrics::METRIC_NAMES.iter().chain(extra_names) {
+        s.push(',');
+        s.push_str(k);
+    }
+    s.push('\n');
+    for (name, m, extra) in rows {
+        s.push_str(&format!("{name},{}", m.outcome.name()));
+        for v in m.values() {
+            s.push(',');
+            s.push_str(&v);
+        }
+        for x in extra {
+            s.push_str(&format!(",{x:?}"));
+        }
+        s.push('\n');
+    }
+    model::output::write_atomic(out.join(file), s.as_bytes())
 }

@@ -1,28 +1,178 @@
 //! The paper sweeps' `cases.csv` in memory (the one reader, [`sweep::cases::Table`]),
-//! and the REPORT.md writer.
+//! and the REPORT.md writer with its verdict scale ([`Level`], the rule in [`RULE`]).
+//!
+//! REPORT.md has two tables: the paper's statements (each judged on the scale, the counts
+//! line above it) and, below, the rows beyond the paper (sources starting with
+//! [`BEYOND`]), which are not counted among the paper's rows.
 
 use model::backend::BackendInfo;
 pub use sweep::cases::Table;
 
+/// The source prefix of a row beyond the paper (a comparison the paper could not make); such
+/// rows go in REPORT.md's second table and are not counted.
+pub const BEYOND: &str = "Beyond the paper";
+
+/// The verdict scale, written at the top of REPORT.md.
+pub const RULE: &str = "**How rows are judged.** *agrees*: every compared number is within \
+the tolerance the row states and the statement holds as worded. *partly agrees*: it holds for \
+some of the compared points or quantities and not for others; the row says which. *differs*: it \
+fails for every compared point, or for the main quantity of the statement. *not comparable*: \
+the paper's basis differs from ours (e.g. its 3-D FE against our ring model with an assumed \
+Young's modulus), so what we compute does not judge the paper; the row still gives our \
+numbers and what they would say. *shown*: a figure the paper gives without a number to compare. \
+Rows beyond the paper are in their own table below and are not counted.";
+
+/// A number for people (REPORT.md, stdout): at most 6 significant digits, in the shortest
+/// form ([`model::util::short`]), so that `11817.3828125` prints as `11817.4` and
+/// `0.8500000000000001` as `0.85`. Files keep full precision.
+pub fn sig(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return model::util::short(x);
+    }
+    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+    model::util::short(rounded)
+}
+
+/// How a row's measurement compares with the paper's statement ([`RULE`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Every compared number within the stated tolerance; the statement holds as worded.
+    Agrees,
+    /// Holds for some of the compared points or quantities (the row says which).
+    Partly,
+    /// Fails for all compared points, or for the main quantity.
+    Differs,
+    /// The paper's basis differs from ours (e.g. 3-D FE vs our ring model with an assumed E).
+    NotComparable,
+    /// A figure the paper gives without a number to compare.
+    Shown,
+    /// Beyond the paper: nothing of the paper to compare with.
+    New,
+}
+
+impl Level {
+    /// Every level, in the order of the counts line.
+    pub const ALL: [Level; 6] = [
+        Level::Agrees,
+        Level::Partly,
+        Level::Differs,
+        Level::NotComparable,
+        Level::Shown,
+        Level::New,
+    ];
+
+    /// The level as REPORT.md and stdout write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Agrees => "agrees",
+            Level::Partly => "partly agrees",
+            Level::Differs => "differs",
+            Level::NotComparable => "not comparable",
+            Level::Shown => "shown",
+            Level::New => "new",
+        }
+    }
+
+    /// The level of a statement judged on several points: `held` of `of` hold (agrees when
+    /// all, differs when none, else partly).
+    pub fn of_count(held: usize, of: usize) -> Level {
+        if of > 0 && held == of {
+            Level::Agrees
+        } else if held == 0 {
+            Level::Differs
+        } else {
+            Level::Partly
+        }
+    }
+
+    /// Agrees when `holds`, else differs.
+    pub fn holds(holds: bool) -> Level {
+        if holds { Level::Agrees } else { Level::Differs }
+    }
+}
+
 /// One row of the verdict table.
 #[derive(Debug, Clone)]
 pub struct Verdict {
-    /// Paper section, equation, table or figure.
+    /// Paper section, equation, table or figure ([`BEYOND`] first for a row beyond the paper).
     pub source: String,
     /// What the paper says.
     pub paper: String,
     /// What rotorsweep measured.
     pub measured: String,
-    /// Whether they agree (None: a comparison the paper could not make).
-    pub agrees: Option<bool>,
+    /// How they compare ([`Level`]; [`Level::New`] for a comparison the paper could not make).
+    pub level: Level,
     /// The picture that shows it (file name in the output folder), if any.
     pub picture: String,
 }
 
-/// REPORT.md: the verdict table, what ran, and the pictures.
+impl Verdict {
+    /// Whether the row is beyond the paper (REPORT.md's second table, not counted).
+    pub fn beyond(&self) -> bool {
+        self.source.starts_with(BEYOND)
+    }
+}
+
+/// How many of the paper's rows (not those beyond it) are at each level, in [`Level::ALL`]
+/// order, levels with no row left out.
+pub fn counts(v: &[Verdict]) -> Vec<(Level, usize)> {
+    Level::ALL
+        .iter()
+        .map(|&l| (l, v.iter().filter(|x| !x.beyond() && x.level == l).count()))
+        .filter(|&(_, n)| n > 0)
+        .collect()
+}
+
+/// The counts line: "26 paper statements: 15 agree, 4 partly agree, ...".
+pub fn counts_line(v: &[Verdict]) -> String {
+    let n = v.iter().filter(|x| !x.beyond()).count();
+    let parts: Vec<String> = counts(v)
+        .into_iter()
+        .map(|(l, k)| {
+            let word = match l {
+                Level::Agrees => "agree",
+                Level::Partly => "partly agree",
+                Level::Differs => "differ",
+                other => other.name(),
+            };
+            format!("{k} {word}")
+        })
+        .collect();
+    format!("{n} paper statements: {}", parts.join(", "))
+}
+
+/// One markdown table of `rows` with the level column headed `level`.
+fn table(rows: &[&Verdict], level: &str) -> String {
+    let mut s = format!(
+        "| source | the paper says | rotorsweep measured | {level} | picture |\n| --- | --- | --- | --- | --- |\n"
+    );
+    // a '|' inside a cell would end it
+    let cell = |t: &str| t.replace('|', "\\|");
+    for x in rows {
+        let a = match x.level {
+            Level::Differs | Level::Partly => format!("**{}**", x.level.name()),
+            l => l.name().to_string(),
+        };
+        let pic = if x.picture.is_empty() {
+            String::new()
+        } else {
+            format!("[{0}]({0})", x.picture)
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {} |\n",
+            cell(&x.source),
+            cell(&x.paper),
+            cell(&x.measured),
+            a,
+            pic
+        ));
+    }
+    s
+}
+
+/// REPORT.md: the rule, the paper's verdict table, the rows beyond the paper, what ran, and
+/// the pictures.
 pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String {
-    let agreed = v.iter().filter(|x| x.agrees == Some(true)).count();
-    let judged = v.iter().filter(|x| x.agrees.is_some()).count();
     let mut s = String::new();
     s.push_str("# rotorsweep reproduces the seed paper\n\n");
     s.push_str(
@@ -40,30 +190,17 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
         env!("CARGO_PKG_VERSION"),
         sweep::GIT_REVISION
     ));
-    s.push_str(&format!("**{agreed} of {judged} paper statements agree.** Rows marked \"new\" are comparisons the paper could not make; \"shown\" marks a figure the paper gives without a number to compare.\n\n"));
-    s.push_str("| source | the paper says | rotorsweep measured | agrees | picture |\n| --- | --- | --- | --- | --- |\n");
-    for x in v {
-        let a = match x.agrees {
-            Some(true) => "yes",
-            Some(false) => "**no**",
-            None if x.source.starts_with("Beyond the paper") => "new",
-            None => "shown",
-        };
-        let pic = if x.picture.is_empty() {
-            String::new()
-        } else {
-            format!("[{0}]({0})", x.picture)
-        };
-        // a '|' inside a cell would end it
-        let cell = |t: &str| t.replace('|', "\\|");
+    s.push_str(RULE);
+    s.push_str("\n\n");
+    s.push_str(&format!("**{}.**\n\n", counts_line(v)));
+    let (paper, beyond): (Vec<&Verdict>, Vec<&Verdict>) = v.iter().partition(|x| !x.beyond());
+    s.push_str(&table(&paper, "verdict"));
+    if !beyond.is_empty() {
         s.push_str(&format!(
-            "| {} | {} | {} | {} | {} |\n",
-            cell(&x.source),
-            cell(&x.paper),
-            cell(&x.measured),
-            a,
-            pic
+            "\n## Beyond the paper\n\nComparisons the paper could not make ({} rows, not counted above); \"new\" marks a row with nothing of the paper to judge.\n\n",
+            beyond.len()
         ));
+        s.push_str(&table(&beyond, "result"));
     }
     s.push_str("\n## Pictures\n\n");
     for p in pictures.iter().filter(|p| p.ends_with(".png")) {
@@ -74,7 +211,98 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
          by 61.2 kg (the kinetic energy at 18,000 rpm with h = 0.6 m is 614.7 Wh). Both are reported.\n\
          - I_t uses the corrected eq. (9) of docs/MODEL.md §1 (the printed one gives 1.08 kg m^2).\n\
          - Folders: `paper_step/`, `paper_unbalance/`, `paper_gains_16/`, `paper_beta_gains/` hold each \
-         sweep's `cases.csv`, `summary.json` and maps; `trace_*.csv` the traced cases.\n",
+         sweep's `cases.csv`, `summary.json` and maps; `trace_*.csv` the traced cases.\n\
+         - Every number a row cites is in the file it names: `design_point.csv` (Sec. 3.1), \
+         `trace_step_metrics.csv` and `trace_unbalance_metrics.csv` (the traced cases' metrics and \
+         timings), `fig13_steady_state.csv` (Fig. 13, force by force), \
+         `realistic_gains/ideal_chain_map.csv` and `realistic_gains/design_gain_margin.csv`, or \
+         a sweep's `cases.csv`.\n",
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(source: &str, level: Level) -> Verdict {
+        Verdict {
+            source: source.into(),
+            paper: "p".into(),
+            measured: "m".into(),
+            level,
+            picture: String::new(),
+        }
+    }
+
+    /// People's numbers: 6 significant digits, no float noise.
+    #[test]
+    fn sig_drops_float_noise() {
+        for (x, want) in [
+            (11817.3828125, "11817.4"),
+            (11817.9931640625, "11818"),
+            (0.8500000000000001, "0.85"),
+            (12039.0, "12039"),
+            (148000.0, "148000"),
+            (-20.0, "-20"),
+            (5.2e-5, "5.2e-5"),
+            (0.0, "0"),
+        ] {
+            println!("{x:?} -> {} (want {want})", sig(x));
+            assert_eq!(sig(x), want);
+        }
+    }
+
+    /// The point rule: all -> agrees, none -> differs, some -> partly.
+    #[test]
+    fn counted_points_reach_each_level() {
+        assert_eq!(Level::of_count(6, 6), Level::Agrees);
+        assert_eq!(Level::of_count(5, 6), Level::Partly);
+        assert_eq!(Level::of_count(0, 6), Level::Differs);
+        assert_eq!(Level::of_count(0, 0), Level::Differs);
+        assert_eq!(Level::holds(true), Level::Agrees);
+        assert_eq!(Level::holds(false), Level::Differs);
+    }
+
+    /// REPORT.md: the rule on top, the counts of the paper's rows only, every level written,
+    /// and the rows beyond the paper in their own table below the paper's.
+    #[test]
+    fn report_counts_paper_rows_and_separates_beyond() {
+        let v = vec![
+            row("Table 4: a", Level::Agrees),
+            row("Table 4: b", Level::Agrees),
+            row("Fig. 13a: c", Level::Partly),
+            row("eq. (10): d", Level::Differs),
+            row("Sec. 3.2: e", Level::NotComparable),
+            row("Fig. 9: f", Level::Shown),
+            row("Beyond the paper: g", Level::New),
+            row("Beyond the paper: h", Level::Agrees),
+        ];
+        let line = counts_line(&v);
+        println!("{line}");
+        assert_eq!(
+            line,
+            "6 paper statements: 2 agree, 1 partly agree, 1 differ, 1 not comparable, 1 shown"
+        );
+        let info = BackendInfo::new("cpu", "f64", "host", "host", 1);
+        let r = report(&v, &info, &[]);
+        println!("{r}");
+        assert!(r.contains("**How rows are judged.** *agrees*"));
+        assert!(r.contains(&format!("**{line}.**")));
+        let paper_at = r.find("| Table 4: a |").unwrap();
+        let beyond_head = r.find("## Beyond the paper").unwrap();
+        assert!(paper_at < beyond_head && r.find("| Beyond the paper: g |").unwrap() > beyond_head);
+        assert!(r.find("| Fig. 9: f |").unwrap() < beyond_head);
+        for cell in [
+            "| agrees |",
+            "| **partly agrees** |",
+            "| **differs** |",
+            "| not comparable |",
+            "| shown |",
+            "| new |",
+        ] {
+            assert!(r.contains(cell), "{cell}");
+        }
+        assert!(r[beyond_head..].contains("| Beyond the paper: h | p | m | agrees |"));
+    }
 }

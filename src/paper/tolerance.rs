@@ -8,7 +8,7 @@
 
 use crate::paper::study::Run;
 use crate::paper::table::Table;
-use crate::paper::table::Verdict;
+use crate::paper::table::{Level, Verdict};
 use model::error::Error;
 
 /// The built-in tolerance sweep: (name, file text).
@@ -55,7 +55,7 @@ pub fn tolerance_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: the design point under ±10% bias current and air gap (uniform, LHS, 256 samples, Wilson 95% intervals)".into(),
         paper: "(nominal values only: stable at 100 N and 300 N)".into(),
         measured: parts.join("; "),
-        agrees: None,
+        level: Level::New,
         picture: format!("{name}/designs.csv"),
     }])
 }
