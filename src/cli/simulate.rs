@@ -103,16 +103,27 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     model::interrupt::polled(false);
     print_metrics(
         &metrics,
+        case.scenario,
         start.elapsed().as_secs_f64(),
         &chosen.backend.info(),
     );
     Ok(())
 }
 
-fn print_metrics(metrics: &model::metrics::Metrics, wall: f64, info: &model::backend::BackendInfo) {
+/// Prints `outcome` and the metrics `scenario` defines (the metric table's `Defined`; one it
+/// does not define is printed only where the case computed it, e.g. the backup metrics of a
+/// step case with `backup = true`), each as in `cases.csv`.
+fn print_metrics(
+    metrics: &model::metrics::Metrics,
+    scenario: model::case::Scenario,
+    wall: f64,
+    info: &model::backend::BackendInfo,
+) {
     let mut out = format!("outcome={}\n", metrics.outcome.name());
-    for (k, v) in model::metrics::METRIC_NAMES.iter().zip(metrics.values()) {
-        out.push_str(&format!("{k}={v}\n"));
+    for (spec, v) in model::metrics::METRICS.iter().zip(metrics.values()) {
+        if spec.defined.holds(scenario) || v != "NaN" {
+            out.push_str(&format!("{}={v}\n", spec.name));
+        }
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
     out.push_str(&format!(
@@ -178,7 +189,12 @@ fn run_gpu(
         model::output::commit(f, args.overwrite)?;
     }
     model::interrupt::polled(false);
-    print_metrics(&metrics, start.elapsed().as_secs_f64(), &g.info());
+    print_metrics(
+        &metrics,
+        case.scenario,
+        start.elapsed().as_secs_f64(),
+        &g.info(),
+    );
     Ok(())
 }
 
