@@ -30,133 +30,16 @@ pub struct CampbellArgs {
     pub overwrite: bool,
 }
 
-/// The case flags that change nothing in a Campbell diagram (the linearised closed loop's
-/// eigenvalues against speed): measured, each leaves campbell.csv and shell_modes.csv
-/// byte-identical; they are refused rather than ignored (issue 22).
-const NO_EFFECT: [(&str, &str); 8] = [
-    ("t_end_s", "sets the length of a time-domain simulation"),
-    ("force_n", "sets the force of a time-domain step"),
-    ("t_step_s", "sets the time of a time-domain step"),
-    (
-        "clearance_m",
-        "sets the touchdown clearance of a time-domain simulation",
-    ),
-    (
-        "unbalance_scale",
-        "scales the unbalance forces of a time-domain simulation",
-    ),
-    (
-        "balance_grade_mm_s",
-        "sets the unbalance of a time-domain simulation",
-    ),
-    (
-        "n_cells",
-        "sets the ring elements of the time-domain material transport",
-    ),
-    ("rpm", "sets the speed of one case"),
-];
-
-/// Refuses the flags a Campbell diagram would ignore ([`NO_EFFECT`] and `--scenario`).
-fn refuse_unused(case: &CaseArgs) -> Result<(), Error> {
-    if let Some(s) = &case.scenario {
-        return Err(Error::Input(format!(
-            "--scenario {s}: does nothing for campbell: the diagram is the linearised closed loop at each speed of --rpm-range, the same for every time-domain scenario; drop it"
-        )));
-    }
-    for (spec, text) in &case.given {
-        if let Some((_, what)) = NO_EFFECT.iter().find(|(n, _)| *n == spec.name) {
-            let why = if spec.name == "rpm" {
-                "the diagram sweeps the speed: set it with --rpm-range LO:HI:STEP"
-            } else {
-                "the diagram is the linearised closed loop's modes, which no time-domain setting changes"
-            };
-            return Err(Error::Input(format!(
-                "{} {text}: {what}, and does nothing for campbell ({why}); drop it",
-                spec.flag
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Most speeds of one diagram.
-pub const MAX_SPEEDS: usize = 10_000;
-
-/// Parses `LO:HI:STEP` into the speeds LO, LO + STEP, ..., and HI itself.
-pub fn parse_rpm_range(s: &str) -> Result<Vec<f64>, Error> {
-    let bad = |why: String| {
-        Error::Input(format!(
-            "--rpm-range {s:?}: {why}; allowed: LO:HI:STEP in rpm with 0 <= LO < HI <= 1e6, STEP > 0, at most 10000 speeds"
-        ))
-    };
-    let parts: Vec<&str> = s.split(':').collect();
-    if parts.len() != 3 {
-        return Err(bad("expected three fields separated by ':'".into()));
-    }
-    let mut v = [0.0; 3];
-    for (k, t) in parts.iter().enumerate() {
-        v[k] = t
-            .trim()
-            .parse::<f64>()
-            .map_err(|_| bad(format!("{t:?} is not a number")))?;
-    }
-    let [lo, hi, step] = v;
-    if !(lo.is_finite() && hi.is_finite() && step.is_finite()) {
-        return Err(bad("every field must be finite".into()));
-    }
-    for (k, field) in [(0, "LO"), (1, "HI")] {
-        if v[k] < 0.0 {
-            return Err(bad(format!(
-                "a negative speed: {field} = {} rpm (the rotor turns one way; backward whirl is a branch of the diagram, not a negative speed)",
-                parts[k].trim()
-            )));
-        }
-    }
-    if !(hi > lo && step > 0.0) {
-        return Err(bad("need LO < HI and STEP > 0".into()));
-    }
-    // the speeds of `--rpm` (its table limit), as `linear --speed-range`: 0:1e300:1e298 drew
-    // a diagram of speeds no rotor of the sizing reaches
-    let rpm = model::case::params::spec("rpm").expect("a table entry");
-    if !rpm.limit.contains(hi) {
-        return Err(bad(format!(
-            "HI = {} rpm is outside the range of the rpm parameter, {} ({})",
-            parts[1].trim(),
-            rpm.limit.allowed(),
-            rpm.limit.why
-        )));
-    }
-    // counted in f64 first: a tiny STEP must not wrap the count (1e-300 gave no speeds at all)
-    let count = ((hi - lo) / step * (1.0 + 1e-12)).floor() + 1.0;
-    if count > MAX_SPEEDS as f64 {
-        return Err(bad(format!(
-            "{count:.4e} speeds; STEP must be at least {} rpm for this LO:HI",
-            fmt_f64((hi - lo) / (MAX_SPEEDS - 1) as f64)
-        )));
-    }
-    let n = count as usize;
-    let mut rpms: Vec<f64> = (0..n).map(|k| lo + k as f64 * step).collect();
-    if rpms.last().is_some_and(|&r| hi - r > 1e-9 * hi) {
-        rpms.push(hi);
-    }
-    Ok(rpms)
-}
-
 /// Runs `campbell`.
 pub fn run(args: &CampbellArgs) -> Result<(), Error> {
     // values first (a bad value is named as in every command), then the flags that do nothing
     let case = args.case.params()?.resolve()?;
-    refuse_unused(&args.case)?;
+    model::inputs::refuse_for_campbell(args.case.scenario.as_deref(), &args.case.given)?;
     let rpms = match &args.rpm_range {
-        Some(s) => parse_rpm_range(s)?,
+        Some(s) => model::inputs::parse_rpm_range(s)?,
         None => model::analysis::campbell::default_rpms(&case),
     };
-    let frame = model::physics::shell::Frame::parse(&args.frame).ok_or_else(|| {
-        Error::Input(format!(
-            "--frame {}: must be stationary or rotating",
-            args.frame
-        ))
-    })?;
+    let frame = model::inputs::parse_frame(&args.frame)?;
     let target = model::staged::StagedFolder::check(&args.out, args.overwrite)?;
     let (c, files) =
         target.write(|dir| plot::campbell::write_campbell(dir, &case, &rpms, frame))?;

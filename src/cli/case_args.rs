@@ -18,34 +18,10 @@ pub struct CaseArgs {
 }
 
 impl CaseArgs {
-    /// The case parameters these flags describe (not yet validated).
+    /// The case parameters these flags describe (not yet validated):
+    /// [`model::inputs::case_params`].
     pub fn params(&self) -> Result<CaseParams, Error> {
-        let scenario = match self.scenario.as_deref() {
-            Some(s) => Scenario::parse(s)?,
-            None => Scenario::default(),
-        };
-        let mut p = CaseParams::new(scenario);
-        for (spec, text) in &self.given {
-            let v = spec.parse_text(text)?;
-            (spec.set)(&mut p, v).map_err(|m| {
-                let allowed = m.rsplit("must be ").next().unwrap_or(&m).to_string();
-                Error::param(spec.name, text, allowed)
-            })?;
-        }
-        self.refuse_unused(&p)?;
-        Ok(p)
-    }
-
-    /// A flag this case would ignore is refused rather than dropped (issue 16): each table
-    /// entry's [`model::case::params::Needs`] (`--t-step` and `--force` need `--scenario
-    /// step`, `--mu-r` needs `--material linear`, `--l-coil` needs `--v-dc > 0`).
-    fn refuse_unused(&self, p: &CaseParams) -> Result<(), Error> {
-        for (spec, _) in &self.given {
-            if let Some(e) = spec.needs.and_then(|n| n.refuse_flag(spec, p)) {
-                return Err(e);
-            }
-        }
-        Ok(())
+        model::inputs::case_params(self.scenario.as_deref(), &self.given)
     }
 }
 

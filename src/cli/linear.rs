@@ -2,7 +2,7 @@
 //! closed loop of one case, its worst case over a speed range, and the picture of `|S(jw)|`.
 
 use crate::cli::case_args::CaseArgs;
-use model::analysis::linear::{IsoZones, LINEAR_NAMES, SpeedRange, analyse_with};
+use model::analysis::linear::{IsoZones, analyse_with};
 use model::error::Error;
 use model::util::fmt_f64;
 use std::path::{Path, PathBuf};
@@ -26,63 +26,6 @@ pub struct LinearArgs {
     /// output folder). Not called --force: that is the step force of a case.
     #[arg(long)]
     pub overwrite: bool,
-}
-
-/// The case flags `linear` never reads, each with why: the linearised loop is the small-signal
-/// model around the bias at one speed, without time, forcing or large-signal limits. Given,
-/// each is refused (issue 22: they were accepted and did nothing).
-pub const IGNORED: [(&str, &str); 11] = [
-    (
-        "force_n",
-        "the step force drives the time simulation; the linear loop does not depend on a load",
-    ),
-    ("t_step_s", "the linear analysis has no time axis"),
-    ("t_end_s", "the linear analysis has no time axis"),
-    (
-        "clearance_m",
-        "the touchdown clearance is a limit of the time simulation",
-    ),
-    (
-        "unbalance_scale",
-        "unbalance forces drive the time simulation; the linear loop's eigenvalues and sensitivity do not depend on them",
-    ),
-    (
-        "balance_grade_mm_s",
-        "unbalance forces drive the time simulation; the linear loop's eigenvalues and sensitivity do not depend on them",
-    ),
-    (
-        "n_cells",
-        "the ring elements are the time step's memory of the rotor material; the linear loop linearises the material at the bias",
-    ),
-    (
-        "i_sat_a",
-        "the amplifier clamp is a large-signal limit; the linear loop is small-signal around the bias",
-    ),
-    (
-        "v_dc_v",
-        "the slew limit is a large-signal limit; the linear loop is small-signal around the bias",
-    ),
-    (
-        "l_coil_h",
-        "the slew limit is a large-signal limit; the linear loop is small-signal around the bias",
-    ),
-    (
-        "youngs_modulus_pa",
-        "it sets the shell modes of a sweep's rows and `campbell`, not the rigid-rotor loop",
-    ),
-];
-
-/// Refuses a case flag of [`IGNORED`]: `--force: does nothing in linear (...); drop it`.
-fn refuse_ignored(args: &LinearArgs) -> Result<(), Error> {
-    for (spec, _) in &args.case.given {
-        if let Some((_, why)) = IGNORED.iter().find(|(n, _)| *n == spec.name) {
-            return Err(Error::Input(format!(
-                "{}: does nothing in `linear` ({why}); drop it (it acts in `simulate` and sweeps)",
-                spec.flag
-            )));
-        }
-    }
-    Ok(())
 }
 
 /// The three files of `--bode STEM`, checked before anything is computed: STEM names a file
@@ -123,19 +66,10 @@ fn bode_paths(stem: &Path, overwrite: bool) -> Result<(), Error> {
     Ok(())
 }
 
-/// Parses `--speed-range`: `auto`, `LO:HI` or `LO:HI:N` ([`SpeedRange::parse`]).
-pub fn parse_speed_range(s: &str) -> Result<SpeedRange, Error> {
-    SpeedRange::parse(s).map_err(|why| {
-        Error::Input(format!(
-            "--speed-range {s:?}: {why}; allowed: auto, LO:HI or LO:HI:N (rpm, 0 <= LO < HI <= 1e6, N >= 2 speeds)"
-        ))
-    })
-}
-
 /// Runs `linear`.
 pub fn run(args: &LinearArgs) -> Result<(), Error> {
     let case = args.case.params()?.resolve()?;
-    refuse_ignored(args)?;
+    model::inputs::refuse_for_linear(&args.case.given)?;
     if let Some(stem) = &args.bode {
         bode_paths(stem, args.overwrite)?;
     } else if args.overwrite {
@@ -146,28 +80,14 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
     let range = args
         .speed_range
         .as_deref()
-        .map(parse_speed_range)
+        .map(model::inputs::parse_speed_range)
         .transpose()?;
     let t = std::time::Instant::now();
     let r = analyse_with(&case, &IsoZones::default(), range.as_ref());
     let wall = t.elapsed().as_secs_f64();
     let mut out = String::new();
-    for (k, v) in LINEAR_NAMES.iter().zip(r.values()) {
-        if k.starts_with("worst_") && r.worst.is_none() {
-            continue;
-        }
+    for (k, v) in r.printed() {
         out.push_str(&format!("{k}={v}\n"));
-    }
-    out.push_str(&format!(
-        "sensitivity_peak_hz={}\n",
-        fmt_f64(r.sensitivity_peak_hz)
-    ));
-    if let Some(w) = &r.worst {
-        out.push_str(&format!(
-            "speed_range_rpm={}:{}\n",
-            fmt_f64(w.lo_rpm),
-            fmt_f64(w.hi_rpm)
-        ));
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
     if let Some(stem) = &args.bode {
@@ -182,10 +102,11 @@ pub fn run(args: &LinearArgs) -> Result<(), Error> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use model::analysis::linear::SpeedRange;
     use model::case::params::{Value, set_param};
     use model::case::{CaseParams, Scenario};
 
-    /// Each flag of [`IGNORED`] changes no number of the analysis (at standstill, spinning,
+    /// Each flag of [`model::inputs::LINEAR_IGNORED`] changes no number of the analysis (at standstill, spinning,
     /// and over the speed range), so refusing it loses nothing.
     #[test]
     fn ignored_flags_change_nothing() {
@@ -203,7 +124,11 @@ mod tests {
             ("youngs_modulus_pa", 1e11),
         ];
         let names: Vec<&str> = values.iter().map(|v| v.0).collect();
-        assert_eq!(names, IGNORED.map(|i| i.0), "one test value per entry");
+        assert_eq!(
+            names,
+            model::inputs::LINEAR_IGNORED.map(|i| i.0),
+            "one test value per entry"
+        );
         let range = SpeedRange::default();
         for scenario in [Scenario::Step, Scenario::Unbalance] {
             let base = CaseParams::new(scenario);

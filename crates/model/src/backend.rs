@@ -135,17 +135,25 @@ impl Backend for CpuBackend {
         for c in cases {
             c.control.check_prepared()?;
         }
-        Ok(self.pool.install(|| {
+        // an embedded host's stop request (crate::interrupt::stopping) skips the cases not
+        // yet started; outside embedded mode it is never set
+        let ran: Vec<Option<Metrics>> = self.pool.install(|| {
             cases
                 .par_iter()
                 .with_max_len(1)
                 .map(|c| {
+                    if crate::interrupt::stopping() {
+                        return None;
+                    }
                     let m = cpu::run_case(c).0;
                     progress(1);
-                    m
+                    Some(m)
                 })
                 .collect()
-        }))
+        });
+        ran.into_iter()
+            .collect::<Option<Vec<Metrics>>>()
+            .ok_or_else(crate::interrupt::interrupted)
     }
 }
 

@@ -50,6 +50,11 @@ pub enum Error {
         /// The cause.
         cause: std::io::Error,
     },
+    /// A run embedded in a host process (the Python package) stopped because the host asked it
+    /// to ([`crate::interrupt::request`]); the message says what is on disk (exit 130, as a
+    /// SIGINT).
+    #[error("{0}")]
+    Interrupted(String),
 }
 
 impl Error {
@@ -82,6 +87,7 @@ impl Error {
             | Error::Input(_)
             | Error::NoAdapter(_) => 2,
             Error::Gpu(_) | Error::Check(_) | Error::Plot(_) | Error::Io { .. } => 1,
+            Error::Interrupted(_) => 128 + libc::SIGINT,
         }
     }
 }

@@ -8,6 +8,12 @@
 //! up before it ends (`simulate` with a trace file open) asks to be [`polled`]: the watcher
 //! then leaves the stop to the run, which checks [`requested`] and ends with
 //! [`exit_interrupted`] once its temporary file is gone (a second signal ends it at once).
+//!
+//! A host process with signal handling of its own (the Python package, whose Ctrl-C is
+//! Python's `KeyboardInterrupt`) calls [`embedded`] first: no handler and no watcher are
+//! installed, nothing exits the process, and the host asks a running sweep to stop with
+//! [`request`]. The engine then checks [`stopping`] between cases and chunks and ends with
+//! [`interrupted`]'s error (the watcher's message), the rows already on disk kept for `--resume`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -19,6 +25,7 @@ static ROWS: AtomicU64 = AtomicU64::new(0);
 static POLLED: AtomicBool = AtomicBool::new(false);
 static RUN: Mutex<Option<(PathBuf, u64)>> = Mutex::new(None);
 static CONTEXT: Mutex<Option<String>> = Mutex::new(None);
+static EMBEDDED: AtomicBool = AtomicBool::new(false);
 
 extern "C" fn on_signal(sig: libc::c_int) {
     SIGNAL.store(sig, Ordering::SeqCst);
@@ -27,6 +34,9 @@ extern "C" fn on_signal(sig: libc::c_int) {
 
 /// Installs the handler and the watcher thread (once).
 fn install() {
+    if EMBEDDED.load(Ordering::SeqCst) {
+        return;
+    }
     static INSTALLED: std::sync::Once = std::sync::Once::new();
     INSTALLED.call_once(|| {
         // SAFETY: `on_signal` only stores into atomics, which is async-signal-safe.
@@ -100,6 +110,37 @@ pub fn requested() -> Option<i32> {
         0 => None,
         s => Some(s),
     }
+}
+
+/// The process is a host with signal handling of its own (the Python package): from now on no
+/// signal handler or watcher is installed (and none was before, if this comes first), nothing
+/// here exits the process, and a stop is asked with [`request`].
+pub fn embedded() {
+    EMBEDDED.store(true, Ordering::SeqCst);
+}
+
+/// An embedded host asks the running work to stop, as signal `sig` would (e.g. `libc::SIGINT`).
+pub fn request(sig: i32) {
+    SIGNAL.store(sig, Ordering::SeqCst);
+    COUNT.fetch_add(1, Ordering::SeqCst);
+}
+
+/// An embedded host starts new work: a stop asked before is forgotten.
+pub fn clear() {
+    SIGNAL.store(0, Ordering::SeqCst);
+    COUNT.store(0, Ordering::SeqCst);
+}
+
+/// Whether embedded work was asked to stop ([`request`]); always `false` outside [`embedded`]
+/// mode, where the watcher ends the process instead.
+pub fn stopping() -> bool {
+    EMBEDDED.load(Ordering::SeqCst) && SIGNAL.load(Ordering::SeqCst) != 0
+}
+
+/// The error that embedded work ends with when it stops on [`request`]: the watcher's message
+/// (for a sweep: the rows on disk and that `--resume` finishes it).
+pub fn interrupted() -> crate::error::Error {
+    crate::error::Error::Interrupted(message())
 }
 
 /// Ends a polled run that stopped on a signal: prints `interrupted: {what}` and exits with

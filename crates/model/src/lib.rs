@@ -12,6 +12,7 @@ pub mod contour;
 pub mod cpu;
 pub mod design_table;
 pub mod error;
+pub mod inputs;
 pub mod interrupt;
 pub mod map_data;
 pub mod metrics;

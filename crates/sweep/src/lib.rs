@@ -11,7 +11,7 @@
 //! over the same designs are joined per design by [`joint`]. [`run`] runs a sweep file,
 //! whichever of the three it is ([`runner`]).
 //!
-//! Imports run one way, from the bottom up: [`folder`], [`uncertain`], [`constraint`] and
+//! Imports run one way, from the bottom up: [`backend_choice`], [`folder`], [`uncertain`], [`constraint`] and
 //! [`pictures`] name no other file here ([`joint`] names only [`folder`]); then [`plan`],
 //! [`designs`], [`columns`], [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`],
 //! [`refine`], [`check`], [`optimize`] and
@@ -20,6 +20,7 @@
 // Every public item of the layer is documented: it is the API the layers above use.
 #![warn(missing_docs)]
 
+pub mod backend_choice;
 pub mod cases;
 pub mod check;
 pub mod cluster;

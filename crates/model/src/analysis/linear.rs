@@ -168,6 +168,27 @@ impl LinearResult {
         }
         v
     }
+
+    /// What `rotorsweep linear` prints (before `wall_s`), as (key, value) pairs: the
+    /// [`LINEAR_NAMES`] values (the `worst_*` ones only with a speed range), then
+    /// `sensitivity_peak_hz` and, with a range, `speed_range_rpm` = `LO:HI`.
+    pub fn printed(&self) -> Vec<(String, String)> {
+        use crate::util::fmt_f64 as f;
+        let mut out: Vec<(String, String)> = LINEAR_NAMES
+            .iter()
+            .zip(self.values())
+            .filter(|(k, _)| !(k.starts_with("worst_") && self.worst.is_none()))
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        out.push(("sensitivity_peak_hz".into(), f(self.sensitivity_peak_hz)));
+        if let Some(w) = &self.worst {
+            out.push((
+                "speed_range_rpm".into(),
+                format!("{}:{}", f(w.lo_rpm), f(w.hi_rpm)),
+            ));
+        }
+        out
+    }
 }
 
 /// Runs the linear analysis of `case` at its own speed.

@@ -56,6 +56,10 @@ pub(super) fn run_chunks(
             w?;
             progress.on_disk(files.rows_on_disk());
         }
+        // an embedded host (the Python package) asked to stop: the rows on disk stay for resume
+        if model::interrupt::stopping() {
+            return Err(model::interrupt::interrupted());
+        }
         if let (Some((r, dt)), Some((j, ids, params, cases))) = (ran, next) {
             split.integrate_s += dt;
             pending = Some(Integrated {
