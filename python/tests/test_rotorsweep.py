@@ -27,11 +27,6 @@ ROOT = Path(__file__).resolve().parents[2]
 BIN = Path(os.environ.get("ROTORSWEEP_BIN", ROOT / "target" / "release" / "rotorsweep"))
 SMOKE = ROOT / "sweeps" / "smoke.toml"
 
-# TEMPORARY, until the Arrow table of branch h29p is merged (the engine's cases_ipc): remove
-needs_arrow = pytest.mark.skipif(
-    not hasattr(rotorsweep._engine, "cases_ipc"),
-    reason="the engine has no Arrow reader of cases.csv yet (branch h29p not merged)",
-)
 
 
 def cli(*args, check=True):
@@ -110,7 +105,6 @@ def test_version_is_the_crate_version():
     assert rotorsweep.__version__ == version
 
 
-@needs_arrow
 def test_sweep_equals_cli_csv_cell_by_cell(smoke_cli, smoke_py):
     df, _ = smoke_py
     n = compare_frame(df, smoke_cli / "cases.csv")
@@ -120,7 +114,6 @@ def test_sweep_equals_cli_csv_cell_by_cell(smoke_cli, smoke_py):
     assert df["p_a_per_m"].dtype == np.float64
 
 
-@needs_arrow
 def test_sweep_folder_is_the_cli_folder(smoke_cli, smoke_py):
     _, out = smoke_py
     assert (out / "cases.csv").read_bytes() == (smoke_cli / "cases.csv").read_bytes()
@@ -128,7 +121,6 @@ def test_sweep_folder_is_the_cli_folder(smoke_cli, smoke_py):
         assert (out / name).exists(), name
 
 
-@needs_arrow
 def test_sweep_text_and_temp_folder():
     df = rotorsweep.sweep(SMOKE.read_text(), backend="cpu")
     assert len(df) == 6
@@ -136,7 +128,6 @@ def test_sweep_text_and_temp_folder():
     print("temporary folders left:", left)
 
 
-@needs_arrow
 def test_load_csv_folder(smoke_cli, smoke_py):
     df, _ = smoke_py
     loaded = rotorsweep.load(smoke_cli)
