@@ -42,13 +42,9 @@ def sweeps(bin_path, rounds, threads):
                     dt, _ = timed(lambda: subprocess.run(cmd, check=True))
                     cli_s.append(dt)
                 else:
-                    if hasattr(rotorsweep._engine, "cases_ipc"):
-                        dt, df = timed(lambda: rotorsweep.sweep(sweep_file, backend="cpu",
-                                                                out=out, threads=threads))
-                        assert len(df) == 256
-                    else:  # the engine alone (no Arrow reader of cases.csv in this build)
-                        dt, _ = timed(lambda: rotorsweep._engine.run_sweep(
-                            str(sweep_file), False, str(out), "cpu", None, threads))
+                    dt, df = timed(lambda: rotorsweep.sweep(sweep_file, backend="cpu",
+                                                            out=out, threads=threads))
+                    assert len(df) == 256
                     py_s.append(dt)
                 print(f"round {k} {side}: {dt:.3f} s", flush=True)
         same = (work / "cli0" / "cases.csv").read_bytes() == (work / "py0" / "cases.csv").read_bytes()
