@@ -178,8 +178,9 @@ def load(folder: Union[str, "os.PathLike[str]"]) -> "Any":
     pandas.DataFrame
         One row per case, ``cases.csv``'s columns in its order: numbers as float64 (NaN where
         a value is not defined), ids as integers, flags as booleans, ``outcome`` (and the
-        other code columns) categorical. ``df.attrs`` holds the units and the sweep's
-        fingerprint and ``sweep.toml``.
+        other code columns) categorical. ``df.attrs["units"]`` maps columns to units, and
+        ``df.attrs`` holds the sweep's fingerprint and ``sweep.toml``, where the table carries
+        them (``cases.parquet``, the engine's Arrow reader).
 
     Raises
     ------
