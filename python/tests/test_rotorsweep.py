@@ -121,11 +121,16 @@ def test_sweep_folder_is_the_cli_folder(smoke_cli, smoke_py):
         assert (out / name).exists(), name
 
 
-def test_sweep_text_and_temp_folder():
+def test_sweep_text_and_temp_folder(tmp_path, monkeypatch):
+    """TOML text runs as the file does; without out= the temporary folder is removed."""
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     df = rotorsweep.sweep(SMOKE.read_text(), backend="cpu")
     assert len(df) == 6
-    left = [p for p in Path(os.environ.get("TMPDIR", "/tmp")).glob("rotorsweep-*")]
+    left = list(tmp_path.glob("rotorsweep-*"))
     print("temporary folders left:", left)
+    assert left == []
 
 
 def test_load_csv_folder(smoke_cli, smoke_py):
