@@ -15,11 +15,14 @@
 //! [`pictures`] name no other file here ([`joint`] names only [`folder`]); then [`plan`],
 //! [`designs`], [`columns`], [`maps_spec`], [`file`], [`cases`], [`map`], [`engine`],
 //! [`refine`], [`check`], [`optimize`] and
-//! [`merge`] and [`formats`] on top.
+//! [`merge`] and [`formats`] on top, [`arrow_table`] (the typed Arrow and Parquet form of a
+//! folder's tables, over the column docs of [`formats`], [`refine`] and [`optimize`]) below
+//! [`runner`] and [`merge`], which write its Parquet files.
 
 // Every public item of the layer is documented: it is the API the layers above use.
 #![warn(missing_docs)]
 
+pub mod arrow_table;
 pub mod cases;
 pub mod check;
 pub mod cluster;
