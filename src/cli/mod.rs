@@ -6,6 +6,7 @@ pub mod boundary;
 pub mod campbell;
 pub mod case_args;
 pub mod design;
+pub mod export;
 pub mod join;
 pub mod linear;
 pub mod loop_cmd;
@@ -48,6 +49,8 @@ pub enum Command {
     Boundary(boundary::BoundaryArgs),
     /// Join the output folders of a sharded sweep into one.
     Merge(sweep::MergeArgs),
+    /// Convert a finished results folder's tables: cases.parquet (and designs.parquet) from its CSV.
+    Export(export::ExportArgs),
     /// Join finished sweeps of different scenarios on their design columns: feasible per design.
     Join(join::JoinArgs),
     /// Submit a sweep to Slurm: one array task per shard, then a merge job.
@@ -72,6 +75,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(a) => sweep::run(&a),
         Command::Boundary(a) => boundary::run(&a),
         Command::Merge(a) => sweep::run_merge(&a),
+        Command::Export(a) => export::run(&a),
         Command::Join(a) => join::run(&a),
         Command::Submit(a) => submit::run(&a),
         Command::Status(a) => status::run(&a),

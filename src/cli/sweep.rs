@@ -50,6 +50,12 @@ pub struct SweepArgs {
     /// or adapter; summary.json then records which path ran which rows.
     #[arg(long, requires = "resume")]
     pub allow_mixed: bool,
+    /// The files of the results: csv, parquet or csv,parquet (cases.csv is always written: it
+    /// is the journal of resume and merge; cases.parquet, and designs.parquet with
+    /// [uncertain], are written from it when the run completes). Default: the sweep file's
+    /// `format`, else csv.
+    #[arg(long, value_name = "LIST")]
+    pub format: Option<String>,
 }
 
 /// Flags of `merge`.
@@ -69,7 +75,18 @@ pub struct MergeArgs {
 
 /// Runs `sweep`: [`sweep::run`] with the flags, then prints what it did.
 pub fn run(args: &SweepArgs) -> Result<(), Error> {
-    let (plan, text) = sweep::runner::read(&args.file)?;
+    let format = args
+        .format
+        .as_deref()
+        .map(|f| {
+            sweep::folder::OutputFormats::parse(f)
+                .map_err(|m| Error::Input(format!("--format {m}")))
+        })
+        .transpose()?;
+    let (mut plan, text) = sweep::runner::read(&args.file)?;
+    if let Some(f) = format {
+        plan.format = f;
+    }
     let open = || {
         let c = args.backend.open("auto", args.quiet)?;
         Ok(Opened {

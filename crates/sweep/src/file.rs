@@ -44,7 +44,7 @@ use toml::Spanned;
 pub(crate) const MAX_CASES: u64 = 100_000_000;
 
 /// Keys allowed at the top level, before the first table.
-pub(crate) const TOP_LEVEL: [&str; 9] = [
+pub(crate) const TOP_LEVEL: [&str; 10] = [
     "name",
     "description",
     "scenario",
@@ -54,6 +54,7 @@ pub(crate) const TOP_LEVEL: [&str; 9] = [
     "lines",
     "linear",
     "linear_speed_range",
+    "format",
 ];
 
 /// The file as written.
@@ -87,6 +88,9 @@ pub struct RawSweep {
     /// The linear analysis' speed range (`"auto"`, `"LO:HI"`, `"LO:HI:N"`): fills the
     /// `worst_*` columns (issue 10 item 6).
     pub linear_speed_range: Option<Spanned<String>>,
+    /// The files beside `cases.csv` (`"csv"`, `"parquet"`, `"csv,parquet"`; issue 29).
+    #[serde(default)]
+    pub format: Option<Spanned<String>>,
     /// Base case parameters.
     #[serde(default)]
     pub base: BTreeMap<String, Spanned<toml::Value>>,
@@ -206,6 +210,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
     let (pictures, scatters) = cx.pictures(&raw, &axes, combine, scenario, uncertain.as_ref())?;
     cx.pictured_columns(&pictures, linear, speed_range.is_some())?;
     let maps = pictures.maps.iter().map(|m| m.axes).collect();
+    let format = cx.format(&raw)?;
     Ok(Plan {
         path: path.to_path_buf(),
         name,
@@ -222,6 +227,7 @@ pub fn parse(path: &Path, text: &str) -> Result<Plan, Error> {
         speed_range,
         uncertain,
         constraints,
+        format,
     })
 }
 
@@ -244,6 +250,15 @@ impl Cx<'_> {
             } else {
                 msg
             },
+        }
+    }
+
+    /// The top-level `format` key (default `"csv"`).
+    fn format(&self, raw: &RawSweep) -> Result<crate::folder::OutputFormats, Error> {
+        match &raw.format {
+            None => Ok(Default::default()),
+            Some(f) => crate::folder::OutputFormats::parse(f.get_ref())
+                .map_err(|m| self.err(self.line(f.span()), format!("format = {m}"))),
         }
     }
 

@@ -11,7 +11,7 @@ use model::metrics::{METRIC_BLOCK, METRIC_NAMES};
 
 /// Top-level sweep-file keys: (key, type, default, meaning); [`fill`] writes the scenario
 /// facts in.
-pub(crate) const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
+pub(crate) const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 10] = [
     (
         "name",
         "string",
@@ -60,6 +60,12 @@ pub(crate) const TOP_LEVEL_DOCS: [(&str, &str, &str, &str); 9] = [
         "string",
         "none",
         "The linear analysis also over a speed range, filling the `worst_*` columns: `\"auto\"` (the rotor's minimum speed at 89 % depth of discharge to its maximum speed, 25 speeds, the worst refined), `\"LO:HI\"` or `\"LO:HI:N\"` (rpm, 0 <= LO < HI <= 1e6, the range of `rpm`; 2 <= N <= 10000); needs `linear`",
+    ),
+    (
+        "format",
+        "string",
+        "`\"csv\"`",
+        "`\"parquet\"` or `\"csv,parquet\"`: also write `cases.parquet` (and `designs.parquet` with `[uncertain]`) when the run completes, rebuilt from `cases.csv`, which is always written (the journal of resume and merge); `sweep --format` sets it too; docs/FORMATS.md, Parquet files",
     ),
 ];
 
@@ -350,10 +356,54 @@ pub fn reference_page() -> String {
     params_section(&mut s);
     columns_section(&mut s);
     summary_section(&mut s);
+    parquet_section(&mut s);
     crate::refine::docs::formats_section(&mut s);
     crate::optimize::docs::formats_section(&mut s);
     trace_section(&mut s);
     s
+}
+
+/// The Parquet files of issue 29 (written by `crate::arrow_table`, which reads this file's
+/// column docs: the metadata keys are spelled here, and tests/parquet.rs checks them against
+/// its constants).
+fn parquet_section(s: &mut String) {
+    s.push_str("\n## Parquet files (`cases.parquet`, `designs.parquet`)\n\n");
+    s.push_str(
+        "Written with `sweep --format parquet` (or `csv,parquet`; or the sweep file's `format` \
+         key), when the run completes (after `summary.json`), by `merge` when the sweep file \
+         asks for them or every shard holds `cases.parquet`, and by `rotorsweep export DIR --to \
+         parquet` for an existing finished folder (refused while another rotorsweep holds the \
+         folder or before `summary.json` is there). `cases.csv` is always written: it is the \
+         journal that `--resume`, `--repair` and `merge` check; each Parquet file is rebuilt \
+         from its CSV whole, under a temporary name renamed into place (a `--resume` of a \
+         finished folder writes it again). The columns are those of the CSV, in its order; one \
+         row group per 65536 rows, Snappy pages. Column types:\n\n\
+         | CSV column | Arrow / Parquet type |\n| --- | --- |\n\
+         | `case_id`, `design_id`, `sample_id`, `level`, `fine_i`, `fine_j`, `generation`, \
+         `candidate`, `sample`, `n_steps`, whole-number parameters, count metrics, \
+         `designs.csv` counts | UInt64 |\n\
+         | numbers (parameters, derived values, metrics, linear and shell columns, `designs.csv` \
+         fractions and quantiles) | Float64; NaN where the CSV writes `NaN`; each value is the \
+         f64 its CSV text parses to |\n\
+         | `true`/`false` (flag metrics, switch parameters, `feasible`) | Boolean |\n\
+         | `outcome`, `scenario`, `material`, word parameters, `iso_zone`, `worst_iso_zone`, \
+         `linearised_at` | Dictionary(Int8, Utf8) (pandas: categorical); `-` (not computed) \
+         is null |\n\
+         | a number-or-word parameter (`notch_phase_deg`), a column this version does not know \
+         | Utf8, the text as written |\n\n\
+         Field metadata: `unit` (as in the column tables above, `-` for none) and `meaning`. \
+         Schema metadata (in the embedded Arrow schema and the Parquet file's key-value \
+         metadata): ",
+    );
+    s.push_str(
+        "`rotorsweep.table`, `rotorsweep.fingerprint`, `rotorsweep.sweep_toml`, \
+         `rotorsweep.n_cases`, `rotorsweep.first_case`, `rotorsweep.end_case`, \
+         `rotorsweep.shard`, `rotorsweep.version`",
+    );
+    s.push_str(
+        " (`cases` or `designs`; the fingerprint and case range of `state.json`; the folder's \
+         `sweep.toml` byte for byte; the writing version).\n",
+    );
 }
 
 /// The trace CSV of `simulate --out` (`model::trace::TRACE_COLUMNS`).

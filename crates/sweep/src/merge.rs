@@ -97,7 +97,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
         CasesWriter::concat(&tmp_path, &header, &parts)?;
         write_sweep_file(&tmp_path, &sweep_text)?;
         write_state(&tmp_path, &state)?;
-        engine::finish(
+        let s = engine::finish(
             &plan,
             &state,
             validated.case_steps,
@@ -105,12 +105,32 @@ pub fn merge(dirs: &[PathBuf], out: &Path, allow_mixed: bool) -> Result<Summary,
             &sum0.sweep_file,
             &infos[0],
             summed_timing(&shards),
-        )
+        )?;
+        let dirs: Vec<&Path> = shards.iter().map(|(_, _, d)| d.as_path()).collect();
+        write_parquet_if_asked(&plan, &dirs, &tmp_path)?;
+        Ok(s)
     })()
     .map_err(as_out(&tmp_path, out))?;
     put_in_place(&tmp_path, out)?;
     tmp.0 = None;
     Ok(summary)
+}
+
+/// Writes the merged folder's Parquet files (issue 29) when the shards asked for them: the
+/// sweep file's `format` says so, or every shard holds `cases.parquet` (run with `--format`).
+fn write_parquet_if_asked(
+    plan: &crate::plan::Plan,
+    dirs: &[impl AsRef<Path>],
+    merged: &Path,
+) -> Result<(), Error> {
+    let table = crate::arrow_table::Table::Cases;
+    let every = dirs
+        .iter()
+        .all(|d| d.as_ref().join(table.parquet_file()).is_file());
+    if plan.format.parquet || every {
+        crate::arrow_table::parquet::write_folder(merged)?;
+    }
+    Ok(())
 }
 
 /// Renames the finished merge folder `tmp_path` to `out`: an empty `out` is replaced, anything
@@ -209,7 +229,9 @@ fn merge_refined(
     let sweep = (shards[0].1.sweep_file.as_str(), text.as_str());
     let s = (|| {
         let _lock = DirLock::acquire(&tmp_path)?;
-        table.merge(&plan, sweep, &info, rows, &tmp_path, timing)
+        let s = table.merge(&plan, sweep, &info, rows, &tmp_path, timing)?;
+        write_parquet_if_asked(&plan, dirs, &tmp_path)?;
+        Ok(s)
     })()
     .map_err(as_out(&tmp_path, out))?;
     put_in_place(&tmp_path, out)?;

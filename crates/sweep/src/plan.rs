@@ -275,6 +275,8 @@ pub struct Plan {
     pub uncertain: Option<Uncertain>,
     /// `[[constraint]]` tables: what a feasible case satisfies.
     pub constraints: Vec<Constraint>,
+    /// The files beside `cases.csv`: the sweep file's `format`, or `--format` (issue 29).
+    pub format: crate::folder::OutputFormats,
 }
 
 impl Plan {

@@ -161,6 +161,33 @@ pub fn read(path: &std::path::Path) -> Result<(Plan, String), Error> {
 /// Runs the sweep `plan` (of the file `opts.sweep_file`): plain, map-refined or line-refined
 /// as its `[refine]` table says.
 pub fn run(plan: &Plan, opts: &SweepOptions) -> Result<SweepRun, Error> {
+    let r = run_kind(plan, opts)?;
+    if plan.format.parquet
+        && let Some(out) = r.out()
+    {
+        // the Parquet files of issue 29, rebuilt from the finished cases.csv (a rerun or a
+        // `--resume` of a finished folder writes them again)
+        let _lock = model::output::DirLock::acquire(out)?;
+        crate::arrow_table::parquet::write_folder(out)?;
+    }
+    Ok(r)
+}
+
+impl SweepRun {
+    /// The folder written (none for a dry run).
+    pub fn out(&self) -> Option<&std::path::Path> {
+        match self {
+            SweepRun::DryRun { .. } => None,
+            SweepRun::Plain { out, .. }
+            | SweepRun::Map { out, .. }
+            | SweepRun::Optimize { out, .. }
+            | SweepRun::Line { out, .. } => Some(out),
+        }
+    }
+}
+
+/// [`run`] without the Parquet files: the sweep of the kind its tables say.
+fn run_kind(plan: &Plan, opts: &SweepOptions) -> Result<SweepRun, Error> {
     if let Some(o) = crate::optimize::parse(plan, &opts.sweep_file, &opts.sweep_text)? {
         return run_optimize(plan, o, opts);
     }

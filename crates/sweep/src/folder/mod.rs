@@ -26,6 +26,7 @@
 
 pub mod lock;
 pub mod names;
+pub mod output_format;
 pub mod reader;
 pub mod rows;
 pub mod state;
@@ -35,6 +36,7 @@ pub mod writer;
 
 pub use lock::{dir_is_empty, lock_folder};
 pub use names::{CASES_FILE, STATE_FILE, SUMMARY_FILE, SUMS_FILE, SWEEP_FILE, write_sweep_file};
+pub use output_format::{FORMAT_VALUES, OutputFormats};
 pub use reader::{CasesReader, Header, RawRow, Row, Table, data_lines};
 pub use rows::{RowCheck, check_rows, cut_to_checked, damaged_error};
 pub use state::{PathRange, RunPath, State, path_ranges, read_state, write_state};
