@@ -239,6 +239,7 @@ def sweep(
     chunk: Optional[int] = None,
     resume: bool = False,
     quiet: bool = True,
+    format: Optional[str] = None,
 ) -> "Any":
     """Runs a sweep file's cases, as ``rotorsweep sweep FILE``.
 
@@ -262,6 +263,9 @@ def sweep(
         Finish a stopped run in ``out`` (refused if the sweep file changed).
     quiet : bool
         No progress lines and no backend notice on stderr.
+    format : {"csv", "parquet", "csv,parquet"}, optional
+        As ``--format``: also write ``cases.parquet`` into ``out`` when the run completes
+        (``cases.csv`` is always written); default the sweep file's ``format`` key, else csv.
 
     Returns
     -------
@@ -302,6 +306,7 @@ def sweep(
                 chunk,
                 resume,
                 quiet,
+                format,
             )
         except Interrupted as e:
             if tmp is not None:

@@ -117,7 +117,7 @@ fn given(
 /// `rotorsweep sweep` does; returns the folder and the kind of run (`plain`, `map`, `line`,
 /// `optimize`).
 #[pyfunction]
-#[pyo3(signature = (source, is_text, out, backend=None, precision=None, threads=0, chunk=None, resume=false, quiet=true))]
+#[pyo3(signature = (source, is_text, out, backend=None, precision=None, threads=0, chunk=None, resume=false, quiet=true, format=None))]
 #[allow(clippy::too_many_arguments)]
 fn run_sweep(
     py: Python<'_>,
@@ -130,9 +130,18 @@ fn run_sweep(
     chunk: Option<u64>,
     resume: bool,
     quiet: bool,
+    format: Option<String>,
 ) -> PyResult<(String, String)> {
     run_detached(py, move || {
-        let (file, plan, text) = if is_text {
+        // as `sweep --format`: the sweep file's `format` key unless given
+        let format = format
+            .as_deref()
+            .map(|f| {
+                sweep::folder::OutputFormats::parse(f)
+                    .map_err(|m| Error::Input(format!("format {m}")))
+            })
+            .transpose()?;
+        let (file, mut plan, text) = if is_text {
             let file = PathBuf::from("<sweep text>");
             let plan = sweep::file::parse(&file, &source)?;
             (file, plan, source)
@@ -141,6 +150,9 @@ fn run_sweep(
             let (plan, text) = sweep::runner::read(&file)?;
             (file, plan, text)
         };
+        if let Some(f) = format {
+            plan.format = f;
+        }
         let choice = BackendChoice {
             backend,
             precision,
@@ -311,6 +323,20 @@ fn campbell(
     })
 }
 
+/// The cases of the finished results folder `folder` as an Arrow IPC stream
+/// (`sweep::arrow_table::ipc_stream`: the typed table of docs/FORMATS.md, read through the
+/// checked `cases.csv` reader), for `rotorsweep.load` to hand to pyarrow.
+#[pyfunction]
+fn cases_ipc<'py>(py: Python<'py>, folder: String) -> PyResult<Bound<'py, PyBytes>> {
+    let bytes = run_detached(py, move || {
+        sweep::arrow_table::ipc_stream(
+            std::path::Path::new(&folder),
+            sweep::arrow_table::Table::Cases,
+        )
+    })?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
 /// The parameter table: (name, unit, default, doc, command-line flag) per entry, in table
 /// order (the order of `cases.csv`'s parameter columns).
 #[pyfunction]
@@ -341,5 +367,6 @@ fn _engine(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(linear, m)?)?;
     m.add_function(wrap_pyfunction!(campbell, m)?)?;
     m.add_function(wrap_pyfunction!(parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(cases_ipc, m)?)?;
     Ok(())
 }

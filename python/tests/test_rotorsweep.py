@@ -140,14 +140,6 @@ def test_load_csv_folder(smoke_cli, smoke_py):
     assert "units" in loaded.attrs
 
 
-def cli_has_parquet():
-    return "--format" in cli("sweep", "--help").stdout
-
-
-@pytest.mark.skipif(
-    not BIN.exists() or not cli_has_parquet(),
-    reason="the command line has no --format parquet yet (Parquet output: branch h29p)",
-)
 def test_parquet_equals_csv(tmp_path):
     import pyarrow.parquet as pq
 
@@ -158,6 +150,32 @@ def test_parquet_equals_csv(tmp_path):
     print(f"cases.parquet: {table.num_rows} rows, {n} cells equal to cases.csv")
     # load() reads cases.parquet when there is one: the same frame as from cases.csv
     compare_frame(rotorsweep.load(out), out / "cases.csv")
+    # the Parquet file carries the units and the sweep's fingerprint
+    meta = table.schema.metadata
+    assert b"rotorsweep.fingerprint" in meta or any(b"fingerprint" in k for k in meta), meta.keys()
+    assert table.schema.field("outcome").type.__class__.__name__ == "DictionaryType"
+
+
+def test_sweep_format_parquet_writes_cases_parquet(tmp_path):
+    out = tmp_path / "pyq"
+    df = rotorsweep.sweep(SMOKE, backend="cpu", out=out, format="csv,parquet")
+    assert (out / "cases.parquet").is_file()
+    n = compare_frame(df, out / "cases.csv")
+    print(f"sweep(format='csv,parquet'): {n} cells equal to cases.csv")
+    with pytest.raises(rotorsweep.InputError) as e:
+        rotorsweep.sweep(SMOKE, backend="cpu", out=tmp_path / "bad", format="xlsx")
+    print("format='xlsx':", e.value)
+    assert "xlsx" in str(e.value) and "csv,parquet" in str(e.value)
+    assert not (tmp_path / "bad").exists()
+
+
+def test_load_csv_folder_uses_the_engine_reader(smoke_cli):
+    # the engine's typed Arrow reader (no pandas.read_csv): units and the fingerprint
+    df = rotorsweep.load(smoke_cli)
+    print("attrs:", sorted(df.attrs))
+    assert df.attrs["units"]["p_a_per_m"] == "A/m"
+    assert "rotorsweep.fingerprint" in df.attrs
+    assert str(df["outcome"].dtype) == "category"
 
 
 def cli_error(*args):
