@@ -330,7 +330,9 @@ class Simulation:
     outcome : str
         ``stable``, ``unsettled``, ``diverged``, ``touchdown`` or ``contact``.
     metrics : dict of str to float
-        Every metric of ``cases.csv`` (NaN where not defined for the case).
+        The metrics ``rotorsweep simulate`` prints: those the case's scenario defines
+        (``cases.csv``'s columns; e.g. no ``settling_time_s`` for an unbalance case), and
+        one it does not define only where the case computed it.
     trace : dict of str to numpy.ndarray
         ``t_s`` and the trace columns of ``rotorsweep simulate --out`` (sensor
         displacements in m, bearing forces in N, coil currents in A; the anti-windup states

@@ -245,9 +245,10 @@ fn simulate<'py>(
                 case.n_steps
             )));
         };
-        let metrics: Vec<(String, String)> = model::metrics::METRIC_NAMES
-            .iter()
-            .zip(m.values())
+        // what `rotorsweep simulate` prints: the metrics the case's scenario defines
+        let metrics: Vec<(String, String)> = m
+            .reported(case.scenario)
+            .into_iter()
             .map(|(k, v)| (k.to_string(), v))
             .collect();
         let columns = model::trace::header(integral)

@@ -110,9 +110,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), Error> {
     Ok(())
 }
 
-/// Prints `outcome` and the metrics `scenario` defines (the metric table's `Defined`; one it
-/// does not define is printed only where the case computed it, e.g. the backup metrics of a
-/// step case with `backup = true`), each as in `cases.csv`.
+/// Prints `outcome` and the metrics reported for `scenario` ([`model::metrics::Metrics::reported`]:
+/// those it defines, and an undefined one only where the case computed it), each as in
+/// `cases.csv`.
 fn print_metrics(
     metrics: &model::metrics::Metrics,
     scenario: model::case::Scenario,
@@ -120,10 +120,8 @@ fn print_metrics(
     info: &model::backend::BackendInfo,
 ) {
     let mut out = format!("outcome={}\n", metrics.outcome.name());
-    for (spec, v) in model::metrics::METRICS.iter().zip(metrics.values()) {
-        if spec.defined.holds(scenario) || v != "NaN" {
-            out.push_str(&format!("{}={v}\n", spec.name));
-        }
+    for (name, v) in metrics.reported(scenario) {
+        out.push_str(&format!("{name}={v}\n"));
     }
     out.push_str(&format!("wall_s={}\n", fmt_f64(wall)));
     out.push_str(&format!(

@@ -283,6 +283,20 @@ impl Metrics {
         std::array::from_fn(|k| METRICS[k].text(self))
     }
 
+    /// The metrics that `simulate` reports for a case of `scenario`, `(name, text as in
+    /// cases.csv)` in [`METRICS`] order: those the scenario defines (the table's `Defined`),
+    /// and one it does not define only where the case computed it (not `NaN`: e.g. the
+    /// backup metrics of a step case with `backup = true`). The command line and the Python
+    /// package print and return these.
+    pub fn reported(&self, scenario: crate::case::Scenario) -> Vec<(&'static str, String)> {
+        METRICS
+            .iter()
+            .zip(self.values())
+            .filter(|(spec, v)| spec.defined.holds(scenario) || v != "NaN")
+            .map(|(spec, v)| (spec.name, v))
+            .collect()
+    }
+
     /// A numeric metric by name (a flag as 0 or 1; for maps and checks); `None` for unknown
     /// names.
     pub fn get(&self, name: &str) -> Option<f64> {
