@@ -10,31 +10,12 @@
 mod common;
 
 use common::svg::{assert_inside, assert_no_overlap, texts};
-use common::{out_dir, run_at_root as rotorsweep};
+use common::{out_dir, run_at_root as rotorsweep, run_sweep};
 use rotorsweep::pictures::sweep_dir::{PlotOptions, SweepPicture, sweep_pictures};
 use rotorsweep::plot::{
     CellOutcome, Contour, MapData, MapPoint, stability_map, stability_map_point,
 };
-use std::path::{Path, PathBuf};
-
-/// Runs `toml` (written to `dir/<name>.toml`) into `dir/<name>`; returns the folder.
-fn run_sweep(dir: &Path, name: &str, toml: &str) -> PathBuf {
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, toml).unwrap();
-    let out = dir.join(name);
-    let _ = std::fs::remove_dir_all(&out);
-    let o = rotorsweep(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    out
-}
+use std::path::Path;
 
 /// The text elements of the SVG of `stem`.
 fn svg_texts(stem: &Path) -> (String, Vec<String>) {

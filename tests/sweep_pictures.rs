@@ -9,8 +9,8 @@
 
 mod common;
 
-use common::{out_dir, picture, run_at_root as rotorsweep, svg_has};
-use std::path::{Path, PathBuf};
+use common::{out_dir, picture, run_at_root as rotorsweep, run_sweep, svg_has};
+use std::path::Path;
 
 /// Checks both files of a picture: the PNG is `size(w, h)`-true and has at least
 /// `min_colours` colours (something was drawn), the SVG holds every `texts` and has the same
@@ -35,29 +35,6 @@ fn check_picture(
     );
     svg_has(&svg, &text, texts);
     (w, h)
-}
-
-/// Runs `toml` (written to `dir/<name>.toml`) into `dir/<name>`; returns the folder.
-fn run_sweep(dir: &Path, name: &str, toml: &str) -> PathBuf {
-    let file = dir.join(format!("{name}.toml"));
-    std::fs::write(&file, toml).unwrap();
-    let out = dir.join(name);
-    let _ = std::fs::remove_dir_all(&out);
-    let o = rotorsweep(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--backend",
-        "cpu",
-        "--quiet",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert!(
-        o.status.success(),
-        "sweep failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    out
 }
 
 /// P x D x F, 3 x 2 x 3 short JA steps: touchdown at low P, unsettled at low D.

@@ -73,6 +73,30 @@ pub fn run_at_root(args: &[&str]) -> Output {
     run_in(args, Path::new(env!("CARGO_MANIFEST_DIR")))
 }
 
+/// Runs the sweep file `toml` (written to `dir/<name>.toml`) on the CPU into `dir/<name>`
+/// (removed first); returns the folder. A failed run fails the test with its stderr.
+pub fn run_sweep(dir: &Path, name: &str, toml: &str) -> PathBuf {
+    let file = dir.join(format!("{name}.toml"));
+    std::fs::write(&file, toml).unwrap();
+    let out = dir.join(name);
+    let _ = std::fs::remove_dir_all(&out);
+    let o = run_at_root(&[
+        "sweep",
+        file.to_str().unwrap(),
+        "--backend",
+        "cpu",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        o.status.success(),
+        "sweep failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
 /// The `rotorsweep` binary started in `dir` with `args` as given, stdout to `stdout`, stderr
 /// piped (to read the message after a signal).
 pub fn spawn_in(args: &[&str], dir: &Path, stdout: Stdio) -> Child {

@@ -43,31 +43,13 @@ struct LinePanels<'a> {
 /// and break the line (a gap in the data, such as a touchdown, is a NaN point between the
 /// runs, never joined); empty series and panels draw empty axes.
 pub fn line_panels(stem: &Path, title: &str, panels: &[Panel]) -> Result<(), Error> {
-    let grid = grid(panels.len());
-    write_figure(
-        stem,
-        &LinePanels {
-            title,
-            panels,
-            log_x: false,
-            grid,
-        },
-    )
+    draw_lines(stem, title, panels, grid(panels.len()), false)
 }
 
 /// [`line_panels`] with x on a log10 scale: the series carry x itself (x <= 0 is skipped),
 /// the ticks sit at the decades and read as the values (`1`, `10`, `100`, ...).
 pub fn line_panels_log_x(stem: &Path, title: &str, panels: &[Panel]) -> Result<(), Error> {
-    let grid = grid(panels.len());
-    write_figure(
-        stem,
-        &LinePanels {
-            title,
-            panels,
-            log_x: true,
-            grid,
-        },
-    )
+    draw_lines(stem, title, panels, grid(panels.len()), true)
 }
 
 /// [`line_panels`] with `cols` panels per row (at least 1), filled row by row; a last row
@@ -81,12 +63,23 @@ pub fn line_panels_in_columns(
 ) -> Result<(), Error> {
     let cols = cols.clamp(1, panels.len().max(1));
     let grid = (panels.len().max(1).div_ceil(cols), cols);
+    draw_lines(stem, title, panels, grid, false)
+}
+
+/// The three entry points' one writer: `panels` in `grid` (rows, columns), x linear or log10.
+fn draw_lines(
+    stem: &Path,
+    title: &str,
+    panels: &[Panel],
+    grid: (usize, usize),
+    log_x: bool,
+) -> Result<(), Error> {
     write_figure(
         stem,
         &LinePanels {
             title,
             panels,
-            log_x: false,
+            log_x,
             grid,
         },
     )
