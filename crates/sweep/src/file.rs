@@ -168,6 +168,37 @@ pub struct RawRandom {
     pub seed: u64,
 }
 
+/// Where the errors of one table of a sweep file point (`[refine]`, `[optimize]`): the file,
+/// its text and the table's name; each message reads `line N: [table] ...`.
+pub(crate) struct TableCtx<'a> {
+    /// The sweep file.
+    pub path: &'a Path,
+    /// Its text.
+    pub text: &'a str,
+    /// The table's name, without brackets.
+    pub table: &'static str,
+}
+
+impl TableCtx<'_> {
+    /// An error at `line` of the file: `line N: [table] msg`.
+    pub(crate) fn err(&self, line: usize, msg: String) -> Error {
+        Error::SweepFile {
+            path: self.path.to_path_buf(),
+            msg: format!("line {line}: [{}] {msg}", self.table),
+        }
+    }
+
+    /// The line (1-based) of byte offset `at` of the text.
+    pub(crate) fn line_of(&self, at: usize) -> usize {
+        line_of(self.text, at)
+    }
+
+    /// The line of a spanned value.
+    pub(crate) fn line<T>(&self, s: &Spanned<T>) -> usize {
+        self.line_of(s.span().start)
+    }
+}
+
 /// 1-based line of byte offset `at` in `text`.
 pub fn line_of(text: &str, at: usize) -> usize {
     text.as_bytes()[..at.min(text.len())]

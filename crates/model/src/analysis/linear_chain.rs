@@ -369,10 +369,9 @@ pub(crate) fn peak_of_samples(
             best_w = ws[k];
         }
     }
-    let g = 0.5 * (5f64.sqrt() - 1.0);
     let mut maxima = Vec::with_capacity(local.len());
     for k in local {
-        let (mut a, mut b) = (ws[k.saturating_sub(1)], ws[(k + 1).min(ws.len() - 1)]);
+        let (a, b) = (ws[k.saturating_sub(1)], ws[(k + 1).min(ws.len() - 1)]);
         if refine == Refine::Brent {
             let (fx, x) = super::search::brent_max(&mut |w| f(w), (a, b), 1e-9 * b);
             maxima.push(x);
@@ -382,23 +381,8 @@ pub(crate) fn peak_of_samples(
             }
             continue;
         }
-        let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
-        let (mut f1, mut f2) = (f(x1), f(x2));
-        while b - a > 1e-9 * b {
-            if f1 > f2 {
-                b = x2;
-                x2 = x1;
-                f2 = f1;
-                x1 = b - g * (b - a);
-                f1 = f(x1);
-            } else {
-                a = x1;
-                x1 = x2;
-                f1 = f2;
-                x2 = a + g * (b - a);
-                f2 = f(x2);
-            }
-        }
+        let [(x1, f1), (x2, f2)] =
+            super::search::golden_section((a, b), f, &|a, b, _| b - a > 1e-9 * b);
         maxima.push(if f1 > f2 { x1 } else { x2 });
         for (x, fx) in [(x1, f1), (x2, f2)] {
             if fx > best {

@@ -16,14 +16,33 @@ pub(crate) const MAX_EVALS: usize = 200;
 /// Golden section (24 steps) for the largest `f` on `(a, b)`; `(best, best_x)` is the sample
 /// it starts from, kept when nothing larger is found. Returns `(max, where)`.
 pub(crate) fn golden_max(
-    (mut a, mut b): (f64, f64),
+    (a, b): (f64, f64),
     (mut best, mut best_x): (f64, f64),
     f: &dyn Fn(f64) -> f64,
 ) -> (f64, f64) {
+    for (x, v) in golden_section((a, b), f, &|_, _, k| k < 24) {
+        if v > best {
+            best = v;
+            best_x = x;
+        }
+    }
+    (best, best_x)
+}
+
+/// The golden-section iteration for the largest `f` on `(a, b)`, shared by [`golden_max`]
+/// (24 steps) and the frequency peak refinement of `linear_chain` (to a relative bracket): the
+/// bracket shrinks by `(sqrt 5 - 1)/2` a step while `more(a, b, steps done)`. Returns the two
+/// final interior points with their values, `[(x1, f1), (x2, f2)]`.
+pub(crate) fn golden_section(
+    (mut a, mut b): (f64, f64),
+    f: &dyn Fn(f64) -> f64,
+    more: &dyn Fn(f64, f64, usize) -> bool,
+) -> [(f64, f64); 2] {
     let g = 0.5 * (5f64.sqrt() - 1.0);
     let (mut x1, mut x2) = (b - g * (b - a), a + g * (b - a));
     let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..24 {
+    let mut steps = 0;
+    while more(a, b, steps) {
         if f1 > f2 {
             b = x2;
             x2 = x1;
@@ -37,14 +56,9 @@ pub(crate) fn golden_max(
             x2 = a + g * (b - a);
             f2 = f(x2);
         }
+        steps += 1;
     }
-    for (x, v) in [(x1, f1), (x2, f2)] {
-        if v > best {
-            best = v;
-            best_x = x;
-        }
-    }
-    (best, best_x)
+    [(x1, f1), (x2, f2)]
 }
 
 /// Brent's method for the largest `f` on `[a, b]` to the absolute tolerance `xatol` (plus

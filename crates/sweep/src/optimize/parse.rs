@@ -54,24 +54,8 @@ struct RawVariable {
     log: bool,
 }
 
-/// Where errors point: the sweep file and its text.
-struct Ctx<'a> {
-    path: &'a Path,
-    text: &'a str,
-}
-
-impl Ctx<'_> {
-    fn err(&self, line: usize, msg: String) -> Error {
-        Error::SweepFile {
-            path: self.path.to_path_buf(),
-            msg: format!("line {line}: [optimize] {msg}"),
-        }
-    }
-
-    fn line<T>(&self, s: &Spanned<T>) -> usize {
-        crate::file::line_of(self.text, s.span().start)
-    }
-}
+/// Where errors point ([`crate::file::TableCtx`]).
+type Ctx<'a> = crate::file::TableCtx<'a>;
 
 /// The most variables (CMA-ES works in dimensions far beyond; a sweep file's design space is
 /// a handful of parameters, and 2^n corner checks stay cheap).
@@ -80,7 +64,11 @@ pub const MAX_VARIABLES: usize = 12;
 /// Reads and checks the `[optimize]` table of sweep-file `text` (already parsed into `plan`);
 /// `None` when there is none.
 pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Optimize>, Error> {
-    let cx = Ctx { path, text };
+    let cx = Ctx {
+        path,
+        text,
+        table: "optimize",
+    };
     let doc: Doc = toml::from_str(text).map_err(|e| {
         let l = e
             .span()

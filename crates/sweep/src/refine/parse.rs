@@ -56,24 +56,8 @@ struct ThresholdKeys {
     threshold: f64,
 }
 
-/// Where errors point: the sweep file and its text.
-struct Ctx<'a> {
-    path: &'a Path,
-    text: &'a str,
-}
-
-impl Ctx<'_> {
-    fn err(&self, line: usize, msg: String) -> Error {
-        Error::SweepFile {
-            path: self.path.to_path_buf(),
-            msg: format!("line {line}: [refine] {msg}"),
-        }
-    }
-
-    fn line_of(&self, at: usize) -> usize {
-        crate::file::line_of(self.text, at)
-    }
-}
+/// Where errors point ([`crate::file::TableCtx`]).
+type Ctx<'a> = crate::file::TableCtx<'a>;
 
 /// Default `rel_tol` of a 1-D refinement.
 pub const DEFAULT_REL_TOL: f64 = 1e-3;
@@ -82,7 +66,11 @@ pub const DEFAULT_REL_TOL: f64 = 1e-3;
 /// `None` when there is none: a map refinement (two axes) or a bisection (one axis). Every
 /// error names the file, the key, its line and what is allowed.
 pub fn parse(plan: &Plan, path: &Path, text: &str) -> Result<Option<Table>, Error> {
-    let cx = Ctx { path, text };
+    let cx = Ctx {
+        path,
+        text,
+        table: "refine",
+    };
     let doc: Doc = toml::from_str(text).map_err(|e| {
         let l = e.span().map(|s| cx.line_of(s.start)).unwrap_or(0);
         cx.err(l, e.message().trim().to_string())
