@@ -58,6 +58,7 @@ def sweeps(bin_path, rounds, threads):
 
 def tables(folder, rounds):
     import pandas as pd
+    import pyarrow.parquet  # noqa: F401 -- imported before the clock: the first read times no import
 
     csv, pq = Path(folder) / "cases.csv", Path(folder) / "cases.parquet"
     print(f"{csv}: {csv.stat().st_size / 1e6:.1f} MB; {pq}: {pq.stat().st_size / 1e6:.1f} MB")
