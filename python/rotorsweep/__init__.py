@@ -19,7 +19,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 import os
 import shutil
 import tempfile
@@ -196,37 +195,10 @@ def load(folder: Union[str, "os.PathLike[str]"]) -> "Any":
         import pyarrow.parquet
 
         return _to_pandas(pyarrow.parquet.read_table(pq))
-    if not hasattr(_engine, "cases_ipc"):
-        return _to_pandas(_read_cases_csv(os.fspath(folder)))
     import pyarrow.ipc
 
     data = _call(_engine.cases_ipc, os.fspath(folder))
     return _to_pandas(pyarrow.ipc.open_stream(pyarrow.py_buffer(data)).read_all())
-
-
-def _read_cases_csv(folder: str) -> "Any":
-    """cases.csv as an Arrow table with pyarrow's CSV reader, for an engine built without its
-    Arrow reader: floats exact ("NaN" and "-" not-defined: NaN), words dictionary-encoded
-    (categoricals), "true"/"false" boolean. Checksums are not checked on this path."""
-    import pyarrow
-    import pyarrow.csv
-
-    path = os.path.join(folder, "cases.csv")
-    if not os.path.exists(path):
-        raise FileError(f"{path}: no such file (not a results folder)")
-    convert = pyarrow.csv.ConvertOptions(null_values=["-", "NaN"], strings_can_be_null=False)
-    table = pyarrow.csv.read_csv(path, convert_options=convert)
-    columns = []
-    for name, col in zip(table.column_names, table.columns):
-        if pyarrow.types.is_null(col.type) or pyarrow.types.is_integer(col.type):
-            if name != "case_id" and not pyarrow.types.is_integer(col.type):
-                col = col.cast(pyarrow.float64())
-        if pyarrow.types.is_string(col.type):
-            col = col.dictionary_encode()
-        if col.null_count and pyarrow.types.is_floating(col.type):
-            col = col.fill_null(math.nan)
-        columns.append(col)
-    return pyarrow.table(columns, names=table.column_names)
 
 
 def sweep(
