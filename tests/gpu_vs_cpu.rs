@@ -150,16 +150,28 @@ fn gpu_f64_matches_cpu() {
     let (worst, mism) = compare(&cpu_m, &gpu_m, &cases, Precision::F64);
     println!("f64: worst relative difference {worst:.3e} (bar 1e-9), outcome mismatches {mism}");
     assert_eq!(mism, 0);
-    // Fig. 13 quantities (the residual force needs the final ring state read back)
+    // Fig. 13 quantities (the residual force needs the final ring state read back): the step
+    // cases define them, both paths write NaN in the unbalance cases
     let mut worst13 = 0.0f64;
-    for (a, b) in cpu_m.iter().zip(&gpu_m) {
-        if matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
-            for n in [
-                "fig13_total_force_n",
-                "fig13_residual_force_n",
-                "fig13_current_a",
-                "fig13_peak_current_a",
-            ] {
+    let mut step13 = 0;
+    for ((a, b), case) in cpu_m.iter().zip(&gpu_m).zip(&cases) {
+        const FIG13: [&str; 4] = [
+            "fig13_total_force_n",
+            "fig13_residual_force_n",
+            "fig13_current_a",
+            "fig13_peak_current_a",
+        ];
+        if case.scenario != Scenario::Step {
+            for n in FIG13 {
+                assert!(
+                    a.get(n).unwrap().is_nan() && b.get(n).unwrap().is_nan(),
+                    "{n} defined in a {:?} case",
+                    case.scenario
+                );
+            }
+        } else if matches!(a.outcome, Outcome::Stable | Outcome::Unsettled) {
+            step13 += 1;
+            for n in FIG13 {
                 let r = rel(a.get(n).unwrap(), b.get(n).unwrap());
                 assert!(
                     r <= 1e-9 || (a.get(n).unwrap() - b.get(n).unwrap()).abs() < 1e-12,
@@ -169,7 +181,9 @@ fn gpu_f64_matches_cpu() {
             }
         }
     }
-    println!("f64 Fig. 13 quantities: worst relative difference {worst13:.3e} (bar 1e-9)");
+    println!(
+        "f64 Fig. 13 quantities of {step13} settled step cases: worst relative difference {worst13:.3e} (bar 1e-9)"
+    );
 }
 
 /// f32 kernel vs CPU: the --check bar (2e-3 relative or 2e-8 m / 2e-4 A absolute).

@@ -400,8 +400,7 @@ fn gains_map_case_equals_simulate() {
 
 /// Issue 30: `simulate --scenario unbalance` prints the metrics the metric table defines for
 /// the unbalance scenario (`Defined`), every one of them, and not the step-only ones
-/// (`settling_time_s`, `overshoot_ratio`, NaN there). The `fig13_*` columns are `Defined::Always`
-/// in the table, so they are still printed.
+/// (`settling_time_s`, `overshoot_ratio` and the Fig. 13 steady state `fig13_*`, NaN there).
 #[test]
 fn simulate_prints_only_the_scenarios_metrics() {
     let dir = tempfile::tempdir().unwrap();
@@ -422,7 +421,15 @@ fn simulate_prints_only_the_scenarios_metrics() {
     for w in &want {
         assert!(keys.contains(w), "{w} missing");
     }
-    for k in ["settling_time_s", "overshoot_ratio"] {
+    for k in [
+        "settling_time_s",
+        "overshoot_ratio",
+        "fig13_total_force_n",
+        "fig13_residual_force_n",
+        "fig13_current_force_n",
+        "fig13_current_a",
+        "fig13_peak_current_a",
+    ] {
         assert!(!keys.contains(&k), "{k} printed: {keys:?}");
     }
     assert_eq!(

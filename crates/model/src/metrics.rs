@@ -345,7 +345,12 @@ pub fn finish(case: &Case, raw: &RawMetrics) -> Metrics {
     } else {
         Outcome::Stable
     };
-    let fig13 = fig13(case, raw, final_x_a);
+    // Fig. 13 is the steady state after a force step: the step scenario only (metric table)
+    let fig13 = if settles {
+        fig13(case, raw, final_x_a)
+    } else {
+        [f64::NAN; 4]
+    };
     let contact = contact(case, raw);
     let losses = LossMetrics::new(
         &LossSums {
