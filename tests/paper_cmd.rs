@@ -134,6 +134,7 @@ fn paper_writes_report_pictures_and_data() {
         assert!(line.contains("| agrees |"), "{line}");
     }
     cited_files_exist_and_hold_the_numbers(&p, &report);
+    rows_print_only_numbers_their_files_hold(&p, &report);
     pictures_line_counts_the_written_pngs(&p, &root_stdout());
     // the finished folder holds no trace of its working name
     assert!(!root.join("p.partial").exists());
@@ -406,4 +407,148 @@ fn a_killed_paper_run_resumes_to_the_same_report() {
     };
     assert_eq!(lines(stdout), lines(&String::from_utf8_lossy(&o.stdout)));
     release_reference();
+}
+
+/// The cells of a REPORT.md table line (a `\|` inside a cell is not a separator).
+fn cells(line: &str) -> Vec<String> {
+    let mut out = vec![String::new()];
+    let mut prev = ' ';
+    for c in line.chars() {
+        if c == '|' && prev != '\\' {
+            out.push(String::new());
+        } else {
+            out.last_mut().unwrap().push(c);
+        }
+        prev = c;
+    }
+    out.iter().map(|c| c.trim().to_string()).collect()
+}
+
+/// The numbers of `text` as printed (`-13.2`, `0.0027`, `5967`, `5.2e-5`), leaving out the
+/// digits of names (`paper_gains_16`, `n2`, `§10`, `ISO 14839-3`) and lone digits (`n = 2`,
+/// `1x`).
+fn printed_numbers(text: &str) -> Vec<String> {
+    let text = text.replace("ISO 14839-3", "ISO");
+    let c: Vec<char> = text.chars().collect();
+    let at = |k: usize| c.get(k).copied().unwrap_or(' ');
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < c.len() {
+        let before = if i > 0 { c[i - 1] } else { ' ' };
+        if !c[i].is_ascii_digit() {
+            i += 1;
+            continue;
+        }
+        if before.is_alphanumeric() || "_.§/".contains(before) {
+            // the digits of a name
+            while at(i).is_alphanumeric() || at(i) == '_' {
+                i += 1;
+            }
+            continue;
+        }
+        let start = i;
+        while at(i).is_ascii_digit() || (at(i) == '.' && at(i + 1).is_ascii_digit()) {
+            i += 1;
+        }
+        if at(i) == 'e'
+            && (at(i + 1).is_ascii_digit() || (at(i + 1) == '-' && at(i + 2).is_ascii_digit()))
+        {
+            i += 2;
+            while at(i).is_ascii_digit() {
+                i += 1;
+            }
+        }
+        let t: String = c[start..i].iter().collect();
+        // a minus sign, not the dash of a range like 5967-17990
+        let neg = before == '-' && (start < 2 || " (".contains(c[start - 2]));
+        if t.contains(['.', 'e']) || t.len() > 1 {
+            out.push(if neg { format!("-{t}") } else { t });
+        }
+    }
+    out
+}
+
+/// Whether `v`, in one of the units rows print (as is, milli, micro, per cent, kilo), is
+/// `printed` rounded to its digits.
+fn prints_as(v: f64, printed: &str) -> bool {
+    [1.0, 1e3, 1e6, 1e2, 1e-3].iter().any(|s| {
+        let x = v * s;
+        match printed.split_once('e') {
+            Some((m, _)) => {
+                let d = m.split_once('.').map_or(0, |(_, f)| f.len());
+                format!("{x:.d$e}") == printed
+            }
+            None => {
+                let d = printed.split_once('.').map_or(0, |(_, f)| f.len());
+                format!("{x:.d$}") == printed
+            }
+        }
+    })
+}
+
+/// Issue 30: every number a REPORT.md row prints is in a file of the folder: in the files the
+/// row names, or in `report_numbers.csv` (what the rows compute themselves) under the row's
+/// source. Each printed number must equal one of them, in one of the printed units, rounded
+/// to the digits printed.
+fn rows_print_only_numbers_their_files_hold(p: &Path, report: &str) {
+    let mut own: std::collections::HashMap<String, Vec<f64>> = Default::default();
+    let mut rd = csv::Reader::from_path(p.join("report_numbers.csv")).unwrap();
+    assert_eq!(
+        rd.headers().unwrap().iter().collect::<Vec<_>>(),
+        ["row", "quantity", "value", "unit"]
+    );
+    let mut lines = 0;
+    for r in rd.records() {
+        let r = r.unwrap();
+        lines += 1;
+        if let Ok(v) = r[2].parse::<f64>() {
+            own.entry(r[0].to_string()).or_default().push(v);
+        }
+    }
+    let repo = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (mut rows, mut checked, mut citing) = (0, 0, 0);
+    for l in report
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| source") && !l.starts_with("| ---"))
+    {
+        let c = cells(l);
+        let (source, measured) = (&c[1], &c[3]);
+        let mut values = own.get(source).cloned().unwrap_or_default();
+        if measured.contains("report_numbers.csv") {
+            assert!(
+                !values.is_empty(),
+                "{source}: cites report_numbers.csv, which has none of its numbers"
+            );
+            citing += 1;
+        }
+        for w in l.split(|ch: char| ch.is_whitespace() || "()[];,|".contains(ch)) {
+            let w = w.trim_end_matches(':');
+            if w.ends_with(".csv") && w != "report_numbers.csv" {
+                let f = if w.starts_with("docs/") {
+                    repo.join(w)
+                } else {
+                    p.join(w)
+                };
+                let mut f = csv::Reader::from_path(&f).unwrap_or_else(|e| panic!("{w}: {e}"));
+                for r in f.records() {
+                    values.extend(r.unwrap().iter().filter_map(|x| x.parse::<f64>().ok()));
+                }
+            }
+        }
+        for t in printed_numbers(measured) {
+            assert!(
+                values.iter().any(|&v| prints_as(v, &t)),
+                "{source}: {t} printed, in no file it names: {measured}"
+            );
+            checked += 1;
+        }
+        rows += 1;
+    }
+    println!(
+        "{rows} rows, {checked} printed numbers, each found in the files the row names; report_numbers.csv: {lines} numbers of {citing} rows"
+    );
+    assert!(
+        rows >= 40 && citing >= 15,
+        "{rows} rows, {citing} cite report_numbers.csv"
+    );
 }

@@ -11,7 +11,7 @@
 
 use crate::paper::study::Run;
 use crate::paper::table::Table;
-use crate::paper::table::{Level, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Verdict};
 use model::error::Error;
 use model::metrics::Outcome;
 use std::path::{Path, PathBuf};
@@ -98,30 +98,59 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     .map_err(|e| Error::Input(format!("{}: summary.json: {e}", line_dir.display())))?;
     let picture = format!("{}.png", MAP.0);
     boundary_picture(&map_dir, &run.out.join(MAP.0))?;
+    let mut n = Numbers::default();
+    let (first, second) = if touch(k, "at_lo") {
+        (lo, hi)
+    } else {
+        (hi, lo)
+    };
+    let first = n.sig("bracket: the touchdown end", first, "A/m");
+    let second = n.sig("bracket: the other end", second, "A/m");
     let measured = format!(
-        "at D = 111 A s/m the 300 N step touches down {} P = {} A/m and is {} from P = {} A/m (bracket rel. width {:.1e}, {} cases in {} batches): the design point P = 12039 A/m lies {:+.2}% ({:+.0} A/m, ±{:.3}%) from the boundary, {}; refined P x D map: {} cases = {:.1}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
+        "at D = {} A s/m the 300 N step touches down {} P = {first} A/m and is {} from P = {second} A/m (bracket rel. width {}, {} cases in {} batches; {}/boundary_p_a_per_m.csv, {NUMBERS_CSV}): the design point P = {} A/m lies {}% ({} A/m, ±{}%) from the boundary, {}; refined P x D map: {} cases = {}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
+        n.num("design point: D", DESIGN.1, "A s/m", 0),
         if touch(k, "at_lo") { "up to" } else { "from" },
-        crate::paper::table::sig(if touch(k, "at_lo") { lo } else { hi }),
         b.get(k, if touch(k, "at_lo") { "at_hi" } else { "at_lo" }),
-        crate::paper::table::sig(if touch(k, "at_lo") { hi } else { lo }),
-        b.num(k, "rel_width"),
-        ls["bisect"]["cases_run"],
-        ls["bisect"]["batches"].as_array().map_or(0, |a| a.len()),
-        100.0 * dist,
-        DESIGN.0 - pb,
-        100.0 * (hi - lo) / 2.0 / pb,
+        n.sci("bracket: relative width", b.num(k, "rel_width"), "-", 1),
+        n.count(
+            "bisection: cases run",
+            ls["bisect"]["cases_run"].as_u64().unwrap_or(0) as usize
+        ),
+        n.count(
+            "bisection: batches",
+            ls["bisect"]["batches"].as_array().map_or(0, |a| a.len())
+        ),
+        LINE.0,
+        n.num("design point: P", DESIGN.0, "A/m", 0),
+        n.signed("design point from the boundary", 100.0 * dist, "%", 2),
+        n.signed("design point from the boundary", DESIGN.0 - pb, "A/m", 0),
+        n.num("half the bracket", 100.0 * (hi - lo) / 2.0 / pb, "%", 3),
         if stable_side {
             "on the side without touchdown"
         } else {
             "on the touchdown side"
         },
-        s["refine"]["cases_run"],
-        100.0
-            * s["refine"]["fraction_of_dense"]
-                .as_f64()
-                .unwrap_or(f64::NAN),
-        s["refine"]["finest_grid"][0],
-        s["refine"]["finest_grid"][1],
+        n.count(
+            "refined map: cases run",
+            s["refine"]["cases_run"].as_u64().unwrap_or(0) as usize
+        ),
+        n.num(
+            "refined map: share of the dense grid",
+            100.0
+                * s["refine"]["fraction_of_dense"]
+                    .as_f64()
+                    .unwrap_or(f64::NAN),
+            "%",
+            1
+        ),
+        n.count(
+            "refined map: finest grid, P points",
+            s["refine"]["finest_grid"][0].as_u64().unwrap_or(0) as usize
+        ),
+        n.count(
+            "refined map: finest grid, D points",
+            s["refine"]["finest_grid"][1].as_u64().unwrap_or(0) as usize
+        ),
         MAP.0,
     );
     let row = Verdict {
@@ -130,6 +159,7 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
         measured,
         level: Level::holds(stable_side),
         picture: picture.clone(),
+        numbers: n.done(),
     };
     Ok((vec![row], vec![picture, format!("{}.svg", MAP.0)]))
 }

@@ -8,7 +8,7 @@
 //! (written by `rotorsweep join` from `sweeps/controller_design_*.toml`; the commands are in
 //! docs/CONTROLLERS.md). A design's variant is its integral gain and notch gain.
 
-use crate::paper::table::{Level, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Verdict};
 use model::error::Error;
 
 /// The shipped joins: (path in the repository, text).
@@ -61,19 +61,25 @@ pub fn variant_counts(path: &str, text: &str) -> Result<Vec<(f64, f64, usize, us
 /// The REPORT.md row of the controller design question (module doc).
 pub fn controller_rows() -> Result<Vec<Verdict>, Error> {
     let mut parts = Vec::new();
+    let mut n = Numbers::default();
     for (path, text) in JOINS {
         let v = variant_counts(path, text)?;
-        let designs = v.iter().map(|x| x.3).sum::<usize>();
+        let designs = n.count(
+            &format!("{path}: designs"),
+            v.iter().map(|x| x.3).sum::<usize>(),
+        );
         let each = v
             .iter()
-            .map(|(i, eps, ok, n)| {
+            .map(|(i, eps, ok, of)| {
+                let notch = |n: &mut Numbers| n.num(&format!("{path}: notch gain"), *eps, "1/s", 0);
                 let name = match (*i > 0.0, *eps > 0.0) {
                     (false, false) => "PD".to_string(),
                     (true, false) => format!("PD+I {i:e}"),
-                    (false, true) => format!("PD+notch {eps}"),
-                    (true, true) => format!("PD+I {i:e}+notch {eps}"),
+                    (false, true) => format!("PD+notch {}", notch(&mut n)),
+                    (true, true) => format!("PD+I {i:e}+notch {}", notch(&mut n)),
                 };
-                format!("{name} {ok}/{n}")
+                let ok = n.count(&format!("{path}: {name}: feasible designs"), *ok);
+                format!("{name} {ok}/{of}")
             })
             .collect::<Vec<_>>()
             .join(", ");
@@ -83,11 +89,12 @@ pub fn controller_rows() -> Result<Vec<Verdict>, Error> {
         source: "Beyond the paper: a controller for the whole specification with the realistic chain (300 N step settled <= 0.1 s, ISO zone A/B at 5,970-18,000 rpm, unbalance at 6,000-18,000 rpm with orbit <= 237 um; MODEL.md §3c, docs/CONTROLLERS.md)".into(),
         paper: "PD gains only (Table 5)".into(),
         measured: format!(
-            "feasible designs per controller (shipped joins, not rerun here): {}",
+            "feasible designs per controller (shipped joins, not rerun here; counts in {NUMBERS_CSV}): {}",
             parts.join("; ")
         ),
         level: Level::New,
         picture: String::new(),
+        numbers: n.done(),
     }])
 }
 

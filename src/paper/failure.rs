@@ -113,9 +113,13 @@ pub fn failure_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
     Ok(vec![Verdict {
         source: "Beyond the paper: AMB power loss at 18,000 rpm onto the backup rings (bore layout), 3 backup clearances x 3 friction coefficients (MODEL.md §11; coarse view of sweeps/failure_map.toml)".into(),
         paper: "backup bearings shown (Fig. 1, item 5); no failure figure".into(),
-        measured: parts.join("; "),
+        measured: format!(
+            "{} ({name}/cases.csv; the onsets in {name}/onset.csv)",
+            parts.join("; ")
+        ),
         level: Level::New,
         picture: format!("{name}/onset.csv"),
+        numbers: Vec::new(),
     }])
 }
 

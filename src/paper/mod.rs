@@ -104,6 +104,10 @@ fn fill(
     )?;
     pictures.extend(campbell_pictures);
     pictures.extend(boundary_pictures);
+    write_atomic(
+        out.join(table::NUMBERS_CSV),
+        table::numbers_csv(&v).as_bytes(),
+    )?;
     let report = table::report(&v, &info, &pictures);
     write_atomic(out.join("REPORT.md"), report.as_bytes())?;
     Ok(PaperOutput {

@@ -13,7 +13,7 @@
 //! it into the output folder.
 
 use crate::paper::study::Run;
-use crate::paper::table::{Level, Table, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Table, Verdict};
 use model::error::Error;
 use std::path::PathBuf;
 
@@ -84,6 +84,7 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
     crate::pictures::optimized::draw(&ro.out, &o, &r)?;
     let s = &r.summary.optimize;
     let at = |k: &str| s.best.get(k).copied().unwrap_or(f64::NAN);
+    let mut n = Numbers::default();
     let map_text = match cell {
         Some((v, p, d)) => {
             // the cases run by the end of the first generation with a feasible candidate better
@@ -94,30 +95,52 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
                 .filter(|c| c.feasible && c.objective < v)
                 .map(|c| (c.generation + 1) * s.population * plan.samples_per_design())
                 .min()
-                .map_or("never".to_string(), |n| format!("after {n} cases"));
+                .map_or("never".to_string(), |k| {
+                    format!(
+                        "after {} cases",
+                        n.count("cases run when it first beat the map", k as usize)
+                    )
+                });
             format!(
-                "the {}-case map's best feasible cell {v:.3} dB at P = {p:.0} A/m, D = {d:.1} A s/m ({n_feasible} cells feasible); the optimum is {:+.3} dB from it and first beat it {beat}",
-                map.len(),
-                s.best_objective - v
+                "the {}-case map's best feasible cell {} dB at P = {} A/m, D = {} A s/m ({} cells feasible; {}/cases.csv); the optimum is {} dB from it and first beat it {beat}",
+                n.count("cases of the map", map.len()),
+                n.num("map's best feasible cell", v, "dB", 3),
+                n.num("map's best feasible cell: P", p, "A/m", 0),
+                n.num("map's best feasible cell: D", d, "A s/m", 1),
+                n.count("map's feasible cells", n_feasible),
+                MAP.0,
+                n.signed(
+                    "optimum minus the map's best cell",
+                    s.best_objective - v,
+                    "dB",
+                    3
+                )
             )
         }
-        None => format!("the {}-case map has no feasible cell", map.len()),
+        None => format!(
+            "the {}-case map has no feasible cell",
+            n.count("cases of the map", map.len())
+        ),
     };
     let measured = if s.feasible_found {
         format!(
-            "{}: {:.3} dB at P = {:.0} A/m, D = {:.1} A s/m, found after {} cases of the {} run (stopped: {}); {map_text}",
+            "{}: {} dB at P = {} A/m, D = {} A s/m, found after {} cases of the {} run (stopped: {}; {name}/candidates.csv, {NUMBERS_CSV}); {map_text}",
             s.method,
-            s.best_objective,
-            at("p_a_per_m"),
-            at("d_as_per_m"),
-            s.cases_to_best,
-            s.cases_run,
+            n.num("optimum", s.best_objective, "dB", 3),
+            n.num("optimum: P", at("p_a_per_m"), "A/m", 0),
+            n.num("optimum: D", at("d_as_per_m"), "A s/m", 1),
+            n.count(
+                "cases run when the optimum was found",
+                s.cases_to_best as usize
+            ),
+            n.count("cases run", s.cases_run as usize),
             s.stopped
         )
     } else {
         format!(
-            "{}: no feasible design in {} cases; {map_text}",
-            s.method, s.cases_run
+            "{}: no feasible design in {} cases ({NUMBERS_CSV}); {map_text}",
+            s.method,
+            n.count("cases run", s.cases_run as usize)
         )
     };
     let robust = robust_row(run)?;
@@ -127,6 +150,7 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         measured,
         level: Level::New,
         picture: format!("{name}/convergence.png"),
+        numbers: n.done(),
     }, robust])
 }
 
@@ -141,6 +165,8 @@ fn robust_row(run: &Run) -> Result<Verdict, Error> {
     let mut lines = text.lines();
     let head: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let mut parts = Vec::new();
+    let mut n = Numbers::default();
+    let level = n.num("Wilson interval confidence", 95.0, "%", 0);
     for l in lines {
         let f: Vec<&str> = l.split(',').collect();
         let col = |n: &str| {
@@ -155,7 +181,7 @@ fn robust_row(run: &Run) -> Result<Verdict, Error> {
                 .map_err(|_| bad(&format!("{n} is not a number")))
         };
         parts.push(format!(
-            "{} (P = {:.0} A/m, D = {:.1} A s/m): P(feasible) {:.3} ({}/{}), Wilson 95 % [{:.3}, {:.3}], {} touchdowns",
+            "{} (P = {:.0} A/m, D = {:.1} A s/m): P(feasible) {:.3} ({}/{}), Wilson {level} % [{:.3}, {:.3}], {} touchdowns",
             col("design")?,
             num("p_a_per_m")?,
             num("d_as_per_m")?,
@@ -173,9 +199,10 @@ fn robust_row(run: &Run) -> Result<Verdict, Error> {
     Ok(Verdict {
         source: "Beyond the paper: the robust gains (issue 27): CMA-ES maximising the Wilson lower bound of P(feasible) under ±10 % on i0, g0 and the JA a, k, M_s (sweeps/optimize_gains_robust.toml, 4320 cases; shipped, not rerun)".into(),
         paper: "no tolerance study of the gains".into(),
-        measured: format!("on 256 fresh draws: {}", parts.join("; ")),
+        measured: format!("on 256 fresh draws: {} ({file})", parts.join("; ")),
         level: Level::New,
         picture: file.into(),
+        numbers: n.done(),
     })
 }
 

@@ -153,6 +153,7 @@ pub fn realistic_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
             .and_then(|p| p.strip_prefix(run.out).ok())
             .map(|p| format!("{}.png", p.display()))
             .unwrap_or_else(|| format!("{name}/cases.csv")),
+        numbers: Vec::new(),
     }])
 }
 

@@ -2,7 +2,7 @@
 //! section needs and returns its verdict rows (and what the figures draw).
 
 use crate::paper::study::{Run, rise_time, time_to_fraction_of_peak};
-use crate::paper::table::{Level, Table, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Table, Verdict};
 use model::analysis::campbell::Source;
 use model::case::{CaseParams, MaterialKind, Scenario};
 use model::error::Error;
@@ -104,6 +104,7 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
             } else {
                 String::new()
             },
+            numbers: Vec::new(),
         });
     }
     v.push(Verdict {
@@ -115,22 +116,30 @@ pub fn design(out: &Path) -> Result<(Vec<Verdict>, Vec<FlywheelDesign>), Error> 
         ),
         level: Level::Differs,
         picture: String::new(),
+        numbers: Vec::new(),
     });
     let h09 = FlywheelDesign::new(0.9, None).h_m;
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Table 2 / eq. (8): height for 600 Wh at beta = 0.9".into(),
         paper: "600 mm (\"the resulting height h is 600 mm\")".into(),
         measured: format!(
-            "{:.1} mm from eq. (8), {:.1} mm ({:.1}%) below the paper's (tolerance ±{:.0} mm); \
-             600 mm, which the paper and rotorsweep use, stores {:.1} Wh at max speed ({DESIGN_CSV})",
+            "{:.1} mm from eq. (8), {} mm ({}%) below the paper's (tolerance ±{:.0} mm); \
+             600 mm, which the paper and rotorsweep use, stores {:.1} Wh at max speed ({DESIGN_CSV}; {NUMBERS_CSV})",
             1e3 * h09,
-            1e3 * (H_PAPER_M - h09),
-            100.0 * (H_PAPER_M - h09) / H_PAPER_M,
+            n.num("below the paper's height", 1e3 * (H_PAPER_M - h09), "mm", 1),
+            n.num(
+                "below the paper's height, share",
+                100.0 * (H_PAPER_M - h09) / H_PAPER_M,
+                "%",
+                1
+            ),
             1e3 * H_TOL_M,
             d.energy_wh
         ),
         level: Level::holds(close(h09, H_PAPER_M, H_TOL_M)),
         picture: fig3.into(),
+        numbers: n.done(),
     });
     nums.push_str(&format!(
         "\"eq. (10): energy density\",9.8,{},0.05,Wh/kg\n\"eq. (10): kinetic energy at max speed, h = 0.6 m\",600,{},,Wh\n\"Table 2 / eq. (8): height for 600 Wh at beta = 0.9\",{},{},{},m\n",
@@ -153,42 +162,50 @@ fn fig4_verdict(d: &FlywheelDesign) -> Verdict {
             |a, b| if b.1 > a.1 { b } else { a },
         );
     let lim = flywheel::sigma_lim_pa();
+    let mut n = Numbers::default();
     Verdict {
         source: "Sec. 3.1, Fig. 4: von Mises stress against radius (plane stress)".into(),
         paper: "largest at the inner radius (judged); plane stress within 0.5% of the FE (not judged: no FE here)".into(),
         measured: format!(
-            "largest {:.1} MPa at r = {:.1} mm (r_i = {:.1} mm) at {:.0} rpm; sigma_lim = {:.1} MPa (the FE comparison is not reproduced)",
-            s_peak / 1e6,
-            1e3 * r_peak,
-            1e3 * d.r_i_m,
-            rad_s_to_rpm(d.omega_max),
-            lim / 1e6
+            "largest {} MPa at r = {} mm (r_i = {} mm) at {} rpm; sigma_lim = {} MPa (the FE comparison is not reproduced; {NUMBERS_CSV})",
+            n.num("largest von Mises stress", s_peak / 1e6, "MPa", 1),
+            n.num("radius of the largest stress", 1e3 * r_peak, "mm", 1),
+            n.num("inner radius r_i", 1e3 * d.r_i_m, "mm", 1),
+            n.num("speed", rad_s_to_rpm(d.omega_max), "rpm", 0),
+            n.num("sigma_lim = S_UT / SF^2", lim / 1e6, "MPa", 1)
         ),
         level: Level::holds(r_peak == d.r_i_m && (s_peak / lim - 1.0).abs() < 1e-9),
         picture: "fig04_stress.png".into(),
+        numbers: n.done(),
     }
 }
+
+/// The largest field of the Fig. 9 loop (A/m).
+const LOOP_H_MAX_A_PER_M: f64 = 3e5;
 
 /// Fig. 9: the Jiles–Atherton major loop (Table 6); writes `loop.csv`.
 pub fn major_loop_fig9(out: &Path) -> Result<(Vec<Verdict>, MajorLoop), Error> {
     let mut v: Vec<Verdict> = Vec::new();
-    let lp: MajorLoop = major_loop(&JilesAtherton::default(), 3e5, 1500);
+    let lp: MajorLoop = major_loop(&JilesAtherton::default(), LOOP_H_MAX_A_PER_M, 1500);
     let mut csv = String::from("h_a_per_m,b_t,m_a_per_m\n0.0,0.0,0.0\n");
     for p in &lp.points {
         csv.push_str(&format!("{},{},{}\n", p.h, p.b, p.m));
     }
     write_atomic(out.join("loop.csv"), csv.as_bytes())?;
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Fig. 9: FeCrCo 48/5 loop (JA, Table 6)".into(),
         paper: "semi-hard loop (VSM measurement and JA fit)".into(),
         measured: format!(
-            "B_max {:.3} T at 3e5 A/m, B_r {:.3} T, H_c {:.1} kA/m",
-            lp.b_max_t,
-            lp.b_r_t,
-            lp.h_c_a_per_m / 1e3
+            "B_max {} T at {} kA/m, B_r {} T, H_c {} kA/m (the loop in loop.csv; B_r and H_c in {NUMBERS_CSV})",
+            n.num("B_max at the loop's largest field", lp.b_max_t, "T", 3),
+            n.num("the loop's largest field", LOOP_H_MAX_A_PER_M / 1e3, "kA/m", 0),
+            n.num("remanence B_r", lp.b_r_t, "T", 3),
+            n.num("coercivity H_c", lp.h_c_a_per_m / 1e3, "kA/m", 1)
         ),
         level: Level::Shown,
         picture: "fig09_loop.png".into(),
+        numbers: n.done(),
     });
     Ok((v, lp))
 }
@@ -243,62 +260,27 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
         traces.push(tr);
     }
     let fx = |tr: &Trace| tr.rows.iter().map(|r| r.f_amb[0]).collect::<Vec<f64>>();
-    let ic = |tr: &Trace| {
-        tr.rows
-            .iter()
-            .map(|r| 0.5 * (r.coil[0][0] - r.coil[0][1]))
-            .collect::<Vec<f64>>()
-    };
     let t_step = model::case::DEFAULT_T_STEP_S;
     let (f_ja, f_lin) = (
         rise_time(&traces[0].t, &fx(&traces[0]), t_step, 0.5),
         rise_time(&traces[1].t, &fx(&traces[1]), t_step, 0.5),
     );
+    let mut n11 = Numbers::default();
     v.push(Verdict {
         source: "Sec. 5.1, Fig. 11c: with hysteresis the bearing force rises more slowly".into(),
         paper: "JA force lags the linear one".into(),
-        measured: format!("100 N: f_Ax reaches half its final change {:.1} ms after the step (JA) vs {:.1} ms (linear) ({TRACE_STEP_CSV})", 1e3 * f_ja, 1e3 * f_lin),
+        measured: format!(
+            "{} N: f_Ax reaches half its final change {:.1} ms after the step (JA) vs {:.1} ms (linear) ({TRACE_STEP_CSV}; {NUMBERS_CSV})",
+            n11.num("step force", 100.0, "N", 0),
+            1e3 * f_ja,
+            1e3 * f_lin
+        ),
         level: Level::holds(f_ja > f_lin),
         picture: "fig11_step_response.png".into(),
+        numbers: n11.done(),
     });
-    // "the current change is quicker": the largest rate of change of the control current in
-    // the transient (the first 0.1 s after the step)
-    let max_rate = |tr: &Trace| {
-        let y = ic(tr);
-        (1..y.len())
-            .filter(|&k| tr.t[k] > t_step && tr.t[k] < t_step + 0.1)
-            .map(|k| ((y[k] - y[k - 1]) / (tr.t[k] - tr.t[k - 1])).abs())
-            .fold(0.0f64, f64::max)
-    };
-    let (r_ja, r_lin) = (max_rate(&traces[0]), max_rate(&traces[1]));
-    let (c_ja, c_lin) = (
-        time_to_fraction_of_peak(&traces[0].t, &ic(&traces[0]), t_step, 0.5),
-        time_to_fraction_of_peak(&traces[1].t, &ic(&traces[1]), t_step, 0.5),
-    );
-    // the main quantity is the time (quicker = sooner); the peak rate is the second
-    let (sooner, steeper) = (c_ja < c_lin, r_ja > r_lin);
-    let (level, why) = match (sooner, steeper) {
-        (true, true) => (Level::Agrees, "sooner and steeper"),
-        (true, false) => (Level::Partly, "partly: sooner, but not steeper"),
-        (false, true) => (
-            Level::Differs,
-            "differs: steeper, but the main measure, the time, says slower",
-        ),
-        (false, false) => (Level::Differs, "differs: later and less steep"),
-    };
-    v.push(Verdict {
-        source: "Sec. 5.1, Fig. 12: with hysteresis the current changes faster".into(),
-        paper: "JA current change quicker".into(),
-        measured: format!(
-            "100 N: the control current reaches half its peak {:.1} ms after the step (JA) vs {:.1} ms (linear); largest |d i_c/dt| in the transient {:.0} A/s (JA) vs {:.0} A/s (linear); {why} ({TRACE_STEP_CSV})",
-            1e3 * c_ja,
-            1e3 * c_lin,
-            r_ja,
-            r_lin,
-        ),
-        level,
-        picture: "fig12_currents.png".into(),
-    });
+    let (row, [r_ja, r_lin], [c_ja, c_lin]) = current_change_row(&traces, t_step);
+    v.push(row);
     for (k, f) in [(0usize, 100.0), (2, 300.0)] {
         let (a, b) = (
             traces[k].metrics.peak_x_a_m,
@@ -314,6 +296,7 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
             ),
             level: Level::holds(a > b),
             picture: "fig11_step_response.png".into(),
+            numbers: Vec::new(),
         });
     }
     let m300 = &traces[2].metrics;
@@ -327,6 +310,7 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
         ),
         level: Level::holds(m300.saturated && (m300.max_current_a - 10.0).abs() < 1e-9),
         picture: "fig12_currents.png".into(),
+        numbers: Vec::new(),
     });
     write_step_metrics(
         run.out,
@@ -335,6 +319,61 @@ pub fn step_response(run: &Run) -> Result<(Vec<Verdict>, Vec<Trace>, Table), Err
     )?;
     v.extend(crate::paper::steady::fig13_rows(run.out, &steps)?);
     Ok((v, traces, steps))
+}
+
+/// The control current `(i_plus - i_minus) / 2` of bearing A's x loop of a trace (A).
+fn control_current(tr: &Trace) -> Vec<f64> {
+    tr.rows
+        .iter()
+        .map(|r| 0.5 * (r.coil[0][0] - r.coil[0][1]))
+        .collect()
+}
+
+/// The Fig. 12 row of the 100 N traces (JA `traces[0]`, linear `traces[1]`), with the largest
+/// rates of change of the control current and its half-peak times (JA, linear).
+fn current_change_row(traces: &[Trace], t_step: f64) -> (Verdict, [f64; 2], [f64; 2]) {
+    // "the current change is quicker": the largest rate of change of the control current in
+    // the transient (the first 0.1 s after the step)
+    let max_rate = |tr: &Trace| {
+        let y = control_current(tr);
+        (1..y.len())
+            .filter(|&k| tr.t[k] > t_step && tr.t[k] < t_step + 0.1)
+            .map(|k| ((y[k] - y[k - 1]) / (tr.t[k] - tr.t[k - 1])).abs())
+            .fold(0.0f64, f64::max)
+    };
+    let (r_ja, r_lin) = (max_rate(&traces[0]), max_rate(&traces[1]));
+    let (c_ja, c_lin) = (
+        time_to_fraction_of_peak(&traces[0].t, &control_current(&traces[0]), t_step, 0.5),
+        time_to_fraction_of_peak(&traces[1].t, &control_current(&traces[1]), t_step, 0.5),
+    );
+    // the main quantity is the time (quicker = sooner); the peak rate is the second
+    let (sooner, steeper) = (c_ja < c_lin, r_ja > r_lin);
+    let (level, why) = match (sooner, steeper) {
+        (true, true) => (Level::Agrees, "sooner and steeper"),
+        (true, false) => (Level::Partly, "partly: sooner, but not steeper"),
+        (false, true) => (
+            Level::Differs,
+            "differs: steeper, but the main measure, the time, says slower",
+        ),
+        (false, false) => (Level::Differs, "differs: later and less steep"),
+    };
+    let mut n12 = Numbers::default();
+    let row = Verdict {
+        source: "Sec. 5.1, Fig. 12: with hysteresis the current changes faster".into(),
+        paper: "JA current change quicker".into(),
+        measured: format!(
+            "{} N: the control current reaches half its peak {:.1} ms after the step (JA) vs {:.1} ms (linear); largest |d i_c/dt| in the transient {:.0} A/s (JA) vs {:.0} A/s (linear); {why} ({TRACE_STEP_CSV}; {NUMBERS_CSV})",
+            n12.num("step force", 100.0, "N", 0),
+            1e3 * c_ja,
+            1e3 * c_lin,
+            r_ja,
+            r_lin,
+        ),
+        level,
+        picture: "fig12_currents.png".into(),
+        numbers: n12.done(),
+    };
+    (row, [r_ja, r_lin], [c_ja, c_lin])
 }
 
 /// Sec. 5.2 (Fig. 14): the unbalance sweep and the traced JA case at 18,000 rpm; n_cells 16
@@ -365,16 +404,24 @@ pub fn unbalance(run: &Run) -> Result<(Vec<Verdict>, Trace), Error> {
         ),
         level: Level::holds(m.final_orbit_a_m.max(m.final_orbit_b_m) < 8e-5),
         picture: "fig14_unbalance.png".into(),
+        numbers: Vec::new(),
     });
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Sec. 5.2, Fig. 14a-b: the larger orbit is at bearing B".into(),
         paper: "B > A".into(),
         measured: format!(
-            "B / A = {:.2} ({TRACE_UNBALANCE_CSV})",
-            m.final_orbit_b_m / m.final_orbit_a_m
+            "B / A = {} ({TRACE_UNBALANCE_CSV}; {NUMBERS_CSV})",
+            n.num(
+                "final orbit B / final orbit A",
+                m.final_orbit_b_m / m.final_orbit_a_m,
+                "-",
+                2
+            )
         ),
         level: Level::holds(m.final_orbit_b_m > m.final_orbit_a_m),
         picture: "fig14_unbalance.png".into(),
+        numbers: n.done(),
     });
     v.push(Verdict {
         source: "Sec. 5.2, Fig. 14e-f: currents below the 5 A continuous rating".into(),
@@ -385,6 +432,7 @@ pub fn unbalance(run: &Run) -> Result<(Vec<Verdict>, Trace), Error> {
         ),
         level: Level::holds(m.max_current_a < 5.0),
         picture: "fig14_unbalance.png".into(),
+        numbers: Vec::new(),
     });
     let orbit_b = |mat: &str, cells: &str| {
         (0..unb.len())
@@ -403,6 +451,7 @@ pub fn unbalance(run: &Run) -> Result<(Vec<Verdict>, Trace), Error> {
         ),
         level: Level::New,
         picture: String::new(),
+        numbers: Vec::new(),
     });
     Ok((v, tr_unb))
 }
@@ -421,21 +470,33 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         &CaseParams::new(Scenario::Step).resolve()?,
         &Default::default(),
     );
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Beyond the paper: P x D map of the 100 N step with hysteresis (16 x 16)".into(),
         paper: "(one gain set: P = 12039 A/m, D = 111 A s/m)".into(),
         measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_gains_16/cases.csv); the paper's gains: max Re {:.1} 1/s, sensitivity peak {:.2} dB (ISO 14839-3 zone {})",
-            count(&gains, "stable"),
-            count(&gains, "unsettled"),
-            count(&gains, "touchdown"),
-            count(&gains, "diverged"),
-            paper_zone.max_re_eig_per_s,
-            paper_zone.sensitivity_peak_db,
-            paper_zone.iso_zone
+            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_gains_16/cases.csv); the paper's gains, linear model at standstill: max Re {} 1/s, sensitivity peak {} dB (ISO 14839-3 zone {}; {NUMBERS_CSV})",
+            n.count("cells stable", count(&gains, "stable")),
+            n.count("cells unsettled", count(&gains, "unsettled")),
+            n.count("cells touchdown", count(&gains, "touchdown")),
+            n.count("cells diverged", count(&gains, "diverged")),
+            n.num(
+                "paper gains: largest real part of the eigenvalues",
+                paper_zone.max_re_eig_per_s,
+                "1/s",
+                1
+            ),
+            n.num(
+                "paper gains: sensitivity peak",
+                paper_zone.sensitivity_peak_db,
+                "dB",
+                2
+            ),
+            n.word("paper gains: ISO 14839-3 zone", paper_zone.iso_zone)
         ),
         level: Level::New,
         picture: "paper_gains_16/map_p_a_per_m__d_as_per_m.png".into(),
+        numbers: n.done(),
     });
     run.say(&format!(
         "beta x P map 8 x 16 on {} {}",
@@ -455,6 +516,7 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         ),
         level: Level::New,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
+        numbers: Vec::new(),
     });
     Ok((v, gains, bg))
 }
@@ -482,48 +544,87 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
     let criticals = crossings_text(&c, Source::Rotor, |k| {
         format!("{:.0} ({} {})", k.rpm, k.whirl.name(), k.mode)
     });
-    let worst = lin.worst.as_ref().map_or("not computed".to_string(), |w| {
-        format!(
-            "worst over {:.0}-{:.0} rpm: sensitivity peak {:.2} dB (zone {}) at {:.0} rpm, least damping ratio {:.4}",
-            flywheel::rad_s_to_rpm(case.design.omega_min),
-            flywheel::rad_s_to_rpm(case.design.omega_max),
-            w.sensitivity_peak_db,
-            w.iso_zone,
-            w.at_rpm,
-            w.min_damping_ratio
+    let mut n = Numbers::default();
+    let k = format!(
+        "k_i {} N/A, k_x {} N/m",
+        n.num("current stiffness k_i at the bias state", lin.k_i, "N/A", 2),
+        n.num(
+            "position stiffness k_x at the bias state",
+            lin.k_x,
+            "N/m",
+            0
         )
-    });
+    );
+    let worst = match lin.worst.as_ref() {
+        None => "not computed".to_string(),
+        Some(w) => format!(
+            "worst over {}-{} rpm: sensitivity peak {} dB (zone {}) at {} rpm, least damping ratio {} ({NUMBERS_CSV})",
+            n.num(
+                "operating range: lowest speed",
+                flywheel::rad_s_to_rpm(case.design.omega_min),
+                "rpm",
+                0
+            ),
+            n.num(
+                "operating range: top speed",
+                flywheel::rad_s_to_rpm(case.design.omega_max),
+                "rpm",
+                0
+            ),
+            n.num("worst sensitivity peak", w.sensitivity_peak_db, "dB", 2),
+            n.word("worst ISO 14839-3 zone", w.iso_zone),
+            n.num("speed of the worst sensitivity peak", w.at_rpm, "rpm", 0),
+            n.num(
+                "least damping ratio over the range",
+                w.min_damping_ratio,
+                "-",
+                4
+            )
+        ),
+    };
     let mut v = vec![Verdict {
         source:
             "Beyond the paper: Campbell diagram of the design point (JA bearing, 0 to max speed)"
                 .into(),
         paper: "(rigid rotor assumed; no Campbell diagram of the bearing modes)".into(),
         measured: format!(
-            "k_i {:.2} N/A, k_x {:.0} N/m about the bias state; rotor-mode critical speeds in rpm (engine-order crossings by root finding, campbell/critical_speeds.csv): {}; {worst}",
-            lin.k_i, lin.k_x, criticals,
+            "{k} about the bias state; rotor-mode critical speeds in rpm (engine-order crossings by root finding, campbell/critical_speeds.csv): {criticals}; {worst}",
         ),
         level: Level::New,
         picture: picture.into(),
+        numbers: n.done(),
     }];
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Sec. 3.2 / Fig. 5: shell-mode branches against the engine orders (stationary frame)"
             .into(),
         paper: "(not stated; the backward branches meet the 1x line in Fig. 5)".into(),
         measured: format!(
-            "crossings in rpm (root finding on the closed form of MODEL.md §10, campbell/critical_speeds.csv): {}; the operating range is {:.0}-{:.0} rpm; E = {:.0} GPa (assumed: the paper gives none)",
+            "crossings in rpm (root finding on the closed form of MODEL.md §10, campbell/critical_speeds.csv): {}; the operating range is {}-{} rpm; {} ({NUMBERS_CSV})",
             crossings_text(&c, Source::Shell, |k| format!(
                 "{:.0} ({} {})",
                 k.rpm,
                 k.mode.replace('_', " "),
                 if k.whirl == model::analysis::campbell::Whirl::Forward { "FW" } else { "BW" }
             )),
-            flywheel::rad_s_to_rpm(case.design.omega_min),
-            flywheel::rad_s_to_rpm(case.design.omega_max),
-            case.youngs_modulus_pa / 1e9
+            n.num(
+                "operating range: lowest speed",
+                flywheel::rad_s_to_rpm(case.design.omega_min),
+                "rpm",
+                0
+            ),
+            n.num(
+                "operating range: top speed",
+                flywheel::rad_s_to_rpm(case.design.omega_max),
+                "rpm",
+                0
+            ),
+            crate::paper::shell::e_note(&mut n, case.youngs_modulus_pa)
         ),
         // the ring model with an assumed E against the paper's 3-D FE, as the shell rows
         level: Level::NotComparable,
         picture: picture.into(),
+        numbers: n.done(),
     });
     v.extend(crate::paper::shell::shell_verdicts(
         DEFAULT_YOUNGS_MODULUS_PA,

@@ -7,7 +7,7 @@
 //! speed dependence names its frame (stationary = inertial, rotating = on the rotor).
 
 use crate::paper::table::Table;
-use crate::paper::table::{Level, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Verdict};
 use model::physics::flywheel::{FlywheelDesign, PAPER_BETA, PAPER_HEIGHT_M};
 use model::physics::shell::{
     Branches, DEFAULT_YOUNGS_MODULUS_PA, Frame, ShellGeometry, ShellKind, ShellMode, ShellSummary,
@@ -28,11 +28,14 @@ fn hz(w: f64) -> f64 {
     w / (2.0 * PI)
 }
 
-fn e_note(e_pa: f64) -> String {
+/// `E = 200 GPa (assumed: the paper gives none)`, or `(given)` for another `e_pa` (Pa),
+/// recorded in `n`.
+pub fn e_note(n: &mut Numbers, e_pa: f64) -> String {
+    let e = n.num("Young's modulus E", e_pa / 1e9, "GPa", 0);
     if e_pa == DEFAULT_YOUNGS_MODULUS_PA {
-        format!("E = {:.0} GPa (assumed: the paper gives none)", e_pa / 1e9)
+        format!("E = {e} GPa (assumed: the paper gives none)")
     } else {
-        format!("E = {:.0} GPa (given)", e_pa / 1e9)
+        format!("E = {e} GPa (given)")
     }
 }
 
@@ -75,8 +78,6 @@ fn not_comparable(mut v: Verdict) -> Verdict {
 struct PaperRotor {
     d: FlywheelDesign,
     e_pa: f64,
-    /// [`e_note`] of `e_pa`.
-    e: String,
     /// The top speed (Hz).
     top_hz: f64,
     /// n = 2 mode A (pure radial) and its branches at the top speed in both frames.
@@ -94,7 +95,6 @@ impl PaperRotor {
         let g = ShellGeometry::of(&d);
         let a = ShellMode::new(&g, 2, ShellKind::A, e_pa);
         PaperRotor {
-            e: e_note(e_pa),
             top_hz: hz(d.omega_max),
             a_stationary: a.at_speed(d.omega_max, Frame::Stationary),
             a_rotating: a.at_speed(d.omega_max, Frame::Rotating),
@@ -109,7 +109,8 @@ impl PaperRotor {
     /// The first deformation mode: the lowest at rest of n = 2, 3, modes A and B, against
     /// "the pure radial mode, nearly twice the top speed".
     fn first_mode(&self) -> Verdict {
-        let (e, top_hz) = (&self.e, self.top_hz);
+        let top_hz = self.top_hz;
+        let mut n = Numbers::default();
         let s = ShellSummary::new(&self.d, self.e_pa);
         let lowest = shell_modes(&self.d, self.e_pa)
             .into_iter()
@@ -121,19 +122,35 @@ impl PaperRotor {
             source: "Sec. 3.2 / Fig. 5: first deformation mode vs top speed".into(),
             paper: "the pure radial mode, nearly twice the top speed (3-D FE)".into(),
             measured: format!(
-                "n = {} {} {:.1} Hz at rest (any frame) = {:.2}x the top speed ({:.1} Hz) with {e}; \
-                 2x needs E ~ {:.0} GPa. At top speed its lowest branch: stationary BW {:.1} Hz \
-                 ({:.2}x), rotating fw {:.1} Hz ({:.2}x)",
+                "n = {} {} {} Hz at rest (any frame) = {}x the top speed ({} Hz) with {}; \
+                 2x needs E ~ {} GPa. At top speed its lowest branch: stationary BW {} Hz \
+                 ({}x), rotating fw {} Hz ({}x) ({NUMBERS_CSV})",
                 lowest.n,
                 lowest.kind.paper_name(),
-                hz(lowest.w0_rad_s),
-                s.margin,
-                top_hz,
-                e_for_twice / 1e9,
-                hz(sa.bw_rad_s),
-                hz(sa.bw_rad_s) / top_hz,
-                hz(ra.fw_rad_s),
-                hz(ra.fw_rad_s) / top_hz,
+                n.num("lowest mode at rest", hz(lowest.w0_rad_s), "Hz", 1),
+                n.num(
+                    "lowest mode at rest / top speed (shell_margin)",
+                    s.margin,
+                    "-",
+                    2
+                ),
+                n.num("top speed", top_hz, "Hz", 1),
+                e_note(&mut n, self.e_pa),
+                n.num("E for a shell_margin of 2", e_for_twice / 1e9, "GPa", 0),
+                n.num("top speed: stationary BW", hz(sa.bw_rad_s), "Hz", 1),
+                n.num(
+                    "top speed: stationary BW / top speed",
+                    hz(sa.bw_rad_s) / top_hz,
+                    "-",
+                    2
+                ),
+                n.num("top speed: rotating fw", hz(ra.fw_rad_s), "Hz", 1),
+                n.num(
+                    "top speed: rotating fw / top speed",
+                    hz(ra.fw_rad_s) / top_hz,
+                    "-",
+                    2
+                ),
             ),
             level: Level::holds(
                 lowest.n == 2
@@ -141,6 +158,7 @@ impl PaperRotor {
                     && (NEARLY_TWICE.0..=NEARLY_TWICE.1).contains(&s.margin),
             ),
             picture: self.picture.clone(),
+            numbers: n.done(),
         }
     }
 
@@ -150,25 +168,29 @@ impl PaperRotor {
         let split_s = hz(sa.fw_rad_s - sa.bw_rad_s);
         let split_r = hz(ra.bw_rad_s - ra.fw_rad_s);
         let f0 = hz(self.a.w0_rad_s);
+        let mut n = Numbers::default();
         Verdict {
             source: "Sec. 3.2 / Fig. 5: pure radial (n = 2 mode A) FW/BW split".into(),
             paper: "negligible; FW and BW almost constant over the speed range".into(),
             measured: format!(
-                "at top speed, stationary frame FW/BW {:.1}/{:.1} Hz (split {split_s:.1} Hz = \
-                 {:.2} x f0 = {f0:.1} Hz); rotating frame fw/bw {:.1}/{:.1} Hz (split {split_r:.1} \
-                 Hz); Coriolis factor c = {:.3}, radial shearing's {:.3}: contradicted in every \
-                 frame; {}",
-                hz(sa.fw_rad_s),
-                hz(sa.bw_rad_s),
-                split_s / f0,
-                hz(ra.fw_rad_s),
-                hz(ra.bw_rad_s),
-                self.a.c,
-                self.b.c,
-                self.e,
+                "at top speed, stationary frame FW/BW {}/{} Hz (split {} Hz = {} x f0 = {} Hz); \
+                 rotating frame fw/bw {}/{} Hz (split {} Hz); Coriolis factor c = {}, radial \
+                 shearing's {}: contradicted in every frame; {} ({NUMBERS_CSV})",
+                n.num("top speed: stationary FW", hz(sa.fw_rad_s), "Hz", 1),
+                n.num("top speed: stationary BW", hz(sa.bw_rad_s), "Hz", 1),
+                n.num("top speed: stationary FW - BW", split_s, "Hz", 1),
+                n.num("top speed: stationary split / f0", split_s / f0, "-", 2),
+                n.num("f0: the mode at rest", f0, "Hz", 1),
+                n.num("top speed: rotating fw", hz(ra.fw_rad_s), "Hz", 1),
+                n.num("top speed: rotating bw", hz(ra.bw_rad_s), "Hz", 1),
+                n.num("top speed: rotating bw - fw", split_r, "Hz", 1),
+                n.num("Coriolis factor c, pure radial", self.a.c, "-", 3),
+                n.num("Coriolis factor c, radial shearing", self.b.c, "-", 3),
+                e_note(&mut n, self.e_pa),
             ),
             level: Level::holds(split_s / f0 < NEGLIGIBLE_SPLIT && split_r / f0 < NEGLIGIBLE_SPLIT),
             picture: self.picture.clone(),
+            numbers: n.done(),
         }
     }
 
@@ -196,36 +218,42 @@ impl PaperRotor {
         let (fw_r, fw_s) = (fw(Frame::Rotating), fw(Frame::Stationary));
         let holds_r = falls(&fw_r) && min_ratio(&fw_r) > 1.0;
         let holds_s = falls(&fw_s) && min_ratio(&fw_s) > 1.0;
+        let mut n = Numbers::default();
         Verdict {
             source: "Sec. 3.2 / Fig. 5: radial shearing (n = 2 mode B) forward branch".into(),
             paper: "FW falls with speed and never crosses the synchronous line".into(),
             measured: format!(
-                "rotating frame: fw {} from {:.1} Hz at rest to {:.1} Hz at top speed, least \
-                 fw/Omega {:.2} ({}); stationary frame: FW {} to {:.1} Hz ({}); {}",
+                "rotating frame: fw {} from {} Hz at rest to {} Hz at top speed, least \
+                 fw/Omega {} ({}); stationary frame: FW {} to {} Hz ({}); {} ({NUMBERS_CSV})",
                 if falls(&fw_r) {
                     "falls"
                 } else {
                     "does not fall"
                 },
-                hz(fw_r[0]),
-                hz(fw_r[N_SPEEDS]),
-                min_ratio(&fw_r),
+                n.num("rotating fw at rest", hz(fw_r[0]), "Hz", 1),
+                n.num("top speed: rotating fw", hz(fw_r[N_SPEEDS]), "Hz", 1),
+                n.num("least rotating fw / Omega", min_ratio(&fw_r), "-", 2),
                 if holds_r { "holds" } else { "does not hold" },
                 if falls(&fw_s) { "falls" } else { "rises" },
-                hz(fw_s[N_SPEEDS]),
+                n.num("top speed: stationary FW", hz(fw_s[N_SPEEDS]), "Hz", 1),
                 if holds_s { "holds" } else { "does not hold" },
-                self.e,
+                e_note(&mut n, self.e_pa),
             ),
             level: Level::holds(holds_r),
             picture: self.picture.clone(),
+            numbers: n.done(),
         }
     }
 }
 
+/// The thinner wall whose shell margin the beta-limit row shows beside the paper's.
+const THIN_BETA: f64 = 0.95;
+
 /// Beyond the paper: the beta at which the n = 2 pure radial mode at rest reaches the top
 /// speed.
 fn beta_limit(e_pa: f64) -> Verdict {
-    let e = e_note(e_pa);
+    let mut n = Numbers::default();
+    let e = e_note(&mut n, e_pa);
     Verdict {
         source: "Beyond the paper: beta at which the n = 2 pure radial mode at rest reaches \
                  the top speed (shell_margin = 1)"
@@ -233,23 +261,37 @@ fn beta_limit(e_pa: f64) -> Verdict {
         paper: "(beta = 0.9 only; the rotor is taken as rigid)".into(),
         measured: match beta_at_unit_margin(e_pa) {
             Some(bc) => format!(
-                "beta = {bc:.4} with {e}; shell_margin {:.2} at beta = 0.9, {:.2} at 0.95 \
-                 (thinner walls put the mode at rest inside the speed range)",
-                margin_of_beta(0.9, e_pa),
-                margin_of_beta(0.95, e_pa)
+                "beta = {} with {e}; shell_margin {} at beta = {}, {} at {} \
+                 (thinner walls put the mode at rest inside the speed range; {NUMBERS_CSV})",
+                n.num("beta of shell_margin = 1", bc, "-", 4),
+                n.num(
+                    "shell_margin at the paper's beta",
+                    margin_of_beta(PAPER_BETA, e_pa),
+                    "-",
+                    2
+                ),
+                n.num("the paper's beta", PAPER_BETA, "-", 1),
+                n.num(
+                    "shell_margin at the thinner beta",
+                    margin_of_beta(THIN_BETA, e_pa),
+                    "-",
+                    2
+                ),
+                n.num("the thinner beta", THIN_BETA, "-", 2)
             ),
             None => format!("shell_margin does not cross 1 for beta in (0.5, 0.999) with {e}"),
         },
         level: Level::New,
         picture: "fig03_design.png".into(),
+        numbers: n.done(),
     }
 }
 
 /// Beyond the paper: the cells of the beta x P map past the beta limit.
 fn marked_cells(e_pa: f64, beta_gains: &Table) -> Verdict {
-    let e = e_note(e_pa);
-    let n = beta_gains.len();
-    let marked: Vec<usize> = (0..n)
+    let mut n = Numbers::default();
+    let e = e_note(&mut n, e_pa);
+    let marked: Vec<usize> = (0..beta_gains.len())
         .filter(|&r| {
             cell_margin_below_one(
                 beta_gains.num(r, "beta"),
@@ -265,9 +307,10 @@ fn marked_cells(e_pa: f64, beta_gains: &Table) -> Verdict {
         source: "Beyond the paper: beta x P map cells with shell_margin < 1".into(),
         paper: "(beta = 0.9 only)".into(),
         measured: format!(
-            "{} of {n} cells ({}) with {e}: there the rigid-rotor model is outside its own \
-             assumption",
-            marked.len(),
+            "{} of {} cells ({}) with {e}: there the rigid-rotor model is outside its own \
+             assumption (paper_beta_gains/cases.csv; {NUMBERS_CSV})",
+            n.count("cells with shell_margin < 1", marked.len()),
+            n.count("cells", beta_gains.len()),
             if betas.is_empty() {
                 "none".to_string()
             } else {
@@ -280,5 +323,6 @@ fn marked_cells(e_pa: f64, beta_gains: &Table) -> Verdict {
         ),
         level: Level::New,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
+        numbers: n.done(),
     }
 }

@@ -55,6 +55,7 @@ pub fn standby_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         measured: parts.join("; "),
         level: Level::New,
         picture: format!("{name}/cases.csv"),
+        numbers: Vec::new(),
     }])
 }
 

@@ -9,7 +9,7 @@
 //! within it); and the control current `i_c = i - i0` (JA), flat while within
 //! [`EQUAL_CURRENT_A`] of its value at the smallest force.
 
-use crate::paper::table::{Level, Table, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Table, Verdict};
 use model::error::Error;
 use model::output::write_atomic;
 use std::path::Path;
@@ -156,6 +156,7 @@ pub fn residual_row(p: &[Point]) -> Verdict {
         measured: format!("residual / total = {list}{why} ({CSV})"),
         level,
         picture: PICTURE.into(),
+        numbers: Vec::new(),
     }
 }
 
@@ -197,6 +198,7 @@ pub fn total_row(p: &[Point]) -> Verdict {
         ),
         level,
         picture: PICTURE.into(),
+        numbers: Vec::new(),
     }
 }
 
@@ -206,12 +208,17 @@ pub fn current_row(p: &[Point]) -> Verdict {
     let d = |x: &Point| x.current_lin_a - x.current_ja_a;
     let lower: Vec<&Point> = p.iter().filter(|x| d(x) > EQUAL_CURRENT_A).collect();
     let equal: Vec<&Point> = p.iter().filter(|x| d(x).abs() <= EQUAL_CURRENT_A).collect();
-    let range = |v: &[&Point]| {
+    let mut n = Numbers::default();
+    let mut range = |v: &[&Point]| {
         let (lo, hi) = v
             .iter()
             .map(|x| d(x))
             .fold((f64::INFINITY, 0.0f64), |a, b| (a.0.min(b), a.1.max(b)));
-        format!("{lo:.1}-{hi:.1} A")
+        format!(
+            "{}-{} A",
+            n.num("least of the lower currents' differences", lo, "A", 1),
+            n.num("largest of the lower currents' differences", hi, "A", 1)
+        )
     };
     let level = Level::of_count(lower.len(), p.len());
     let why = if lower.is_empty() {
@@ -230,7 +237,7 @@ pub fn current_row(p: &[Point]) -> Verdict {
                 .into(),
         paper: format!("JA current significantly lower (by more than {EQUAL_CURRENT_A} A)"),
         measured: format!(
-            "{}{why} ({CSV})",
+            "{}{why} ({CSV}; {NUMBERS_CSV})",
             p.iter()
                 .map(|x| format!(
                     "{:.0} N: {:.2} vs {:.2} A",
@@ -241,6 +248,7 @@ pub fn current_row(p: &[Point]) -> Verdict {
         ),
         level,
         picture: PICTURE.into(),
+        numbers: n.done(),
     }
 }
 
@@ -286,6 +294,7 @@ pub fn flat_row(p: &[Point]) -> Verdict {
         ),
         level,
         picture: PICTURE.into(),
+        numbers: Vec::new(),
     }
 }
 

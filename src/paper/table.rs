@@ -104,6 +104,123 @@ pub struct Verdict {
     pub level: Level,
     /// The picture that shows it (file name in the output folder), if any.
     pub picture: String,
+    /// The numbers the row computes itself (not read from a file the run wrote), as
+    /// [`NUMBERS_CSV`] lists them; empty when every number of the row is in a file it names.
+    pub numbers: Vec<Cited>,
+}
+
+/// The file of the numbers REPORT.md's rows compute themselves (the stress curve's peak, the
+/// loop's B_r and H_c, the linear model at the design point, the shell modes): one line per
+/// number, `row,quantity,value,unit`, the value at full precision in the unit the row prints.
+pub const NUMBERS_CSV: &str = "report_numbers.csv";
+
+/// One number a row cites ([`NUMBERS_CSV`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Cited {
+    /// What it is.
+    pub quantity: String,
+    /// Its value: a number in the shortest round-trip form, or a word (an ISO zone).
+    pub value: String,
+    /// Its unit as the row prints it (`-` for none).
+    pub unit: &'static str,
+}
+
+/// The numbers of one row, recorded where the row's text formats them, so the text and
+/// [`NUMBERS_CSV`] cannot disagree.
+#[derive(Debug, Default)]
+pub struct Numbers(Vec<Cited>);
+
+impl Numbers {
+    /// Records `value` (in `unit`, as the row prints it) and returns it with `decimals` decimals.
+    pub fn num(
+        &mut self,
+        quantity: &str,
+        value: f64,
+        unit: &'static str,
+        decimals: usize,
+    ) -> String {
+        self.0.push(Cited {
+            quantity: quantity.into(),
+            value: model::util::fmt_f64(value),
+            unit,
+        });
+        format!("{value:.decimals$}")
+    }
+
+    /// Records `value` and returns it with its sign always written (`+1.87`).
+    pub fn signed(
+        &mut self,
+        quantity: &str,
+        value: f64,
+        unit: &'static str,
+        decimals: usize,
+    ) -> String {
+        self.num(quantity, value, unit, decimals);
+        format!("{value:+.decimals$}")
+    }
+
+    /// Records `value` and returns it in scientific notation (`5.2e-5`).
+    pub fn sci(
+        &mut self,
+        quantity: &str,
+        value: f64,
+        unit: &'static str,
+        decimals: usize,
+    ) -> String {
+        self.num(quantity, value, unit, decimals);
+        format!("{value:.decimals$e}")
+    }
+
+    /// Records `value` and returns it as [`sig`] writes it (6 significant digits).
+    pub fn sig(&mut self, quantity: &str, value: f64, unit: &'static str) -> String {
+        self.num(quantity, value, unit, 0);
+        sig(value)
+    }
+
+    /// Records a count and returns it.
+    pub fn count(&mut self, quantity: &str, value: usize) -> String {
+        self.0.push(Cited {
+            quantity: quantity.into(),
+            value: value.to_string(),
+            unit: "-",
+        });
+        value.to_string()
+    }
+
+    /// Records a value that is a word (an ISO 14839-3 zone) and returns it.
+    pub fn word(&mut self, quantity: &str, value: &str) -> String {
+        self.0.push(Cited {
+            quantity: quantity.into(),
+            value: value.into(),
+            unit: "-",
+        });
+        value.into()
+    }
+
+    /// The recorded numbers, in the order the row prints them.
+    pub fn done(self) -> Vec<Cited> {
+        self.0
+    }
+}
+
+/// [`NUMBERS_CSV`]'s text: the header and one line per number of every row, in row order.
+pub fn numbers_csv(v: &[Verdict]) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut rows = vec![["row", "quantity", "value", "unit"].map(String::from)];
+    for x in v {
+        for n in &x.numbers {
+            rows.push([
+                x.source.clone(),
+                n.quantity.clone(),
+                n.value.clone(),
+                n.unit.to_string(),
+            ]);
+        }
+    }
+    for r in rows {
+        w.write_record(&r).expect("a record into memory");
+    }
+    String::from_utf8(w.into_inner().expect("a buffer in memory")).expect("UTF-8 cells")
 }
 
 impl Verdict {
@@ -215,8 +332,10 @@ pub fn report(v: &[Verdict], info: &BackendInfo, pictures: &[String]) -> String 
          - Every number a row cites is in the file it names: `design_point.csv` (Sec. 3.1), \
          `trace_step_metrics.csv` and `trace_unbalance_metrics.csv` (the traced cases' metrics and \
          timings), `fig13_steady_state.csv` (Fig. 13, force by force), \
-         `realistic_gains/ideal_chain_map.csv` and `realistic_gains/design_gain_margin.csv`, or \
-         a sweep's `cases.csv`.\n",
+         `realistic_gains/ideal_chain_map.csv` and `realistic_gains/design_gain_margin.csv`, \
+         `report_numbers.csv` (what the rows compute themselves: the stress peak, the loop's B_r \
+         and H_c, the linear model at the design point, the shell modes), or a sweep's \
+         `cases.csv`.\n",
     );
     s
 }
@@ -232,6 +351,7 @@ mod tests {
             measured: "m".into(),
             level,
             picture: String::new(),
+            numbers: Vec::new(),
         }
     }
 

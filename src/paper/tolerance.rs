@@ -57,6 +57,7 @@ pub fn tolerance_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
         measured: parts.join("; "),
         level: Level::New,
         picture: format!("{name}/designs.csv"),
+        numbers: Vec::new(),
     }])
 }
 
