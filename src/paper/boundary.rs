@@ -11,7 +11,7 @@
 
 use crate::paper::study::Run;
 use crate::paper::table::Table;
-use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Style, Verdict};
 use model::error::Error;
 use model::metrics::Outcome;
 use std::path::{Path, PathBuf};
@@ -104,14 +104,19 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     } else {
         (hi, lo)
     };
-    let first = n.sig("bracket: the touchdown end", first, "A/m");
-    let second = n.sig("bracket: the other end", second, "A/m");
+    let first = n.styled("bracket: the touchdown end", first, "A/m", Style::Sig);
+    let second = n.styled("bracket: the other end", second, "A/m", Style::Sig);
     let measured = format!(
         "at D = {} A s/m the 300 N step touches down {} P = {first} A/m and is {} from P = {second} A/m (bracket rel. width {}, {} cases in {} batches; {}/boundary_p_a_per_m.csv, {NUMBERS_CSV}): the design point P = {} A/m lies {}% ({} A/m, ±{}%) from the boundary, {}; refined P x D map: {} cases = {}% of the dense {} x {} grid, boundary in {}/boundary_p_a_per_m__d_as_per_m__outcome.csv",
         n.num("design point: D", DESIGN.1, "A s/m", 0),
         if touch(k, "at_lo") { "up to" } else { "from" },
         b.get(k, if touch(k, "at_lo") { "at_hi" } else { "at_lo" }),
-        n.sci("bracket: relative width", b.num(k, "rel_width"), "-", 1),
+        n.styled(
+            "bracket: relative width",
+            b.num(k, "rel_width"),
+            "-",
+            Style::Sci(1)
+        ),
         n.count(
             "bisection: cases run",
             ls["bisect"]["cases_run"].as_u64().unwrap_or(0) as usize
@@ -122,8 +127,18 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
         ),
         LINE.0,
         n.num("design point: P", DESIGN.0, "A/m", 0),
-        n.signed("design point from the boundary", 100.0 * dist, "%", 2),
-        n.signed("design point from the boundary", DESIGN.0 - pb, "A/m", 0),
+        n.styled(
+            "design point from the boundary",
+            100.0 * dist,
+            "%",
+            Style::Signed(2)
+        ),
+        n.styled(
+            "design point from the boundary",
+            DESIGN.0 - pb,
+            "A/m",
+            Style::Signed(0)
+        ),
         n.num("half the bracket", 100.0 * (hi - lo) / 2.0 / pb, "%", 3),
         if stable_side {
             "on the side without touchdown"

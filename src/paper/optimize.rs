@@ -13,7 +13,7 @@
 //! it into the output folder.
 
 use crate::paper::study::Run;
-use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Table, Verdict};
+use crate::paper::table::{Level, NUMBERS_CSV, Numbers, Style, Table, Verdict};
 use model::error::Error;
 use std::path::PathBuf;
 
@@ -109,11 +109,11 @@ pub fn optimize_rows(run: &Run) -> Result<Vec<Verdict>, Error> {
                 n.num("map's best feasible cell: D", d, "A s/m", 1),
                 n.count("map's feasible cells", n_feasible),
                 MAP.0,
-                n.signed(
+                n.styled(
                     "optimum minus the map's best cell",
                     s.best_objective - v,
                     "dB",
-                    3
+                    Style::Signed(3)
                 )
             )
         }

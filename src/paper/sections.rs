@@ -558,19 +558,8 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
     let worst = match lin.worst.as_ref() {
         None => "not computed".to_string(),
         Some(w) => format!(
-            "worst over {}-{} rpm: sensitivity peak {} dB (zone {}) at {} rpm, least damping ratio {} ({NUMBERS_CSV})",
-            n.num(
-                "operating range: lowest speed",
-                flywheel::rad_s_to_rpm(case.design.omega_min),
-                "rpm",
-                0
-            ),
-            n.num(
-                "operating range: top speed",
-                flywheel::rad_s_to_rpm(case.design.omega_max),
-                "rpm",
-                0
-            ),
+            "worst over {} rpm: sensitivity peak {} dB (zone {}) at {} rpm, least damping ratio {} ({NUMBERS_CSV})",
+            speed_range(&mut n, &case),
             n.num("worst sensitivity peak", w.sensitivity_peak_db, "dB", 2),
             n.word("worst ISO 14839-3 zone", w.iso_zone),
             n.num("speed of the worst sensitivity peak", w.at_rpm, "rpm", 0),
@@ -600,25 +589,14 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
             .into(),
         paper: "(not stated; the backward branches meet the 1x line in Fig. 5)".into(),
         measured: format!(
-            "crossings in rpm (root finding on the closed form of MODEL.md §10, campbell/critical_speeds.csv): {}; the operating range is {}-{} rpm; {} ({NUMBERS_CSV})",
+            "crossings in rpm (root finding on the closed form of MODEL.md §10, campbell/critical_speeds.csv): {}; the operating range is {} rpm; {} ({NUMBERS_CSV})",
             crossings_text(&c, Source::Shell, |k| format!(
                 "{:.0} ({} {})",
                 k.rpm,
                 k.mode.replace('_', " "),
                 if k.whirl == model::analysis::campbell::Whirl::Forward { "FW" } else { "BW" }
             )),
-            n.num(
-                "operating range: lowest speed",
-                flywheel::rad_s_to_rpm(case.design.omega_min),
-                "rpm",
-                0
-            ),
-            n.num(
-                "operating range: top speed",
-                flywheel::rad_s_to_rpm(case.design.omega_max),
-                "rpm",
-                0
-            ),
+            speed_range(&mut n, &case),
             crate::paper::shell::e_note(&mut n, case.youngs_modulus_pa)
         ),
         // the ring model with an assumed E against the paper's 3-D FE, as the shell rows
@@ -632,6 +610,25 @@ pub fn rotor_modes(run: &Run, beta_gains: &Table) -> Result<(Vec<Verdict>, Vec<S
         picture,
     ));
     Ok((v, vec![picture.into(), "campbell/campbell.svg".into()]))
+}
+
+/// The operating speed range of `case`, `5967-17990` (rpm), recorded in `n`.
+fn speed_range(n: &mut Numbers, case: &model::case::Case) -> String {
+    format!(
+        "{}-{}",
+        n.num(
+            "operating range: lowest speed",
+            flywheel::rad_s_to_rpm(case.design.omega_min),
+            "rpm",
+            0
+        ),
+        n.num(
+            "operating range: top speed",
+            flywheel::rad_s_to_rpm(case.design.omega_max),
+            "rpm",
+            0
+        )
+    )
 }
 
 /// The crossings of `c` from `source`, per engine order: `1x: A, B; 2x: C` with each crossing

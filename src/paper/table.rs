@@ -130,6 +130,19 @@ pub struct Cited {
 #[derive(Debug, Default)]
 pub struct Numbers(Vec<Cited>);
 
+/// How [`Numbers::styled`] prints a number.
+#[derive(Debug, Clone, Copy)]
+pub enum Style {
+    /// This many decimals (`586.7`).
+    Fixed(usize),
+    /// This many decimals, the sign always written (`+1.87`).
+    Signed(usize),
+    /// Scientific notation with this many decimals (`5.2e-5`).
+    Sci(usize),
+    /// [`sig`]: 6 significant digits (`11817.4`).
+    Sig,
+}
+
 impl Numbers {
     /// Records `value` (in `unit`, as the row prints it) and returns it with `decimals` decimals.
     pub fn num(
@@ -139,62 +152,43 @@ impl Numbers {
         unit: &'static str,
         decimals: usize,
     ) -> String {
+        self.styled(quantity, value, unit, Style::Fixed(decimals))
+    }
+
+    /// Records `value` (in `unit`, as the row prints it) and returns it printed in `style`.
+    pub fn styled(
+        &mut self,
+        quantity: &str,
+        value: f64,
+        unit: &'static str,
+        style: Style,
+    ) -> String {
+        self.record(quantity, model::util::fmt_f64(value), unit);
+        match style {
+            Style::Fixed(d) => format!("{value:.d$}"),
+            Style::Signed(d) => format!("{value:+.d$}"),
+            Style::Sci(d) => format!("{value:.d$e}"),
+            Style::Sig => sig(value),
+        }
+    }
+
+    fn record(&mut self, quantity: &str, value: String, unit: &'static str) -> String {
         self.0.push(Cited {
             quantity: quantity.into(),
-            value: model::util::fmt_f64(value),
+            value: value.clone(),
             unit,
         });
-        format!("{value:.decimals$}")
-    }
-
-    /// Records `value` and returns it with its sign always written (`+1.87`).
-    pub fn signed(
-        &mut self,
-        quantity: &str,
-        value: f64,
-        unit: &'static str,
-        decimals: usize,
-    ) -> String {
-        self.num(quantity, value, unit, decimals);
-        format!("{value:+.decimals$}")
-    }
-
-    /// Records `value` and returns it in scientific notation (`5.2e-5`).
-    pub fn sci(
-        &mut self,
-        quantity: &str,
-        value: f64,
-        unit: &'static str,
-        decimals: usize,
-    ) -> String {
-        self.num(quantity, value, unit, decimals);
-        format!("{value:.decimals$e}")
-    }
-
-    /// Records `value` and returns it as [`sig`] writes it (6 significant digits).
-    pub fn sig(&mut self, quantity: &str, value: f64, unit: &'static str) -> String {
-        self.num(quantity, value, unit, 0);
-        sig(value)
+        value
     }
 
     /// Records a count and returns it.
     pub fn count(&mut self, quantity: &str, value: usize) -> String {
-        self.0.push(Cited {
-            quantity: quantity.into(),
-            value: value.to_string(),
-            unit: "-",
-        });
-        value.to_string()
+        self.record(quantity, value.to_string(), "-")
     }
 
     /// Records a value that is a word (an ISO 14839-3 zone) and returns it.
     pub fn word(&mut self, quantity: &str, value: &str) -> String {
-        self.0.push(Cited {
-            quantity: quantity.into(),
-            value: value.into(),
-            unit: "-",
-        });
-        value.into()
+        self.record(quantity, value.into(), "-")
     }
 
     /// The recorded numbers, in the order the row prints them.
