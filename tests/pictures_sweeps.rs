@@ -188,7 +188,7 @@ values = [60.0, 150.0]
     ));
     let p = map.point.as_ref().unwrap();
     assert_eq!((p.x, p.y), (12039.0, 111.0));
-    assert_eq!(p.label, "base case p_a_per_m = 12039, d_as_per_m = 111");
+    assert_eq!(p.label, "base case P gain = 12039 A/m, D gain = 111 A·s/m");
     let o = rotorsweep(&["plot", sweep.to_str().unwrap(), "--overwrite"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (svg, t) = svg_texts(&sweep.join("map_p_a_per_m__d_as_per_m"));

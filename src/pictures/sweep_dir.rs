@@ -698,9 +698,10 @@ fn base_point(plan: &Plan, (a1, a2): (usize, usize)) -> Option<MapPoint> {
             .and_then(Value::num)
             .or_else(|| spec.default.split_whitespace().next()?.parse::<f64>().ok())?;
         let shown = plot_axis(plan, a);
-        let x = v * params::label(name).1;
+        let (label, factor) = params::label(name);
+        let x = v * factor;
         let (lo, hi) = (shown.values.first()?, shown.values.last()?);
-        (x >= *lo && x <= *hi).then(|| (x, format!("{name} = {}", model::util::short(v))))
+        (x >= *lo && x <= *hi).then(|| (x, point_text(&label, x)))
     };
     let ((x, tx), (y, ty)) = (value(a1)?, value(a2)?);
     Some(MapPoint {
@@ -708,6 +709,22 @@ fn base_point(plan: &Plan, (a1, a2): (usize, usize)) -> Option<MapPoint> {
         y,
         label: format!("base case {tx}, {ty}"),
     })
+}
+
+/// `P gain = 12039 A/m`, `β = 0.9`: the axis label `label` (`P gain (A/m)`, `β = r_i / r_o
+/// (-)`) as a symbol, `=`, the shown value `x` and its unit.
+fn point_text(label: &str, x: f64) -> String {
+    let (sym, unit) = match label.rsplit_once(" (") {
+        Some((s, u)) => (s, u.trim_end_matches(')')),
+        None => (label, "-"),
+    };
+    let sym = sym.split(" = ").next().unwrap_or(sym);
+    let x = model::util::short(x);
+    if unit == "-" {
+        format!("{sym} = {x}")
+    } else {
+        format!("{sym} = {x} {unit}")
+    }
 }
 
 /// `<description>: <scenario> sweep outcome (worst case over <the axes not in `shown`>)`, the
