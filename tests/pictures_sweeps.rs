@@ -1,7 +1,8 @@
 //! Sweep-folder pictures and maps checked from their data and SVG (issue 30): the base case
 //! (the design point) marked on a map with the same glyph in the legend; the title from the
 //! sweep's description; the legend listing only the level lines drawn; level tags only where
-//! a field is drawn at several levels, and never overlapping; a fifth level line in a colour
+//! a field is drawn at several levels, never overlapping, each on its own line only with no
+//! short end of it poking out (the clipped-looking tag of the beta x P map); a fifth level line in a colour
 //! of its own; plain tick numbers ("4000", not "4.00e3"); line plots broken at touchdown
 //! cases, never joined across them.
 //!
@@ -9,7 +10,7 @@
 
 mod common;
 
-use common::svg::{assert_inside, assert_no_overlap, texts};
+use common::svg::{assert_inside, assert_no_overlap, assert_tags_clear, tag_problems, texts};
 use common::{out_dir, run_at_root as rotorsweep, run_sweep};
 use rotorsweep::pictures::sweep_dir::{PlotOptions, SweepPicture, sweep_pictures};
 use rotorsweep::plot::{
@@ -124,6 +125,7 @@ fn map_tags_legend_colours_and_point() {
     assert!(!tags.is_empty());
     assert_no_overlap("map_crowded", &svg);
     assert_inside("map_crowded", &svg, 1.0);
+    assert_tags_clear("map_crowded", &svg);
     assert!(t.iter().any(|s| s == "shell margin = 1"));
     assert!(
         !t.iter().any(|s| s.contains("never reached")),
@@ -148,6 +150,34 @@ fn map_tags_legend_colours_and_point() {
     stability_map(&stem, "crowded map", &map).unwrap();
     let (svg, _) = svg_texts(&stem);
     assert_eq!(svg.matches("r=\"8\"").count(), 0);
+}
+
+/// The tag check finds the clipped-looking tag of the beta x P map of main 8f5513e: its
+/// "9.5" box was put 4 px below the line's top end, so the end poked out above the box. The
+/// excerpt is that picture's chart frame, the line's last points and the tag as written.
+#[test]
+fn tag_check_flags_a_line_end_beside_a_tag() {
+    let old = r##"<svg width="970" height="800">
+<polyline fill="none" opacity="0.8" stroke="#FFFFFF" stroke-width="6" points="486,125 488,121 490,117 492,113 493,109 495,105 495,105 496,101 497,97 498,93 499,89 "/>
+<rect x="100" y="72" width="703" height="515" opacity="1" fill="none" stroke="#000000"/>
+<rect x="488" y="93" width="22" height="14" opacity="1" fill="#FFFFFF" stroke="none"/>
+<rect x="488" y="93" width="22" height="14" opacity="1" fill="none" stroke="#000000"/>
+<text x="499" y="100" dy="0.5ex" text-anchor="middle" font-family="sans-serif" font-size="10.483870967741936" opacity="1" fill="#000000">
+9.5
+</text>
+</svg>"##;
+    let (n, l, bad) = tag_problems(old, 8.0);
+    println!("old placement: {n} tag on {l} line: {bad:#?}");
+    assert_eq!((n, l), (1, 1));
+    assert_eq!(bad.len(), 1, "{bad:?}");
+    assert!(bad[0].contains("piece of line 0 beside it"));
+    // the same tag centred on the line's end covers it: nothing to report
+    let fixed = old
+        .replace(r#"y="93" width"#, r#"y="82" width"#)
+        .replace(r#"y="100" dy"#, r#"y="89" dy"#);
+    let (_, _, bad) = tag_problems(&fixed, 8.0);
+    println!("tag centred on the end: {bad:?}");
+    assert!(bad.is_empty());
 }
 
 /// A P x D sweep around the paper's gains with a description: the title is the

@@ -7,6 +7,7 @@
 
 mod common;
 
+use common::svg::assert_tags_clear;
 use common::{out_dir, picture, run_at_root as rotorsweep, svg_has};
 use rotorsweep::metrics::Outcome;
 use rotorsweep::plot::{Contour, Line, MapData, Panel, Series, Style, line_panels, stability_map};
@@ -259,6 +260,7 @@ fn stability_map_writes_png_and_svg() {
     let svg = std::fs::read_to_string(format!("{}.svg", stem.display())).unwrap();
     assert!(!svg.contains("C/D 14 dB"), "a line not drawn is listed");
     println!("  the C/D 14 dB level (40 dB here: not reached) is not listed");
+    assert_tags_clear("map_synthetic", &svg);
     // A grid of the wrong shape is refused and writes nothing.
     let mut bad = map.clone();
     bad.outcome.pop();

@@ -23,6 +23,7 @@ mod figure;
 mod lines;
 mod map;
 mod map_panels;
+mod tags;
 mod trace;
 
 pub use figure::{Line, Panel, Series, Style, refuse_existing, text_extent};

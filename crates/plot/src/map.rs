@@ -4,6 +4,7 @@ use crate::figure::{
     DrawResult, FAMILY, Figure, Line, TickAxis, dashes, linear_ticks, log_ticks, pattern,
     short_label, tick_format, write_figure,
 };
+use crate::tags::{Scene, px_box};
 use model::contour::{marching_squares, smooth_field};
 use model::error::Error;
 use model::map_data::{CellOutcome, MapData, ShadeScale};
@@ -632,13 +633,15 @@ impl Map<'_> {
             [(x0, y0), (x1, y1)],
             BLACK.stroke_width(1),
         )))?;
-        if let Some(p) = self.point {
-            let u = |a: &AxisT, v: f64| if a.log { v.log10() } else { v };
-            let at = chart.backend_coord(&(u(ax, p.x), u(ay, p.y)));
+        let u = |a: &AxisT, v: f64| if a.log { v.log10() } else { v };
+        let point = self
+            .point
+            .map(|p| chart.backend_coord(&(u(ax, p.x), u(ay, p.y))));
+        if let Some(at) = point {
             point_glyph(root, at)?;
         }
         // Tags after all lines, so that no line crosses a tag.
-        self.draw_level_tags(root, &chart, lines)
+        self.draw_level_tags(root, &chart, lines, point)
     }
 
     /// The chart over `main` with both axes labelled (a log axis says so).
@@ -735,20 +738,48 @@ impl Map<'_> {
         Ok(())
     }
 
-    /// A boxed level tag on each polyline of a [`Map::tagged`] contour: at the highest point
-    /// of the line where its box overlaps no tag placed before, else further down the line
-    /// (every few points), else none (the legend still names the line).
+    /// A boxed level tag on each polyline of a [`Map::tagged`] contour, where
+    /// [`Scene::free_spot`] finds room on the line (clear of the tags placed before, the
+    /// marked point at `point` (pixels) and every other line), else none (the legend still
+    /// names the line).
     fn draw_level_tags<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
         chart: &MapChart<'_, DB>,
         lines: &[Vec<Vec<(f64, f64)>>],
+        point: Option<(i32, i32)>,
     ) -> DrawResult
     where
         DB::ErrorType: 'static,
     {
         let tag_font = (FAMILY, 13).into_font().color(&BLACK);
-        let mut placed: Vec<[(i32, i32); 2]> = Vec::new();
+        let to_px = |q: &(f64, f64)| {
+            let (x, y) = chart.backend_coord(q);
+            (x as f64, y as f64)
+        };
+        let px: Vec<Vec<Vec<(f64, f64)>>> = lines
+            .iter()
+            .map(|polys| {
+                polys
+                    .iter()
+                    .map(|p| p.iter().map(to_px).collect())
+                    .collect()
+            })
+            .collect();
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        let mut scene = Scene {
+            area: [
+                xr.start as f64,
+                yr.start as f64,
+                xr.end as f64,
+                yr.end as f64,
+            ],
+            lines: &px,
+            placed: point
+                .map(|(x, y)| px_box([(x - 8, y - 8), (x + 8, y + 8)]))
+                .into_iter()
+                .collect(),
+        };
         for (k, polys) in lines.iter().enumerate() {
             if !self.tagged(k) {
                 continue;
@@ -758,12 +789,11 @@ impl Map<'_> {
             let (tw, th) = root
                 .estimate_text_size(&tag, &tag_font)
                 .unwrap_or((8 * tag.len() as u32, 13));
-            let (tw, th) = (tw as i32, th as i32);
-            for p in polys.iter().filter(|p| p.len() >= 3) {
-                let Some(bounds) = free_spot(p, chart, (tw, th), &placed) else {
+            for (i, _) in polys.iter().enumerate().filter(|(_, p)| p.len() >= 3) {
+                let Some(bounds) = scene.free_spot((k, i), (tw as i32, th as i32)) else {
                     continue;
                 };
-                placed.push(bounds);
+                scene.placed.push(px_box(bounds));
                 let centre = (
                     (bounds[0].0 + bounds[1].0) / 2,
                     (bounds[0].1 + bounds[1].1) / 2,
@@ -779,39 +809,6 @@ impl Map<'_> {
         }
         Ok(())
     }
-}
-
-/// The box (pixels) of a tag `size` wide and tall just below a point of the polyline `p`,
-/// trying its points from the highest down (every 4th), the first that overlaps no box of
-/// `placed` (with 2 pixels between); `None` when every spot does.
-fn free_spot<DB: DrawingBackend>(
-    p: &[(f64, f64)],
-    chart: &MapChart<'_, DB>,
-    (tw, th): (i32, i32),
-    placed: &[[(i32, i32); 2]],
-) -> Option<[(i32, i32); 2]> {
-    let mut order: Vec<&(f64, f64)> = p.iter().collect();
-    order.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let top = order[0];
-    let clear = |b: &[(i32, i32); 2]| {
-        placed.iter().all(|q| {
-            b[1].0 + 2 <= q[0].0
-                || q[1].0 + 2 <= b[0].0
-                || b[1].1 + 2 <= q[0].1
-                || q[1].1 + 2 <= b[0].1
-        })
-    };
-    std::iter::once(top)
-        .chain(order.iter().copied().step_by(4))
-        .map(|q| {
-            let (bx, by) = chart.backend_coord(q);
-            let (bx, by) = (bx.clamp(tw / 2 + 4, i32::MAX), by + th / 2 + 6);
-            [
-                (bx - tw / 2 - 3, by - th / 2 - 2),
-                (bx + tw / 2 + 3, by + th / 2 + 2),
-            ]
-        })
-        .find(clear)
 }
 
 /// The picture's title, centred in the strip `top` of a picture `w` pixels wide (maps and
