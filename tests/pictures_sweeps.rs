@@ -2,9 +2,9 @@
 //! (the design point) marked on a map with the same glyph in the legend; the title from the
 //! sweep's description; the legend listing only the level lines drawn; level tags only where
 //! a field is drawn at several levels, never overlapping, each on its own line only with no
-//! short end of it poking out (the clipped-looking tag of the beta x P map); a fifth level line in a colour
-//! of its own; plain tick numbers ("4000", not "4.00e3"); line plots broken at touchdown
-//! cases, never joined across them.
+//! short end of it poking out (the clipped-looking tag of the beta x P map); a fifth level
+//! line in a colour of its own; plain tick numbers ("4000", not "4.00e3"); line plots broken
+//! at touchdown cases, never joined across them.
 //!
 //! Set `ROTORSWEEP_KEEP_PLOTS=DIR` to keep the pictures for looking at.
 

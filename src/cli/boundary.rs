@@ -241,7 +241,7 @@ pub fn run(args: &BoundaryArgs) -> Result<(), Error> {
             "{}: {} brackets ({converged} converged to rel_tol {}) from {} cases in {} batches{}",
             spec.name,
             run.brackets.len(),
-            params::short(args.rel_tol),
+            model::util::sig(args.rel_tol),
             b.next_id,
             run.batches.len(),
             if run.brackets.is_empty() {

@@ -7,7 +7,7 @@
 
 use crate::cli::case_args::CaseArgs;
 use model::error::Error;
-use model::util::fmt_f64;
+use model::util::sig;
 use std::path::PathBuf;
 
 /// Flags of `campbell`.
@@ -58,7 +58,7 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
         .points
         .iter()
         .filter(|p| !p.solved)
-        .map(|p| fmt_f64(p.rpm))
+        .map(|p| sig(p.rpm))
         .collect();
     if !unsolved.is_empty() {
         eprintln!(
@@ -79,13 +79,13 @@ pub fn run(args: &CampbellArgs) -> Result<(), Error> {
             )
         };
         println!(
-            "critical speed: {:.1} rpm on {}x ({} {} mode, {} whirl, {:.3} Hz, {damping})",
-            k.rpm,
+            "critical speed: {} rpm on {}x ({} {} mode, {} whirl, {} Hz, {damping})",
+            sig(k.rpm),
             k.order,
             k.source.name(),
             k.mode,
             k.whirl.name(),
-            k.freq_hz
+            sig(k.freq_hz)
         );
     }
     for p in files {

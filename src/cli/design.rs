@@ -135,7 +135,8 @@ fn csv(designs: &[FlywheelDesign], e_pa: f64) -> String {
     out
 }
 
-/// `--format table`: right-aligned columns headed by name and unit, one line per rotor.
+/// `--format table`: right-aligned columns headed by name and unit, one line per rotor,
+/// numbers to 6 significant digits ([`model::util::sig`]; `--format csv` has them in full).
 fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
     let heads: Vec<String> = DESIGN_COLUMNS
         .iter()
@@ -151,7 +152,7 @@ fn table(designs: &[FlywheelDesign], e_pa: f64) -> String {
                     if c.scientific {
                         format!("{v:.4e}")
                     } else {
-                        format!("{v:.4}")
+                        model::util::sig(*v)
                     }
                 })
                 .collect()

@@ -41,7 +41,7 @@ pub fn run(args: &JoinArgs) -> Result<(), Error> {
         let key = args.on[args.group_from..]
             .iter()
             .zip(&g.key)
-            .map(|(c, v)| format!("{c}={v}"))
+            .map(|(c, v)| format!("{c}={}", model::util::sig_text(v)))
             .collect::<Vec<_>>()
             .join(" ");
         let per = g

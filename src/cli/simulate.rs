@@ -133,7 +133,7 @@ fn print_metrics(
     if loss > model::physics::backup::SPIN_LOSS_NOTE {
         eprintln!(
             "note: spin_loss_fraction = {}: the backup friction would take more than {} of the spin, but Omega is held constant (MODEL.md §11), so the friction is overstated towards the end of this run",
-            fmt_f64(loss),
+            model::util::sig(loss),
             model::physics::backup::SPIN_LOSS_NOTE
         );
     }

@@ -3,6 +3,7 @@
 
 use crate::cli::backend_args::BackendArgs;
 use model::error::Error;
+use model::util::{sig, sig_text};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use sweep::engine::{Shard, Summary};
@@ -197,7 +198,7 @@ fn print_optimize(out: &Path, s: &sweep::optimize::OptimizeSummary) {
     let best: Vec<String> = o
         .best
         .iter()
-        .map(|(k, v)| format!("{k} = {}", model::util::fmt_f64(*v)))
+        .map(|(k, v)| format!("{k} = {}", sig(*v)))
         .collect();
     eprintln!(
         "{}: {} {} cases in {} generations (stopped: {}), best {} = {} at {}{} (found after {} cases), in {:.2} s",
@@ -207,7 +208,7 @@ fn print_optimize(out: &Path, s: &sweep::optimize::OptimizeSummary) {
         o.generations,
         o.stopped,
         o.objective,
-        model::util::fmt_f64(o.best_objective),
+        sig(o.best_objective),
         best.join(", "),
         if o.feasible_found {
             ""
@@ -232,9 +233,9 @@ fn print_check(c: &CheckReport) {
             "  case {} {}: gpu {} cpu {} rel {}{}",
             r.case_id,
             r.metric,
-            r.gpu,
-            r.cpu,
-            model::util::fmt_f64(r.rel),
+            sig_text(&r.gpu),
+            sig_text(&r.cpu),
+            sig(r.rel),
             if r.fails { "  FAILS" } else { "" }
         );
     }
@@ -249,7 +250,7 @@ fn print_line(out: &Path, s: &BisectSummary, b: &Bisect, own: Range<u64>, shard:
         s.bisect.cases_run,
         s.bisect.converged,
         s.bisect.brackets,
-        l.rel_tol,
+        sig(l.rel_tol),
         own.end - own.start,
         shard.map_or(String::new(), |k| format!(
             " (shard {}: lines {}..{} of {})",

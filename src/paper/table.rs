@@ -22,16 +22,9 @@ Young's modulus), so what we compute does not judge the paper; the row still giv
 numbers and what they would say. *shown*: a figure the paper gives without a number to compare. \
 Rows beyond the paper are in their own table below and are not counted.";
 
-/// A number for people (REPORT.md, stdout): at most 6 significant digits, in the shortest
-/// form ([`model::util::short`]), so that `11817.3828125` prints as `11817.4` and
-/// `0.8500000000000001` as `0.85`. Files keep full precision.
-pub fn sig(x: f64) -> String {
-    if !x.is_finite() || x == 0.0 {
-        return model::util::short(x);
-    }
-    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
-    model::util::short(rounded)
-}
+/// A number for people: the one formatter of every command's printed numbers, here for
+/// REPORT.md.
+pub use model::util::sig;
 
 /// How a row's measurement compares with the paper's statement ([`RULE`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -232,24 +225,6 @@ mod tests {
             measured: "m".into(),
             level,
             picture: String::new(),
-        }
-    }
-
-    /// People's numbers: 6 significant digits, no float noise.
-    #[test]
-    fn sig_drops_float_noise() {
-        for (x, want) in [
-            (11817.3828125, "11817.4"),
-            (11817.9931640625, "11818"),
-            (0.8500000000000001, "0.85"),
-            (12039.0, "12039"),
-            (148000.0, "148000"),
-            (-20.0, "-20"),
-            (5.2e-5, "5.2e-5"),
-            (0.0, "0"),
-        ] {
-            println!("{x:?} -> {} (want {want})", sig(x));
-            assert_eq!(sig(x), want);
         }
     }
 

@@ -700,7 +700,7 @@ fn base_point(plan: &Plan, (a1, a2): (usize, usize)) -> Option<MapPoint> {
         let shown = plot_axis(plan, a);
         let x = v * params::label(name).1;
         let (lo, hi) = (shown.values.first()?, shown.values.last()?);
-        (x >= *lo && x <= *hi).then(|| (x, format!("{name} = {}", model::util::short(v))))
+        (x >= *lo && x <= *hi).then(|| (x, format!("{name} = {}", model::util::sig(v))))
     };
     let ((x, tx), (y, ty)) = (value(a1)?, value(a2)?);
     Some(MapPoint {

@@ -68,6 +68,28 @@ pub fn fmt_f64(x: f64) -> String {
     }
 }
 
+/// A number for people (stdout and stderr lines of every command, REPORT.md): at most 6
+/// significant digits (`x` rounded as `{:.5e}` prints it), in the [`short`] form, so that
+/// `11817.3828125` prints as `11817.4`, `0.8500000000000001` as `0.85` and `12039.0` as
+/// `12039`. Files (CSV, JSON, TOML) and the `key=value` metric lines of `simulate` and
+/// `linear` keep full precision ([`fmt_f64`]).
+pub fn sig(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return short(x);
+    }
+    let rounded: f64 = format!("{x:.5e}").parse().unwrap_or(x);
+    short(rounded)
+}
+
+/// A value as a file writes it (a `cases.csv` cell), for people: a number through [`sig`],
+/// any other text (a word, `NaN` as written) as it is.
+pub fn sig_text(s: &str) -> String {
+    match s.parse::<f64>() {
+        Ok(x) if x.is_finite() => sig(x),
+        _ => s.to_string(),
+    }
+}
+
 /// A number in the short form of messages: plain in [1e-3, 1e6) (`0.0008`, `12039`), else in
 /// exponent form (`1e300`, `5e-6`), always the shortest text that reads back as `x`.
 pub fn short(x: f64) -> String {
@@ -75,5 +97,31 @@ pub fn short(x: f64) -> String {
         format!("{x:e}")
     } else {
         format!("{x}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sig;
+
+    /// People's numbers: 6 significant digits, no float noise, the short form.
+    #[test]
+    fn sig_drops_float_noise() {
+        for (x, want) in [
+            (11817.3828125, "11817.4"),
+            (11817.9931640625, "11818"),
+            (0.8500000000000001, "0.85"),
+            (0.1 + 0.2, "0.3"),
+            (12039.0, "12039"),
+            (148000.0, "148000"),
+            (1234567.0, "1.23457e6"),
+            (-20.0, "-20"),
+            (5.2e-5, "5.2e-5"),
+            (0.0, "0"),
+            (f64::NAN, "NaN"),
+        ] {
+            println!("{x:?} -> {} (want {want})", sig(x));
+            assert_eq!(sig(x), want);
+        }
     }
 }

@@ -14,7 +14,7 @@ use model::case::{Case, CaseParams};
 use model::error::Error;
 use model::map_data::MarkedMap;
 use model::metrics::Outcome;
-use model::util::fmt_f64;
+use model::util::{fmt_f64, sig};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -286,9 +286,9 @@ fn search(m: &OptMode, b: &mut Batches, pass: Pass) -> Result<Found, Error> {
             eprintln!(
                 "generation {g}: {} cases, best {}, median {}, spread {}, feasible {:.2}",
                 row.evaluations,
-                fmt_f64(row.best),
-                fmt_f64(row.median),
-                fmt_f64(row.sigma),
+                sig(row.best),
+                sig(row.median),
+                sig(row.sigma),
                 row.feasible_fraction
             );
         }
