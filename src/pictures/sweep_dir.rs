@@ -719,7 +719,7 @@ fn point_text(label: &str, x: f64) -> String {
         None => (label, "-"),
     };
     let sym = sym.split(" = ").next().unwrap_or(sym);
-    let x = model::util::short(x);
+    let x = model::util::sig(x);
     if unit == "-" {
         format!("{sym} = {x}")
     } else {
