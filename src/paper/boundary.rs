@@ -86,16 +86,7 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
     } else {
         touch(k, "at_hi")
     };
-    let s: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(map_dir.join(sweep::folder::SUMMARY_FILE))
-            .map_err(|e| Error::io(&map_dir, e))?,
-    )
-    .map_err(|e| Error::Input(format!("{}: summary.json: {e}", map_dir.display())))?;
-    let ls: serde_json::Value = serde_json::from_slice(
-        &std::fs::read(line_dir.join(sweep::folder::SUMMARY_FILE))
-            .map_err(|e| Error::io(&line_dir, e))?,
-    )
-    .map_err(|e| Error::Input(format!("{}: summary.json: {e}", line_dir.display())))?;
+    let (s, ls) = (summary(&map_dir)?, summary(&line_dir)?);
     let picture = format!("{}.png", MAP.0);
     boundary_picture(&map_dir, &run.out.join(MAP.0))?;
     let mut n = Numbers::default();
@@ -177,6 +168,13 @@ pub fn boundary_rows(run: &Run) -> Result<(Vec<Verdict>, Vec<String>), Error> {
         numbers: n.done(),
     };
     Ok((vec![row], vec![picture, format!("{}.svg", MAP.0)]))
+}
+
+/// The `summary.json` of the finished folder `dir`.
+fn summary(dir: &Path) -> Result<serde_json::Value, Error> {
+    let path = dir.join(sweep::folder::SUMMARY_FILE);
+    serde_json::from_slice(&std::fs::read(&path).map_err(|e| Error::io(&path, e))?)
+        .map_err(|e| Error::Input(format!("{}: {e}", path.display())))
 }
 
 /// The picture of the refined map `dir` at `stem` (.png, .svg): the outcome per finest point,
