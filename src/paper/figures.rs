@@ -289,18 +289,11 @@ pub fn fig09_panel(lp: &MajorLoop) -> Panel {
     let h_max = pts.iter().map(|p| p.h).fold(f64::NEG_INFINITY, f64::max);
     // the virgin curve ends at the first point at +h_max, where the loop starts
     let turn = pts.iter().position(|p| p.h >= h_max).unwrap_or(0);
+    let virgin = &pts[..=turn];
     let mut h = vec![0.0];
     let mut b = vec![0.0];
-    h.extend(
-        pts[..=turn.min(pts.len().saturating_sub(1))]
-            .iter()
-            .map(|p| p.h / 1e3),
-    );
-    b.extend(
-        pts[..=turn.min(pts.len().saturating_sub(1))]
-            .iter()
-            .map(|p| p.b),
-    );
+    h.extend(virgin.iter().map(|p| p.h / 1e3));
+    b.extend(virgin.iter().map(|p| p.b));
     let loop_h = pts[turn..].iter().map(|p| p.h / 1e3).collect();
     let loop_b = pts[turn..].iter().map(|p| p.b).collect();
     let (br, hc) = (lp.b_r_t, lp.h_c_a_per_m / 1e3);

@@ -29,13 +29,6 @@ use sweep::map::{self, Cell, MAX_COLUMNS, MapAcc};
 use sweep::maps_spec::{self, ColourScale, LineSpec, MapSpec, Panels};
 use sweep::plan::Plan;
 
-/// ISO 14839-3 (2006) zone limits of the peak sensitivity function, dB: A/B, B/C, C/D (the
-/// settings of [`model::analysis::linear::IsoZones`]).
-pub fn iso_14839_3_limits_db() -> [(&'static str, f64); 3] {
-    let z = model::analysis::linear::IsoZones::default();
-    [("A/B", z.a_b_db), ("B/C", z.b_c_db), ("C/D", z.c_d_db)]
-}
-
 /// One map of a sweep folder, ready for [`stability_map`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepMap {
@@ -621,7 +614,7 @@ fn picture(
         });
     }
     if contours[1] {
-        for (zone, db) in iso_14839_3_limits_db() {
+        for (zone, db) in model::analysis::linear::IsoZones::default().limits() {
             lines.push(Contour {
                 label: format!("ISO 14839-3 {zone} {db} dB"),
                 values: grid(&|c| c.max[1]),

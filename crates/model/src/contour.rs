@@ -244,8 +244,6 @@ mod tests {
         (0..n).map(|k| k as f64 / (n - 1) as f64).collect()
     }
 
-    /// f = x - 0.5 on the unit square: the level-0 set is the vertical line x = 0.5, one
-    /// polyline from y = 0 to y = 1.
     /// Issue 30: the max Re(eig) of the beta x P map's P = 2000 A/m column (all below 0,
     /// bending hard at beta = 0.95) gives no 0 level line after smoothing; without the clamp
     /// the cubic rose to +8e-4 between -0.0033 and -0.0129.
@@ -261,6 +259,8 @@ mod tests {
         assert!(marching_squares(&u, &v, &f, 0.0).is_empty());
     }
 
+    /// f = x - 0.5 on the unit square: the level-0 set is the vertical line x = 0.5, one
+    /// polyline from y = 0 to y = 1.
     #[test]
     fn plane_gives_vertical_line() {
         let (xs, ys) = (grid(11), grid(7));

@@ -38,8 +38,8 @@ fn at_rpm(case: &Case, rpm: f64) -> Case {
 
 /// The ISO 14839-3 zone limit lines over `x0..x1` (Hz).
 fn iso_lines(x0: f64, x1: f64) -> Vec<Series> {
-    let z = IsoZones::default();
-    [("A/B", z.a_b_db), ("B/C", z.b_c_db), ("C/D", z.c_d_db)]
+    IsoZones::default()
+        .limits()
         .into_iter()
         .enumerate()
         .map(|(k, (name, level))| Series {

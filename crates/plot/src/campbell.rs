@@ -273,21 +273,11 @@ pub fn campbell_picture(
         panels.push(shell_panel(c, shells, rpms, o, span));
     }
     let mut damp = mode_series(c, o.all_modes, true, f64::INFINITY);
-    if let Some((a, b)) = o.range_rpm {
-        let hi = damp
-            .iter()
-            .flat_map(|s| s.y.iter().copied())
-            .fold(0.0f64, f64::max);
-        damp.insert(
-            0,
-            Series {
-                label: format!("operating range {a:.0}-{b:.0} rpm"),
-                x: vec![a, b, b, a],
-                y: vec![0.0, 0.0, hi, hi],
-                style: Style::band(7),
-            },
-        );
-    }
+    let hi = damp
+        .iter()
+        .flat_map(|s| s.y.iter().copied())
+        .fold(0.0f64, f64::max);
+    damp.splice(0..0, band(o.range_rpm, hi));
     panels.push(Panel {
         title: format!(
             "({}) damping ratio of the {}",

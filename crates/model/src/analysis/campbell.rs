@@ -31,6 +31,7 @@
 
 pub use crate::analysis::campbell_modes::{
     DEFAULT_RPM_STEP, Mode, ROTOR_MODE_MIN, Shape, SpeedPoint, Whirl, default_rpms, modes_at,
+    modes_with,
 };
 pub use crate::analysis::crossings::{Critical, ENGINE_ORDERS, Source};
 use crate::case::Case;
@@ -56,8 +57,9 @@ pub fn campbell(case: &Case, rpms: &[f64]) -> Campbell {
 /// [`campbell`] with the engine orders `orders`.
 pub fn campbell_orders(case: &Case, rpms: &[f64], orders: &[u32]) -> Campbell {
     let case = &*crate::analysis::linear_controls::with_auto_phase(case);
-    let points: Vec<SpeedPoint> = rpms.iter().map(|&r| modes_at(case, r)).collect();
-    let mut criticals = crate::analysis::crossings::rotor_crossings(case, &points, orders);
+    let gains = crate::analysis::gains::small_signal_gains(case);
+    let points: Vec<SpeedPoint> = rpms.iter().map(|&r| modes_with(case, gains, r)).collect();
+    let mut criticals = crate::analysis::crossings::rotor_crossings(case, gains, &points, orders);
     criticals.extend(crate::analysis::crossings::shell_crossings(
         case, rpms, orders,
     ));

@@ -2,7 +2,7 @@
 //! oscillating eigenvalue of the closed loop with its whirl direction, shape and rotor
 //! participation (the equations are in [`super::campbell`]'s module doc).
 
-use crate::analysis::gains::small_signal_gains;
+use crate::analysis::gains::{Gains, small_signal_gains};
 use crate::analysis::linear_model::Model;
 use crate::case::Case;
 use crate::physics::flywheel::rpm_to_rad_s;
@@ -124,8 +124,14 @@ fn eigenvector(a: &DMatrix<f64>, lambda: Complex<f64>) -> DVector<Complex<f64>> 
 /// The modes of `case` at `rpm` (both planes whatever the speed: 12 states, and the chain's
 /// when it has any, solved as the linear analysis solves them, [`Model::eigenvalues`]).
 pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
+    modes_with(case, small_signal_gains(case), rpm)
+}
+
+/// [`modes_at`] with the small-signal gains `gains` of `case` (they do not depend on the
+/// speed: a diagram finds them once).
+pub fn modes_with(case: &Case, gains: Gains, rpm: f64) -> SpeedPoint {
     let omega = rpm_to_rad_s(rpm);
-    let model = Model::new(case, small_signal_gains(case), omega, 2);
+    let model = Model::new(case, gains, omega, 2);
     let a = model.a(None);
     let Some(eig) = model.eigenvalues(a.clone()) else {
         return SpeedPoint {
@@ -155,7 +161,7 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
         let v = eigenvector(&a, osc[k]);
         let w = eigenvector(&at, osc[k]);
         let (p, q, shape) = (
-            participation(&v, &w, 2 * model_nq()),
+            participation(&v, &w, N_ROTOR_STATES),
             rotor_q(&v),
             shape_of(&v, r_a, r_b),
         );
@@ -192,10 +198,9 @@ pub fn modes_at(case: &Case, rpm: f64) -> SpeedPoint {
     }
 }
 
-/// Generalised coordinates of the two-plane model (tilt and translation per plane).
-const fn model_nq() -> usize {
-    4
-}
+/// The rotor's states of the two-plane model: its four generalised coordinates (tilt and
+/// translation per plane) and their rates.
+const N_ROTOR_STATES: usize = 8;
 
 /// The rotor share of the participation factors `|w_k v_k|` of the right eigenvector `v` and
 /// the left one `w` (`w^T A = lambda w^T`): the first `n_rotor` states (`q`, `q'`) against

@@ -33,7 +33,8 @@
 //! side of it. A tangency that the minimum does not reach (`g` of one sign at that accuracy)
 //! is not reported. This costs a search only at the local minima of `|g|`.
 
-use crate::analysis::campbell_modes::{Mode, SpeedPoint, Whirl, modes_at};
+use crate::analysis::campbell_modes::{Mode, SpeedPoint, Whirl, modes_with};
+use crate::analysis::gains::Gains;
 use crate::analysis::search::{brent_max, brent_root};
 use crate::case::Case;
 use crate::physics::flywheel::rpm_to_rad_s;
@@ -228,12 +229,12 @@ pub fn grid_roots(
 /// The mode of `case` at `rpm` that continues the branch through `m0` (at `r0`) and `m1` (at
 /// `r1`): least cost against the interpolated eigenvalue and both shapes, the same whirl.
 fn mode_between(
-    case: &Case,
+    (case, gains): (&Case, Gains),
     rpm: f64,
     (r0, m0): (f64, &Mode),
     (r1, m1): (f64, &Mode),
 ) -> Option<Mode> {
-    let p = modes_at(case, rpm);
+    let p = modes_with(case, gains, rpm);
     let t = if r1 > r0 { (rpm - r0) / (r1 - r0) } else { 0.0 };
     let lam = m0.lambda() + (m1.lambda() - m0.lambda()) * t;
     let cost = |m: &Mode| {
@@ -247,8 +248,14 @@ fn mode_between(
 }
 
 /// The engine-order crossings of the rotor modes of `case` over the diagram's `points` for the
-/// orders `orders` (module doc), by speed within each order.
-pub fn rotor_crossings(case: &Case, points: &[SpeedPoint], orders: &[u32]) -> Vec<Critical> {
+/// orders `orders` (module doc), by speed within each order; `gains`: the small-signal gains
+/// of `case`.
+pub fn rotor_crossings(
+    case: &Case,
+    gains: Gains,
+    points: &[SpeedPoint],
+    orders: &[u32],
+) -> Vec<Critical> {
     let mut out = Vec::new();
     for b in branches(points).iter().filter(|b| b.len() >= 2) {
         let x: Vec<f64> = b.iter().map(|&(i, _)| points[i].rpm).collect();
@@ -261,11 +268,12 @@ pub fn rotor_crossings(case: &Case, points: &[SpeedPoint], orders: &[u32]) -> Ve
                 .map(|(m, &r)| m.freq_hz - line(r))
                 .collect();
             let mut eval = |i: usize, r: f64| {
-                mode_between(case, r, (x[i], m[i]), (x[i + 1], m[i + 1]))
+                mode_between((case, gains), r, (x[i], m[i]), (x[i + 1], m[i + 1]))
                     .map_or(f64::NAN, |md| md.freq_hz - line(r))
             };
             for (r, i) in grid_roots(&x, &gx, &mut eval) {
-                let Some(md) = mode_between(case, r, (x[i], m[i]), (x[i + 1], m[i + 1])) else {
+                let Some(md) = mode_between((case, gains), r, (x[i], m[i]), (x[i + 1], m[i + 1]))
+                else {
                     continue;
                 };
                 if !md.is_rotor() {

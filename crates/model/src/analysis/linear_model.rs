@@ -33,6 +33,16 @@ impl Default for IsoZones {
 }
 
 impl IsoZones {
+    /// The zone limits by name, `[("A/B", a_b_db), ("B/C", b_c_db), ("C/D", c_d_db)]`: the
+    /// lines the pictures draw.
+    pub fn limits(&self) -> [(&'static str, f64); 3] {
+        [
+            ("A/B", self.a_b_db),
+            ("B/C", self.b_c_db),
+            ("C/D", self.c_d_db),
+        ]
+    }
+
     /// The zone of a sensitivity peak; an unstable loop is zone D whatever its peak.
     pub fn zone(&self, peak_db: f64, stable: bool) -> &'static str {
         if !stable || !peak_db.is_finite() || peak_db >= self.c_d_db {

@@ -26,11 +26,6 @@ impl OutputFormats {
             )),
         }
     }
-
-    /// The value as `--format` spells it.
-    pub fn name(self) -> &'static str {
-        if self.parquet { "csv,parquet" } else { "csv" }
-    }
 }
 
 #[cfg(test)]
@@ -46,10 +41,6 @@ mod tests {
             println!("{v} -> parquet {}", f.parquet);
             assert_eq!(f.parquet, v.contains("parquet"));
         }
-        assert_eq!(
-            OutputFormats::parse("csv,parquet").unwrap().name(),
-            "csv,parquet"
-        );
         for bad in ["", "Parquet", "json", "csv,json", "parquet,", "csv parquet"] {
             let e = OutputFormats::parse(bad).expect_err("refused");
             println!("{bad:?}: {e}");
