@@ -85,3 +85,26 @@ fn every_column_and_summary_key_is_documented() {
         );
     }
 }
+
+/// The Parquet section names every schema metadata key the writer puts in a table (the page
+/// spells them; the writer's constants are the keys).
+#[test]
+fn parquet_metadata_keys_are_the_writers() {
+    use rotorsweep::sweep::arrow_table::{
+        META_FINGERPRINT, META_RANGE, META_SWEEP_TOML, META_TABLE, META_VERSION,
+    };
+    let page = reference_page();
+    let section = &page[page.find("## Parquet files").expect("a Parquet section")..];
+    let keys: Vec<&str> = [META_TABLE, META_FINGERPRINT, META_SWEEP_TOML]
+        .into_iter()
+        .chain(META_RANGE)
+        .chain([META_VERSION])
+        .collect();
+    println!("{} metadata keys: {keys:?}", keys.len());
+    for k in keys {
+        assert!(
+            section.contains(&format!("`{k}`")),
+            "{k} not in the Parquet section"
+        );
+    }
+}

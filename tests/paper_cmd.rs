@@ -468,10 +468,9 @@ fn printed_numbers(text: &str) -> Vec<String> {
     out
 }
 
-/// Whether `v`, in one of the units rows print (as is, milli, micro, per cent, kilo), is
-/// `printed` rounded to its digits.
-fn prints_as(v: f64, printed: &str) -> bool {
-    [1.0, 1e3, 1e6, 1e2, 1e-3].iter().any(|s| {
+/// Whether `v`, times one of `scales`, is `printed` rounded to its digits.
+fn prints_as(v: f64, printed: &str, scales: &[f64]) -> bool {
+    scales.iter().any(|s| {
         let x = v * s;
         match printed.split_once('e') {
             Some((m, _)) => {
@@ -486,11 +485,23 @@ fn prints_as(v: f64, printed: &str) -> bool {
     })
 }
 
+/// What a row may print a file's number in: as is, milli, micro, per cent, kilo (`m` as mm
+/// and µm, a fraction as %, N as kN).
+const FILE_UNITS: [f64; 5] = [1.0, 1e3, 1e6, 1e2, 1e-3];
+
 /// Issue 30: every number a REPORT.md row prints is in a file of the folder: in the files the
 /// row names, or in `report_numbers.csv` (what the rows compute themselves) under the row's
 /// source. Each printed number must equal one of them, in one of the printed units, rounded
 /// to the digits printed.
 fn rows_print_only_numbers_their_files_hold(p: &Path, report: &str) {
+    // the matcher: rounding as printed, not nearness
+    assert!(prints_as(586.7347, "586.7", &[1.0]) && !prints_as(586.7347, "586.8", &[1.0]));
+    assert!(prints_as(5.2e-5, "5.2e-5", &[1.0]) && !prints_as(5.2e-5, "52", &[1.0]));
+    assert!(prints_as(0.000344, "0.344", &FILE_UNITS));
+    assert_eq!(
+        printed_numbers("max Re -13.2 1/s, 5967-17990 rpm (paper_gains_16/cases.csv, n2, 1x)"),
+        ["-13.2", "5967", "17990"]
+    );
     let mut own: std::collections::HashMap<String, Vec<f64>> = Default::default();
     let mut rd = csv::Reader::from_path(p.join("report_numbers.csv")).unwrap();
     assert_eq!(
@@ -513,14 +524,15 @@ fn rows_print_only_numbers_their_files_hold(p: &Path, report: &str) {
     {
         let c = cells(l);
         let (source, measured) = (&c[1], &c[3]);
-        let mut values = own.get(source).cloned().unwrap_or_default();
-        if measured.contains("report_numbers.csv") {
-            assert!(
-                !values.is_empty(),
-                "{source}: cites report_numbers.csv, which has none of its numbers"
-            );
-            citing += 1;
-        }
+        // the row's own numbers are in the unit it prints; a file's in the file's unit
+        let recorded = own.get(source).cloned().unwrap_or_default();
+        assert_eq!(
+            measured.contains("report_numbers.csv"),
+            !recorded.is_empty(),
+            "{source}: cites report_numbers.csv exactly when the file has numbers of it"
+        );
+        citing += usize::from(!recorded.is_empty());
+        let mut values = Vec::new();
         for w in l.split(|ch: char| ch.is_whitespace() || "()[];,|".contains(ch)) {
             let w = w.trim_end_matches(':');
             if w.ends_with(".csv") && w != "report_numbers.csv" {
@@ -530,14 +542,23 @@ fn rows_print_only_numbers_their_files_hold(p: &Path, report: &str) {
                     p.join(w)
                 };
                 let mut f = csv::Reader::from_path(&f).unwrap_or_else(|e| panic!("{w}: {e}"));
+                // a case's id is no measured number (any count below the case count has one)
+                let id = f.headers().unwrap().iter().position(|h| h == "case_id");
                 for r in f.records() {
-                    values.extend(r.unwrap().iter().filter_map(|x| x.parse::<f64>().ok()));
+                    let r = r.unwrap();
+                    values.extend(
+                        r.iter()
+                            .enumerate()
+                            .filter(|&(c, _)| Some(c) != id)
+                            .filter_map(|(_, x)| x.parse::<f64>().ok()),
+                    );
                 }
             }
         }
         for t in printed_numbers(measured) {
             assert!(
-                values.iter().any(|&v| prints_as(v, &t)),
+                recorded.iter().any(|&v| prints_as(v, &t, &[1.0]))
+                    || values.iter().any(|&v| prints_as(v, &t, &FILE_UNITS)),
                 "{source}: {t} printed, in no file it names: {measured}"
             );
             checked += 1;
@@ -548,7 +569,7 @@ fn rows_print_only_numbers_their_files_hold(p: &Path, report: &str) {
         "{rows} rows, {checked} printed numbers, each found in the files the row names; report_numbers.csv: {lines} numbers of {citing} rows"
     );
     assert!(
-        rows >= 40 && citing >= 15,
+        rows >= 40 && citing >= 15 && checked >= 350,
         "{rows} rows, {citing} cite report_numbers.csv"
     );
 }

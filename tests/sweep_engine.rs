@@ -4,7 +4,9 @@
 
 mod common;
 
-use common::{bin, data_rows, ok, read, rotorsweep_in as rotorsweep, rows, summary_sans_timing};
+use common::{
+    MIXED, bin, data_rows, ok, read, rotorsweep_in as rotorsweep, rows, summary_sans_timing,
+};
 use std::path::PathBuf;
 use std::process::Stdio;
 
@@ -436,5 +438,82 @@ fn simulate_prints_only_the_scenarios_metrics() {
         keys.len(),
         1 + want.len() + 2,
         "outcome, the metrics, wall_s, backend"
+    );
+}
+
+/// A batch mixing a stable case, an unsettled one (D too low), a touchdown (P = 100 A/m:
+/// below the negative stiffness) and a divergence runs to the end and reports each outcome on
+/// its own row. The divergence is MODEL.md §8's "more than 1 % of the solves failed": a
+/// Jiles–Atherton rotor at the table's ends (a = k = 100 A/m, M_s = 1e7 A/m) whose loop is so
+/// steep that alpha X >> 1 and no f64 load-line solve converges (the f32 kernel's looser
+/// tolerance accepts them, so this is a CPU f64 case; the GPU tests make their divergence in
+/// the kernel). It runs all 100 steps; the touchdown stops early.
+#[test]
+fn mixed_outcomes_are_reported_not_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("mixed.toml"), MIXED).unwrap();
+    ok(
+        &rotorsweep(&["sweep", "mixed.toml", "--out", "o", "--quiet"], d),
+        "mixed",
+    );
+    let r = rows(&read(d.join("o/cases.csv")));
+    let got: Vec<&str> = r.iter().map(|x| x["outcome"].as_str()).collect();
+    println!("outcomes {got:?} (expected stable, unsettled, touchdown, diverged)");
+    for x in &r {
+        println!(
+            "  case {}: steps {} of {}, peak_x_a_m {}, solve_failures {}",
+            x["case_id"], x["steps"], x["n_steps"], x["peak_x_a_m"], x["solve_failures"]
+        );
+    }
+    assert_eq!(got, ["stable", "unsettled", "touchdown", "diverged"]);
+    let num =
+        |x: &std::collections::HashMap<String, String>, k: &str| -> u64 { x[k].parse().unwrap() };
+    assert!(
+        num(&r[2], "steps") < num(&r[2], "n_steps"),
+        "a touchdown stops early"
+    );
+    // one load-line solve per magnet (8) and step: more than 1 % of them failed
+    let (fails, steps) = (num(&r[3], "solve_failures"), num(&r[3], "steps"));
+    println!(
+        "diverged case: {fails} failed solves of {} (bar: > 1 %)",
+        8 * steps
+    );
+    assert!(
+        steps > 0 && fails * 100 > 8 * steps,
+        "{fails} of {}",
+        8 * steps
+    );
+    for x in &r[..2] {
+        assert_eq!(x["solve_failures"], "0");
+    }
+    let s = summary_sans_timing(&d.join("o"));
+    println!("counts {}", s["counts"]);
+    for k in ["stable", "unsettled", "touchdown", "diverged"] {
+        assert_eq!(s["counts"][k], 1, "{k}");
+    }
+}
+
+/// `--dry-run` prints the case count and case-steps (whole sweep and shard) and writes nothing.
+#[test]
+fn dry_run_counts_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("det.toml"), GRID).unwrap();
+    let o = rotorsweep(&["sweep", "det.toml", "--dry-run", "--out", "x"], d);
+    ok(&o, "dry run");
+    let t = String::from_utf8_lossy(&o.stdout);
+    println!("{t}");
+    assert!(
+        t.contains("cases=12\n") && t.contains("case_steps=60000\n"),
+        "12 cases of 5000 steps"
+    );
+    let o = rotorsweep(&["sweep", "det.toml", "--dry-run", "--shard", "1/5"], d);
+    let t = String::from_utf8_lossy(&o.stdout);
+    println!("{t}");
+    assert!(t.contains("cases=2\n") && t.contains("first_case=2\n") && t.contains("end_case=4\n"));
+    assert!(
+        !d.join("x").exists() && !d.join("results").exists(),
+        "dry run wrote a folder"
     );
 }

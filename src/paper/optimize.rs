@@ -199,7 +199,7 @@ fn robust_row(run: &Run) -> Result<Verdict, Error> {
     Ok(Verdict {
         source: "Beyond the paper: the robust gains (issue 27): CMA-ES maximising the Wilson lower bound of P(feasible) under ±10 % on i0, g0 and the JA a, k, M_s (sweeps/optimize_gains_robust.toml, 4320 cases; shipped, not rerun)".into(),
         paper: "no tolerance study of the gains".into(),
-        measured: format!("on 256 fresh draws: {} ({file})", parts.join("; ")),
+        measured: format!("on 256 fresh draws: {} ({file}; {NUMBERS_CSV})", parts.join("; ")),
         level: Level::New,
         picture: file.into(),
         numbers: n.done(),

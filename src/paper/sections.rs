@@ -503,20 +503,21 @@ pub fn maps(run: &Run) -> Result<(Vec<Verdict>, Table, Table), Error> {
         info.backend, info.precision
     ));
     let bg = run.sweep(3)?;
+    let mut n = Numbers::default();
     v.push(Verdict {
         source: "Beyond the paper: beta x P at each rotor's maximum speed (8 x 16, unbalance)"
             .into(),
         paper: "(beta = 0.9 only)".into(),
         measured: format!(
-            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_beta_gains/cases.csv)",
-            count(&bg, "stable"),
-            count(&bg, "unsettled"),
-            count(&bg, "touchdown"),
-            count(&bg, "diverged")
+            "{} stable, {} unsettled, {} touchdown, {} diverged (paper_beta_gains/cases.csv; {NUMBERS_CSV})",
+            n.count("cells stable", count(&bg, "stable")),
+            n.count("cells unsettled", count(&bg, "unsettled")),
+            n.count("cells touchdown", count(&bg, "touchdown")),
+            n.count("cells diverged", count(&bg, "diverged"))
         ),
         level: Level::New,
         picture: "paper_beta_gains/map_beta__p_a_per_m.png".into(),
-        numbers: Vec::new(),
+        numbers: n.done(),
     });
     Ok((v, gains, bg))
 }

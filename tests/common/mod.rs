@@ -372,3 +372,32 @@ pub fn svg_has(svg: &Path, text: &str, texts: &[&str]) {
         println!("  svg has {t:?}");
     }
 }
+
+/// Four step cases: stable, unsettled, touchdown, diverged (tests/sweep_engine.rs's batch),
+/// with the linear analysis (ISO zones, `linearised_at`).
+pub const MIXED: &str = r#"
+name = "mixed"
+scenario = "step"
+combine = "zip"
+[[axis]]
+param = "p_a_per_m"
+values = [24000.0, 24000.0, 100.0, 12039.0]
+[[axis]]
+param = "d_as_per_m"
+values = [200.0, 20.0, 111.0, 111.0]
+[[axis]]
+param = "ja_a_a_per_m"
+values = [9.94e4, 9.94e4, 9.94e4, 100.0]
+[[axis]]
+param = "ja_k_a_per_m"
+values = [5.16e4, 5.16e4, 5.16e4, 100.0]
+[[axis]]
+param = "ja_ms_a_per_m"
+values = [2.02e6, 2.02e6, 2.02e6, 1e7]
+[[axis]]
+param = "t_end_s"
+values = [0.1, 0.1, 0.1, 1e-3]
+[[axis]]
+param = "t_step_s"
+values = [0.01, 0.01, 0.01, 5e-4]
+"#;

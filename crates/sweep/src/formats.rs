@@ -364,8 +364,8 @@ pub fn reference_page() -> String {
 }
 
 /// The Parquet files of issue 29 (written by `crate::arrow_table`, which reads this file's
-/// column docs: the metadata keys are spelled here, and tests/parquet.rs checks them against
-/// its constants).
+/// column docs: the metadata keys are spelled here, and tests/formats_page.rs checks them
+/// against its `META_*` constants).
 fn parquet_section(s: &mut String) {
     s.push_str("\n## Parquet files (`cases.parquet`, `designs.parquet`)\n\n");
     s.push_str(
